@@ -1,0 +1,146 @@
+cmake_minimum_required(VERSION 3.25)
+project(shafts VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(SHAFTS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Every dependency is a Debian 12 package, found here; nothing is downloaded.
+find_package(Vulkan REQUIRED)
+find_package(glm REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(PNG REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(GTest REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+set(SHAFTS_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
+if(SHAFTS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---------------------------------------------------------------------------
+# Shaders: every glsl/*.{vert,frag,comp} is compiled to SPIR-V at build time and
+# embedded in the binary as a uint32_t array (glslangValidator --vn), so the
+# program needs no shader files at run time. No .spv is committed.
+file(GLOB SHAFTS_SHADER_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_SOURCE_DIR}/glsl/*.vert ${CMAKE_SOURCE_DIR}/glsl/*.frag ${CMAKE_SOURCE_DIR}/glsl/*.comp)
+file(GLOB SHAFTS_SHADER_INCLUDES CONFIGURE_DEPENDS
+     ${CMAKE_SOURCE_DIR}/glsl/*.glsl ${CMAKE_SOURCE_DIR}/glsl/*.h)
+set(SHAFTS_SHADER_OUT ${CMAKE_BINARY_DIR}/shaders)
+file(MAKE_DIRECTORY ${SHAFTS_SHADER_OUT})
+set(SHAFTS_SHADER_HEADERS)
+set(SHAFTS_SHADER_REGISTRY_INCLUDES "")
+set(SHAFTS_SHADER_REGISTRY_ENTRIES "")
+foreach(src ${SHAFTS_SHADER_SOURCES})
+  get_filename_component(fname ${src} NAME)           # sky.frag
+  string(REPLACE "." "_" var ${fname})                 # sky_frag
+  set(out ${SHAFTS_SHADER_OUT}/${fname}.h)
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND ${GLSLANG_VALIDATOR} --quiet --target-env vulkan1.3 -I${CMAKE_SOURCE_DIR}/glsl
+            --vn spv_${var} -o ${out} ${src}
+    DEPENDS ${src} ${SHAFTS_SHADER_INCLUDES}
+    COMMENT "glslang ${fname}" VERBATIM)
+  list(APPEND SHAFTS_SHADER_HEADERS ${out})
+  string(APPEND SHAFTS_SHADER_REGISTRY_INCLUDES "#include \"${fname}.h\"\n")
+  string(APPEND SHAFTS_SHADER_REGISTRY_ENTRIES
+         "    {\"${fname}\", spv_${var}, sizeof(spv_${var}) / sizeof(uint32_t)},\n")
+endforeach()
+configure_file(${CMAKE_SOURCE_DIR}/engine/shader_registry.cpp.in
+               ${SHAFTS_SHADER_OUT}/shader_registry.cpp @ONLY)
+add_custom_target(shafts_shaders DEPENDS ${SHAFTS_SHADER_HEADERS})
+
+# ---------------------------------------------------------------------------
+# Libraries. engine/ is flat; the lists below say which files need a device.
+function(shafts_existing out)
+  set(result)
+  foreach(f ${ARGN})
+    if(EXISTS ${CMAKE_SOURCE_DIR}/${f})
+      list(APPEND result ${CMAKE_SOURCE_DIR}/${f})
+    endif()
+  endforeach()
+  set(${out} ${result} PARENT_SCOPE)
+endfunction()
+
+# The render graph core: plain C++ that needs only Vulkan's enum values
+# (vulkan_core.h), so it is compiled, culled, ordered and barrier-planned and
+# unit-tested without a device.
+add_library(shafts_graph STATIC engine/access.cpp engine/graph.cpp engine/graph_print.cpp
+            engine/graph_verify.cpp)
+target_include_directories(shafts_graph PUBLIC ${CMAKE_SOURCE_DIR} ${Vulkan_INCLUDE_DIRS})
+target_compile_options(shafts_graph PRIVATE ${SHAFTS_WARNINGS})
+
+# CPU code that needs no device: references, numerics, image files, scenes.
+shafts_existing(SHAFTS_CORE_SOURCES engine/atmosphere.cpp engine/image_io.cpp engine/scene.cpp
+                engine/scene_limits.cpp engine/heightmap.cpp engine/volume.cpp engine/camera.cpp)
+add_library(shafts_core STATIC ${SHAFTS_CORE_SOURCES})
+target_include_directories(shafts_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/glsl)
+target_link_libraries(shafts_core PUBLIC shafts_graph glm::glm OpenEXR::OpenEXR PNG::PNG
+                      TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+target_compile_options(shafts_core PRIVATE ${SHAFTS_WARNINGS})
+target_compile_definitions(shafts_core PUBLIC SHAFTS_VERSION="${PROJECT_VERSION}")
+
+# The Vulkan engine and the paper's passes (one file per paper step).
+shafts_existing(SHAFTS_ENGINE_SOURCES engine/vk_check.cpp engine/device.cpp engine/resources.cpp
+                engine/pipelines.cpp engine/gpu_timer.cpp engine/record.cpp engine/frame.cpp
+                engine/renderer.cpp)
+file(GLOB SHAFTS_PASS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/passes/*.cpp)
+list(FILTER SHAFTS_PASS_SOURCES EXCLUDE REGEX "_test\\.cpp$")
+add_library(shafts_engine STATIC ${SHAFTS_ENGINE_SOURCES} ${SHAFTS_PASS_SOURCES}
+                                 ${SHAFTS_SHADER_OUT}/shader_registry.cpp)
+add_dependencies(shafts_engine shafts_shaders)
+target_include_directories(shafts_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/glsl)
+target_link_libraries(shafts_engine PUBLIC shafts_core Vulkan::Vulkan)
+target_compile_options(shafts_engine PRIVATE ${SHAFTS_WARNINGS})
+
+shafts_existing(SHAFTS_APP_SOURCES engine/main.cpp engine/cli.cpp engine/bench.cpp
+                bench/bench.cpp)
+add_executable(shafts ${SHAFTS_APP_SOURCES})
+target_link_libraries(shafts PRIVATE shafts_engine)
+target_compile_options(shafts PRIVATE ${SHAFTS_WARNINGS})
+
+# ---------------------------------------------------------------------------
+# Tests. Unit tests live beside the code they test (foo_test.cpp next to foo.cpp);
+# GPU and command-line tests live in tests/. Every GPU test runs with the
+# validation layer and synchronization validation on (SHAFTS_VALIDATE=1) and any
+# message fails it.
+enable_testing()
+include(GoogleTest)
+
+# CPU tests: engine/*_test.cpp whose code under test needs no device.
+file(GLOB SHAFTS_CPU_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/*_test.cpp)
+list(FILTER SHAFTS_CPU_TESTS EXCLUDE REGEX "_gpu_test\\.cpp$")
+add_executable(shafts_cpu_tests ${SHAFTS_CPU_TESTS})
+target_link_libraries(shafts_cpu_tests PRIVATE shafts_core GTest::gtest_main)
+target_compile_options(shafts_cpu_tests PRIVATE ${SHAFTS_WARNINGS})
+target_compile_definitions(shafts_cpu_tests PRIVATE SHAFTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(shafts_cpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cpu)
+
+# GPU and command-line tests: tests/*_test.cpp, engine/*_gpu_test.cpp, passes/*_test.cpp.
+file(GLOB SHAFTS_GPU_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*_test.cpp
+     ${CMAKE_SOURCE_DIR}/engine/*_gpu_test.cpp ${CMAKE_SOURCE_DIR}/passes/*_test.cpp)
+if(SHAFTS_GPU_TESTS)
+  add_executable(shafts_gpu_tests ${SHAFTS_GPU_TESTS})
+  target_link_libraries(shafts_gpu_tests PRIVATE shafts_engine GTest::gtest_main)
+  target_compile_options(shafts_gpu_tests PRIVATE ${SHAFTS_WARNINGS})
+  target_compile_definitions(shafts_gpu_tests PRIVATE SHAFTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             SHAFTS_BINARY="$<TARGET_FILE:shafts>")
+  add_dependencies(shafts_gpu_tests shafts)
+  gtest_discover_tests(shafts_gpu_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS gpu ENVIRONMENT "SHAFTS_VALIDATE=1")
+endif()
+
+# The sample-scene generator (scenes/generate.cpp): writes scenes/*.gltf and their data.
+if(EXISTS ${CMAKE_SOURCE_DIR}/scenes/generate.cpp)
+  add_executable(shafts_scenegen scenes/generate.cpp)
+  target_link_libraries(shafts_scenegen PRIVATE shafts_core)
+  target_compile_options(shafts_scenegen PRIVATE ${SHAFTS_WARNINGS})
+endif()

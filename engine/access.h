@@ -1,0 +1,55 @@
+// The render graph's access vocabulary: every way a pass may touch an image,
+// and the one table that lowers each access to {stage mask, access mask,
+// layout}. Stage and access are never derived from a layout.
+#pragma once
+#include <vulkan/vulkan_core.h>
+
+#include <cstdint>
+#include <string_view>
+
+namespace shafts {
+
+enum class Access : uint8_t {
+  None,                  // not used (state of an image before its first use)
+  SampledFragment,       // combined image sampler read in a fragment shader
+  SampledVertex,         // combined image sampler read in a vertex shader
+  SampledCompute,        // combined image sampler read in a compute shader
+  DepthSampledFragment,  // depth image sampled (e.g. shadow-map compare) in a fragment shader
+  DepthSampledCompute,   // depth image sampled in a compute shader
+  StorageReadCompute,    // imageLoad in a compute shader
+  StorageWriteCompute,   // imageStore of every texel in a compute shader (discards old contents)
+  StorageReadWriteCompute,  // imageLoad + imageStore in a compute shader (keeps old contents)
+  ColorAttachmentWrite,  // colour attachment, load op CLEAR or DONT_CARE (discards old contents)
+  ColorAttachmentBlend,  // colour attachment, load op LOAD, blending reads what is there
+  DepthAttachmentWrite,  // depth attachment with depth writes, load op CLEAR
+  DepthAttachmentRead,   // depth attachment, depth test only, load op LOAD
+  TransferSrc,           // copy source (readback, blit)
+  TransferDst,           // copy destination (upload, full overwrite)
+  Count
+};
+
+struct AccessInfo {
+  std::string_view name;
+  VkPipelineStageFlags2 stages;
+  VkAccessFlags2 access;
+  VkImageLayout layout;
+  bool reads;        // needs what was there before (so no discard, and a RAW dependency)
+  bool writes;       // changes the contents
+  bool attachment;   // used as a framebuffer attachment of a graphics pass
+  bool depth;        // applies to depth-format images
+  VkFormatFeatureFlags2 format_feature;  // what the image format must support
+  VkImageUsageFlags usage;               // the image usage it requires
+};
+
+// The table. Indexed by Access; constexpr so tests can reason about it.
+const AccessInfo& access_info(Access a);
+std::string_view access_name(Access a);
+
+// Readable names of Vulkan flags for dumps (stable text: used in golden files).
+std::string stage_names(VkPipelineStageFlags2 stages);
+std::string access_mask_names(VkAccessFlags2 access);
+std::string_view layout_name(VkImageLayout layout);
+std::string_view format_name(VkFormat format);
+bool is_depth_format(VkFormat format);
+
+}  // namespace shafts

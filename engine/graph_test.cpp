@@ -1,0 +1,3 @@
+#include "engine/graph.h"
+#include <gtest/gtest.h>
+TEST(Graph, Placeholder) {}

@@ -1,0 +1,46 @@
+// Types and constants shared by C++ and GLSL. Included by both: in C++ through
+// engine code (namespace shafts::gpu), in GLSL with GL_GOOGLE_include_directive.
+// Only vec4/mat4-sized members, so std140 and C++ layouts agree without padding
+// rules. Units: metres, radians, +Y up, ground at y = 0, planet centre at
+// (0, -ground_radius, 0).
+#ifdef __cplusplus
+#pragma once
+#include <glm/glm.hpp>
+#include <cstdint>
+namespace shafts::gpu {
+using vec2 = glm::vec2;
+using vec4 = glm::vec4;
+using ivec4 = glm::ivec4;
+using uvec4 = glm::uvec4;
+using mat4 = glm::mat4;
+using uint = uint32_t;
+#endif
+
+// Scattering medium (paper §4, eq. 1-6; coefficients are per metre at sea level).
+struct Atmosphere {
+  vec4 radii;     // x ground radius R, y top radius, z Rayleigh scale height, w Mie scale height
+  vec4 rayleigh;  // rgb Rayleigh scattering k_r (= extinction; no absorption), a unused
+  vec4 mie;       // x Mie scattering k_m, y Mie extinction (Mie absorbs), z g, w unused
+  vec4 sun;       // rgb sun irradiance I_s, a sun angular radius (rad)
+};
+
+// Everything a pass may want to know about the frame, bound as a uniform buffer
+// at set 0, binding 0 of every pass.
+struct FrameUniforms {
+  Atmosphere atmo;
+  // World positions are kept relative to the camera (planet-scale coordinates
+  // lose float precision otherwise): clip = view_proj * (world - camera.xyz).
+  mat4 view_proj;
+  mat4 inv_view_proj;
+  vec4 camera;     // xyz world position (m), w altitude above the ground sphere (m)
+  vec4 sun_dir;    // xyz unit vector toward the sun, w sun altitude (rad)
+  vec4 output_;    // x width, y height, z projection (0 perspective, 1 fisheye), w exposure
+  vec4 params;     // free slots for passes (documented where used)
+};
+
+#define SHAFTS_PROJECTION_PERSPECTIVE 0
+#define SHAFTS_PROJECTION_FISHEYE 1
+
+#ifdef __cplusplus
+}  // namespace shafts::gpu
+#endif

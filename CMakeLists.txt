@@ -21,6 +21,8 @@ find_package(GTest REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
 set(SHAFTS_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
+# __FILE__ in error messages is project-relative: no machine's paths in output.
+add_compile_options(-fmacro-prefix-map=${CMAKE_SOURCE_DIR}/=)
 if(SHAFTS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

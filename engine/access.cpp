@@ -40,10 +40,10 @@ constexpr std::array<AccessInfo, size_t(Access::Count)> kTable = {{
     {"DepthSampledCompute", kCompute, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
      VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL, true, false, false, true, kSampled,
      VK_IMAGE_USAGE_SAMPLED_BIT},
-    {"StorageReadCompute", kCompute, VK_ACCESS_2_SHADER_STORAGE_READ_BIT,
-     VK_IMAGE_LAYOUT_GENERAL, true, false, false, false, kStorage, VK_IMAGE_USAGE_STORAGE_BIT},
-    {"StorageWriteCompute", kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
-     VK_IMAGE_LAYOUT_GENERAL, false, true, false, false, kStorage, VK_IMAGE_USAGE_STORAGE_BIT},
+    {"StorageReadCompute", kCompute, VK_ACCESS_2_SHADER_STORAGE_READ_BIT, VK_IMAGE_LAYOUT_GENERAL,
+     true, false, false, false, kStorage, VK_IMAGE_USAGE_STORAGE_BIT},
+    {"StorageWriteCompute", kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_IMAGE_LAYOUT_GENERAL,
+     false, true, false, false, kStorage, VK_IMAGE_USAGE_STORAGE_BIT},
     {"StorageReadWriteCompute", kCompute,
      VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
      VK_IMAGE_LAYOUT_GENERAL, true, true, false, false, kStorage, VK_IMAGE_USAGE_STORAGE_BIT},
@@ -57,18 +57,16 @@ constexpr std::array<AccessInfo, size_t(Access::Count)> kTable = {{
     {"DepthAttachmentWrite", kDepthTests,
      VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
      VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, false, true, true, true,
-     VK_FORMAT_FEATURE_2_DEPTH_STENCIL_ATTACHMENT_BIT,
-     VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT},
+     VK_FORMAT_FEATURE_2_DEPTH_STENCIL_ATTACHMENT_BIT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT},
     {"DepthAttachmentRead", kDepthTests, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT,
      VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL, true, false, true, true,
-     VK_FORMAT_FEATURE_2_DEPTH_STENCIL_ATTACHMENT_BIT,
-     VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT},
-    {"TransferSrc", kTransfer, VK_ACCESS_2_TRANSFER_READ_BIT,
-     VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, true, false, false, false,
-     VK_FORMAT_FEATURE_2_TRANSFER_SRC_BIT, VK_IMAGE_USAGE_TRANSFER_SRC_BIT},
-    {"TransferDst", kTransfer, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-     VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, false, true, false, false,
-     VK_FORMAT_FEATURE_2_TRANSFER_DST_BIT, VK_IMAGE_USAGE_TRANSFER_DST_BIT},
+     VK_FORMAT_FEATURE_2_DEPTH_STENCIL_ATTACHMENT_BIT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT},
+    {"TransferSrc", kTransfer, VK_ACCESS_2_TRANSFER_READ_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+     true, false, false, false, VK_FORMAT_FEATURE_2_TRANSFER_SRC_BIT,
+     VK_IMAGE_USAGE_TRANSFER_SRC_BIT},
+    {"TransferDst", kTransfer, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+     false, true, false, false, VK_FORMAT_FEATURE_2_TRANSFER_DST_BIT,
+     VK_IMAGE_USAGE_TRANSFER_DST_BIT},
 }};
 
 template <class Flag>
@@ -129,31 +127,51 @@ std::string access_mask_names(VkAccessFlags2 access) {
 
 std::string_view layout_name(VkImageLayout layout) {
   switch (layout) {
-    case VK_IMAGE_LAYOUT_UNDEFINED: return "UNDEFINED";
-    case VK_IMAGE_LAYOUT_GENERAL: return "GENERAL";
-    case VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL: return "COLOR_ATTACHMENT_OPTIMAL";
-    case VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL: return "SHADER_READ_ONLY_OPTIMAL";
-    case VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL: return "DEPTH_ATTACHMENT_OPTIMAL";
-    case VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL: return "DEPTH_READ_ONLY_OPTIMAL";
-    case VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL: return "TRANSFER_SRC_OPTIMAL";
-    case VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL: return "TRANSFER_DST_OPTIMAL";
-    default: return "OTHER_LAYOUT";
+    case VK_IMAGE_LAYOUT_UNDEFINED:
+      return "UNDEFINED";
+    case VK_IMAGE_LAYOUT_GENERAL:
+      return "GENERAL";
+    case VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL:
+      return "COLOR_ATTACHMENT_OPTIMAL";
+    case VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL:
+      return "SHADER_READ_ONLY_OPTIMAL";
+    case VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL:
+      return "DEPTH_ATTACHMENT_OPTIMAL";
+    case VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL:
+      return "DEPTH_READ_ONLY_OPTIMAL";
+    case VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL:
+      return "TRANSFER_SRC_OPTIMAL";
+    case VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL:
+      return "TRANSFER_DST_OPTIMAL";
+    default:
+      return "OTHER_LAYOUT";
   }
 }
 
 std::string_view format_name(VkFormat format) {
   switch (format) {
-    case VK_FORMAT_R16G16B16A16_SFLOAT: return "R16G16B16A16_SFLOAT";
-    case VK_FORMAT_R32G32B32A32_SFLOAT: return "R32G32B32A32_SFLOAT";
-    case VK_FORMAT_R8G8B8A8_UNORM: return "R8G8B8A8_UNORM";
-    case VK_FORMAT_B8G8R8A8_UNORM: return "B8G8R8A8_UNORM";
-    case VK_FORMAT_R8_UNORM: return "R8_UNORM";
-    case VK_FORMAT_R16_SFLOAT: return "R16_SFLOAT";
-    case VK_FORMAT_R32_SFLOAT: return "R32_SFLOAT";
-    case VK_FORMAT_R16G16_SFLOAT: return "R16G16_SFLOAT";
-    case VK_FORMAT_D32_SFLOAT: return "D32_SFLOAT";
-    case VK_FORMAT_D16_UNORM: return "D16_UNORM";
-    default: return "OTHER_FORMAT";
+    case VK_FORMAT_R16G16B16A16_SFLOAT:
+      return "R16G16B16A16_SFLOAT";
+    case VK_FORMAT_R32G32B32A32_SFLOAT:
+      return "R32G32B32A32_SFLOAT";
+    case VK_FORMAT_R8G8B8A8_UNORM:
+      return "R8G8B8A8_UNORM";
+    case VK_FORMAT_B8G8R8A8_UNORM:
+      return "B8G8R8A8_UNORM";
+    case VK_FORMAT_R8_UNORM:
+      return "R8_UNORM";
+    case VK_FORMAT_R16_SFLOAT:
+      return "R16_SFLOAT";
+    case VK_FORMAT_R32_SFLOAT:
+      return "R32_SFLOAT";
+    case VK_FORMAT_R16G16_SFLOAT:
+      return "R16G16_SFLOAT";
+    case VK_FORMAT_D32_SFLOAT:
+      return "D32_SFLOAT";
+    case VK_FORMAT_D16_UNORM:
+      return "D16_UNORM";
+    default:
+      return "OTHER_FORMAT";
   }
 }
 

@@ -11,21 +11,21 @@
 namespace shafts {
 
 enum class Access : uint8_t {
-  None,                  // not used (state of an image before its first use)
-  SampledFragment,       // combined image sampler read in a fragment shader
-  SampledVertex,         // combined image sampler read in a vertex shader
-  SampledCompute,        // combined image sampler read in a compute shader
-  DepthSampledFragment,  // depth image sampled (e.g. shadow-map compare) in a fragment shader
-  DepthSampledCompute,   // depth image sampled in a compute shader
-  StorageReadCompute,    // imageLoad in a compute shader
-  StorageWriteCompute,   // imageStore of every texel in a compute shader (discards old contents)
+  None,                     // not used (state of an image before its first use)
+  SampledFragment,          // combined image sampler read in a fragment shader
+  SampledVertex,            // combined image sampler read in a vertex shader
+  SampledCompute,           // combined image sampler read in a compute shader
+  DepthSampledFragment,     // depth image sampled (e.g. shadow-map compare) in a fragment shader
+  DepthSampledCompute,      // depth image sampled in a compute shader
+  StorageReadCompute,       // imageLoad in a compute shader
+  StorageWriteCompute,      // imageStore of every texel in a compute shader (discards old contents)
   StorageReadWriteCompute,  // imageLoad + imageStore in a compute shader (keeps old contents)
-  ColorAttachmentWrite,  // colour attachment, load op CLEAR or DONT_CARE (discards old contents)
-  ColorAttachmentBlend,  // colour attachment, load op LOAD, blending reads what is there
-  DepthAttachmentWrite,  // depth attachment with depth writes, load op CLEAR
-  DepthAttachmentRead,   // depth attachment, depth test only, load op LOAD
-  TransferSrc,           // copy source (readback, blit)
-  TransferDst,           // copy destination (upload, full overwrite)
+  ColorAttachmentWrite,     // colour attachment, load op CLEAR or DONT_CARE (discards old contents)
+  ColorAttachmentBlend,     // colour attachment, load op LOAD, blending reads what is there
+  DepthAttachmentWrite,     // depth attachment with depth writes, load op CLEAR
+  DepthAttachmentRead,      // depth attachment, depth test only, load op LOAD
+  TransferSrc,              // copy source (readback, blit)
+  TransferDst,              // copy destination (upload, full overwrite)
   Count
 };
 
@@ -34,10 +34,10 @@ struct AccessInfo {
   VkPipelineStageFlags2 stages;
   VkAccessFlags2 access;
   VkImageLayout layout;
-  bool reads;        // needs what was there before (so no discard, and a RAW dependency)
-  bool writes;       // changes the contents
-  bool attachment;   // used as a framebuffer attachment of a graphics pass
-  bool depth;        // applies to depth-format images
+  bool reads;       // needs what was there before (so no discard, and a RAW dependency)
+  bool writes;      // changes the contents
+  bool attachment;  // used as a framebuffer attachment of a graphics pass
+  bool depth;       // applies to depth-format images
   VkFormatFeatureFlags2 format_feature;  // what the image format must support
   VkImageUsageFlags usage;               // the image usage it requires
 };

@@ -67,7 +67,8 @@ ImageHandle Graph::read(uint32_t p, ImageHandle h, Access access, uint32_t base_
                         uint32_t layer_count) {
   Pass& pass = passes_.at(p);
   if (h.id >= images_.size()) {
-    declare_errors_.push_back({"validate", "pass '" + pass.name + "' reads an invalid image handle"});
+    declare_errors_.push_back(
+        {"validate", "pass '" + pass.name + "' reads an invalid image handle"});
     return h;
   }
   const ImageNode& img = images_[h.id];
@@ -92,7 +93,8 @@ ImageHandle Graph::write(uint32_t p, ImageHandle h, Access access, ClearValue cl
                          bool clear_on_load) {
   Pass& pass = passes_.at(p);
   if (h.id >= images_.size()) {
-    declare_errors_.push_back({"validate", "pass '" + pass.name + "' writes an invalid image handle"});
+    declare_errors_.push_back(
+        {"validate", "pass '" + pass.name + "' writes an invalid image handle"});
     return h;
   }
   ImageNode& img = images_[h.id];
@@ -101,7 +103,8 @@ ImageHandle Graph::write(uint32_t p, ImageHandle h, Access access, ClearValue cl
                                                std::string(access_name(access)) + " of " +
                                                handle_text(img, h) + " as a write; use read()"});
   if (h.version != img.latest_version)
-    declare_errors_.push_back({"validate", "pass '" + pass.name + "' writes " + handle_text(img, h) +
+    declare_errors_.push_back({"validate", "pass '" + pass.name + "' writes " +
+                                               handle_text(img, h) +
                                                " through a stale handle (latest is v" +
                                                std::to_string(img.latest_version) + ")"});
   ImageUse u;
@@ -132,8 +135,8 @@ struct Version {
 // Who produced each image version, and who read it: the data flow that
 // culling and ordering work on.
 struct Flow {
-  std::map<Version, uint32_t> producer;                 // version -> writing pass
-  std::map<Version, std::vector<uint32_t>> readers;     // version -> passes that read it
+  std::map<Version, uint32_t> producer;              // version -> writing pass
+  std::map<Version, std::vector<uint32_t>> readers;  // version -> passes that read it
 };
 
 Flow build_flow(const Graph& g) {
@@ -175,15 +178,16 @@ void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatur
       if (u.image.id >= g.images().size()) continue;  // reported at declaration
       const ImageNode& img = g.images()[u.image.id];
       const AccessInfo& info = access_info(u.access);
-      const std::string where = "pass '" + pass.name + "' uses '" + img.desc.name + "' as " +
-                                std::string(info.name);
+      const std::string where =
+          "pass '" + pass.name + "' uses '" + img.desc.name + "' as " + std::string(info.name);
       if (!seen.insert(u.image.id).second)
         err("pass '" + pass.name + "' uses '" + img.desc.name +
             "' twice; declare one access that covers both (e.g. StorageReadWriteCompute)");
       if (u.access == Access::None || u.access == Access::Count) err(where + ": not an access");
       bool compute_access = (info.stages & VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT) != 0;
-      bool graphics_access = info.attachment || (info.stages & (VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT |
-                                                               VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT));
+      bool graphics_access =
+          info.attachment || (info.stages & (VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT |
+                                             VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT));
       bool transfer_access = (info.stages & VK_PIPELINE_STAGE_2_TRANSFER_BIT) != 0;
       if (pass.type == PassType::Compute && !compute_access)
         err(where + ", which a compute pass cannot do");
@@ -203,8 +207,7 @@ void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatur
       if (!info.reads || info.writes) {
         // fine: writes may target anything declared
       }
-      if (info.reads && u.image.version == 0 &&
-          !(img.imported && img.import_state.contents_valid))
+      if (info.reads && u.image.version == 0 && !(img.imported && img.import_state.contents_valid))
         err("pass '" + pass.name + "' reads '" + img.desc.name +
             "', which no pass wrote and which was not imported with contents");
       if (info.attachment) {
@@ -214,8 +217,8 @@ void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatur
                  a.scale_x == b.scale_x && a.scale_y == b.scale_y;
         };
         if (attachment_extent && !same(attachment_extent->first, ext.first))
-          err("pass '" + pass.name + "' has attachments of different extents ('" +
-              img.desc.name + "')");
+          err("pass '" + pass.name + "' has attachments of different extents ('" + img.desc.name +
+              "')");
         attachment_extent = ext;
       }
     }
@@ -263,8 +266,9 @@ std::vector<bool> cull(const Graph& g, const Flow& flow, std::vector<CulledPass>
       if (!outs.empty()) outs += ", ";
       outs += "'" + g.images()[o.id].desc.name + "' v" + std::to_string(o.version);
     }
-    culled.push_back({p, outs.empty() ? "it writes nothing and has no side effect"
-                                      : "nothing kept reads or exports what it writes (" + outs + ")"});
+    culled.push_back({p, outs.empty()
+                             ? "it writes nothing and has no side effect"
+                             : "nothing kept reads or exports what it writes (" + outs + ")"});
   }
   return kept;
 }
@@ -328,13 +332,13 @@ VkAccessFlags2 write_bits(VkAccessFlags2 a) {
 // What the barrier planner knows about an image between passes.
 struct ImageState {
   VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;
-  bool has_write = false;             // a write whose hazards later uses must respect
+  bool has_write = false;  // a write whose hazards later uses must respect
   VkPipelineStageFlags2 write_stages = 0;
   VkAccessFlags2 write_access = 0;
   VkPipelineStageFlags2 visible_stages = 0;  // stages the write was made visible to
   VkAccessFlags2 visible_access = 0;
-  VkPipelineStageFlags2 read_stages = 0;     // reads since the write (a later write must wait)
-  bool write_available = false;  // an earlier barrier already flushed the write's memory
+  VkPipelineStageFlags2 read_stages = 0;  // reads since the write (a later write must wait)
+  bool write_available = false;           // an earlier barrier already flushed the write's memory
 };
 
 ImageState initial_state(const ImageNode& img) {
@@ -400,8 +404,8 @@ std::optional<Barrier> plan_use(uint32_t image, ImageState& s, Access access, bo
       s.visible_access = info.access;
       s.read_stages = 0;
       s.write_available = s.has_write;
-    } else if (s.has_write && ((info.stages & ~s.visible_stages) ||
-                               (info.access & ~s.visible_access))) {
+    } else if (s.has_write &&
+               ((info.stages & ~s.visible_stages) || (info.access & ~s.visible_access))) {
       b = make(s.write_available ? s.visible_stages : s.write_stages, src_access());
       s.visible_stages |= info.stages;
       s.visible_access |= info.access;
@@ -439,9 +443,10 @@ CompileResult Graph::compile(uint32_t out_w, uint32_t out_h,
     PlannedPass planned{p, {}};
     for (const ImageUse& u : passes_[p].uses) {
       const ImageNode& img = images_[u.image.id];
-      bool whole = u.base_layer == 0 && (u.layer_count == UINT32_MAX || u.layer_count >= img.desc.layers);
-      if (auto b = plan_use(u.image.id, state[u.image.id], u.access, whole, u.base_layer,
-                            u.layer_count))
+      bool whole =
+          u.base_layer == 0 && (u.layer_count == UINT32_MAX || u.layer_count >= img.desc.layers);
+      if (auto b =
+              plan_use(u.image.id, state[u.image.id], u.access, whole, u.base_layer, u.layer_count))
         planned.barriers.push_back(*b);
       touched[u.image.id] = true;
       first_use[u.image.id] = std::min(first_use[u.image.id], pos);

@@ -8,13 +8,13 @@
 // image's handle, and using an older version after a newer one exists is a
 // stale-handle error, so the data flow is explicit and ordering follows from it.
 #pragma once
-#include "engine/access.h"
-
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "engine/access.h"
 
 namespace shafts {
 
@@ -44,8 +44,8 @@ struct ImageDesc {
   std::string name;
   VkFormat format = VK_FORMAT_R16G16B16A16_SFLOAT;
   ImageExtent extent = ImageExtent::relative();
-  uint32_t layers = 1;                     // array layers (a layered 2D image when > 1)
-  VkImageType type = VK_IMAGE_TYPE_2D;     // VK_IMAGE_TYPE_3D: extent.depth is the depth
+  uint32_t layers = 1;                  // array layers (a layered 2D image when > 1)
+  VkImageType type = VK_IMAGE_TYPE_2D;  // VK_IMAGE_TYPE_3D: extent.depth is the depth
 };
 
 // The state an imported image is in when the frame starts, and whether its
@@ -63,9 +63,9 @@ struct ClearValue {
 };
 
 struct ImageUse {
-  ImageHandle image;   // the version used (for a write: the version written over)
+  ImageHandle image;  // the version used (for a write: the version written over)
   Access access = Access::None;
-  ClearValue clear;    // for ColorAttachmentWrite / DepthAttachmentWrite (CLEAR)
+  ClearValue clear;           // for ColorAttachmentWrite / DepthAttachmentWrite (CLEAR)
   bool clear_on_load = true;  // ColorAttachmentWrite: CLEAR (true) or DONT_CARE
   uint32_t base_layer = 0, layer_count = UINT32_MAX;  // subresource range (UINT32_MAX: all)
 };
@@ -73,10 +73,10 @@ struct ImageUse {
 struct Pass {
   std::string name;
   PassType type = PassType::Compute;
-  std::vector<ImageUse> uses;            // reads and writes, in declaration order
-  std::vector<ImageHandle> outputs;      // versions this pass produced (parallel to its writes)
+  std::vector<ImageUse> uses;        // reads and writes, in declaration order
+  std::vector<ImageHandle> outputs;  // versions this pass produced (parallel to its writes)
   std::function<void(PassContext&)> record;
-  bool side_effect = false;              // never culled (e.g. writes a host buffer)
+  bool side_effect = false;  // never culled (e.g. writes a host buffer)
 };
 
 struct ImageNode {
@@ -84,7 +84,7 @@ struct ImageNode {
   bool imported = false;
   ImportState import_state;
   uint32_t latest_version = 0;
-  std::optional<Access> export_access;   // exported: must be in this state at the end
+  std::optional<Access> export_access;  // exported: must be in this state at the end
 };
 
 // What a device can do with a format; the CPU tests pass a fake.
@@ -100,12 +100,12 @@ struct Barrier {
 };
 
 struct PlannedPass {
-  uint32_t pass = 0;                // index into Graph::passes()
-  std::vector<Barrier> barriers;    // recorded before the pass
+  uint32_t pass = 0;              // index into Graph::passes()
+  std::vector<Barrier> barriers;  // recorded before the pass
 };
 
 struct PhysicalImage {
-  uint32_t image = 0;               // image id
+  uint32_t image = 0;  // image id
   uint32_t width = 1, height = 1, depth = 1, layers = 1;
   VkImageUsageFlags usage = 0;
   uint32_t first_use = 0, last_use = 0;  // positions in CompiledGraph::order
@@ -118,11 +118,11 @@ struct CulledPass {
 
 struct CompiledGraph {
   uint32_t output_width = 0, output_height = 0;
-  std::vector<PlannedPass> order;        // kept passes in execution order
-  std::vector<Barrier> final_barriers;   // to the export states, after the last pass
+  std::vector<PlannedPass> order;       // kept passes in execution order
+  std::vector<Barrier> final_barriers;  // to the export states, after the last pass
   std::vector<CulledPass> culled;
-  std::vector<uint32_t> culled_images;   // image ids no kept pass touches
-  std::vector<PhysicalImage> images;     // one per kept image
+  std::vector<uint32_t> culled_images;  // image ids no kept pass touches
+  std::vector<PhysicalImage> images;    // one per kept image
   const PhysicalImage* physical(uint32_t image_id) const;
 };
 

@@ -11,9 +11,12 @@ namespace {
 
 const char* pass_type_name(PassType t) {
   switch (t) {
-    case PassType::Compute: return "compute";
-    case PassType::Graphics: return "graphics";
-    case PassType::Transfer: return "transfer";
+    case PassType::Compute:
+      return "compute";
+    case PassType::Graphics:
+      return "graphics";
+    case PassType::Transfer:
+      return "transfer";
   }
   return "?";
 }
@@ -109,8 +112,9 @@ std::string dump_dot(const Graph& g, const CompiledGraph& c) {
   for (uint32_t p = 0; p < g.passes().size(); ++p) {
     const Pass& pass = g.passes()[p];
     bool is_culled = culled.count(p) != 0;
-    o << "  p" << p << " [shape=box, style=" << (is_culled ? "\"dashed\", color=gray, fontcolor=gray"
-                                                           : "\"filled\", fillcolor=\"#ffd9a0\"")
+    o << "  p" << p << " [shape=box, style="
+      << (is_culled ? "\"dashed\", color=gray, fontcolor=gray"
+                    : "\"filled\", fillcolor=\"#ffd9a0\"")
       << ", label=" << quote(pass.name + "\\n" + pass_type_name(pass.type)) << "];\n";
   }
   std::set<std::pair<uint32_t, uint32_t>> versions;

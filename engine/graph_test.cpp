@@ -73,7 +73,8 @@ const Barrier* barrier_on(const Graph& g, const CompiledGraph& c, const std::str
 TEST(GraphCull, PassWhoseOutputNobodyNeedsIsCulledWithReason) {
   SkyFrame f;
   CompiledGraph c = compile_ok(f.g);
-  EXPECT_EQ(pass_names(f.g, c), (std::vector<std::string>{"gsun", "sky_integrate", "sky", "output"}));
+  EXPECT_EQ(pass_names(f.g, c),
+            (std::vector<std::string>{"gsun", "sky_integrate", "sky", "output"}));
   ASSERT_EQ(c.culled.size(), 1u);
   EXPECT_EQ(f.g.passes()[c.culled[0].pass].name, "debug");
   EXPECT_NE(c.culled[0].reason.find("'debug_view' v1"), std::string::npos) << c.culled[0].reason;
@@ -319,7 +320,9 @@ TEST(GraphValidate, StaleHandleOnReadWriteAndExport) {
   g.read(d, v1, Access::SampledCompute);
   g.export_image(v1, Access::TransferSrc);
   std::string e = errors_of(g);
-  EXPECT_NE(e.find("pass 'c' writes 'x' v1 through a stale handle (latest is v2)"), std::string::npos) << e;
+  EXPECT_NE(e.find("pass 'c' writes 'x' v1 through a stale handle (latest is v2)"),
+            std::string::npos)
+      << e;
   EXPECT_NE(e.find("pass 'd' reads 'x' v1 through a stale handle"), std::string::npos) << e;
   EXPECT_NE(e.find("export of 'x' uses stale handle v1"), std::string::npos) << e;
 }
@@ -349,9 +352,12 @@ TEST(GraphValidate, AccessThatDoesNotFitThePassOrTheFormat) {
   g.export_image(d, Access::TransferSrc);
   std::string e = errors_of(g);
   EXPECT_NE(e.find("pass 'p' uses 'x' as ColorAttachmentWrite, which a compute pass cannot do"),
-            std::string::npos) << e;
-  EXPECT_NE(e.find("pass 'q' uses 'depth' as ColorAttachmentWrite but its format D32_SFLOAT is a depth format"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("pass 'q' uses 'depth' as ColorAttachmentWrite but its format D32_SFLOAT is a "
+                   "depth format"),
+            std::string::npos)
+      << e;
 }
 
 TEST(GraphValidate, SameImageTwiceInAPassAndReadDeclaredAsWrite) {

@@ -15,14 +15,14 @@ VkAccessFlags2 write_bits(VkAccessFlags2 a) {
 // What has happened to an image, as far as synchronization goes.
 struct Tracked {
   VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;
-  bool contents = false;                  // holds data someone may read
-  bool pending_write = false;             // a write later accesses must be ordered after
+  bool contents = false;       // holds data someone may read
+  bool pending_write = false;  // a write later accesses must be ordered after
   VkPipelineStageFlags2 write_stages = 0;
   VkAccessFlags2 write_access = 0;
   VkPipelineStageFlags2 visible_stages = 0;  // the write is available and visible here
   VkAccessFlags2 visible_access = 0;
-  VkPipelineStageFlags2 read_stages = 0;     // reads since the write
-  VkPipelineStageFlags2 war_safe_stages = 0; // stages ordered after those reads
+  VkPipelineStageFlags2 read_stages = 0;      // reads since the write
+  VkPipelineStageFlags2 war_safe_stages = 0;  // stages ordered after those reads
 };
 
 struct Replay {
@@ -75,7 +75,8 @@ struct Replay {
       s.visible_stages |= b.dst_stages;
       s.visible_access |= b.dst_access;
     }
-    if (s.read_stages && (covers(b.src_stages, s.read_stages) || (b.src_stages & s.war_safe_stages)))
+    if (s.read_stages &&
+        (covers(b.src_stages, s.read_stages) || (b.src_stages & s.war_safe_stages)))
       s.war_safe_stages |= b.dst_stages;
   }
 
@@ -84,13 +85,15 @@ struct Replay {
     const AccessInfo& info = access_info(access);
     if (s.layout != info.layout)
       problems.push_back(where + " uses " + name(image) + " as " + std::string(info.name) +
-                         " in layout " + std::string(layout_name(info.layout)) +
-                         " but it is in " + std::string(layout_name(s.layout)));
+                         " in layout " + std::string(layout_name(info.layout)) + " but it is in " +
+                         std::string(layout_name(s.layout)));
     if (info.reads && !s.contents)
       problems.push_back(where + " reads " + name(image) + " whose contents are undefined");
     if (s.pending_write && (info.reads || info.writes)) {
       bool ok = covers(s.visible_stages, info.stages) &&
-                (info.writes && !info.reads ? true : covers(s.visible_access, info.access & ~write_bits(info.access)));
+                (info.writes && !info.reads
+                     ? true
+                     : covers(s.visible_access, info.access & ~write_bits(info.access)));
       if (!ok)
         problems.push_back(where + " " + (info.reads ? "reads" : "writes") + " " + name(image) +
                            " as " + std::string(info.name) + " after a write in " +

@@ -1,7 +1,5 @@
 #include "engine/device.h"
 
-#include "engine/vk_check.h"
-
 #include <algorithm>
 #include <atomic>
 #include <cctype>
@@ -11,12 +9,15 @@
 #include <initializer_list>
 #include <stdexcept>
 
+#include "engine/vk_check.h"
+
 namespace shafts {
 namespace {
 
 constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
 
 std::atomic<int> g_validation_messages{0};
+std::atomic<bool> g_validation_expected{false};
 
 VKAPI_ATTR VkBool32 VKAPI_CALL debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                               VkDebugUtilsMessageTypeFlagsEXT,
@@ -25,7 +26,7 @@ VKAPI_ATTR VkBool32 VKAPI_CALL debug_callback(VkDebugUtilsMessageSeverityFlagBit
   // The messenger is created for warnings and errors only; info and verbose
   // are the loader's and layer's chatter, neither shown nor counted.
   if (severity < VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) return VK_FALSE;
-  std::fprintf(stderr, "validation: %s: %s\n",
+  std::fprintf(stderr, "validation%s: %s: %s\n", g_validation_expected ? " (expected)" : "",
                data->pMessageIdName ? data->pMessageIdName : "(no id)",
                data->pMessage ? data->pMessage : "");
   g_validation_messages.fetch_add(1, std::memory_order_relaxed);
@@ -33,7 +34,8 @@ VKAPI_ATTR VkBool32 VKAPI_CALL debug_callback(VkDebugUtilsMessageSeverityFlagBit
 }
 
 VkDebugUtilsMessengerCreateInfoEXT messenger_info() {
-  VkDebugUtilsMessengerCreateInfoEXT info = {VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+  VkDebugUtilsMessengerCreateInfoEXT info = {
+      VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
   info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
                          VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
   info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
@@ -60,22 +62,32 @@ std::string version_string(uint32_t v) {
 
 const char* type_name(VkPhysicalDeviceType type) {
   switch (type) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete";
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated";
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual";
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "cpu";
-    default: return "other";
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return "discrete";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return "integrated";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return "virtual";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return "cpu";
+    default:
+      return "other";
   }
 }
 
 // Higher is preferred when no selector is given.
 int type_rank(VkPhysicalDeviceType type) {
   switch (type) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
-    default: return 0;
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return 3;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return 1;
+    default:
+      return 0;
   }
 }
 
@@ -262,7 +274,8 @@ VkInstance create_instance(bool validate, const std::vector<const char*>& extra_
 
   // Synchronization validation is off by default in the layer; the whole
   // point of validating here is to catch missing render graph barriers.
-  VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+  VkValidationFeatureEnableEXT enables[] = {
+      VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
   VkValidationFeaturesEXT features = {VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
   features.enabledValidationFeatureCount = 1;
   features.pEnabledValidationFeatures = enables;
@@ -281,6 +294,8 @@ VkInstance create_instance(bool validate, const std::vector<const char*>& extra_
 }  // namespace
 
 int validation_message_count() { return g_validation_messages.load(std::memory_order_relaxed); }
+
+void set_validation_messages_expected(bool expected) { g_validation_expected = expected; }
 
 std::vector<std::string> list_devices() {
   bool debug_utils = false;
@@ -314,8 +329,9 @@ VkPhysicalDevice pick_physical(VkInstance instance, const DeviceOptions& options
                (reasons.back().empty() ? "" : " - unsupported: " + reasons.back());
   }
   if (devices.empty())
-    throw std::runtime_error("create_device: no Vulkan device found (is a driver installed? "
-                             "Debian: mesa-vulkan-drivers provides llvmpipe)");
+    throw std::runtime_error(
+        "create_device: no Vulkan device found (is a driver installed? "
+        "Debian: mesa-vulkan-drivers provides llvmpipe)");
 
   const std::string& sel = options.selector;
   auto fail = [&](const std::string& why) -> VkPhysicalDevice {
@@ -337,7 +353,8 @@ VkPhysicalDevice pick_physical(VkInstance instance, const DeviceOptions& options
   if (std::all_of(sel.begin(), sel.end(), [](char c) { return std::isdigit((unsigned char)c); })) {
     size_t index = std::stoul(sel);
     if (index >= devices.size()) return fail("device index " + sel + " out of range");
-    if (!reasons[index].empty()) return fail("device " + sel + " is unsupported: " + reasons[index]);
+    if (!reasons[index].empty())
+      return fail("device " + sel + " is unsupported: " + reasons[index]);
     return devices[index];
   }
   std::string rejected;
@@ -507,9 +524,9 @@ void set_debug_name(const Device& d, VkObjectType type, uint64_t handle, const c
   VK_CHECK(d.vkSetDebugUtilsObjectNameEXT(d.device, &info));
 }
 
-#define SHAFTS_NAME_OVERLOAD(Type, ObjectType)                                   \
-  void set_debug_name(const Device& d, Type object, const char* name) {          \
-    set_debug_name(d, ObjectType, reinterpret_cast<uint64_t>(object), name);     \
+#define SHAFTS_NAME_OVERLOAD(Type, ObjectType)                               \
+  void set_debug_name(const Device& d, Type object, const char* name) {      \
+    set_debug_name(d, ObjectType, reinterpret_cast<uint64_t>(object), name); \
   }
 SHAFTS_NAME_OVERLOAD(VkImage, VK_OBJECT_TYPE_IMAGE)
 SHAFTS_NAME_OVERLOAD(VkImageView, VK_OBJECT_TYPE_IMAGE_VIEW)

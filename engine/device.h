@@ -15,12 +15,12 @@
 namespace shafts {
 
 struct DeviceOptions {
-  bool validate = false;     // also on when the environment has SHAFTS_VALIDATE=1
-  std::string selector;      // "": prefer a real GPU (discrete > integrated > virtual > CPU);
-                             // else an index into list_devices() or a case-insensitive
-                             // substring of the device name
-  bool swapchain = false;    // enable VK_KHR_swapchain (the caller checks present support
-                             // of `queue_family` on its surface)
+  bool validate = false;   // also on when the environment has SHAFTS_VALIDATE=1
+  std::string selector;    // "": prefer a real GPU (discrete > integrated > virtual > CPU);
+                           // else an index into list_devices() or a case-insensitive
+                           // substring of the device name
+  bool swapchain = false;  // enable VK_KHR_swapchain (the caller checks present support
+                           // of `queue_family` on its surface)
   std::vector<const char*> instance_extensions;  // e.g. the window system's surface extensions
 };
 
@@ -57,7 +57,7 @@ struct Device {
   VkDevice device = VK_NULL_HANDLE;
   uint32_t queue_family = 0;
   VkQueue queue = VK_NULL_HANDLE;
-  uint32_t timestamp_valid_bits = 0;  // of queue_family; 0: no timestamps
+  uint32_t timestamp_valid_bits = 0;            // of queue_family; 0: no timestamps
   VkCommandPool command_pool = VK_NULL_HANDLE;  // RESET_COMMAND_BUFFER, for queue_family
   VkSampler linear_clamp = VK_NULL_HANDLE;
   VkSampler nearest_clamp = VK_NULL_HANDLE;
@@ -66,8 +66,8 @@ struct Device {
   // map clamps to a white border = depth 1 = lit.
   VkSampler shadow_compare = VK_NULL_HANDLE;
   bool validation = false;
-  bool depth_clamp = false;   // the feature was supported and is enabled
-  bool debug_utils = false;   // VK_EXT_debug_utils present: names and labels work
+  bool depth_clamp = false;  // the feature was supported and is enabled
+  bool debug_utils = false;  // VK_EXT_debug_utils present: names and labels work
 
   // Extension entry points (not exported by the loader).
   PFN_vkCmdPushDescriptorSetKHR vkCmdPushDescriptorSetKHR = nullptr;
@@ -107,6 +107,10 @@ std::vector<std::string> list_devices();
 // Validation-layer messages (warnings and errors) seen by this process, over
 // every Device. Tests compare it before and after; the app picks exit codes.
 int validation_message_count();
+// For tests that break a rule on purpose: while set, messages are still
+// counted but printed as "validation (expected): ...", so a log of a passing
+// run shows no bare "validation:" line.
+void set_validation_messages_expected(bool expected);
 
 // Optimal-tiling features of a format (VkFormatProperties3, 64-bit flags).
 VkFormatFeatureFlags2 format_features(const Device& device, VkFormat format);

@@ -3,12 +3,6 @@
 // Clean tests must leave the process-wide validation message count unchanged;
 // the negative tests break a rule on purpose and must see it rise, which
 // proves the check can fail.
-#include "engine/device.h"
-#include "engine/gpu_timer.h"
-#include "engine/pipelines.h"
-#include "engine/resources.h"
-#include "engine/vk_check.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,6 +11,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+
+#include "engine/device.h"
+#include "engine/gpu_timer.h"
+#include "engine/pipelines.h"
+#include "engine/resources.h"
+#include "engine/vk_check.h"
 
 namespace shafts {
 namespace {
@@ -64,15 +64,24 @@ class DeviceTest : public ::testing::Test {
   }
   void TearDown() override {
     vkDeviceWaitIdle(device_->device);
+    set_validation_messages_expected(false);
     if (!expect_messages_) {
       EXPECT_EQ(validation_message_count(), messages_before_);
     }
+  }
+  void expect_messages() {
+    expect_messages_ = true;
+    set_validation_messages_expected(true);
   }
   // For the negative tests: the messages seen since the test began.
   int new_messages() const { return validation_message_count() - messages_before_; }
 
   Image storage_image(const char* name, uint32_t w, uint32_t h) {
-    return create_image(*device_, {name, kRgba16f, VK_IMAGE_TYPE_2D, {w, h, 1}, 1,
+    return create_image(*device_, {name,
+                                   kRgba16f,
+                                   VK_IMAGE_TYPE_2D,
+                                   {w, h, 1},
+                                   1,
                                    VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
                                        VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT});
   }
@@ -119,8 +128,10 @@ TEST(VkCheck, MessageNamesCallResultAndProjectRelativePlace) {
   } catch (const VulkanError& e) {
     EXPECT_EQ(e.result, VK_ERROR_OUT_OF_DEVICE_MEMORY);
     std::string what = e.what();
-    EXPECT_EQ(what.rfind("fake_call failed: VK_ERROR_OUT_OF_DEVICE_MEMORY (engine/device_gpu_test.cpp:", 0),
-              0u)
+    EXPECT_EQ(
+        what.rfind("fake_call failed: VK_ERROR_OUT_OF_DEVICE_MEMORY (engine/device_gpu_test.cpp:",
+                   0),
+        0u)
         << what;
   }
   EXPECT_NO_THROW(VK_CHECK(VK_SUCCESS));
@@ -175,10 +186,12 @@ TEST(Devices, LeakAtDestroyIsReported) {
     DeviceOptions options;
     options.validate = true;
     std::unique_ptr<Device> d = create_device(options);
-    Buffer leaked = create_buffer(*d, "leaked on purpose", 256, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                                  true);
+    set_validation_messages_expected(true);
+    Buffer leaked =
+        create_buffer(*d, "leaked on purpose", 256, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
     (void)leaked;
   }
+  set_validation_messages_expected(false);
   EXPECT_GT(validation_message_count(), before);
 }
 
@@ -212,7 +225,11 @@ TEST_F(DeviceTest, UploadReadbackRgba16f) {
   Device& d = *device_;
   MemoryStats before = device_memory_stats(d);
   const uint32_t w = 37, h = 23, layers = 3;  // odd sizes: no hidden row padding
-  Image image = create_image(d, {"upload test", kRgba16f, VK_IMAGE_TYPE_2D, {w, h, 1}, layers,
+  Image image = create_image(d, {"upload test",
+                                 kRgba16f,
+                                 VK_IMAGE_TYPE_2D,
+                                 {w, h, 1},
+                                 layers,
                                  VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
                                      VK_IMAGE_USAGE_SAMPLED_BIT});
   EXPECT_EQ(image.layer_views.size(), layers);
@@ -228,8 +245,8 @@ TEST_F(DeviceTest, UploadReadbackRgba16f) {
                                                VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, layer);
     size_t layer_bytes = size_t(w) * h * 8;
     ASSERT_EQ(back.size(), layer_bytes);
-    EXPECT_EQ(std::memcmp(back.data(), reinterpret_cast<const uint8_t*>(texels.data()) +
-                                           layer * layer_bytes,
+    EXPECT_EQ(std::memcmp(back.data(),
+                          reinterpret_cast<const uint8_t*>(texels.data()) + layer * layer_bytes,
                           layer_bytes),
               0)
         << "layer " << layer;
@@ -249,41 +266,51 @@ TEST_F(DeviceTest, UploadReadbackRgba16f) {
 
 TEST_F(DeviceTest, Upload3dAndDepth) {
   Device& d = *device_;
-  Image volume = create_image(d, {"volume test", VK_FORMAT_R32_SFLOAT, VK_IMAGE_TYPE_3D, {5, 4, 3},
-                                  1, VK_IMAGE_USAGE_TRANSFER_DST_BIT |
-                                         VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
-                                         VK_IMAGE_USAGE_SAMPLED_BIT});
+  Image volume =
+      create_image(d, {"volume test",
+                       VK_FORMAT_R32_SFLOAT,
+                       VK_IMAGE_TYPE_3D,
+                       {5, 4, 3},
+                       1,
+                       VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                           VK_IMAGE_USAGE_SAMPLED_BIT});
   std::vector<float> values(5 * 4 * 3);
   for (size_t i = 0; i < values.size(); ++i) values[i] = float(i) * 0.25f;
-  upload_image(d, volume, values.data(), values.size() * 4, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-               kCompute, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
-  std::vector<float> rgba = to_rgba32f(readback_image(d, volume, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                                                      kCompute, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT),
-                                       VK_FORMAT_R32_SFLOAT);
+  upload_image(d, volume, values.data(), values.size() * 4,
+               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, kCompute,
+               VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+  std::vector<float> rgba =
+      to_rgba32f(readback_image(d, volume, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, kCompute,
+                                VK_ACCESS_2_SHADER_SAMPLED_READ_BIT),
+                 VK_FORMAT_R32_SFLOAT);
   ASSERT_EQ(rgba.size(), values.size() * 4);
   for (size_t i = 0; i < values.size(); ++i) EXPECT_EQ(rgba[i * 4], values[i]);
   destroy_image(d, volume);
 
-  Image depth = create_image(d, {"depth test", VK_FORMAT_D32_SFLOAT, VK_IMAGE_TYPE_2D, {8, 8, 1}, 1,
-                                 VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
-                                     VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT |
-                                     VK_IMAGE_USAGE_SAMPLED_BIT});
+  Image depth = create_image(
+      d, {"depth test",
+          VK_FORMAT_D32_SFLOAT,
+          VK_IMAGE_TYPE_2D,
+          {8, 8, 1},
+          1,
+          VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+              VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT});
   EXPECT_EQ(depth.aspect, VkImageAspectFlags(VK_IMAGE_ASPECT_DEPTH_BIT));
   std::vector<float> depths(64);
   for (size_t i = 0; i < depths.size(); ++i) depths[i] = float(i) / 64.f;
   upload_image(d, depth, depths.data(), depths.size() * 4, VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL,
                VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
-  rgba = to_rgba32f(readback_image(d, depth, VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL,
-                                   VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                                   VK_ACCESS_2_SHADER_SAMPLED_READ_BIT),
-                    VK_FORMAT_D32_SFLOAT);
+  rgba = to_rgba32f(
+      readback_image(d, depth, VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL,
+                     VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT),
+      VK_FORMAT_D32_SFLOAT);
   for (size_t i = 0; i < depths.size(); ++i) EXPECT_EQ(rgba[i * 4], depths[i]);
   destroy_image(d, depth);
 
   // Device-local buffer through staging.
-  Buffer buffer = create_buffer(d, "upload buffer test", 256,
-                                VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                                false);
+  Buffer buffer =
+      create_buffer(d, "upload buffer test", 256,
+                    VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, false);
   upload_buffer(d, buffer, values.data(), values.size() * 4, kCompute,
                 VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
   destroy_buffer(d, buffer);
@@ -302,8 +329,8 @@ TEST_F(DeviceTest, ComputeFillThroughPushDescriptors) {
           kCompute, kStorageWrite);
   dispatch_fill(cmd, fill, a, 0.5f, 7.f);
   // The barrier a render graph plans between a storage write and a storage read.
-  barrier(cmd, a, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_GENERAL, kCompute, kStorageWrite, kCompute,
-          VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+  barrier(cmd, a, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_GENERAL, kCompute, kStorageWrite,
+          kCompute, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
   dispatch_copy(cmd, copy, a, b, 2.f);
   submit_and_wait(d, cmd);
   std::vector<float> fa = to_rgba32f(
@@ -338,9 +365,13 @@ TEST_F(DeviceTest, ComputeFillThroughPushDescriptors) {
 TEST_F(DeviceTest, FullScreenTriangleThroughRenderPass) {
   Device& d = *device_;
   const uint32_t w = 33, h = 17;
-  Image target = create_image(d, {"triangle target", kRgba16f, VK_IMAGE_TYPE_2D, {w, h, 1}, 1,
-                                  VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
-                                      VK_IMAGE_USAGE_TRANSFER_SRC_BIT});
+  Image target =
+      create_image(d, {"triangle target",
+                       kRgba16f,
+                       VK_IMAGE_TYPE_2D,
+                       {w, h, 1},
+                       1,
+                       VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT});
   GraphicsPipelineDesc desc;
   desc.name = "test triangle";
   desc.vertex_shader = "test_fullscreen.vert";
@@ -356,8 +387,9 @@ TEST_F(DeviceTest, FullScreenTriangleThroughRenderPass) {
       d, {{kRgba16f, VK_ATTACHMENT_LOAD_OP_CLEAR, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL}}, {});
   VkRenderPass load_pass = get_render_pass(
       d, {{kRgba16f, VK_ATTACHMENT_LOAD_OP_LOAD, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL}}, {});
-  EXPECT_EQ(clear_pass, get_render_pass(d, {{kRgba16f, VK_ATTACHMENT_LOAD_OP_CLEAR,
-                                             VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL}},
+  EXPECT_EQ(clear_pass, get_render_pass(d,
+                                        {{kRgba16f, VK_ATTACHMENT_LOAD_OP_CLEAR,
+                                          VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL}},
                                         {}));  // cached
   EXPECT_NE(clear_pass, load_pass);
   VkFramebuffer fb = get_framebuffer(d, clear_pass, {target.view}, w, h);
@@ -399,17 +431,18 @@ TEST_F(DeviceTest, FullScreenTriangleThroughRenderPass) {
   end_label(d, cmd);
   submit_and_wait(d, cmd);
 
-  std::vector<float> rgba = to_rgba32f(
-      readback_image(d, target, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, kColorOut,
-                     VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT),
-      kRgba16f);
+  std::vector<float> rgba =
+      to_rgba32f(readback_image(d, target, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, kColorOut,
+                                VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT),
+                 kRgba16f);
   int wrong = 0;
   for (uint32_t y = 0; y < h; ++y)
     for (uint32_t x = 0; x < w; ++x) {
       const float* t = &rgba[(y * w + x) * 4];
       wrong += t[0] != float(x) || t[1] != float(y) || t[2] != 0.75f || t[3] != 3.f;
     }
-  EXPECT_EQ(wrong, 0) << "texel 0: " << rgba[0] << " " << rgba[1] << " " << rgba[2] << " " << rgba[3];
+  EXPECT_EQ(wrong, 0) << "texel 0: " << rgba[0] << " " << rgba[1] << " " << rgba[2] << " "
+                      << rgba[3];
 
   size_t framebuffers = d.framebuffers.size();
   destroy_image(d, target);  // drops its framebuffers
@@ -427,8 +460,8 @@ TEST_F(DeviceTest, GpuTimerGivesFiniteTimes) {
   VkCommandBuffer cmd = begin_commands(d);
   timer.reset(cmd);
   timer.begin(cmd, "fill");
-  barrier(cmd, image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_2_NONE, 0,
-          kCompute, kStorageWrite);
+  barrier(cmd, image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_2_NONE,
+          0, kCompute, kStorageWrite);
   dispatch_fill(cmd, p, image, 1.f, 2.f);
   timer.end(cmd);
   timer.begin(cmd, "empty");
@@ -455,7 +488,7 @@ TEST_F(DeviceTest, GpuTimerGivesFiniteTimes) {
 // between descriptor accesses, and counts a read-write storage image as a
 // write only.)
 TEST_F(DeviceTest, MissingBarrierBetweenDispatchesIsReported) {
-  expect_messages_ = true;
+  expect_messages();
   Device& d = *device_;
   Pipeline fill = fill_pipeline();
   Pipeline copy = copy_pipeline();
@@ -482,7 +515,7 @@ TEST_F(DeviceTest, MissingBarrierBetweenDispatchesIsReported) {
 // between them (as consecutive frames are): only submit-time synchronization
 // validation sees it, which create_device turns on.
 TEST_F(DeviceTest, MissingBarrierBetweenSubmitsIsReported) {
-  expect_messages_ = true;
+  expect_messages();
   Device& d = *device_;
   Pipeline fill = fill_pipeline();
   Pipeline copy = copy_pipeline();
@@ -498,10 +531,10 @@ TEST_F(DeviceTest, MissingBarrierBetweenSubmitsIsReported) {
   set_debug_name(d, cmds[1], "submit test reader");
   VkCommandBufferBeginInfo begin = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   VK_CHECK(vkBeginCommandBuffer(cmds[0], &begin));
-  barrier(cmds[0], a, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_2_NONE, 0,
-          kCompute, kStorageWrite);
-  barrier(cmds[0], b, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_2_NONE, 0,
-          kCompute, kStorageWrite);
+  barrier(cmds[0], a, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_2_NONE,
+          0, kCompute, kStorageWrite);
+  barrier(cmds[0], b, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_2_NONE,
+          0, kCompute, kStorageWrite);
   dispatch_fill(cmds[0], fill, a, 1.f, 0.f);
   VK_CHECK(vkEndCommandBuffer(cmds[0]));
   VK_CHECK(vkBeginCommandBuffer(cmds[1], &begin));
@@ -531,7 +564,7 @@ TEST_F(DeviceTest, MissingBarrierBetweenSubmitsIsReported) {
 // dependencies, so the hazard must be reported inside it (this is why graphics
 // passes use VkRenderPass rather than dynamic rendering).
 TEST_F(DeviceTest, MissingBarrierBeforeRenderPassIsReported) {
-  expect_messages_ = true;
+  expect_messages();
   Device& d = *device_;
   Pipeline fill = fill_pipeline();
   Image image = storage_image("render pass hazard test", 16, 16);
@@ -548,8 +581,8 @@ TEST_F(DeviceTest, MissingBarrierBeforeRenderPassIsReported) {
   VkRenderPass pass =
       get_render_pass(d, {{kRgba16f, VK_ATTACHMENT_LOAD_OP_LOAD, VK_IMAGE_LAYOUT_GENERAL}}, {});
   VkCommandBuffer cmd = begin_commands(d);
-  barrier(cmd, image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_2_NONE, 0,
-          kCompute, kStorageWrite);
+  barrier(cmd, image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_2_NONE,
+          0, kCompute, kStorageWrite);
   dispatch_fill(cmd, fill, image, 1.f, 0.f);
   int before_pass = validation_message_count();
   VkRenderPassBeginInfo begin = {VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};

@@ -1,8 +1,8 @@
 #include "engine/gpu_timer.h"
 
-#include "engine/vk_check.h"
-
 #include <stdexcept>
+
+#include "engine/vk_check.h"
 
 namespace shafts {
 
@@ -13,8 +13,8 @@ GpuTimer create_gpu_timer(Device& d, const char* name, uint32_t max_passes) {
   // then records nothing and reports nothing rather than garbage.
   if (d.timestamp_valid_bits == 0 || max_passes == 0) return t;
   t.period_ns = d.properties.limits.timestampPeriod;
-  t.valid_mask = d.timestamp_valid_bits >= 64 ? ~uint64_t(0)
-                                              : (uint64_t(1) << d.timestamp_valid_bits) - 1;
+  t.valid_mask =
+      d.timestamp_valid_bits >= 64 ? ~uint64_t(0) : (uint64_t(1) << d.timestamp_valid_bits) - 1;
   VkQueryPoolCreateInfo info = {VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
   info.queryType = VK_QUERY_TYPE_TIMESTAMP;
   info.queryCount = 2 * max_passes;
@@ -46,8 +46,8 @@ void GpuTimer::reset_host(const Device& d) {
 void GpuTimer::begin(VkCommandBuffer cmd, const std::string& name) {
   if (!pool) return;
   if (names.size() >= capacity)
-    throw std::runtime_error("GpuTimer: more than " + std::to_string(capacity) +
-                             " passes (at \"" + name + "\")");
+    throw std::runtime_error("GpuTimer: more than " + std::to_string(capacity) + " passes (at \"" +
+                             name + "\")");
   uint32_t index = uint32_t(names.size());
   names.push_back(name);
   open.push_back(index);

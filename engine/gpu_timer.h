@@ -7,12 +7,12 @@
 //   timer.reset(cmd);  timer.begin(cmd, "sky"); ...; timer.end(cmd);  ... submit, wait
 //   for (auto& [name, ms] : timer.read_ms(device)) ...
 #pragma once
-#include "engine/device.h"
-
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "engine/device.h"
 
 namespace shafts {
 

@@ -1,14 +1,14 @@
 #include "engine/pipelines.h"
 
-#include "engine/access.h"
-#include "engine/vk_check.h"
-
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+
+#include "engine/access.h"
+#include "engine/vk_check.h"
 
 namespace shafts {
 
@@ -49,8 +49,8 @@ void create_layouts(Device& d, Pipeline& p, VkShaderStageFlags push_stages) {
   for (const Binding& b : p.bindings) {
     for (const VkDescriptorSetLayoutBinding& other : bindings)
       if (other.binding == b.binding)
-        throw std::runtime_error("pipeline '" + p.name + "': binding " +
-                                 std::to_string(b.binding) + " declared twice");
+        throw std::runtime_error("pipeline '" + p.name + "': binding " + std::to_string(b.binding) +
+                                 " declared twice");
     bindings.push_back({b.binding, b.type, 1, b.stages, nullptr});
   }
   VkDescriptorSetLayoutCreateInfo set_info = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
@@ -86,7 +86,8 @@ VkPipelineColorBlendAttachmentState blend_state(Blend blend) {
     s.alphaBlendOp = op;
   };
   switch (blend) {
-    case Blend::None: break;
+    case Blend::None:
+      break;
     case Blend::Additive:
       set(VK_BLEND_FACTOR_ONE, VK_BLEND_FACTOR_ONE, VK_BLEND_OP_ADD, VK_BLEND_FACTOR_ONE,
           VK_BLEND_FACTOR_ONE);
@@ -140,7 +141,8 @@ std::vector<uint32_t> load_shader_code(const char* name) {
     std::filesystem::path path = std::filesystem::path(dir) / (std::string(name) + ".spv");
     std::ifstream file(path, std::ios::binary);
     if (file) {
-      std::vector<char> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+      std::vector<char> bytes((std::istreambuf_iterator<char>(file)),
+                              std::istreambuf_iterator<char>());
       std::vector<uint32_t> code(bytes.size() / 4);
       std::memcpy(code.data(), bytes.data(), code.size() * 4);
       if (bytes.size() % 4 != 0 || code.empty() || code[0] != kSpirvMagic)
@@ -192,7 +194,8 @@ Pipeline create_graphics_pipeline(Device& d, const GraphicsPipelineDesc& desc) {
   // Any render pass with the same formats (and sample counts) is compatible.
   std::vector<RenderPassAttachment> colors;
   for (VkFormat f : desc.color_formats)
-    colors.push_back({f, VK_ATTACHMENT_LOAD_OP_DONT_CARE, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL});
+    colors.push_back(
+        {f, VK_ATTACHMENT_LOAD_OP_DONT_CARE, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL});
   std::optional<RenderPassAttachment> depth;
   if (desc.depth_format != VK_FORMAT_UNDEFINED)
     depth = RenderPassAttachment{desc.depth_format, VK_ATTACHMENT_LOAD_OP_DONT_CARE,
@@ -264,7 +267,8 @@ Pipeline create_graphics_pipeline(Device& d, const GraphicsPipelineDesc& desc) {
     blend.pAttachments = attachments.data();
 
     VkDynamicState dynamic_states[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
-    VkPipelineDynamicStateCreateInfo dynamic = {VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    VkPipelineDynamicStateCreateInfo dynamic = {
+        VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
     dynamic.dynamicStateCount = 2;
     dynamic.pDynamicStates = dynamic_states;
 

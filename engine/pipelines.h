@@ -15,14 +15,14 @@
 // PUSH_DESCRIPTOR_BIT_KHR: passes bind with vkCmdPushDescriptorSetKHR through
 // DescriptorWriter, so there are no descriptor pools or sets to manage.
 #pragma once
-#include "engine/device.h"
-#include "engine/resources.h"
-
 #include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
+
+#include "engine/device.h"
+#include "engine/resources.h"
 
 namespace shafts {
 
@@ -50,7 +50,7 @@ struct Pipeline {
   VkPipelineBindPoint bind_point = VK_PIPELINE_BIND_POINT_COMPUTE;
   uint32_t push_constant_size = 0;  // bytes; stages: COMPUTE, or VERTEX | FRAGMENT
   VkShaderStageFlags push_constant_stages = 0;
-  std::vector<Binding> bindings;    // DescriptorWriter::push checks its writes against these
+  std::vector<Binding> bindings;  // DescriptorWriter::push checks its writes against these
   std::string name;
 };
 

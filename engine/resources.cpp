@@ -1,13 +1,13 @@
 #include "engine/resources.h"
 
-#include "engine/access.h"
-#include "engine/pipelines.h"
-#include "engine/vk_check.h"
-
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+
+#include "engine/access.h"
+#include "engine/pipelines.h"
+#include "engine/vk_check.h"
 
 namespace shafts {
 namespace {
@@ -45,9 +45,9 @@ VkImageView create_view(Device& d, const Image& image, VkImageViewType type, uin
 VkImageSubresourceLayers copy_layers(const Image& image, uint32_t base_layer, uint32_t count) {
   // Copies of depth/stencil images address one aspect; the depth one is what
   // this project reads and writes.
-  VkImageAspectFlags aspect =
-      (image.aspect & VK_IMAGE_ASPECT_DEPTH_BIT) ? VkImageAspectFlags(VK_IMAGE_ASPECT_DEPTH_BIT)
-                                                 : image.aspect;
+  VkImageAspectFlags aspect = (image.aspect & VK_IMAGE_ASPECT_DEPTH_BIT)
+                                  ? VkImageAspectFlags(VK_IMAGE_ASPECT_DEPTH_BIT)
+                                  : image.aspect;
   return {aspect, 0, base_layer, count};
 }
 
@@ -70,8 +70,9 @@ VkImageMemoryBarrier2 image_barrier(const Image& image, VkImageLayout old_layout
   return b;
 }
 
-void pipeline_barrier(VkCommandBuffer cmd, const VkImageMemoryBarrier2* images, uint32_t image_count,
-                      const VkBufferMemoryBarrier2* buffers = nullptr, uint32_t buffer_count = 0) {
+void pipeline_barrier(VkCommandBuffer cmd, const VkImageMemoryBarrier2* images,
+                      uint32_t image_count, const VkBufferMemoryBarrier2* buffers = nullptr,
+                      uint32_t buffer_count = 0) {
   VkDependencyInfo dep = {VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
   dep.imageMemoryBarrierCount = image_count;
   dep.pImageMemoryBarriers = images;
@@ -146,21 +147,26 @@ VkImageAspectFlags format_aspect(VkFormat format) {
   switch (format) {
     case VK_FORMAT_D16_UNORM:
     case VK_FORMAT_D32_SFLOAT:
-    case VK_FORMAT_X8_D24_UNORM_PACK32: return VK_IMAGE_ASPECT_DEPTH_BIT;
+    case VK_FORMAT_X8_D24_UNORM_PACK32:
+      return VK_IMAGE_ASPECT_DEPTH_BIT;
     case VK_FORMAT_D16_UNORM_S8_UINT:
     case VK_FORMAT_D24_UNORM_S8_UINT:
-    case VK_FORMAT_D32_SFLOAT_S8_UINT: return VK_IMAGE_ASPECT_DEPTH_BIT | VK_IMAGE_ASPECT_STENCIL_BIT;
-    default: return VK_IMAGE_ASPECT_COLOR_BIT;
+    case VK_FORMAT_D32_SFLOAT_S8_UINT:
+      return VK_IMAGE_ASPECT_DEPTH_BIT | VK_IMAGE_ASPECT_STENCIL_BIT;
+    default:
+      return VK_IMAGE_ASPECT_COLOR_BIT;
   }
 }
 
 uint32_t format_texel_size(VkFormat format) {
   switch (format) {
-    case VK_FORMAT_R8_UNORM: return 1;
+    case VK_FORMAT_R8_UNORM:
+      return 1;
     case VK_FORMAT_R8G8_UNORM:
     case VK_FORMAT_R16_SFLOAT:
     case VK_FORMAT_R16_UNORM:
-    case VK_FORMAT_D16_UNORM: return 2;
+    case VK_FORMAT_D16_UNORM:
+      return 2;
     case VK_FORMAT_R8G8B8A8_UNORM:
     case VK_FORMAT_R8G8B8A8_SRGB:
     case VK_FORMAT_B8G8R8A8_UNORM:
@@ -169,10 +175,13 @@ uint32_t format_texel_size(VkFormat format) {
     case VK_FORMAT_R32_SFLOAT:
     case VK_FORMAT_R32_UINT:
     case VK_FORMAT_B10G11R11_UFLOAT_PACK32:
-    case VK_FORMAT_D32_SFLOAT: return 4;
+    case VK_FORMAT_D32_SFLOAT:
+      return 4;
     case VK_FORMAT_R16G16B16A16_SFLOAT:
-    case VK_FORMAT_R32G32_SFLOAT: return 8;
-    case VK_FORMAT_R32G32B32A32_SFLOAT: return 16;
+    case VK_FORMAT_R32G32_SFLOAT:
+      return 8;
+    case VK_FORMAT_R32G32B32A32_SFLOAT:
+      return 16;
     default:
       throw std::runtime_error("format_texel_size: " + format_text(format) + " not handled");
   }
@@ -198,10 +207,10 @@ Image create_image(Device& d, const ImageCreateInfo& ci) {
       d.physical, ci.format, ci.type, VK_IMAGE_TILING_OPTIMAL, ci.usage, 0, &limits);
   if (supported == VK_ERROR_FORMAT_NOT_SUPPORTED)
     throw std::runtime_error("create_image '" + ci.name + "': " + format_text(ci.format) +
-                             " does not support usage " + hex(ci.usage) +
-                             " on this device");
+                             " does not support usage " + hex(ci.usage) + " on this device");
   vk_check(supported, "vkGetPhysicalDeviceImageFormatProperties", __FILE__, __LINE__);
-  if (image.extent.width > limits.maxExtent.width || image.extent.height > limits.maxExtent.height ||
+  if (image.extent.width > limits.maxExtent.width ||
+      image.extent.height > limits.maxExtent.height ||
       image.extent.depth > limits.maxExtent.depth || ci.layers > limits.maxArrayLayers)
     throw std::runtime_error("create_image '" + ci.name + "': extent or layer count too large");
 
@@ -223,7 +232,8 @@ Image create_image(Device& d, const ImageCreateInfo& ci) {
     VkMemoryRequirements req;
     vkGetImageMemoryRequirements(d.device, image.image, &req);
     std::string memory_name = ci.name + " memory";
-    image.memory = allocate_memory(d, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, memory_name.c_str());
+    image.memory =
+        allocate_memory(d, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, memory_name.c_str());
     VK_CHECK(vkBindImageMemory(d.device, image.image, image.memory, 0));
 
     if (ci.usage & kViewUsage) {
@@ -275,7 +285,8 @@ Buffer create_buffer(Device& d, std::string name, VkDeviceSize size, VkBufferUsa
                      : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT,
         memory_name.c_str());
     VK_CHECK(vkBindBufferMemory(d.device, buffer.buffer, buffer.memory, 0));
-    if (host_visible) VK_CHECK(vkMapMemory(d.device, buffer.memory, 0, VK_WHOLE_SIZE, 0, &buffer.mapped));
+    if (host_visible)
+      VK_CHECK(vkMapMemory(d.device, buffer.memory, 0, VK_WHOLE_SIZE, 0, &buffer.mapped));
   } catch (...) {
     destroy_buffer(d, buffer);
     throw;
@@ -297,8 +308,8 @@ void upload_buffer(Device& d, Buffer& buffer, const void* data, size_t bytes,
                              " bytes do not fit in " + std::to_string(buffer.size));
   if (!(buffer.usage & VK_BUFFER_USAGE_TRANSFER_DST_BIT))
     throw std::runtime_error("upload_buffer '" + buffer.name + "': usage lacks TRANSFER_DST");
-  Buffer staging = create_buffer(d, buffer.name + " staging", bytes,
-                                 VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+  Buffer staging =
+      create_buffer(d, buffer.name + " staging", bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
   std::memcpy(staging.mapped, data, bytes);
   VkCommandBuffer cmd = begin_commands(d);
   // Earlier device use of the buffer (a re-upload) must finish first.
@@ -308,9 +319,9 @@ void upload_buffer(Device& d, Buffer& buffer, const void* data, size_t bytes,
   pipeline_barrier(cmd, nullptr, 0, &before, 1);
   VkBufferCopy region = {0, 0, bytes};
   vkCmdCopyBuffer(cmd, staging.buffer, buffer.buffer, 1, &region);
-  VkBufferMemoryBarrier2 after = buffer_barrier(buffer, VK_PIPELINE_STAGE_2_COPY_BIT,
-                                                VK_ACCESS_2_TRANSFER_WRITE_BIT, final_stages,
-                                                final_access);
+  VkBufferMemoryBarrier2 after =
+      buffer_barrier(buffer, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                     final_stages, final_access);
   pipeline_barrier(cmd, nullptr, 0, &after, 1);
   try {
     submit_and_wait(d, cmd);
@@ -330,17 +341,17 @@ void upload_image(Device& d, Image& image, const void* data, size_t bytes,
                              " bytes given, the image has " + std::to_string(expected));
   if (!(image.usage & VK_IMAGE_USAGE_TRANSFER_DST_BIT))
     throw std::runtime_error("upload_image '" + image.name + "': usage lacks TRANSFER_DST");
-  Buffer staging = create_buffer(d, image.name + " staging", bytes,
-                                 VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+  Buffer staging =
+      create_buffer(d, image.name + " staging", bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
   std::memcpy(staging.mapped, data, bytes);
 
   VkCommandBuffer cmd = begin_commands(d);
   // UNDEFINED discards the old contents; the source scope still waits for any
   // earlier device work on the image so a re-upload has no WAR/WAW hazard.
-  VkImageMemoryBarrier2 to_dst = image_barrier(
-      image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-      VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_MEMORY_WRITE_BIT,
-      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, 0, image.layers);
+  VkImageMemoryBarrier2 to_dst =
+      image_barrier(image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                    VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_MEMORY_WRITE_BIT,
+                    VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, 0, image.layers);
   pipeline_barrier(cmd, &to_dst, 1);
   VkBufferImageCopy region = {};
   region.imageSubresource = copy_layers(image, 0, image.layers);
@@ -364,15 +375,16 @@ std::vector<uint8_t> readback_image(Device& d, const Image& image, VkImageLayout
                                     VkPipelineStageFlags2 last_stages, VkAccessFlags2 last_access,
                                     uint32_t layer) {
   if (current_layout == VK_IMAGE_LAYOUT_UNDEFINED)
-    throw std::runtime_error("readback_image '" + image.name + "': layout UNDEFINED has no contents");
+    throw std::runtime_error("readback_image '" + image.name +
+                             "': layout UNDEFINED has no contents");
   if (layer >= image.layers)
-    throw std::runtime_error("readback_image '" + image.name + "': layer " +
-                             std::to_string(layer) + " of " + std::to_string(image.layers));
+    throw std::runtime_error("readback_image '" + image.name + "': layer " + std::to_string(layer) +
+                             " of " + std::to_string(image.layers));
   if (!(image.usage & VK_IMAGE_USAGE_TRANSFER_SRC_BIT))
     throw std::runtime_error("readback_image '" + image.name + "': usage lacks TRANSFER_SRC");
   size_t bytes = image_bytes(image, 1);
-  Buffer staging = create_buffer(d, image.name + " readback", bytes,
-                                 VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+  Buffer staging =
+      create_buffer(d, image.name + " readback", bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
 
   VkCommandBuffer cmd = begin_commands(d);
   VkImageMemoryBarrier2 to_src = image_barrier(
@@ -391,9 +403,9 @@ std::vector<uint8_t> readback_image(Device& d, const Image& image, VkImageLayout
   // Back to the caller's layout. The copy only read, so no source access; the
   // destination scope is the caller's last use, which its next barrier names
   // as its source scope: the dependency chain then covers the copy too.
-  VkImageMemoryBarrier2 back = image_barrier(
-      image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, current_layout, VK_PIPELINE_STAGE_2_COPY_BIT,
-      VK_ACCESS_2_NONE, last_stages, last_access, layer, 1);
+  VkImageMemoryBarrier2 back = image_barrier(image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                             current_layout, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                             VK_ACCESS_2_NONE, last_stages, last_access, layer, 1);
   pipeline_barrier(cmd, &back, 1, &to_host, 1);
   std::vector<uint8_t> out;
   try {
@@ -476,10 +488,16 @@ std::vector<float> to_rgba32f(const std::vector<uint8_t>& texels, VkFormat forma
         o[0] = f32(0);
         o[1] = f32(4);
         break;
-      case VK_FORMAT_R16_SFLOAT: o[0] = f16(0); break;
+      case VK_FORMAT_R16_SFLOAT:
+        o[0] = f16(0);
+        break;
       case VK_FORMAT_R32_SFLOAT:
-      case VK_FORMAT_D32_SFLOAT: o[0] = f32(0); break;
-      case VK_FORMAT_R8_UNORM: o[0] = p[0] / 255.f; break;
+      case VK_FORMAT_D32_SFLOAT:
+        o[0] = f32(0);
+        break;
+      case VK_FORMAT_R8_UNORM:
+        o[0] = p[0] / 255.f;
+        break;
       case VK_FORMAT_D16_UNORM: {
         uint16_t v;
         std::memcpy(&v, p, 2);

@@ -3,12 +3,12 @@
 // peak-memory report. Uploads and readbacks are one-shot submissions with
 // synchronization2 barriers, for setup, tests and screenshots (not per frame).
 #pragma once
-#include "engine/device.h"
-
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "engine/device.h"
 
 namespace shafts {
 
@@ -77,9 +77,8 @@ void upload_image(Device& device, Image& image, const void* data, size_t bytes,
 // last_stages/last_access, so the caller's next barrier (source scope: the
 // same stages) chains after the copy. Usage needs TRANSFER_SRC.
 std::vector<uint8_t> readback_image(Device& device, const Image& image,
-                                    VkImageLayout current_layout,
-                                    VkPipelineStageFlags2 last_stages, VkAccessFlags2 last_access,
-                                    uint32_t layer = 0);
+                                    VkImageLayout current_layout, VkPipelineStageFlags2 last_stages,
+                                    VkAccessFlags2 last_access, uint32_t layer = 0);
 
 // Bytes per texel as copied to a buffer (depth: the depth aspect). Throws for
 // formats this project does not use.

@@ -66,7 +66,8 @@ namespace {
 // "d.vkFoo(...)" -> "vkFoo". The message names the function, not its arguments.
 std::string_view call_name(std::string_view call) {
   call = call.substr(0, call.find('('));
-  while (!call.empty() && std::isspace(static_cast<unsigned char>(call.back()))) call.remove_suffix(1);
+  while (!call.empty() && std::isspace(static_cast<unsigned char>(call.back())))
+    call.remove_suffix(1);
   size_t start = call.size();
   while (start > 0) {
     char c = call[start - 1];

@@ -14,6 +14,7 @@
 
 #include "engine/device.h"
 #include "engine/gpu_timer.h"
+#include "engine/image_io.h"  // half_to_float
 #include "engine/pipelines.h"
 #include "engine/resources.h"
 #include "engine/vk_check.h"

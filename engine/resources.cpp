@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "engine/access.h"
+#include "engine/image_io.h"  // half_to_float
 #include "engine/pipelines.h"
 #include "engine/vk_check.h"
 
@@ -418,32 +419,6 @@ std::vector<uint8_t> readback_image(Device& d, const Image& image, VkImageLayout
   }
   destroy_buffer(d, staging);
   return out;
-}
-
-float half_to_float(uint16_t h) {
-  uint32_t sign = uint32_t(h & 0x8000u) << 16;
-  uint32_t exponent = (h >> 10) & 0x1fu;
-  uint32_t mantissa = h & 0x3ffu;
-  uint32_t bits;
-  if (exponent == 0) {
-    if (mantissa == 0) {
-      bits = sign;
-    } else {  // subnormal: renormalise
-      exponent = 127 - 15 + 1;
-      while (!(mantissa & 0x400u)) {
-        mantissa <<= 1;
-        --exponent;
-      }
-      bits = sign | (exponent << 23) | ((mantissa & 0x3ffu) << 13);
-    }
-  } else if (exponent == 31) {
-    bits = sign | 0x7f800000u | (mantissa << 13);  // inf / nan
-  } else {
-    bits = sign | ((exponent + 127 - 15) << 23) | (mantissa << 13);
-  }
-  float f;
-  std::memcpy(&f, &bits, sizeof f);
-  return f;
 }
 
 std::vector<float> to_rgba32f(const std::vector<uint8_t>& texels, VkFormat format) {

@@ -89,8 +89,8 @@ VkImageAspectFlags format_aspect(VkFormat format);
 // R16G16B16A16_SFLOAT, R32G32B32A32_SFLOAT, R8G8B8A8_UNORM, B8G8R8A8_UNORM (to
 // RGBA order), R16G16_SFLOAT, R32G32_SFLOAT, R16_SFLOAT, R32_SFLOAT, R8_UNORM,
 // D32_SFLOAT, D16_UNORM. Throws for others.
+// (Half floats are converted with engine/image_io.h's half_to_float.)
 std::vector<float> to_rgba32f(const std::vector<uint8_t>& texels, VkFormat format);
-float half_to_float(uint16_t h);
 
 struct MemoryStats {
   VkDeviceSize current = 0, peak = 0;  // bytes of VkDeviceMemory, all heaps

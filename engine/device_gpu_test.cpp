@@ -104,14 +104,11 @@ class DeviceTest : public ::testing::Test {
         *device_, "test copy", "test_copy.comp",
         {{0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_SHADER_STAGE_COMPUTE_BIT},
          {1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_SHADER_STAGE_COMPUTE_BIT}},
-        16);
+        0);
   }
-  void dispatch_copy(VkCommandBuffer cmd, const Pipeline& p, const Image& src, const Image& dst,
-                     float scale) {
+  void dispatch_copy(VkCommandBuffer cmd, const Pipeline& p, const Image& src, const Image& dst) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
     DescriptorWriter().storage(0, src.view).storage(1, dst.view).push(*device_, cmd, p);
-    float value[4] = {scale, 0, 0, 0};
-    vkCmdPushConstants(cmd, p.layout, p.push_constant_stages, 0, sizeof value, value);
     vkCmdDispatch(cmd, (dst.extent.width + 7) / 8, (dst.extent.height + 7) / 8, 1);
   }
 
@@ -332,7 +329,7 @@ TEST_F(DeviceTest, ComputeFillThroughPushDescriptors) {
   // The barrier a render graph plans between a storage write and a storage read.
   barrier(cmd, a, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_GENERAL, kCompute, kStorageWrite,
           kCompute, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
-  dispatch_copy(cmd, copy, a, b, 2.f);
+  dispatch_copy(cmd, copy, a, b);
   submit_and_wait(d, cmd);
   std::vector<float> fa = to_rgba32f(
       readback_image(d, a, VK_IMAGE_LAYOUT_GENERAL, kCompute, VK_ACCESS_2_SHADER_STORAGE_READ_BIT),
@@ -347,7 +344,7 @@ TEST_F(DeviceTest, ComputeFillThroughPushDescriptors) {
       const float* t = &fa[(y * 40 + x) * 4];
       const float* u = &fb[(y * 40 + x) * 4];
       wrong += t[0] != float(x) || t[1] != float(y) || t[2] != 0.5f || t[3] != 7.f;
-      wrong += u[0] != 2.f * x || u[1] != 2.f * y || u[2] != 1.f || u[3] != 14.f;
+      wrong += u[0] != t[0] || u[1] != t[1] || u[2] != t[2] || u[3] != t[3];
     }
   EXPECT_EQ(wrong, 0);
   // A write that does not match the pipeline's bindings is refused before Vulkan sees it.
@@ -502,7 +499,7 @@ TEST_F(DeviceTest, MissingBarrierBetweenDispatchesIsReported) {
           kCompute, kStorageWrite);
   dispatch_fill(cmd, fill, a, 1.f, 0.f);
   int before = validation_message_count();
-  dispatch_copy(cmd, copy, a, b, 1.f);  // no barrier: RAW hazard on a
+  dispatch_copy(cmd, copy, a, b);  // no barrier: RAW hazard on a
   EXPECT_GT(validation_message_count(), before)
       << "synchronization validation missed a compute->compute RAW hazard";
   submit_and_wait(d, cmd);
@@ -539,7 +536,7 @@ TEST_F(DeviceTest, MissingBarrierBetweenSubmitsIsReported) {
   dispatch_fill(cmds[0], fill, a, 1.f, 0.f);
   VK_CHECK(vkEndCommandBuffer(cmds[0]));
   VK_CHECK(vkBeginCommandBuffer(cmds[1], &begin));
-  dispatch_copy(cmds[1], copy, a, b, 1.f);  // no barrier: RAW hazard on a, across submits
+  dispatch_copy(cmds[1], copy, a, b);  // no barrier: RAW hazard on a, across submits
   VK_CHECK(vkEndCommandBuffer(cmds[1]));
   int before = validation_message_count();
   for (VkCommandBuffer c : cmds) {

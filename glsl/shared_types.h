@@ -33,10 +33,30 @@ struct FrameUniforms {
   mat4 view_proj;
   mat4 inv_view_proj;
   vec4 camera;     // xyz world position (m), w altitude above the ground sphere (m)
+  vec4 up;         // xyz local zenith at the camera (planet centre to camera), w unused
   vec4 sun_dir;    // xyz unit vector toward the sun, w sun altitude (rad)
   vec4 output_;    // x width, y height, z projection (0 perspective, 1 fisheye), w exposure
-  vec4 params;     // free slots for passes (documented where used)
+  // Shadow map (paper Fig. 1 steps 2-3): camera-relative world -> the sun's
+  // orthographic clip space, depth 0 nearest the sun.
+  mat4 light_view_proj;
+  vec4 terrain;    // x albedo, y ambient irradiance fraction, z shadow texel (m), w unused
+  // x: pre-exposure. Radiance is stored in the RGBA16F images multiplied by it
+  // so that it stays inside fp16's normal range (6.1e-5 .. 65504): without it
+  // the dim ground-ward sky (~1e-6 for unit irradiance) is subnormal and
+  // loses its digits. Readback divides it out. yzw: free (documented where used).
+  vec4 params;
 };
+
+// g_sun table (paper §4.1: "pre-computed and stored in a two-dimensional
+// texture with the height and the sun altitude"): see glsl/gsun_table.glsl.
+#define SHAFTS_GSUN_WIDTH 256   // sun elevation above the local horizon
+#define SHAFTS_GSUN_HEIGHT 128  // altitude
+// Sky dome table (paper §4.1, Fig. 1 step 1): see glsl/sky_dome.glsl.
+#define SHAFTS_DOME_WIDTH 128   // azimuth from the sun's vertical plane, 0..pi
+#define SHAFTS_DOME_HEIGHT 256  // view elevation, split at the camera's horizon
+// The dome's integrals are stored times this, for the same fp16 reason as the
+// pre-exposure: the shortest ground-ward rays integrate to ~5e-5.
+#define SHAFTS_DOME_SCALE 1024.0
 
 #define SHAFTS_PROJECTION_PERSPECTIVE 0
 #define SHAFTS_PROJECTION_FISHEYE 1

@@ -1,0 +1,47 @@
+// A small declarative command-line parser: each option has a name, a help
+// line and a default that --help prints, and a handler that parses its value.
+// Every error is one line (`shafts render: --width: expected a positive
+// integer, got 'abc'`) so scripts and people see exactly what was wrong.
+#pragma once
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace shafts::cli {
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Option {
+  std::string name;        // "--width"
+  std::string short_name;  // "-o" or ""
+  std::string value_name;  // "W"; empty for a flag
+  std::string help;
+  std::string default_text;                       // shown in --help; empty: none
+  std::function<void(const std::string&)> parse;  // flags get ""
+};
+
+struct Command {
+  std::string name;             // "render"
+  std::string summary;          // one line
+  std::string positional_name;  // "[SCENE]" or ""
+  size_t max_positional = 0;
+  std::vector<Option> options;
+  std::vector<std::string> positional;  // filled by parse()
+};
+
+// Parses args (after the subcommand name). Returns false when --help was given
+// (help text printed to stdout). Throws UsageError on bad input.
+bool parse(Command& cmd, const std::vector<std::string>& args);
+std::string help_text(const Command& cmd);
+
+// Value parsers that throw UsageError naming the option.
+int parse_int(const std::string& option, const std::string& v, int min, int max);
+double parse_double(const std::string& option, const std::string& v, double min, double max);
+std::string parse_choice(const std::string& option, const std::string& v,
+                         const std::vector<std::string>& choices);
+
+}  // namespace shafts::cli

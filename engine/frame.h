@@ -1,0 +1,86 @@
+// What a frame is made of: the settings that decide it (FrameSpec), the
+// uniforms every pass sees, and the render graph that the paper's steps
+// declare for it. Building the graph needs no device (pipelines are made when
+// the passes are recorded), so `shafts graph` and the CPU tests can print and
+// check the frame of any scene.
+#pragma once
+#include <array>
+#include <memory>
+#include <string>
+
+#include "engine/atmosphere.h"
+#include "engine/camera.h"
+#include "engine/graph.h"
+#include "engine/scene.h"
+#include "glsl/shared_types.h"
+
+namespace shafts {
+
+enum class Projection { Perspective, Fisheye };
+
+struct FrameSpec {
+  uint32_t width = 640, height = 480;
+  Projection projection = Projection::Perspective;
+  Camera camera;                      // position, orientation, yfov
+  glm::dvec3 sun_direction{0, 1, 0};  // unit, toward the sun
+  double exposure = 8.0;              // multiplies linear radiance before the tonemap (PNG only)
+  AtmosphereParams atmosphere;
+  // The scene's geometry and media; none: the sky alone.
+  std::shared_ptr<const Scene> scene;
+  double terrain_albedo = 0.18;  // Lambertian albedo of the terrain
+  double ambient = 0.12;         // skylight on the terrain, as a fraction of the sun's irradiance
+  uint32_t shadow_map_size = 2048;
+  bool has_terrain() const { return scene && scene->terrain; }
+};
+
+// A frame for `scene` as the scene file describes it (camera, sun, medium,
+// output size); command-line overrides are applied by the caller afterwards.
+FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene);
+
+// Images that outlive a frame: the g_sun table (depends on the atmosphere)
+// and the sky dome (depends also on the sun altitude and the viewpoint height).
+enum class Persistent { GsunTable, DomeRayleigh, DomeMie, Count };
+constexpr size_t kPersistentCount = size_t(Persistent::Count);
+const char* persistent_name(Persistent p);
+
+// Cache keys: a persistent image is reused while its key is unchanged.
+std::string gsun_key(const FrameSpec& s);
+std::string dome_key(const FrameSpec& s);
+
+struct FrameGraph {
+  Graph graph{"frame"};
+  ImageHandle hdr, ldr;
+  // Which graph image is which persistent image (by image id).
+  std::array<uint32_t, kPersistentCount> persistent_ids{};
+};
+
+struct TerrainBuffers;
+
+// Declares the paper's passes for `spec`. valid[p] says whether persistent
+// image p already holds this frame's contents; then its pass is left out.
+// Only what the scene needs is declared: no terrain, no shadow map or depth.
+// `terrain` (the uploaded mesh) is used when the passes are recorded; it may be
+// null when the graph is only printed.
+FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistentCount>& valid,
+                       const TerrainBuffers* terrain = nullptr);
+
+// The sun's orthographic view-projection (camera-relative world -> clip,
+// depth 0 nearest the sun) fitted to the terrain in view: the terrain's box in
+// light space, its x/y clipped to the light-space box of the view frustum (up
+// to the farthest terrain corner), its depth range all of the terrain (every
+// caster). Identity without terrain.
+glm::dmat4 shadow_fit(const FrameSpec& spec);
+
+gpu::FrameUniforms make_uniforms(const FrameSpec& spec);
+
+// The factor radiance is stored with in the RGBA16F images (shared_types.h,
+// params.x): 256 over a bound on the brightest sky radiance, which is the sun's
+// irradiance times the Mie phase peak over its value at g = 0.8 (~4).
+// Values from 6e-5/256 up to 65504/256 of that bound keep full fp16 precision.
+double pre_exposure(const FrameSpec& spec);
+
+// Altitude above the ground sphere of a world position, without cancellation
+// (|p - c|^2 - R^2 formed from the coordinates, c = (0, -R, 0)).
+double altitude_of(const glm::dvec3& p, double ground_radius);
+
+}  // namespace shafts

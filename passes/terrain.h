@@ -1,0 +1,32 @@
+// Paper Fig. 1 steps 2-3: the heightmap terrain with aerial perspective along
+// the view ray (Rayleigh + Mie in-scattering and extinction, no shadows in the
+// medium at this step) and a sun-lit surface attenuated by g_sun with surface
+// shadows from the shadow map. Shader: glsl/terrain.{vert,frag}.
+#pragma once
+#include "engine/graph.h"
+#include "engine/pipelines.h"
+#include "engine/resources.h"
+
+namespace shafts {
+
+// The terrain mesh on the device: interleaved position + normal (2 x vec3,
+// world metres), 32-bit indices. Uploaded once per scene by the renderer.
+struct TerrainBuffers {
+  Buffer vertices{};
+  Buffer indices{};
+  uint32_t index_count = 0;
+};
+
+// Vertex input shared by the terrain and shadow-map pipelines.
+GraphicsPipelineDesc terrain_pipeline_desc(const char* name);
+void draw_terrain(VkCommandBuffer cmd, const TerrainBuffers& t);
+
+struct TerrainOutputs {
+  ImageHandle hdr, depth;
+};
+
+// Clears `hdr` and `depth` (reverse-Z: 0 is the far plane) and draws the terrain.
+TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow_map,
+                            ImageHandle hdr, ImageHandle depth, const TerrainBuffers* terrain);
+
+}  // namespace shafts

@@ -1,0 +1,138 @@
+// The command line as a user meets it: the shafts binary run as a process.
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "engine/image_io.h"
+#include "tests/gpu_fixture.h"
+
+namespace shafts {
+namespace {
+
+using test::TempDir;
+
+struct ProcessResult {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// Runs `shafts ARGS` with validation on; captures stdout and stderr.
+ProcessResult shafts(const std::string& args, const TempDir& dir) {
+  std::string cmd = "SHAFTS_VALIDATE=1 '" + std::string(SHAFTS_BINARY) + "' " + args + " >'" +
+                    (dir / "stdout").string() + "' 2>'" + (dir / "stderr").string() + "'";
+  int status = std::system(cmd.c_str());
+  ProcessResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(dir / "stdout");
+  r.err = slurp(dir / "stderr");
+  return r;
+}
+
+size_t lines(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
+
+TEST(Cli, RenderWritesExrAndPngOfTheRequestedSize) {
+  TempDir dir;
+  auto exr = dir / "sky.exr", png = dir / "sky.png";
+  ProcessResult r = shafts("render -o '" + exr.string() + "' --png '" + png.string() +
+                               "' --width 40 --height 30 --sun-altitude 9",
+                           dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  ImageRGBA32F img = read_exr(exr);
+  EXPECT_EQ(img.width, 40u);
+  EXPECT_EQ(img.height, 30u);
+  ImageRGBA8 ldr = read_png(png);
+  EXPECT_EQ(ldr.width, 40u);
+  // The upper half of the default view is sky: bluish and not black.
+  const float* top = &img.rgba[(2 * 40 + 20) * 4];
+  EXPECT_GT(top[2], top[0]);
+  EXPECT_GT(top[2], 0.f);
+}
+
+TEST(Cli, FisheyeLeavesTheCornersBlack) {
+  TempDir dir;
+  auto exr = dir / "fish.exr";
+  ProcessResult r =
+      shafts("render -o '" + exr.string() + "' --projection fisheye --width 33 --height 33", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  ImageRGBA32F img = read_exr(exr);
+  EXPECT_EQ(img.rgba[0], 0.f);
+  EXPECT_GT(img.rgba[(16 * 33 + 16) * 4 + 2], 0.f);  // zenith
+}
+
+TEST(Cli, BadArgumentsGiveOneLineAndNoOutput) {
+  TempDir dir;
+  auto exr = dir / "x.exr";
+  for (const std::string& bad :
+       {std::string("render -o '") + exr.string() + "' --width abc",
+        std::string("render -o '") + exr.string() + "' --projection orthographic",
+        std::string("render -o '") + exr.string() + "' --sun-altitude 91",
+        std::string("render -o '") + exr.string() + "' --bogus", std::string("render --width 4"),
+        std::string("frobnicate")}) {
+    ProcessResult r = shafts(bad, dir);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_EQ(lines(r.err), 1u) << bad << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(exr)) << bad;
+  }
+  ProcessResult r = shafts(std::string("render -o '") + exr.string() + "' --width abc", dir);
+  EXPECT_EQ(r.err, "shafts render: --width: expected an integer in [1, 16384], got 'abc'\n");
+}
+
+TEST(Cli, UnwritableOutputFailsCleanly) {
+  TempDir dir;
+  ProcessResult r =
+      shafts("render -o '" + (dir / "missing" / "x.exr").string() + "' --width 8 --height 8", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "missing"));
+}
+
+TEST(Cli, HelpListsEveryOptionWithItsDefault) {
+  TempDir dir;
+  ProcessResult r = shafts("render --help", dir);
+  ASSERT_EQ(r.code, 0);
+  for (const char* opt :
+       {"--output", "--png", "--width", "--height", "--projection", "--fov", "--camera-altitude",
+        "--sun-altitude", "--sun-azimuth", "--validate", "--device"})
+    EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
+  EXPECT_NE(r.out.find("(default: 640 or the scene's)"), std::string::npos);
+  EXPECT_EQ(shafts("--version", dir).code, 0);
+  EXPECT_EQ(shafts("--help", dir).code, 0);
+}
+
+TEST(Cli, GraphPrintsTheSkyFrameAndItsSteadyState) {
+  TempDir dir;
+  ProcessResult first = shafts("graph", dir);
+  ASSERT_EQ(first.code, 0) << first.err;
+  for (const char* pass :
+       {"gsun (compute)", "sky_integrate (graphics)", "sky (graphics)", "output (compute)"})
+    EXPECT_NE(first.out.find(pass), std::string::npos) << pass << "\n" << first.out;
+  EXPECT_NE(first.out.find("barrier 'hdr'"), std::string::npos);
+  ProcessResult steady = shafts("graph --steady", dir);
+  ASSERT_EQ(steady.code, 0) << steady.err;
+  EXPECT_EQ(steady.out.find("sky_integrate"), std::string::npos) << steady.out;
+  EXPECT_NE(
+      steady.out.find("sky_dome_rayleigh  R16G16B16A16_SFLOAT  128x256  imported (contents kept)"),
+      std::string::npos)
+      << steady.out;
+  ProcessResult dot = shafts("graph --dot", dir);
+  EXPECT_EQ(dot.out.rfind("digraph", 0), 0u);
+}
+
+TEST(Cli, DevicesListsLavapipeOrAGpu) {
+  TempDir dir;
+  ProcessResult r = shafts("devices", dir);
+  ASSERT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("0: "), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace shafts

@@ -105,7 +105,13 @@ target_compile_options(shafts_engine PRIVATE ${SHAFTS_WARNINGS})
 
 shafts_existing(SHAFTS_APP_SOURCES engine/main.cpp engine/cli.cpp engine/bench.cpp
                 bench/bench.cpp)
+add_custom_target(shafts_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/git_commit.h
+          -P ${CMAKE_SOURCE_DIR}/engine/git_commit.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_commit.h)
 add_executable(shafts ${SHAFTS_APP_SOURCES})
+add_dependencies(shafts shafts_git_commit)
+target_include_directories(shafts PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(shafts PRIVATE shafts_engine)
 target_compile_options(shafts PRIVATE ${SHAFTS_WARNINGS})
 
@@ -145,4 +151,45 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/scenes/generate.cpp)
   add_executable(shafts_scenegen scenes/generate.cpp)
   target_link_libraries(shafts_scenegen PRIVATE shafts_core)
   target_compile_options(shafts_scenegen PRIVATE ${SHAFTS_WARNINGS})
+endif()
+
+# ---------------------------------------------------------------------------
+# Fuzzing (clang only): tests/fuzz_scene_loader.cpp is a libFuzzer target for
+# the scene loader. The loader's library is built with coverage, ASan and
+# UBSan so that the fuzzer sees inside it; the target compiles tinygltf from
+# its header (Debian's libtinygltf.so is not instrumented). Its seed corpus,
+# made from the sample scenes at build time, lands in <build>/fuzz_seeds.
+#   cmake -S . -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DSHAFTS_FUZZ=ON
+#   cmake --build build-fuzz --target shafts_fuzz_seeds
+#   build-fuzz/shafts_fuzz_scene_loader -dict=tests/fuzz_scene_loader.dict CORPUS build-fuzz/fuzz_seeds
+option(SHAFTS_FUZZ "Build the scene loader's libFuzzer target (needs clang)" OFF)
+if(SHAFTS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SHAFTS_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(SHAFTS_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                             -fno-omit-frame-pointer)
+  foreach(lib shafts_graph shafts_core)
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${SHAFTS_FUZZ_SANITIZERS})
+  endforeach()
+  find_path(SHAFTS_STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
+  find_library(SHAFTS_STB_LIBRARY stb REQUIRED)
+  add_executable(shafts_fuzz_scene_loader tests/fuzz_scene_loader.cpp)
+  target_include_directories(shafts_fuzz_scene_loader SYSTEM PRIVATE ${SHAFTS_STB_INCLUDE_DIR})
+  target_compile_options(shafts_fuzz_scene_loader PRIVATE ${SHAFTS_WARNINGS} -fsanitize=fuzzer
+                         ${SHAFTS_FUZZ_SANITIZERS})
+  target_link_options(shafts_fuzz_scene_loader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(shafts_fuzz_scene_loader PRIVATE shafts_core ${SHAFTS_STB_LIBRARY})
+
+  file(GLOB SHAFTS_SAMPLE_SCENES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenes/*.gltf
+       ${CMAKE_SOURCE_DIR}/scenes/*.bin ${CMAKE_SOURCE_DIR}/scenes/*.raw)
+  set(SHAFTS_FUZZ_SEEDS ${CMAKE_BINARY_DIR}/fuzz_seeds)
+  add_custom_command(
+    OUTPUT ${SHAFTS_FUZZ_SEEDS}.stamp
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${SHAFTS_FUZZ_SEEDS}
+    COMMAND shafts_fuzz_scene_loader --make-seeds ${CMAKE_SOURCE_DIR}/scenes ${SHAFTS_FUZZ_SEEDS}
+    COMMAND ${CMAKE_COMMAND} -E touch ${SHAFTS_FUZZ_SEEDS}.stamp
+    DEPENDS shafts_fuzz_scene_loader ${SHAFTS_SAMPLE_SCENES}
+    COMMENT "fuzz seeds from the sample scenes" VERBATIM)
+  add_custom_target(shafts_fuzz_seeds ALL DEPENDS ${SHAFTS_FUZZ_SEEDS}.stamp)
 endif()

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <optional>
 
+#include "bench/bench.h"
 #include "engine/cli.h"
 #include "engine/device.h"
 #include "engine/graph.h"
@@ -168,7 +169,8 @@ const char* kUsage =
     "commands:\n"
     "  render [SCENE] -o OUT.exr   render a frame (the embedded default sky without SCENE)\n"
     "  graph [SCENE]               print the frame's compiled render graph\n"
-    "  devices                     list Vulkan devices\n\n"
+    "  devices                     list Vulkan devices\n"
+    "  bench [SCENE...]            time frames: per-pass GPU times, median (min-max)\n\n"
     "  shafts <command> --help     options of a command\n"
     "  shafts --version            print the version\n";
 
@@ -196,6 +198,7 @@ int main(int argc, char** argv) {
     if (command == "render") return cmd_render(args);
     if (command == "graph") return cmd_graph(args);
     if (command == "devices") return cmd_devices(args);
+    if (command == "bench") return finish(run_bench(args));
     std::cerr << "shafts: unknown command '" << command << "' (see shafts --help)\n";
     return 2;
   } catch (const cli::UsageError& e) {

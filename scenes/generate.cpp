@@ -349,8 +349,7 @@ struct CloudSun {
 CloudSun sun_behind_thickest_cloud(const std::vector<uint8_t>& raw, glm::dvec3 eye) {
   shafts::CloudVolume v;
   v.dims = {kCloudDimX, kCloudDimY, kCloudDimZ};
-  v.density.resize(raw.size());
-  for (size_t i = 0; i < raw.size(); ++i) v.density[i] = float(raw[i] / 255.0 * kCloudDensityScale);
+  v.density = shafts::decode_voxels(raw, shafts::VoxelType::kUint8, kCloudDensityScale);
   const glm::dvec3 box_min(kCloudBoxMinX, kCloudBoxMinY, kCloudBoxMinZ);
   const glm::dvec3 box_size(kCloudBoxSizeX, kCloudBoxSizeY, kCloudBoxSizeZ);
   CloudSun best{25.0, 0.0};

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "passes/clouds.h"
 #include "passes/gsun.h"
 #include "passes/output.h"
 #include "passes/shadow_map.h"
@@ -61,6 +62,9 @@ FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene) {
   s.atmosphere = scene->atmosphere;
   if (scene->settings.width) s.width = *scene->settings.width;
   if (scene->settings.height) s.height = *scene->settings.height;
+  // Clouds (passes/clouds.h): slice count and the constant ambient term.
+  if (scene->settings.cloud_slices) s.cloud_slices = *scene->settings.cloud_slices;
+  if (scene->settings.ambient) s.cloud_ambient = *scene->settings.ambient;
   s.scene = std::move(scene);
   return s;
 }
@@ -177,7 +181,9 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& s) {
   double texel = 0;
   if (s.has_terrain())
     texel = 2.0 / (double(glm::dmat4(u.light_view_proj)[0][0]) * s.shadow_map_size);
-  u.terrain = glm::vec4(float(s.terrain_albedo), float(s.ambient), float(texel), 0.f);
+  u.terrain = glm::vec4(float(s.terrain_albedo), float(s.ambient), float(texel),
+                        s.surface_shadows ? 1.f : 0.f);
+  set_cloud_uniforms(s, u);  // clouds (passes/clouds.h); zero without
   return u;
 }
 
@@ -207,6 +213,7 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     g.export_image(dome.mie, Access::SampledFragment);
   }
   ImageHandle hdr = g.create_image({"hdr", VK_FORMAT_R16G16B16A16_SFLOAT, ImageExtent::relative()});
+  std::optional<ImageHandle> scene_depth;  // the terrain's depth, which hides clouds behind it
   if (spec.has_terrain()) {
     // Steps 2-3: the shadow map, then the terrain with aerial perspective; the
     // sky then shades only the pixels the terrain left uncovered.
@@ -215,8 +222,21 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     ImageHandle depth = g.create_image({"depth", VK_FORMAT_D32_SFLOAT, ImageExtent::relative()});
     TerrainOutputs t = terrain_pass(g, gsun, shadow, hdr, depth, terrain);
     hdr = sky_pass(g, dome, t.hdr, t.depth);
+    scene_depth = t.depth;
   } else {
     hdr = sky_pass(g, dome, hdr);
+  }
+
+  // Steps 4a-4b: the clouds over the sky and terrain, and the attenuation
+  // buffer (G_p) the shafts read. The density texture is uploaded once per
+  // scene by the renderer and imported here.
+  if (spec.has_clouds()) {
+    ImageHandle density = g.import_image(cloud_density_desc(*spec.scene->clouds),
+                                         {Access::SampledFragment, true});
+    f.cloud_density_id = density.id;
+    CloudOutputs clouds = clouds_pass(g, spec, gsun, density, hdr, scene_depth);
+    hdr = clouds.hdr;
+    f.cloud_attenuation = clouds.attenuation;
   }
 
   // Step 6: out of the offscreen buffer.

@@ -30,7 +30,20 @@ struct FrameSpec {
   double terrain_albedo = 0.18;  // Lambertian albedo of the terrain
   double ambient = 0.12;         // skylight on the terrain, as a fraction of the sun's irradiance
   uint32_t shadow_map_size = 2048;
+  bool surface_shadows = true;  // off: the terrain is lit as if nothing shadowed it (tests)
   bool has_terrain() const { return scene && scene->terrain; }
+  // Clouds (paper §4.2, passes/clouds.h). Slices: the scene's cloud_slices,
+  // else the paper's 83. Ambient: the scene's `ambient`, else 1: the paper's
+  // constant multiple-scattering term (§7) as the fraction of the sunlight
+  // reaching a cloud point that it scatters again isotropically (inside a
+  // thick cloud the diffuse light is of the order of the direct sunlight).
+  uint32_t cloud_slices = 83;
+  double cloud_ambient = 1.0;
+  // Clouds are sliced for a perspective view only (the fisheye's hemisphere
+  // of rays cannot cross one set of planes in one order): none in a fisheye.
+  bool has_clouds() const {
+    return scene && scene->clouds && projection == Projection::Perspective;
+  }
 };
 
 // A frame for `scene` as the scene file describes it (camera, sun, medium,
@@ -52,6 +65,10 @@ struct FrameGraph {
   ImageHandle hdr, ldr;
   // Which graph image is which persistent image (by image id).
   std::array<uint32_t, kPersistentCount> persistent_ids{};
+  // Clouds (passes/clouds.h): the imported density texture's image id
+  // (UINT32_MAX without clouds) and the attenuation buffer.
+  uint32_t cloud_density_id = UINT32_MAX;
+  ImageHandle cloud_attenuation;
 };
 
 struct TerrainBuffers;

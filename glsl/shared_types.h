@@ -39,12 +39,23 @@ struct FrameUniforms {
   // Shadow map (paper Fig. 1 steps 2-3): camera-relative world -> the sun's
   // orthographic clip space, depth 0 nearest the sun.
   mat4 light_view_proj;
-  vec4 terrain;    // x albedo, y ambient irradiance fraction, z shadow texel (m), w unused
+  vec4 terrain;    // x albedo, y ambient irradiance fraction, z shadow texel (m), w 1: surface shadows on
   // x: pre-exposure. Radiance is stored in the RGBA16F images multiplied by it
   // so that it stays inside fp16's normal range (6.1e-5 .. 65504): without it
   // the dim ground-ward sky (~1e-6 for unit irradiance) is subnormal and
   // loses its digits. Readback divides it out. yzw: free (documented where used).
   vec4 params;
+  // --- Clouds (paper §4.2, Fig. 1 steps 4a/4b; passes/clouds.h) -------------
+  // Set by set_cloud_uniforms (passes/clouds.cpp); all zero in a frame without
+  // clouds (cloud_steps.y == 0). "rel" is camera-relative world (m).
+  mat4 cloud_rel_to_unit;  // rel -> the volume's unit cube [0,1]^3
+  mat4 cloud_unit_to_rel;  // unit cube -> rel (the box's corners, for the slice polygons)
+  mat4 cloud_sun_view;     // rel -> attenuation buffer (u, v) in [0,1]^2; z = dot(rel, sun)
+  mat4 cloud_sun_view_inv; // its inverse
+  vec4 cloud_volume;       // xyz voxel dims, w ambient source a / (4 pi) (1/sr)
+  vec4 cloud_slicing;      // xyz unit slice normal s, w d_max = largest dot(rel, s) of the box
+  vec4 cloud_steps;        // x slab thickness dd along s (m), y slice count N, z light path
+                           // per slab dd / dot(sun, s) (m), w +1 back-to-front, -1 front-to-back
 };
 
 // g_sun table (paper §4.1: "pre-computed and stored in a two-dimensional

@@ -53,7 +53,8 @@ void main() {
   float mu_s_p = zenith_cosine_along_ray(R + h0, R + h_p, mu_sun, nu, dist);
   vec3 g_sun = gsun_lookup(gsun_table, a, h_p, mu_s_p);
   vec3 n = normalize(world_normal);
-  float lit = max(dot(n, sun), 0.0) * shadow_visibility(rel_position);
+  float visibility = frame.terrain.w > 0.5 ? shadow_visibility(rel_position) : 1.0;
+  float lit = max(dot(n, sun), 0.0) * visibility;
   vec3 surface = frame.terrain.x / SHAFTS_PI * a.sun.rgb * g_sun * (lit + frame.terrain.y);
 
   out_color = vec4((surface * s.transmittance + inscatter) * frame.params.x, 1.0);  // pre-exposed

@@ -127,6 +127,56 @@ TEST(Cli, GraphPrintsTheSkyFrameAndItsSteadyState) {
   EXPECT_EQ(dot.out.rfind("digraph", 0), 0u);
 }
 
+TEST(Cli, BadSceneFilesGiveOneLineNamingFileAndFieldAndNoOutput) {
+  TempDir dir;
+  auto exr = dir / "out.exr", png = dir / "out.png";
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  // A scene whose raw volume is shorter than its dims say.
+  std::ofstream(dir / "short.raw", std::ios::binary) << std::string(100, '\x10');
+  std::string short_volume = write("short.gltf", R"({"asset": {"version": "2.0"}, "scene": 0,
+    "extensionsUsed": ["KHR_lights_punctual"],
+    "extensions": {"KHR_lights_punctual": {"lights": [{"type": "directional"}]}},
+    "scenes": [{"nodes": [0, 1, 2]}],
+    "nodes": [{"camera": 0}, {"extensions": {"KHR_lights_punctual": {"light": 0}}},
+              {"extras": {"shafts": {"volume":
+      {"uri": "short.raw", "dims": [8, 8, 8], "type": "uint8", "density_scale": 0.01}}}}],
+    "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}]})");
+  struct Case {
+    std::string file, expect;
+  } cases[] = {
+      {(dir / "missing.gltf").string(), "missing.gltf"},
+      {write("broken.gltf", "{ not json"), "broken.gltf"},
+      {short_volume, "short.gltf"},
+  };
+  for (const Case& c : cases) {
+    ProcessResult r = shafts(
+        "render '" + c.file + "' -o '" + exr.string() + "' --png '" + png.string() + "'", dir);
+    EXPECT_EQ(r.code, 1) << c.file;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(exr));
+    EXPECT_FALSE(std::filesystem::exists(png));
+  }
+  ProcessResult r = shafts("render '" + short_volume + "' -o '" + exr.string() + "'", dir);
+  EXPECT_NE(r.err.find("volume"), std::string::npos) << "names the field: " << r.err;
+}
+
+TEST(Cli, RendersTheValleySceneWithOverrides) {
+  TempDir dir;
+  auto exr = dir / "valley.exr";
+  ProcessResult r =
+      shafts("render '" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf' -o '" +
+                 exr.string() + "' --width 64 --height 36 --sun-altitude 20",
+             dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  ImageRGBA32F img = read_exr(exr);
+  EXPECT_EQ(img.width, 64u);
+  EXPECT_EQ(img.height, 36u);
+}
+
 TEST(Cli, DevicesListsLavapipeOrAGpu) {
   TempDir dir;
   ProcessResult r = shafts("devices", dir);

@@ -82,7 +82,8 @@ target_compile_options(shafts_graph PRIVATE ${SHAFTS_WARNINGS})
 
 # CPU code that needs no device: references, numerics, image files, scenes.
 shafts_existing(SHAFTS_CORE_SOURCES engine/atmosphere.cpp engine/image_io.cpp engine/scene.cpp
-                engine/scene_limits.cpp engine/heightmap.cpp engine/volume.cpp engine/camera.cpp)
+                engine/scene_limits.cpp engine/heightmap.cpp engine/volume.cpp engine/camera.cpp
+                engine/shaft_reference.cpp)
 add_library(shafts_core STATIC ${SHAFTS_CORE_SOURCES})
 target_include_directories(shafts_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/glsl)
 target_link_libraries(shafts_core PUBLIC shafts_graph glm::glm OpenEXR::OpenEXR PNG::PNG
@@ -147,11 +148,12 @@ if(SHAFTS_GPU_TESTS)
 endif()
 
 # The sample-scene generator (scenes/generate.cpp): writes scenes/*.gltf and their data.
-if(EXISTS ${CMAKE_SOURCE_DIR}/scenes/generate.cpp)
-  add_executable(shafts_scenegen scenes/generate.cpp)
-  target_link_libraries(shafts_scenegen PRIVATE shafts_core)
-  target_compile_options(shafts_scenegen PRIVATE ${SHAFTS_WARNINGS})
-endif()
+add_executable(shafts_scenegen scenes/generate.cpp)
+target_link_libraries(shafts_scenegen PRIVATE shafts_core)
+target_compile_options(shafts_scenegen PRIVATE ${SHAFTS_WARNINGS})
+# The regeneration test runs the generator and compares with the committed scenes.
+add_dependencies(shafts_cpu_tests shafts_scenegen)
+target_compile_definitions(shafts_cpu_tests PRIVATE SHAFTS_SCENEGEN="$<TARGET_FILE:shafts_scenegen>")
 
 # ---------------------------------------------------------------------------
 # Fuzzing (clang only): tests/fuzz_scene_loader.cpp is a libFuzzer target for

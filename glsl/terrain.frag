@@ -21,8 +21,12 @@ layout(location = 1) in vec3 world_normal;
 layout(location = 0) out vec4 out_color;
 
 // Steps of the aerial-perspective integral (the path to the surface is at most
-// tens of km). 48 keeps it within 1e-2 of the converged CPU integral.
-const int kSteps = 48;
+// tens of km). Measured on valley (tests/terrain_test.cpp, max relative error
+// against the CPU integral over 269 pixels): 48 steps 8.4e-4, 24 steps 8.4e-4,
+// 16 steps 9.0e-4, against the test's 1e-2. The terrain pass is the frame's
+// most expensive (a 48-step shader measured ~930 ms at 640x480 on lavapipe),
+// so 16.
+const int kSteps = 16;
 
 // 3x3 PCF over hardware-filtered (2x2) compares.
 float shadow_visibility(vec3 rel) {

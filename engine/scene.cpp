@@ -26,30 +26,71 @@ using nlohmann::json;
 
 namespace {
 
-// Messages from libraries may span lines; ours must not.
+// Messages from libraries may span lines; ours must not. Other control
+// bytes from the file (a NUL would cut what() short, an ESC talks to the
+// terminal) are written as \xHH.
 std::string one_line(std::string s) {
   for (char& c : s)
     if (c == '\n' || c == '\r' || c == '\t') c = ' ';
   std::string out;
-  for (char c : s)
-    if (!(c == ' ' && (out.empty() || out.back() == ' '))) out += c;
+  for (char c : s) {
+    if (uint8_t(c) < 0x20 || c == 0x7f) {
+      static const char* hex = "0123456789abcdef";
+      out += {'\\', 'x', hex[uint8_t(c) >> 4], hex[uint8_t(c) & 15]};
+    } else if (!(c == ' ' && (out.empty() || out.back() == ' '))) {
+      out += c;
+    }
+  }
   while (!out.empty() && out.back() == ' ') out.pop_back();
   return out;
 }
 
-// Percent-escapes in uris, as tinygltf decodes them.
+// Uris decoded exactly as tinygltf decodes them (its dlib::urldecode), so
+// that the checks here name the file tinygltf then reads: '+' is a space,
+// and a '%' takes the next two characters, a non-hex digit counting as 0
+// ("%zz" is a NUL byte).
 std::string url_decode(const std::string& uri) {
+  auto nibble = [](char c) -> uint8_t {
+    if (c >= '0' && c <= '9') return uint8_t(c - '0');
+    if (c >= 'a' && c <= 'f') return uint8_t(c - 'a' + 10);
+    if (c >= 'A' && c <= 'F') return uint8_t(c - 'A' + 10);
+    return 0;
+  };
   std::string out;
   for (size_t i = 0; i < uri.size(); ++i) {
-    if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(uint8_t(uri[i + 1])) &&
-        std::isxdigit(uint8_t(uri[i + 2]))) {
-      out += char(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
+    if (uri[i] == '+') {
+      out += ' ';
+    } else if (uri[i] == '%' && i + 2 < uri.size()) {
+      out += char(nibble(uri[i + 1]) << 4 | nibble(uri[i + 2]));
       i += 2;
     } else {
       out += uri[i];
     }
   }
   return out;
+}
+
+// How deep arrays and objects nest in JSON text, strings skipped; counted
+// without parsing (or recursion), so any text may be measured.
+size_t json_depth(const uint8_t* text, size_t size) {
+  size_t depth = 0, deepest = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < size; ++i) {
+    const uint8_t c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
 }
 
 std::string index_field(const std::string& array, size_t i) {
@@ -142,6 +183,7 @@ struct Loader {
   // Reads a whole file after checking it exists, is a file, and fits the
   // limits; returns the problem in words instead when it does not.
   std::optional<std::string> read_file(const fs::path& path, std::vector<uint8_t>& out) {
+    if (path.native().find('\0') != std::string::npos) return "has a NUL byte in its name";
     std::error_code ec;
     fs::file_status st = fs::status(path, ec);
     if (!fs::exists(st)) return "does not exist";
@@ -636,6 +678,8 @@ struct Loader {
     if (!spec.contains("uri") || !spec["uri"].is_string() || spec["uri"].get<std::string>().empty())
       fail(field + ".uri", "is missing or not a file name");
     const std::string uri = spec["uri"].get<std::string>();
+    // The system would read the name only up to the NUL: another file.
+    if (uri.find('\0') != std::string::npos) fail(field + ".uri", "holds a NUL byte");
     if (!spec.contains("dims")) fail(field + ".dims", "is missing");
     const json& dj = spec["dims"];
     if (!dj.is_array() || dj.size() != 3)
@@ -757,7 +801,11 @@ struct Loader {
       const std::string uri = b["uri"].get<std::string>();
       if (uri.rfind("data:", 0) == 0) continue;
       std::error_code ec;
-      const fs::path p = dir / url_decode(uri);
+      const std::string name = url_decode(uri);
+      // The system would read the name only up to the NUL: another file.
+      if (name.find('\0') != std::string::npos)
+        fail(field + ".uri", uri + " holds a NUL byte once decoded");
+      const fs::path p = dir / name;
       if (!fs::is_regular_file(p, ec))
         fail(field + ".uri", uri + " does not exist or is not a file");
       const uint64_t have = fs::file_size(p, ec);
@@ -780,11 +828,12 @@ bool read_whole_file_limited(std::vector<unsigned char>* out, std::string* err,
     if (err) *err = *problem;
     return false;
   }
-  out->assign(bytes.begin(), bytes.end());
+  out->swap(bytes);  // no copy: a 256 MiB buffer must not take 512 MiB at its peak
   return true;
 }
 
 bool file_exists(const std::string& path, void*) {
+  if (path.find('\0') != std::string::npos) return false;  // the system would read less of it
   std::error_code ec;
   return fs::is_regular_file(path, ec);
 }
@@ -823,6 +872,23 @@ Scene load_scene(const fs::path& path) {
   if (auto problem = L.read_file(path, bytes)) L.fail("file", *problem);
   if (bytes.empty()) L.fail("file", "is empty");
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+
+  // Before anything parses it: the JSON (a .glb's first chunk, as far as the
+  // file holds it) must not nest deeper than the limit.
+  {
+    size_t begin = 0, length = bytes.size();
+    if (binary) {
+      uint32_t chunk0 = 0;
+      if (bytes.size() >= 16) std::memcpy(&chunk0, bytes.data() + 12, 4);
+      begin = std::min<size_t>(20, bytes.size());
+      length = std::min<size_t>(chunk0, bytes.size() - begin);
+    }
+    const size_t depth = json_depth(bytes.data() + begin, length);
+    if (depth > kMaxJsonDepth)
+      L.fail(binary ? "glb" : "json", "arrays and objects nest " + std::to_string(depth) +
+                                          " deep, over the limit of " +
+                                          std::to_string(kMaxJsonDepth));
+  }
 
   if (!binary) {
     // Parse once ourselves for a precise message; tinygltf's is vaguer.

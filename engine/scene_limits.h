@@ -26,6 +26,11 @@ inline constexpr uint64_t kMaxTerrainIndices = 3ull * 8 * 1024 * 1024;
 inline constexpr uint64_t kMaxSceneFileBytes = 256ull * 1024 * 1024;
 inline constexpr uint64_t kMaxSceneTotalBytes = 768ull * 1024 * 1024;
 
+// JSON: arrays and objects nested at most this deep. glTF itself nests about
+// 7 deep; tinygltf converts extras and extensions recursively, so a deeper
+// file (100000 brackets is a 200 KB file) would overflow the stack.
+inline constexpr uint32_t kMaxJsonDepth = 64;
+
 // Render settings: output extent per axis and slice counts.
 inline constexpr uint32_t kMaxRenderExtent = 16384;
 inline constexpr uint32_t kMaxSlices = 4096;

@@ -1221,5 +1221,221 @@ TEST(SceneSamples, PassTheKhronosValidator) {
   EXPECT_EQ(rc, 0) << "the validator found errors; run: " << cmd;
 }
 
+// ---- limits: every stated size is checked before anything of that size is allocated ----
+
+// The process's peak resident memory so far (VmHWM), in bytes.
+uint64_t peak_rss_bytes() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stoull(line.substr(6)) * 1024;
+  return 0;
+}
+
+// Loading must fail as expect_scene_error says while the process's peak
+// memory grows by less than 32 MiB: far below the size the file states, so
+// nothing of that size was allocated (or read) before the refusal.
+void expect_refused_without_allocating(const fs::path& file, const std::string& field,
+                                       const std::string& problem) {
+  const uint64_t before = peak_rss_bytes();
+  ASSERT_GT(before, 0u) << "no VmHWM in /proc/self/status";
+  expect_scene_error(file, field, problem);
+  EXPECT_LT(peak_rss_bytes() - before, 32ull << 20) << "the loader allocated before refusing";
+}
+
+// A sparse file of `size` bytes: no disk space, and reading it would take
+// `size` bytes of memory.
+void write_sparse(const fs::path& p, uint64_t size) {
+  write_text(p, "");
+  fs::resize_file(p, size);
+}
+
+// The scene as a .glb with the JSON text exactly as given (SceneFiles::write_glb
+// writes buffers[0].byteLength itself).
+fs::path write_glb_as_is(const fs::path& p, std::string text, const std::vector<uint8_t>& bin) {
+  while (text.size() % 4) text += ' ';
+  std::vector<uint8_t> body = bin;
+  while (body.size() % 4) body.push_back(0);
+  std::vector<uint8_t> glb = {'g', 'l', 'T', 'F'};
+  auto u32 = [&](uint32_t v) { append(glb, std::vector<uint32_t>{v}); };
+  u32(2);
+  u32(uint32_t(12 + 8 + text.size() + 8 + body.size()));
+  u32(uint32_t(text.size()));
+  glb.insert(glb.end(), {'J', 'S', 'O', 'N'});
+  glb.insert(glb.end(), text.begin(), text.end());
+  u32(uint32_t(body.size()));
+  glb.insert(glb.end(), {'B', 'I', 'N', 0});
+  glb.insert(glb.end(), body.begin(), body.end());
+  write_bytes(p, glb.data(), glb.size());
+  return p;
+}
+
+std::string base64(const std::vector<uint8_t>& in) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < in.size(); i += 3) {
+    uint32_t n = uint32_t(in[i]) << 16;
+    if (i + 1 < in.size()) n |= uint32_t(in[i + 1]) << 8;
+    if (i + 2 < in.size()) n |= in[i + 2];
+    out += k[(n >> 18) & 63];
+    out += k[(n >> 12) & 63];
+    out += i + 1 < in.size() ? k[(n >> 6) & 63] : '=';
+    out += i + 2 < in.size() ? k[n & 63] : '=';
+  }
+  return out;
+}
+
+TEST(SceneLimits, BufferOfATerabyteIsRefusedWithoutReading) {
+  SceneFiles f;
+  f.gltf["buffers"][0]["byteLength"] = 1000000000000ull;
+  expect_refused_without_allocating(f.write(), "buffers[0].byteLength",
+                                    "1000000000000 but t.bin holds 264 bytes");
+  // As a float it is no whole number in JSON's types: tinygltf refuses it.
+  f.gltf["buffers"][0]["byteLength"] = 1e12;
+  expect_refused_without_allocating(f.write(), "gltf", "byteLength");
+}
+
+TEST(SceneLimits, GlbBufferOfATerabyteIsRefusedWithoutReading) {
+  SceneFiles f;
+  json doc = f.gltf;
+  doc["buffers"] = {{{"byteLength", 1000000000000ull}}};
+  f.write();  // cloud.raw
+  expect_refused_without_allocating(write_glb_as_is(f.dir.path / "big.glb", doc.dump(), f.bin),
+                                    "glb", "Invalid `byteLength'");
+}
+
+TEST(SceneLimits, EmbeddedBufferOfATerabyteIsRefusedWithoutDecoding) {
+  SceneFiles f;
+  f.gltf["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64(f.bin);
+  Scene ok = load_scene(f.write());  // the embedded buffer itself is fine
+  EXPECT_EQ(ok.terrain->mesh.positions.size(), 9u);
+  f.gltf["buffers"][0]["byteLength"] = 1000000000000ull;
+  expect_refused_without_allocating(f.write(), "gltf", "Failed to decode 'uri'");
+}
+
+TEST(SceneLimits, AccessorCountsOfFourBillionAreRefusedBeforeReading) {
+  for (uint64_t count : {uint64_t(4000000000), ~uint64_t(0)}) {
+    for (int a = 0; a < 3; ++a) {
+      SceneFiles f;
+      f.gltf["accessors"][a]["count"] = count;
+      expect_refused_without_allocating(f.write(), "accessors[" + std::to_string(a) + "].count",
+                                        "the terrain may have at most");
+    }
+  }
+}
+
+TEST(SceneLimits, IndicesOverTheLimitAreRefusedBeforeReading) {
+  SceneFiles f;
+  f.gltf["accessors"][2]["count"] = kMaxTerrainIndices + 3;
+  expect_refused_without_allocating(f.write(), "accessors[2].count",
+                                    "indices: the terrain may have at most 25165824");
+}
+
+TEST(SceneLimits, VolumeOfAQuadrillionVoxelsIsRefusedBeforeReading) {
+  SceneFiles f;
+  f.volume()["dims"] = {100000, 100000, 100000};
+  fs::path p = f.write();
+  write_sparse(f.dir.path / "cloud.raw", kMaxSceneFileBytes);  // there, and never read
+  expect_refused_without_allocating(p, "volume.dims", "exceeds the limit of 512 voxels per axis");
+  f.volume()["dims"] = {512, 512, 257};  // each axis within, the total not
+  f.volume()["type"] = "float32";
+  p = f.write();
+  write_sparse(f.dir.path / "cloud.raw", 512ull * 512 * 257 * 4);
+  expect_refused_without_allocating(p, "volume.dims", "over the limit of 67108864");
+}
+
+TEST(SceneLimits, FilesOverTheSizeLimitAreRefusedBeforeReading) {
+  SceneFiles f;
+  fs::path p = f.write();
+  write_sparse(f.dir.path / "t.bin", kMaxSceneFileBytes + 1);
+  f.gltf["buffers"][0]["byteLength"] = kMaxSceneFileBytes + 1;
+  write_text(p, f.gltf.dump());
+  expect_refused_without_allocating(p, "buffers", "over the limit of 268435456");
+
+  write_sparse(p, kMaxSceneFileBytes + 1);  // the scene file itself
+  expect_refused_without_allocating(p, "file", "is 268435457 bytes, over the limit of 268435456");
+}
+
+TEST(SceneLimits, ImageFilesOverTheSizeLimitAreNotRead) {
+  // Scenes use no images, and the loader never decodes one; an image file
+  // is read only within the file limits, and one beyond them is left unread.
+  SceneFiles f;
+  f.gltf["images"] = {{{"uri", "huge.png"}}};
+  fs::path p = f.write();
+  write_sparse(f.dir.path / "huge.png", kMaxSceneFileBytes + 1);
+  const uint64_t before = peak_rss_bytes();
+  Scene s = load_scene(p);
+  EXPECT_LT(peak_rss_bytes() - before, 32ull << 20) << "the image was read";
+  EXPECT_TRUE(s.terrain && s.clouds);
+}
+
+TEST(SceneLimits, JsonNestedDeeperThanTheLimitIsRefusedBeforeParsing) {
+  // Found probing the stack the fuzzer showed: tinygltf converts extras
+  // recursively, and 100000 brackets (a 200 KB file) overflowed the stack.
+  auto nested = [](size_t depth) {  // the whole file nests depth + 1 deep
+    return std::string(depth, '[') + std::string(depth, ']');
+  };
+  SceneFiles f;
+  fs::path p = f.write();
+  for (size_t depth : {size_t(kMaxJsonDepth), size_t(100000)}) {
+    write_text(p, R"({"asset":{"version":"2.0"},"extras":)" + nested(depth) + "}");
+    expect_scene_error(p, "json",
+                       "arrays and objects nest " + std::to_string(depth + 1) +
+                           " deep, over the limit of " + std::to_string(kMaxJsonDepth));
+  }
+  // Brackets in strings do not count, and the limit itself is allowed.
+  write_text(p, R"({"asset":{"version":"2.0"},"extras":")" + std::string(500, '[') + R"(\"",)" +
+                    R"("extensions":{"x":)" + nested(kMaxJsonDepth - 3) + "}}");
+  expect_scene_error(p, "cameras", "no node in the scene has a perspective camera");
+
+  json doc = f.gltf;
+  doc["buffers"] = {{{"byteLength", f.bin.size()}}};
+  std::string text = doc.dump();  // no json of that depth: its dump() would recurse
+  text.insert(text.size() - 1, ",\"extras\":" + nested(100000));
+  expect_scene_error(write_glb_as_is(f.dir.path / "deep.glb", text, f.bin), "glb",
+                     "arrays and objects nest 100001 deep");
+}
+
+// ---- regressions: inputs the fuzzer (tests/fuzz_scene_loader.cpp) found ----------------
+
+// Writes a fuzzer input, minimized, as scene.gltf into `dir`.
+fs::path write_fuzz_input(const TempDir& dir, const std::string& text) {
+  write_text(dir.path / "scene.gltf", text);
+  return dir.path / "scene.gltf";
+}
+
+TEST(SceneFuzzRegression, UnknownKeyWithANewlineKeepsTheMessageOnOneLine) {
+  // Found: SceneError's field held the file's key as it was, newline and all.
+  TempDir d;
+  fs::path p = write_fuzz_input(
+      d, R"({"asset":{"version":"2.0"},"extensions":{"KHR_lights_punctual":{"lights":[{"type":)"
+         R"("directional"}]}},"nodes":[{"camera":0},{"extensions":{"KHR_lights_punctual":{"light":)"
+         R"(0}}},{"extras":{"shafts":{"terra\n":true}}}],"cameras":[{"type":"perspective",)"
+         R"("perspective":{"yfov":0.8,"znear":1}}]})");
+  expect_scene_error(p, "nodes[2].extras.shafts[\"terra\\n\"]", "unknown field");
+}
+
+TEST(SceneFuzzRegression, UriThatDecodesToANulKeepsTheWholeMessage) {
+  // Found: tinygltf decodes "%LL" in a uri to a NUL byte and names the file
+  // in its error; what() ended at the NUL, short of field and problem.
+  TempDir d;
+  fs::path p = write_fuzz_input(
+      d, R"({"asset":{"version":"2.0"},"buffers":[{"uri":"data:x%LLy","byteLength":4}]})");
+  expect_scene_error(p, "gltf", "File not found : data:x\\x00y");
+}
+
+TEST(SceneFuzzRegression, BufferUrisAreDecodedAsTinygltfDecodesThem) {
+  // With the fuzzer's finding above: the loader's own checks decoded "%LL"
+  // and "+" unlike tinygltf, and so checked another file than it read.
+  SceneFiles f;
+  f.gltf["buffers"][0]["uri"] = "t%LL.bin";
+  expect_scene_error(f.write(), "buffers[0].uri", "t%LL.bin holds a NUL byte once decoded");
+  f.gltf["buffers"][0]["uri"] = "my+terrain%2ebin";  // tinygltf reads "my terrain.bin"
+  fs::path p = f.write();
+  fs::rename(f.dir.path / "t.bin", f.dir.path / "my terrain.bin");
+  EXPECT_EQ(load_scene(p).terrain->mesh.positions.size(), 9u);
+  f.volume()["uri"] = std::string("cloud.raw\0.txt", 14);
+  expect_scene_error(f.write(), "volume.uri", "holds a NUL byte");
+}
+
 }  // namespace
 }  // namespace shafts

@@ -23,6 +23,7 @@ std::string help_text(const Command& cmd) {
     o << "\n";
   }
   o << "  -h, --help                  print this help and exit\n";
+  o << "  --version                   print the version and exit\n";
   return o.str();
 }
 
@@ -31,6 +32,10 @@ bool parse(Command& cmd, const std::vector<std::string>& args) {
     const std::string& a = args[i];
     if (a == "-h" || a == "--help") {
       std::cout << help_text(cmd);
+      return false;
+    }
+    if (a == "--version") {
+      std::cout << "shafts " << SHAFTS_VERSION << "\n";
       return false;
     }
     if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(a[1]) || a[1] == '.'))) {

@@ -33,8 +33,8 @@ struct Command {
   std::vector<std::string> positional;  // filled by parse()
 };
 
-// Parses args (after the subcommand name). Returns false when --help was given
-// (help text printed to stdout). Throws UsageError on bad input.
+// Parses args (after the subcommand name). Returns false when --help or
+// --version was given (printed to stdout). Throws UsageError on bad input.
 bool parse(Command& cmd, const std::vector<std::string>& args);
 std::string help_text(const Command& cmd);
 

@@ -176,5 +176,7 @@ class Graph {
 // and Graphviz DOT with culled passes greyed out.
 std::string dump_text(const Graph& g, const CompiledGraph& c);
 std::string dump_dot(const Graph& g, const CompiledGraph& c);
+// The same content as dump_text as JSON, for tools.
+std::string dump_json(const Graph& g, const CompiledGraph& c);
 
 }  // namespace shafts

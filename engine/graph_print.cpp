@@ -1,6 +1,7 @@
 // Printing is a compile phase of its own: a stable text dump that reads like
 // a report (and serves as a golden file), and Graphviz DOT with culled passes
 // greyed out. Nothing here depends on pointer values or hash order.
+#include <cstdio>
 #include <set>
 #include <sstream>
 
@@ -146,6 +147,95 @@ std::string dump_dot(const Graph& g, const CompiledGraph& c) {
     }
   }
   o << "}\n";
+  return o.str();
+}
+
+namespace {
+
+std::string json_string(std::string_view s) {
+  std::string o = "\"";
+  for (char ch : s) {
+    switch (ch) {
+      case '"':
+        o += "\\\"";
+        break;
+      case '\\':
+        o += "\\\\";
+        break;
+      case '\n':
+        o += "\\n";
+        break;
+      default:
+        if (static_cast<unsigned char>(ch) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", ch);
+          o += buf;
+        } else {
+          o += ch;
+        }
+    }
+  }
+  return o + "\"";
+}
+
+std::string barrier_json(const Graph& g, const Barrier& b) {
+  std::ostringstream o;
+  o << "{\"image\": " << json_string(g.images()[b.image].desc.name)
+    << ", \"old_layout\": " << json_string(layout_name(b.old_layout))
+    << ", \"new_layout\": " << json_string(layout_name(b.new_layout))
+    << ", \"src_stages\": " << json_string(stage_names(b.src_stages))
+    << ", \"src_access\": " << json_string(access_mask_names(b.src_access))
+    << ", \"dst_stages\": " << json_string(stage_names(b.dst_stages))
+    << ", \"dst_access\": " << json_string(access_mask_names(b.dst_access)) << "}";
+  return o.str();
+}
+
+}  // namespace
+
+std::string dump_json(const Graph& g, const CompiledGraph& c) {
+  std::ostringstream o;
+  o << "{\n  \"graph\": " << json_string(g.name()) << ",\n  \"output\": [" << c.output_width << ", "
+    << c.output_height << "],\n  \"images\": [";
+  for (size_t i = 0; i < c.images.size(); ++i) {
+    const PhysicalImage& ph = c.images[i];
+    const ImageNode& img = g.images()[ph.image];
+    o << (i ? "," : "") << "\n    {\"name\": " << json_string(img.desc.name)
+      << ", \"format\": " << json_string(format_name(img.desc.format)) << ", \"extent\": ["
+      << ph.width << ", " << ph.height << ", " << ph.depth << "], \"layers\": " << ph.layers
+      << ", \"imported\": " << (img.imported ? "true" : "false") << ", \"exported_as\": "
+      << (img.export_access ? json_string(access_name(*img.export_access)) : "null") << "}";
+  }
+  o << "\n  ],\n  \"passes\": [";
+  for (size_t k = 0; k < c.order.size(); ++k) {
+    const PlannedPass& pp = c.order[k];
+    const Pass& p = g.passes()[pp.pass];
+    o << (k ? "," : "") << "\n    {\"name\": " << json_string(p.name)
+      << ", \"type\": " << json_string(pass_type_name(p.type)) << ", \"barriers\": [";
+    for (size_t i = 0; i < pp.barriers.size(); ++i)
+      o << (i ? ", " : "") << barrier_json(g, pp.barriers[i]);
+    o << "], \"uses\": [";
+    size_t out = 0;
+    for (size_t i = 0; i < p.uses.size(); ++i) {
+      const ImageUse& u = p.uses[i];
+      const AccessInfo& info = access_info(u.access);
+      o << (i ? ", " : "") << "{\"image\": " << json_string(g.images()[u.image.id].desc.name)
+        << ", \"access\": " << json_string(info.name) << ", \"version\": " << u.image.version;
+      if (info.writes) o << ", \"writes_version\": " << p.outputs[out++].version;
+      o << "}";
+    }
+    o << "]}";
+  }
+  o << "\n  ],\n  \"end_of_frame\": [";
+  for (size_t i = 0; i < c.final_barriers.size(); ++i)
+    o << (i ? ", " : "") << barrier_json(g, c.final_barriers[i]);
+  o << "],\n  \"culled_passes\": [";
+  for (size_t i = 0; i < c.culled.size(); ++i)
+    o << (i ? ", " : "") << "{\"name\": " << json_string(g.passes()[c.culled[i].pass].name)
+      << ", \"reason\": " << json_string(c.culled[i].reason) << "}";
+  o << "],\n  \"culled_images\": [";
+  for (size_t i = 0; i < c.culled_images.size(); ++i)
+    o << (i ? ", " : "") << json_string(g.images()[c.culled_images[i]].desc.name);
+  o << "]\n}\n";
   return o.str();
 }
 

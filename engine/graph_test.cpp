@@ -477,5 +477,21 @@ TEST(GraphPrint, DotGreysCulledPasses) {
   EXPECT_NE(dot.find("i0_1 -> p1;"), std::string::npos);
 }
 
+TEST(GraphPrint, JsonHasPassesBarriersAndCulledPasses) {
+  SkyFrame f;
+  CompiledGraph c = compile_ok(f.g);
+  std::string js = dump_json(f.g, c);
+  EXPECT_NE(js.find("\"name\": \"sky_integrate\", \"type\": \"graphics\""), std::string::npos)
+      << js;
+  EXPECT_NE(js.find("\"old_layout\": \"COLOR_ATTACHMENT_OPTIMAL\", \"new_layout\": "
+                    "\"SHADER_READ_ONLY_OPTIMAL\""),
+            std::string::npos);
+  EXPECT_NE(js.find("\"culled_passes\": [{\"name\": \"debug\""), std::string::npos);
+  EXPECT_NE(js.find("\"culled_images\": [\"debug_view\"]"), std::string::npos);
+  // Balanced brackets: a cheap well-formedness check (the CLI test parses it).
+  EXPECT_EQ(std::count(js.begin(), js.end(), '{'), std::count(js.begin(), js.end(), '}'));
+  EXPECT_EQ(std::count(js.begin(), js.end(), '['), std::count(js.begin(), js.end(), ']'));
+}
+
 }  // namespace
 }  // namespace shafts

@@ -1,5 +1,6 @@
 #include "engine/record.h"
 
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -78,6 +79,46 @@ void destroy_pipelines(Device& d, PipelineCache& cache) {
   cache.by_name.clear();
 }
 
+std::vector<IntermediateImage> read_back_images(Device& d, const Graph& g, const CompiledGraph& c,
+                                                const ImagePool& pool) {
+  std::vector<IntermediateImage> out;
+  for (const PhysicalImage& ph : c.images) {
+    const ImageNode& node = g.images()[ph.image];
+    if (node.desc.type == VK_IMAGE_TYPE_3D) continue;
+    // Replay the plan for this image: its last access, and who last wrote it.
+    Access last = node.imported ? node.import_state.last_access : Access::None;
+    std::string writer = node.imported ? "imported" : "";
+    int writer_pos = -1;
+    for (uint32_t pos = 0; pos < c.order.size(); ++pos)
+      for (const ImageUse& u : g.passes()[c.order[pos].pass].uses)
+        if (u.image.id == ph.image) {
+          last = u.access;
+          if (access_info(u.access).writes) {
+            writer = g.passes()[c.order[pos].pass].name;
+            writer_pos = int(pos);
+          }
+        }
+    if (node.export_access) last = *node.export_access;
+    if (last == Access::None) continue;  // never holds defined contents
+    const AccessInfo& info = access_info(last);
+    const Image& img = *pool.bound.at(ph.image);
+    if (!(img.usage & VK_IMAGE_USAGE_TRANSFER_SRC_BIT)) continue;  // an import made without it
+    for (uint32_t layer = 0; layer < ph.layers; ++layer) {
+      IntermediateImage im;
+      char pos[16];
+      std::snprintf(pos, sizeof pos, "%02d", writer_pos + 1);
+      im.file_stem = std::string(pos) + "_" + writer + "_" + node.desc.name;
+      if (ph.layers > 1) im.file_stem += "_layer" + std::to_string(layer);
+      im.width = ph.width;
+      im.height = ph.height;
+      im.rgba = to_rgba32f(readback_image(d, img, info.layout, info.stages, info.access, layer),
+                           img.format);
+      out.push_back(std::move(im));
+    }
+  }
+  return out;
+}
+
 VkImageUsageFlags planned_usage(const CompiledGraph& c, ImageHandle h) {
   const PhysicalImage* ph = c.physical(h.id);
   return ph ? ph->usage : 0;
@@ -112,7 +153,11 @@ void prepare_images(Device& d, const Graph& g, const CompiledGraph& c, ImagePool
       info.type = node.desc.type;
       info.extent = {ph.width, ph.height, ph.depth};
       info.layers = ph.layers;
-      info.usage = ph.usage;
+      // Every transient image can also be copied out, so any of them can be
+      // read back (`render --dump-intermediates`, tests) without recreating
+      // the pool; on lavapipe and desktop GPUs the extra usage costs nothing
+      // measurable, on tilers it may disable lossless compression.
+      info.usage = ph.usage | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
       it = pool.transient.emplace(node.desc.name, ImagePool::Entry{create_image(d, info), key})
                .first;
     }

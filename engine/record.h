@@ -67,11 +67,25 @@ struct RecordOptions {
   // Test hook: leave out barrier `barrier` before the pass at position `position`
   // of the plan, to show that synchronization validation notices.
   std::optional<std::pair<uint32_t, uint32_t>> drop_barrier;
+  // Read every image back after the frame (RenderResult::intermediates).
+  bool read_back_intermediates = false;
 };
 
 void record_graph(Device& d, PipelineCache& pipelines, const Buffer& uniforms, const Graph& g,
                   const CompiledGraph& c, const ImagePool& pool, VkCommandBuffer cmd,
                   const RecordOptions& options = {});
+
+// Every image of a recorded frame, read back after it completed, for
+// `render --dump-intermediates`: named after the pass that last wrote it.
+struct IntermediateImage {
+  std::string file_stem;  // "03_terrain_hdr" (position of the writing pass, pass, image)
+  uint32_t width = 0, height = 0;
+  std::vector<float> rgba;  // 4 floats per texel (depth and one-channel formats in r)
+};
+// Reads each kept 2D image (each layer of a layered one) in the state the plan
+// left it in; 3D images are skipped (they would need a slice choice).
+std::vector<IntermediateImage> read_back_images(Device& d, const Graph& g, const CompiledGraph& c,
+                                                const ImagePool& pool);
 
 // The image usage flags a graph image needs, as planned (for persistent imports).
 VkImageUsageFlags planned_usage(const CompiledGraph& c, ImageHandle h);

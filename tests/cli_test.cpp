@@ -105,6 +105,12 @@ TEST(Cli, HelpListsEveryOptionWithItsDefault) {
     EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
   EXPECT_NE(r.out.find("(default: 640 or the scene's)"), std::string::npos);
   EXPECT_EQ(shafts("--version", dir).code, 0);
+  for (const char* sub : {"render", "graph", "devices", "bench"}) {
+    ProcessResult v = shafts(std::string(sub) + " --version", dir);
+    EXPECT_EQ(v.code, 0) << sub;
+    EXPECT_EQ(v.out.rfind("shafts ", 0), 0u) << sub << ": " << v.out;
+    EXPECT_EQ(shafts(std::string(sub) + " --help", dir).code, 0) << sub;
+  }
   EXPECT_EQ(shafts("--help", dir).code, 0);
 }
 
@@ -175,6 +181,31 @@ TEST(Cli, RendersTheValleySceneWithOverrides) {
   ImageRGBA32F img = read_exr(exr);
   EXPECT_EQ(img.width, 64u);
   EXPECT_EQ(img.height, 36u);
+}
+
+TEST(Cli, GraphJsonAndIntermediatesDump) {
+  TempDir dir;
+  ProcessResult js =
+      shafts("graph '" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf' --json", dir);
+  ASSERT_EQ(js.code, 0) << js.err;
+  EXPECT_NE(js.out.find("\"name\": \"shadow_map\", \"type\": \"graphics\""), std::string::npos)
+      << js.out;
+  auto out = dir / "dump";
+  ProcessResult r =
+      shafts("render '" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf' -o '" +
+                 (dir / "v.exr").string() + "' --width 48 --height 27 --dump-intermediates '" +
+                 out.string() + "'",
+             dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f :
+       {"01_gsun_gsun_table.exr", "03_shadow_map_shadow_map.exr", "04_terrain_depth.exr"})
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+  // The terrain pass's depth is reverse-Z: the nearest terrain is nearer 1 than the sky's 0.
+  ImageRGBA32F depth = read_exr(out / "04_terrain_depth.exr");
+  EXPECT_EQ(depth.width, 48u);
+  float top = depth.rgba[0], bottom = depth.rgba[(47 * 1 + 26 * 48) * 4];
+  EXPECT_EQ(top, 0.f);
+  EXPECT_GT(bottom, 0.f);
 }
 
 TEST(Cli, DevicesListsLavapipeOrAGpu) {

@@ -104,7 +104,7 @@ target_include_directories(shafts_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOUR
 target_link_libraries(shafts_engine PUBLIC shafts_core Vulkan::Vulkan)
 target_compile_options(shafts_engine PRIVATE ${SHAFTS_WARNINGS})
 
-shafts_existing(SHAFTS_APP_SOURCES engine/main.cpp engine/cli.cpp engine/bench.cpp
+shafts_existing(SHAFTS_APP_SOURCES engine/main.cpp engine/cli.cpp engine/bench.cpp engine/batch.cpp
                 bench/bench.cpp)
 add_custom_target(shafts_git_commit
   COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/git_commit.h

@@ -1,9 +1,17 @@
+// `shafts bench`: reproduces the paper's fps-against-slice-count table and
+// reports error against run time for the paper's method (subtract, fp16 and
+// fp32 accumulation), its baseline (Dobashi 2002: slices through the whole
+// view volume) and the per-pixel ray march at several step counts, all against
+// a converged ray march. Per-pass GPU times (timestamp queries) and wall-clock
+// frame times are medians with min and max over the counted frames; methods are
+// rendered interleaved (frame i of every method before frame i + 1), so a
+// ratio between methods is measured under the same machine load. It measures;
+// it never fails on speed.
 #include "bench/bench.h"
 
 #include <algorithm>
-#include <chrono>
+#include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -34,25 +42,15 @@ Stats stats_of(std::vector<double> v) {
   return s;
 }
 
-std::string fmt(const Stats& s) {
+std::string fmt(const Stats& s, int digits = 1) {
   std::ostringstream o;
-  o << std::fixed << std::setprecision(2) << s.median << " (" << s.min << "–" << s.max << ")";
+  o << std::fixed << std::setprecision(digits) << s.median << " (" << s.min << "–" << s.max << ")";
   return o.str();
 }
 
-// One configuration: a frame to render repeatedly.
-struct Config {
-  std::string name;   // e.g. "sky cold"
-  std::string scene;  // path, or "" for the embedded sky
-  bool cold = false;  // recompute the persistent tables every frame
-};
-
-struct Measured {
-  Config config;
-  std::map<std::string, std::vector<double>> pass_ms;  // per pass, one value per frame
-  std::vector<double> gpu_ms, wall_ms;
-  double peak_device_mib = 0;
-};
+nlohmann::json to_json(const Stats& s) {
+  return {{"median", s.median}, {"min", s.min}, {"max", s.max}, {"n", s.n}};
+}
 
 std::string device_description(const Device& d) {
   VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
@@ -61,20 +59,95 @@ std::string device_description(const Device& d) {
   return std::string(p.properties.deviceName) + ", " + driver.driverName + " " + driver.driverInfo;
 }
 
+// One configuration of a scene: a method with its slice (or step) count.
+struct Config {
+  ShaftMethod method = ShaftMethod::None;
+  uint32_t n = 0;  // slices, or ray-march steps for raymarch
+  std::string label() const {
+    return std::string(shaft_method_name(method)) +
+           (method == ShaftMethod::None ? "" : " n=" + std::to_string(n));
+  }
+};
+
+struct Errors {
+  double rel_rmse = 0;         // over the image, linear radiance
+  double rel_rmse_shafts = 0;  // over the pixels the shadows change by > 1%
+  double max_abs = 0;
+  double psnr = 0;  // after the tonemap, 8-bit
+};
+
+// Errors of `img` against the reference `ref`; `open` is the frame without
+// shafts, which defines the shafts region.
+Errors errors_of(const ImageRGBA32F& img, const ImageRGBA32F& ref, const ImageRGBA32F& open,
+                 double exposure) {
+  Errors e;
+  double se = 0, sr = 0, se_s = 0, sr_s = 0, se8 = 0;
+  size_t px = size_t(img.width) * img.height;
+  for (size_t p = 0; p < px; ++p) {
+    bool shaft = false;
+    for (int c = 0; c < 3; ++c) {
+      double r = ref.rgba[p * 4 + c], o = open.rgba[p * 4 + c];
+      if (std::abs(o - r) > 0.01 * std::max(std::abs(r), 1e-12)) shaft = true;
+    }
+    auto t = tonemap_to_srgb8(img.rgba[p * 4], img.rgba[p * 4 + 1], img.rgba[p * 4 + 2],
+                              float(exposure));
+    auto tr = tonemap_to_srgb8(ref.rgba[p * 4], ref.rgba[p * 4 + 1], ref.rgba[p * 4 + 2],
+                               float(exposure));
+    for (int c = 0; c < 3; ++c) {
+      double d = double(img.rgba[p * 4 + c]) - ref.rgba[p * 4 + c];
+      double r = ref.rgba[p * 4 + c];
+      se += d * d;
+      sr += r * r;
+      if (shaft) {
+        se_s += d * d;
+        sr_s += r * r;
+      }
+      e.max_abs = std::max(e.max_abs, std::abs(d));
+      double d8 = double(t[c]) - tr[c];
+      se8 += d8 * d8;
+    }
+  }
+  e.rel_rmse = sr > 0 ? std::sqrt(se / sr) : 0;
+  e.rel_rmse_shafts = sr_s > 0 ? std::sqrt(se_s / sr_s) : 0;
+  double mse8 = se8 / double(3 * px);
+  e.psnr = mse8 > 0 ? 10 * std::log10(255.0 * 255.0 / mse8) : 99.0;
+  return e;
+}
+
+struct Measured {
+  std::string scene;
+  Config config;
+  std::map<std::string, std::vector<double>> pass_ms;
+  std::vector<double> gpu_ms, wall_ms;
+  double coverage = 0, fill = 0;
+  int64_t clamped = -1;
+  double peak_mib = 0;
+  Errors err;
+};
+
+FrameSpec scene_spec(const std::string& path, uint32_t w, uint32_t h) {
+  FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(load_scene(path)));
+  spec.width = w;
+  spec.height = h;
+  return spec;
+}
+
 }  // namespace
 
 int run_bench(const std::vector<std::string>& args) {
-  cli::Command c{"bench",      "Time frames: per-pass GPU times and wall-clock frame times.",
-                 "[SCENE...]", 16,
-                 {},           {}};
+  cli::Command c{
+      "bench",      "Reproduce the paper's fps-against-slices table and error against run time.",
+      "[SCENE...]", 16,
+      {},           {}};
   bool quick = false;
-  std::string out_dir;
+  std::string out_dir, device;
   uint32_t width = 640, height = 480;
-  int frames = 20, warmup = 3;
-  std::string device;
-  c.options.push_back({"--quick", "", "", "one small configuration set, few frames (for CI)", "",
+  int frames = 20, warmup = 2;
+  uint32_t reference_steps = 1024;
+  c.options.push_back({"--quick", "", "", "valley only, n = 16 and 54, 160x120, 3 frames (CI)", "",
                        [&](const std::string&) { quick = true; }});
-  c.options.push_back({"--out", "", "DIR", "write results.csv, results.json and results.md there",
+  c.options.push_back({"--out", "", "DIR",
+                       "write results.{md,csv,json} (and error_vs_time.png) there",
                        "print the table only", [&](const std::string& v) { out_dir = v; }});
   c.options.push_back({"--width", "", "W", "frame width", "640", [&](const std::string& v) {
                          width = uint32_t(cli::parse_int("--width", v, 1, 16384));
@@ -83,117 +156,298 @@ int run_bench(const std::vector<std::string>& args) {
                          height = uint32_t(cli::parse_int("--height", v, 1, 16384));
                        }});
   c.options.push_back(
-      {"--frames", "", "N", "counted frames per configuration", "20",
+      {"--frames", "", "N", "counted frames per configuration (after warm-up)", "20",
        [&](const std::string& v) { frames = cli::parse_int("--frames", v, 1, 100000); }});
+  c.options.push_back({"--reference-steps", "", "N", "steps of the converged ray-marched reference",
+                       "1024", [&](const std::string& v) {
+                         reference_steps =
+                             uint32_t(cli::parse_int("--reference-steps", v, 16, 1 << 16));
+                       }});
   c.options.push_back({"--device", "", "N|NAME", "Vulkan device", "a GPU if there is one",
                        [&](const std::string& v) { device = v; }});
   if (!cli::parse(c, args)) return 0;
+
+  std::vector<uint32_t> slices = {8, 16, 32, 54, 83, 128, 256};
+  std::vector<uint32_t> march_steps = {16, 32, 64, 128, 256};
+  std::vector<std::string> scenes = c.positional;
+  if (scenes.empty()) scenes = {"scenes/valley.gltf", "scenes/cumulus.gltf"};
   if (quick) {
     frames = std::min(frames, 3);
     warmup = 1;
     width = std::min(width, 160u);
     height = std::min(height, 120u);
+    slices = {16, 54};
+    march_steps = {32};
+    reference_steps = std::min(reference_steps, 256u);
+    if (c.positional.empty()) scenes = {"scenes/valley.gltf"};
   }
-
-  std::vector<Config> configs = {{"sky (steady: dome reused)", "", false},
-                                 {"sky (cold: g_sun and dome recomputed)", "", true}};
-  std::vector<std::string> scenes = c.positional;
-  if (scenes.empty() && !quick) scenes = {"scenes/valley.gltf"};
-  for (const std::string& s : scenes)
-    configs.push_back({std::filesystem::path(s).stem().string(), s, false});
 
   DeviceOptions dopt;
   dopt.selector = device;
   Renderer r(dopt);
   std::vector<Measured> results;
-  for (const Config& cfg : configs) {
-    FrameSpec spec;
-    if (!cfg.scene.empty()) {
-      spec = spec_from_scene(std::make_shared<const Scene>(load_scene(cfg.scene)));
-    } else {
-      spec.camera.position = {0, 1.7, 0};
-      spec.camera.yfov = 60.0 * std::numbers::pi / 180;
-      spec.sun_direction = sun_direction(30.0 * std::numbers::pi / 180, 0.0);
+  for (const std::string& scene : scenes) {
+    FrameSpec base = scene_spec(scene, width, height);
+    std::string name = std::filesystem::path(scene).stem().string();
+    // The references, rendered once, untimed.
+    FrameSpec ref_spec = base;
+    ref_spec.shaft_method = ShaftMethod::RayMarch;
+    ref_spec.shaft_reference_steps = reference_steps;
+    ImageRGBA32F reference = r.render(ref_spec).hdr;
+    FrameSpec open_spec = base;
+    open_spec.shaft_method = ShaftMethod::None;
+    ImageRGBA32F open = r.render(open_spec).hdr;
+
+    std::vector<Config> configs = {{ShaftMethod::None, 0}};
+    for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume})
+      for (uint32_t n : slices) configs.push_back({m, n});
+    for (uint32_t n : march_steps) configs.push_back({ShaftMethod::RayMarch, n});
+    std::vector<Measured> m(configs.size());
+    std::vector<FrameSpec> specs(configs.size(), base);
+    for (size_t k = 0; k < configs.size(); ++k) {
+      m[k].scene = name;
+      m[k].config = configs[k];
+      specs[k].shaft_method = configs[k].method;
+      if (configs[k].method == ShaftMethod::RayMarch)
+        specs[k].shaft_reference_steps = configs[k].n;
+      else if (configs[k].n)
+        specs[k].shaft_slices = configs[k].n;
     }
-    spec.width = width;
-    spec.height = height;
-    Measured m{cfg, {}, {}, {}, 0};
-    r.invalidate_persistent();
+    // Interleaved: every configuration's frame i before any frame i + 1.
     for (int i = 0; i < warmup + frames; ++i) {
-      if (cfg.cold) r.invalidate_persistent();
-      RenderResult res = r.render(spec);
-      if (i < warmup) continue;
-      double total = 0;
-      for (const PassTime& p : res.pass_ms) {
-        m.pass_ms[p.pass].push_back(p.ms);
-        total += p.ms;
+      for (size_t k = 0; k < configs.size(); ++k) {
+        Device& d = r.device();
+        d.memory_peak = d.memory_current;
+        RenderResult res = r.render(specs[k]);
+        m[k].peak_mib = std::max(m[k].peak_mib, double(d.memory_peak) / (1024.0 * 1024.0));
+        if (i == warmup) {
+          m[k].err = errors_of(res.hdr, reference, open, base.exposure);
+          m[k].coverage = res.shaft_coverage;
+          m[k].fill = res.shaft_fill;
+          m[k].clamped = res.shaft_clamped_pixels;
+        }
+        if (i < warmup) continue;
+        double total = 0;
+        for (const PassTime& p : res.pass_ms) {
+          m[k].pass_ms[p.pass].push_back(p.ms);
+          total += p.ms;
+        }
+        m[k].gpu_ms.push_back(total);
+        m[k].wall_ms.push_back(res.wall_ms);
       }
-      m.gpu_ms.push_back(total);
-      m.wall_ms.push_back(res.wall_ms);
+      std::cerr << "bench: " << name << " frame " << (i + 1) << "/" << (warmup + frames) << "\r"
+                << std::flush;
     }
-    m.peak_device_mib = double(device_memory_stats(r.device()).peak) / (1024.0 * 1024.0);
-    results.push_back(std::move(m));
+    std::cerr << "\n";
+    results.insert(results.end(), m.begin(), m.end());
   }
 
-  // Report.
+  // ---- report --------------------------------------------------------------
+  auto find = [&](const std::string& scene, ShaftMethod method, uint32_t n) -> const Measured* {
+    for (const Measured& x : results)
+      if (x.scene == scene && x.config.method == method && x.config.n == n) return &x;
+    return nullptr;
+  };
+  auto ratio_stats = [](const Measured& a, const Measured& b) {
+    std::vector<double> v;
+    for (size_t i = 0; i < std::min(a.wall_ms.size(), b.wall_ms.size()); ++i)
+      v.push_back(a.wall_ms[i] / b.wall_ms[i]);
+    return stats_of(v);
+  };
   std::ostringstream md;
   md << "# shafts bench\n\n"
      << "- device: " << device_description(r.device()) << "\n"
      << "- resolution: " << width << "x" << height << "\n"
-     << "- frames: " << frames << " counted after " << warmup << " warm-up\n"
+     << "- frames: " << frames << " counted after " << warmup
+     << " warm-up, configurations interleaved\n"
+     << "- reference: ray march, " << reference_steps << " steps, fp32\n"
      << "- commit: " << SHAFTS_GIT_COMMIT << "\n\n"
-     << "Times in ms: median (min–max). GPU = sum of the passes' timestamp intervals; wall = "
-        "record + submit + wait on the host.\n\n"
-     << "On lavapipe a compute pass's timestamps under-report it: its work runs later, and its "
-        "time shows up in the next graphics pass's interval or in none (measured: an 8x heavier "
-        "gsun pass still read 0.01 ms; an execution barrier before the end timestamp moved the "
-        "time into the following pass instead). Compare compute-heavy configurations by wall "
-        "time.\n\n"
-     << "| configuration | pass | GPU ms |\n|---|---|---|\n";
+     << "Times: median (min–max) in ms over the counted frames; fps = 1000 / median wall time. "
+        "Wall = "
+        "record + submit + wait for the whole frame (sky, terrain, clouds, shafts, output). On "
+        "lavapipe a "
+        "compute pass's timestamps under-report it (its work lands in a later interval), so the "
+        "ray march "
+        "(a compute pass) is compared by wall time. Errors against the reference: relative RMSE of "
+        "linear "
+        "radiance over the image and over the shafts region (pixels whose radiance the shadows "
+        "change by "
+        "more than 1%), max absolute error, PSNR of the tonemapped 8-bit image.\n\n";
+  md << "## Frames per second against slice count (the paper's table)\n\n"
+     << "The paper (GeForce 6800 GT, its own resolution): full scene with clouds (83 cloud slices) "
+        "0.3 fps; "
+        "shafts only, Fig. 4(b) and 4(c) with different slice counts, 11.4 and 21.2 fps; Fig. 7 "
+        "shows "
+        "n = 83, 54, 32.\n\n| scene | n |";
+  for (ShaftMethod mth : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume})
+    md << " " << shaft_method_name(mth) << " fps |";
+  md << " subtract / fullvolume time |\n|---|---|---|---|---|---|\n";
+  for (const std::string& scene : scenes) {
+    std::string name = std::filesystem::path(scene).stem().string();
+    for (uint32_t n : slices) {
+      md << "| " << name << " | " << n << " |";
+      for (ShaftMethod mth :
+           {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume}) {
+        const Measured* x = find(name, mth, n);
+        md << " "
+           << (x ? fmt(Stats{1000 / stats_of(x->wall_ms).median, 1000 / stats_of(x->wall_ms).max,
+                             1000 / stats_of(x->wall_ms).min, 0},
+                       2)
+                 : "-")
+           << " |";
+      }
+      const Measured* a = find(name, ShaftMethod::Subtract, n);
+      const Measured* b = find(name, ShaftMethod::FullVolume, n);
+      md << " " << (a && b ? fmt(ratio_stats(*a, *b), 2) : "-") << " |\n";
+    }
+  }
+  md << "\n## Error against run time\n\n"
+     << "| scene | configuration | frame wall ms | shafts pass GPU ms | rel. RMSE | rel. RMSE "
+        "(shafts) | max abs "
+        "| PSNR dB | coverage | clamped px | peak MiB "
+        "|\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json js;
   js["device"] = device_description(r.device());
   js["width"] = width;
   js["height"] = height;
   js["frames"] = frames;
+  js["reference_steps"] = reference_steps;
   js["commit"] = SHAFTS_GIT_COMMIT;
   std::ostringstream csv;
-  csv << "configuration,pass,median_ms,min_ms,max_ms,frames\n";
-  for (const Measured& m : results) {
+  csv << "scene,method,n,wall_median_ms,wall_min_ms,wall_max_ms,gpu_median_ms,shafts_pass_median_"
+         "ms,rel_rmse,"
+         "rel_rmse_shafts,max_abs,psnr_db,coverage,clamped_pixels,peak_device_mib\n";
+  for (const Measured& x : results) {
+    Stats w = stats_of(x.wall_ms), g = stats_of(x.gpu_ms);
+    std::vector<double> shaft_pass;
+    for (const auto& [pass, v] : x.pass_ms)
+      if (pass.rfind("shafts", 0) == 0 || pass.rfind("raymarch", 0) == 0)
+        for (size_t i = 0; i < v.size(); ++i) {
+          if (shaft_pass.size() <= i) shaft_pass.resize(i + 1, 0);
+          shaft_pass[i] += v[i];
+        }
+    Stats sp = stats_of(shaft_pass);
+    md << "| " << x.scene << " | " << x.config.label() << " | " << fmt(w) << " | "
+       << (sp.n ? fmt(sp) : "-") << " | " << std::setprecision(3) << x.err.rel_rmse << " | "
+       << x.err.rel_rmse_shafts << " | " << x.err.max_abs << " | " << std::fixed
+       << std::setprecision(1) << x.err.psnr << std::defaultfloat << " | " << std::setprecision(3)
+       << x.coverage << " | " << x.clamped << " | " << std::setprecision(4) << x.peak_mib << " |\n";
+    csv << x.scene << ',' << shaft_method_name(x.config.method) << ',' << x.config.n << ','
+        << w.median << ',' << w.min << ',' << w.max << ',' << g.median << ',' << sp.median << ','
+        << x.err.rel_rmse << ',' << x.err.rel_rmse_shafts << ',' << x.err.max_abs << ','
+        << x.err.psnr << ',' << x.coverage << ',' << x.clamped << ',' << x.peak_mib << "\n";
     nlohmann::json jc;
-    jc["name"] = m.config.name;
-    jc["scene"] = m.config.scene;
-    for (const auto& [pass, v] : m.pass_ms) {
-      Stats s = stats_of(v);
-      md << "| " << m.config.name << " | " << pass << " | " << fmt(s) << " |\n";
-      csv << '"' << m.config.name << "\"," << pass << ',' << s.median << ',' << s.min << ','
-          << s.max << ',' << s.n << "\n";
-      jc["passes"][pass] = {{"median_ms", s.median}, {"min_ms", s.min}, {"max_ms", s.max}};
-    }
-    Stats g = stats_of(m.gpu_ms), w = stats_of(m.wall_ms);
-    md << "| " << m.config.name << " | **all passes (GPU)** | " << fmt(g) << " |\n";
-    md << "| " << m.config.name << " | **frame (wall)** | " << fmt(w) << " |\n";
-    csv << '"' << m.config.name << "\",gpu_total," << g.median << ',' << g.min << ',' << g.max
-        << ',' << g.n << "\n";
-    csv << '"' << m.config.name << "\",wall," << w.median << ',' << w.min << ',' << w.max << ','
-        << w.n << "\n";
-    jc["gpu_ms"] = {{"median", g.median}, {"min", g.min}, {"max", g.max}};
-    jc["wall_ms"] = {{"median", w.median}, {"min", w.min}, {"max", w.max}};
-    jc["peak_device_mib"] = m.peak_device_mib;
+    jc["scene"] = x.scene;
+    jc["method"] = shaft_method_name(x.config.method);
+    jc["n"] = x.config.n;
+    jc["wall_ms"] = to_json(w);
+    jc["gpu_ms"] = to_json(g);
+    for (const auto& [pass, v] : x.pass_ms) jc["passes"][pass] = to_json(stats_of(v));
+    jc["errors"] = {{"rel_rmse", x.err.rel_rmse},
+                    {"rel_rmse_shafts", x.err.rel_rmse_shafts},
+                    {"max_abs", x.err.max_abs},
+                    {"psnr_db", x.err.psnr}};
+    jc["coverage"] = x.coverage;
+    jc["slice_fill"] = x.fill;
+    jc["clamped_pixels"] = x.clamped;
+    jc["peak_device_mib"] = x.peak_mib;
     js["configurations"].push_back(jc);
   }
+
+  // Goals of issue 6 (targets, not tests): where missed, by how much.
+  md << "\n## Goals on this machine\n\n";
+  auto goal = [&](const std::string& what, double got, double want, bool higher_is_better) {
+    bool met = higher_is_better ? got >= want : got <= want;
+    std::ostringstream o;
+    o << "- " << what << ": " << std::setprecision(3) << got << " (goal "
+      << (higher_is_better ? "≥ " : "≤ ") << want << ") — "
+      << (met ? "met"
+              : "missed by " +
+                    [&] {
+                      std::ostringstream f;
+                      f << std::setprecision(3)
+                        << (higher_is_better ? want / std::max(got, 1e-12) : got / want) << "x";
+                      return f.str();
+                    }())
+      << "\n";
+    md << o.str();
+  };
+  if (const Measured* v = find("valley", ShaftMethod::Subtract, 54))
+    goal("valley, subtract, n = 54, fps", 1000 / stats_of(v->wall_ms).median, 11.4, true);
+  if (const Measured* cu = find("cumulus", ShaftMethod::Subtract, 83))
+    goal("cumulus full frame (83 cloud slices), subtract n = 83, fps",
+         1000 / stats_of(cu->wall_ms).median, 3.0, true);
+  // The shafts step itself: its passes' GPU time, paired frame by frame (the
+  // slice passes are graphics passes, whose timestamps lavapipe does report).
+  auto shaft_ms = [](const Measured& x) {
+    std::vector<double> v;
+    for (const auto& [pass, t] : x.pass_ms)
+      if (pass.rfind("shafts", 0) == 0)
+        for (size_t i = 0; i < t.size(); ++i) {
+          if (v.size() <= i) v.resize(i + 1, 0);
+          v[i] += t[i];
+        }
+    return v;
+  };
+  for (uint32_t n : slices)
+    if (const Measured* a = find("valley", ShaftMethod::Subtract, n))
+      if (const Measured* b = find("valley", ShaftMethod::FullVolume, n)) {
+        std::vector<double> ta = shaft_ms(*a), tb = shaft_ms(*b), ratio;
+        for (size_t i = 0; i < std::min(ta.size(), tb.size()); ++i)
+          ratio.push_back(tb[i] / std::max(ta[i], 1e-9));
+        goal("valley n = " + std::to_string(n) +
+                 ", fullvolume / subtract GPU time of the shafts passes",
+             stats_of(ratio).median, 2.0, true);
+      }
+  // At equal error: the ray-march configuration with the error closest to subtract n = 83's.
+  for (const std::string& scene : scenes) {
+    std::string name = std::filesystem::path(scene).stem().string();
+    const Measured* s = find(name, ShaftMethod::Subtract, 83);
+    if (!s) continue;
+    const Measured* best = nullptr;
+    for (const Measured& x : results)
+      if (x.scene == name && x.config.method == ShaftMethod::RayMarch &&
+          x.err.rel_rmse_shafts <= s->err.rel_rmse_shafts)
+        if (!best || stats_of(x.wall_ms).median < stats_of(best->wall_ms).median) best = &x;
+    if (best)
+      goal(name + ": raymarch at subtract n = 83's error (" + best->config.label() +
+               ") / subtract time",
+           stats_of(best->wall_ms).median / stats_of(s->wall_ms).median, 10.0, true);
+    else
+      md << "- " << name << ": no ray-march step count tried reaches subtract n = 83's error ("
+         << s->err.rel_rmse_shafts << ")\n";
+  }
+
   std::cout << md.str();
   if (!out_dir.empty()) {
     std::filesystem::create_directories(out_dir);
-    std::vector<uint8_t> bytes;
-    auto put = [&](const std::string& name, const std::string& text) {
+    auto put = [&](const std::string& file, const std::string& text) {
       write_file_atomically(
-          std::filesystem::path(out_dir) / name,
+          std::filesystem::path(out_dir) / file,
           std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(text.data()), text.size()),
           "bench");
     };
     put("results.md", md.str());
     put("results.csv", csv.str());
     put("results.json", js.dump(2) + "\n");
+    // The plot, with Debian's python3-matplotlib when it is there.
+    // bench/plot.py from the working directory (the repository root, like the
+    // default scene paths), else beside the build directory the binary is in.
+    std::string plot = "bench/plot.py";
+    if (!std::filesystem::exists(plot)) {
+      std::error_code ec;
+      auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+      if (!ec) plot = (exe.parent_path().parent_path() / "bench" / "plot.py").string();
+    }
+    // `python3` first; then Debian's own interpreter, which has python3-matplotlib
+    // even where another python3 comes first on PATH.
+    std::string tail =
+        " '" + plot + "' '" + (std::filesystem::path(out_dir) / "results.json").string() + "' '" +
+        (std::filesystem::path(out_dir) / "error_vs_time.png").string() + "' 2>/dev/null";
+    if (std::system(("python3" + tail).c_str()) != 0 &&
+        std::system(("/usr/bin/python3" + tail).c_str()) != 0)
+      std::cerr
+          << "bench: no plot (needs python3 with matplotlib: apt-get install python3-matplotlib)\n";
   }
   return 0;
 }

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "bench/bench.h"
+#include "engine/batch.h"
 #include "engine/cli.h"
 #include "engine/device.h"
 #include "engine/graph.h"
@@ -170,7 +171,8 @@ const char* kUsage =
     "  render [SCENE] -o OUT.exr   render a frame (the embedded default sky without SCENE)\n"
     "  graph [SCENE]               print the frame's compiled render graph\n"
     "  devices                     list Vulkan devices\n"
-    "  bench [SCENE...]            time frames: per-pass GPU times, median (min-max)\n\n"
+    "  bench [SCENE...]            time frames: per-pass GPU times, median (min-max)\n"
+    "  batch SCENES... -o OUTDIR   render scenes and manifest variants; skips up-to-date images\n\n"
     "  shafts <command> --help     options of a command\n"
     "  shafts --version            print the version\n";
 
@@ -199,6 +201,7 @@ int main(int argc, char** argv) {
     if (command == "graph") return cmd_graph(args);
     if (command == "devices") return cmd_devices(args);
     if (command == "bench") return finish(run_bench(args));
+    if (command == "batch") return finish(run_batch(args));
     std::cerr << "shafts: unknown command '" << command << "' (see shafts --help)\n";
     return 2;
   } catch (const cli::UsageError& e) {

@@ -1,0 +1,25 @@
+// `shafts batch SCENES... -o OUTDIR`: renders many scenes, and the variants of
+// them that manifest files list (a cartesian product of settings per
+// manifest), into one directory: NAME.exr, NAME.png and NAME.json per image,
+// the JSON record naming every setting, the per-pass times, the device, the
+// commit and the hashes of the input files.
+//
+// - An image whose record shows the same settings, the same input-file
+//   contents and the same commit is up to date and skipped (--force redoes
+//   it). The record is removed before and written after the images, so an
+//   interrupted render never looks up to date.
+// - A bad scene fails its images only; the rest render, and the exit code is 1.
+//   A bad manifest stops the batch before anything renders (also 1).
+// - --shard I/N renders the items k with k mod N == I of the batch's stable
+//   work list, so N machines given the same command cover it exactly once.
+// - --jobs N renders on N threads, each with its own device.
+// README.md, "Batch rendering", has the manifest format and the exit codes.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace shafts {
+
+int run_batch(const std::vector<std::string>& args);
+
+}  // namespace shafts

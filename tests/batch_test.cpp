@@ -1,0 +1,302 @@
+// `shafts batch` as a user meets it: the binary run as a process on tiny
+// images (lavapipe on 2 cores), in a temporary directory.
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "engine/image_io.h"
+#include "tests/gpu_fixture.h"
+
+namespace shafts {
+namespace {
+
+namespace fs = std::filesystem;
+using test::TempDir;
+
+struct ProcessResult {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// Runs `shafts batch ARGS` with validation on, in `dir`; captures stdout and stderr.
+ProcessResult batch(const std::string& args, const TempDir& dir) {
+  std::string cmd = "cd " + q(dir.path) + " && SHAFTS_VALIDATE=1 " + q(SHAFTS_BINARY) + " batch " +
+                    args + " >stdout 2>stderr";
+  int status = std::system(cmd.c_str());
+  ProcessResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(dir / "stdout");
+  r.err = slurp(dir / "stderr");
+  return r;
+}
+
+size_t lines(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
+
+void write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+// The sample sky scene (no terrain: the cheapest frame), copied into `dir`.
+void copy_sky(const fs::path& to) {
+  fs::create_directories(to.parent_path());
+  fs::copy_file(fs::path(SHAFTS_SOURCE_DIR) / "scenes" / "sky.gltf", to,
+                fs::copy_options::overwrite_existing);
+}
+
+// --list: name, state, scene per line.
+std::vector<std::string> listed(const std::string& out) {
+  std::vector<std::string> names;
+  std::istringstream s(out);
+  for (std::string line; std::getline(s, line);) names.push_back(line.substr(0, line.find('\t')));
+  return names;
+}
+
+fs::file_time_type mtime(const fs::path& p) { return fs::last_write_time(p); }
+
+TEST(Batch, BadSceneIsReportedTheRestRenderThenSkipsUpToDateAndForceRedoes) {
+  TempDir dir;
+  copy_sky(dir / "sky.gltf");
+  write(dir / "broken.gltf", "{ not json");
+  const std::string args = "sky.gltf broken.gltf -o out --width 32 --height 18";
+
+  ProcessResult r = batch(args, dir);
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("1 rendered, 0 up to date, 1 failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rendered sky_32x18"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("failed   broken_32x18"), std::string::npos) << r.out;
+  // One line for the scene's problem, one for the summary of failures.
+  EXPECT_EQ(r.err.rfind("shafts batch: broken.gltf: ", 0), 0u) << r.err;
+  EXPECT_EQ(lines(r.err), 2u) << r.err;
+  EXPECT_NE(r.err.find("shafts batch: 1 failed: broken_32x18"), std::string::npos) << r.err;
+  for (const char* ext : {".exr", ".png", ".json"}) {
+    EXPECT_TRUE(fs::exists(dir / "out" / (std::string("sky_32x18") + ext))) << ext;
+    EXPECT_FALSE(fs::exists(dir / "out" / (std::string("broken_32x18") + ext))) << ext;
+  }
+  ImageRGBA32F img = read_exr(dir / "out" / "sky_32x18.exr");
+  EXPECT_EQ(img.width, 32u);
+  EXPECT_EQ(img.height, 18u);
+  EXPECT_EQ(read_png(dir / "out" / "sky_32x18.png").width, 32u);
+
+  // The record: settings, effective frame, inputs with hashes, times, device, commit.
+  nlohmann::json rec = nlohmann::json::parse(slurp(dir / "out" / "sky_32x18.json"));
+  EXPECT_EQ(rec["settings"], nlohmann::json({{"width", 32}, {"height", 18}}));
+  EXPECT_EQ(rec["frame"]["width"], 32);
+  EXPECT_TRUE(rec["frame"]["sun"].contains("altitude_deg"));
+  ASSERT_EQ(rec["inputs"].size(), 1u);
+  EXPECT_EQ(rec["inputs"][0]["file"], "sky.gltf");
+  EXPECT_EQ(rec["inputs"][0]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_FALSE(rec["commit"].get<std::string>().empty());
+  EXPECT_FALSE(rec["device"]["name"].get<std::string>().empty());
+  EXPECT_FALSE(rec["device"]["driver"].get<std::string>().empty());
+  EXPECT_FALSE(rec["pass_ms"].empty());
+  EXPECT_TRUE(rec["pass_ms"][0].contains("pass"));
+  EXPECT_GT(rec["wall_ms"].get<double>(), 0.0);
+  EXPECT_EQ(rec["time"].get<std::string>().size(), 20u);  // 2025-01-31T12:00:00Z
+
+  // Again: the good image is up to date (not rewritten), the bad scene fails again.
+  const auto exr_time = mtime(dir / "out" / "sky_32x18.exr");
+  const auto json_time = mtime(dir / "out" / "sky_32x18.json");
+  r = batch(args, dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("0 rendered, 1 up to date, 1 failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("up to date sky_32x18"), std::string::npos) << r.out;
+  EXPECT_EQ(mtime(dir / "out" / "sky_32x18.exr"), exr_time);
+  EXPECT_EQ(mtime(dir / "out" / "sky_32x18.json"), json_time);
+
+  // --force renders it again.
+  r = batch(args + " --force", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("1 rendered, 0 up to date, 1 failed"), std::string::npos) << r.out;
+  EXPECT_NE(mtime(dir / "out" / "sky_32x18.json"), json_time);
+
+  // Without the bad scene the batch succeeds, all up to date.
+  r = batch("sky.gltf -o out --width 32 --height 18", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_NE(r.out.find("0 rendered, 1 up to date, 0 failed"), std::string::npos) << r.out;
+
+  // A changed input file makes it out of date; so does a missing image.
+  write(dir / "sky.gltf", slurp(dir / "sky.gltf") + "\n");
+  r = batch("sky.gltf -o out --width 32 --height 18", dir);
+  EXPECT_NE(r.out.find("1 rendered, 0 up to date, 0 failed"), std::string::npos) << r.out;
+  fs::remove(dir / "out" / "sky_32x18.png");
+  r = batch("sky.gltf -o out --width 32 --height 18", dir);
+  EXPECT_NE(r.out.find("1 rendered, 0 up to date, 0 failed"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "out" / "sky_32x18.png"));
+}
+
+TEST(Batch, ManifestExpandsToTheProductOfItsVariants) {
+  TempDir dir;
+  copy_sky(dir / "m" / "scenes" / "sky.gltf");
+  // Scene paths are relative to the manifest; a scalar is a list of one.
+  write(dir / "m" / "a.json", R"({"scenes": ["scenes/sky.gltf"],
+    "variants": {"sun_altitude": [5, 9.5, -2], "size": ["32x18", "16x16"], "exposure": 4}})");
+  ProcessResult r = batch("m/a.json --list", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(listed(r.out),
+            (std::vector<std::string>{"sky_alt5_exp4_32x18", "sky_alt5_exp4_16x16",
+                                      "sky_alt9.5_exp4_32x18", "sky_alt9.5_exp4_16x16",
+                                      "sky_alt-2_exp4_32x18", "sky_alt-2_exp4_16x16"}));
+  EXPECT_NE(r.out.find("\tto render\t"), std::string::npos) << r.out;
+
+  // A list of variant objects is the union of their products; repeats render once.
+  write(dir / "m" / "b.json", R"({"scenes": ["scenes/sky.gltf"], "variants": [
+    {"sun_azimuth": [0, 90], "width": 24, "height": 12},
+    {"fov": 30, "projection": ["fisheye"]},
+    {"sun_azimuth": 0, "width": 24, "height": 12}]})");
+  r = batch("m/b.json --list", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(listed(r.out),
+            (std::vector<std::string>{"sky_az0_24x12", "sky_az90_24x12", "sky_fov30_fisheye"}));
+  // --width/--height fill in what the manifest leaves unset.
+  r = batch("m/b.json --list --height 7", dir);
+  EXPECT_EQ(listed(r.out),
+            (std::vector<std::string>{"sky_az0_24x12", "sky_az90_24x12", "sky_fov30_fisheye_h7"}));
+}
+
+TEST(Batch, ShardsCoverTheWorkExactlyOnce) {
+  TempDir dir;
+  copy_sky(dir / "sky.gltf");
+  write(
+      dir / "sweep.json",
+      R"({"scenes": ["sky.gltf"], "variants": {"sun_altitude": [5, 9, 20], "size": ["16x9", "8x8"]}})");
+  ProcessResult all = batch("sweep.json --list", dir);
+  ASSERT_EQ(all.code, 0) << all.err;
+  std::vector<std::string> every = listed(all.out);
+  ASSERT_EQ(every.size(), 6u);
+  std::vector<std::string> s0 = listed(batch("sweep.json --list --shard 0/2", dir).out);
+  std::vector<std::string> s1 = listed(batch("sweep.json --list --shard 1/2", dir).out);
+  // Item k goes to shard k mod N.
+  EXPECT_EQ(s0, (std::vector<std::string>{every[0], every[2], every[4]}));
+  EXPECT_EQ(s1, (std::vector<std::string>{every[1], every[3], every[5]}));
+
+  // Rendered as two shards (one with two jobs) into one directory: every image
+  // once, and then the whole batch is up to date.
+  ProcessResult r0 = batch("sweep.json -o out --shard 0/2 --jobs 2", dir);
+  ASSERT_EQ(r0.code, 0) << r0.err;
+  EXPECT_NE(r0.out.find("3 images (shard 0/2 of 6): 3 to render, 0 up to date, 2 jobs"),
+            std::string::npos)
+      << r0.out;
+  EXPECT_NE(r0.out.find("3 rendered, 0 up to date, 0 failed"), std::string::npos) << r0.out;
+  ProcessResult r1 = batch("sweep.json -o out --shard 1/2", dir);
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  EXPECT_NE(r1.out.find("3 rendered, 0 up to date, 0 failed"), std::string::npos) << r1.out;
+  std::set<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir / "out")) files.insert(e.path().filename());
+  std::set<std::string> expected;
+  for (const std::string& n : every)
+    for (const char* ext : {".exr", ".png", ".json"}) expected.insert(n + ext);
+  EXPECT_EQ(files, expected);
+  ProcessResult again = batch("sweep.json -o out", dir);
+  EXPECT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.out.find("0 rendered, 6 up to date, 0 failed"), std::string::npos) << again.out;
+}
+
+TEST(Batch, BadManifestsNameTheFileAndKeyAndRenderNothing) {
+  TempDir dir;
+  copy_sky(dir / "sky.gltf");
+  struct Case {
+    std::string manifest, expect;
+  } cases[] = {
+      {R"({"scenes": ["sky.gltf"], "variants": {"sun_altitud": [5]}})",
+       "m.json: variants.sun_altitud: unknown key (expected one of "},
+      {R"({"scene": ["sky.gltf"]})", "m.json: scene: unknown key (expected scenes, variants)"},
+      {R"({"scenes": ["sky.gltf"], "variants": {"sun_altitude": [5, 95]}})",
+       "m.json: variants.sun_altitude[1]: expected a number in [-90, 90], got 95"},
+      {R"({"scenes": ["sky.gltf"], "variants": [{"width": [32]}, {"size": "32"}]})",
+       "m.json: variants[1].size: expected \"WxH\""},
+      {R"({"scenes": ["sky.gltf"], "variants": {"width": []}})",
+       "m.json: variants.width: is empty"},
+      {R"({"scenes": [3]})", "m.json: scenes[0]: expected a file name, got 3"},
+      {"[1, 2", "m.json: json: not valid JSON"},
+  };
+  for (const Case& c : cases) {
+    write(dir / "m.json", c.manifest);
+    ProcessResult r = batch("m.json sky.gltf -o out", dir);
+    EXPECT_EQ(r.code, 1) << c.manifest;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_EQ(r.err.rfind("shafts batch: " + c.expect, 0), 0u) << r.err;
+    EXPECT_EQ(r.out, "") << c.manifest;
+    EXPECT_FALSE(fs::exists(dir / "out")) << c.manifest;
+  }
+  ProcessResult r = batch("missing.json -o out", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "shafts batch: missing.json: file: cannot be read\n");
+  // Two different scenes that would write one image name.
+  copy_sky(dir / "a" / "sky.gltf");
+  copy_sky(dir / "b" / "sky.gltf");
+  r = batch("a/sky.gltf b/sky.gltf -o out", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("output name 'sky' would be written for both a/sky.gltf and b/sky.gltf"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST(Batch, BadCommandLinesAreUsageErrors) {
+  TempDir dir;
+  copy_sky(dir / "sky.gltf");
+  for (const std::string& bad :
+       {std::string("sky.gltf -o out --shard 2/2"), std::string("sky.gltf -o out --shard 0/0"),
+        std::string("sky.gltf -o out --shard 1"), std::string("sky.gltf -o out --shard a/b"),
+        std::string("sky.gltf -o out --jobs 0"), std::string("sky.gltf"), std::string("-o out"),
+        std::string("sky.gltf -o out --bogus")}) {
+    ProcessResult r = batch(bad, dir);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_EQ(lines(r.err), 1u) << bad << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("shafts batch: ", 0), 0u) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out")) << bad;
+  }
+  EXPECT_EQ(batch("sky.gltf -o out --shard 2/2", dir).err,
+            "shafts batch: --shard: expected I/N with 0 <= I < N, got '2/2'\n");
+  ProcessResult help = batch("--help", dir);
+  EXPECT_EQ(help.code, 0);
+  for (const char* opt : {"--output", "--jobs", "--force", "--shard", "--list", "--width",
+                          "--height", "--device", "--validate", "--version"})
+    EXPECT_NE(help.out.find(opt), std::string::npos) << opt;
+  ProcessResult version = batch("--version", dir);
+  EXPECT_EQ(version.code, 0);
+  EXPECT_EQ(version.out.rfind("shafts ", 0), 0u) << version.out;
+}
+
+// On a terminal (script(1) makes one): a \r progress bar, colour unless NO_COLOR.
+TEST(Batch, ProgressBarOnATerminalRespectsNoColor) {
+  if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "no script(1)";
+  TempDir dir;
+  copy_sky(dir / "sky.gltf");
+  write(dir / "broken.gltf", "{ not json");
+  auto on_tty = [&](const std::string& env) {
+    std::string inner = env + " SHAFTS_VALIDATE=1 " + q(SHAFTS_BINARY) +
+                        " batch sky.gltf broken.gltf -o out --force --width 8 --height 8";
+    std::string cmd =
+        "cd " + q(dir.path) + " && TERM=xterm script -qec \"" + inner + "\" /dev/null >tty 2>&1";
+    int status = std::system(cmd.c_str());
+    (void)status;
+    return slurp(dir / "tty");
+  };
+  std::string colored = on_tty("");
+  EXPECT_NE(colored.find("\r["), std::string::npos) << colored;
+  EXPECT_NE(colored.find("2/2"), std::string::npos) << colored;
+  EXPECT_NE(colored.find("\033[31m"), std::string::npos) << colored;
+  EXPECT_NE(colored.find("1 rendered, 0 up to date, "), std::string::npos) << colored;
+  EXPECT_EQ(colored.find("[1/2] rendered"), std::string::npos) << "no per-image lines";
+  std::string plain = on_tty("NO_COLOR=1");
+  EXPECT_NE(plain.find("\r["), std::string::npos) << plain;
+  EXPECT_EQ(plain.find("\033["), std::string::npos) << plain;
+}
+
+}  // namespace
+}  // namespace shafts

@@ -70,10 +70,16 @@ std::string url_decode(const std::string& uri) {
   return out;
 }
 
-// How deep arrays and objects nest in JSON text, strings skipped; counted
-// without parsing (or recursion), so any text may be measured.
-size_t json_depth(const uint8_t* text, size_t size) {
-  size_t depth = 0, deepest = 0;
+// How deep arrays and objects nest in JSON text and about how many values
+// it holds (every array and object, and one more per comma: a value after
+// each), strings skipped; counted without parsing (or recursion), so any
+// text may be measured before a parser sees it.
+struct JsonShape {
+  size_t depth = 0, values = 0;
+};
+JsonShape json_shape(const uint8_t* text, size_t size) {
+  JsonShape shape;
+  size_t depth = 0;
   bool in_string = false;
   for (size_t i = 0; i < size; ++i) {
     const uint8_t c = text[i];
@@ -85,12 +91,15 @@ size_t json_depth(const uint8_t* text, size_t size) {
     } else if (c == '"') {
       in_string = true;
     } else if (c == '[' || c == '{') {
-      deepest = std::max(deepest, ++depth);
+      shape.depth = std::max(shape.depth, ++depth);
+      ++shape.values;
+    } else if (c == ',') {
+      ++shape.values;
     } else if ((c == ']' || c == '}') && depth > 0) {
       --depth;
     }
   }
-  return deepest;
+  return shape;
 }
 
 std::string index_field(const std::string& array, size_t i) {
@@ -874,7 +883,7 @@ Scene load_scene(const fs::path& path) {
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
 
   // Before anything parses it: the JSON (a .glb's first chunk, as far as the
-  // file holds it) must not nest deeper than the limit.
+  // file holds it) must not nest deeper, or hold more values, than the limits.
   {
     size_t begin = 0, length = bytes.size();
     if (binary) {
@@ -883,11 +892,15 @@ Scene load_scene(const fs::path& path) {
       begin = std::min<size_t>(20, bytes.size());
       length = std::min<size_t>(chunk0, bytes.size() - begin);
     }
-    const size_t depth = json_depth(bytes.data() + begin, length);
-    if (depth > kMaxJsonDepth)
-      L.fail(binary ? "glb" : "json", "arrays and objects nest " + std::to_string(depth) +
-                                          " deep, over the limit of " +
-                                          std::to_string(kMaxJsonDepth));
+    const JsonShape shape = json_shape(bytes.data() + begin, length);
+    const char* field = binary ? "glb" : "json";
+    if (shape.depth > kMaxJsonDepth)
+      L.fail(field, "arrays and objects nest " + std::to_string(shape.depth) +
+                        " deep, over the limit of " + std::to_string(kMaxJsonDepth));
+    if (shape.values > kMaxJsonValues)
+      L.fail(field, "holds about " + std::to_string(shape.values) +
+                        " values (arrays, objects and their items), over the limit of " +
+                        std::to_string(kMaxJsonValues));
   }
 
   if (!binary) {

@@ -30,6 +30,11 @@ inline constexpr uint64_t kMaxSceneTotalBytes = 768ull * 1024 * 1024;
 // 7 deep; tinygltf converts extras and extensions recursively, so a deeper
 // file (100000 brackets is a 200 KB file) would overflow the stack.
 inline constexpr uint32_t kMaxJsonDepth = 64;
+// JSON: at most this many values. Parsed JSON takes about 200 bytes of memory
+// per value (twice parsed: here and in tinygltf), so the file-size limit alone
+// would let a 256 MiB file of "0,0,0,..." take 25 GB; the sample scenes have
+// about 150 values (their data is in .bin and .raw files).
+inline constexpr uint64_t kMaxJsonValues = 256 * 1024;
 
 // Render settings: output extent per axis and slice counts.
 inline constexpr uint32_t kMaxRenderExtent = 16384;

@@ -1395,6 +1395,25 @@ TEST(SceneLimits, JsonNestedDeeperThanTheLimitIsRefusedBeforeParsing) {
                      "arrays and objects nest 100001 deep");
 }
 
+TEST(SceneLimits, JsonWithMoreValuesThanTheLimitIsRefusedBeforeParsing) {
+  // Parsed JSON takes about 200 bytes per value: a 20 MB file of "0,0,..."
+  // took 1.9 GB (and 28 s) before it was refused for having no camera.
+  auto file = [](uint64_t zeros) {  // zeros + 3 values: 2 objects, 1 array, commas
+    std::string list(2 * zeros - 1, ',');
+    for (uint64_t i = 0; i < zeros; ++i) list[2 * i] = '0';
+    return R"({"asset":{"version":"2.0"},"extras":[)" + list + "]}";
+  };
+  TempDir d;
+  const fs::path p = d.path / "wide.gltf";
+  write_text(p, file(kMaxJsonValues - 3));  // at the limit: parsed, and refused later
+  expect_scene_error(p, "cameras", "no node in the scene has a perspective camera");
+  write_text(p, file(kMaxJsonValues - 2));
+  expect_refused_without_allocating(
+      p, "json",
+      "holds about " + std::to_string(kMaxJsonValues + 1) +
+          " values (arrays, objects and their items), over the limit of 262144");
+}
+
 // ---- regressions: inputs the fuzzer (tests/fuzz_scene_loader.cpp) found ----------------
 
 // Writes a fuzzer input, minimized, as scene.gltf into `dir`.

@@ -116,6 +116,24 @@ target_include_directories(shafts PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(shafts PRIVATE shafts_engine)
 target_compile_options(shafts PRIVATE ${SHAFTS_WARNINGS})
 
+# --- viewer: `shafts view` (engine/viewer.cpp, README "Viewer") ---------------
+# GLFW from libglfw3-dev (its CMake package) and Dear ImGui from libimgui-dev
+# (pkg-config `imgui`, which also pulls in stb): Debian compiles the GLFW and
+# Vulkan backends into libimgui.a and ships their headers in imgui/backends/.
+# Shader hot reload (engine/hot_reload.cpp) needs neither and is in the engine.
+option(SHAFTS_VIEWER "Build `shafts view` (needs libglfw3-dev and libimgui-dev)" ON)
+target_sources(shafts_engine PRIVATE ${CMAKE_SOURCE_DIR}/engine/hot_reload.cpp)
+if(SHAFTS_VIEWER)
+  find_package(glfw3 3.3 REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(SHAFTS_IMGUI REQUIRED IMPORTED_TARGET imgui)
+  target_sources(shafts PRIVATE ${CMAKE_SOURCE_DIR}/engine/viewer.cpp
+                                ${CMAKE_SOURCE_DIR}/engine/swapchain.cpp)
+  target_link_libraries(shafts PRIVATE glfw PkgConfig::SHAFTS_IMGUI)
+  target_compile_definitions(shafts PRIVATE SHAFTS_HAVE_VIEWER=1)
+endif()
+# --- end viewer ----------------------------------------------------------------
+
 # ---------------------------------------------------------------------------
 # Tests. Unit tests live beside the code they test (foo_test.cpp next to foo.cpp);
 # GPU and command-line tests live in tests/. Every GPU test runs with the

@@ -1,4 +1,4 @@
-// shafts: the command line. Subcommands: render, graph, devices.
+// shafts: the command line. Subcommands: render, graph, devices, view.
 // Exit codes (README): 0 success; 1 the work failed (bad input file, device
 // error); 2 bad command line; 3 validation messages were reported.
 #include <cmath>
@@ -14,6 +14,9 @@
 #include "engine/graph.h"
 #include "engine/image_io.h"
 #include "engine/renderer.h"
+#ifdef SHAFTS_HAVE_VIEWER
+#include "engine/viewer.h"
+#endif
 
 namespace shafts {
 namespace {
@@ -27,11 +30,33 @@ struct FrameOptions {
   std::string projection = "perspective";
   std::optional<double> fov_deg;
   std::optional<double> camera_altitude;
+  std::optional<glm::dvec3> camera_position, camera_forward, camera_up;
   std::optional<double> sun_altitude_deg, sun_azimuth_deg;
   double exposure = 8.0;
   std::string device;
   bool validate = false;
 };
+
+// "X,Y,Z" (what `shafts view` prints as its final view).
+glm::dvec3 parse_vec3(const std::string& option, const std::string& v) {
+  glm::dvec3 out;
+  size_t start = 0;
+  for (int i = 0; i < 3; ++i) {
+    size_t end = i < 2 ? v.find(',', start) : v.size();
+    if (end == std::string::npos || (i == 2 && v.find(',', start) != std::string::npos))
+      throw cli::UsageError(option + ": expected X,Y,Z, got '" + v + "'");
+    out[i] = cli::parse_double(option, v.substr(start, end - start), -1e12, 1e12);
+    start = end + 1;
+  }
+  return out;
+}
+
+// Unit length unless already (so printed unit vectors come back bit for bit).
+glm::dvec3 unit_or_throw(const std::string& option, glm::dvec3 v) {
+  double len = glm::length(v);
+  if (!(len > 0)) throw cli::UsageError(option + ": the vector is zero");
+  return std::abs(len - 1.0) < 1e-12 ? v : v / len;
+}
 
 void add_frame_options(cli::Command& c, FrameOptions& f) {
   using cli::parse_double;
@@ -54,6 +79,15 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
                        "1.7 or the scene's", [&](const std::string& v) {
                          f.camera_altitude = parse_double("--camera-altitude", v, 0.0, 1e7);
                        }});
+  c.options.push_back(
+      {"--camera-position", "", "X,Y,Z", "camera position in metres", "the scene's",
+       [&](const std::string& v) { f.camera_position = parse_vec3("--camera-position", v); }});
+  c.options.push_back(
+      {"--camera-forward", "", "X,Y,Z", "view direction (normalised)", "the scene's",
+       [&](const std::string& v) { f.camera_forward = parse_vec3("--camera-forward", v); }});
+  c.options.push_back({"--camera-up", "", "X,Y,Z",
+                       "camera up (made orthogonal to the view direction)", "the scene's",
+                       [&](const std::string& v) { f.camera_up = parse_vec3("--camera-up", v); }});
   c.options.push_back({"--sun-altitude", "", "DEG", "sun altitude above the horizon",
                        "30 or the scene's", [&](const std::string& v) {
                          f.sun_altitude_deg = parse_double("--sun-altitude", v, -90.0, 90.0);
@@ -88,6 +122,17 @@ FrameSpec make_spec(const FrameOptions& f, const std::vector<std::string>& posit
   if (f.width) s.width = *f.width;
   if (f.height) s.height = *f.height;
   s.projection = f.projection == "fisheye" ? Projection::Fisheye : Projection::Perspective;
+  if (f.camera_position) s.camera.position = *f.camera_position;
+  if (f.camera_forward) s.camera.forward = unit_or_throw("--camera-forward", *f.camera_forward);
+  if (f.camera_up) s.camera.up = unit_or_throw("--camera-up", *f.camera_up);
+  if (f.camera_forward || f.camera_up) {
+    glm::dvec3 u = s.camera.up, fw = s.camera.forward;
+    if (std::abs(glm::dot(u, fw)) > 1e-12) {
+      u -= glm::dot(u, fw) * fw;
+      if (glm::length(u) < 1e-6) throw cli::UsageError("--camera-up: parallel to the view");
+      s.camera.up = glm::normalize(u);
+    }
+  }
   if (f.camera_altitude) s.camera.position.y = *f.camera_altitude;
   if (f.fov_deg) s.camera.yfov = *f.fov_deg * kDeg;
   if (f.sun_altitude_deg || f.sun_azimuth_deg) {
@@ -164,12 +209,59 @@ int cmd_devices(const std::vector<std::string>& args) {
   return 0;
 }
 
+#ifdef SHAFTS_HAVE_VIEWER
+int cmd_view(const std::vector<std::string>& args) {
+  cli::Command c{"view", "Open the interactive viewer (README.md, \"Viewer\").", "[SCENE]", 1, {},
+                 {}};
+  FrameOptions f;
+  ViewerOptions v;
+  c.options.push_back({"--frames", "", "N", "render N frames, then exit", "until closed",
+                       [&](const std::string& s) {
+                         v.frames = uint32_t(cli::parse_int("--frames", s, 1, 1000000));
+                       }});
+  c.options.push_back({"--screenshot", "", "OUT.png",
+                       "save the last frame as OUT.png and OUT.exr (with --frames)", "",
+                       [&](const std::string& s) { v.screenshot = s; }});
+  c.options.push_back({"--capture-window", "", "OUT.png",
+                       "save the last presented window image, UI included (with --frames)", "",
+                       [&](const std::string& s) { v.capture_window = s; }});
+  c.options.push_back({"--script", "", "STEPS",
+                       "scripted input, e.g. 'w:10; mouse:40,-15; sun:20,45; key:F1'", "",
+                       [&](const std::string& s) { v.script = s; }});
+  c.options.push_back({"--glsl", "", "DIR|off", "shader sources watched for hot reload",
+                       "./glsl or the source tree's; off with --frames",
+                       [&](const std::string& s) { v.glsl_dir = s; }});
+  c.options.push_back(
+      {"--scale", "", "S", "render resolution over window resolution", "1",
+       [&](const std::string& s) { v.scale = cli::parse_double("--scale", s, 0.05, 4); }});
+  c.options.push_back(
+      {"--speed", "", "M/S", "fly speed", "the terrain's size / 20 s",
+       [&](const std::string& s) { v.speed = cli::parse_double("--speed", s, 0.01, 1e6); }});
+  c.options.push_back({"--no-vsync", "", "", "present without waiting for vertical sync", "",
+                       [&](const std::string&) { v.vsync = false; }});
+  c.options.push_back({"--hide-ui", "", "", "start with the controls hidden (F1 shows them)", "",
+                       [&](const std::string&) { v.show_ui = false; }});
+  add_frame_options(c, f);
+  if (!cli::parse(c, args)) return 0;
+  if ((!v.screenshot.empty() || !v.capture_window.empty()) && v.frames == 0)
+    throw cli::UsageError("--screenshot and --capture-window need --frames N");
+  try {
+    (void)parse_view_script(v.script);
+  } catch (const std::invalid_argument& e) {
+    throw cli::UsageError(e.what());
+  }
+  FrameSpec spec = make_spec(f, c.positional);
+  return finish(run_viewer(std::move(spec), device_options(f), v));
+}
+#endif
+
 const char* kUsage =
     "usage: shafts <command> [options]\n"
     "A Vulkan renderer for shafts of light (Moro, Miyazaki, Dobashi, Nishita 2006).\n\n"
     "commands:\n"
     "  render [SCENE] -o OUT.exr   render a frame (the embedded default sky without SCENE)\n"
     "  graph [SCENE]               print the frame's compiled render graph\n"
+    "  view [SCENE]                interactive viewer (GLFW window, Dear ImGui controls)\n"
     "  devices                     list Vulkan devices\n"
     "  bench [SCENE...]            time frames: per-pass GPU times, median (min-max)\n"
     "  batch SCENES... -o OUTDIR   render scenes and manifest variants; skips up-to-date images\n\n"
@@ -199,6 +291,9 @@ int main(int argc, char** argv) {
     }
     if (command == "render") return cmd_render(args);
     if (command == "graph") return cmd_graph(args);
+#ifdef SHAFTS_HAVE_VIEWER
+    if (command == "view") return cmd_view(args);
+#endif
     if (command == "devices") return cmd_devices(args);
     if (command == "bench") return finish(run_bench(args));
     if (command == "batch") return finish(run_batch(args));

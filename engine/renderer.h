@@ -3,6 +3,7 @@
 // the GPU timer). Each render() builds the frame's graph, compiles it against
 // the device's format support, records, submits and reads back.
 #pragma once
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,6 +31,22 @@ struct RenderResult {
   double wall_ms = 0;      // record + submit + wait, host clock
 };
 
+// The viewer's way into a frame (engine/viewer.cpp). After the frame's passes
+// and final barriers (hdr and ldr are then in TRANSFER_SRC_OPTIMAL, visible to
+// transfer reads), `record` adds commands to the same command buffer (e.g. a
+// blit of ldr into a swapchain image and a UI pass; `timer`, when not null,
+// times them like a pass). The submit waits for `wait` at `wait_stages` and
+// signals `signal` (either may be null), then render() waits for it as usual;
+// hdr and ldr are read back only when `readback` is set.
+struct FrameHook {
+  std::function<void(VkCommandBuffer cmd, const Image& hdr, const Image& ldr, GpuTimer* timer)>
+      record;
+  VkSemaphore wait = VK_NULL_HANDLE;
+  VkPipelineStageFlags2 wait_stages = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+  VkSemaphore signal = VK_NULL_HANDLE;
+  bool readback = true;
+};
+
 class Renderer {
  public:
   explicit Renderer(const DeviceOptions& options);
@@ -37,12 +54,17 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  RenderResult render(const FrameSpec& spec, const RecordOptions& options = {});
+  RenderResult render(const FrameSpec& spec, const RecordOptions& options = {},
+                      const FrameHook* hook = nullptr);
   // The graph render() would run now for `spec`, compiled for this device.
   std::string graph_text(const FrameSpec& spec, bool dot = false) const;
   Device& device() { return *device_; }
   // Forget the persistent tables (the next frame recomputes them).
   void invalidate_persistent();
+  // Shader hot reload (engine/hot_reload.h): waits for the device, drops every
+  // cached pipeline and forgets the persistent tables, so the next frame
+  // recreates them from load_shader_code (which reads $SHAFTS_SHADER_DIR).
+  void reload_shaders();
 
  private:
   std::array<bool, kPersistentCount> valid_for(const FrameSpec& spec) const;

@@ -1,0 +1,209 @@
+// The interactive viewer (engine/viewer.cpp) and its shader hot reload
+// (engine/hot_reload.cpp).
+//
+// - Viewer.ScriptedRunMatchesRenderOfTheFinalView runs `shafts view` under
+//   xvfb-run (a virtual X server: GLFW and a lavapipe swapchain work there)
+//   for a few frames of scripted fly-camera input, then renders the final
+//   view it printed with `shafts render`: the screenshot, and the window as
+//   presented (UI hidden in the last frame), must be the same image.
+// - ViewerHotReload.* edit a copy of glsl/ and check that the reloader
+//   rebuilds what an edit affects and that the renderer then uses it.
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "engine/hot_reload.h"
+#include "engine/image_io.h"
+#include "engine/renderer.h"
+#include "tests/gpu_fixture.h"
+
+namespace shafts {
+namespace {
+
+namespace fs = std::filesystem;
+using test::GpuTest;
+using test::TempDir;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+struct ProcessResult {
+  int code = -1;
+  std::string out, err;
+};
+
+ProcessResult run(const std::string& cmd, const TempDir& dir, const std::string& tag) {
+  fs::path out = dir / (tag + ".stdout"), err = dir / (tag + ".stderr");
+  int status = std::system((cmd + " >'" + out.string() + "' 2>'" + err.string() + "'").c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// The start of a process's output, for failure messages.
+std::string head(const std::string& s) { return s.size() > 4000 ? s.substr(0, 4000) + "..." : s; }
+
+TEST(Viewer, ScriptedRunMatchesRenderOfTheFinalView) {
+  for (const char* tool : {"xvfb-run", "xauth"})
+    if (!ShaderReloader::find_in_path(tool))
+      GTEST_SKIP() << tool << " is not installed (Debian: xvfb, xauth); the viewer needs a display";
+  TempDir dir;
+  ProcessResult help = run("'" + std::string(SHAFTS_BINARY) + "' view --help", dir, "help");
+  if (help.code != 0) GTEST_SKIP() << "this build has no viewer (SHAFTS_VIEWER=OFF)";
+
+  const std::string scene = std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf";
+  const fs::path shot = dir / "view.png", window = dir / "window.png";
+  // Forward, a look to the right and up, a strafe, a new sun, and F1 hides
+  // the controls for the last frame so the presented image can be compared.
+  const std::string script = "w:3; mouse:40,-15; d:2; sun:25,40; key:F1";
+  ProcessResult view =
+      run("SHAFTS_VALIDATE=1 xvfb-run -a -s '-screen 0 320x240x24' '" + std::string(SHAFTS_BINARY) +
+              "' view '" + scene + "' --width 160 --height 90 --frames 8 --script '" + script +
+              "' --screenshot " + quoted(shot) + " --capture-window " + quoted(window),
+          dir, "view");
+  ASSERT_EQ(view.code, 0) << view.out << head(view.err);
+  EXPECT_EQ(view.err, "");
+  size_t at = view.out.find("final view: ");
+  ASSERT_NE(at, std::string::npos) << view.out;
+  std::string args = view.out.substr(at + 12, view.out.find('\n', at) - at - 12);
+  // The script moved and turned the camera and set the sun.
+  EXPECT_EQ(args.find("--camera-position 0,"), std::string::npos) << args;
+  EXPECT_NE(args.find("--sun-altitude 25 --sun-azimuth 40"), std::string::npos) << args;
+  ASSERT_TRUE(fs::exists(fs::path(shot).replace_extension(".exr")));
+
+  const fs::path exr = dir / "render.exr", png = dir / "render.png";
+  ProcessResult render =
+      run("SHAFTS_VALIDATE=1 '" + std::string(SHAFTS_BINARY) + "' render '" + scene + "' " + args +
+              " -o " + quoted(exr) + " --png " + quoted(png),
+          dir, "render");
+  ASSERT_EQ(render.code, 0) << head(render.err);
+
+  ImageRGBA8 a = read_png(shot), b = read_png(png), w = read_png(window);
+  ASSERT_EQ(a.width, 160u);
+  ASSERT_EQ(a.height, 90u);
+  ASSERT_EQ(b.width, a.width);
+  ASSERT_EQ(b.height, a.height);
+  ASSERT_EQ(w.width, a.width);
+  ASSERT_EQ(w.height, a.height);
+  int max_diff = 0, max_window_diff = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) {
+    max_diff = std::max(max_diff, std::abs(int(a.rgba[i]) - int(b.rgba[i])));
+    max_window_diff = std::max(max_window_diff, std::abs(int(w.rgba[i]) - int(b.rgba[i])));
+  }
+  // The same frame on the same device: the same bytes (a blit of RGBA8 into
+  // the BGRA8 swapchain changes the order of the channels, not their values).
+  EXPECT_EQ(max_diff, 0);
+  EXPECT_EQ(max_window_diff, 0);
+  ImageRGBA32F ha = read_exr(fs::path(shot).replace_extension(".exr")), hb = read_exr(exr);
+  ASSERT_EQ(ha.rgba.size(), hb.rgba.size());
+  EXPECT_EQ(ha.rgba, hb.rgba);
+}
+
+// A copy of glsl/ to edit, with SHAFTS_SHADER_DIR pointing at the reloader's
+// output for the test's duration.
+class ViewerHotReload : public GpuTest {
+ protected:
+  void SetUp() override {
+    GpuTest::SetUp();
+    std::optional<fs::path> compiler = ShaderReloader::find_in_path("glslangValidator");
+    if (!compiler) GTEST_SKIP() << "glslangValidator is not in PATH";
+    fs::copy(fs::path(SHAFTS_SOURCE_DIR) / "glsl", src_);
+    if (const char* old = std::getenv("SHAFTS_SHADER_DIR")) old_env_ = old;
+    setenv("SHAFTS_SHADER_DIR", out_.c_str(), 1);
+    reloader_.emplace(src_, out_, *compiler);
+  }
+  void TearDown() override {
+    if (old_env_)
+      setenv("SHAFTS_SHADER_DIR", old_env_->c_str(), 1);
+    else
+      unsetenv("SHAFTS_SHADER_DIR");
+    GpuTest::TearDown();
+  }
+  // Rewrites `name` and moves its mtime on (file times can be coarser than
+  // the time between two writes).
+  void edit(const std::string& name, const std::string& text) {
+    fs::path p = src_ / name;
+    fs::file_time_type before = fs::last_write_time(p);
+    std::ofstream(p, std::ios::binary | std::ios::trunc) << text;
+    fs::last_write_time(p, before + std::chrono::seconds(1));
+  }
+  static FrameSpec sky(uint32_t w, uint32_t h) {
+    FrameSpec s;
+    s.width = w;
+    s.height = h;
+    s.camera.position = {0, 1.7, 0};
+    s.sun_direction = sun_direction(0.3, 0.2);
+    return s;
+  }
+  static bool all_red(const ImageRGBA8& img) {
+    for (size_t i = 0; i < img.rgba.size(); i += 4)
+      if (img.rgba[i] != 255 || img.rgba[i + 1] != 0 || img.rgba[i + 2] != 0) return false;
+    return true;
+  }
+
+  TempDir dir_;
+  fs::path src_ = dir_ / "glsl", out_ = dir_ / "spv";
+  std::optional<std::string> old_env_;
+  std::optional<ShaderReloader> reloader_;
+};
+
+TEST_F(ViewerHotReload, EditsAreRebuiltUsedAndRevertedAndErrorsKeepTheOldCode) {
+  Renderer r(validated());
+  const FrameSpec spec = sky(24, 12);
+  const ImageRGBA8 baseline = r.render(spec).ldr;
+  ASSERT_FALSE(all_red(baseline));
+  EXPECT_FALSE(reloader_->poll().changed) << "nothing edited yet";
+
+  // The output pass writes red instead of the tonemapped sky.
+  std::string output = slurp(src_ / "output.comp");
+  size_t store = output.find("imageStore(ldr, p,");
+  ASSERT_NE(store, std::string::npos) << "glsl/output.comp changed; update this test";
+  std::string red = output;
+  red.insert(store, "imageStore(ldr, p, vec4(1.0, 0.0, 0.0, 1.0));\n  if (false) ");
+  edit("output.comp", red);
+  ShaderReloadResult res = reloader_->poll();
+  EXPECT_TRUE(res.changed);
+  ASSERT_TRUE(res.ok) << res.log;
+  EXPECT_EQ(res.compiled, std::vector<std::string>{"output.comp"});
+  EXPECT_TRUE(fs::exists(out_ / "output.comp.spv"));
+  r.reload_shaders();
+  EXPECT_TRUE(all_red(r.render(spec).ldr));
+
+  // Undo: the file it installed is gone, so the embedded code is back.
+  reloader_->revert_last();
+  EXPECT_FALSE(fs::exists(out_ / "output.comp.spv"));
+  r.reload_shaders();
+  EXPECT_EQ(r.render(spec).ldr.rgba, baseline.rgba);
+
+  // An include: every stage file that includes tonemap.glsl is rebuilt.
+  edit("tonemap.glsl", slurp(src_ / "tonemap.glsl") + "\n// edited\n");
+  res = reloader_->poll();
+  ASSERT_TRUE(res.ok) << res.log;
+  EXPECT_NE(std::find(res.compiled.begin(), res.compiled.end(), "output.comp"), res.compiled.end());
+  EXPECT_EQ(std::find(res.compiled.begin(), res.compiled.end(), "gsun.comp"), res.compiled.end())
+      << "gsun.comp does not include tonemap.glsl";
+  r.reload_shaders();
+  EXPECT_TRUE(all_red(r.render(spec).ldr));
+
+  // A compile error installs nothing: the last good SPIR-V stays in use.
+  std::string good_spv = slurp(out_ / "output.comp.spv");
+  edit("output.comp", red + "\nthis is not GLSL\n");
+  res = reloader_->poll();
+  EXPECT_TRUE(res.changed);
+  EXPECT_FALSE(res.ok);
+  EXPECT_NE(res.log.find("output.comp"), std::string::npos) << res.log;
+  EXPECT_NE(res.log.find("ERROR"), std::string::npos) << res.log;
+  EXPECT_EQ(slurp(out_ / "output.comp.spv"), good_spv);
+  EXPECT_FALSE(fs::exists(out_ / "output.comp.spv.new"));
+  r.reload_shaders();
+  EXPECT_TRUE(all_red(r.render(spec).ldr));
+}
+
+}  // namespace
+}  // namespace shafts

@@ -447,9 +447,47 @@ void Viewer::init_window() {
     if (!ImGui::GetIO().WantCaptureMouse) self->scroll_ += dy;
   });
 
-  renderer_ = std::make_unique<Renderer>(device_options_);
+  // The device render would pick; when it cannot present to this window (a
+  // GPU under a virtual X server) and no --device was given, the first one
+  // that can, which the final view then names.
+  auto open = [&](const DeviceOptions& o) {
+    renderer_ = std::make_unique<Renderer>(o);
+    VK_CHECK(glfwCreateWindowSurface(renderer_->device().instance, window_, nullptr, &surface_));
+    VkBool32 ok = VK_FALSE;
+    const Device& dev = renderer_->device();
+    VK_CHECK(vkGetPhysicalDeviceSurfaceSupportKHR(dev.physical, dev.queue_family, surface_, &ok));
+    return ok == VK_TRUE;
+  };
+  auto close = [&] {
+    vkDestroySurfaceKHR(renderer_->device().instance, surface_, nullptr);
+    surface_ = VK_NULL_HANDLE;
+    renderer_.reset();
+  };
+  if (!open(device_options_) && device_options_.selector.empty()) {
+    std::string first = renderer_->device().properties.deviceName;
+    close();
+    size_t count = list_devices().size();
+    bool found = false;
+    for (size_t i = 0; i < count && !found; ++i) {
+      DeviceOptions o = device_options_;
+      o.selector = std::to_string(i);
+      try {
+        found = open(o);
+      } catch (const std::exception&) {  // unsupported device: try the next
+        renderer_.reset();
+        continue;
+      }
+      if (found) {
+        device_options_.selector = o.selector;
+        std::cerr << "view: " << first << " cannot present to the window; using device " << i
+                  << " (" << renderer_->device().properties.deviceName << ")\n";
+      } else {
+        close();
+      }
+    }
+    if (!found) throw std::runtime_error("view: no Vulkan device can present to the window");
+  }
   Device& d = renderer_->device();
-  VK_CHECK(glfwCreateWindowSurface(d.instance, window_, nullptr, &surface_));
   int fw = 0, fh = 0;
   glfwGetFramebufferSize(window_, &fw, &fh);
   create_swapchain(d, surface_, {uint32_t(std::max(fw, 1)), uint32_t(std::max(fh, 1))},
@@ -817,11 +855,13 @@ void Viewer::save_capture(const fs::path& png) {
 
 void Viewer::print_final_view(const FrameSpec& s) const {
   // The options that make `shafts render` draw this frame.
-  std::cout << "final view: --width " << s.width << " --height " << s.height
-            << " --camera-position " << vec3_text(s.camera.position) << " --camera-forward "
-            << vec3_text(s.camera.forward) << " --camera-up " << vec3_text(s.camera.up) << " --fov "
-            << num_text(settings_.fov_deg) << " --sun-altitude "
-            << num_text(settings_.sun_altitude_deg) << " --sun-azimuth "
+  std::cout << "final view: "
+            << (device_options_.selector.empty() ? ""
+                                                 : "--device '" + device_options_.selector + "' ")
+            << "--width " << s.width << " --height " << s.height << " --camera-position "
+            << vec3_text(s.camera.position) << " --camera-forward " << vec3_text(s.camera.forward)
+            << " --camera-up " << vec3_text(s.camera.up) << " --fov " << num_text(settings_.fov_deg)
+            << " --sun-altitude " << num_text(settings_.sun_altitude_deg) << " --sun-azimuth "
             << num_text(settings_.sun_azimuth_deg) << " --exposure " << num_text(s.exposure)
             << shaft_args(s) << std::endl;
 }

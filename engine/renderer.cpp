@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "engine/vk_check.h"
+#include "passes/clouds.h"
 #include "passes/gsun.h"
 #include "passes/sky.h"
 
@@ -27,6 +28,7 @@ Renderer::~Renderer() {
   destroy_gpu_timer(*device_, timer_);
   if (terrain_.vertices.buffer) destroy_buffer(*device_, terrain_.vertices);
   if (terrain_.indices.buffer) destroy_buffer(*device_, terrain_.indices);
+  if (cloud_density_.image) destroy_image(*device_, cloud_density_);
   destroy_buffer(*device_, uniforms_);
 }
 
@@ -85,6 +87,14 @@ const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
   terrain_.index_count = uint32_t(m.indices.size());
   uploaded_scene_ = spec.scene.get();
   return &terrain_;
+}
+
+void Renderer::upload_clouds(const FrameSpec& spec) {
+  if (!spec.has_clouds() || cloud_scene_ == spec.scene) return;
+  vkDeviceWaitIdle(device_->device);
+  if (cloud_density_.image) destroy_image(*device_, cloud_density_);
+  cloud_density_ = upload_cloud_density(*device_, *spec.scene->clouds);
+  cloud_scene_ = spec.scene;
 }
 
 void Renderer::invalidate_persistent() {
@@ -166,6 +176,7 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   auto start = std::chrono::steady_clock::now();
   std::array<bool, kPersistentCount> valid = valid_for(spec);
   FrameGraph f = build_frame(spec, valid, upload_scene(spec));
+  upload_clouds(spec);
   CompiledGraph c = compile_or_throw(f, spec, *device_);
 
   gpu::FrameUniforms u = make_uniforms(spec);
@@ -173,6 +184,7 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
 
   std::map<uint32_t, Image*> imports;
   for (size_t p = 0; p < kPersistentCount; ++p) imports[f.persistent_ids[p]] = &persistent_[p];
+  if (f.cloud_density_id != UINT32_MAX) imports[f.cloud_density_id] = &cloud_density_;
   prepare_images(*device_, f.graph, c, pool_, imports);
 
   VkCommandBuffer cmd = begin_commands(*device_);

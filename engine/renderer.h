@@ -70,6 +70,7 @@ class Renderer {
   std::array<bool, kPersistentCount> valid_for(const FrameSpec& spec) const;
   void ensure_persistent_images();
   const TerrainBuffers* upload_scene(const FrameSpec& spec);
+  void upload_clouds(const FrameSpec& spec);  // the density texture, once per scene
 
   std::unique_ptr<Device> device_;
   ImagePool pool_;
@@ -80,6 +81,10 @@ class Renderer {
   std::array<std::string, kPersistentCount> persistent_key_{};
   TerrainBuffers terrain_{};
   const Scene* uploaded_scene_ = nullptr;  // whose terrain terrain_ holds
+  Image cloud_density_{};                  // passes/clouds.h: upload_cloud_density
+  // Whose clouds cloud_density_ holds; kept alive so that a new scene cannot
+  // reuse its address and be taken for it.
+  std::shared_ptr<const Scene> cloud_scene_;
 };
 
 }  // namespace shafts

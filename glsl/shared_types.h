@@ -49,7 +49,7 @@ struct FrameUniforms {
   // Set by set_cloud_uniforms (passes/clouds.cpp); all zero in a frame without
   // clouds (cloud_steps.y == 0). "rel" is camera-relative world (m).
   mat4 cloud_rel_to_unit;  // rel -> the volume's unit cube [0,1]^3
-  mat4 cloud_unit_to_rel;  // unit cube -> rel (the box's corners, for the slice polygons)
+  mat4 cloud_box_to_rel;   // unit cube -> rel of the box the slices cover (occupied_unit_box)
   mat4 cloud_sun_view;     // rel -> attenuation buffer (u, v) in [0,1]^2; z = dot(rel, sun)
   mat4 cloud_sun_view_inv; // its inverse
   vec4 cloud_volume;       // xyz voxel dims, w ambient source a / (4 pi) (1/sr)

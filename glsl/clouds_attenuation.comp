@@ -1,0 +1,53 @@
+#version 450
+// Paper §4.2 (Fig. 1 step 4a): the attenuation buffer. One invocation per sun
+// ray (texel of the sun's orthographic view) walks the N slice planes from
+// the sun side and, for each slab k, takes the slab's extinction at the ray's
+// point on the slice plane, sigma_k (the same point the eye-view slice k
+// shades there), over the slab's length along the light,
+// dl = dd / dot(sun, s):
+//   G_{k+1} = G_k exp(-sigma_k dl),  G_0 = 1,  layer k <- G_{k+1}.
+// That is the paper's per-slice "update the attenuation buffer with the
+// slice's extinction" for all slices at once: the update of slab k depends
+// only on the density, never on the eye view, so one pass computes every layer
+// before the eye-view slices read them (passes/clouds.h). Layout and
+// indexing: glsl/cloud_attenuation.glsl.
+//
+// Opaque media: exp(-x) of a huge x is exactly 0 in float, and 0 stays 0, so
+// the buffer saturates cleanly (no NaN, no negative); the RGBA16F store of a
+// value in [0, 1] cannot overflow.
+#extension GL_GOOGLE_include_directive : require
+#include "shared_types.h"
+#include "cloud_attenuation.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
+layout(set = 0, binding = 1) uniform sampler3D density;
+layout(set = 0, binding = 2, rgba16f) uniform writeonly image2DArray attenuation;
+
+void main() {
+  ivec3 size = imageSize(attenuation);
+  ivec2 texel = ivec2(gl_GlobalInvocationID.xy);
+  if (texel.x >= size.x || texel.y >= size.y) return;
+  vec2 uv = (vec2(texel) + 0.5) / vec2(size.xy);
+  // A point of this texel's sun ray (sun-view z = 0), then the ray's point on
+  // each slice plane: p0 - sun (dot(p0, s) - d_k) / dot(sun, s).
+  vec3 p0 = (frame.cloud_sun_view_inv * vec4(uv, 0.0, 1.0)).xyz;
+  vec3 sun = frame.sun_dir.xyz;
+  vec3 s = frame.cloud_slicing.xyz;
+  float inv_ls = 1.0 / dot(sun, s);  // >= 1/sqrt(2): s is within 45 degrees of sun
+  float dd = frame.cloud_steps.x;
+  float dl = frame.cloud_steps.z;
+  int n = int(frame.cloud_steps.y + 0.5);
+  float p0s = dot(p0, s);
+  float g = 1.0;
+  for (int k = 0; k < n; ++k) {
+    float d = frame.cloud_slicing.w - (float(k) + 0.5) * dd;
+    vec3 x = p0 - sun * ((p0s - d) * inv_ls);
+    vec3 unit = cloud_unit(frame, x);
+    // Only inside the box, as the eye-view slices (which are cut to it).
+    float sigma =
+        cloud_inside(unit) ? textureLod(density, cloud_texture_coord(frame, unit), 0.0).r : 0.0;
+    g *= exp(-sigma * dl);
+    imageStore(attenuation, ivec3(texel, k), vec4(g));
+  }
+}

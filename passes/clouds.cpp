@@ -1,0 +1,334 @@
+#include "passes/clouds.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "engine/record.h"
+#include "glsl/shared_types.h"
+
+namespace shafts {
+
+CloudBox occupied_unit_box(const CloudVolume& v) {
+  glm::uvec3 lo(UINT32_MAX), hi(0);
+  bool any = false;
+  for (uint32_t z = 0; z < v.dims.z; ++z)
+    for (uint32_t y = 0; y < v.dims.y; ++y) {
+      const float* row = &v.density[(size_t(z) * v.dims.y + y) * v.dims.x];
+      for (uint32_t x = 0; x < v.dims.x; ++x)
+        if (row[x] > 0.f) {
+          lo = glm::min(lo, glm::uvec3(x, y, z));
+          hi = glm::max(hi, glm::uvec3(x, y, z));
+          any = true;
+        }
+    }
+  // Empty: the whole cube (nothing will be drawn, but the slicing stays
+  // well defined).
+  if (!any) return {glm::dvec3(0.0), glm::dvec3(1.0)};
+  // Trilinear filtering spreads voxel i over one voxel either side of its
+  // centre (i + 0.5) / n: (i - 0.5) / n .. (i + 1.5) / n.
+  const glm::dvec3 n(v.dims);
+  return {glm::clamp((glm::dvec3(lo) - 0.5) / n, 0.0, 1.0),
+          glm::clamp((glm::dvec3(hi) + 1.5) / n, 0.0, 1.0)};
+}
+
+glm::dmat4 cloud_box_to_world(const CloudVolume& v) {
+  const CloudBox b = occupied_unit_box(v);
+  glm::dmat4 m(1.0);
+  for (int k = 0; k < 3; ++k) m[k][k] = b.hi[k] - b.lo[k];
+  m[3] = glm::dvec4(b.lo, 1.0);
+  return v.unit_cube_to_world * m;
+}
+
+std::array<glm::dvec3, 8> cloud_box_world(const CloudVolume& v) {
+  const glm::dmat4 m = cloud_box_to_world(v);
+  std::array<glm::dvec3, 8> c;
+  for (int i = 0; i < 8; ++i) {
+    glm::dvec4 p = m * glm::dvec4(i & 1, (i >> 1) & 1, (i >> 2) & 1, 1.0);
+    c[i] = glm::dvec3(p) / p.w;
+  }
+  return c;
+}
+
+namespace {
+
+glm::dmat4 camera_shift(const FrameSpec& spec) {
+  glm::dmat4 shift(1.0);
+  shift[3] = glm::dvec4(-spec.camera.position, 1.0);
+  return shift;
+}
+
+std::array<glm::dvec3, 8> box_rel(const FrameSpec& spec) {
+  std::array<glm::dvec3, 8> c = cloud_box_world(*spec.scene->clouds);
+  for (auto& p : c) p -= spec.camera.position;
+  return c;
+}
+
+}  // namespace
+
+CloudSlicing cloud_slicing(const FrameSpec& spec) {
+  CloudSlicing r;
+  if (!spec.has_clouds()) return r;
+  const glm::dvec3 l = glm::normalize(spec.sun_direction);
+  const glm::dvec3 v = glm::normalize(spec.camera.forward);
+  // Half-angle slicing (passes/clouds.h): with the sun ahead, l + v (back to
+  // front); behind, l - v (front to back). |l +- v| >= sqrt(2) in its case.
+  r.back_to_front = glm::dot(l, v) >= 0.0;
+  r.normal = glm::normalize(r.back_to_front ? l + v : l - v);
+  const auto corners = box_rel(spec);
+  double d_min = 1e300, d_max = -1e300;
+  for (const glm::dvec3& c : corners) {
+    d_min = std::min(d_min, glm::dot(c, r.normal));
+    d_max = std::max(d_max, glm::dot(c, r.normal));
+  }
+  // At least 2 slices: the attenuation buffer is a 2D array image (one layer
+  // would make its view a plain 2D one).
+  r.count = std::max(2u, spec.cloud_slices);
+  r.d_max = d_max;
+  r.spacing = (d_max - d_min) / double(r.count);
+  r.light_path = r.spacing / glm::dot(l, r.normal);
+
+  // The sun's orthographic view fitted to the box: x along the box's x edge
+  // as seen from the sun (its z edge when x points at the sun), so a box
+  // with a vertical axis fills the square well; y completes the basis.
+  glm::dvec3 e = glm::dvec3(spec.scene->clouds->unit_cube_to_world[0]);
+  glm::dvec3 ex = e - l * glm::dot(e, l);
+  if (glm::length(ex) < 1e-6 * glm::length(e)) {
+    e = glm::dvec3(spec.scene->clouds->unit_cube_to_world[2]);
+    ex = e - l * glm::dot(e, l);
+  }
+  const glm::dvec3 x = glm::normalize(ex);
+  const glm::dvec3 y = glm::cross(l, x);
+  glm::dvec2 lo(1e300), hi(-1e300);
+  for (const glm::dvec3& c : corners) {
+    glm::dvec2 q(glm::dot(c, x), glm::dot(c, y));
+    lo = glm::min(lo, q);
+    hi = glm::max(hi, q);
+  }
+  const glm::dvec2 size = hi - lo;
+  glm::dmat4 m(0.0);
+  for (int k = 0; k < 3; ++k) {
+    m[k][0] = x[k] / size.x;
+    m[k][1] = y[k] / size.y;
+    m[k][2] = l[k];
+  }
+  m[3] = glm::dvec4(-lo.x / size.x, -lo.y / size.y, 0.0, 1.0);
+  r.sun_view = m;
+  return r;
+}
+
+void set_cloud_uniforms(const FrameSpec& spec, gpu::FrameUniforms& u) {
+  if (!spec.has_clouds()) return;
+  const CloudVolume& vol = *spec.scene->clouds;
+  const CloudSlicing sl = cloud_slicing(spec);
+  const glm::dmat4 shift = camera_shift(spec);
+  u.cloud_box_to_rel = glm::mat4(shift * cloud_box_to_world(vol));
+  u.cloud_rel_to_unit = glm::mat4(glm::inverse(shift * vol.unit_cube_to_world));
+  u.cloud_sun_view = glm::mat4(sl.sun_view);
+  u.cloud_sun_view_inv = glm::mat4(glm::inverse(sl.sun_view));
+  // The ambient term as a phase-function-like source: a / (4 pi) per sr.
+  u.cloud_volume = glm::vec4(float(vol.dims.x), float(vol.dims.y), float(vol.dims.z),
+                             float(spec.cloud_ambient / (4.0 * std::numbers::pi)));
+  u.cloud_slicing = glm::vec4(glm::vec3(sl.normal), float(sl.d_max));
+  u.cloud_steps = glm::vec4(float(sl.spacing), float(sl.count), float(sl.light_path),
+                            sl.back_to_front ? 1.f : -1.f);
+}
+
+ImageDesc cloud_density_desc(const CloudVolume& v) {
+  ImageDesc d;
+  d.name = "cloud_density";
+  d.format = VK_FORMAT_R32_SFLOAT;
+  d.extent = ImageExtent::absolute(v.dims.x + 2, v.dims.y + 2, v.dims.z + 2);
+  d.type = VK_IMAGE_TYPE_3D;
+  return d;
+}
+
+std::vector<float> padded_cloud_density(const CloudVolume& v) {
+  const size_t nx = v.dims.x + 2, ny = v.dims.y + 2, nz = v.dims.z + 2;
+  std::vector<float> out(nx * ny * nz, 0.f);
+  for (uint32_t z = 0; z < v.dims.z; ++z)
+    for (uint32_t y = 0; y < v.dims.y; ++y)
+      for (uint32_t x = 0; x < v.dims.x; ++x)
+        out[((z + 1) * ny + (y + 1)) * nx + (x + 1)] = v.voxel(x, y, z);
+  return out;
+}
+
+Image upload_cloud_density(Device& d, const CloudVolume& v) {
+  const ImageDesc desc = cloud_density_desc(v);
+  ImageCreateInfo info;
+  info.name = desc.name;
+  info.format = desc.format;
+  info.type = desc.type;
+  info.extent = {desc.extent.width, desc.extent.height, desc.extent.depth};
+  info.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+  Image img = create_image(d, info);
+  std::vector<float> texels = padded_cloud_density(v);
+  upload_image(d, img, texels.data(), texels.size() * sizeof(float),
+               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+               VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+               VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+  return img;
+}
+
+ImageDesc cloud_attenuation_desc(uint32_t slices) {
+  ImageDesc d;
+  d.name = "cloud_attenuation";
+  d.format = VK_FORMAT_R16G16B16A16_SFLOAT;
+  d.extent = ImageExtent::absolute(kCloudAttenuationSize, kCloudAttenuationSize);
+  d.layers = std::max(2u, slices);
+  return d;
+}
+
+ImageHandle cloud_attenuation_pass(Graph& g, ImageHandle density, ImageHandle attenuation) {
+  uint32_t p = g.add_pass("cloud_attenuation", PassType::Compute);
+  g.read(p, density, Access::SampledCompute);
+  ImageHandle out = g.write(p, attenuation, Access::StorageWriteCompute);
+  g.set_record(p, [density, out](PassContext& ctx) {
+    const Pipeline& pipe = ctx.pipeline("clouds_attenuation", [](Device& d) {
+      return create_compute_pipeline(
+          d, "clouds_attenuation", "clouds_attenuation.comp",
+          {{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
+           {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_COMPUTE_BIT},
+           {2, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_SHADER_STAGE_COMPUTE_BIT}},
+          0);
+    });
+    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe.pipeline);
+    const Image& att = ctx.image(out);
+    DescriptorWriter()
+        .uniform(0, ctx.uniforms)
+        .sampled(1, ctx.image(density).view, ctx.layout(density), ctx.device.linear_clamp)
+        .storage(2, att.view)
+        .push(ctx.device, ctx.cmd, pipe);
+    vkCmdDispatch(ctx.cmd, (att.extent.width + 7) / 8, (att.extent.height + 7) / 8, 1);
+  });
+  return out;
+}
+
+ImageHandle cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandle density,
+                              ImageHandle attenuation, ImageHandle accum,
+                              std::optional<ImageHandle> depth, const CloudSlicing& slicing) {
+  uint32_t p = g.add_pass("cloud_slices", PassType::Graphics);
+  g.read(p, gsun_table, Access::SampledVertex);
+  g.read(p, density, Access::SampledFragment);
+  g.read(p, attenuation, Access::SampledFragment);
+  if (depth) g.read(p, *depth, Access::DepthAttachmentRead);
+  ImageHandle out = g.write(p, accum, Access::ColorAttachmentWrite);  // cleared to 0
+  const bool tested = depth.has_value();
+  const VkFormat depth_format = depth ? g.image(*depth).desc.format : VK_FORMAT_UNDEFINED;
+  const bool over = slicing.back_to_front;
+  const uint32_t count = slicing.count;
+  g.set_record(p, [=](PassContext& ctx) {
+    const std::string name =
+        std::string("clouds_slice_") + (over ? "over" : "under") + (tested ? "_depth" : "");
+    const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
+      GraphicsPipelineDesc desc;
+      desc.name = name;
+      desc.vertex_shader = "clouds_slice.vert";
+      desc.fragment_shader = "clouds_slice.frag";
+      desc.bindings = {
+          {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+           VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT},
+          {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_VERTEX_BIT},
+          {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
+          {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT}};
+      desc.color_formats = {VK_FORMAT_R32G32B32A32_SFLOAT};
+      // Back to front: dst = src + (1 - src.a) dst. Front to back: dst = dst +
+      // (1 - dst.a) src. Both on premultiplied slices, alpha = opacity.
+      desc.blend = over ? Blend::PremultipliedOver : Blend::Under;
+      if (tested) {
+        desc.depth_format = depth_format;
+        desc.depth_test = true;
+        desc.depth_compare = VK_COMPARE_OP_GREATER;  // reverse-Z: in front of the terrain
+      }
+      return create_graphics_pipeline(d, desc);
+    });
+    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.pipeline);
+    DescriptorWriter()
+        .uniform(0, ctx.uniforms)
+        .sampled(1, ctx.image(gsun_table).view, ctx.layout(gsun_table), ctx.device.linear_clamp)
+        .sampled(2, ctx.image(density).view, ctx.layout(density), ctx.device.linear_clamp)
+        .sampled(3, ctx.image(attenuation).view, ctx.layout(attenuation), ctx.device.linear_clamp)
+        .push(ctx.device, ctx.cmd, pipe);
+    // Instance k is slice k, sun side first; instances rasterize in order.
+    vkCmdDraw(ctx.cmd, 12, count, 0, 0);
+  });
+  return out;
+}
+
+ImageHandle cloud_composite_pass(Graph& g, ImageHandle accum, ImageHandle hdr,
+                                 std::array<uint32_t, 4> scissor) {
+  uint32_t p = g.add_pass("cloud_composite", PassType::Graphics);
+  g.read(p, accum, Access::SampledFragment);
+  ImageHandle out = g.write(p, hdr, Access::ColorAttachmentBlend);
+  g.set_record(p, [accum, scissor](PassContext& ctx) {
+    const Pipeline& pipe = ctx.pipeline("clouds_composite", [](Device& d) {
+      GraphicsPipelineDesc desc;
+      desc.name = "clouds_composite";
+      desc.vertex_shader = "fullscreen.vert";
+      desc.fragment_shader = "clouds_composite.frag";
+      desc.bindings = {
+          {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT}};
+      desc.color_formats = {VK_FORMAT_R16G16B16A16_SFLOAT};
+      desc.blend = Blend::PremultipliedOver;
+      return create_graphics_pipeline(d, desc);
+    });
+    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.pipeline);
+    DescriptorWriter()
+        .sampled(1, ctx.image(accum).view, ctx.layout(accum), ctx.device.nearest_clamp)
+        .push(ctx.device, ctx.cmd, pipe);
+    VkRect2D rect{{int32_t(std::min(scissor[0], ctx.extent.width)),
+                   int32_t(std::min(scissor[1], ctx.extent.height))},
+                  {scissor[2], scissor[3]}};
+    rect.extent.width = std::min(rect.extent.width, ctx.extent.width - uint32_t(rect.offset.x));
+    rect.extent.height = std::min(rect.extent.height, ctx.extent.height - uint32_t(rect.offset.y));
+    if (rect.extent.width == 0 || rect.extent.height == 0) return;
+    vkCmdSetScissor(ctx.cmd, 0, 1, &rect);
+    vkCmdDraw(ctx.cmd, 3, 1, 0, 0);
+  });
+  return out;
+}
+
+std::array<uint32_t, 4> cloud_screen_rect(const FrameSpec& spec) {
+  const std::array<uint32_t, 4> full = {0, 0, spec.width, spec.height};
+  if (!spec.has_clouds()) return full;
+  const gpu::FrameUniforms u = make_uniforms(spec);
+  const glm::dmat4 vp(u.view_proj);
+  const double n = spec.camera.znear > 0 ? spec.camera.znear : 0.1;
+  glm::dvec2 lo(1e300), hi(-1e300);
+  for (const glm::dvec3& c : box_rel(spec)) {
+    glm::dvec4 clip = vp * glm::dvec4(c, 1.0);
+    if (!(clip.w > n)) return full;  // a corner at or behind the near plane
+    glm::dvec2 ndc = glm::dvec2(clip) / clip.w;
+    lo = glm::min(lo, ndc);
+    hi = glm::max(hi, ndc);
+  }
+  // NDC -> pixels, widened by a pixel for rasterization at the edges.
+  auto px = [](double ndc, uint32_t size) {
+    return std::clamp((ndc * 0.5 + 0.5) * double(size), 0.0, double(size));
+  };
+  const double x0 = std::floor(px(lo.x, spec.width)) - 1,
+               y0 = std::floor(px(lo.y, spec.height)) - 1;
+  const double x1 = std::ceil(px(hi.x, spec.width)) + 1, y1 = std::ceil(px(hi.y, spec.height)) + 1;
+  const uint32_t ax = uint32_t(std::max(x0, 0.0)), ay = uint32_t(std::max(y0, 0.0));
+  const uint32_t bx = uint32_t(std::min(x1, double(spec.width)));
+  const uint32_t by = uint32_t(std::min(y1, double(spec.height)));
+  if (bx <= ax || by <= ay) return {0, 0, 0, 0};
+  return {ax, ay, bx - ax, by - ay};
+}
+
+CloudOutputs clouds_pass(Graph& g, const FrameSpec& spec, ImageHandle gsun_table,
+                         ImageHandle density, ImageHandle hdr, std::optional<ImageHandle> depth) {
+  if (!spec.has_clouds()) throw std::logic_error("clouds_pass: the frame has no clouds");
+  const CloudSlicing slicing = cloud_slicing(spec);
+  CloudOutputs out;
+  ImageHandle attenuation = g.create_image(cloud_attenuation_desc(slicing.count));
+  out.attenuation = cloud_attenuation_pass(g, density, attenuation);
+  ImageHandle accum =
+      g.create_image({"cloud_accum", VK_FORMAT_R32G32B32A32_SFLOAT, ImageExtent::relative()});
+  accum = cloud_slices_pass(g, gsun_table, density, out.attenuation, accum, depth, slicing);
+  out.hdr = cloud_composite_pass(g, accum, hdr, cloud_screen_rect(spec));
+  return out;
+}
+
+}  // namespace shafts

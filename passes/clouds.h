@@ -1,0 +1,146 @@
+// Paper §4.2 (Fig. 1 steps 4a/4b, Fig. 2(b)): clouds by slice-based volume
+// rendering with an attenuation buffer, using the shadow-view slices of
+// Miyazaki, Dobashi and Nishita (CGIM 2004, the paper's [17]), the same idea
+// as Kniss's half-angle slicing: the slices face mid-way between the sun and
+// the view directions, so one set of slices serves both the light's
+// propagation (sun-side slices first) and the eye's compositing.
+//
+// Slicing (cloud_slicing):
+// - v is the camera's forward direction, l the direction to the sun. If
+//   dot(l, v) >= 0 (the sun ahead of the viewer) the normal is
+//   s = normalize(l + v) and the eye composites back to front ("over");
+//   otherwise s = normalize(l - v), front to back ("under"). Either way
+//   dot(l, s) >= cos 45 deg and |dot(v, s)| >= cos 45 deg, so s never
+//   degenerates: the sun exactly behind the viewer gives s = l = -v, exactly
+//   ahead s = l = v. Slices are processed from the sun side (largest
+//   dot(rel, s)) in both cases. v is the forward direction rather than the
+//   direction to the cloud because every visible ray is then within the
+//   frustum's half-diagonal of v, and rays within 45 degrees of v cross the
+//   planes in one order.
+// - The slices cover only the box (occupied_unit_box: the part of the volume
+//   that holds any cloud; its extent along s, cut into N slabs of
+//   equal thickness dd, slice plane at each slab's centre: the midpoint rule)
+//   and are the box-plane polygons, so they are clipped to the cloud's screen
+//   footprint. N is the scene's cloud_slices, default 83 (the paper's).
+// - Per slab the optical depth along a view ray is sigma dd / |dot(dir, s)|
+//   and along the light sigma dd / dot(l, s), sigma taken at the ray's point
+//   on the slice plane.
+//
+// Passes (a frame with clouds; a frame without has none of them):
+//   cloud_attenuation (compute)  density -> attenuation: every layer, one
+//       dispatch. The paper updates the buffer slice by slice between eye
+//       slices because its attenuation lived in a framebuffer; the update of
+//       slab k depends only on the density, so here one pass marches each sun
+//       ray through all N planes (glsl/clouds_attenuation.comp).
+//   cloud_slices (graphics)  all N eye-view slices, one instanced draw
+//       (12 vertices x N instances, in order: primitive order makes the
+//       blending sequential), into cloud_accum (RGBA32F: fp16's 11-bit
+//       mantissa drops the small increments of many thin slices), depth-tested
+//       against the terrain (not written). Reads the attenuation layer of each
+//       slice's sun-side boundary (glsl/clouds_slice.{vert,frag}).
+//   cloud_composite (graphics)  hdr = accum.rgb + (1 - accum.a) hdr, scissored
+//       to the box's screen rectangle.
+// Graph barriers: attenuation GENERAL -> SHADER_READ_ONLY (compute write ->
+// fragment read) and cloud_accum COLOR_ATTACHMENT -> SHADER_READ_ONLY, plus
+// the usual transitions of hdr; nothing per slice. 3 passes, 1 draw of N
+// slices, whatever N.
+//
+// Images:
+//   cloud_density  R32_SFLOAT 3D, (dims + 2)^3 with a border of zero voxels,
+//       the extinction in 1/m (CloudVolume::density, already scaled). R32F for
+//       every voxel type: the fastest of R8/R16F/R32F on lavapipe (measured),
+//       no second decode, and bit-identical to what the CPU reference reads.
+//       Uploaded once per scene by the renderer (upload_cloud_density).
+//   cloud_attenuation  R16G16B16A16_SFLOAT 2D array, A x A texels (the sun's
+//       orthographic view fitted to the box), N layers: layer j - 1 = G after
+//       slabs 0..j-1 (glsl/cloud_attenuation.glsl has the indexing).
+//       Memory: A^2 N 8 bytes; A = 128: 128 KiB per slice, 10.4 MiB at 83
+//       slices, 32 MiB at 256.
+//   cloud_accum  R32G32B32A32_SFLOAT, output size (4.7 MiB at 640x480).
+//
+// For the shafts (paper §5, eq. 7): CloudOutputs::attenuation holds G_p for
+// every point inside the sun's view of the box at any depth along the sun;
+// read it with Access::SampledFragment (or Access::SampledCompute) through a
+// sampler2DArray with Device::linear_clamp, and call
+// cloud_transmittance_to_sun (glsl/cloud_attenuation.glsl) with the frame's
+// uniforms. cloud_box_world gives the box to bound the shielded volume.
+#pragma once
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "engine/frame.h"
+#include "engine/graph.h"
+#include "engine/resources.h"
+#include "engine/volume.h"
+
+namespace shafts {
+
+struct CloudOutputs {
+  ImageHandle hdr;          // the offscreen buffer with the clouds composited
+  ImageHandle attenuation;  // G_p: see above and glsl/cloud_attenuation.glsl
+};
+
+// The part of the volume's unit cube where the density can be non-zero: the
+// voxels above zero, widened by the one voxel over which trilinear filtering
+// spreads each. Slices, the sun's view and the screen rectangle are fitted to
+// it (cumulus: 73% of the volume node's box). The whole cube when every voxel
+// is zero.
+struct CloudBox {
+  glm::dvec3 lo{0.0}, hi{1.0};  // unit-cube coordinates
+};
+CloudBox occupied_unit_box(const CloudVolume& volume);
+// That box as a map from the unit cube to world space (a parallelepiped).
+glm::dmat4 cloud_box_to_world(const CloudVolume& volume);
+// Its eight corners in world space (m), corner i the image of the unit cube's
+// (i & 1, (i >> 1) & 1, (i >> 2) & 1): outside it the clouds are empty, so it
+// bounds whatever they shield (the shafts' sampling volume).
+std::array<glm::dvec3, 8> cloud_box_world(const CloudVolume& volume);
+
+// How a frame slices its clouds (see above). Camera-relative world frame.
+struct CloudSlicing {
+  glm::dvec3 normal{0, 1, 0};  // s, unit
+  bool back_to_front = true;   // dot(sun, forward) >= 0
+  double d_max = 0;            // largest dot(rel, s) over the box
+  double spacing = 0;          // slab thickness dd along s (m)
+  double light_path = 0;       // dd / dot(sun, s): a slab's length along the sun (m)
+  uint32_t count = 0;          // N
+  glm::dmat4 sun_view{1.0};    // rel -> (u, v, dot(rel, sun), 1), (u, v) in [0,1]^2 over the box
+};
+CloudSlicing cloud_slicing(const FrameSpec& spec);
+
+// Side of the attenuation buffer in texels (A above).
+constexpr uint32_t kCloudAttenuationSize = 128;
+
+// The cloud members of FrameUniforms (glsl/shared_types.h); zero without clouds.
+void set_cloud_uniforms(const FrameSpec& spec, gpu::FrameUniforms& u);
+
+// The density texture: CloudVolume::density with one voxel of zeros on every
+// side, x fastest (what upload_cloud_density uploads).
+ImageDesc cloud_density_desc(const CloudVolume& volume);
+std::vector<float> padded_cloud_density(const CloudVolume& volume);
+// Creates and fills it, left SHADER_READ_ONLY_OPTIMAL for fragment and compute
+// shaders (the state build_frame imports it in).
+Image upload_cloud_density(Device& device, const CloudVolume& volume);
+
+ImageDesc cloud_attenuation_desc(uint32_t slices);
+
+// The three passes (see above); `density` is the imported cloud_density.
+ImageHandle cloud_attenuation_pass(Graph& g, ImageHandle density, ImageHandle attenuation);
+ImageHandle cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandle density,
+                              ImageHandle attenuation, ImageHandle accum,
+                              std::optional<ImageHandle> depth, const CloudSlicing& slicing);
+// `scissor`: x, y, width, height in pixels (the box's screen rectangle).
+ImageHandle cloud_composite_pass(Graph& g, ImageHandle accum, ImageHandle hdr,
+                                 std::array<uint32_t, 4> scissor);
+
+// Steps 4a/4b for `spec` (which must have clouds): after the sky (and the
+// terrain, whose depth hides the slices behind it), before the shafts.
+CloudOutputs clouds_pass(Graph& g, const FrameSpec& spec, ImageHandle gsun_table,
+                         ImageHandle density, ImageHandle hdr, std::optional<ImageHandle> depth);
+
+// The box's screen rectangle for `spec` (the whole output when a corner is
+// behind the near plane).
+std::array<uint32_t, 4> cloud_screen_rect(const FrameSpec& spec);
+
+}  // namespace shafts

@@ -1,0 +1,459 @@
+// The clouds (paper §4.2, passes/clouds.h) on the GPU against the
+// double-precision CPU ray march of the same model (engine/cloud_reference.h):
+// accuracy and its convergence in the slice count, the slicing's degenerate
+// sun directions, exactness without cloud, stiffness with an opaque one, and
+// the attenuation buffer's G_p as the shafts will read it.
+#include "passes/clouds.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <numbers>
+
+#include "engine/cloud_reference.h"
+#include "engine/record.h"
+#include "engine/renderer.h"
+#include "tests/gpu_fixture.h"
+
+namespace shafts {
+namespace {
+
+using test::GpuTest;
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr uint32_t kWidth = 96, kHeight = 72;
+
+// A small cloud: three smooth lobes on a 24 x 12 x 24 grid, 2.4 x 1.2 x 2.4 km
+// at 1.4-2.6 km, peak extinction ~0.012/m (optical depth ~10 through it).
+CloudVolume blob_volume(double scale) {
+  CloudVolume v;
+  v.dims = {24, 12, 24};
+  v.density_scale = scale;
+  v.density.resize(v.voxel_count());
+  const glm::dvec3 lobes[3] = {{0.5, 0.45, 0.5}, {0.3, 0.55, 0.4}, {0.68, 0.5, 0.62}};
+  const double radii[3] = {0.28, 0.2, 0.18};
+  for (uint32_t z = 0; z < v.dims.z; ++z)
+    for (uint32_t y = 0; y < v.dims.y; ++y)
+      for (uint32_t x = 0; x < v.dims.x; ++x) {
+        glm::dvec3 q = (glm::dvec3(x, y, z) + 0.5) / glm::dvec3(v.dims);
+        double f = -0.35;
+        for (int i = 0; i < 3; ++i) {
+          glm::dvec3 e = (q - lobes[i]) / glm::dvec3(radii[i], radii[i] * 0.9, radii[i]);
+          f += std::exp(-glm::dot(e, e));
+        }
+        v.density[(size_t(z) * v.dims.y + y) * v.dims.x + x] =
+            float(std::max(0.0, f) * 0.02 * scale);
+      }
+  v.unit_cube_to_world = glm::dmat4(1.0);
+  v.unit_cube_to_world[0][0] = 2400;
+  v.unit_cube_to_world[1][1] = 1200;
+  v.unit_cube_to_world[2][2] = 2400;
+  v.unit_cube_to_world[3] = glm::dvec4(-1200, 1400, -6200, 1);
+  return v;
+}
+
+// These tests are of steps 4a/4b alone, against a reference without the
+// shafts (step 5), so a frame that would also have the shafts pass is made
+// without it. (Written against FrameSpec::shaft_method when it exists, so the
+// tests build with or without the shafts step in the tree.)
+template <class Spec>
+auto without_shafts(Spec& s, int) -> decltype(s.shaft_method, void()) {
+  s.shaft_method = decltype(s.shaft_method)::None;
+}
+template <class Spec>
+void without_shafts(Spec&, long) {}
+void clouds_only(FrameSpec& s) { without_shafts(s, 0); }
+
+std::shared_ptr<const Scene> scene_with(std::optional<CloudVolume> clouds) {
+  auto s = std::make_shared<Scene>();
+  s->name = "cloud-test";
+  s->clouds = std::move(clouds);
+  return s;
+}
+
+struct View {
+  const char* name;
+  glm::dvec3 camera;
+  double sun_altitude_deg, sun_azimuth_deg;  // NaN azimuth: the sun along +-forward
+  int along_forward = 0;                     // +1 exactly ahead, -1 exactly behind
+};
+
+FrameSpec spec_for(const View& view, std::shared_ptr<const Scene> scene, uint32_t slices) {
+  FrameSpec s;
+  s.width = kWidth;
+  s.height = kHeight;
+  s.camera = camera_looking_at(view.camera, {0, 2000, -5000}, 40 * kDeg);
+  s.camera.znear = 1.0;
+  if (view.along_forward != 0)
+    s.sun_direction = double(view.along_forward) * s.camera.forward;
+  else
+    s.sun_direction = sun_direction(view.sun_altitude_deg * kDeg, view.sun_azimuth_deg * kDeg);
+  s.scene = std::move(scene);
+  s.cloud_slices = slices;
+  s.cloud_ambient = 0.8;
+  clouds_only(s);
+  return s;
+}
+
+// Pixel ray directions as the renderer's projection makes them.
+glm::dvec3 pixel_dir(const FrameSpec& s, uint32_t x, uint32_t y) {
+  glm::dmat4 inv(make_uniforms(s).inv_view_proj);
+  glm::dvec4 p =
+      inv * glm::dvec4(2.0 * (x + 0.5) / s.width - 1.0, 2.0 * (y + 0.5) / s.height - 1.0, 0.5, 1.0);
+  return glm::normalize(glm::dvec3(p) / p.w);
+}
+
+struct Reference {
+  std::vector<CloudRay> rays;  // per pixel
+};
+
+Reference reference_image(const FrameSpec& s, const CloudVolume& v) {
+  Reference r;
+  CloudMedium m = cloud_medium(v, 4.0);
+  CloudLight light;
+  light.atmosphere = s.atmosphere;
+  light.sun_direction = glm::normalize(s.sun_direction);
+  light.ambient = s.cloud_ambient;
+  r.rays.resize(size_t(s.width) * s.height);
+  for (uint32_t y = 0; y < s.height; ++y)
+    for (uint32_t x = 0; x < s.width; ++x)
+      r.rays[size_t(y) * s.width + x] =
+          cloud_reference_ray(m, light, s.camera.position, pixel_dir(s, x, y));
+  return r;
+}
+
+struct Errors {
+  double image = 0;  // RMS(gpu - ref) / RMS(ref) of the final image over the footprint
+  double cloud = 0;  // the same for what the cloud changes, L - B
+  size_t pixels = 0;
+};
+
+// The footprint: pixels whose reference ray loses at least 1% to the cloud.
+Errors compare(const RenderResult& gpu, const RenderResult& cloud_free, const Reference& ref) {
+  Errors e;
+  double num = 0, den = 0, cnum = 0, cden = 0;
+  for (size_t p = 0; p < ref.rays.size(); ++p) {
+    const CloudRay& r = ref.rays[p];
+    if (!(1.0 - r.transmittance > 0.01)) continue;
+    ++e.pixels;
+    for (int c = 0; c < 3; ++c) {
+      const double b = cloud_free.hdr.rgba[p * 4 + c];
+      const double expected = r.transmittance * b + r.radiance[c];
+      const double got = gpu.hdr.rgba[p * 4 + c];
+      num += (got - expected) * (got - expected);
+      den += expected * expected;
+      cnum += ((got - b) - (expected - b)) * ((got - b) - (expected - b));
+      cden += (expected - b) * (expected - b);
+    }
+  }
+  e.image = std::sqrt(num / den);
+  e.cloud = std::sqrt(cnum / cden);
+  return e;
+}
+
+void expect_finite_non_negative(const RenderResult& r, const std::string& what) {
+  for (size_t i = 0; i < r.hdr.rgba.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(r.hdr.rgba[i])) << what << " value " << i;
+    ASSERT_GE(r.hdr.rgba[i], 0.f) << what << " value " << i;
+  }
+}
+
+class CloudAccuracy : public GpuTest, public ::testing::WithParamInterface<View> {};
+
+// The slices converge to the ray-marched model: the error falls as the slice
+// count rises, monotone within a noise margin of 0.001 (the floor that does
+// not depend on the slices: 128^2 attenuation texels, per-vertex air terms,
+// the fp16 offscreen buffer, lavapipe's filtering; measured 0.0005-0.0025),
+// and at 256 slices the relative RMSE over the cloud's footprint is at most
+// 5% (measured 0.05-0.25%).
+TEST_P(CloudAccuracy, ErrorFallsWithTheSliceCountAndIsSmallAt256) {
+  const View view = GetParam();
+  const CloudVolume volume = blob_volume(1.0);
+  auto cloudy = scene_with(volume);
+  Renderer r(validated());
+  RenderResult cloud_free = r.render(spec_for(view, scene_with(std::nullopt), 83));
+  const Reference ref = reference_image(spec_for(view, cloudy, 83), volume);
+  std::vector<double> errors;
+  for (uint32_t n : {16u, 32u, 83u, 256u}) {
+    FrameSpec s = spec_for(view, cloudy, n);
+    RenderResult res = r.render(s);
+    expect_finite_non_negative(res, view.name);
+    Errors e = compare(res, cloud_free, ref);
+    ASSERT_GT(e.pixels, 300u) << "the cloud should fill a good part of the view";
+    std::cout << view.name
+              << (cloud_slicing(s).back_to_front ? " (back to front)" : " (front to back)") << ": "
+              << n << " slices: relative RMSE " << e.image << " of the image, " << e.cloud
+              << " of the cloud's change, over " << e.pixels << " pixels\n";
+    errors.push_back(e.image);
+  }
+  for (size_t i = 1; i < errors.size(); ++i)
+    EXPECT_LE(errors[i], errors[i - 1] + 0.001) << "slice count step " << i;
+  EXPECT_LE(errors.back(), 0.05);
+  EXPECT_LT(errors.back(), errors.front()) << "more slices must help overall";
+}
+
+INSTANTIATE_TEST_SUITE_P(CloudSun, CloudAccuracy,
+                         ::testing::Values(View{"sun_ahead", {0, 400, 0}, 25, 35},
+                                           View{"sun_behind", {0, 400, 0}, 40, 150},
+                                           View{"sun_exactly_ahead", {0, 400, 0}, 0, 0, +1},
+                                           View{"sun_exactly_behind", {0, 3800, 0}, 0, 0, -1}),
+                         [](const ::testing::TestParamInfo<View>& info) {
+                           return std::string(info.param.name);
+                         });
+
+class CloudTest : public GpuTest {};
+
+TEST_F(CloudTest, SlicingFollowsTheSunSideAndNeverDegenerates) {
+  const auto cloudy = scene_with(blob_volume(1.0));
+  for (int side : {+1, -1}) {
+    View v{"", side > 0 ? glm::dvec3(0, 400, 0) : glm::dvec3(0, 3800, 0), 0, 0, side};
+    FrameSpec s = spec_for(v, cloudy, 83);
+    CloudSlicing sl = cloud_slicing(s);
+    EXPECT_EQ(sl.back_to_front, side > 0);
+    // s = l when the sun is exactly ahead (l = v) or behind (l = -v).
+    EXPECT_NEAR(glm::length(sl.normal - glm::normalize(s.sun_direction)), 0.0, 1e-9);
+    EXPECT_GT(sl.spacing, 0.0);
+    EXPECT_NEAR(sl.light_path, sl.spacing, 1e-9);
+  }
+  // Sun at right angles to the view: 45 degrees to both.
+  FrameSpec s = spec_for(View{"", {0, 400, 0}, 0, 0, 0}, cloudy, 83);
+  const glm::dvec3 side = glm::normalize(glm::cross(s.camera.forward, s.camera.up));
+  s.sun_direction = side;
+  CloudSlicing sl = cloud_slicing(s);
+  EXPECT_NEAR(glm::dot(sl.normal, side), std::sqrt(0.5), 1e-9);
+  EXPECT_NEAR(glm::dot(sl.normal, s.camera.forward), std::sqrt(0.5), 1e-9);
+}
+
+TEST_F(CloudTest, DensityScaleZeroGivesExactlyTheCloudFreeImage) {
+  Renderer r(validated());
+  // With terrain: the cumulus scene, its cloud at scale 0, against the same
+  // scene without a cloud.
+  Scene cumulus = load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/cumulus.gltf");
+  Scene empty = cumulus;
+  for (float& d : empty.clouds->density) d *= 0.f;
+  empty.clouds->density_scale = 0.0;
+  Scene none = cumulus;
+  none.clouds.reset();
+  auto spec = [](Scene s) {
+    FrameSpec f = spec_from_scene(std::make_shared<const Scene>(std::move(s)));
+    f.width = 80;
+    f.height = 45;
+    clouds_only(f);
+    return f;
+  };
+  RenderResult with = r.render(spec(empty));
+  RenderResult without = r.render(spec(none));
+  EXPECT_NE(with.graph_text.find("cloud_slices"), std::string::npos) << with.graph_text;
+  EXPECT_EQ(without.graph_text.find("cloud"), std::string::npos) << without.graph_text;
+  EXPECT_EQ(with.hdr.rgba, without.hdr.rgba);
+  EXPECT_EQ(with.ldr.rgba, without.ldr.rgba);
+  // And without terrain, both compositing orders.
+  CloudVolume zero = blob_volume(0.0);
+  for (View v : {View{"ahead", {0, 400, 0}, 25, 35}, View{"behind", {0, 400, 0}, 40, 150}}) {
+    RenderResult a = r.render(spec_for(v, scene_with(zero), 83));
+    RenderResult b = r.render(spec_for(v, scene_with(std::nullopt), 83));
+    EXPECT_EQ(a.hdr.rgba, b.hdr.rgba) << v.name;
+  }
+}
+
+TEST_F(CloudTest, CumulusOverSkyAndTerrainIsFiniteAndHidesWhatIsBehind) {
+  Renderer r(validated());
+  auto scene = std::make_shared<const Scene>(
+      load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/cumulus.gltf"));
+  FrameSpec s = spec_from_scene(scene);
+  s.width = 96;
+  s.height = 54;
+  clouds_only(s);
+  EXPECT_EQ(s.cloud_slices, 83u);  // the scene's
+  RenderResult with = r.render(s);
+  expect_finite_non_negative(with, "cumulus");
+  Scene none = *scene;
+  none.clouds.reset();
+  FrameSpec s2 = s;
+  s2.scene = std::make_shared<const Scene>(std::move(none));
+  RenderResult without = r.render(s2);
+  size_t changed = 0;
+  for (size_t i = 0; i < with.hdr.rgba.size(); ++i)
+    changed += std::abs(with.hdr.rgba[i] - without.hdr.rgba[i]) > 1e-3f * without.hdr.rgba[i];
+  EXPECT_GT(changed, with.hdr.rgba.size() / 20) << "the clouds should cover part of the view";
+}
+
+// The attenuation pass on its own (and the interface probe), for readback.
+struct AttenuationRun {
+  std::vector<std::vector<float>> layers;  // RGBA per texel, per layer
+  std::vector<glm::vec4> probed;           // cloud_transmittance_to_sun at the probe points
+};
+
+AttenuationRun run_attenuation(const DeviceOptions& options, const FrameSpec& spec,
+                               const std::vector<glm::dvec3>& probe_world) {
+  AttenuationRun out;
+  auto d = create_device(options);
+  gpu::FrameUniforms u = make_uniforms(spec);
+  Buffer ubo = create_buffer(*d, "ubo", sizeof(u), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+  std::memcpy(ubo.mapped, &u, sizeof(u));
+  const size_t n_probe = std::max<size_t>(1, probe_world.size());
+  Buffer points = create_buffer(*d, "probe_points", n_probe * sizeof(glm::vec4),
+                                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+  auto* pts = static_cast<glm::vec4*>(points.mapped);
+  for (size_t i = 0; i < probe_world.size(); ++i)
+    pts[i] = glm::vec4(glm::vec3(probe_world[i] - spec.camera.position), 0.f);
+  const CloudVolume& vol = *spec.scene->clouds;
+  Image density = upload_cloud_density(*d, vol);
+
+  Graph g("attenuation");
+  ImageHandle dens = g.import_image(cloud_density_desc(vol), {Access::SampledFragment, true});
+  const CloudSlicing sl = cloud_slicing(spec);
+  ImageHandle att = g.create_image(cloud_attenuation_desc(sl.count));
+  att = cloud_attenuation_pass(g, dens, att);
+  uint32_t probe = g.add_pass("clouds_probe", PassType::Compute);
+  g.read(probe, att, Access::SampledCompute);
+  g.set_side_effect(probe);
+  g.set_record(probe, [att, &points, n_probe](PassContext& ctx) {
+    const Pipeline& p = ctx.pipeline("clouds_probe", [](Device& dev) {
+      return create_compute_pipeline(
+          dev, "clouds_probe", "clouds_probe.comp",
+          {{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
+           {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_COMPUTE_BIT},
+           {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}},
+          0);
+    });
+    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
+    DescriptorWriter()
+        .uniform(0, ctx.uniforms)
+        .sampled(1, ctx.image(att).view, ctx.layout(att), ctx.device.linear_clamp)
+        .storage_buffer(2, points)
+        .push(ctx.device, ctx.cmd, p);
+    vkCmdDispatch(ctx.cmd, uint32_t((n_probe + 63) / 64), 1, 1);
+    VkMemoryBarrier2 host{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    host.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+    host.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+    host.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+    host.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1;
+    dep.pMemoryBarriers = &host;
+    vkCmdPipelineBarrier2(ctx.cmd, &dep);
+  });
+  g.export_image(att, Access::TransferSrc);
+  CompileResult c =
+      g.compile(spec.width, spec.height, [&](VkFormat f) { return format_features(*d, f); });
+  EXPECT_TRUE(c.ok()) << c.error_text();
+  if (c.ok()) {
+    ImagePool pool;
+    PipelineCache pipelines;
+    prepare_images(*d, g, *c.graph, pool, {{dens.id, &density}});
+    VkCommandBuffer cmd = begin_commands(*d);
+    record_graph(*d, pipelines, ubo, g, *c.graph, pool, cmd);
+    submit_and_wait(*d, cmd);
+    const Image& img = *pool.bound.at(att.id);
+    for (uint32_t layer = 0; layer < img.layers; ++layer)
+      out.layers.push_back(to_rgba32f(
+          readback_image(*d, img, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                         VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT, layer),
+          img.format));
+    for (size_t i = 0; i < probe_world.size(); ++i) out.probed.push_back(pts[i]);
+    vkDeviceWaitIdle(d->device);
+    destroy_pool(*d, pool);
+    destroy_pipelines(*d, pipelines);
+  }
+  destroy_image(*d, density);
+  destroy_buffer(*d, points);
+  destroy_buffer(*d, ubo);
+  return out;
+}
+
+TEST_F(CloudTest, OpaqueCloudStaysFiniteAndItsAttenuationSaturatesAtZero) {
+  const CloudVolume opaque = blob_volume(1e4);
+  Renderer r(validated());
+  for (View v : {View{"ahead", {0, 400, 0}, 25, 35}, View{"behind", {0, 400, 0}, 40, 150}}) {
+    FrameSpec s = spec_for(v, scene_with(opaque), 83);
+    RenderResult res = r.render(s);
+    expect_finite_non_negative(res, v.name);
+  }
+  FrameSpec s = spec_for(View{"ahead", {0, 400, 0}, 25, 35}, scene_with(opaque), 83);
+  AttenuationRun run = run_attenuation(validated(), s, {});
+  ASSERT_EQ(run.layers.size(), 83u);
+  const CloudSlicing sl = cloud_slicing(s);
+  const CloudMedium m = cloud_medium(opaque, 4.0);
+  const glm::dvec3 l = glm::normalize(s.sun_direction);
+  size_t texels = run.layers[0].size() / 4, shadowed = 0, clear = 0;
+  for (size_t t = 0; t < texels; ++t) {
+    float previous = 1.f;
+    for (const auto& layer : run.layers) {
+      for (int c = 0; c < 4; ++c) {
+        const float g = layer[t * 4 + c];
+        ASSERT_TRUE(std::isfinite(g));
+        ASSERT_GE(g, 0.f);
+        ASSERT_LE(g, previous) << "G_p must not grow away from the sun";
+      }
+      previous = layer[t * 4];
+    }
+    // Behind the cloud, against the CPU's optical depth along the texel's
+    // sun ray: where that exceeds 69 (G < 1e-30) the buffer holds exactly 0.
+    // (Where the CPU sees no cloud at all the GPU may: lavapipe's trilinear
+    // weights have 8 fractional bits, so a voxel reaches 1/256 voxel further,
+    // which at 1e4/m is visible. Rays far from the cloud hold exactly 1.)
+    const uint32_t side = kCloudAttenuationSize;
+    const glm::dvec2 uv((double(t % side) + 0.5) / side, (double(t / side) + 0.5) / side);
+    const glm::dvec3 p0(glm::inverse(sl.sun_view) * glm::dvec4(uv, 0.0, 1.0));
+    const double d_last = sl.d_max - sl.count * sl.spacing;
+    const glm::dvec3 x = p0 - l * ((glm::dot(p0, sl.normal) - d_last) / glm::dot(l, sl.normal));
+    const double cpu = cloud_reference_transmittance_to_sun(m, x + s.camera.position, l);
+    const float last = run.layers.back()[t * 4];
+    if (cpu < 1e-30) {
+      EXPECT_EQ(last, 0.f) << "texel " << t;
+      ++shadowed;
+    }
+    clear += last == 1.f;
+  }
+  EXPECT_GT(shadowed, texels / 10) << "the cloud should shadow part of the sun's view";
+  EXPECT_GT(clear, texels / 10) << "and leave part of it lit";
+}
+
+TEST_F(CloudTest, AttenuationBufferGivesGpAtAnyDepthAlongTheSun) {
+  const CloudVolume volume = blob_volume(0.2);  // optical depth ~2: G_p well inside (0, 1)
+  FrameSpec s = spec_for(View{"ahead", {0, 400, 0}, 35, 20}, scene_with(volume), 256);
+  CloudMedium m = cloud_medium(volume, 8.0);
+  const glm::dvec3 l = glm::normalize(s.sun_direction);
+  // Points inside the box, above it toward the sun (G = 1), below its shadow
+  // (the whole path), and far beside it (1).
+  std::vector<glm::dvec3> points;
+  uint32_t seed = 12345;
+  auto uniform = [&] {
+    seed = seed * 1664525u + 1013904223u;
+    return double(seed >> 8) / double(1u << 24);
+  };
+  for (int i = 0; i < 200; ++i) {
+    glm::dvec3 unit(0.1 + 0.8 * uniform(), 0.1 + 0.8 * uniform(), 0.1 + 0.8 * uniform());
+    glm::dvec3 p = glm::dvec3(volume.unit_cube_to_world * glm::dvec4(unit, 1.0));
+    if (i % 4 == 1) p -= l * 1500.0;  // beyond the cloud, in its shadow
+    if (i % 4 == 2) p += l * 2500.0;  // on the sun's side of it
+    points.push_back(p);
+  }
+  points.push_back({20000, 100, 20000});
+  AttenuationRun run = run_attenuation(validated(), s, points);
+  ASSERT_EQ(run.probed.size(), points.size());
+  double worst = 0, sum2 = 0;
+  int partial = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double expected = cloud_reference_transmittance_to_sun(m, points[i], l);
+    const double got = run.probed[i].x;
+    EXPECT_GE(got, 0.0);
+    EXPECT_LE(got, 1.0);
+    worst = std::max(worst, std::abs(got - expected));
+    sum2 += (got - expected) * (got - expected);
+    partial += expected > 0.05 && expected < 0.95;
+    if (i % 4 == 2 || i + 1 == points.size()) {
+      EXPECT_EQ(got, 1.0) << "point " << i;
+    }
+  }
+  const double rms = std::sqrt(sum2 / double(points.size()));
+  std::cout << "G_p from the attenuation buffer (256 slices): RMS error " << rms << ", worst "
+            << worst << " over " << points.size() << " points (" << partial << " partial)\n";
+  EXPECT_GT(partial, 40);
+  EXPECT_LT(rms, 0.02);
+  EXPECT_LT(worst, 0.1);
+}
+
+}  // namespace
+}  // namespace shafts

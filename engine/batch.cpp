@@ -43,6 +43,24 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
+// Messages are one line each: "a\n  b" -> "a; b".
+std::string one_line(const std::string& text) {
+  std::string out;
+  bool newline = false;
+  for (char c : text) {
+    if (c == '\n' || c == '\r') {
+      newline = true;
+    } else if (newline && (c == ' ' || c == '\t')) {
+      continue;
+    } else {
+      if (newline && !out.empty()) out += out.back() == ':' ? " " : "; ";
+      newline = false;
+      out += c;
+    }
+  }
+  return out;
+}
+
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
@@ -594,7 +612,7 @@ class Progress {
     std::lock_guard l(m_);
     if (!reported_.insert(line).second) return;
     clear();
-    std::cerr << "shafts batch: " << line << "\n" << std::flush;
+    std::cerr << "shafts batch: " << one_line(line) << "\n" << std::flush;
     draw();
   }
   void finished(const std::string& name, bool ok, const std::string& detail) {
@@ -606,7 +624,7 @@ class Progress {
       draw();
     } else {
       std::cout << "[" << done_ << "/" << total_ << "] " << (ok ? "rendered " : "failed   ") << name
-                << (detail.empty() ? "" : "  " + detail) << "\n"
+                << (detail.empty() ? "" : "  " + one_line(detail)) << "\n"
                 << std::flush;
     }
   }

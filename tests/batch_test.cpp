@@ -162,6 +162,14 @@ TEST(Batch, ManifestExpandsToTheProductOfItsVariants) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(listed(r.out),
             (std::vector<std::string>{"sky_az0_24x12", "sky_az90_24x12", "sky_fov30_fisheye"}));
+  // Settings the renderer does not have yet are refused by name.
+  write(dir / "m" / "c.json",
+        R"({"scenes": ["scenes/sky.gltf"], "variants": {"slices": [16, 83]}})");
+  r = batch("m/c.json --list", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err.rfind("shafts batch: m/c.json: variants.slices: not supported by this build", 0),
+            0u)
+      << r.err;
   // --width/--height fill in what the manifest leaves unset.
   r = batch("m/b.json --list --height 7", dir);
   EXPECT_EQ(listed(r.out),
@@ -270,6 +278,18 @@ TEST(Batch, BadCommandLinesAreUsageErrors) {
   ProcessResult version = batch("--version", dir);
   EXPECT_EQ(version.code, 0);
   EXPECT_EQ(version.out.rfind("shafts ", 0), 0u) << version.out;
+}
+
+TEST(Batch, NoDeviceStopsTheBatchAndCountsEveryImageFailed) {
+  TempDir dir;
+  copy_sky(dir / "sky.gltf");
+  write(dir / "m.json", R"({"scenes": ["sky.gltf"], "variants": {"sun_altitude": [5, 9, 20]}})");
+  ProcessResult r = batch("m.json -o out --width 8 --height 8 --device no-such-device", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("0 rendered, 0 up to date, 3 failed"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err.rfind("shafts batch: device: ", 0), 0u) << r.err;
+  EXPECT_EQ(lines(r.err), 2u) << r.err;  // the device's problem, the failures
+  EXPECT_NE(r.err.find("2 not attempted"), std::string::npos) << r.err;
 }
 
 // On a terminal (script(1) makes one): a \r progress bar, colour unless NO_COLOR.

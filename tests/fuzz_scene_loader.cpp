@@ -26,8 +26,8 @@
 //   shafts_fuzz_scene_loader --make-seeds SCENES_DIR OUT_DIR
 // writes each sample with its terrain subsampled to a small grid and its
 // cloud volume to 8 x 4 x 8 voxels (the fuzzer wants inputs of kilobytes),
-// as .gltf + .bin, as .glb, with an embedded data: buffer, and with float16
-// and float32 volumes.
+// as .gltf + .bin, as .glb, with an embedded data: buffer, with float16
+// and float32 volumes, and with volumes at the edges of the dims limits.
 //
 // tinygltf is compiled into this binary from its header (the same 2.7.0
 // source as Debian's libtinygltf.so, which this binary's own definitions
@@ -208,9 +208,10 @@ std::string small_terrain(const shafts::Terrain& t, Json& doc) {
   return bin;
 }
 
-// The sample's volume at 8 x 4 x 8 of its voxels, in `type`.
-std::string small_volume(const shafts::CloudVolume& c, Json& spec, shafts::VoxelType type) {
-  const glm::uvec3 dims(8, 4, 8), step = glm::max(c.dims / dims, glm::uvec3(1));
+// The sample's volume at `dims` of its voxels, in `type`.
+std::string small_volume(const shafts::CloudVolume& c, Json& spec, shafts::VoxelType type,
+                         glm::uvec3 dims = {8, 4, 8}) {
+  const glm::uvec3 step = glm::max(c.dims / dims, glm::uvec3(1));
   std::string raw;
   for (uint32_t z = 0; z < dims.z; ++z)
     for (uint32_t y = 0; y < dims.y; ++y)
@@ -306,6 +307,16 @@ int make_seeds(const fs::path& scenes, const fs::path& out) {
         Json other = doc;
         std::string other_raw = small_volume(*s.clouds, *volume_spec(other), t);
         seed(stem + "-" + shafts::voxel_type_name(t) + ".gltf",
+             input(other.dump(), bin, other_raw));
+      }
+      // At the edges of the dims limits, one mutation (x + 1, x - 1, x * 2)
+      // from a refusal: coverage alone does not lead from 8 to 0 or 513.
+      for (glm::uvec3 dims : {glm::uvec3(512, 1, 1), glm::uvec3(1, 1, 1)}) {
+        Json other = doc;
+        std::string other_raw =
+            small_volume(*s.clouds, *volume_spec(other), shafts::VoxelType::kUint8, dims);
+        seed(stem + "-" + std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" +
+                 std::to_string(dims.z) + ".gltf",
              input(other.dump(), bin, other_raw));
       }
     }

@@ -35,11 +35,13 @@ Lists lists_of(const std::string& dump) {
   return l;
 }
 
-Lists frame_of(const std::string& scene_file, bool steady) {
+Lists frame_of(const std::string& scene_file, bool steady,
+               std::optional<ShaftMethod> method = std::nullopt) {
   FrameSpec spec;
   if (!scene_file.empty())
     spec = spec_from_scene(std::make_shared<const Scene>(
         load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/" + scene_file)));
+  if (method) spec.shaft_method = *method;
   std::array<bool, kPersistentCount> valid{};
   valid.fill(steady);
   FrameGraph f = build_frame(spec, valid);
@@ -65,10 +67,22 @@ TEST(FrameGraph, SteadyFrameReusesTheTables) {
 
 TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
   for (const char* scene : {"valley.gltf", "noon.gltf"}) {
-    Lists l = frame_of(scene, true);
+    Lists l = frame_of(scene, true, ShaftMethod::None);
     EXPECT_EQ(l.passes, (V{"shadow_map", "terrain", "sky", "output"})) << scene;
     EXPECT_EQ(l.images, (V{"gsun_table", "sky_dome_rayleigh", "sky_dome_mie", "hdr", "shadow_map",
                            "depth", "ldr"}))
+        << scene;
+  }
+}
+
+TEST(FrameGraph, TerrainScenesWithShaftsAddTheSubtraction) {
+  for (const char* scene : {"valley.gltf", "noon.gltf"}) {
+    Lists l = frame_of(scene, true);  // the scene's default method: subtract
+    EXPECT_EQ(l.passes, (V{"shadow_map", "terrain", "shafts_ray_end", "sky", "shafts_subtract",
+                           "shafts_clamp", "output"}))
+        << scene;
+    EXPECT_EQ(l.images, (V{"gsun_table", "sky_dome_rayleigh", "sky_dome_mie", "hdr", "shadow_map",
+                           "depth", "shafts_ray_end", "shaft_stats", "ldr"}))
         << scene;
   }
 }

@@ -841,8 +841,12 @@ bool read_whole_file_limited(std::vector<unsigned char>* out, std::string* err,
   return true;
 }
 
-bool file_exists(const std::string& path, void*) {
+// tinygltf looks for a uri beside the scene and then in the process's
+// working directory ("."); only the first is the file the scene names.
+bool file_exists(const std::string& path, void* user) {
   if (path.find('\0') != std::string::npos) return false;  // the system would read less of it
+  const std::string base = static_cast<const Loader*>(user)->dir.string();
+  if (!base.empty() && path.rfind(base.back() == '/' ? base : base + "/", 0) != 0) return false;
   std::error_code ec;
   return fs::is_regular_file(path, ec);
 }

@@ -1456,5 +1456,29 @@ TEST(SceneFuzzRegression, BufferUrisAreDecodedAsTinygltfDecodesThem) {
   expect_scene_error(f.write(), "volume.uri", "holds a NUL byte");
 }
 
+TEST(SceneBadInput, GlbBufferIsNotLookedForInTheWorkingDirectory) {
+  // tinygltf tries "." after the scene's directory; a .glb (which has no
+  // pre-check of its buffers here) loaded a same-named file from there.
+  SceneFiles f;
+  json doc = f.gltf;
+  doc["buffers"] = {{{"uri", "t.bin"}, {"byteLength", f.bin.size()}}};
+  fs::create_directory(f.dir.path / "scene");
+  fs::path p = write_glb_as_is(f.dir.path / "scene" / "s.glb", doc.dump(), f.bin);
+  f.write();  // t.bin and cloud.raw in the parent directory only
+  const fs::path cwd = fs::current_path();
+  fs::current_path(f.dir.path);
+  std::string what;
+  try {
+    load_scene(p);
+  } catch (const SceneError& e) {
+    what = e.what();
+  }
+  fs::current_path(cwd);
+  EXPECT_NE(what.find("glb: File not found : t.bin"), std::string::npos) << what;
+  fs::copy_file(f.dir.path / "t.bin", f.dir.path / "scene" / "t.bin");
+  fs::copy_file(f.dir.path / "cloud.raw", f.dir.path / "scene" / "cloud.raw");
+  EXPECT_EQ(load_scene(p).terrain->mesh.positions.size(), 9u);  // beside it, it is found
+}
+
 }  // namespace
 }  // namespace shafts

@@ -82,7 +82,7 @@ target_compile_options(shafts_graph PRIVATE ${SHAFTS_WARNINGS})
 
 # CPU code that needs no device: references, numerics, image files, scenes.
 shafts_existing(SHAFTS_CORE_SOURCES engine/atmosphere.cpp engine/image_io.cpp engine/scene.cpp
-                engine/scene_limits.cpp engine/heightmap.cpp engine/volume.cpp engine/camera.cpp
+                engine/scene_limits.cpp engine/heightmap.cpp engine/volume.cpp engine/camera.cpp engine/cli.cpp
                 engine/shaft_reference.cpp engine/cloud_reference.cpp)
 add_library(shafts_core STATIC ${SHAFTS_CORE_SOURCES})
 target_include_directories(shafts_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/glsl)
@@ -94,7 +94,7 @@ target_compile_definitions(shafts_core PUBLIC SHAFTS_VERSION="${PROJECT_VERSION}
 # The Vulkan engine and the paper's passes (one file per paper step).
 shafts_existing(SHAFTS_ENGINE_SOURCES engine/vk_check.cpp engine/device.cpp engine/resources.cpp
                 engine/pipelines.cpp engine/gpu_timer.cpp engine/record.cpp engine/frame.cpp
-                engine/renderer.cpp)
+                engine/renderer.cpp engine/stability.cpp)
 file(GLOB SHAFTS_PASS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/passes/*.cpp)
 list(FILTER SHAFTS_PASS_SOURCES EXCLUDE REGEX "_test\\.cpp$")
 add_library(shafts_engine STATIC ${SHAFTS_ENGINE_SOURCES} ${SHAFTS_PASS_SOURCES}
@@ -104,7 +104,7 @@ target_include_directories(shafts_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOUR
 target_link_libraries(shafts_engine PUBLIC shafts_core Vulkan::Vulkan)
 target_compile_options(shafts_engine PRIVATE ${SHAFTS_WARNINGS})
 
-shafts_existing(SHAFTS_APP_SOURCES engine/main.cpp engine/cli.cpp engine/bench.cpp engine/batch.cpp
+shafts_existing(SHAFTS_APP_SOURCES engine/main.cpp engine/bench.cpp engine/batch.cpp
                 bench/bench.cpp)
 add_custom_target(shafts_git_commit
   COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/git_commit.h

@@ -9,10 +9,34 @@
 #include "passes/gsun.h"
 #include "passes/output.h"
 #include "passes/shadow_map.h"
+#include "passes/shafts.h"
 #include "passes/sky.h"
 #include "passes/terrain.h"
 
 namespace shafts {
+
+const char* shaft_method_name(ShaftMethod m) {
+  switch (m) {
+    case ShaftMethod::None:
+      return "none";
+    case ShaftMethod::Subtract:
+      return "subtract";
+    case ShaftMethod::Subtract32:
+      return "subtract32";
+    case ShaftMethod::FullVolume:
+      return "fullvolume";
+    case ShaftMethod::RayMarch:
+      return "raymarch";
+  }
+  return "?";
+}
+
+std::optional<ShaftMethod> parse_shaft_method(std::string_view name) {
+  for (ShaftMethod m : {ShaftMethod::None, ShaftMethod::Subtract, ShaftMethod::Subtract32,
+                        ShaftMethod::FullVolume, ShaftMethod::RayMarch})
+    if (name == shaft_method_name(m)) return m;
+  return std::nullopt;
+}
 
 const char* persistent_name(Persistent p) {
   switch (p) {
@@ -65,6 +89,16 @@ FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene) {
   // Clouds (passes/clouds.h): slice count and the constant ambient term.
   if (scene->settings.cloud_slices) s.cloud_slices = *scene->settings.cloud_slices;
   if (scene->settings.ambient) s.cloud_ambient = *scene->settings.ambient;
+  // Shafts (passes/shafts.h): the scene's method and slice count.
+  if (scene->settings.shaft_slices) s.shaft_slices = *scene->settings.shaft_slices;
+  if (scene->settings.method) {
+    auto m = parse_shaft_method(*scene->settings.method);
+    if (!m)
+      throw SceneError(scene->path, "scenes[0].extras.shafts.render.method",
+                       "unknown shaft method '" + *scene->settings.method +
+                           "' (subtract, subtract32, fullvolume, raymarch or none)");
+    s.shaft_method = *m;
+  }
   s.scene = std::move(scene);
   return s;
 }
@@ -184,6 +218,7 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& s) {
   u.terrain = glm::vec4(float(s.terrain_albedo), float(s.ambient), float(texel),
                         s.surface_shadows ? 1.f : 0.f);
   set_cloud_uniforms(s, u);  // clouds (passes/clouds.h); zero without
+  set_shaft_uniforms(s, u);  // shafts (passes/shafts.h); zero without
   return u;
 }
 
@@ -214,6 +249,7 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
   }
   ImageHandle hdr = g.create_image({"hdr", VK_FORMAT_R16G16B16A16_SFLOAT, ImageExtent::relative()});
   std::optional<ImageHandle> scene_depth;  // the terrain's depth, which hides clouds behind it
+  ShaftInputs shaft_in;                    // step 5's inputs (passes/shafts.h)
   if (spec.has_terrain()) {
     // Steps 2-3: the shadow map, then the terrain with aerial perspective; the
     // sky then shades only the pixels the terrain left uncovered.
@@ -221,8 +257,10 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     shadow = shadow_map_pass(g, shadow, terrain);
     ImageHandle depth = g.create_image({"depth", VK_FORMAT_D32_SFLOAT, ImageExtent::relative()});
     TerrainOutputs t = terrain_pass(g, gsun, shadow, hdr, depth, terrain);
+    if (spec.has_shafts()) shaft_in.ray_end = shafts_ray_end_pass(g, t.depth);  // before the sky
     hdr = sky_pass(g, dome, t.hdr, t.depth);
     scene_depth = t.depth;
+    shaft_in.shadow_map = shadow;
   } else {
     hdr = sky_pass(g, dome, hdr);
   }
@@ -231,12 +269,29 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
   // buffer (G_p) the shafts read. The density texture is uploaded once per
   // scene by the renderer and imported here.
   if (spec.has_clouds()) {
-    ImageHandle density = g.import_image(cloud_density_desc(*spec.scene->clouds),
-                                         {Access::SampledFragment, true});
+    ImageHandle density =
+        g.import_image(cloud_density_desc(*spec.scene->clouds), {Access::SampledFragment, true});
     f.cloud_density_id = density.id;
     CloudOutputs clouds = clouds_pass(g, spec, gsun, density, hdr, scene_depth);
     hdr = clouds.hdr;
     f.cloud_attenuation = clouds.attenuation;
+    shaft_in.cloud_attenuation = clouds.attenuation;
+    shaft_in.cloud_density = density;
+  }
+
+  // Step 5: shafts of light, only with an occluder (terrain or clouds).
+  if (spec.has_shafts()) {
+    shaft_in.hdr = hdr;
+    shaft_in.gsun_table = gsun;
+    shaft_in.dome = dome;
+    ShaftOutputs shafts = shafts_pass(g, spec, shaft_in);
+    hdr = shafts.hdr;
+    g.export_image(shafts.stats, Access::TransferSrc);
+    f.shafts = true;
+    f.shaft_stats = shafts.stats;
+    f.shaft_coverage = shafts.coverage;
+    f.shaft_fill = shafts.fill;
+    f.shaft_slices = shafts.slices;
   }
 
   // Step 6: out of the offscreen buffer.

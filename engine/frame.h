@@ -6,7 +6,9 @@
 #pragma once
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "engine/atmosphere.h"
 #include "engine/camera.h"
@@ -17,6 +19,16 @@
 namespace shafts {
 
 enum class Projection { Perspective, Fisheye };
+
+// Shafts of light (paper §5, step 5; passes/shafts.h). `subtract` is the
+// paper's method (RGBA16F), `subtract32` the same with the shielded sum
+// accumulated in fp32, `fullvolume` the Dobashi et al. 2002 baseline,
+// `raymarch` the per-pixel fp32 reference, `none` no shafts pass.
+enum class ShaftMethod { None, Subtract, Subtract32, FullVolume, RayMarch };
+const char* shaft_method_name(ShaftMethod m);
+std::optional<ShaftMethod> parse_shaft_method(std::string_view name);
+// I_v of eq. 7: at a constant density (the paper) or at the sample's altitude.
+enum class ShaftDensity { Constant, Local };
 
 struct FrameSpec {
   uint32_t width = 640, height = 480;
@@ -44,6 +56,23 @@ struct FrameSpec {
   bool has_clouds() const {
     return scene && scene->clouds && projection == Projection::Perspective;
   }
+  // Shafts (paper §5, passes/shafts.h): method and slice count from the
+  // scene's `method` / `shaft_slices`, else subtract with the paper's 83;
+  // the command line overrides both. The rest are the knobs the issue's
+  // decisions are measured with (tests): whether I_v includes g_view, which
+  // density it assumes (unset altitude: the rule in passes/shafts.cpp), and
+  // the reference's march steps.
+  ShaftMethod shaft_method = ShaftMethod::Subtract;
+  uint32_t shaft_slices = 83;
+  bool shaft_view_attenuation = true;
+  ShaftDensity shaft_density = ShaftDensity::Constant;
+  std::optional<double> shaft_density_altitude;  // m above the ground sphere
+  uint32_t shaft_reference_steps = 512;
+  // The shafts pass is declared only with an occluder, in a perspective view.
+  bool has_shafts() const {
+    return shaft_method != ShaftMethod::None && (has_terrain() || has_clouds()) &&
+           projection == Projection::Perspective;
+  }
 };
 
 // A frame for `scene` as the scene file describes it (camera, sun, medium,
@@ -69,6 +98,13 @@ struct FrameGraph {
   // (UINT32_MAX without clouds) and the attenuation buffer.
   uint32_t cloud_density_id = UINT32_MAX;
   ImageHandle cloud_attenuation;
+  // Shafts (passes/shafts.h): whether the pass is in the graph, its
+  // statistics image (clamped pixels per 8x8 tile, read back by the
+  // renderer) and the slices' coverage of the view volume.
+  bool shafts = false;
+  ImageHandle shaft_stats;
+  double shaft_coverage = 0, shaft_fill = 0;
+  uint32_t shaft_slices = 0;  // slices drawn (0 for raymarch)
 };
 
 struct TerrainBuffers;

@@ -3,6 +3,7 @@
 // error); 2 bad command line; 3 validation messages were reported.
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <numbers>
 #include <optional>
@@ -14,6 +15,7 @@
 #include "engine/graph.h"
 #include "engine/image_io.h"
 #include "engine/renderer.h"
+#include "engine/stability.h"
 #ifdef SHAFTS_HAVE_VIEWER
 #include "engine/viewer.h"
 #endif
@@ -35,6 +37,8 @@ struct FrameOptions {
   double exposure = 8.0;
   std::string device;
   bool validate = false;
+  std::optional<std::string> shaft_method;  // shafts (passes/shafts.h)
+  std::optional<uint32_t> shaft_slices;
 };
 
 // "X,Y,Z" (what `shafts view` prints as its final view).
@@ -107,6 +111,16 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
                        "any message makes the exit code 3",
                        "off (or env SHAFTS_VALIDATE=1)",
                        [&](const std::string&) { f.validate = true; }});
+  c.options.push_back(
+      {"--method", "", "M", "shafts of light: subtract|subtract32|fullvolume|raymarch|none",
+       "subtract or the scene's", [&](const std::string& v) {
+         f.shaft_method = cli::parse_choice(
+             "--method", v, {"subtract", "subtract32", "fullvolume", "raymarch", "none"});
+       }});
+  c.options.push_back({"--slices", "", "N", "sampling slices of the shafts (paper Fig. 7)",
+                       "83 or the scene's", [&](const std::string& v) {
+                         f.shaft_slices = uint32_t(parse_int("--slices", v, 1, 4096));
+                       }});
 }
 
 // The frame: the scene's (if any) with the command line's overrides on top.
@@ -141,6 +155,8 @@ FrameSpec make_spec(const FrameOptions& f, const std::vector<std::string>& posit
                                     f.sun_azimuth_deg ? *f.sun_azimuth_deg * kDeg : a.azimuth);
   }
   s.exposure = f.exposure;
+  if (f.shaft_method) s.shaft_method = *parse_shaft_method(*f.shaft_method);
+  if (f.shaft_slices) s.shaft_slices = *f.shaft_slices;
   return s;
 }
 
@@ -165,19 +181,31 @@ int cmd_render(const std::vector<std::string>& args) {
                  "[SCENE]", 1,
                  {},        {}};
   FrameOptions f;
-  std::string out_exr, out_png;
+  std::string out_exr, out_png, dump_dir;
   c.options.push_back({"--output", "-o", "OUT.exr", "EXR file to write (half-float RGBA, linear)",
                        "", [&](const std::string& v) { out_exr = v; }});
   c.options.push_back({"--png", "", "OUT.png", "also write a tonemapped 8-bit sRGB PNG", "",
                        [&](const std::string& v) { out_png = v; }});
+  c.options.push_back(
+      {"--dump-intermediates", "", "DIR",
+       "also write every image of the frame as EXR, named after the pass that wrote it", "",
+       [&](const std::string& v) { dump_dir = v; }});
   add_frame_options(c, f);
   if (!cli::parse(c, args)) return 0;
   if (out_exr.empty()) throw cli::UsageError("-o OUT.exr is required");
   FrameSpec spec = make_spec(f, c.positional);  // loads (and checks) the scene first
   Renderer r(device_options(f));
-  RenderResult res = r.render(spec);
+  RecordOptions ro;
+  ro.read_back_intermediates = !dump_dir.empty();
+  RenderResult res = r.render(spec, ro);
   write_exr(out_exr, res.hdr);
   if (!out_png.empty()) write_png_rgba8(out_png, res.ldr.width, res.ldr.height, res.ldr.rgba);
+  if (!dump_dir.empty()) {
+    std::filesystem::create_directories(dump_dir);
+    for (const IntermediateImage& im : res.intermediates)
+      write_exr(std::filesystem::path(dump_dir) / (im.file_stem + ".exr"),
+                {im.width, im.height, im.rgba});
+  }
   return finish(0);
 }
 
@@ -186,9 +214,11 @@ int cmd_graph(const std::vector<std::string>& args) {
                  "[SCENE]", 1,
                  {},        {}};
   FrameOptions f;
-  bool dot = false, steady = false;
+  bool dot = false, steady = false, json = false;
   c.options.push_back({"--dot", "", "", "print Graphviz DOT instead of text", "",
                        [&](const std::string&) { dot = true; }});
+  c.options.push_back({"--json", "", "", "print JSON instead of text (for tools)", "",
+                       [&](const std::string&) { json = true; }});
   c.options.push_back({"--steady", "", "",
                        "print a later frame, which reuses the persistent tables", "",
                        [&](const std::string&) { steady = true; }});
@@ -197,7 +227,9 @@ int cmd_graph(const std::vector<std::string>& args) {
   FrameSpec spec = make_spec(f, c.positional);
   Renderer r(device_options(f));
   if (steady) r.render(spec);
-  std::cout << r.graph_text(spec, dot);
+  std::cout << r.graph_text(spec, json  ? Renderer::GraphFormat::Json
+                                  : dot ? Renderer::GraphFormat::Dot
+                                        : Renderer::GraphFormat::Text);
   return finish(0);
 }
 
@@ -263,7 +295,8 @@ const char* kUsage =
     "  graph [SCENE]               print the frame's compiled render graph\n"
     "  view [SCENE]                interactive viewer (GLFW window, Dear ImGui controls)\n"
     "  devices                     list Vulkan devices\n"
-    "  bench [SCENE...]            time frames: per-pass GPU times, median (min-max)\n"
+    "  bench [SCENE...]            fps against slices, error against run time (issue 6)\n"
+    "  stability                   the stiff and extreme cases, every method: the table\n"
     "  batch SCENES... -o OUTDIR   render scenes and manifest variants; skips up-to-date images\n\n"
     "  shafts <command> --help     options of a command\n"
     "  shafts --version            print the version\n";
@@ -296,6 +329,7 @@ int main(int argc, char** argv) {
 #endif
     if (command == "devices") return cmd_devices(args);
     if (command == "bench") return finish(run_bench(args));
+    if (command == "stability") return finish(run_stability_command(args));
     if (command == "batch") return finish(run_batch(args));
     std::cerr << "shafts: unknown command '" << command << "' (see shafts --help)\n";
     return 2;

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "engine/stability.h"
 #include "engine/vk_check.h"
 #include "passes/clouds.h"
 #include "passes/gsun.h"
@@ -164,15 +165,19 @@ CompiledGraph compile_or_throw(const FrameGraph& f, const FrameSpec& spec, const
 
 }  // namespace
 
-std::string Renderer::graph_text(const FrameSpec& spec, bool dot) const {
+std::string Renderer::graph_text(const FrameSpec& spec, GraphFormat format) const {
   FrameGraph f = build_frame(spec, valid_for(spec));
   CompiledGraph c = compile_or_throw(f, spec, *device_);
-  return dot ? dump_dot(f.graph, c) : dump_text(f.graph, c);
+  if (format == GraphFormat::Dot) return dump_dot(f.graph, c);
+  if (format == GraphFormat::Json) return dump_json(f.graph, c);
+  return dump_text(f.graph, c);
 }
 
 RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& options,
                               const FrameHook* hook) {
   if (spec.width == 0 || spec.height == 0) throw std::invalid_argument("output size is zero");
+  if (std::string problem = frame_spec_problem(spec); !problem.empty())
+    throw std::invalid_argument(problem);
   auto start = std::chrono::steady_clock::now();
   std::array<bool, kPersistentCount> valid = valid_for(spec);
   FrameGraph f = build_frame(spec, valid, upload_scene(spec));
@@ -207,6 +212,12 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   if (opts.timer == &timer_)
     for (auto& [name, ms] : timer_.read_ms(*device_)) result.pass_ms.push_back({name, ms});
   result.graph_text = dump_text(f.graph, c);
+  if (opts.read_back_intermediates)
+    result.intermediates = read_back_images(*device_, f.graph, c, pool_);
+  result.shafts = f.shafts;
+  result.shaft_coverage = f.shaft_coverage;
+  result.shaft_fill = f.shaft_fill;
+  result.shaft_slices = f.shaft_slices;
 
   // The persistent images now hold this frame's contents.
   persistent_key_[size_t(Persistent::GsunTable)] = gsun_key(spec);
@@ -229,6 +240,15 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   result.ldr.height = spec.height;
   result.ldr.rgba = readback_image(*device_, ldr, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                                    VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+  if (f.shafts) {  // clamped pixels per 8x8 tile (glsl/shafts_stats.glsl)
+    const Image& stats = *pool_.bound.at(f.shaft_stats.id);
+    std::vector<float> tiles =
+        to_rgba32f(readback_image(*device_, stats, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                  VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT),
+                   stats.format);
+    result.shaft_clamped_pixels = 0;
+    for (size_t i = 0; i < tiles.size(); i += 4) result.shaft_clamped_pixels += int64_t(tiles[i]);
+  }
   return result;
 }
 

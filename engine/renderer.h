@@ -27,8 +27,18 @@ struct RenderResult {
   ImageRGBA32F hdr;  // linear radiance, as stored in the RGBA16F offscreen image
   ImageRGBA8 ldr;    // tonemapped sRGB by the output pass
   std::vector<PassTime> pass_ms;
-  std::string graph_text;  // the compiled graph of this frame (dump_text)
-  double wall_ms = 0;      // record + submit + wait, host clock
+  std::string graph_text;                        // the compiled graph of this frame (dump_text)
+  std::vector<IntermediateImage> intermediates;  // with RecordOptions::read_back_intermediates
+  double wall_ms = 0;                            // record + submit + wait, host clock
+  // Shafts (passes/shafts.h), when the frame has the pass: the fraction of
+  // the view volume's depth along the slice normal that the slices span
+  // (1 for fullvolume, 0 for raymarch), the mean fraction of the screen a
+  // slice covers, the slices drawn, and the pixels clamped at zero (read back
+  // with hdr; -1 without the pass or without a readback).
+  bool shafts = false;
+  double shaft_coverage = 0, shaft_fill = 0;
+  uint32_t shaft_slices = 0;
+  int64_t shaft_clamped_pixels = -1;
 };
 
 // The viewer's way into a frame (engine/viewer.cpp). After the frame's passes
@@ -57,7 +67,8 @@ class Renderer {
   RenderResult render(const FrameSpec& spec, const RecordOptions& options = {},
                       const FrameHook* hook = nullptr);
   // The graph render() would run now for `spec`, compiled for this device.
-  std::string graph_text(const FrameSpec& spec, bool dot = false) const;
+  enum class GraphFormat { Text, Dot, Json };
+  std::string graph_text(const FrameSpec& spec, GraphFormat format = GraphFormat::Text) const;
   Device& device() { return *device_; }
   // Forget the persistent tables (the next frame recomputes them).
   void invalidate_persistent();

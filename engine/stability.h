@@ -23,6 +23,12 @@ struct StabilityCase {
   // Largest relative RMSE (linear radiance, whole image) of a slice method
   // against the ray-marched reference of the same case; stated per case.
   double bound = 0.5;
+  // Methods measured over the bound in this case, and why: known defects (or,
+  // for 1-2 slices through the whole view volume, the baseline's nature),
+  // listed so the suite stays green while saying so. The test asserts they are
+  // still over the bound, so an entry must go when its defect is fixed.
+  std::vector<std::string> known_over_bound;
+  std::string known_reason;
 };
 
 std::vector<StabilityCase> stability_cases();

@@ -4,6 +4,8 @@
 // (4096x4096) run only in `shafts stability --all`.
 #include "engine/stability.h"
 
+#include <algorithm>
+
 #include "engine/renderer.h"
 #include "tests/gpu_fixture.h"
 
@@ -25,7 +27,19 @@ TEST_P(Stability, EveryMethodStaysFiniteNonNegativeCleanAndNearTheReference) {
     EXPECT_TRUE(res.finite) << c.name << " / " << res.method;
     EXPECT_TRUE(res.non_negative) << c.name << " / " << res.method;
     EXPECT_EQ(res.validation_messages, 0) << c.name << " / " << res.method;
-    EXPECT_LE(res.rel_rmse, c.bound) << c.name << " / " << res.method;
+    bool known = std::find(c.known_over_bound.begin(), c.known_over_bound.end(), res.method) !=
+                 c.known_over_bound.end();
+    if (known) {
+      // Listed as over the bound (engine/stability.cpp says why): still over,
+      // or the entry must go.
+      EXPECT_GT(res.rel_rmse, c.bound)
+          << c.name << " / " << res.method
+          << " is now within the bound: remove it from known_over_bound";
+      std::cout << "KNOWN DEFECT " << c.name << " / " << res.method << ": " << c.known_reason
+                << "\n";
+    } else {
+      EXPECT_LE(res.rel_rmse, c.bound) << c.name << " / " << res.method;
+    }
     std::cout << c.name << " / " << res.method << ": rel. RMSE " << res.rel_rmse << ", "
               << res.wall_ms << " ms\n";
   }

@@ -1,0 +1,6 @@
+#version 450
+// The per-pixel ray-march reference of the shafts (terrain only); the body is
+// shafts_raymarch.glsl.
+#define SHAFTS_CLOUDS 0
+#extension GL_GOOGLE_include_directive : require
+#include "shafts_raymarch.glsl"

@@ -1,0 +1,99 @@
+// Shared by the shafts passes (paper §5, eq. 7; passes/shafts.h): the view
+// ray of a pixel and where it ends, the terrain visibility V from the shadow
+// map, and I_v, the unshadowed in-scattering per metre at a point of the ray.
+// Include after shared_types.h; the including shader declares `frame`.
+#ifndef SHAFTS_COMMON_GLSL
+#define SHAFTS_COMMON_GLSL
+
+#include "atmosphere.glsl"
+#include "gsun_table.glsl"
+#include "view.glsl"
+
+// A distance that stands for "the ray never ends" (sky pixels).
+const float kShaftInfinity = 1e30;
+
+// The distance along the pixel's view ray to the surface the terrain pass
+// drew there: the shafts_ray_end image's texel (-1: nothing drawn, the sky).
+float shaft_ray_end(float stored) { return stored >= 0.0 ? stored : kShaftInfinity; }
+
+// Normalised device coordinates of a pixel centre (y down, as Vulkan's).
+vec2 shaft_ndc(vec2 frag_coord, FrameUniforms f) { return frag_coord / f.output_.xy * 2.0 - 1.0; }
+
+// V of eq. 7 at a camera-relative point: the shadow map compared once with
+// the sampler's 2x2 filter (Device::shadow_compare; outside the map the white
+// border reads lit). Without terrain there is no shadow map to read: 1.
+float shaft_visibility(sampler2DShadow shadow_map, FrameUniforms f, vec3 rel) {
+  if (f.shaft_occluder_min.w < 0.5) return 1.0;
+  vec4 c = f.light_view_proj * vec4(rel, 1.0);
+  vec3 p = c.xyz / c.w;
+  return texture(shadow_map, vec3(p.xy * 0.5 + 0.5, p.z));
+}
+
+// Altitude and sun zenith cosine at distance t along the view ray `dir`.
+void shaft_point(FrameUniforms f, vec3 dir, float t, out float h, out float mu_s) {
+  float R = f.atmo.radii.x;
+  float h0 = max(f.camera.w, 0.0);
+  vec3 up = f.up.xyz, sun = f.sun_dir.xyz;
+  h = altitude_along_ray(R, h0, dot(dir, up), t);
+  mu_s = zenith_cosine_along_ray(R + h0, R + h, dot(sun, up), dot(dir, sun), t);
+}
+
+// Optical depth of the real (altitude-varying) medium from the camera to
+// distance t along `dir`: 8-point Gauss-Legendre in two panels, [0, t/4] and
+// [t/4, t] (the density falls fastest near the camera on rays that climb).
+const float kGL8x[8] = float[](-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                               -0.1834346424956498, 0.1834346424956498, 0.5255324099163290,
+                               0.7966664774136267, 0.9602898564975363);
+const float kGL8w[8] = float[](0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                               0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                               0.2223810344533745, 0.1012285362903763);
+vec3 shaft_view_optical_depth(FrameUniforms f, vec3 dir, float t) {
+  Atmosphere a = f.atmo;
+  float R = a.radii.x, h0 = max(f.camera.w, 0.0), mu = dot(dir, f.up.xyz);
+  vec3 tau = vec3(0.0);
+  float edges[3] = float[](0.0, 0.25 * t, t);
+  for (int panel = 0; panel < 2; ++panel) {
+    float half_len = 0.5 * (edges[panel + 1] - edges[panel]);
+    float mid = 0.5 * (edges[panel + 1] + edges[panel]);
+    for (int i = 0; i < 8; ++i) {
+      float h = altitude_along_ray(R, h0, mu, mid + half_len * kGL8x[i]);
+      tau += kGL8w[i] * half_len * extinction_coefficient(a, h);
+    }
+  }
+  return tau;
+}
+
+// I_v of eq. 7 (radiance per metre of ray, not pre-exposed): the unshadowed
+// single scattering at distance t along `dir`,
+//   I_s g_sun (F_r k_r rho_r + F_m k_m rho_m) g_view(t).
+// g_sun is the table's (eq. 2, the real medium). The densities and g_view
+// depend on frame.shaft_medium (passes/shafts.cpp, set_shaft_uniforms):
+//   z = 0: the paper's constant density, rho_r = x, rho_m = y, and
+//          g_view = exp(-(k_r rho_r + k_m,ext rho_m) t);
+//   z = 1: the real density at the point, g_view integrated along the ray
+//          (shaft_view_optical_depth); the full-volume baseline always.
+//   w = 0: no g_view at all (the measured alternative of decision 1).
+vec3 shaft_inscatter(sampler2D gsun_table, FrameUniforms f, vec3 dir, float t, bool local) {
+  Atmosphere a = f.atmo;
+  float h, mu_s;
+  shaft_point(f, dir, t, h, mu_s);
+  vec3 g_sun = gsun_lookup(gsun_table, a, h, mu_s);
+  float nu = dot(dir, f.sun_dir.xyz);
+  float rho_r, rho_m;
+  vec3 tau;
+  if (local) {
+    rho_r = rayleigh_density(a, h);
+    rho_m = mie_density(a, h);
+    tau = shaft_view_optical_depth(f, dir, t);
+  } else {
+    rho_r = f.shaft_medium.x;
+    rho_m = f.shaft_medium.y;
+    tau = (a.rayleigh.rgb * rho_r + a.mie.y * rho_m) * t;
+  }
+  vec3 g_view = f.shaft_medium.w > 0.5 ? exp(-tau) : vec3(1.0);
+  vec3 sigma = rayleigh_phase(nu) * a.rayleigh.rgb * rho_r +
+               vec3(cornette_shanks_phase(nu, a.mie.z) * a.mie.x * rho_m);
+  return a.sun.rgb * g_sun * sigma * g_view;
+}
+
+#endif

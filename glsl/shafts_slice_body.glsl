@@ -1,0 +1,66 @@
+// The fragment stage of one sampling slice (paper §5, Fig. 3), shared by the
+// subtract and full-volume methods and their cloud variants; the wrappers
+// (shafts_subtract.frag, shafts_fullvolume.frag, *_clouds.frag) define
+// SHAFTS_FULLVOLUME and SHAFTS_CLOUDS and include this file.
+//
+// The pixel's view ray meets slice k at t_k = D_k / dot(n, dir), and the
+// slab of slice k (thickness dD along n, the midpoint rule) covers
+//   [t_k - dt/2, t_k + dt/2] with dt = dD / dot(n, dir)
+// of the ray: Delta t_k of eq. 7 "follows from the slice spacing and the
+// ray's angle to the slice normal". The slab is cut where the ray ends (the
+// terrain pass's depth as a distance, shafts_ray_end.comp; sky pixels never
+// end) and sampled at the middle of what is left, so the last slab in front of a surface counts only
+// the part in front of it and takes V there, not behind the surface.
+//
+// Subtract (eq. 7): out = (1 - G_p V) I_v(t) Delta t, removed from the
+// offscreen buffer by the blend (REVERSE_SUBTRACT into hdr, RGBA16F: the
+// paper's path) or summed (ADD into an RGBA32F accumulator: subtract32).
+// Full volume (Dobashi et al. 2002): out = G_p V I_v(t) Delta t with the real
+// density, summed in fp32 (ADD) to replace the buffer's unshadowed
+// in-scattering (shafts_fullvolume_resolve.comp).
+// Pre-exposed like every radiance in the offscreen buffer (params.x); alpha 0
+// leaves the buffer's alpha alone.
+#extension GL_GOOGLE_include_directive : require
+#include "shared_types.h"
+
+layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
+layout(set = 0, binding = 1) uniform sampler2D gsun_table;
+layout(set = 0, binding = 2) uniform sampler2DShadow shadow_map;
+layout(set = 0, binding = 3) uniform sampler2D ray_end;  // shafts_ray_end.comp
+#if SHAFTS_CLOUDS
+layout(set = 0, binding = 4) uniform sampler2DArray cloud_attenuation;
+#include "cloud_attenuation.glsl"
+#endif
+#include "shafts_common.glsl"
+#include "shafts_slice.glsl"
+
+layout(location = 0) out vec4 out_color;
+
+void main() {
+  vec2 ndc = shaft_ndc(gl_FragCoord.xy, frame);
+  vec3 dir;
+  view_direction(frame, ndc, dir);
+  float c = dot(frame.shaft_plane.xyz, dir);
+  if (!(c > 1e-4)) discard;  // a ray (nearly) parallel to the slices never meets them
+  float dt = frame.shaft_plane.w / c;
+  float tk = pc.slice.x / c;
+  float t_end = shaft_ray_end(texelFetch(ray_end, ivec2(gl_FragCoord.xy), 0).r);
+  float t0 = max(tk - 0.5 * dt, 0.0);
+  float t1 = min(tk + 0.5 * dt, t_end);
+  if (!(t1 > t0)) discard;
+  float t = 0.5 * (t0 + t1);
+  vec3 rel = dir * t;
+  vec3 lit = vec3(shaft_visibility(shadow_map, frame, rel));  // V
+#if SHAFTS_CLOUDS
+  lit *= cloud_transmittance_to_sun(cloud_attenuation, frame, rel);  // G_p
+#endif
+#if SHAFTS_FULLVOLUME
+  if (!any(greaterThan(lit, vec3(0.0)))) discard;
+  vec3 radiance = lit * shaft_inscatter(gsun_table, frame, dir, t, true);
+#else
+  vec3 shield = 1.0 - lit;
+  if (!any(greaterThan(shield, vec3(0.0)))) discard;
+  vec3 radiance = shield * shaft_inscatter(gsun_table, frame, dir, t, frame.shaft_medium.z > 0.5);
+#endif
+  out_color = vec4(radiance * ((t1 - t0) * frame.params.x), 0.0);
+}

@@ -1,0 +1,156 @@
+// Paper §5 (Fig. 1 step 5, Fig. 3, eq. 7): shafts of light. The sky,
+// terrain and cloud passes hold the scattering WITHOUT shadows; this step
+// takes out what the terrain and the clouds shield:
+//   I_sh(t_k) = (1 - G_p(t_k) V(t_k)) I_v(t_k) Delta t_k      (eq. 7)
+// summed over sampling slices placed only across the shielded volume.
+// Methods (FrameSpec::shaft_method; one file each):
+//   subtract    the paper's: slices blended with REVERSE_SUBTRACT straight
+//               into the RGBA16F offscreen buffer (passes/shafts_subtract.h)
+//   subtract32  the same slices summed in an RGBA32F accumulator, subtracted
+//               once in fp32 (passes/shafts_subtract.h)
+//   fullvolume  the Dobashi et al. 2002 baseline: slices through the whole
+//               view volume accumulating the lit in-scattering directly, in
+//               fp32 (passes/shafts_fullvolume.h)
+//   raymarch    the fp32 per-pixel reference (passes/raymarch.h)
+// Every method ends by clamping negative results to zero and counting the
+// clamped pixels (glsl/shafts_stats.glsl).
+//
+// Slices (this file; all on the CPU, per frame, no device):
+// - Orientation: the clouds' half-angle rule (passes/clouds.h): the normal is
+//   mid-way between the sun and the view direction, normalize(l + v) with the
+//   sun ahead, normalize(l - v) behind; here it is flipped, if need be, to
+//   point away from the camera (dot(n, forward) > 0: the same planes), so a
+//   plane is D = dot(rel, n) > 0 and the ray through a pixel meets it at
+//   t = D / dot(n, dir). Sun exactly ahead or behind: n = forward.
+// - Placement: n equal slabs of thickness dD along n over [D_lo, D_hi], the
+//   extent of the shielded volume's bound inside the view volume (coverage =
+//   that extent over the view volume's), each slice at its slab's centre.
+//   Delta t_k = dD / dot(n, dir) per pixel (shafts_slice_body.glsl).
+// - Bound (decision 3 of issue 5), conservative, as convex polytopes:
+//   terrain: the shadow map's own volume (its light-space x/y square, on the
+//     far side of its near plane: outside it the sampler reads lit, so V = 1
+//     there by construction), under the terrain's highest point (sunlight
+//     comes from above: nothing higher is shadowed) and above the lowest
+//     point a ray can see (the terrain's lowest point or the ground sphere's,
+//     whichever is lower);
+//   clouds: the attenuation buffer's volume likewise (the sun's view of the
+//     cloud box, beyond its sun-side face, under its top).
+//   The view volume is the frustum from the near plane out to where rays
+//   leave the atmosphere (or meet the ground sphere). Each slice is drawn as
+//   the convex polygon plane ∩ bound ∩ view volume, projected: fragments
+//   outside the bound are never shaded. A tighter bound than the true shadow
+//   would drop shadow; a looser one only costs slices.
+#pragma once
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "engine/frame.h"
+#include "engine/graph.h"
+#include "engine/pipelines.h"
+#include "passes/sky.h"
+
+namespace shafts {
+
+struct PassContext;
+
+// A half-space a . x <= w of camera-relative space (a = xyz, unit).
+using HalfSpace = glm::dvec4;
+using Polytope = std::vector<HalfSpace>;
+
+// The extent [min, max] of dot(x, n) over a bounded convex polytope (its
+// vertices, found from every triple of planes); nothing when it is empty.
+std::optional<std::pair<double, double>> polytope_extent(const Polytope& p, const glm::dvec3& n);
+
+struct ShaftSlicing {
+  glm::dvec3 normal{0, 0, -1};          // n, unit, dot(n, forward) > 0
+  double view_min = 0, view_max = 0;    // the view volume along n
+  double bound_min = 0, bound_max = 0;  // the slices' range along n
+  double spacing = 0;                   // dD
+  uint32_t count = 0;                   // slices (0: nothing to slice)
+  double coverage = 0;                  // (bound range) / (view range)
+  double rho_r = 1, rho_m = 1;          // I_v's constant densities (decision 2)
+  std::vector<Polytope> bounds;         // the shielded volume's (terrain, clouds)
+  Polytope view;                        // the view volume (bounded)
+  double plane(uint32_t k) const { return bound_min + (k + 0.5) * spacing; }
+};
+
+// How `spec` slices (for its method: the full view volume for fullvolume).
+ShaftSlicing shaft_slicing(const FrameSpec& spec);
+
+// The constant densities of I_v (decision 2 of issue 5): the real densities
+// at spec.shaft_density_altitude if set; else their mean over the part of the
+// view rays that lies inside the shielded bound (64 rays over the screen, up
+// to where they meet the terrain's heightmap or the ground sphere): the
+// constant medium then scatters, over the volume the slices sample, as much
+// as the real one does. (Measured alternatives: tests/shafts_test.cpp.)
+std::pair<double, double> shaft_constant_density(const FrameSpec& spec, const ShaftSlicing& s);
+
+struct SlicePolygon {
+  double d = 0;                 // D_k
+  std::vector<glm::dvec2> ndc;  // convex, 3 to kMaxSliceVertices vertices
+};
+constexpr size_t kMaxSliceVertices = 12;  // what the push constants hold
+
+// The slices to draw: plane ∩ bound ∩ view volume in normalised device
+// coordinates (the convex hull where two bounds overlap one plane); slices
+// that miss every bound are left out.
+std::vector<SlicePolygon> shaft_slice_polygons(const FrameSpec& spec, const ShaftSlicing& s);
+// The mean fraction of the screen the slices cover (the fill relative to
+// full-screen slices).
+double shaft_fill(const std::vector<SlicePolygon>& polygons, uint32_t count);
+
+// The shafts members of FrameUniforms (glsl/shared_types.h); zero without shafts.
+void set_shaft_uniforms(const FrameSpec& spec, gpu::FrameUniforms& u);
+
+struct ShaftInputs {
+  ImageHandle hdr;         // the unshadowed offscreen buffer (pre-exposed RGBA16F)
+  ImageHandle gsun_table;  // g_sun (eq. 2)
+  SkyDome dome;            // fullvolume takes the sky's in-scattering out with it
+  std::optional<ImageHandle> ray_end, shadow_map;               // with terrain
+  std::optional<ImageHandle> cloud_attenuation, cloud_density;  // with clouds
+};
+
+struct ShaftOutputs {
+  ImageHandle hdr;    // with the shafts
+  ImageHandle stats;  // R32F, one texel per 8x8 pixels: pixels clamped at zero
+  double coverage = 0, fill = 0;
+  uint32_t slices = 0;
+};
+
+// The distance along each pixel's view ray to the terrain (R32F, -1 on the
+// sky) from the terrain pass's reverse-Z depth (glsl/shafts_ray_end.comp).
+// Declared right after the terrain pass: the shafts read it instead of the
+// depth image, which the sky and cloud passes then use as a read-only depth
+// attachment. (Sampling the depth after those passes is a read-after-write
+// hazard the graph cannot see: a render pass's STORE_OP_STORE on a read-only
+// depth attachment counts as a write, engine/pipelines.cpp.)
+ImageDesc shaft_ray_end_desc();
+ImageHandle shafts_ray_end_pass(Graph& g, ImageHandle depth);
+
+// Step 5 for `spec` (spec.has_shafts()): after the sky, terrain and clouds,
+// before the output pass.
+ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftInputs& in);
+
+// --- Shared by the method files ----------------------------------------------
+
+// The same inputs with ray ends and shadow map always present (a frame
+// without terrain gets ray ends of -1 and a lit 1x1 shadow map).
+struct SliceInputs {
+  ImageHandle gsun_table, ray_end, shadow_map;
+  std::optional<ImageHandle> cloud_attenuation;
+};
+// Declares the slice pass's reads.
+void read_slice_inputs(Graph& g, uint32_t pass, const SliceInputs& in);
+// The slice pipeline (shafts_slice.vert + `fragment`, one colour attachment of
+// `format` blended with `blend`), made on first use.
+const Pipeline& slice_pipeline(PassContext& ctx, const char* fragment, bool clouds, VkFormat format,
+                               Blend blend);
+// Binds the inputs and draws every slice (one draw per slice, its polygon and
+// plane in push constants, nearest first).
+void draw_slices(PassContext& ctx, const Pipeline& pipe, const SliceInputs& in,
+                 const std::vector<SlicePolygon>& polygons);
+// Clamps hdr at zero and counts (glsl/shafts_clamp.comp).
+ImageHandle shafts_clamp_pass(Graph& g, ImageHandle hdr, ImageHandle& stats);
+
+}  // namespace shafts

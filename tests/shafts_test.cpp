@@ -1,0 +1,623 @@
+// Paper §5 (step 5, eq. 7): the shafts of light against independent
+// references. The slicing (bound, polygons) on the CPU against exact
+// heightmap shadow tests; every method on the GPU against the closed form of
+// the analytic wall case (engine/shaft_reference.h); the slice methods against
+// the converged fp32 ray march; the ray march against itself at twice the
+// steps; degenerate suns; the graph without occluders.
+#include "passes/shafts.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <tuple>
+
+#include "engine/record.h"
+#include "engine/renderer.h"
+#include "engine/scene.h"
+#include "engine/shaft_reference.h"
+#include "tests/gpu_fixture.h"
+
+namespace shafts {
+namespace {
+
+using test::GpuTest;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+std::shared_ptr<const Scene> sample_scene(const char* name) {
+  return std::make_shared<const Scene>(
+      load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/" + name + ".gltf"));
+}
+
+FrameSpec small(std::shared_ptr<const Scene> scene, uint32_t w, uint32_t h) {
+  FrameSpec s = spec_from_scene(std::move(scene));
+  s.width = w;
+  s.height = h;
+  return s;
+}
+
+// The world-space rays through pixel centres, as the GPU builds them.
+struct PixelRays {
+  explicit PixelRays(const FrameSpec& s)
+      : inv(glm::dmat4(make_uniforms(s).inv_view_proj)), w(s.width), h(s.height) {}
+  glm::dvec3 operator()(double x, double y) const {
+    glm::dvec4 p = inv * glm::dvec4(2.0 * (x + 0.5) / w - 1.0, 2.0 * (y + 0.5) / h - 1.0, 0.5, 1.0);
+    return glm::normalize(glm::dvec3(p) / p.w);
+  }
+  glm::dmat4 inv;
+  double w, h;
+};
+
+// Relative RMSE of a against b over the RGB channels: sqrt(sum (a-b)^2 / sum b^2).
+double relative_rmse(const std::vector<float>& a, const std::vector<float>& b) {
+  double num = 0, den = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (i % 4 == 3) continue;
+    num += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
+    den += double(b[i]) * b[i];
+  }
+  return std::sqrt(num / std::max(den, 1e-300));
+}
+
+// What the shafts took out of each pixel: unshadowed - shadowed (RGB per pixel).
+std::vector<double> missing(const RenderResult& unshadowed, const RenderResult& shadowed) {
+  std::vector<double> m;
+  for (size_t i = 0; i < unshadowed.hdr.rgba.size(); ++i)
+    if (i % 4 != 3) m.push_back(double(unshadowed.hdr.rgba[i]) - shadowed.hdr.rgba[i]);
+  return m;
+}
+
+// Relative L1 error of the missing in-scattering: sum |a - ref| / sum |ref|.
+double relative_l1(const std::vector<double>& a, const std::vector<double>& ref) {
+  double num = 0, den = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    num += std::abs(a[i] - ref[i]);
+    den += std::abs(ref[i]);
+  }
+  return num / std::max(den, 1e-300);
+}
+
+Polytope joined_for_test(const Polytope& a, const Polytope& b) {
+  Polytope r = a;
+  r.insert(r.end(), b.begin(), b.end());
+  return r;
+}
+
+void expect_finite_non_negative(const RenderResult& r, const std::string& what) {
+  for (float v : r.hdr.rgba) {
+    ASSERT_TRUE(std::isfinite(v)) << what;
+    ASSERT_GE(v, 0.f) << what;
+  }
+}
+
+// --- The slicing on the CPU ---------------------------------------------------
+
+TEST(ShaftSlicing, NormalIsTheHalfAngleVectorFacingAwayFromTheCamera) {
+  FrameSpec s = small(sample_scene("valley"), 64, 36);
+  const glm::dvec3 v = s.camera.forward;
+  for (double az : {-170.0, -90.0, -20.0, 0.0, 45.0, 135.0})
+    for (double alt : {5.0, 30.0, 70.0}) {
+      s.sun_direction = sun_direction(alt * kDeg, az * kDeg);
+      ShaftSlicing sl = shaft_slicing(s);
+      const glm::dvec3 l = s.sun_direction, n = sl.normal;
+      EXPECT_NEAR(glm::length(n), 1.0, 1e-12);
+      EXPECT_GT(glm::dot(n, v), std::cos(45.0 * kDeg) - 1e-9);
+      // n bisects v and +-l: equal angles to both.
+      const glm::dvec3 lp = glm::dot(l, v) >= 0 ? l : -l;
+      EXPECT_NEAR(glm::dot(n, v), glm::dot(n, lp), 1e-9);
+      EXPECT_NEAR(glm::dot(glm::cross(v, lp), n), 0.0, 1e-9);  // in their plane
+    }
+  s.sun_direction = v;  // exactly ahead
+  EXPECT_NEAR(glm::dot(shaft_slicing(s).normal, v), 1.0, 1e-12);
+  s.sun_direction = -v;  // exactly behind
+  EXPECT_NEAR(glm::dot(shaft_slicing(s).normal, v), 1.0, 1e-12);
+}
+
+// Every point in view that the terrain shadows (exact heightmap test toward
+// the sun) and that the shadow map can see lies inside the bound and inside
+// the slices' range: the bound is conservative.
+TEST(ShaftSlicing, BoundHoldsEveryShadowedPointInView) {
+  auto scene = sample_scene("valley");
+  const Heightmap& hm = *scene->terrain->heightmap;
+  for (double az_offset : {0.0, 60.0, -60.0}) {
+    FrameSpec s = small(scene, 96, 54);
+    SunAngles a = sun_angles(s.sun_direction);
+    s.sun_direction = sun_direction(a.altitude, a.azimuth + az_offset * kDeg);
+    ShaftSlicing sl = shaft_slicing(s);
+    ASSERT_EQ(sl.bounds.size(), 1u);
+    ASSERT_GT(sl.count, 0u);
+    glm::dmat4 light = shadow_fit(s);
+    PixelRays pixel_ray(s);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    int shadowed = 0, outside_map = 0;
+    for (int i = 0; i < 20000; ++i) {
+      glm::dvec3 d = pixel_ray(u(rng) * s.width - 0.5, u(rng) * s.height - 0.5);
+      auto end = hm.intersect({s.camera.position, d});
+      double t_end = end ? *end : 40000.0;
+      double t = std::sqrt(u(rng)) * t_end;  // more samples near the surfaces, where shadows are
+      glm::dvec3 p = s.camera.position + t * d;
+      if (!hm.intersect({p, s.sun_direction}).has_value()) continue;  // lit
+      glm::dvec4 c = light * glm::dvec4(p - s.camera.position, 1.0);
+      if (std::abs(c.x) > 1 || std::abs(c.y) > 1) {
+        ++outside_map;  // the shadow map reads lit there: V = 1 for every method
+        continue;
+      }
+      ++shadowed;
+      glm::dvec3 rel = p - s.camera.position;
+      for (const HalfSpace& h : sl.bounds[0])
+        ASSERT_LE(glm::dot(glm::dvec3(h), rel), h.w + 1e-6) << "point " << i << " outside";
+      double dd = glm::dot(rel, sl.normal);
+      EXPECT_GE(dd, sl.bound_min - 1e-6);
+      EXPECT_LE(dd, sl.bound_max + 1e-6);
+    }
+    std::cout << "sun azimuth +" << az_offset << ": " << shadowed
+              << " shadowed points inside the bound, " << outside_map
+              << " outside the shadow map; coverage " << sl.coverage << "\n";
+    EXPECT_GT(shadowed, az_offset == 0.0 ? 1000 : 100);
+    EXPECT_LT(outside_map, shadowed / 50 + 1);
+  }
+}
+
+TEST(ShaftSlicing, PolygonsAreTheSliceInsideTheBound) {
+  FrameSpec s = small(sample_scene("valley"), 96, 54);
+  ShaftSlicing sl = shaft_slicing(s);
+  std::vector<SlicePolygon> polys = shaft_slice_polygons(s, sl);
+  ASSERT_FALSE(polys.empty());
+  ASSERT_LE(polys.size(), sl.count);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  PixelRays pixel_ray(s);
+  Polytope bound = joined_for_test(sl.bounds[0], sl.view);
+  int tested = 0;
+  for (const SlicePolygon& p : polys) {
+    ASSERT_GE(p.ndc.size(), 3u);
+    ASSERT_LE(p.ndc.size(), kMaxSliceVertices);
+    for (const glm::dvec2& q : p.ndc) {
+      EXPECT_LE(std::abs(q.x), 1.0);
+      EXPECT_LE(std::abs(q.y), 1.0);
+    }
+    // Pixels whose ray meets the plane inside the bound are inside the polygon.
+    for (int i = 0; i < 200; ++i) {
+      double x = u(rng) * s.width, y = u(rng) * s.height;
+      glm::dvec3 d = pixel_ray(x - 0.5, y - 0.5);
+      double c = glm::dot(d, sl.normal);
+      if (c <= 0) continue;
+      glm::dvec3 rel = d * (p.d / c);
+      bool inside = true;
+      for (const HalfSpace& h : bound)
+        if (glm::dot(glm::dvec3(h), rel) > h.w) inside = false;
+      if (!inside) continue;
+      ++tested;
+      glm::dvec2 ndc(2.0 * x / s.width - 1.0, 2.0 * y / s.height - 1.0);
+      // Counter-clockwise convex polygon: the point is left of every edge.
+      for (size_t k = 0; k < p.ndc.size(); ++k) {
+        glm::dvec2 a = p.ndc[k], b = p.ndc[(k + 1) % p.ndc.size()];
+        double cr = (b.x - a.x) * (ndc.y - a.y) - (b.y - a.y) * (ndc.x - a.x);
+        EXPECT_GE(cr, -1e-9) << "slice at D = " << p.d;
+      }
+    }
+  }
+  EXPECT_GT(tested, 1000);
+}
+
+// --- The analytic case: a wall's shadow in a constant-density medium ----------
+
+FrameSpec wall_spec(const WallSceneParams& w, uint32_t width, uint32_t height) {
+  FrameSpec s = spec_from_scene(std::make_shared<const Scene>(make_wall_scene(w)));
+  s.width = width;
+  s.height = height;
+  return s;
+}
+
+struct WallComparison {
+  std::vector<double> gpu, closed_form;  // missing in-scattering, RGB per pixel
+  double l1 = 0, bias = 0;               // relative L1 error, relative error of the total
+  int shadowed_pixels = 0;
+};
+
+// The GPU's missing in-scattering (unshadowed minus the method's image)
+// against the closed form through each pixel centre.
+WallComparison compare_wall(const WallSceneParams& w, const FrameSpec& s, const RenderResult& base,
+                            const RenderResult& res) {
+  PixelRays ray(s);
+  WallComparison e;
+  e.gpu = missing(base, res);
+  for (uint32_t y = 0; y < s.height; ++y)
+    for (uint32_t x = 0; x < s.width; ++x) {
+      glm::dvec3 m =
+          wall_missing_inscatter(w, s.atmosphere, s.camera.position, ray(x, y), s.sun_direction);
+      for (int c = 0; c < 3; ++c) e.closed_form.push_back(m[c]);
+      if (m.b > 0) ++e.shadowed_pixels;
+    }
+  e.l1 = relative_l1(e.gpu, e.closed_form);
+  double sg = 0, sc = 0;
+  for (size_t i = 0; i < e.gpu.size(); ++i) {
+    sg += e.gpu[i];
+    sc += e.closed_form[i];
+  }
+  e.bias = sg / sc - 1.0;
+  return e;
+}
+
+class ShaftAnalytic : public GpuTest, public ::testing::WithParamInterface<ShaftMethod> {};
+
+// The paper's fp16 path is left out here: on this device its error at 256
+// slices is dominated by the rounding of fp16 blending (ShaftPrecision below).
+TEST_P(ShaftAnalytic, WallShadowMatchesTheClosedFormAt256Slices) {
+  WallSceneParams w;
+  FrameSpec s = wall_spec(w, 96, 72);
+  s.shaft_slices = 256;
+  Renderer r(validated());
+  FrameSpec none = s;
+  none.shaft_method = ShaftMethod::None;
+  RenderResult base = r.render(none);
+  s.shaft_method = GetParam();
+  RenderResult res = r.render(s);
+  WallComparison e = compare_wall(w, s, base, res);
+  std::cout << shaft_method_name(s.shaft_method)
+            << (s.shaft_method == ShaftMethod::RayMarch
+                    ? " (" + std::to_string(s.shaft_reference_steps) + " steps)"
+                    : " n = 256")
+            << ": relative L1 error " << e.l1 << ", bias of the total " << e.bias << " over "
+            << e.shadowed_pixels << " pixels crossing the shadow\n";
+  EXPECT_GT(e.shadowed_pixels, int(s.width * s.height / 4));
+  EXPECT_LE(e.l1, 0.02);
+  EXPECT_EQ(res.shaft_clamped_pixels, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, ShaftAnalytic,
+                         ::testing::Values(ShaftMethod::Subtract32, ShaftMethod::FullVolume,
+                                           ShaftMethod::RayMarch),
+                         [](const auto& info) {
+                           return std::string(shaft_method_name(info.param));
+                         });
+
+// --- Precision (issue 5 §3) -----------------------------------------------------
+
+// fp16 rounding of x (normal range), to nearest even or toward zero.
+double round_half(double x, bool toward_zero) {
+  if (x == 0) return 0;
+  const double ulp = std::ldexp(1.0, int(std::floor(std::log2(std::abs(x)))) - 10);
+  const double q = x / ulp;
+  return (toward_zero ? std::trunc(q) : std::nearbyint(q)) * ulp;
+}
+
+// `slices` full-screen draws of `value` blended (ADD or REVERSE_SUBTRACT)
+// onto an image of `format` cleared to `start`; the blue channel read back.
+double blend_slices(Device& d, VkFormat format, float start, float value, int slices, Blend blend) {
+  Graph g("blend-precision");
+  ImageHandle x = g.create_image({"x", format, ImageExtent::absolute(4, 4)});
+  uint32_t p = g.add_pass("slices", PassType::Graphics);
+  ClearValue clear;
+  for (float& c : clear.color) c = start;
+  x = g.write(p, x, Access::ColorAttachmentWrite, clear);
+  g.set_record(p, [=](PassContext& ctx) {
+    const std::string name =
+        "precision|" + std::to_string(int(format)) + std::to_string(int(blend));
+    const Pipeline& pipe = ctx.pipeline(name, [&](Device& dev) {
+      GraphicsPipelineDesc desc;
+      desc.name = name;
+      desc.vertex_shader = "fullscreen.vert";
+      desc.fragment_shader = "test_color.frag";  // (x * c.x, y * c.y, c.z, c.w)
+      desc.push_constant_size = 16;
+      desc.color_formats = {format};
+      desc.blend = blend;
+      return create_graphics_pipeline(dev, desc);
+    });
+    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.pipeline);
+    float color[4] = {0.f, 0.f, value, 0.f};
+    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, 16, color);
+    for (int i = 0; i < slices; ++i) vkCmdDraw(ctx.cmd, 3, 1, 0, 0);
+  });
+  g.export_image(x, Access::TransferSrc);
+  CompiledGraph c = *g.compile(4, 4, [&](VkFormat f) { return format_features(d, f); }).graph;
+  ImagePool pool;
+  PipelineCache pipelines;
+  Buffer ubo = create_buffer(d, "ubo", 256, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+  prepare_images(d, g, c, pool, {});
+  VkCommandBuffer cmd = begin_commands(d);
+  record_graph(d, pipelines, ubo, g, c, pool, cmd);
+  submit_and_wait(d, cmd);
+  const Image& img = *pool.bound.at(x.id);
+  std::vector<float> px =
+      to_rgba32f(readback_image(d, img, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT),
+                 img.format);
+  vkDeviceWaitIdle(d.device);
+  destroy_pool(d, pool);
+  destroy_pipelines(d, pipelines);
+  destroy_buffer(d, ubo);
+  return px[2];
+}
+
+// The issue's two examples, blended by this device: 99.9% shielded off 100
+// in 1000 equal slices, and 1024 equal slices summed from 0. The fp16 result
+// must be one of the two IEEE roundings (identified and printed); fp32 must be
+// exact to its own precision.
+TEST_F(GpuTest, ShaftPrecisionOfFp16AndFp32Blending) {
+  auto d = create_device(validated());
+  struct Case {
+    const char* what;
+    float start, value;
+    int slices;
+    Blend blend;
+    double exact;
+  };
+  for (const Case& k :
+       {Case{"100 - 1000 x 0.0999", 100.f, 0.0999f, 1000, Blend::ReverseSubtract,
+             100.0 - 1000 * double(0.0999f)},
+        Case{"0 + 1024 x 100/1024", 0.f, 100.f / 1024, 1024, Blend::Additive, 100.0}}) {
+    double fp16 =
+        blend_slices(*d, VK_FORMAT_R16G16B16A16_SFLOAT, k.start, k.value, k.slices, k.blend);
+    double fp32 =
+        blend_slices(*d, VK_FORMAT_R32G32B32A32_SFLOAT, k.start, k.value, k.slices, k.blend);
+    double sim[2];
+    for (int tz = 0; tz < 2; ++tz) {
+      double v = round_half(k.start, tz);
+      for (int i = 0; i < k.slices; ++i)
+        v = round_half(k.blend == Blend::Additive ? v + k.value : v - k.value, tz);
+      sim[tz] = v;
+    }
+    std::cout << k.what << ": exact " << k.exact << ", fp16 blending " << fp16 << " ("
+              << (fp16 / k.exact - 1) * 100 << "%), fp32 blending " << fp32 << " ("
+              << (fp32 / k.exact - 1) * 100 << "%); fp16 simulated: to nearest " << sim[0]
+              << ", toward zero " << sim[1] << "\n";
+    EXPECT_TRUE(fp16 == sim[0] || fp16 == sim[1]) << "fp16 blending matches neither rounding";
+    EXPECT_NEAR(fp32, k.exact, 2e-4 * std::abs(k.start + k.exact) + 1e-6);
+  }
+}
+
+// The paper's RGBA16F path against fp32 accumulation on the wall: its only
+// extra error is fp16 rounding, at most one fp16 ulp of the pixel per slice
+// whose sample is in the shadow (a bound any logic error would break), and
+// fp32 accumulation is at least as close to the closed form.
+TEST_F(GpuTest, ShaftPrecisionPaperPathOnTheWall) {
+  WallSceneParams w;
+  FrameSpec s = wall_spec(w, 96, 72);
+  Renderer r(validated());
+  FrameSpec none = s;
+  none.shaft_method = ShaftMethod::None;
+  RenderResult base = r.render(none);
+  const double pre = pre_exposure(s);
+  PixelRays ray(s);
+  for (uint32_t n : {16u, 64u, 256u}) {
+    s.shaft_slices = n;
+    s.shaft_method = ShaftMethod::Subtract;
+    RenderResult r16 = r.render(s);
+    s.shaft_method = ShaftMethod::Subtract32;
+    RenderResult r32 = r.render(s);
+    WallComparison e16 = compare_wall(w, s, base, r16), e32 = compare_wall(w, s, base, r32);
+    ShaftSlicing sl = shaft_slicing(s);
+    int over = 0;
+    for (uint32_t y = 0; y < s.height; ++y)
+      for (uint32_t x = 0; x < s.width; ++x) {
+        glm::dvec3 d = ray(x, y);
+        auto end = wall_scene_hit(w, s.camera.position, d);
+        auto iv = swept_box_interval(w.wall, s.sun_direction, s.camera.position, d, 0.0, *end);
+        double frags = iv ? (iv->b - iv->a) * glm::dot(d, sl.normal) / sl.spacing + 2.0 : 0.0;
+        for (int c = 0; c < 3; ++c) {
+          size_t i = (size_t(y) * s.width + x) * 4 + c;
+          // One fp16 ulp of the unshadowed pixel, as stored (pre-exposed).
+          double ulp =
+              std::ldexp(1.0, int(std::floor(std::log2(base.hdr.rgba[i] * pre))) - 10) / pre;
+          if (std::abs(double(r16.hdr.rgba[i]) - r32.hdr.rgba[i]) > frags * ulp + 1e-7) ++over;
+        }
+      }
+    std::cout << "wall n = " << n << ": RGBA16F relative L1 " << e16.l1 << " (bias " << e16.bias
+              << "), fp32 accumulation " << e32.l1 << " (bias " << e32.bias << ")\n";
+    EXPECT_EQ(over, 0) << "fp16 differs from fp32 by more than its rounding can explain";
+    EXPECT_LE(e32.l1, e16.l1 + 1e-3);
+  }
+}
+
+// --- Against the converged reference --------------------------------------------
+
+// (bias of the total, relative L1) of a method's missing in-scattering
+// against the reference's.
+std::pair<double, double> against_reference(const RenderResult& base, const RenderResult& ref,
+                                            const RenderResult& res) {
+  std::vector<double> mr = missing(base, ref), mm = missing(base, res);
+  double sr = 0, sm = 0;
+  for (size_t i = 0; i < mr.size(); ++i) {
+    sr += mr[i];
+    sm += mm[i];
+  }
+  return {sm / sr - 1.0, relative_l1(mm, mr)};
+}
+
+TEST_F(GpuTest, ShaftReferenceConvergence) {
+  Renderer r(validated());
+  for (auto [name, w, h] : {std::tuple{"valley", 96u, 54u}, std::tuple{"cumulus", 64u, 36u}}) {
+    FrameSpec s = small(sample_scene(name), w, h);
+    s.shaft_method = ShaftMethod::RayMarch;
+    ASSERT_EQ(s.shaft_reference_steps, 512u);
+    RenderResult at = r.render(s);
+    s.shaft_reference_steps = 1024;
+    RenderResult twice = r.render(s);
+    FrameSpec none = s;
+    none.shaft_method = ShaftMethod::None;
+    RenderResult base = r.render(none);
+    double change = relative_rmse(at.hdr.rgba, twice.hdr.rgba);
+    double shafts = relative_rmse(at.hdr.rgba, base.hdr.rgba);
+    std::cout << name << ": ray march 512 -> 1024 steps changes the image by " << change * 100
+              << "% relative RMSE (the shafts themselves change it by " << shafts * 100 << "%)\n";
+    EXPECT_LT(change, 1e-3);
+    EXPECT_GT(shafts, 20 * change) << "the reference must see shadows";
+  }
+}
+
+TEST_F(GpuTest, ShaftSubtractErrorFallsAsSlicesRise) {
+  Renderer r(validated());
+  FrameSpec s = small(sample_scene("valley"), 96, 54);
+  FrameSpec none = s, ref = s;
+  none.shaft_method = ShaftMethod::None;
+  ref.shaft_method = ShaftMethod::RayMarch;
+  RenderResult base = r.render(none), rr = r.render(ref);
+  for (ShaftDensity density : {ShaftDensity::Constant, ShaftDensity::Local}) {
+    double last = 1e300;
+    for (uint32_t n : {16u, 64u, 256u}) {
+      s.shaft_slices = n;
+      s.shaft_density = density;
+      RenderResult res = r.render(s);
+      auto [bias, l1] = against_reference(base, rr, res);
+      std::cout << "valley subtract n = " << n << ", I_v at "
+                << (density == ShaftDensity::Constant ? "constant" : "local")
+                << " density: relative L1 of the missing in-scattering " << l1 << ", bias " << bias
+                << " (coverage " << res.shaft_coverage << ", fill " << res.shaft_fill
+                << ", clamped " << res.shaft_clamped_pixels << ")\n";
+      EXPECT_LT(l1, last) << "n = " << n;
+      last = l1;
+    }
+  }
+}
+
+// Decisions 1 and 2 of issue 5, measured against the reference (printed) and
+// checked where the physics says which way they must go.
+TEST_F(GpuTest, ShaftDecisionsMeasuredAgainstTheReference) {
+  Renderer r(validated());
+  FrameSpec s = small(sample_scene("valley"), 96, 54);
+  s.shaft_method = ShaftMethod::Subtract32;
+  s.shaft_slices = 128;
+  FrameSpec none = s, ref = s;
+  none.shaft_method = ShaftMethod::None;
+  ref.shaft_method = ShaftMethod::RayMarch;
+  RenderResult base = r.render(none), rr = r.render(ref);
+  auto run = [&](const char* what, FrameSpec q) {
+    RenderResult res = r.render(q);
+    auto e = against_reference(base, rr, res);
+    std::cout << "valley subtract32 n = 128, " << what << ": bias " << e.first << ", relative L1 "
+              << e.second << ", clamped " << res.shaft_clamped_pixels << "\n";
+    return e;
+  };
+  auto paper = run("constant density (bound mean), with g_view", s);
+  FrameSpec q = s;
+  q.shaft_view_attenuation = false;
+  auto no_view = run("constant density, without g_view", q);
+  q = s;
+  q.shaft_density_altitude = altitude_of(s.camera.position, s.atmosphere.ground_radius);
+  auto camera = run("constant density at the camera's altitude", q);
+  q = s;
+  q.shaft_density = ShaftDensity::Local;
+  auto local = run("local density with integrated g_view", q);
+  q.shaft_view_attenuation = false;
+  auto local_no_view = run("local density, without g_view", q);
+  // Without g_view every shadow is subtracted as if it were at the camera:
+  // always more than with it.
+  EXPECT_GT(no_view.first, paper.first);
+  EXPECT_GT(local_no_view.first, local.first);
+  // With the real density I_v is the reference's integrand; only the slices'
+  // sampling is left.
+  EXPECT_LT(std::abs(local.first), 0.02);
+  EXPECT_LT(local.second, std::min({paper.second, camera.second, no_view.second}));
+}
+
+// Every pixel the clamp touched has a channel at exactly zero; forcing an
+// overshoot (I_v at the density 3 km below the ground) makes some.
+TEST_F(GpuTest, ShaftClampedPixelsAreCounted) {
+  Renderer r(validated());
+  FrameSpec s = small(sample_scene("valley"), 96, 54);
+  FrameSpec none = s;
+  none.shaft_method = ShaftMethod::None;
+  RenderResult base = r.render(none);
+  s.shaft_density_altitude = -3000.0;
+  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32}) {
+    s.shaft_method = m;
+    RenderResult res = r.render(s);
+    int64_t zeros = 0;
+    for (size_t p = 0; p < size_t(s.width) * s.height; ++p) {
+      bool zero = false;
+      for (int c = 0; c < 3; ++c)
+        if (res.hdr.rgba[p * 4 + c] == 0.f && base.hdr.rgba[p * 4 + c] > 0.f) zero = true;
+      zeros += zero;
+    }
+    std::cout << shaft_method_name(m)
+              << " with an overshooting density: " << res.shaft_clamped_pixels
+              << " pixels clamped\n";
+    EXPECT_GT(res.shaft_clamped_pixels, 0);
+    EXPECT_EQ(res.shaft_clamped_pixels, zeros);
+  }
+}
+
+TEST_F(GpuTest, ShaftCloudShadowsMatchTheReference) {
+  Renderer r(validated());
+  FrameSpec s = small(sample_scene("cumulus"), 64, 36);
+  s.shaft_density = ShaftDensity::Local;  // leave the slices and G_p as the only approximations
+  s.shaft_method = ShaftMethod::Subtract32;
+  FrameSpec none = s, ref = s;
+  none.shaft_method = ShaftMethod::None;
+  ref.shaft_method = ShaftMethod::RayMarch;
+  RenderResult base = r.render(none), rr = r.render(ref), res = r.render(s);
+  auto [bias, l1] = against_reference(base, rr, res);
+  // Rays that climb steeply leave the terrain's shadows behind at once and
+  // see only cloud shadows.
+  double cloud_missing_ref = 0, cloud_missing = 0;
+  PixelRays ray(s);
+  for (uint32_t y = 0; y < s.height; ++y)
+    for (uint32_t x = 0; x < s.width; ++x) {
+      if (ray(x, y).y < 0.2) continue;  // keep to rays that climb away from the terrain
+      size_t i = (size_t(y) * s.width + x) * 4 + 2;
+      cloud_missing_ref += base.hdr.rgba[i] - rr.hdr.rgba[i];
+      cloud_missing += base.hdr.rgba[i] - res.hdr.rgba[i];
+    }
+  std::cout << "cumulus subtract32, local density: bias " << bias << ", relative L1 " << l1
+            << "; cloud shadows on climbing rays: " << cloud_missing << " against the reference's "
+            << cloud_missing_ref << "\n";
+  EXPECT_GT(cloud_missing_ref, 0.0);
+  EXPECT_NEAR(cloud_missing, cloud_missing_ref, 0.15 * cloud_missing_ref);
+  EXPECT_LT(l1, 0.1);
+}
+
+// --- Degenerate suns, the graph -------------------------------------------------
+
+TEST_F(GpuTest, ShaftSunExactlyBehindAndInFrontOfTheCamera) {
+  Renderer r(validated());
+  FrameSpec s = small(sample_scene("valley"), 64, 36);
+  const glm::dvec3 f = s.camera.forward;
+  for (glm::dvec3 sun : {f, -f})
+    for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
+                          ShaftMethod::RayMarch}) {
+      FrameSpec q = s;
+      q.sun_direction = sun;
+      q.shaft_method = m;
+      q.shaft_slices = 32;
+      RenderResult res = r.render(q);
+      std::string what = std::string(shaft_method_name(m)) +
+                         (sun == f ? ", sun straight ahead" : ", sun straight behind");
+      EXPECT_TRUE(res.shafts) << what;
+      expect_finite_non_negative(res, what);
+    }
+}
+
+TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
+  Renderer r(validated());
+  FrameSpec sky = small(sample_scene("sky"), 48, 32);
+  sky.shaft_method = ShaftMethod::None;
+  RenderResult without = r.render(sky);
+  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
+                        ShaftMethod::RayMarch}) {
+    sky.shaft_method = m;
+    RenderResult with = r.render(sky);
+    EXPECT_FALSE(with.shafts);
+    EXPECT_EQ(with.graph_text.find("shafts"), std::string::npos) << with.graph_text;
+    EXPECT_EQ(with.hdr.rgba, without.hdr.rgba);
+  }
+  FrameSpec valley = small(sample_scene("valley"), 48, 32);
+  const std::pair<ShaftMethod, std::vector<const char*>> passes[] = {
+      {ShaftMethod::Subtract, {"shafts_ray_end", "shafts_subtract", "shafts_clamp"}},
+      {ShaftMethod::Subtract32, {"shafts_ray_end", "shafts_subtract32", "shafts_resolve"}},
+      {ShaftMethod::FullVolume,
+       {"shafts_ray_end", "shafts_fullvolume", "shafts_fullvolume_resolve"}},
+      {ShaftMethod::RayMarch, {"shafts_ray_end", "shafts_raymarch"}}};
+  for (const auto& [m, names] : passes) {
+    valley.shaft_method = m;
+    std::string text = r.graph_text(valley);
+    for (const char* n : names)
+      EXPECT_NE(text.find(std::string(n) + " ("), std::string::npos) << n << "\n" << text;
+  }
+  valley.shaft_method = ShaftMethod::None;
+  EXPECT_EQ(r.graph_text(valley).find("shafts"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace shafts

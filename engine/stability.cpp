@@ -173,14 +173,6 @@ std::vector<StabilityCase> stability_cases() {
   big.slow = true;
   c.push_back(big);
   for (StabilityCase& k : c) {
-    if (k.name == "cloud density x1e4") {
-      k.known_over_bound = {"subtract", "subtract32"};
-      k.known_reason =
-          "subtract, opaque clouds: measured 0.53 relative RMSE at n = 83 (fullvolume 0.18, "
-          "raymarch 0.03): "
-          "the shielded volume of a stiff cloud is subtracted with the constant-density I_v, a "
-          "defect to fix";
-    }
     if (k.name == "slices 1" || k.name == "slices 2") {
       k.known_over_bound = {"fullvolume"};
       k.known_reason =

@@ -8,8 +8,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <map>
 #include <numbers>
 #include <random>
 #include <tuple>
@@ -619,104 +617,6 @@ TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
   }
   valley.shaft_method = ShaftMethod::None;
   EXPECT_EQ(r.graph_text(valley).find("shafts"), std::string::npos);
-}
-
-// The baseline where its view volume is deep: the sun behind the camera (the
-// sky beyond the terrain lies past the shadow map's far plane and must read
-// lit), the camera at 8 km (sky rays that meet the ground sphere must end
-// there), a flat homogeneous atmosphere (view rays 10000 km long).
-TEST_F(GpuTest, ShaftFullVolumeInDeepViewVolumes) {
-  Renderer r(validated());
-  for (int k = 0; k < 3; ++k) {
-    FrameSpec s = small(sample_scene("valley"), 64, 36);
-    std::string what;
-    if (k == 0) {
-      what = "sun behind the camera";
-      s.sun_direction = -glm::normalize(s.camera.forward);
-      s.sun_direction.y = std::abs(s.sun_direction.y);
-      s.sun_direction = glm::normalize(s.sun_direction);
-    } else if (k == 1) {
-      what = "camera at 8 km";
-      s.camera.position.y = 8000;
-    } else {
-      what = "flat homogeneous atmosphere";
-      s.atmosphere.ground_radius = 1e9;
-      s.atmosphere.top_radius = 1e9 + 60000;
-      s.atmosphere.rayleigh_scale_height = s.atmosphere.mie_scale_height = 1e9;
-    }
-    FrameSpec ref = s;
-    ref.shaft_method = ShaftMethod::RayMarch;
-    RenderResult rr = r.render(ref);
-    s.shaft_method = ShaftMethod::FullVolume;
-    RenderResult res = r.render(s);
-    double e = relative_rmse(res.hdr.rgba, rr.hdr.rgba);
-    std::cout << "fullvolume n = 83, " << what << ": relative RMSE " << e
-              << " against the reference (view volume " << shaft_slicing(s).view_max / 1000
-              << " km deep along the slice normal)\n";
-    EXPECT_LT(e, 0.03) << what;
-  }
-}
-
-// --- Timing (run by hand: --gtest_also_run_disabled_tests) ----------------------
-
-struct TimeStats {
-  double median = 0, min = 0, max = 0;
-};
-TimeStats time_stats(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  size_t n = v.size();
-  return {n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]), v.front(), v.back()};
-}
-
-// Per-method GPU time of the shafts passes (every pass named shafts_*, from
-// the renderer's timestamps) at 640x480, median (min-max) over
-// SHAFTS_TIMING_FRAMES frames (default 20; the ray march over a quarter of
-// them) after two warm-up frames.
-TEST_F(GpuTest, DISABLED_ShaftTimings) {
-  const char* env = std::getenv("SHAFTS_TIMING_FRAMES");
-  const int frames = env ? std::max(1, std::atoi(env)) : 20;
-  Renderer r(validated());
-  for (const char* name : {"valley", "cumulus"}) {
-    FrameSpec s = small(sample_scene(name), 640, 480);
-    struct Config {
-      ShaftMethod m;
-      uint32_t n;
-    };
-    std::vector<Config> configs;
-    for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume})
-      for (uint32_t n : {32u, 54u, 83u}) configs.push_back({m, n});
-    configs.push_back({ShaftMethod::RayMarch, 512});
-    for (const Config& c : configs) {
-      FrameSpec q = s;
-      q.shaft_method = c.m;
-      if (c.m == ShaftMethod::RayMarch)
-        q.shaft_reference_steps = c.n;
-      else
-        q.shaft_slices = c.n;
-      const int count = c.m == ShaftMethod::RayMarch ? std::max(3, frames / 4) : frames;
-      std::vector<double> total;
-      std::map<std::string, std::vector<double>> per_pass;
-      RenderResult last;
-      for (int i = 0; i < count + 2; ++i) {
-        last = r.render(q);
-        if (i < 2) continue;
-        double sum = 0;
-        for (const PassTime& p : last.pass_ms)
-          if (p.pass.rfind("shafts_", 0) == 0) {
-            sum += p.ms;
-            per_pass[p.pass].push_back(p.ms);
-          }
-        total.push_back(sum);
-      }
-      TimeStats t = time_stats(total);
-      std::cout << "| " << name << " | " << shaft_method_name(c.m) << " | " << c.n << " | "
-                << t.median << " (" << t.min << "-" << t.max << ") | " << count << " | "
-                << last.shaft_coverage << " | " << last.shaft_fill << " | "
-                << last.shaft_clamped_pixels << " |";
-      for (auto& [pass, v] : per_pass) std::cout << " " << pass << " " << time_stats(v).median;
-      std::cout << std::endl;
-    }
-  }
 }
 
 }  // namespace

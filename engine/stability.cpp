@@ -55,10 +55,6 @@ std::vector<StabilityCase> stability_cases() {
                          if (s.sun_direction.y < 0)
                            s.sun_direction = glm::normalize(s.sun_direction * glm::dvec3(1, -1, 1));
                        }};
-    k.known_over_bound = {"fullvolume"};
-    k.known_reason =
-        "fullvolume: measured 0.54 relative RMSE with the sun exactly behind the camera (subtract: "
-        "0.002)";
     c.push_back(k);
   }
   c.push_back({"sun exactly in front of the camera", "valley.gltf",
@@ -72,20 +68,11 @@ std::vector<StabilityCase> stability_cases() {
   {
     StabilityCase k = {"camera at 8 km", "valley.gltf",
                        [](FrameSpec& s) { s.camera.position.y = 8000; }};
-    k.known_over_bound = {"fullvolume"};
-    k.known_reason =
-        "fullvolume: its slices span the whole view volume, hundreds of km deep from up there; "
-        "measured 1.17 relative RMSE at n = 83 (a defect of the baseline here, not investigated "
-        "further)";
     c.push_back(k);
   }
   {
     StabilityCase k = {"camera at 60 km (top of the atmosphere)", "valley.gltf",
                        [](FrameSpec& s) { s.camera.position.y = 60000; }};
-    k.known_over_bound = {"fullvolume"};
-    k.known_reason =
-        "fullvolume: the view volume is hundreds of km deep; measured 1.03 relative RMSE at n = 83 "
-        "(a defect of the baseline here)";
     c.push_back(k);
   }
   c.push_back(
@@ -156,16 +143,10 @@ std::vector<StabilityCase> stability_cases() {
                          s.atmosphere.rayleigh_scale_height = 1e9;
                          s.atmosphere.mie_scale_height = 1e9;
                        }};
-    k.known_over_bound = {"fullvolume"};
-    k.known_reason =
-        "fullvolume: measured 1.17 relative RMSE in the homogeneous flat-earth atmosphere "
-        "(subtract: 4e-5)";
     c.push_back(k);
   }
   {
     StabilityCase k = {"output 1x1", "valley.gltf", [](FrameSpec& s) { s.width = s.height = 1; }};
-    k.known_over_bound = {"fullvolume"};
-    k.known_reason = "fullvolume: measured 0.91 relative RMSE for a single pixel (subtract: 0.36)";
     c.push_back(k);
   }
   StabilityCase big{"output 4096x4096", "valley.gltf",

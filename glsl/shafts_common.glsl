@@ -9,12 +9,9 @@
 #include "gsun_table.glsl"
 #include "view.glsl"
 
-// A distance that stands for "the ray never ends" (sky pixels).
-const float kShaftInfinity = 1e30;
-
-// The distance along the pixel's view ray to the surface the terrain pass
-// drew there: the shafts_ray_end image's texel (-1: nothing drawn, the sky).
-float shaft_ray_end(float stored) { return stored >= 0.0 ? stored : kShaftInfinity; }
+// The distance along a pixel's view ray to where it ends (the terrain, the
+// ground sphere or the top of the atmosphere) is the r of its texel in the
+// shafts_ray_end image (shafts_ray_end.comp); g is 1 on terrain.
 
 // Normalised device coordinates of a pixel centre (y down, as Vulkan's).
 vec2 shaft_ndc(vec2 frag_coord, FrameUniforms f) { return frag_coord / f.output_.xy * 2.0 - 1.0; }
@@ -22,11 +19,18 @@ vec2 shaft_ndc(vec2 frag_coord, FrameUniforms f) { return frag_coord / f.output_
 // V of eq. 7 at a camera-relative point: the shadow map compared once with
 // the sampler's 2x2 filter (Device::shadow_compare; outside the map the white
 // border reads lit). Without terrain there is no shadow map to read: 1.
+// The reference depth is clamped to the map's far plane, 1: a point of the
+// medium may lie farther from the sun than every caster (the sky beyond the
+// terrain, with the sun behind the camera), and there a texel no caster
+// covers (cleared to 1) must read lit, while one a caster covers (< 1) still
+// reads shadowed. D32_SFLOAT references are not clamped by the sampler; left
+// unclamped, that air was taken for shadow (measured: the full-volume sky 40%
+// too dark with the sun behind the camera).
 float shaft_visibility(sampler2DShadow shadow_map, FrameUniforms f, vec3 rel) {
   if (f.shaft_occluder_min.w < 0.5) return 1.0;
   vec4 c = f.light_view_proj * vec4(rel, 1.0);
   vec3 p = c.xyz / c.w;
-  return texture(shadow_map, vec3(p.xy * 0.5 + 0.5, p.z));
+  return texture(shadow_map, vec3(p.xy * 0.5 + 0.5, min(p.z, 1.0)));
 }
 
 // Altitude and sun zenith cosine at distance t along the view ray `dir`.

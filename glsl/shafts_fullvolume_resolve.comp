@@ -33,11 +33,12 @@ const int kTerrainSteps = 48;  // terrain.frag's kSteps
 
 vec3 unshadowed_inscatter(ivec2 p) {
   vec2 ndc = (vec2(p) + 0.5) / frame.output_.xy * 2.0 - 1.0;
-  float dist = texelFetch(ray_end, p, 0).r;
+  vec2 end = texelFetch(ray_end, p, 0).rg;
+  float dist = end.r;
   Atmosphere a = frame.atmo;
   vec3 sun = frame.sun_dir.xyz, up = frame.up.xyz;
   vec3 inscatter;
-  if (dist >= 0.0) {
+  if (end.g > 0.5) {  // terrain
     vec3 dir;
     view_direction(frame, ndc, dir);
     float mu = dot(dir, up), mu_sun = dot(sun, up), nu = dot(dir, sun);

@@ -184,12 +184,7 @@ void main() {
     vec2 ndc = shaft_ndc(vec2(p) + 0.5, frame);
     vec3 dir;
     view_direction(frame, ndc, dir);
-    float t_end = shaft_ray_end(texelFetch(ray_end, p, 0).r);
-    if (t_end >= kShaftInfinity) {
-      float R = frame.atmo.radii.x, h0 = max(frame.camera.w, 0.0), mu = dot(dir, frame.up.xyz);
-      float tg = distance_to_ground(R, h0, mu);
-      t_end = tg >= 0.0 ? tg : distance_to_top_sphere(R, frame.atmo.radii.y, h0, mu);
-    }
+    float t_end = texelFetch(ray_end, p, 0).r;
     vec3 missing = missing_inscatter(dir, t_end, p);
     vec4 c = imageLoad(hdr, p);
     imageStore(hdr, p, vec4(shaft_clamp(c.rgb - missing * frame.params.x), c.a));

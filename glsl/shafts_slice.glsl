@@ -8,7 +8,8 @@
 
 layout(push_constant) uniform SlicePush {
   vec4 polygon[6];  // vertex 2i in .xy, 2i + 1 in .zw
-  vec4 slice;       // x: D_k = dot(rel, n) of the plane (m), y: vertex count
+  vec4 slice;       // x: D_k = dot(rel, n) of the plane (m), y: vertex count,
+                    // z: its slab's thickness dD_k along n (m)
 }
 pc;
 

@@ -4,12 +4,12 @@
 // SHAFTS_FULLVOLUME and SHAFTS_CLOUDS and include this file.
 //
 // The pixel's view ray meets slice k at t_k = D_k / dot(n, dir), and the
-// slab of slice k (thickness dD along n, the midpoint rule) covers
-//   [t_k - dt/2, t_k + dt/2] with dt = dD / dot(n, dir)
+// slab of slice k (thickness dD_k along n, the midpoint rule) covers
+//   [t_k - dt/2, t_k + dt/2] with dt = dD_k / dot(n, dir)
 // of the ray: Delta t_k of eq. 7 "follows from the slice spacing and the
 // ray's angle to the slice normal". The slab is cut where the ray ends (the
-// terrain pass's depth as a distance, shafts_ray_end.comp; sky pixels never
-// end) and sampled at the middle of what is left, so the last slab in front of a surface counts only
+// terrain, or for the sky the ground sphere or the top of the atmosphere:
+// shafts_ray_end.comp) and sampled at the middle of what is left, so the last slab in front of a surface counts only
 // the part in front of it and takes V there, not behind the surface.
 //
 // Subtract (eq. 7): out = (1 - G_p V) I_v(t) Delta t, removed from the
@@ -42,9 +42,9 @@ void main() {
   view_direction(frame, ndc, dir);
   float c = dot(frame.shaft_plane.xyz, dir);
   if (!(c > 1e-4)) discard;  // a ray (nearly) parallel to the slices never meets them
-  float dt = frame.shaft_plane.w / c;
+  float dt = pc.slice.z / c;
   float tk = pc.slice.x / c;
-  float t_end = shaft_ray_end(texelFetch(ray_end, ivec2(gl_FragCoord.xy), 0).r);
+  float t_end = texelFetch(ray_end, ivec2(gl_FragCoord.xy), 0).r;
   float t0 = max(tk - 0.5 * dt, 0.0);
   float t1 = min(tk + 0.5 * dt, t_end);
   if (!(t1 > t0)) discard;

@@ -58,7 +58,7 @@ struct FrameUniforms {
                            // per slab dd / dot(sun, s) (m), w +1 back-to-front, -1 front-to-back
   // --- Shafts of light (paper §5, eq. 7; passes/shafts.h) ---------------------
   // Set by set_shaft_uniforms (passes/shafts.cpp); all zero without shafts.
-  vec4 shaft_plane;         // xyz unit slice normal n (dot(n, forward) > 0), w spacing dD (m)
+  vec4 shaft_plane;         // xyz unit slice normal n (dot(n, forward) > 0), w mean spacing (m)
   vec4 shaft_medium;        // x, y: the constant densities rho_r, rho_m of I_v; z 1: I_v at
                             // the real (local) density; w 1: I_v includes g_view
   vec4 shaft_occluder_min;  // xyz: the terrain's box, camera-relative (m); w 1 with terrain

@@ -301,6 +301,7 @@ ShaftSlicing shaft_slicing(const FrameSpec& s) {
   r.bound_max = hi;
   r.count = s.shaft_slices;
   r.spacing = (hi - lo) / double(r.count);
+  r.quadratic = s.shaft_method == ShaftMethod::FullVolume;
   r.coverage = (hi - lo) / (r.view_max - r.view_min);
   return r;
 }
@@ -367,10 +368,26 @@ std::vector<SlicePolygon> shaft_slice_polygons(const FrameSpec& spec, const Shaf
   double big = 0;  // a square in the plane that holds the view volume's section
   for (const HalfSpace& h : s.view) big = std::max(big, std::abs(h.w));
   big *= 4.0;
+  // Planes nearer than this cut the near plane: their section of the view
+  // volume (clipped at the near plane for the projection) would miss pixels
+  // whose rays meet the plane before the near plane. Such slices (the first
+  // of the quadratic spacing, or a bound at the camera) are drawn with the
+  // whole screen's polygon, taken at this distance; the fragment shader uses
+  // the true D_k, and a larger polygon only costs fragments that find nothing.
+  double near_limit = 0;
+  for (double sx : {-1.0, 1.0})
+    for (double sy : {-1.0, 1.0}) {
+      const glm::dvec3 c = glm::normalize(vf.corner(sx, sy));
+      if (glm::dot(c, n) > 0)
+        near_limit = std::max(near_limit, vf.znear * glm::dot(c, n) / glm::dot(c, vf.forward));
+    }
+  near_limit = near_limit * 1.01 + 1e-3;
   for (uint32_t k = 0; k < s.count; ++k) {
-    const double d = s.plane(k);
+    const double d_k = s.plane(k);
+    const bool near = d_k < near_limit;
+    const double d = near ? near_limit : d_k;
     Polygon pts;
-    for (const Polytope& vol : volumes) {
+    for (const Polytope& vol : near ? std::vector<Polytope>{s.view} : volumes) {
       Polygon poly = {{-big, -big}, {big, -big}, {big, big}, {-big, big}};
       for (const HalfSpace& h : vol) {
         // a . (d n + x u + y v) <= w
@@ -393,7 +410,7 @@ std::vector<SlicePolygon> shaft_slice_polygons(const FrameSpec& spec, const Shaf
       }
       hull = {lo, {hi.x, lo.y}, hi, {lo.x, hi.y}};
     }
-    out.push_back({d, hull});
+    out.push_back({d_k, s.thickness(k), hull});
   }
   return out;
 }
@@ -495,6 +512,7 @@ void draw_slices(PassContext& ctx, const Pipeline& pipe, const SliceInputs& in,
     }
     push.slice[0] = float(p.d);
     push.slice[1] = float(p.ndc.size());
+    push.slice[2] = float(p.thickness);
     vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
     vkCmdDraw(ctx.cmd, uint32_t(3 * (p.ndc.size() - 2)), 1, 0, 0);
   }
@@ -525,7 +543,7 @@ ImageHandle shafts_clamp_pass(Graph& g, ImageHandle hdr, ImageHandle& stats) {
 }
 
 ImageDesc shaft_ray_end_desc() {
-  return {"shafts_ray_end", VK_FORMAT_R32_SFLOAT, ImageExtent::relative()};
+  return {"shafts_ray_end", VK_FORMAT_R32G32_SFLOAT, ImageExtent::relative()};
 }
 
 ImageHandle shafts_ray_end_pass(Graph& g, ImageHandle depth) {
@@ -566,11 +584,10 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftInputs& in)
     si.ray_end = *in.ray_end;
     si.shadow_map = *in.shadow_map;
   } else {  // clouds without terrain: every ray reaches the sky, nothing is shadowed by terrain
-    uint32_t p = g.add_pass("shafts_no_terrain", PassType::Graphics);
-    ClearValue sky;
-    sky.color[0] = -1.f;
-    si.ray_end =
-        g.write(p, g.create_image(shaft_ray_end_desc()), Access::ColorAttachmentWrite, sky);
+    ImageHandle sky = clear_depth_pass(
+        g, "shafts_no_terrain_depth",
+        g.create_image({"shafts_no_depth", VK_FORMAT_D32_SFLOAT, ImageExtent::relative()}), 0.f);
+    si.ray_end = shafts_ray_end_pass(g, sky);
     si.shadow_map =
         clear_depth_pass(g, "shafts_no_terrain_shadow", g.create_image(shadow_map_desc(1)), 1.f);
   }

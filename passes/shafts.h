@@ -22,10 +22,16 @@
 //   point away from the camera (dot(n, forward) > 0: the same planes), so a
 //   plane is D = dot(rel, n) > 0 and the ray through a pixel meets it at
 //   t = D / dot(n, dir). Sun exactly ahead or behind: n = forward.
-// - Placement: n equal slabs of thickness dD along n over [D_lo, D_hi], the
-//   extent of the shielded volume's bound inside the view volume (coverage =
-//   that extent over the view volume's), each slice at its slab's centre.
-//   Delta t_k = dD / dot(n, dir) per pixel (shafts_slice_body.glsl).
+// - Placement: n slabs along n over [D_lo, D_hi], the extent of the shielded
+//   volume's bound inside the view volume (coverage = that extent over the
+//   view volume's), each slice at its slab's centre; Delta t_k =
+//   dD_k / dot(n, dir) per pixel (shafts_slice_body.glsl). The subtract
+//   methods' slabs are equal (the bound is tens of km deep at most). The
+//   full-volume baseline's span the view volume out to the top of the
+//   atmosphere, hundreds of km: equal slabs would leave the first tens of km,
+//   where nearly all the in-scattering and every shadow is, a handful of
+//   slices, so its slab boundaries are D_lo + (D_hi - D_lo) (k / n)^2, the
+//   quadratic spacing of the sky and terrain integrators (scattering.glsl).
 // - Bound (decision 3 of issue 5), conservative, as convex polytopes:
 //   terrain: the shadow map's own volume (its light-space x/y square, on the
 //     far side of its near plane: outside it the sampler reads lit, so V = 1
@@ -66,13 +72,20 @@ struct ShaftSlicing {
   glm::dvec3 normal{0, 0, -1};          // n, unit, dot(n, forward) > 0
   double view_min = 0, view_max = 0;    // the view volume along n
   double bound_min = 0, bound_max = 0;  // the slices' range along n
-  double spacing = 0;                   // dD
+  double spacing = 0;                   // mean dD
+  bool quadratic = false;               // slab boundaries (k / n)^2 (fullvolume)
   uint32_t count = 0;                   // slices (0: nothing to slice)
   double coverage = 0;                  // (bound range) / (view range)
   double rho_r = 1, rho_m = 1;          // I_v's constant densities (decision 2)
   std::vector<Polytope> bounds;         // the shielded volume's (terrain, clouds)
   Polytope view;                        // the view volume (bounded)
-  double plane(uint32_t k) const { return bound_min + (k + 0.5) * spacing; }
+  // Slab k's boundaries along n; its slice is at their mean.
+  double boundary(uint32_t k) const {
+    const double s = double(k) / double(count);
+    return bound_min + (bound_max - bound_min) * (quadratic ? s * s : s);
+  }
+  double plane(uint32_t k) const { return 0.5 * (boundary(k) + boundary(k + 1)); }
+  double thickness(uint32_t k) const { return boundary(k + 1) - boundary(k); }
 };
 
 // How `spec` slices (for its method: the full view volume for fullvolume).
@@ -88,6 +101,7 @@ std::pair<double, double> shaft_constant_density(const FrameSpec& spec, const Sh
 
 struct SlicePolygon {
   double d = 0;                 // D_k
+  double thickness = 0;         // dD_k
   std::vector<glm::dvec2> ndc;  // convex, 3 to kMaxSliceVertices vertices
 };
 constexpr size_t kMaxSliceVertices = 12;  // what the push constants hold
@@ -118,8 +132,9 @@ struct ShaftOutputs {
   uint32_t slices = 0;
 };
 
-// The distance along each pixel's view ray to the terrain (R32F, -1 on the
-// sky) from the terrain pass's reverse-Z depth (glsl/shafts_ray_end.comp).
+// Where each pixel's view ray ends (RG32F: r the distance to the terrain, or
+// on the sky to the ground sphere or the top of the atmosphere; g 1 on
+// terrain) from the terrain pass's reverse-Z depth (glsl/shafts_ray_end.comp).
 // Declared right after the terrain pass: the shafts read it instead of the
 // depth image, which the sky and cloud passes then use as a read-only depth
 // attachment. (Sampling the depth after those passes is a read-after-write

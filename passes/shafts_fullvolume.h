@@ -11,9 +11,9 @@
 // replaces the buffer's unshadowed in-scattering in one fp32 step
 // (shafts_fullvolume_resolve.comp), then clamped and counted. Not in the
 // RGBA16F buffer: this device's fp16 blending rounds toward zero, and summed
-// there the baseline's error against the wall's closed form grows with n
-// (+8% at 16 slices, +26% at 64, +95% at 256), which would measure rounding,
-// not where the slices are.
+// there the baseline's error against the wall's closed form grew with n
+// (+8% at 16 slices, +26% at 64, +95% at 256, equal slabs), which would
+// measure rounding, not where the slices are.
 #pragma once
 #include <memory>
 #include <vector>

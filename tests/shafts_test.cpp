@@ -7,7 +7,10 @@
 #include "passes/shafts.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <map>
 #include <numbers>
 #include <random>
 #include <tuple>
@@ -156,6 +159,50 @@ TEST(ShaftSlicing, BoundHoldsEveryShadowedPointInView) {
               << " outside the shadow map; coverage " << sl.coverage << "\n";
     EXPECT_GT(shadowed, az_offset == 0.0 ? 1000 : 100);
     EXPECT_LT(outside_map, shadowed / 50 + 1);
+  }
+}
+
+// Decision 3 (how tight the bound is), measured: the slices' depth range as a
+// fraction of the view volume's, with the bound as built and with its height
+// range left out (the shadow map's volume alone), which must span at least as
+// much (the bound is a subset of it).
+TEST(ShaftSlicing, CoverageOfTheBoundAndOfALooserOne) {
+  for (const char* name : {"valley", "cumulus"}) {
+    FrameSpec s = small(sample_scene(name), 640, 480);
+    auto t0 = std::chrono::steady_clock::now();
+    ShaftSlicing sl = shaft_slicing(s);
+    double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_GT(sl.count, 0u);
+    const double view = sl.view_max - sl.view_min;
+    auto coverage = [&](const std::vector<Polytope>& bounds) {
+      double lo = 1e300, hi = -1e300;
+      for (const Polytope& b : bounds)
+        if (auto e = polytope_extent(joined_for_test(b, sl.view), sl.normal)) {
+          lo = std::min(lo, e->first);
+          hi = std::max(hi, e->second);
+        }
+      if (lo < 10.0 * s.camera.znear) lo = 0.0;  // as shaft_slicing snaps it
+      return (std::min(hi, sl.view_max) - std::max(lo, 0.0)) / view;
+    };
+    std::vector<Polytope> loose = sl.bounds;
+    loose[0].resize(5);  // light-space x, y in [-1, 1], depth >= 0
+    double tight = coverage(sl.bounds), map_only = coverage(loose);
+    ShaftSlicing looser = sl;
+    looser.bounds = loose;
+    double fill = shaft_fill(shaft_slice_polygons(s, sl), sl.count);
+    double loose_fill = shaft_fill(shaft_slice_polygons(s, looser), sl.count);
+    std::cout << name << ": view volume " << view / 1000 << " km deep along n; the slices span "
+              << sl.coverage * 100 << "% of it (" << (sl.bound_max - sl.bound_min) / 1000
+              << " km) and cover " << fill * 100
+              << "% of the screen each on average; the shadow map's volume alone would span "
+              << map_only * 100 << "% and cover " << loose_fill * 100 << "%; slicing planned in "
+              << ms << " ms\n";
+    EXPECT_NEAR(tight, sl.coverage, 1e-9);
+    EXPECT_LE(tight, map_only + 1e-9);
+    EXPECT_LE(fill, loose_fill + 1e-9);
+    EXPECT_GT(sl.coverage, 0.0);
+    EXPECT_LT(sl.coverage, 0.5);
   }
 }
 
@@ -617,6 +664,109 @@ TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
   }
   valley.shaft_method = ShaftMethod::None;
   EXPECT_EQ(r.graph_text(valley).find("shafts"), std::string::npos);
+}
+
+// The baseline where its view volume is deep: the sun behind the camera (the
+// sky beyond the terrain lies past the shadow map's far plane and must read
+// lit), the camera at 8 km (sky rays that meet the ground sphere must end
+// there), a flat homogeneous atmosphere (view rays 10000 km long).
+TEST_F(GpuTest, ShaftFullVolumeInDeepViewVolumes) {
+  Renderer r(validated());
+  for (int k = 0; k < 3; ++k) {
+    FrameSpec s = small(sample_scene("valley"), 64, 36);
+    std::string what;
+    if (k == 0) {
+      what = "sun behind the camera";
+      s.sun_direction = -glm::normalize(s.camera.forward);
+      s.sun_direction.y = std::abs(s.sun_direction.y);
+      s.sun_direction = glm::normalize(s.sun_direction);
+    } else if (k == 1) {
+      what = "camera at 8 km";
+      s.camera.position.y = 8000;
+    } else {
+      what = "flat homogeneous atmosphere";
+      s.atmosphere.ground_radius = 1e9;
+      s.atmosphere.top_radius = 1e9 + 60000;
+      s.atmosphere.rayleigh_scale_height = s.atmosphere.mie_scale_height = 1e9;
+    }
+    FrameSpec ref = s;
+    ref.shaft_method = ShaftMethod::RayMarch;
+    RenderResult rr = r.render(ref);
+    s.shaft_method = ShaftMethod::FullVolume;
+    RenderResult res = r.render(s);
+    double e = relative_rmse(res.hdr.rgba, rr.hdr.rgba);
+    std::cout << "fullvolume n = 83, " << what << ": relative RMSE " << e
+              << " against the reference (view volume " << shaft_slicing(s).view_max / 1000
+              << " km deep along the slice normal)\n";
+    EXPECT_LT(e, 0.03) << what;
+  }
+}
+
+// --- Timing (run by hand: --gtest_also_run_disabled_tests) ----------------------
+
+struct TimeStats {
+  double median = 0, min = 0, max = 0;
+};
+TimeStats time_stats(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  return {n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]), v.front(), v.back()};
+}
+
+// Per-method GPU time of the shafts passes (every pass named shafts_*, from
+// the renderer's timestamps) at 640x480, median (min-max) over
+// SHAFTS_TIMING_FRAMES frames (default 20; the ray march in every fourth
+// round) after two warm-up frames each. The configurations are rendered
+// interleaved, round by round, so that a change of machine load falls on all
+// of them alike.
+TEST_F(GpuTest, DISABLED_ShaftTimings) {
+  const char* env = std::getenv("SHAFTS_TIMING_FRAMES");
+  const int frames = env ? std::max(1, std::atoi(env)) : 20;
+  Renderer r(DeviceOptions{});  // timings without the validation layer
+  for (const char* name : {"valley", "cumulus"}) {
+    FrameSpec s = small(sample_scene(name), 640, 480);
+    struct Config {
+      ShaftMethod m;
+      uint32_t n;
+      FrameSpec spec;
+      std::vector<double> total;
+      std::map<std::string, std::vector<double>> per_pass;
+      RenderResult last;
+    };
+    std::vector<Config> configs;
+    for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume})
+      for (uint32_t n : {32u, 54u, 83u}) configs.push_back({m, n, s, {}, {}, {}});
+    configs.push_back({ShaftMethod::RayMarch, 512, s, {}, {}, {}});
+    for (Config& c : configs) {
+      c.spec.shaft_method = c.m;
+      if (c.m == ShaftMethod::RayMarch)
+        c.spec.shaft_reference_steps = c.n;
+      else
+        c.spec.shaft_slices = c.n;
+    }
+    for (int round = -2; round < frames; ++round)
+      for (Config& c : configs) {
+        if (c.m == ShaftMethod::RayMarch && round >= 0 && round % 4 != 0) continue;
+        c.last = r.render(c.spec);
+        if (round < 0) continue;
+        double sum = 0;
+        for (const PassTime& p : c.last.pass_ms)
+          if (p.pass.rfind("shafts_", 0) == 0) {
+            sum += p.ms;
+            c.per_pass[p.pass].push_back(p.ms);
+          }
+        c.total.push_back(sum);
+      }
+    for (const Config& c : configs) {
+      TimeStats t = time_stats(c.total);
+      std::cout << "| " << name << " | " << shaft_method_name(c.m) << " | " << c.n << " | "
+                << t.median << " (" << t.min << "-" << t.max << ") | " << c.total.size() << " | "
+                << c.last.shaft_coverage << " | " << c.last.shaft_fill << " | "
+                << c.last.shaft_clamped_pixels << " |";
+      for (auto& [pass, v] : c.per_pass) std::cout << " " << pass << " " << time_stats(v).median;
+      std::cout << std::endl;
+    }
+  }
 }
 
 }  // namespace

@@ -17,10 +17,13 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "engine/cli.h"
 #include "engine/renderer.h"
+#include "engine/scene_limits.h"
+#include "engine/volume.h"
 #include "git_commit.h"
 
 namespace shafts {
@@ -62,12 +65,38 @@ std::string device_description(const Device& d) {
 // One configuration of a scene: a method with its slice (or step) count.
 struct Config {
   ShaftMethod method = ShaftMethod::None;
-  uint32_t n = 0;  // slices, or ray-march steps for raymarch
+  uint32_t n = 0;        // slices, or ray-march steps for raymarch
+  uint32_t cloud_n = 0;  // cloud slices; 0 = the scene's own count
   std::string label() const {
     return std::string(shaft_method_name(method)) +
-           (method == ShaftMethod::None ? "" : " n=" + std::to_string(n));
+           (method == ShaftMethod::None ? "" : " n=" + std::to_string(n)) +
+           (cloud_n ? " clouds=" + std::to_string(cloud_n) : "");
   }
 };
+
+// "8,16,32": whole numbers in [min, max], at least one.
+std::vector<uint32_t> parse_counts_any(const std::string& option, const std::string& v, int min,
+                                       int max) {
+  std::vector<uint32_t> out;
+  size_t start = 0;
+  while (start <= v.size()) {
+    size_t end = v.find(',', start);
+    if (end == std::string::npos) end = v.size();
+    out.push_back(uint32_t(cli::parse_int(option, v.substr(start, end - start), min, max)));
+    start = end + 1;
+  }
+  return out;
+}
+
+// The same, none repeated (a repeated count would be measured twice under one name).
+std::vector<uint32_t> parse_counts(const std::string& option, const std::string& v, int min,
+                                   int max) {
+  std::vector<uint32_t> out = parse_counts_any(option, v, min, max);
+  for (size_t i = 0; i < out.size(); ++i)
+    if (std::find(out.begin(), out.begin() + i, out[i]) != out.begin() + i)
+      throw cli::UsageError(option + ": " + std::to_string(out[i]) + " is given twice");
+  return out;
+}
 
 struct Errors {
   double rel_rmse = 0;         // over the image, linear radiance
@@ -122,11 +151,17 @@ struct Measured {
   double coverage = 0, fill = 0;
   int64_t clamped = -1;
   double peak_mib = 0;
+  uint32_t cloud_slices = 0;  // as rendered; 0 without clouds
   Errors err;
 };
 
-FrameSpec scene_spec(const std::string& path, uint32_t w, uint32_t h) {
-  FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(load_scene(path)));
+// The scene's frame at w x h; with volume_dims, its cloud volume resampled to
+// those dims (an experiment on what volume size costs in time and memory).
+FrameSpec scene_spec(const std::string& path, uint32_t w, uint32_t h,
+                     std::optional<glm::uvec3> volume_dims) {
+  Scene scene = load_scene(path);
+  if (volume_dims && scene.clouds) scene.clouds = resample_volume(*scene.clouds, *volume_dims);
+  FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(std::move(scene)));
   spec.width = w;
   spec.height = h;
   return spec;
@@ -165,10 +200,59 @@ int run_bench(const std::vector<std::string>& args) {
                        }});
   c.options.push_back({"--device", "", "N|NAME", "Vulkan device", "a GPU if there is one",
                        [&](const std::string& v) { device = v; }});
-  if (!cli::parse(c, args)) return 0;
-
   std::vector<uint32_t> slices = {8, 16, 32, 54, 83, 128, 256};
   std::vector<uint32_t> march_steps = {16, 32, 64, 128, 256};
+  std::vector<uint32_t> cloud_slices;  // empty: each scene's own
+  std::vector<ShaftMethod> methods = {ShaftMethod::Subtract, ShaftMethod::Subtract32,
+                                      ShaftMethod::FullVolume, ShaftMethod::RayMarch};
+  std::optional<glm::uvec3> volume_dims;
+  bool slices_given = false, steps_given = false;
+  c.options.push_back({"--slices", "", "N,N,...", "shaft slice counts", "8,16,32,54,83,128,256",
+                       [&](const std::string& v) {
+                         slices = parse_counts("--slices", v, 1, int(kMaxSlices));
+                         slices_given = true;
+                       }});
+  c.options.push_back({"--steps", "", "N,N,...", "ray-march step counts (method raymarch)",
+                       "16,32,64,128,256", [&](const std::string& v) {
+                         march_steps = parse_counts("--steps", v, 1, 1 << 16);
+                         steps_given = true;
+                       }});
+  c.options.push_back({"--methods", "", "M,M,...",
+                       "shaft methods: subtract, subtract32, fullvolume, raymarch (the frame "
+                       "without shafts, none, is always measured)",
+                       "all four", [&](const std::string& v) {
+                         methods.clear();
+                         size_t start = 0;
+                         while (start <= v.size()) {
+                           size_t end = v.find(',', start);
+                           if (end == std::string::npos) end = v.size();
+                           std::string name = cli::parse_choice(
+                               "--methods", v.substr(start, end - start),
+                               {"subtract", "subtract32", "fullvolume", "raymarch"});
+                           ShaftMethod m = *parse_shaft_method(name);
+                           if (std::find(methods.begin(), methods.end(), m) == methods.end())
+                             methods.push_back(m);
+                           start = end + 1;
+                         }
+                       }});
+  c.options.push_back(
+      {"--cloud-slices", "", "N,N,...",
+       "cloud slice counts: every configuration of a scene with clouds at each (issue 4's table)",
+       "each scene's own (83 in cumulus)", [&](const std::string& v) {
+         cloud_slices = parse_counts("--cloud-slices", v, 1, int(kMaxSlices));
+       }});
+  c.options.push_back({"--volume-dims", "", "N|X,Y,Z",
+                       "resample each scene's cloud volume to these dims first (cost and "
+                       "memory against volume size; adds no detail)",
+                       "as stored", [&](const std::string& v) {
+                         std::vector<uint32_t> d =
+                             parse_counts_any("--volume-dims", v, 1, int(kMaxVolumeVoxelsPerAxis));
+                         if (d.size() == 1) d = {d[0], d[0], d[0]};
+                         if (d.size() != 3) throw cli::UsageError("--volume-dims: give N or X,Y,Z");
+                         volume_dims = glm::uvec3(d[0], d[1], d[2]);
+                       }});
+  if (!cli::parse(c, args)) return 0;
+
   std::vector<std::string> scenes = c.positional;
   if (scenes.empty()) scenes = {"scenes/valley.gltf", "scenes/cumulus.gltf"};
   if (quick) {
@@ -176,8 +260,8 @@ int run_bench(const std::vector<std::string>& args) {
     warmup = 1;
     width = std::min(width, 160u);
     height = std::min(height, 120u);
-    slices = {16, 54};
-    march_steps = {32};
+    if (!slices_given) slices = {16, 54};
+    if (!steps_given) march_steps = {32};
     reference_steps = std::min(reference_steps, 256u);
     if (c.positional.empty()) scenes = {"scenes/valley.gltf"};
   }
@@ -187,7 +271,7 @@ int run_bench(const std::vector<std::string>& args) {
   Renderer r(dopt);
   std::vector<Measured> results;
   for (const std::string& scene : scenes) {
-    FrameSpec base = scene_spec(scene, width, height);
+    FrameSpec base = scene_spec(scene, width, height, volume_dims);
     std::string name = std::filesystem::path(scene).stem().string();
     // The references, rendered once, untimed.
     FrameSpec ref_spec = base;
@@ -199,19 +283,28 @@ int run_bench(const std::vector<std::string>& args) {
     ImageRGBA32F open = r.render(open_spec).hdr;
 
     std::vector<Config> configs = {{ShaftMethod::None, 0}};
-    for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume})
-      for (uint32_t n : slices) configs.push_back({m, n});
-    for (uint32_t n : march_steps) configs.push_back({ShaftMethod::RayMarch, n});
+    for (ShaftMethod m : methods)
+      for (uint32_t n : m == ShaftMethod::RayMarch ? march_steps : slices)
+        configs.push_back({m, n});
+    if (!cloud_slices.empty() && base.has_clouds()) {
+      std::vector<Config> each;
+      for (const Config& k : configs)
+        for (uint32_t cn : cloud_slices) each.push_back({k.method, k.n, cn});
+      configs = each;
+    }
     std::vector<Measured> m(configs.size());
     std::vector<FrameSpec> specs(configs.size(), base);
     for (size_t k = 0; k < configs.size(); ++k) {
       m[k].scene = name;
       m[k].config = configs[k];
+      m[k].cloud_slices =
+          base.has_clouds() ? (configs[k].cloud_n ? configs[k].cloud_n : base.cloud_slices) : 0;
       specs[k].shaft_method = configs[k].method;
       if (configs[k].method == ShaftMethod::RayMarch)
         specs[k].shaft_reference_steps = configs[k].n;
       else if (configs[k].n)
         specs[k].shaft_slices = configs[k].n;
+      if (configs[k].cloud_n) specs[k].cloud_slices = configs[k].cloud_n;
     }
     // Interleaved: every configuration's frame i before any frame i + 1.
     for (int i = 0; i < warmup + frames; ++i) {
@@ -314,7 +407,8 @@ int run_bench(const std::vector<std::string>& args) {
   js["reference_steps"] = reference_steps;
   js["commit"] = SHAFTS_GIT_COMMIT;
   std::ostringstream csv;
-  csv << "scene,method,n,wall_median_ms,wall_min_ms,wall_max_ms,gpu_median_ms,shafts_pass_median_"
+  csv << "scene,method,n,cloud_slices,wall_median_ms,wall_min_ms,wall_max_ms,gpu_median_ms,shafts_"
+         "pass_median_"
          "ms,rel_rmse,"
          "rel_rmse_shafts,max_abs,psnr_db,coverage,clamped_pixels,peak_device_mib\n";
   for (const Measured& x : results) {
@@ -333,13 +427,15 @@ int run_bench(const std::vector<std::string>& args) {
        << std::setprecision(1) << x.err.psnr << std::defaultfloat << " | " << std::setprecision(3)
        << x.coverage << " | " << x.clamped << " | " << std::setprecision(4) << x.peak_mib << " |\n";
     csv << x.scene << ',' << shaft_method_name(x.config.method) << ',' << x.config.n << ','
-        << w.median << ',' << w.min << ',' << w.max << ',' << g.median << ',' << sp.median << ','
-        << x.err.rel_rmse << ',' << x.err.rel_rmse_shafts << ',' << x.err.max_abs << ','
-        << x.err.psnr << ',' << x.coverage << ',' << x.clamped << ',' << x.peak_mib << "\n";
+        << x.cloud_slices << ',' << w.median << ',' << w.min << ',' << w.max << ',' << g.median
+        << ',' << sp.median << ',' << x.err.rel_rmse << ',' << x.err.rel_rmse_shafts << ','
+        << x.err.max_abs << ',' << x.err.psnr << ',' << x.coverage << ',' << x.clamped << ','
+        << x.peak_mib << "\n";
     nlohmann::json jc;
     jc["scene"] = x.scene;
     jc["method"] = shaft_method_name(x.config.method);
     jc["n"] = x.config.n;
+    jc["cloud_slices"] = x.cloud_slices;
     jc["wall_ms"] = to_json(w);
     jc["gpu_ms"] = to_json(g);
     for (const auto& [pass, v] : x.pass_ms) jc["passes"][pass] = to_json(stats_of(v));
@@ -352,6 +448,30 @@ int run_bench(const std::vector<std::string>& args) {
     jc["clamped_pixels"] = x.clamped;
     jc["peak_device_mib"] = x.peak_mib;
     js["configurations"].push_back(jc);
+  }
+
+  // The cloud passes (issue 4): their GPU time per cloud slice count, from the
+  // configurations without shafts (the shafts do not change the cloud passes).
+  bool any_clouds = false;
+  for (const Measured& x : results) any_clouds |= x.cloud_slices > 0;
+  if (any_clouds) {
+    md << "\n## Cloud passes\n\n"
+       << "GPU ms of the passes whose names start with `cloud` (attenuation, slices, composite), "
+          "summed per frame; frame wall ms beside. The shafts-free frame of each scene.\n\n"
+       << "| scene | cloud slices | cloud passes GPU ms | frame wall ms | peak MiB |\n"
+       << "|---|---|---|---|---|\n";
+    for (const Measured& x : results) {
+      if (!x.cloud_slices || x.config.method != ShaftMethod::None) continue;
+      std::vector<double> cl;
+      for (const auto& [pass, v] : x.pass_ms)
+        if (pass.rfind("cloud", 0) == 0)
+          for (size_t i = 0; i < v.size(); ++i) {
+            if (cl.size() <= i) cl.resize(i + 1, 0);
+            cl[i] += v[i];
+          }
+      md << "| " << x.scene << " | " << x.cloud_slices << " | " << fmt(stats_of(cl)) << " | "
+         << fmt(stats_of(x.wall_ms)) << " | " << std::setprecision(4) << x.peak_mib << " |\n";
+    }
   }
 
   // Goals of issue 6 (targets, not tests): where missed, by how much.

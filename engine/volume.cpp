@@ -131,4 +131,21 @@ CloudVolume read_raw_volume(const std::filesystem::path& file, glm::u64vec3 dims
   return v;
 }
 
+CloudVolume resample_volume(const CloudVolume& v, glm::uvec3 dims) {
+  if (auto problem = volume_dims_problem(glm::u64vec3(dims))) throw std::invalid_argument(*problem);
+  CloudVolume out;
+  out.dims = dims;
+  out.voxel_type = VoxelType::kFloat32;  // resampled densities are floats
+  out.density_scale = v.density_scale;   // for the record only: density is already scaled
+  out.unit_cube_to_world = v.unit_cube_to_world;
+  out.density.resize(out.voxel_count());
+  const glm::dvec3 inv = 1.0 / glm::dvec3(dims);
+  for (uint32_t z = 0; z < dims.z; ++z)
+    for (uint32_t y = 0; y < dims.y; ++y)
+      for (uint32_t x = 0; x < dims.x; ++x)
+        out.density[(size_t(z) * dims.y + y) * dims.x + x] =
+            float(v.density_at_unit((glm::dvec3(x, y, z) + 0.5) * inv));
+  return out;
+}
+
 }  // namespace shafts

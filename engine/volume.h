@@ -58,4 +58,11 @@ std::vector<float> decode_voxels(std::span<const uint8_t> raw, VoxelType type,
 CloudVolume read_raw_volume(const std::filesystem::path& file, glm::u64vec3 dims, VoxelType type,
                             double density_scale);
 
+// The same cloud at another resolution: each new voxel centre samples the old
+// volume trilinearly (density_at_unit), over the same world box. For
+// experiments on how volume size changes cost and memory (`shafts bench
+// --volume-dims`), not for quality: upsampling adds no detail. Refuses dims
+// beyond scene_limits.h with std::invalid_argument.
+CloudVolume resample_volume(const CloudVolume& v, glm::uvec3 dims);
+
 }  // namespace shafts

@@ -29,6 +29,7 @@
 #include <thread>
 
 #include "engine/cli.h"
+#include "engine/frame_settings.h"
 #include "engine/renderer.h"
 #include "engine/scene.h"
 #include "engine/scene_limits.h"
@@ -240,25 +241,18 @@ struct Key {
   KeyType type;
   double min = 0, max = 0;
   std::vector<std::string> choices;
-  const char* token = "";    // prefix in the image name: "alt" -> valley_alt9
-  const char* missing = "";  // non-empty: not supported by this build, and why
+  const char* token = "";  // prefix in the image name: "alt" -> valley_alt9
 };
 
 // In the order the image name lists them and the product varies them (the
 // last fastest). width, height and size make the name's WxH.
 const std::vector<Key>& keys() {
   static const std::vector<Key> k = {
-      {"method", KeyType::Choice, 0, 0, {}, "", "the renderer has no shaft-method setting yet"},
+      {"method", KeyType::Choice, 0, 0, shaft_method_names(), ""},
       {"sun_altitude", KeyType::Number, -90, 90, {}, "alt"},
       {"sun_azimuth", KeyType::Number, -360, 360, {}, "az"},
-      {"slices",
-       KeyType::Int,
-       1,
-       kMaxSlices,
-       {},
-       "s",
-       "the renderer has no shaft-slice setting yet"},
-      {"cloud_slices", KeyType::Int, 1, kMaxSlices, {}, "cs"},
+      {"slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "n"},
+      {"cloud_slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "cs"},
       {"fov", KeyType::Number, 1, 179, {}, "fov"},
       {"camera_altitude", KeyType::Number, 0, 1e7, {}, "cam"},
       {"exposure", KeyType::Number, 0, 1e9, {}, "exp"},
@@ -340,9 +334,6 @@ std::vector<json> expand_variants(const json& variants, const std::string& where
       if (it.key() == k.name) key = &k;
     if (!key)
       throw InputError(where + "." + it.key() + ": unknown key (expected one of " + key_list() +
-                       ")");
-    if (*key->missing)
-      throw InputError(where + "." + it.key() + ": not supported by this build (" + key->missing +
                        ")");
   }
   if (variants.contains("size") && (variants.contains("width") || variants.contains("height")))
@@ -522,6 +513,8 @@ FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
   }
   if (s.contains("exposure")) f.exposure = num("exposure");
   if (s.contains("cloud_slices")) f.cloud_slices = s["cloud_slices"].get<uint32_t>();
+  if (s.contains("method")) f.shaft_method = *parse_shaft_method(s["method"].get<std::string>());
+  if (s.contains("slices")) f.shaft_slices = s["slices"].get<uint32_t>();
   return f;
 }
 
@@ -548,8 +541,11 @@ json frame_json(const FrameSpec& f) {
       {"surface_shadows", f.surface_shadows},
       {"terrain", f.has_terrain()},
       {"clouds", f.has_clouds()},
+      {"shafts", f.has_shafts()},
       {"cloud_slices", f.cloud_slices},
       {"cloud_ambient", f.cloud_ambient},
+      {"shaft_method", shaft_method_name(f.shaft_method)},
+      {"shaft_slices", f.shaft_slices},
       {"atmosphere",
        {{"ground_radius", a.ground_radius},
         {"top_radius", a.top_radius},

@@ -162,14 +162,12 @@ TEST(Batch, ManifestExpandsToTheProductOfItsVariants) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(listed(r.out),
             (std::vector<std::string>{"sky_az0_24x12", "sky_az90_24x12", "sky_fov30_fisheye"}));
-  // Settings the renderer does not have yet are refused by name.
+  // Shaft method and slices name their images by the method and n<slices>.
   write(dir / "m" / "c.json",
-        R"({"scenes": ["scenes/sky.gltf"], "variants": {"slices": [16, 83]}})");
+        R"({"scenes": ["scenes/sky.gltf"], "variants": {"slices": [16, 83], "method": "none"}})");
   r = batch("m/c.json --list", dir);
-  EXPECT_EQ(r.code, 1);
-  EXPECT_EQ(r.err.rfind("shafts batch: m/c.json: variants.slices: not supported by this build", 0),
-            0u)
-      << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(listed(r.out), (std::vector<std::string>{"sky_none_n16", "sky_none_n83"}));
   // --width/--height fill in what the manifest leaves unset.
   r = batch("m/b.json --list --height 7", dir);
   EXPECT_EQ(listed(r.out),
@@ -231,6 +229,17 @@ TEST(Batch, BadManifestsNameTheFileAndKeyAndRenderNothing) {
        "m.json: variants.width: is empty"},
       {R"({"scenes": [3]})", "m.json: scenes[0]: expected a file name, got 3"},
       {"[1, 2", "m.json: json: not valid JSON"},
+      {R"({"scenes": ["sky.gltf"], "variants": {"method": ["subtract", "shielded"]}})",
+       "m.json: variants.method[1]: expected one of subtract|subtract32|fullvolume|raymarch|none, "
+       "got \"shielded\"\n"},
+      {R"({"scenes": ["sky.gltf"], "variants": {"method": 3}})",
+       "m.json: variants.method: expected one of subtract|"},
+      {R"({"scenes": ["sky.gltf"], "variants": {"slices": [8, 0]}})",
+       "m.json: variants.slices[1]: expected an integer in [1, 4096], got 0\n"},
+      {R"({"scenes": ["sky.gltf"], "variants": {"slices": 4097}})",
+       "m.json: variants.slices: expected an integer in [1, 4096], got 4097\n"},
+      {R"({"scenes": ["sky.gltf"], "variants": {"slices": 8.5}})",
+       "m.json: variants.slices: expected an integer in [1, 4096], got 8.5\n"},
   };
   for (const Case& c : cases) {
     write(dir / "m.json", c.manifest);
@@ -252,6 +261,54 @@ TEST(Batch, BadManifestsNameTheFileAndKeyAndRenderNothing) {
   EXPECT_NE(r.err.find("output name 'sky' would be written for both a/sky.gltf and b/sky.gltf"),
             std::string::npos)
       << r.err;
+}
+
+// A sweep over shaft method x slices on the valley (terrain: the shafts pass
+// runs): every image distinct, named by both, with both in the record's
+// settings and frame, and up to date on a second run.
+TEST(Batch, MethodTimesSlicesSweepRendersDistinctNamedImages) {
+  TempDir dir;
+  for (const char* f : {"valley.gltf", "terrain.bin"})
+    fs::copy_file(fs::path(SHAFTS_SOURCE_DIR) / "scenes" / f, dir / f);
+  write(dir / "m.json", R"({"scenes": ["valley.gltf"], "variants": {
+    "method": ["subtract32", "fullvolume"], "slices": [8, 54], "size": "32x18"}})");
+  ProcessResult r = batch("m.json -o out", dir);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_NE(r.out.find("4 rendered, 0 up to date, 0 failed"), std::string::npos) << r.out;
+  struct Image {
+    std::string name, method;
+    int slices;
+  } images[] = {{"valley_subtract32_n8_32x18", "subtract32", 8},
+                {"valley_subtract32_n54_32x18", "subtract32", 54},
+                {"valley_fullvolume_n8_32x18", "fullvolume", 8},
+                {"valley_fullvolume_n54_32x18", "fullvolume", 54}};
+  std::vector<std::vector<float>> pixels;
+  for (const Image& im : images) {
+    nlohmann::json rec = nlohmann::json::parse(slurp(dir / "out" / (im.name + ".json")));
+    EXPECT_EQ(rec["settings"],
+              nlohmann::json(
+                  {{"method", im.method}, {"slices", im.slices}, {"width", 32}, {"height", 18}}))
+        << im.name;
+    EXPECT_EQ(rec["frame"]["shaft_method"], im.method) << im.name;
+    EXPECT_EQ(rec["frame"]["shaft_slices"], im.slices) << im.name;
+    EXPECT_EQ(rec["frame"]["shafts"], true) << im.name;
+    pixels.push_back(read_exr(dir / "out" / (im.name + ".exr")).rgba);
+    ASSERT_EQ(pixels.back().size(), 32u * 18u * 4u) << im.name;
+  }
+  for (size_t i = 0; i < pixels.size(); ++i)
+    for (size_t j = i + 1; j < pixels.size(); ++j)
+      EXPECT_NE(pixels[i], pixels[j]) << images[i].name << " and " << images[j].name;
+
+  // The same manifest again: all up to date; another slice count renders only its own.
+  r = batch("m.json -o out", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("0 rendered, 4 up to date, 0 failed"), std::string::npos) << r.out;
+  write(dir / "m.json", R"({"scenes": ["valley.gltf"], "variants": {
+    "method": ["subtract32", "fullvolume"], "slices": [8, 54, 16], "size": "32x18"}})");
+  r = batch("m.json -o out --list", dir);
+  EXPECT_NE(r.out.find("valley_fullvolume_n16_32x18\tto render"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("valley_fullvolume_n54_32x18\tup to date"), std::string::npos) << r.out;
 }
 
 TEST(Batch, BadCommandLinesAreUsageErrors) {

@@ -17,6 +17,7 @@
 #include <system_error>
 #include <vector>
 
+#include "engine/cli.h"
 #include "engine/scene_limits.h"
 
 namespace shafts {
@@ -43,6 +44,21 @@ std::string one_line(std::string s) {
   }
   while (!out.empty() && out.back() == ' ') out.pop_back();
   return out;
+}
+
+// Why a uri's file (as the loader opens it: `dir / name`) is not one the
+// scene may name, or nothing. Uris name files in the scene's directory or
+// below it: an absolute path, or one whose lexically normalised form starts
+// with "..", is refused; a ".." that stays inside ("a/../b.bin") is fine.
+// Symbolic links are followed: the scene's directory is trusted, its JSON is
+// not.
+std::optional<std::string> uri_path_problem(const std::string& name) {
+  const fs::path p(name);
+  if (p.has_root_directory() || p.has_root_name() || p.is_absolute())
+    return "path is absolute (uris name files in the scene's directory)";
+  const fs::path normal = p.lexically_normal();
+  if (!normal.empty() && *normal.begin() == "..") return "path leaves the scene's directory";
+  return std::nullopt;
 }
 
 // Uris decoded exactly as tinygltf decodes them (its dlib::urldecode), so
@@ -689,6 +705,7 @@ struct Loader {
     const std::string uri = spec["uri"].get<std::string>();
     // The system would read the name only up to the NUL: another file.
     if (uri.find('\0') != std::string::npos) fail(field + ".uri", "holds a NUL byte");
+    if (auto problem = uri_path_problem(uri)) fail(field + ".uri", *problem);
     if (!spec.contains("dims")) fail(field + ".dims", "is missing");
     const json& dj = spec["dims"];
     if (!dj.is_array() || dj.size() != 3)
@@ -798,9 +815,28 @@ struct Loader {
     return s;
   }
 
+  // The uris of buffers and images (of a .gltf or a .glb's JSON chunk), as
+  // tinygltf will decode and open them, checked before it opens any: each
+  // must name a file in the scene's directory (uri_path_problem).
+  void check_uri_paths(const json& doc) const {
+    for (const char* array : {"buffers", "images"}) {
+      if (!doc.contains(array) || !doc[array].is_array()) continue;
+      const json& items = doc[array];
+      for (size_t i = 0; i < items.size(); ++i) {
+        const json& b = items[i];
+        if (!b.is_object() || !b.contains("uri") || !b["uri"].is_string()) continue;
+        const std::string uri = b["uri"].get<std::string>();
+        if (uri.rfind("data:", 0) == 0) continue;
+        if (auto problem = uri_path_problem(url_decode(uri)))
+          fail(index_field(array, i) + ".uri", *problem);
+      }
+    }
+  }
+
   // Buffers of a .gltf, checked before tinygltf reads them so that a missing
   // or mis-sized file is named with its buffer.
   void check_external_buffers(const json& doc) const {
+    check_uri_paths(doc);
     if (!doc.contains("buffers") || !doc["buffers"].is_array()) return;
     const json& buffers = doc["buffers"];
     for (size_t i = 0; i < buffers.size(); ++i) {
@@ -813,16 +849,19 @@ struct Loader {
       const std::string name = url_decode(uri);
       // The system would read the name only up to the NUL: another file.
       if (name.find('\0') != std::string::npos)
-        fail(field + ".uri", uri + " holds a NUL byte once decoded");
+        fail(field + ".uri", cli::escape_controls(uri) + " holds a NUL byte once decoded");
       const fs::path p = dir / name;
       if (!fs::is_regular_file(p, ec))
-        fail(field + ".uri", uri + " does not exist or is not a file");
+        fail(field + ".uri", cli::escape_controls(uri) + " does not exist or is not a file");
       const uint64_t have = fs::file_size(p, ec);
-      if (ec) fail(field + ".uri", uri + ": cannot read its size (" + ec.message() + ")");
+      if (ec)
+        fail(field + ".uri",
+             cli::escape_controls(uri) + ": cannot read its size (" + ec.message() + ")");
       if (b.contains("byteLength") && b["byteLength"].is_number_unsigned() &&
           b["byteLength"].get<uint64_t>() != have)
         fail(field + ".byteLength", std::to_string(b["byteLength"].get<uint64_t>()) + " but " +
-                                        uri + " holds " + std::to_string(have) + " bytes");
+                                        cli::escape_controls(uri) + " holds " +
+                                        std::to_string(have) + " bytes");
     }
   }
 };
@@ -846,7 +885,15 @@ bool read_whole_file_limited(std::vector<unsigned char>* out, std::string* err,
 bool file_exists(const std::string& path, void* user) {
   if (path.find('\0') != std::string::npos) return false;  // the system would read less of it
   const std::string base = static_cast<const Loader*>(user)->dir.string();
-  if (!base.empty() && path.rfind(base.back() == '/' ? base : base + "/", 0) != 0) return false;
+  std::string rest = path;
+  if (!base.empty()) {
+    const std::string prefix = base.back() == '/' ? base : base + "/";
+    if (path.rfind(prefix, 0) != 0) return false;
+    rest = path.substr(prefix.size());
+  }
+  // check_uri_paths refused these already; this holds for any uri tinygltf
+  // opens (a .glb whose JSON only tinygltf could parse).
+  if (uri_path_problem(rest)) return false;
   std::error_code ec;
   return fs::is_regular_file(path, ec);
 }
@@ -871,9 +918,13 @@ bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, in
 SceneError::SceneError(std::string file_, std::string field_, std::string problem_)
     // The field may hold the file's own words (an unknown key), so it is made
     // one line as the problem is.
-    : std::runtime_error(file_ + ": " + one_line(field_) + ": " + one_line(problem_)),
+    // The file name and the field are shown byte for byte, control bytes
+    // escaped; the problem may hold a library's message, whose line breaks
+    // become spaces.
+    : std::runtime_error(cli::escape_controls(file_) + ": " + cli::escape_controls(field_) + ": " +
+                         one_line(problem_)),
       file(std::move(file_)),
-      field(one_line(std::move(field_))),
+      field(cli::escape_controls(field_)),
       problem(one_line(std::move(problem_))) {}
 
 Scene load_scene(const fs::path& path) {
@@ -919,6 +970,16 @@ Scene load_scene(const fs::path& path) {
     }
     if (!doc.is_object()) L.fail("json", "the top level is not an object");
     L.check_external_buffers(doc);
+  } else if (bytes.size() >= 20) {
+    // A .glb may name external buffers and images too: its JSON chunk's uris
+    // are checked the same way (a chunk that does not parse is tinygltf's to
+    // refuse).
+    uint32_t chunk0 = 0;
+    std::memcpy(&chunk0, bytes.data() + 12, 4);
+    const size_t length = std::min<size_t>(chunk0, bytes.size() - 20);
+    json doc = json::parse(bytes.begin() + 20, bytes.begin() + 20 + std::ptrdiff_t(length), nullptr,
+                           false);
+    if (doc.is_object()) L.check_uri_paths(doc);
   }
 
   tinygltf::TinyGLTF gltf;

@@ -1480,5 +1480,109 @@ TEST(SceneBadInput, GlbBufferIsNotLookedForInTheWorkingDirectory) {
   EXPECT_EQ(load_scene(p).terrain->mesh.positions.size(), 9u);  // beside it, it is found
 }
 
+// ---- uris name files in the scene's directory ------------------------------------
+// (scenes/README.md, "Bad input"): absolute, or leaving it once normalised, is
+// refused before anything is read; a ".." that stays inside is fine.
+
+// The scene in dir/scene/, its data files (t.bin, cloud.raw) in dir/ as well,
+// so a uri that climbs out would find them.
+fs::path write_in_subdirectory(const SceneFiles& f) {
+  f.write();
+  fs::create_directory(f.dir.path / "scene");
+  for (const char* name : {"t.bin", "cloud.raw"})
+    fs::copy_file(f.dir.path / name, f.dir.path / "scene" / name);
+  write_text(f.dir.path / "scene" / "s.gltf", f.gltf.dump(1));
+  return f.dir.path / "scene" / "s.gltf";
+}
+
+TEST(SceneBadInput, BufferUriThatIsAbsolute) {
+  SceneFiles f;
+  f.gltf["buffers"][0]["uri"] = (f.dir.path / "t.bin").string();  // exists
+  expect_scene_error(f.write(), "buffers[0].uri",
+                     "path is absolute (uris name files in the scene's directory)");
+}
+
+TEST(SceneBadInput, BufferUriThatLeavesTheSceneDirectory) {
+  SceneFiles f;
+  f.gltf["buffers"][0]["uri"] = "../t.bin";  // exists
+  fs::path p = write_in_subdirectory(f);
+  expect_scene_error(p, "buffers[0].uri", "path leaves the scene's directory");
+  try {
+    load_scene(p);
+  } catch (const SceneError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              p.string() + ": buffers[0].uri: path leaves the scene's directory");
+  }
+}
+
+TEST(SceneBadInput, BufferUriThatLeavesTheSceneDirectoryOnceDecoded) {
+  SceneFiles f;
+  f.gltf["buffers"][0]["uri"] = "sub/%2e%2e/%2E%2E/t.bin";  // tinygltf reads sub/../../t.bin
+  expect_scene_error(write_in_subdirectory(f), "buffers[0].uri",
+                     "path leaves the scene's directory");
+}
+
+TEST(SceneFormat, UriWithADotDotThatStaysInsideLoads) {
+  SceneFiles f;
+  f.gltf["buffers"][0]["uri"] = "sub/../t.bin";
+  f.volume()["uri"] = "./sub/../cloud.raw";
+  fs::path p = write_in_subdirectory(f);
+  fs::create_directory(p.parent_path() / "sub");
+  Scene s = load_scene(p);
+  EXPECT_EQ(s.terrain->mesh.positions.size(), 9u);
+  EXPECT_TRUE(s.clouds);
+}
+
+TEST(SceneBadInput, ImageUriThatLeavesTheSceneDirectory) {
+  SceneFiles f;
+  f.gltf["images"] = {{{"uri", "ok.png"}}, {{"uri", "../../etc/passwd"}}};
+  expect_scene_error(f.write(), "images[1].uri", "path leaves the scene's directory");
+}
+
+TEST(SceneBadInput, VolumeUriThatIsAbsolute) {
+  SceneFiles f;
+  f.volume()["uri"] = (f.dir.path / "cloud.raw").string();
+  expect_scene_error(f.write(), "nodes[3].extras.shafts.volume.uri",
+                     "path is absolute (uris name files in the scene's directory)");
+}
+
+TEST(SceneBadInput, VolumeUriThatLeavesTheSceneDirectory) {
+  SceneFiles f;
+  f.volume()["uri"] = "a/../../cloud.raw";
+  expect_scene_error(write_in_subdirectory(f), "nodes[3].extras.shafts.volume.uri",
+                     "path leaves the scene's directory");
+}
+
+TEST(SceneBadInput, GlbBufferUriThatLeavesTheSceneDirectory) {
+  SceneFiles f;
+  json doc = f.gltf;
+  doc["buffers"] = {{{"uri", "../t.bin"}, {"byteLength", f.bin.size()}}};
+  fs::create_directory(f.dir.path / "scene");
+  fs::path p = write_glb_as_is(f.dir.path / "scene" / "s.glb", doc.dump(), f.bin);
+  f.write();
+  expect_scene_error(p, "buffers[0].uri", "path leaves the scene's directory");
+}
+
+// ---- messages stay one line -------------------------------------------------------
+
+TEST(SceneBadInput, ControlBytesInTheFileNameAreEscaped) {
+  TempDir d;
+  const fs::path p = d.path / "a\nb\x1b.gltf";
+  try {
+    load_scene(p);
+    ADD_FAILURE() << "loaded";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              (d.path / "a\\x0ab\\x1b.gltf").string() + ": file: does not exist");
+  }
+}
+
+TEST(SceneBadInput, ControlBytesInAUriAreEscaped) {
+  SceneFiles f;
+  f.gltf["buffers"][0]["uri"] = "t\r\n.bin";
+  expect_scene_error(f.write(), "buffers[0].uri",
+                     "t\\x0d\\x0a.bin does not exist or is not a file");
+}
+
 }  // namespace
 }  // namespace shafts

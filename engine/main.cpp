@@ -12,6 +12,7 @@
 #include "engine/batch.h"
 #include "engine/cli.h"
 #include "engine/device.h"
+#include "engine/frame_settings.h"
 #include "engine/graph.h"
 #include "engine/image_io.h"
 #include "engine/renderer.h"
@@ -39,6 +40,11 @@ struct FrameOptions {
   bool validate = false;
   std::optional<std::string> shaft_method;  // shafts (passes/shafts.h)
   std::optional<uint32_t> shaft_slices;
+  std::optional<uint32_t> cloud_slices;  // clouds (passes/clouds.h)
+  std::optional<double> cloud_ambient;
+  // What the viewer's pass toggles switch off (make_spec applies them, cmd_view
+  // hands them to the viewer as its toggles' starting state).
+  bool terrain = true, clouds = true, surface_shadows = true;
 };
 
 // "X,Y,Z" (what `shafts view` prints as its final view).
@@ -111,23 +117,48 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
                        "any message makes the exit code 3",
                        "off (or env SHAFTS_VALIDATE=1)",
                        [&](const std::string&) { f.validate = true; }});
-  c.options.push_back(
-      {"--method", "", "M", "shafts of light: subtract|subtract32|fullvolume|raymarch|none",
-       "subtract or the scene's", [&](const std::string& v) {
-         f.shaft_method = cli::parse_choice(
-             "--method", v, {"subtract", "subtract32", "fullvolume", "raymarch", "none"});
-       }});
+  std::string methods;
+  for (const std::string& m : shaft_method_names()) methods += (methods.empty() ? "" : "|") + m;
+  c.options.push_back({"--method", "", "M", "shafts of light: " + methods,
+                       "subtract or the scene's", [&](const std::string& v) {
+                         f.shaft_method = cli::parse_choice("--method", v, shaft_method_names());
+                       }});
   c.options.push_back({"--slices", "", "N", "sampling slices of the shafts (paper Fig. 7)",
                        "83 or the scene's", [&](const std::string& v) {
-                         f.shaft_slices = uint32_t(parse_int("--slices", v, 1, 4096));
+                         f.shaft_slices =
+                             uint32_t(parse_int("--slices", v, kMinSlices, kMaxSliceSetting));
                        }});
+  c.options.push_back({"--cloud-slices", "", "N", "sampling slices of the clouds (paper §4.2)",
+                       "83 or the scene's", [&](const std::string& v) {
+                         f.cloud_slices =
+                             uint32_t(parse_int("--cloud-slices", v, kMinSlices, kMaxSliceSetting));
+                       }});
+  c.options.push_back({"--cloud-ambient", "", "A",
+                       "the clouds' ambient term (paper §7), a fraction of the sunlight",
+                       "1 or the scene's", [&](const std::string& v) {
+                         f.cloud_ambient =
+                             parse_double("--cloud-ambient", v, 0.0, kMaxCloudAmbient);
+                       }});
+  c.options.push_back({"--no-terrain", "", "", "leave the scene's terrain (and its shadows) out",
+                       "", [&](const std::string&) { f.terrain = false; }});
+  c.options.push_back({"--no-clouds", "", "", "leave the scene's cloud volume out", "",
+                       [&](const std::string&) { f.clouds = false; }});
+  c.options.push_back({"--no-surface-shadows", "", "",
+                       "light the terrain as if nothing shadowed it (shafts are kept)", "",
+                       [&](const std::string&) { f.surface_shadows = false; }});
 }
 
 // The frame: the scene's (if any) with the command line's overrides on top.
-FrameSpec make_spec(const FrameOptions& f, const std::vector<std::string>& positional) {
+// With toggles false (the viewer), --no-terrain and --no-clouds are left to
+// the caller.
+FrameSpec make_spec(const FrameOptions& f, const std::vector<std::string>& positional,
+                    bool toggles = true) {
   FrameSpec s;
   if (!positional.empty()) {
-    s = spec_from_scene(std::make_shared<const Scene>(load_scene(positional[0])));
+    auto scene = std::make_shared<Scene>(load_scene(positional[0]));
+    if (toggles && !f.terrain) scene->terrain.reset();
+    if (toggles && !f.clouds) scene->clouds.reset();
+    s = spec_from_scene(std::move(scene));
   } else {
     s.camera.position = {0.0, 1.7, 0.0};
     s.camera.yfov = 60.0 * kDeg;
@@ -157,6 +188,9 @@ FrameSpec make_spec(const FrameOptions& f, const std::vector<std::string>& posit
   s.exposure = f.exposure;
   if (f.shaft_method) s.shaft_method = *parse_shaft_method(*f.shaft_method);
   if (f.shaft_slices) s.shaft_slices = *f.shaft_slices;
+  if (f.cloud_slices) s.cloud_slices = *f.cloud_slices;
+  if (f.cloud_ambient) s.cloud_ambient = *f.cloud_ambient;
+  s.surface_shadows = f.surface_shadows;
   return s;
 }
 
@@ -282,7 +316,9 @@ int cmd_view(const std::vector<std::string>& args) {
   } catch (const std::invalid_argument& e) {
     throw cli::UsageError(e.what());
   }
-  FrameSpec spec = make_spec(f, c.positional);
+  v.terrain = f.terrain;
+  v.clouds = f.clouds;
+  FrameSpec spec = make_spec(f, c.positional, false);
   return finish(run_viewer(std::move(spec), device_options(f), v));
 }
 #endif

@@ -355,6 +355,8 @@ Viewer::Viewer(FrameSpec spec, DeviceOptions device, const ViewerOptions& option
   settings_.fov_deg = base_.camera.yfov / kDeg;
   settings_.exposure = base_.exposure;
   settings_.surface_shadows = base_.surface_shadows;
+  settings_.terrain = options_.terrain;
+  settings_.clouds = options_.clouds;
   settings_.cloud_slices = base_.cloud_slices;
   settings_.cloud_ambient = base_.cloud_ambient;
   settings_.speed = options_.speed > 0 ? options_.speed : default_speed(base_);
@@ -863,7 +865,12 @@ void Viewer::print_final_view(const FrameSpec& s) const {
             << " --camera-up " << vec3_text(s.camera.up) << " --fov " << num_text(settings_.fov_deg)
             << " --sun-altitude " << num_text(settings_.sun_altitude_deg) << " --sun-azimuth "
             << num_text(settings_.sun_azimuth_deg) << " --exposure " << num_text(s.exposure)
-            << shaft_args(s) << std::endl;
+            << (s.projection == Projection::Fisheye ? " --projection fisheye" : "") << shaft_args(s)
+            << " --cloud-slices " << s.cloud_slices << " --cloud-ambient "
+            << num_text(s.cloud_ambient)
+            << (!settings_.terrain && base_.has_terrain() ? " --no-terrain" : "")
+            << (!settings_.clouds && base_.scene && base_.scene->clouds ? " --no-clouds" : "")
+            << (s.surface_shadows ? "" : " --no-surface-shadows") << std::endl;
 }
 
 int Viewer::run() {

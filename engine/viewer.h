@@ -30,6 +30,7 @@ struct ViewerOptions {
   std::string glsl_dir;                  // --glsl: hot reload sources; "off"; "": find glsl/
   bool vsync = true;                     // FIFO; off: MAILBOX/IMMEDIATE when offered
   bool show_ui = true;                   // F1 toggles
+  bool terrain = true, clouds = true;    // the pass toggles' start (--no-terrain, --no-clouds)
   double scale = 1.0;                    // render resolution / window resolution
   double speed = 0;                      // fly speed in m/s; 0: from the scene's size
 };

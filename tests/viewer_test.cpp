@@ -62,10 +62,16 @@ TEST(Viewer, ScriptedRunMatchesRenderOfTheFinalView) {
   // Forward, a look to the right and up, a strafe, a new sun, and F1 hides
   // the controls for the last frame so the presented image can be compared.
   const std::string script = "w:3; mouse:40,-15; d:2; sun:25,40; key:F1";
+  // Settings other than the scene's (valley: subtract, 83 slices, no clouds)
+  // for the shafts, the clouds and the pass toggles, which the final view
+  // must carry over to render.
+  const std::string settings =
+      " --method subtract32 --slices 40 --cloud-slices 20 --cloud-ambient 0.5 "
+      "--no-surface-shadows";
   ProcessResult view =
       run("SHAFTS_VALIDATE=1 xvfb-run -a -s '-screen 0 320x240x24' '" + std::string(SHAFTS_BINARY) +
               "' view '" + scene + "' --width 160 --height 90 --frames 8 --script '" + script +
-              "' --screenshot " + quoted(shot) + " --capture-window " + quoted(window),
+              "' --screenshot " + quoted(shot) + " --capture-window " + quoted(window) + settings,
           dir, "view");
   ASSERT_EQ(view.code, 0) << view.out << head(view.err);
   EXPECT_EQ(view.err, "");
@@ -75,6 +81,9 @@ TEST(Viewer, ScriptedRunMatchesRenderOfTheFinalView) {
   // The script moved and turned the camera and set the sun.
   EXPECT_EQ(args.find("--camera-position 0,"), std::string::npos) << args;
   EXPECT_NE(args.find("--sun-altitude 25 --sun-azimuth 40"), std::string::npos) << args;
+  for (const char* want : {"--method subtract32 --slices 40", "--cloud-slices 20",
+                           "--cloud-ambient 0.5", "--no-surface-shadows"})
+    EXPECT_NE(args.find(want), std::string::npos) << want << " in " << args;
   ASSERT_TRUE(fs::exists(fs::path(shot).replace_extension(".exr")));
 
   const fs::path exr = dir / "render.exr", png = dir / "render.png";

@@ -29,6 +29,9 @@ std::string help_text(const Command& cmd) {
 }
 
 bool parse(Command& cmd, const std::vector<std::string>& args) {
+  // --help and --version win wherever they are, even after a bad argument
+  // (`shafts render --widht 3 --help` prints the help); an option's value
+  // that happens to read "--help" is a value.
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "-h" || a == "--help") {
@@ -39,6 +42,12 @@ bool parse(Command& cmd, const std::vector<std::string>& args) {
       std::cout << "shafts " << SHAFTS_VERSION << "\n";
       return false;
     }
+    for (const Option& o : cmd.options)
+      if (!o.value_name.empty() && (o.name == a || (!o.short_name.empty() && o.short_name == a)))
+        ++i;
+  }
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
     if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(a[1]) || a[1] == '.'))) {
       std::string name = a, value;
       bool inline_value = false;

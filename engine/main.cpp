@@ -329,7 +329,9 @@ const char* kUsage =
     "commands:\n"
     "  render [SCENE] -o OUT.exr   render a frame (the embedded default sky without SCENE)\n"
     "  graph [SCENE]               print the frame's compiled render graph\n"
+#ifdef SHAFTS_HAVE_VIEWER  // listed only where it exists
     "  view [SCENE]                interactive viewer (GLFW window, Dear ImGui controls)\n"
+#endif
     "  devices                     list Vulkan devices\n"
     "  bench [SCENE...]            fps against slices, error against run time (issue 6)\n"
     "  stability                   the stiff and extreme cases, every method: the table\n"
@@ -367,15 +369,19 @@ int main(int argc, char** argv) {
     if (command == "bench") return finish(run_bench(args));
     if (command == "stability") return finish(run_stability_command(args));
     if (command == "batch") return finish(run_batch(args));
-    std::cerr << "shafts: unknown command '" << command << "' (see shafts --help)\n";
+    std::cerr << "shafts: unknown command '" << cli::escape_controls(command)
+              << "' (see shafts --help)\n";
     return 2;
   } catch (const cli::UsageError& e) {
-    std::cerr << "shafts " << command << ": " << e.what() << "\n";
+    // One line, whatever bytes the arguments held.
+    std::cerr << "shafts " << cli::escape_controls(command) << ": "
+              << cli::escape_controls(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::string msg = e.what();
     while (!msg.empty() && msg.back() == '\n') msg.pop_back();
-    std::cerr << "shafts " << command << ": " << msg << "\n";
+    std::cerr << "shafts " << cli::escape_controls(command) << ": " << cli::escape_controls(msg)
+              << "\n";
     return finish(1);
   }
 }

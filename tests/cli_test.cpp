@@ -114,6 +114,37 @@ TEST(Cli, HelpListsEveryOptionWithItsDefault) {
   EXPECT_EQ(shafts("--help", dir).code, 0);
 }
 
+// Every subcommand `shafts --help` lists takes --help and --version, wherever
+// they are on the line (even after a bad option), prints them to stdout
+// without colour (only batch's progress bar has any; see
+// Batch.ProgressBarOnATerminalRespectsNoColor), and exits 0.
+TEST(Cli, EverySubcommandTakesHelpAndVersionAnywhere) {
+  TempDir dir;
+  ProcessResult top = shafts("--help", dir);
+  ASSERT_EQ(top.code, 0);
+  std::vector<std::string> commands;
+  std::istringstream lines_of(top.out.substr(top.out.find("commands:\n") + 10));
+  for (std::string line; std::getline(lines_of, line) && !line.empty();)
+    commands.push_back(line.substr(2, line.find_first_of(" ", 2) - 2));
+  EXPECT_GE(commands.size(), 6u) << top.out;
+  for (const std::string& sub : commands) {
+    for (const std::string& args : {sub + " --help", sub + " -h", sub + " --bogus --help"}) {
+      ProcessResult h = shafts(args, dir);
+      EXPECT_EQ(h.code, 0) << args << ": " << h.err;
+      EXPECT_EQ(h.out.rfind("usage: shafts " + sub, 0), 0u) << args << ": " << h.out;
+      EXPECT_NE(h.out.find("--version"), std::string::npos) << args;
+      EXPECT_EQ(h.out.find('\x1b'), std::string::npos) << args;
+      EXPECT_EQ(h.err, "") << args;
+    }
+    for (const std::string& args : {sub + " --version", sub + " --width 3 --version"}) {
+      ProcessResult v = shafts(args, dir);
+      EXPECT_EQ(v.code, 0) << args << ": " << v.err;
+      EXPECT_EQ(v.out, "shafts " + std::string(SHAFTS_VERSION) + "\n") << args;
+      EXPECT_EQ(v.err, "") << args;
+    }
+  }
+}
+
 TEST(Cli, GraphPrintsTheSkyFrameAndItsSteadyState) {
   TempDir dir;
   ProcessResult first = shafts("graph", dir);
@@ -168,6 +199,40 @@ TEST(Cli, BadSceneFilesGiveOneLineNamingFileAndFieldAndNoOutput) {
   }
   ProcessResult r = shafts("render '" + short_volume + "' -o '" + exr.string() + "'", dir);
   EXPECT_NE(r.err.find("volume"), std::string::npos) << "names the field: " << r.err;
+}
+
+// scenes/README.md, "Bad input": a uri naming a file outside the scene's
+// directory is refused by name, with exit code 1 and no output.
+TEST(Cli, SceneUriLeavingTheSceneDirectoryIsOneLineAndExitCode1) {
+  TempDir dir;
+  namespace fs = std::filesystem;
+  auto exr = dir / "out.exr";
+  fs::create_directories(dir / "scenes");
+  std::ofstream(dir / "t.bin", std::ios::binary) << std::string(12, '\0');
+  const fs::path scene = dir / "scenes" / "x.gltf";
+  std::ofstream(scene) << R"({"asset": {"version": "2.0"},
+    "buffers": [{"uri": "../t.bin", "byteLength": 12}]})";
+  ProcessResult r = shafts("render '" + scene.string() + "' -o '" + exr.string() + "'", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "shafts render: " + scene.string() +
+                       ": buffers[0].uri: path leaves the scene's directory\n");
+  EXPECT_FALSE(fs::exists(exr));
+}
+
+// A scene file name (or an argument) with a newline or an escape in it: the
+// message stays one line, the bytes escaped.
+TEST(Cli, ControlBytesInNamesAreEscapedInTheOneLineMessage) {
+  TempDir dir;
+  auto exr = dir / "out.exr";
+  const std::string name = (dir / "a\nb\x1b.gltf").string();
+  ProcessResult r = shafts("render '" + name + "' -o '" + exr.string() + "'", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err,
+            "shafts render: " + (dir / "a\\x0ab\\x1b.gltf").string() + ": file: does not exist\n");
+  EXPECT_FALSE(std::filesystem::exists(exr));
+  r = shafts("render -o '" + exr.string() + "' --width '4\n2'", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "shafts render: --width: expected an integer in [1, 16384], got '4\\x0a2'\n");
 }
 
 TEST(Cli, RendersTheValleySceneWithOverrides) {

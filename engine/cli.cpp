@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <sstream>
 
@@ -28,6 +29,9 @@ std::string help_text(const Command& cmd) {
 }
 
 bool parse(Command& cmd, const std::vector<std::string>& args) {
+  // --help and --version win wherever they are, even after a bad argument
+  // (`shafts render --widht 3 --help` prints the help); an option's value
+  // that happens to read "--help" is a value.
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "-h" || a == "--help") {
@@ -38,6 +42,12 @@ bool parse(Command& cmd, const std::vector<std::string>& args) {
       std::cout << "shafts " << SHAFTS_VERSION << "\n";
       return false;
     }
+    for (const Option& o : cmd.options)
+      if (!o.value_name.empty() && (o.name == a || (!o.short_name.empty() && o.short_name == a)))
+        ++i;
+  }
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
     if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(a[1]) || a[1] == '.'))) {
       std::string name = a, value;
       bool inline_value = false;
@@ -98,6 +108,18 @@ std::string parse_choice(const std::string& option, const std::string& v,
   std::string list;
   for (const auto& c : choices) list += (list.empty() ? "" : "|") + c;
   throw UsageError(option + ": expected one of " + list + ", got '" + v + "'");
+}
+
+std::string escape_controls(const std::string& text) {
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (char c : text) {
+    if (uint8_t(c) < 0x20 || c == 0x7f)
+      out += {'\\', 'x', hex[uint8_t(c) >> 4], hex[uint8_t(c) & 15]};
+    else
+      out += c;
+  }
+  return out;
 }
 
 }  // namespace shafts::cli

@@ -1104,6 +1104,33 @@ TEST(SceneSamples, AnotherSeedGivesAnotherTerrain) {
   EXPECT_TRUE(s.terrain && s.terrain->heightmap);
 }
 
+// `--terrain-grid N`: the same square at N x N vertices (uint32 indices past
+// 65536 vertices), with the shipped scene's camera and sun, so renders of the
+// two compare (the mesh-density measurement in the README).
+TEST(SceneSamples, AnotherTerrainGridKeepsTheViewAndLoads) {
+  fs::path gen = scenegen_binary();
+  ASSERT_TRUE(fs::exists(gen)) << gen;
+  TempDir out;
+  ASSERT_EQ(std::system(
+                (quoted(gen) + " " + quoted(out.path) + " --terrain-grid 300 > /dev/null").c_str()),
+            0);
+  Scene fine = load_scene(out.path / "valley.gltf");
+  Scene shipped = load_scene(kScenesDir / "valley.gltf");
+  ASSERT_TRUE(fine.terrain && fine.terrain->heightmap);
+  EXPECT_EQ(fine.terrain->heightmap->nx, 300u);
+  EXPECT_EQ(fine.terrain->heightmap->nz, 300u);
+  EXPECT_EQ(fine.camera->position, shipped.camera->position);
+  EXPECT_EQ(fine.sun.direction, shipped.sun.direction);
+  // Same square, and the two meshes sample one height function.
+  const Heightmap &f = *fine.terrain->heightmap, &c = *shipped.terrain->heightmap;
+  EXPECT_NEAR(f.origin.x, c.origin.x, 1e-3);
+  EXPECT_NEAR(f.origin.x + f.spacing.x * (f.nx - 1), c.origin.x + c.spacing.x * (c.nx - 1), 1e-2);
+  EXPECT_FLOAT_EQ(*f.height_at(f.origin.x, f.origin.y), *c.height_at(c.origin.x, c.origin.y));
+  EXPECT_NE(std::system(
+                (quoted(gen) + " " + quoted(out.path) + " --terrain-grid 1 2> /dev/null").c_str()),
+            0);
+}
+
 TEST(SceneSamples, TheSamplesTogetherStayUnderThreeMegabytes) {
   uint64_t total = 0;
   for (const std::string& name : kSampleFiles) total += fs::file_size(kScenesDir / name);

@@ -1,4 +1,4 @@
-// shafts_scenegen OUTDIR [--seed N]
+// shafts_scenegen OUTDIR [--seed N] [--terrain-grid N]
 //
 // Writes the sample scenes (scenes/README.md describes them and the format):
 //   terrain.bin    the shared terrain mesh (positions, normals, uint16 indices)
@@ -37,9 +37,13 @@ using Json = nlohmann::ordered_json;
 constexpr uint64_t kDefaultSeed = 2006;  // the paper's year
 
 // The terrain grid: 192 x 192 vertices (73k triangles) stays fast on
-// lavapipe; 160 m spacing gives a 30.56 km square.
+// lavapipe; 160 m spacing gives a 30.56 km square. Chosen from measured error
+// and cost (README "Performance"; `--terrain-grid N` writes the same square at
+// N x N vertices, prints the mesh's height error against the height function,
+// and keeps the camera and sun of the 192 grid so the images compare).
 constexpr uint32_t kTerrainGridVertices = 192;
 constexpr double kTerrainSpacing = 160.0;
+constexpr double kTerrainSize = (kTerrainGridVertices - 1) * kTerrainSpacing;
 
 // The cloud volume: 128 x 64 x 128 uint8 voxels (1 MiB) over a
 // 12.8 x 3.2 x 12.8 km box, so voxels are 100 m across and 50 m tall.
@@ -197,18 +201,44 @@ double terrain_height(double x, double z, uint64_t seed) {
   return 40.0 + hills * (1.0 - 0.6 * mountains) + 1500.0 * mountains * r * r;
 }
 
-Heightmap make_terrain(uint64_t seed) {
+Heightmap make_terrain(uint64_t seed, uint32_t grid = kTerrainGridVertices) {
   Heightmap m;
-  m.nx = m.nz = kTerrainGridVertices;
-  double half = 0.5 * (kTerrainGridVertices - 1) * kTerrainSpacing;
+  m.nx = m.nz = grid;
+  const double spacing = grid == kTerrainGridVertices ? kTerrainSpacing : kTerrainSize / (grid - 1);
+  double half = 0.5 * kTerrainSize;
   m.origin = {-half, -half};
-  m.spacing = {kTerrainSpacing, kTerrainSpacing};
+  m.spacing = {spacing, spacing};
   m.heights.resize(size_t(m.nx) * m.nz);
   for (uint32_t iz = 0; iz < m.nz; ++iz)
     for (uint32_t ix = 0; ix < m.nx; ++ix)
-      m.heights[size_t(iz) * m.nx + ix] = float(terrain_height(
-          m.origin.x + ix * kTerrainSpacing, m.origin.y + iz * kTerrainSpacing, seed));
+      m.heights[size_t(iz) * m.nx + ix] =
+          float(terrain_height(m.origin.x + ix * spacing, m.origin.y + iz * spacing, seed));
   return m;
+}
+
+// How far the mesh (what the GPU draws and the CPU tests intersect) departs
+// from the height function it samples: RMS and max over a 1024 x 1024 grid of
+// points inside the square, at cell-interior positions (offset by a fraction
+// that no grid size shares), in metres.
+struct MeshError {
+  double rms = 0, max = 0;
+};
+MeshError mesh_height_error(const Heightmap& m, uint64_t seed) {
+  const int n = 1024;
+  double se = 0, mx = 0;
+  long count = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      double x = m.origin.x + (i + 0.3183) / n * kTerrainSize;
+      double z = m.origin.y + (j + 0.7071) / n * kTerrainSize;
+      auto h = m.height_at(x, z);
+      if (!h) continue;
+      double d = *h - terrain_height(x, z, seed);
+      se += d * d;
+      mx = std::max(mx, std::abs(d));
+      ++count;
+    }
+  return {count ? std::sqrt(se / double(count)) : 0.0, mx};
 }
 
 // ---- clouds ----------------------------------------------------------------------
@@ -404,15 +434,20 @@ TerrainBuffer pack_terrain(const shafts::TriangleMesh& mesh) {
   const size_t n = mesh.positions.size();
   size_t pos_off = append(mesh.positions.data(), n * 12);
   size_t nrm_off = append(mesh.normals.data(), n * 12);
-  std::vector<uint16_t> idx16(mesh.indices.begin(), mesh.indices.end());
-  size_t idx_off = append(idx16.data(), idx16.size() * 2);
+  // uint16 indices where they fit (the shipped 192 grid), else uint32.
+  const bool wide = n > 65536;
+  std::vector<uint16_t> idx16;
+  if (!wide) idx16.assign(mesh.indices.begin(), mesh.indices.end());
+  const size_t index_bytes = wide ? mesh.indices.size() * 4 : idx16.size() * 2;
+  size_t idx_off =
+      wide ? append(mesh.indices.data(), index_bytes) : append(idx16.data(), index_bytes);
 
   glm::vec3 lo(1e30f), hi(-1e30f);
   for (const glm::vec3& p : mesh.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
   t.buffer_views = Json::array({
       {{"buffer", 0}, {"byteOffset", pos_off}, {"byteLength", n * 12}, {"target", 34962}},
       {{"buffer", 0}, {"byteOffset", nrm_off}, {"byteLength", n * 12}, {"target", 34962}},
-      {{"buffer", 0}, {"byteOffset", idx_off}, {"byteLength", idx16.size() * 2}, {"target", 34963}},
+      {{"buffer", 0}, {"byteOffset", idx_off}, {"byteLength", index_bytes}, {"target", 34963}},
   });
   t.accessors = Json::array({
       {{"bufferView", 0},
@@ -422,7 +457,10 @@ TerrainBuffer pack_terrain(const shafts::TriangleMesh& mesh) {
        {"min", vec(glm::dvec3(lo))},
        {"max", vec(glm::dvec3(hi))}},
       {{"bufferView", 1}, {"componentType", 5126}, {"count", n}, {"type", "VEC3"}},
-      {{"bufferView", 2}, {"componentType", 5123}, {"count", idx16.size()}, {"type", "SCALAR"}},
+      {{"bufferView", 2},
+       {"componentType", wide ? 5125 : 5123},
+       {"count", mesh.indices.size()},
+       {"type", "SCALAR"}},
   });
   return t;
 }
@@ -506,10 +544,12 @@ Camera viewer(glm::dvec3 ground, double heading_deg, double pitch_deg, double yf
   return c;
 }
 
-int run(const std::filesystem::path& out_dir, uint64_t seed) {
+int run(const std::filesystem::path& out_dir, uint64_t seed, uint32_t grid) {
   std::filesystem::create_directories(out_dir);
+  // The camera and sun are placed on the shipped grid whatever `grid` is.
   const Heightmap terrain = make_terrain(seed);
-  const shafts::TriangleMesh mesh = shafts::grid_mesh(terrain);
+  const Heightmap drawn = grid == kTerrainGridVertices ? terrain : make_terrain(seed, grid);
+  const shafts::TriangleMesh mesh = shafts::grid_mesh(drawn);
   const TerrainBuffer packed = pack_terrain(mesh);
   write_file(out_dir / "terrain.bin", packed.bytes.data(), packed.bytes.size());
   const std::vector<uint8_t> cumulus = make_cumulus(seed);
@@ -582,12 +622,15 @@ int run(const std::filesystem::path& out_dir, uint64_t seed) {
   for (const SceneSpec& s : scenes) write_json(out_dir / (s.name + ".gltf"), scene_json(s, seed));
 
   float lo = 1e30f, hi = -1e30f;
-  for (float h : terrain.heights) lo = std::min(lo, h), hi = std::max(hi, h);
+  for (float h : drawn.heights) lo = std::min(lo, h), hi = std::max(hi, h);
   size_t cloudy = 0;
   for (uint8_t v : cumulus) cloudy += v > 0;
-  std::printf("seed %llu: terrain %ux%u vertices, %.0f m square, heights %.0f..%.0f m\n",
-              (unsigned long long)seed, terrain.nx, terrain.nz, (terrain.nx - 1) * kTerrainSpacing,
-              lo, hi);
+  const MeshError err = mesh_height_error(drawn, seed);
+  std::printf(
+      "seed %llu: terrain %ux%u vertices (%zu triangles), %.0f m square, heights %.0f..%.0f m; "
+      "mesh height error against the height function: RMS %.2f m, max %.1f m\n",
+      (unsigned long long)seed, drawn.nx, drawn.nz, mesh.indices.size() / 3, kTerrainSize, lo, hi,
+      err.rms, err.max);
   std::printf(
       "viewer at (%.0f, %.1f, %.0f), ground %.1f m, heading %.1f deg; sun azimuth %.1f deg\n",
       eye.x, eye.y, eye.z, ground, heading, sun_azimuth);
@@ -603,6 +646,7 @@ int run(const std::filesystem::path& out_dir, uint64_t seed) {
 int main(int argc, char** argv) {
   std::filesystem::path out_dir;
   uint64_t seed = kDefaultSeed;
+  uint32_t grid = kTerrainGridVertices;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--seed" && i + 1 < argc) {
@@ -612,19 +656,27 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "shafts_scenegen: --seed needs a whole number, not '%s'\n", argv[i]);
         return 2;
       }
+    } else if (a == "--terrain-grid" && i + 1 < argc) {
+      char* end = nullptr;
+      unsigned long g = std::strtoul(argv[++i], &end, 10);
+      if (!end || *end || g < 2 || g > 2048) {
+        std::fprintf(stderr, "shafts_scenegen: --terrain-grid needs 2..2048, not '%s'\n", argv[i]);
+        return 2;
+      }
+      grid = uint32_t(g);
     } else if (out_dir.empty() && !a.empty() && a[0] != '-') {
       out_dir = a;
     } else {
-      std::fprintf(stderr, "usage: shafts_scenegen OUTDIR [--seed N]\n");
+      std::fprintf(stderr, "usage: shafts_scenegen OUTDIR [--seed N] [--terrain-grid N]\n");
       return 2;
     }
   }
   if (out_dir.empty()) {
-    std::fprintf(stderr, "usage: shafts_scenegen OUTDIR [--seed N]\n");
+    std::fprintf(stderr, "usage: shafts_scenegen OUTDIR [--seed N] [--terrain-grid N]\n");
     return 2;
   }
   try {
-    return run(out_dir, seed);
+    return run(out_dir, seed, grid);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "shafts_scenegen: %s\n", e.what());
     return 1;

@@ -1,9 +1,9 @@
 // resample_volume (engine/volume.h): what it keeps and what it refuses.
+#include "engine/volume.h"
+
 #include <gtest/gtest.h>
 
 #include <stdexcept>
-
-#include "engine/volume.h"
 
 namespace shafts {
 namespace {

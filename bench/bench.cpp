@@ -65,12 +65,14 @@ std::string device_description(const Device& d) {
 // One configuration of a scene: a method with its slice (or step) count.
 struct Config {
   ShaftMethod method = ShaftMethod::None;
-  uint32_t n = 0;        // slices, or ray-march steps for raymarch
-  uint32_t cloud_n = 0;  // cloud slices; 0 = the scene's own count
+  uint32_t n = 0;         // slices, or ray-march steps for raymarch
+  uint32_t cloud_n = 0;   // cloud slices; 0 = the scene's own count
+  uint32_t shadow_n = 0;  // shadow-map size; 0 = the default
   std::string label() const {
     return std::string(shaft_method_name(method)) +
            (method == ShaftMethod::None ? "" : " n=" + std::to_string(n)) +
-           (cloud_n ? " clouds=" + std::to_string(cloud_n) : "");
+           (cloud_n ? " clouds=" + std::to_string(cloud_n) : "") +
+           (shadow_n ? " shadow=" + std::to_string(shadow_n) : "");
   }
 };
 
@@ -202,7 +204,8 @@ int run_bench(const std::vector<std::string>& args) {
                        [&](const std::string& v) { device = v; }});
   std::vector<uint32_t> slices = {8, 16, 32, 54, 83, 128, 256};
   std::vector<uint32_t> march_steps = {16, 32, 64, 128, 256};
-  std::vector<uint32_t> cloud_slices;  // empty: each scene's own
+  std::vector<uint32_t> cloud_slices;      // empty: each scene's own
+  std::vector<uint32_t> shadow_map_sizes;  // empty: the default
   std::vector<ShaftMethod> methods = {ShaftMethod::Subtract, ShaftMethod::Subtract32,
                                       ShaftMethod::FullVolume, ShaftMethod::RayMarch};
   std::optional<glm::uvec3> volume_dims;
@@ -219,9 +222,10 @@ int run_bench(const std::vector<std::string>& args) {
                        }});
   c.options.push_back({"--methods", "", "M,M,...",
                        "shaft methods: subtract, subtract32, fullvolume, raymarch (the frame "
-                       "without shafts, none, is always measured)",
+                       "without shafts, none, is always measured; `none` alone: only it)",
                        "all four", [&](const std::string& v) {
                          methods.clear();
+                         if (v == "none") return;  // the frame without shafts only
                          size_t start = 0;
                          while (start <= v.size()) {
                            size_t end = v.find(',', start);
@@ -241,6 +245,12 @@ int run_bench(const std::vector<std::string>& args) {
        "each scene's own (83 in cumulus)", [&](const std::string& v) {
          cloud_slices = parse_counts("--cloud-slices", v, 1, int(kMaxSlices));
        }});
+  c.options.push_back({"--shadow-map-size", "", "N,N,...",
+                       "shadow-map sizes: every configuration of a scene with terrain at each "
+                       "(issue 3's cost)",
+                       "2048", [&](const std::string& v) {
+                         shadow_map_sizes = parse_counts("--shadow-map-size", v, 16, 16384);
+                       }});
   c.options.push_back({"--volume-dims", "", "N|X,Y,Z",
                        "resample each scene's cloud volume to these dims first (cost and "
                        "memory against volume size; adds no detail)",
@@ -289,7 +299,17 @@ int run_bench(const std::vector<std::string>& args) {
     if (!cloud_slices.empty() && base.has_clouds()) {
       std::vector<Config> each;
       for (const Config& k : configs)
-        for (uint32_t cn : cloud_slices) each.push_back({k.method, k.n, cn});
+        for (uint32_t cn : cloud_slices) each.push_back({k.method, k.n, cn, k.shadow_n});
+      configs = each;
+    }
+    if (!shadow_map_sizes.empty() && base.has_terrain()) {
+      std::vector<Config> each;
+      for (const Config& k : configs)
+        for (uint32_t sn : shadow_map_sizes) {
+          Config e = k;
+          e.shadow_n = sn;
+          each.push_back(e);
+        }
       configs = each;
     }
     std::vector<Measured> m(configs.size());
@@ -305,6 +325,7 @@ int run_bench(const std::vector<std::string>& args) {
       else if (configs[k].n)
         specs[k].shaft_slices = configs[k].n;
       if (configs[k].cloud_n) specs[k].cloud_slices = configs[k].cloud_n;
+      if (configs[k].shadow_n) specs[k].shadow_map_size = configs[k].shadow_n;
     }
     // Interleaved: every configuration's frame i before any frame i + 1.
     for (int i = 0; i < warmup + frames; ++i) {
@@ -436,6 +457,7 @@ int run_bench(const std::vector<std::string>& args) {
     jc["method"] = shaft_method_name(x.config.method);
     jc["n"] = x.config.n;
     jc["cloud_slices"] = x.cloud_slices;
+    jc["shadow_map_size"] = x.config.shadow_n;
     jc["wall_ms"] = to_json(w);
     jc["gpu_ms"] = to_json(g);
     for (const auto& [pass, v] : x.pass_ms) jc["passes"][pass] = to_json(stats_of(v));
@@ -448,6 +470,28 @@ int run_bench(const std::vector<std::string>& args) {
     jc["clamped_pixels"] = x.clamped;
     jc["peak_device_mib"] = x.peak_mib;
     js["configurations"].push_back(jc);
+  }
+
+  // Where the time goes: every pass of every configuration.
+  {
+    std::vector<std::string> passes;
+    for (const Measured& x : results)
+      for (const auto& [pass, v] : x.pass_ms)
+        if (std::find(passes.begin(), passes.end(), pass) == passes.end()) passes.push_back(pass);
+    md << "\n## Per-pass GPU ms\n\nMedian (min–max) of each pass's timestamps; `-` where a "
+          "configuration has no such pass.\n\n| scene | configuration |";
+    for (const std::string& p : passes) md << " " << p << " |";
+    md << "\n|---|---|";
+    for (size_t i = 0; i < passes.size(); ++i) md << "---|";
+    md << "\n";
+    for (const Measured& x : results) {
+      md << "| " << x.scene << " | " << x.config.label() << " |";
+      for (const std::string& p : passes) {
+        auto it = x.pass_ms.find(p);
+        md << " " << (it == x.pass_ms.end() ? "-" : fmt(stats_of(it->second))) << " |";
+      }
+      md << "\n";
+    }
   }
 
   // The cloud passes (issue 4): their GPU time per cloud slice count, from the

@@ -30,24 +30,27 @@ void main() {
   if (texel.x >= size.x || texel.y >= size.y) return;
   vec2 uv = (vec2(texel) + 0.5) / vec2(size.xy);
   // A point of this texel's sun ray (sun-view z = 0), then the ray's point on
-  // each slice plane: p0 - sun (dot(p0, s) - d_k) / dot(sun, s).
+  // slice plane 0, x_0 = p0 - sun (dot(p0, s) - d_0) / dot(sun, s); each next
+  // plane is dl further from the sun, and the unit-cube coordinates are affine
+  // along the ray: unit_k = unit_0 + k du.
   vec3 p0 = (frame.cloud_sun_view_inv * vec4(uv, 0.0, 1.0)).xyz;
   vec3 sun = frame.sun_dir.xyz;
   vec3 s = frame.cloud_slicing.xyz;
-  float inv_ls = 1.0 / dot(sun, s);  // >= 1/sqrt(2): s is within 45 degrees of sun
   float dd = frame.cloud_steps.x;
   float dl = frame.cloud_steps.z;
   int n = int(frame.cloud_steps.y + 0.5);
-  float p0s = dot(p0, s);
+  float d0 = frame.cloud_slicing.w - 0.5 * dd;
+  vec3 x0 = p0 - sun * ((dot(p0, s) - d0) / dot(sun, s));  // dot(sun, s) >= 1/sqrt(2)
+  vec3 unit0 = cloud_unit(frame, x0);
+  vec3 du = mat3(frame.cloud_rel_to_unit) * (-sun * dl);
   float g = 1.0;
   for (int k = 0; k < n; ++k) {
-    float d = frame.cloud_slicing.w - (float(k) + 0.5) * dd;
-    vec3 x = p0 - sun * ((p0s - d) * inv_ls);
-    vec3 unit = cloud_unit(frame, x);
+    vec3 unit = unit0 + float(k) * du;
     // Only inside the box, as the eye-view slices (which are cut to it).
-    float sigma =
-        cloud_inside(unit) ? textureLod(density, cloud_texture_coord(frame, unit), 0.0).r : 0.0;
-    g *= exp(-sigma * dl);
+    if (cloud_inside(unit)) {
+      float sigma = textureLod(density, cloud_texture_coord(frame, unit), 0.0).r;
+      g *= exp(-sigma * dl);
+    }
     imageStore(attenuation, ivec3(texel, k), vec4(g));
   }
 }

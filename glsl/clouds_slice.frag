@@ -32,16 +32,16 @@ layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
 layout(set = 0, binding = 2) uniform sampler3D density;
 layout(set = 0, binding = 3) uniform sampler2DArray attenuation;
 layout(location = 0) in vec3 rel_position;
-layout(location = 1) in vec3 sunlight;
-layout(location = 2) in vec3 air_transmittance;
-layout(location = 3) in vec3 air_rayleigh;
-layout(location = 4) in vec3 air_mie;
-layout(location = 5) flat in int slice;
+layout(location = 1) in vec3 unit_position;
+layout(location = 2) in vec2 sun_uv;
+layout(location = 3) in vec3 sunlight;  // I_s g_sun g_view
+layout(location = 4) in vec3 air_rayleigh;
+layout(location = 5) in vec3 air_mie;
+layout(location = 6) flat in int slice;
 layout(location = 0) out vec4 out_color;
 
 void main() {
-  vec3 unit = cloud_unit(frame, rel_position);
-  float sigma = textureLod(density, cloud_texture_coord(frame, unit), 0.0).r;
+  float sigma = textureLod(density, cloud_texture_coord(frame, unit_position), 0.0).r;
   if (!(sigma > 0.0)) discard;  // nothing here: leave the buffer as it is (exactly)
 
   vec3 dir = normalize(rel_position);
@@ -50,19 +50,18 @@ void main() {
   // 1e-3 bounds it at 1000 dd (the slicing keeps visible rays far from it).
   float dt = frame.cloud_steps.x / max(abs(dot(dir, s)), 1e-3);
   float x = sigma * dt;
-  float alpha = x * one_minus_exp_neg_over_x(x);  // 1 - e^{-x}, exact for small x
+  // 1 - e^{-x}: for tiny x this loses its relative digits but not its
+  // absolute ones (< 1e-7), and such a slab adds nothing visible; the stable
+  // one_minus_exp_neg_over_x costs a fifth of this pass on lavapipe.
+  float alpha = 1.0 - exp(-x);
 
-  float g = 1.0;
-  if (slice > 0) {
-    vec2 uv = cloud_sun_uv(frame, rel_position);
-    g = textureLod(attenuation, vec3(uv, float(slice - 1)), 0.0).r;
-  }
+  float g = slice > 0 ? textureLod(attenuation, vec3(sun_uv, float(slice - 1)), 0.0).r : 1.0;
   g *= exp(-0.5 * sigma * frame.cloud_steps.z);
 
   vec3 sun = frame.sun_dir.xyz;
   float c = dot(dir, sun);
   float mie_phase = cornette_shanks_phase(c, frame.atmo.mie.z);
-  vec3 cloud = sunlight * (mie_phase * g + frame.cloud_volume.w) * air_transmittance;
+  vec3 cloud = sunlight * (mie_phase * g + frame.cloud_volume.w);
   vec3 haze = frame.atmo.sun.rgb * (rayleigh_phase(c) * air_rayleigh + mie_phase * air_mie);
   out_color = vec4(alpha * (cloud + haze) * frame.params.x, alpha);  // pre-exposed
 }

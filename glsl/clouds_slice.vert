@@ -9,11 +9,13 @@
 // fewer points give zero-area triangles, which rasterize nothing.
 //
 // Per vertex (interpolated, perspective-correct, over the slice): the sunlight
-// reaching the point through the air, I_s g_sun (eq. 2, the table), and the
-// air between the camera and the point, eq. 1 without the phase functions
-// (integrate_inscatter): its transmittance g_view (eq. 3) and its Rayleigh and
-// Mie in-scattering. These vary slowly over a cloud; the phase functions,
-// which do not, are applied per fragment.
+// reaching the point through the air, I_s g_sun (eq. 2, the table), times the
+// air's transmittance g_view (eq. 3) from the point to the camera, and the
+// air's own Rayleigh and Mie in-scattering between them (eq. 1 without the
+// phase functions; integrate_inscatter). These vary slowly over a cloud; the
+// phase functions, which do not, are applied per fragment. The unit-cube and
+// attenuation-buffer coordinates, affine in the position, are interpolated
+// exactly and save the fragments two matrix products.
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
 #include "scattering.glsl"
@@ -22,11 +24,12 @@
 layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
 layout(set = 0, binding = 1) uniform sampler2D gsun_table;
 layout(location = 0) out vec3 rel_position;
-layout(location = 1) out vec3 sunlight;           // I_s g_sun at the point
-layout(location = 2) out vec3 air_transmittance;  // g_view, camera to point
-layout(location = 3) out vec3 air_rayleigh;       // eq. 1 Rayleigh integral, camera to point
-layout(location = 4) out vec3 air_mie;            // eq. 1 Mie integral, camera to point
-layout(location = 5) flat out int slice;
+layout(location = 1) out vec3 unit_position;  // in the volume's unit cube
+layout(location = 2) out vec2 sun_uv;         // in the attenuation buffer
+layout(location = 3) out vec3 sunlight;       // I_s g_sun at the point times g_view to the camera
+layout(location = 4) out vec3 air_rayleigh;   // eq. 1 Rayleigh integral, camera to point
+layout(location = 5) out vec3 air_mie;        // eq. 1 Mie integral, camera to point
+layout(location = 6) flat out int slice;
 
 // Steps of the per-vertex air integral (as the terrain's aerial perspective).
 const int kAirSteps = 48;
@@ -59,7 +62,8 @@ void main() {
   }
   if (n < 3) {  // the plane misses the box (cannot happen for d inside its extent)
     gl_Position = vec4(0.0, 0.0, 0.0, 1.0);
-    rel_position = sunlight = air_transmittance = air_rayleigh = air_mie = vec3(0.0);
+    rel_position = unit_position = sunlight = air_rayleigh = air_mie = vec3(0.0);
+    sun_uv = vec2(0.0);
     return;
   }
   // Convex polygon: order by angle around the centroid, in the plane's basis.
@@ -86,6 +90,8 @@ void main() {
   int index = min(v == 0 ? 0 : tri + v, n - 1);
   vec3 rel = pts[index];
   rel_position = rel;
+  unit_position = cloud_unit(frame, rel);
+  sun_uv = cloud_sun_uv(frame, rel);
   gl_Position = frame.view_proj * vec4(rel, 1.0);
 
   // The air: as terrain.frag does for a surface point.
@@ -97,10 +103,9 @@ void main() {
   vec3 dir = rel / max(dist, 1e-6);
   float mu = dot(dir, up), mu_sun = dot(sun, up), nu = dot(dir, sun);
   Inscatter air = integrate_inscatter(atmo, gsun_table, h0, mu, mu_sun, nu, dist, kAirSteps);
-  air_transmittance = air.transmittance;
   air_rayleigh = air.rayleigh;
   air_mie = air.mie;
   float h_p = altitude_along_ray(R, h0, mu, dist);
   float mu_s_p = zenith_cosine_along_ray(R + h0, R + h_p, mu_sun, nu, dist);
-  sunlight = atmo.sun.rgb * gsun_lookup(gsun_table, atmo, h_p, mu_s_p);
+  sunlight = atmo.sun.rgb * gsun_lookup(gsun_table, atmo, h_p, mu_s_p) * air.transmittance;
 }

@@ -58,6 +58,24 @@
 //       slices, 32 MiB at 256.
 //   cloud_accum  R32G32B32A32_SFLOAT, output size (4.7 MiB at 640x480).
 //
+// Cost on lavapipe (2 cores, cumulus at 640x480, 83 slices; the three
+// passes, GPU timer): ~100 ms, about 0.55x of 83 full-screen blended quads
+// with one 3D fetch each, timed interleaved with it in the same process. Each
+// slice covers 14% of the screen (3.7 M fragments a frame, 1.4% of the screen
+// per slice holds cloud). Roughly: rasterising and blending 20%, the density
+// fetch of every fragment 25%, the attenuation fetch of the cloudy ones 30%,
+// the rest of their shading 20%, the attenuation pass 5-10% (lavapipe books
+// it in the next graphics pass's interval). Measured and dropped: an
+// occupancy grid of 8^3-voxel bricks fetched before the density (its
+// texelFetch costs as much as the trilinear fetch it saves); the stable
+// 1 - e^{-x} form (a fifth of the pass). Culling slices to occupied bricks
+// would save at most ~25% here (the cloudy fragments dominate).
+//
+// Not covered: a fisheye view (no single slicing serves a hemisphere of rays;
+// FrameSpec::has_clouds is false there), cloud shadows on the terrain's
+// surface (the terrain pass runs before the attenuation buffer exists), and
+// the clouds' shadows in the air (the shafts, step 5).
+//
 // For the shafts (paper §5, eq. 7): CloudOutputs::attenuation holds G_p for
 // every point inside the sun's view of the box at any depth along the sun;
 // read it with Access::SampledFragment (or Access::SampledCompute) through a

@@ -53,16 +53,8 @@ CloudVolume blob_volume(double scale) {
 }
 
 // These tests are of steps 4a/4b alone, against a reference without the
-// shafts (step 5), so a frame that would also have the shafts pass is made
-// without it. (Written against FrameSpec::shaft_method when it exists, so the
-// tests build with or without the shafts step in the tree.)
-template <class Spec>
-auto without_shafts(Spec& s, int) -> decltype(s.shaft_method, void()) {
-  s.shaft_method = decltype(s.shaft_method)::None;
-}
-template <class Spec>
-void without_shafts(Spec&, long) {}
-void clouds_only(FrameSpec& s) { without_shafts(s, 0); }
+// shafts (step 5): frames are made without the shafts pass.
+void clouds_only(FrameSpec& s) { s.shaft_method = ShaftMethod::None; }
 
 std::shared_ptr<const Scene> scene_with(std::optional<CloudVolume> clouds) {
   auto s = std::make_shared<Scene>();

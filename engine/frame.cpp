@@ -272,11 +272,15 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     ImageHandle density =
         g.import_image(cloud_density_desc(*spec.scene->clouds), {Access::SampledFragment, true});
     f.cloud_density_id = density.id;
-    CloudOutputs clouds = clouds_pass(g, spec, gsun, density, hdr, scene_depth);
+    // The slice-based shafts also need the clouds' view transmittance (the
+    // ray march integrates it itself).
+    const bool view_moments = spec.has_shafts() && spec.shaft_method != ShaftMethod::RayMarch;
+    CloudOutputs clouds = clouds_pass(g, spec, gsun, density, hdr, scene_depth, view_moments);
     hdr = clouds.hdr;
     f.cloud_attenuation = clouds.attenuation;
     shaft_in.cloud_attenuation = clouds.attenuation;
     shaft_in.cloud_density = density;
+    shaft_in.cloud_view_moments = clouds.view_moments;
   }
 
   // Step 5: shafts of light, only with an occluder (terrain or clouds).

@@ -20,6 +20,20 @@
 // in-scattering (shafts_fullvolume_resolve.comp).
 // Pre-exposed like every radiance in the offscreen buffer (params.x); alpha 0
 // leaves the buffer's alpha alone.
+//
+// With clouds, the buffer this step corrects already has the clouds
+// composited over it: the in-scattering at t reached the eye only through the
+// clouds' view transmittance T_c(t) (glsl/cloud_view_moments.glsl, rebuilt
+// from the moments the cloud_slices pass summed), so what it holds of the air
+// is int T_c i dt. Hence, per sample:
+//   subtract:    out = T_c (1 - G_p V) I_v Delta t  (without T_c, the shadow
+//                behind a cloud was subtracted at full strength: cumulus,
+//                320x180, 644 pixels clamped at zero);
+//   full volume: out = (1 - T_c (1 - G_p V)) I_v Delta t. Its resolve takes
+//                out the whole unshadowed int i dt (shafts_fullvolume_resolve),
+//                of which the buffer holds only int T_c i dt; the slices give
+//                back the part the cloud hid, int (1 - T_c) i dt, with the lit
+//                part, int T_c G_p V i dt, in the same sum.
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
 
@@ -29,7 +43,9 @@ layout(set = 0, binding = 2) uniform sampler2DShadow shadow_map;
 layout(set = 0, binding = 3) uniform sampler2D ray_end;  // shafts_ray_end.comp
 #if SHAFTS_CLOUDS
 layout(set = 0, binding = 4) uniform sampler2DArray cloud_attenuation;
+layout(set = 0, binding = 5) uniform sampler2D cloud_view_moments_image;  // cloud_view_moments.glsl
 #include "cloud_attenuation.glsl"
+#include "cloud_view_moments.glsl"
 #endif
 #include "shafts_common.glsl"
 #include "shafts_slice.glsl"
@@ -51,14 +67,22 @@ void main() {
   float t = 0.5 * (t0 + t1);
   vec3 rel = dir * t;
   vec3 lit = vec3(shaft_visibility(shadow_map, frame, rel));  // V
+  float view_t = 1.0;  // T_c(t), the clouds' view transmittance from the camera
 #if SHAFTS_CLOUDS
   lit *= cloud_transmittance_to_sun(cloud_attenuation, frame, rel);  // G_p
+  view_t = cloud_view_transmittance(
+      frame, texelFetch(cloud_view_moments_image, ivec2(gl_FragCoord.xy), 0).rgb, t);
 #endif
 #if SHAFTS_FULLVOLUME
-  if (!any(greaterThan(lit, vec3(0.0)))) discard;
-  vec3 radiance = lit * shaft_inscatter(gsun_table, frame, dir, t, true);
+#if SHAFTS_CLOUDS
+  vec3 weight = 1.0 - view_t * (1.0 - lit);  // T_c G_p V + (1 - T_c)
 #else
-  vec3 shield = 1.0 - lit;
+  vec3 weight = lit;
+#endif
+  if (!any(greaterThan(weight, vec3(0.0)))) discard;
+  vec3 radiance = weight * shaft_inscatter(gsun_table, frame, dir, t, true);
+#else
+  vec3 shield = view_t * (1.0 - lit);
   if (!any(greaterThan(shield, vec3(0.0)))) discard;
   vec3 radiance = shield * shaft_inscatter(gsun_table, frame, dir, t, frame.shaft_medium.z > 0.5);
 #endif

@@ -43,7 +43,9 @@ struct FrameUniforms {
   // x: pre-exposure. Radiance is stored in the RGBA16F images multiplied by it
   // so that it stays inside fp16's normal range (6.1e-5 .. 65504): without it
   // the dim ground-ward sky (~1e-6 for unit irradiance) is subnormal and
-  // loses its digits. Readback divides it out. yzw: free (documented where used).
+  // loses its digits. Readback divides it out. y: with clouds, the reference
+  // distance (m) of the clouds' view moments (glsl/cloud_view_moments.glsl).
+  // zw: free (documented where used).
   vec4 params;
   // --- Clouds (paper §4.2, Fig. 1 steps 4a/4b; passes/clouds.h) -------------
   // Set by set_cloud_uniforms (passes/clouds.cpp); all zero in a frame without

@@ -133,6 +133,12 @@ void set_cloud_uniforms(const FrameSpec& spec, gpu::FrameUniforms& u) {
   u.cloud_slicing = glm::vec4(glm::vec3(sl.normal), float(sl.d_max));
   u.cloud_steps = glm::vec4(float(sl.spacing), float(sl.count), float(sl.light_path),
                             sl.back_to_front ? 1.f : -1.f);
+  // The view moments' reference distance (glsl/cloud_view_moments.glsl): the
+  // camera's distance to the box's centre.
+  const auto corners = box_rel(spec);
+  glm::dvec3 centre(0.0);
+  for (const glm::dvec3& c : corners) centre += c / 8.0;
+  u.params.y = float(glm::length(centre));
 }
 
 ImageDesc cloud_density_desc(const CloudVolume& v) {
@@ -180,6 +186,10 @@ ImageDesc cloud_attenuation_desc(uint32_t slices) {
   return d;
 }
 
+ImageDesc cloud_view_moments_desc() {
+  return {"cloud_view_moments", VK_FORMAT_R32G32B32A32_SFLOAT, ImageExtent::relative()};
+}
+
 ImageHandle cloud_attenuation_pass(Graph& g, ImageHandle density, ImageHandle attenuation) {
   uint32_t p = g.add_pass("cloud_attenuation", PassType::Compute);
   g.read(p, density, Access::SampledCompute);
@@ -207,25 +217,30 @@ ImageHandle cloud_attenuation_pass(Graph& g, ImageHandle density, ImageHandle at
 
 ImageHandle cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandle density,
                               ImageHandle attenuation, ImageHandle accum,
-                              std::optional<ImageHandle> depth, const CloudSlicing& slicing) {
+                              std::optional<ImageHandle> depth, const CloudSlicing& slicing,
+                              std::optional<ImageHandle>* view_moments) {
   uint32_t p = g.add_pass("cloud_slices", PassType::Graphics);
   g.read(p, gsun_table, Access::SampledVertex);
   g.read(p, density, Access::SampledFragment);
   g.read(p, attenuation, Access::SampledFragment);
   if (depth) g.read(p, *depth, Access::DepthAttachmentRead);
   ImageHandle out = g.write(p, accum, Access::ColorAttachmentWrite);  // cleared to 0
+  // Attachment 1: the view moments, cleared to 0 (its alpha must start at 0:
+  // glsl/cloud_view_moments.glsl has why the colour's blend then adds).
+  const bool moments = view_moments && view_moments->has_value();
+  if (moments) **view_moments = g.write(p, **view_moments, Access::ColorAttachmentWrite);
   const bool tested = depth.has_value();
   const VkFormat depth_format = depth ? g.image(*depth).desc.format : VK_FORMAT_UNDEFINED;
   const bool over = slicing.back_to_front;
   const uint32_t count = slicing.count;
   g.set_record(p, [=](PassContext& ctx) {
-    const std::string name =
-        std::string("clouds_slice_") + (over ? "over" : "under") + (tested ? "_depth" : "");
+    const std::string name = std::string("clouds_slice_") + (over ? "over" : "under") +
+                             (tested ? "_depth" : "") + (moments ? "_moments" : "");
     const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
       GraphicsPipelineDesc desc;
       desc.name = name;
       desc.vertex_shader = "clouds_slice.vert";
-      desc.fragment_shader = "clouds_slice.frag";
+      desc.fragment_shader = moments ? "clouds_slice_moments.frag" : "clouds_slice.frag";
       desc.bindings = {
           {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
            VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT},
@@ -233,6 +248,7 @@ ImageHandle cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandle dens
           {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
           {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT}};
       desc.color_formats = {VK_FORMAT_R32G32B32A32_SFLOAT};
+      if (moments) desc.color_formats.push_back(VK_FORMAT_R32G32B32A32_SFLOAT);
       // Back to front: dst = src + (1 - src.a) dst. Front to back: dst = dst +
       // (1 - dst.a) src. Both on premultiplied slices, alpha = opacity.
       desc.blend = over ? Blend::PremultipliedOver : Blend::Under;
@@ -318,7 +334,8 @@ std::array<uint32_t, 4> cloud_screen_rect(const FrameSpec& spec) {
 }
 
 CloudOutputs clouds_pass(Graph& g, const FrameSpec& spec, ImageHandle gsun_table,
-                         ImageHandle density, ImageHandle hdr, std::optional<ImageHandle> depth) {
+                         ImageHandle density, ImageHandle hdr, std::optional<ImageHandle> depth,
+                         bool view_moments) {
   if (!spec.has_clouds()) throw std::logic_error("clouds_pass: the frame has no clouds");
   const CloudSlicing slicing = cloud_slicing(spec);
   CloudOutputs out;
@@ -326,7 +343,9 @@ CloudOutputs clouds_pass(Graph& g, const FrameSpec& spec, ImageHandle gsun_table
   out.attenuation = cloud_attenuation_pass(g, density, attenuation);
   ImageHandle accum =
       g.create_image({"cloud_accum", VK_FORMAT_R32G32B32A32_SFLOAT, ImageExtent::relative()});
-  accum = cloud_slices_pass(g, gsun_table, density, out.attenuation, accum, depth, slicing);
+  if (view_moments) out.view_moments = g.create_image(cloud_view_moments_desc());
+  accum = cloud_slices_pass(g, gsun_table, density, out.attenuation, accum, depth, slicing,
+                            &out.view_moments);
   out.hdr = cloud_composite_pass(g, accum, hdr, cloud_screen_rect(spec));
   return out;
 }

@@ -38,6 +38,10 @@
 //       mantissa drops the small increments of many thin slices), depth-tested
 //       against the terrain (not written). Reads the attenuation layer of each
 //       slice's sun-side boundary (glsl/clouds_slice.{vert,frag}).
+//       With slice-based shafts (subtract, subtract32, fullvolume) it also
+//       sums the clouds' view optical-depth moments into cloud_view_moments
+//       (second attachment, glsl/cloud_view_moments.glsl), from which the
+//       shafts rebuild the clouds' transmittance along each view ray.
 //   cloud_composite (graphics)  hdr = accum.rgb + (1 - accum.a) hdr, scissored
 //       to the box's screen rectangle.
 // Graph barriers: attenuation GENERAL -> SHADER_READ_ONLY (compute write ->
@@ -57,6 +61,11 @@
 //       Memory: A^2 N 8 bytes; A = 128: 128 KiB per slice, 10.4 MiB at 83
 //       slices, 32 MiB at 256.
 //   cloud_accum  R32G32B32A32_SFLOAT, output size (4.7 MiB at 640x480).
+//   cloud_view_moments  R32G32B32A32_SFLOAT, output size (4.7 MiB at 640x480,
+//       0.9 MiB at 320x180), only in a frame with clouds and slice-based
+//       shafts: rgb (sum tau, sum tau x, sum tau x^2), a 0. RGBA32F, not
+//       RGBA16F: x is metres from a reference distance and x^2 reaches 1e7,
+//       past fp16's 65504. (No 3-channel format is a blendable attachment.)
 //
 // Cost on lavapipe (2 cores, cumulus at 640x480, 83 slices; the three
 // passes, GPU timer): ~100 ms, about 0.55x of 83 full-screen blended quads
@@ -73,8 +82,8 @@
 //
 // Not covered: a fisheye view (no single slicing serves a hemisphere of rays;
 // FrameSpec::has_clouds is false there), cloud shadows on the terrain's
-// surface (the terrain pass runs before the attenuation buffer exists), and
-// the clouds' shadows in the air (the shafts, step 5).
+// surface (the terrain pass runs before the attenuation buffer exists).
+// The clouds' shadows in the air are the shafts' (step 5).
 //
 // For the shafts (paper §5, eq. 7): CloudOutputs::attenuation holds G_p for
 // every point inside the sun's view of the box at any depth along the sun;
@@ -97,6 +106,8 @@ namespace shafts {
 struct CloudOutputs {
   ImageHandle hdr;          // the offscreen buffer with the clouds composited
   ImageHandle attenuation;  // G_p: see above and glsl/cloud_attenuation.glsl
+  // The view optical-depth moments (glsl/cloud_view_moments.glsl), when asked for.
+  std::optional<ImageHandle> view_moments;
 };
 
 // The part of the volume's unit cube where the density can be non-zero: the
@@ -142,20 +153,27 @@ std::vector<float> padded_cloud_density(const CloudVolume& volume);
 Image upload_cloud_density(Device& device, const CloudVolume& volume);
 
 ImageDesc cloud_attenuation_desc(uint32_t slices);
+// cloud_view_moments (above).
+ImageDesc cloud_view_moments_desc();
 
 // The three passes (see above); `density` is the imported cloud_density.
 ImageHandle cloud_attenuation_pass(Graph& g, ImageHandle density, ImageHandle attenuation);
+// `view_moments`, when set, is written as the second attachment (cleared to
+// 0) and replaced by its written version.
 ImageHandle cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandle density,
                               ImageHandle attenuation, ImageHandle accum,
-                              std::optional<ImageHandle> depth, const CloudSlicing& slicing);
+                              std::optional<ImageHandle> depth, const CloudSlicing& slicing,
+                              std::optional<ImageHandle>* view_moments = nullptr);
 // `scissor`: x, y, width, height in pixels (the box's screen rectangle).
 ImageHandle cloud_composite_pass(Graph& g, ImageHandle accum, ImageHandle hdr,
                                  std::array<uint32_t, 4> scissor);
 
 // Steps 4a/4b for `spec` (which must have clouds): after the sky (and the
 // terrain, whose depth hides the slices behind it), before the shafts.
+// `view_moments`: also make CloudOutputs::view_moments (for the shafts).
 CloudOutputs clouds_pass(Graph& g, const FrameSpec& spec, ImageHandle gsun_table,
-                         ImageHandle density, ImageHandle hdr, std::optional<ImageHandle> depth);
+                         ImageHandle density, ImageHandle hdr, std::optional<ImageHandle> depth,
+                         bool view_moments = false);
 
 // The box's screen rectangle for `spec` (the whole output when a corner is
 // behind the near plane).

@@ -465,6 +465,7 @@ void read_slice_inputs(Graph& g, uint32_t p, const SliceInputs& in) {
   g.read(p, in.shadow_map, Access::DepthSampledFragment);
   g.read(p, in.ray_end, Access::SampledFragment);
   if (in.cloud_attenuation) g.read(p, *in.cloud_attenuation, Access::SampledFragment);
+  if (in.cloud_view_moments) g.read(p, *in.cloud_view_moments, Access::SampledFragment);
 }
 
 const Pipeline& slice_pipeline(PassContext& ctx, const char* fragment, bool clouds, VkFormat format,
@@ -481,9 +482,10 @@ const Pipeline& slice_pipeline(PassContext& ctx, const char* fragment, bool clou
                      {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
                      {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
                      {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT}};
-    if (clouds)
-      desc.bindings.push_back(
-          {4, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT});
+    if (clouds)  // G_p and the clouds' view moments
+      for (uint32_t b : {4u, 5u})
+        desc.bindings.push_back(
+            {b, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT});
     desc.push_constant_size = sizeof(SlicePush);
     desc.color_formats = {format};
     desc.blend = blend;
@@ -503,6 +505,9 @@ void draw_slices(PassContext& ctx, const Pipeline& pipe, const SliceInputs& in,
   if (in.cloud_attenuation)
     w.sampled(4, ctx.image(*in.cloud_attenuation).view, ctx.layout(*in.cloud_attenuation),
               ctx.device.linear_clamp);
+  if (in.cloud_view_moments)
+    w.sampled(5, ctx.image(*in.cloud_view_moments).view, ctx.layout(*in.cloud_view_moments),
+              ctx.device.nearest_clamp);
   w.push(ctx.device, ctx.cmd, pipe);
   for (const SlicePolygon& p : polygons) {
     SlicePush push{};
@@ -580,6 +585,10 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftInputs& in)
   SliceInputs si;
   si.gsun_table = in.gsun_table;
   si.cloud_attenuation = in.cloud_attenuation;
+  si.cloud_view_moments = in.cloud_view_moments;
+  if (si.cloud_attenuation.has_value() != si.cloud_view_moments.has_value() &&
+      spec.shaft_method != ShaftMethod::RayMarch)
+    throw std::logic_error("shafts_pass: clouds without their view moments");
   if (in.ray_end && in.shadow_map) {
     si.ray_end = *in.ray_end;
     si.shadow_map = *in.shadow_map;

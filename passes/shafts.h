@@ -123,6 +123,9 @@ struct ShaftInputs {
   SkyDome dome;            // fullvolume takes the sky's in-scattering out with it
   std::optional<ImageHandle> ray_end, shadow_map;               // with terrain
   std::optional<ImageHandle> cloud_attenuation, cloud_density;  // with clouds
+  // With clouds, for the slice methods: CloudOutputs::view_moments (the
+  // clouds' view transmittance, glsl/cloud_view_moments.glsl).
+  std::optional<ImageHandle> cloud_view_moments;
 };
 
 struct ShaftOutputs {
@@ -153,7 +156,8 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftInputs& in)
 // without terrain gets ray ends of -1 and a lit 1x1 shadow map).
 struct SliceInputs {
   ImageHandle gsun_table, ray_end, shadow_map;
-  std::optional<ImageHandle> cloud_attenuation;
+  std::optional<ImageHandle> cloud_attenuation;   // with clouds
+  std::optional<ImageHandle> cloud_view_moments;  // with clouds, for the slice methods
 };
 // Declares the slice pass's reads.
 void read_slice_inputs(Graph& g, uint32_t pass, const SliceInputs& in);

@@ -15,6 +15,7 @@
 #include <random>
 #include <tuple>
 
+#include "engine/cloud_reference.h"
 #include "engine/record.h"
 #include "engine/renderer.h"
 #include "engine/scene.h"
@@ -613,6 +614,106 @@ TEST_F(GpuTest, ShaftCloudShadowsMatchTheReference) {
   EXPECT_GT(cloud_missing_ref, 0.0);
   EXPECT_NEAR(cloud_missing, cloud_missing_ref, 0.15 * cloud_missing_ref);
   EXPECT_LT(l1, 0.1);
+}
+
+// --- The clouds' view transmittance (glsl/cloud_view_moments.glsl) -------------
+
+// The cumulus scene with its cloud made `k` times denser.
+std::shared_ptr<const Scene> denser_clouds(const char* name, double k) {
+  auto scene = std::make_shared<Scene>(*sample_scene(name));
+  for (float& d : scene->clouds->density) d = float(d * k);
+  scene->clouds->density_scale *= k;
+  return scene;
+}
+
+// Pixels whose view ray the cloud hides (CPU reference transmittance through
+// the whole box below `below`).
+std::vector<bool> hidden_by_cloud(const FrameSpec& s, double below) {
+  const CloudMedium medium = cloud_medium(*s.scene->clouds);
+  CloudLight light;
+  light.atmosphere = s.atmosphere;
+  light.sun_direction = glm::normalize(s.sun_direction);
+  PixelRays ray(s);
+  std::vector<bool> out(size_t(s.width) * s.height);
+  for (uint32_t y = 0; y < s.height; ++y)
+    for (uint32_t x = 0; x < s.width; ++x)
+      out[size_t(y) * s.width + x] =
+          cloud_reference_ray(medium, light, s.camera.position, ray(x, y)).transmittance < below;
+  return out;
+}
+
+// The shafts run after the clouds are composited: behind a cloud the
+// in-scattering they take out reached the eye only through the cloud's view
+// transmittance. An opaque cloud (cumulus x20) hides the terrain's shadows
+// behind it; the slice methods must not subtract them there (before the view
+// moments they did: the missing in-scattering on the hidden pixels was several
+// times the reference's, and pixels were clamped at zero).
+TEST_F(GpuTest, ShaftOpaqueCloudHidesTheShadowsBehindIt) {
+  Renderer r(validated());
+  FrameSpec s = small(denser_clouds("cumulus", 20.0), 96, 54);
+  s.shaft_slices = 83;
+  // The real density in I_v: with the paper's constant density some sky
+  // pixels away from the cloud are over-subtracted and clamped on their own
+  // (decision 2 of issue 5; measured: 60 here, none hidden by the cloud).
+  s.shaft_density = ShaftDensity::Local;
+  FrameSpec none = s, ref = s;
+  none.shaft_method = ShaftMethod::None;
+  ref.shaft_method = ShaftMethod::RayMarch;
+  RenderResult base = r.render(none), rr = r.render(ref);
+  const std::vector<bool> hidden = hidden_by_cloud(s, 0.01);
+  const size_t n_hidden = size_t(std::count(hidden.begin(), hidden.end(), true));
+  ASSERT_GT(n_hidden, size_t(s.width) * s.height / 50) << "the cloud must cover the view";
+  const std::vector<double> mr = missing(base, rr);
+  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume}) {
+    s.shaft_method = m;
+    RenderResult res = r.render(s);
+    const std::vector<double> mm = missing(base, res);
+    // On the hidden pixels: |missing - reference| summed, against the
+    // reference's missing summed over every pixel (the hidden pixels' own
+    // reference is near zero: the cloud hides what is behind it).
+    double err = 0, total = 0;
+    for (size_t i = 0; i < mr.size(); ++i) {
+      total += std::abs(mr[i]);
+      if (hidden[i / 3]) err += std::abs(mm[i] - mr[i]);
+    }
+    std::cout << "cumulus x20, " << shaft_method_name(m) << " n = 83: " << n_hidden
+              << " hidden pixels, their |missing - reference| " << err / total
+              << " of the reference's total; clamped " << res.shaft_clamped_pixels << "\n";
+    // Measured 0.0096 / 0.0104 / 0.0105 (subtract / subtract32 / fullvolume);
+    // without the clouds' view transmittance fullvolume was 0.020 and the
+    // subtract methods (constant density) 0.14 with 131-132 pixels clamped.
+    EXPECT_LT(err / total, 0.015) << shaft_method_name(m);
+    EXPECT_EQ(res.shaft_clamped_pixels, 0) << shaft_method_name(m);
+  }
+}
+
+// The issue's measurement: cumulus at 320x180, n = 83, against the 512-step
+// ray march (the paper's constant density). Before the clouds' view
+// transmittance (lavapipe): clamped 1009 / 978 / 0, relative RMSE 0.168 /
+// 0.163 / 0.0225 (subtract / subtract32 / fullvolume); after: 451 / 440 / 0,
+// 0.121 / 0.115 / 0.0148. The pixels still clamped are not behind the cloud
+// (ShaftOpaqueCloudHidesTheShadowsBehindIt): the constant density.
+TEST_F(GpuTest, ShaftCloudsCumulus320x180AgainstTheReference) {
+  Renderer r(validated());
+  FrameSpec s = small(sample_scene("cumulus"), 320, 180);
+  s.shaft_slices = 83;
+  FrameSpec none = s, ref = s;
+  none.shaft_method = ShaftMethod::None;
+  ref.shaft_method = ShaftMethod::RayMarch;
+  RenderResult base = r.render(none), rr = r.render(ref);
+  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume}) {
+    s.shaft_method = m;
+    RenderResult res = r.render(s);
+    auto [bias, l1] = against_reference(base, rr, res);
+    std::cout << "cumulus 320x180 " << shaft_method_name(m) << " n = 83: clamped "
+              << res.shaft_clamped_pixels << ", relative RMSE "
+              << relative_rmse(res.hdr.rgba, rr.hdr.rgba) << ", missing in-scattering: relative L1 "
+              << l1 << ", bias " << bias << "\n";
+    const double rmse = relative_rmse(res.hdr.rgba, rr.hdr.rgba);
+    EXPECT_LT(rmse, m == ShaftMethod::FullVolume ? 0.018 : 0.14) << shaft_method_name(m);
+    EXPECT_LT(res.shaft_clamped_pixels, m == ShaftMethod::FullVolume ? 1 : 600)
+        << shaft_method_name(m);
+  }
 }
 
 // --- Degenerate suns, the graph -------------------------------------------------

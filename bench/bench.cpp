@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -176,13 +177,16 @@ int run_bench(const std::vector<std::string>& args) {
       "bench",      "Reproduce the paper's fps-against-slices table and error against run time.",
       "[SCENE...]", 16,
       {},           {}};
-  bool quick = false;
+  bool quick = false, only = false;
   std::string out_dir, device;
   uint32_t width = 640, height = 480;
   int frames = 20, warmup = 2;
   uint32_t reference_steps = 1024;
-  c.options.push_back({"--quick", "", "", "valley only, n = 16 and 54, 160x120, 3 frames (CI)", "",
+  c.options.push_back({"--quick", "", "",
+                       "valley (plus scenes given), n = 16 and 54, 160x120, 3 frames (CI)", "",
                        [&](const std::string&) { quick = true; }});
+  c.options.push_back({"--only", "", "", "only the scenes given, not valley and cumulus too", "",
+                       [&](const std::string&) { only = true; }});
   c.options.push_back({"--out", "", "DIR",
                        "write results.{md,csv,json} (and error_vs_time.png) there",
                        "print the table only", [&](const std::string& v) { out_dir = v; }});
@@ -263,8 +267,32 @@ int run_bench(const std::vector<std::string>& args) {
                        }});
   if (!cli::parse(c, args)) return 0;
 
-  std::vector<std::string> scenes = c.positional;
-  if (scenes.empty()) scenes = {"scenes/valley.gltf", "scenes/cumulus.gltf"};
+  // The scenes, plus any given (--only: just those given). The sample
+  // scenes are looked up like bench/plot.py: from the working directory (the
+  // repository root), else beside the build directory the binary is in.
+  std::vector<std::string> scenes;
+  auto add_scene = [&](const std::string& path) {
+    std::error_code ec;
+    auto canonical = std::filesystem::weakly_canonical(path, ec);
+    for (const std::string& s : scenes)
+      if (!ec && std::filesystem::weakly_canonical(s, ec) == canonical) return;
+    scenes.push_back(path);
+  };
+  auto sample = [](const std::string& name) {
+    std::string p = "scenes/" + name;
+    if (std::filesystem::exists(p)) return p;
+    std::error_code ec;
+    auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec && std::filesystem::exists(exe.parent_path().parent_path() / p))
+      return (exe.parent_path().parent_path() / p).string();
+    return p;  // not found: load_scene says so, naming the file
+  };
+  if (!only)
+    for (const char* name : quick ? std::vector<const char*>{"valley.gltf"}
+                                  : std::vector<const char*>{"valley.gltf", "cumulus.gltf"})
+      add_scene(sample(name));
+  for (const std::string& p : c.positional) add_scene(p);
+  if (scenes.empty()) throw cli::UsageError("--only needs at least one SCENE");
   if (quick) {
     frames = std::min(frames, 3);
     warmup = 1;
@@ -273,9 +301,14 @@ int run_bench(const std::vector<std::string>& args) {
     if (!slices_given) slices = {16, 54};
     if (!steps_given) march_steps = {32};
     reference_steps = std::min(reference_steps, 256u);
-    if (c.positional.empty()) scenes = {"scenes/valley.gltf"};
   }
 
+  const std::string started = [] {
+    std::time_t now = std::time(nullptr);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+    return std::string(buf);
+  }();
   DeviceOptions dopt;
   dopt.selector = device;
   Renderer r(dopt);
@@ -375,7 +408,8 @@ int run_bench(const std::vector<std::string>& args) {
      << "- frames: " << frames << " counted after " << warmup
      << " warm-up, configurations interleaved\n"
      << "- reference: ray march, " << reference_steps << " steps, fp32\n"
-     << "- commit: " << SHAFTS_GIT_COMMIT << "\n\n"
+     << "- commit: " << SHAFTS_GIT_COMMIT << "\n"
+     << "- date: " << started << " (UTC, when the run started)\n\n"
      << "Times: median (min–max) in ms over the counted frames; fps = 1000 / median wall time. "
         "Wall = "
         "record + submit + wait for the whole frame (sky, terrain, clouds, shafts, output). On "
@@ -427,6 +461,7 @@ int run_bench(const std::vector<std::string>& args) {
   js["frames"] = frames;
   js["reference_steps"] = reference_steps;
   js["commit"] = SHAFTS_GIT_COMMIT;
+  js["date"] = started;
   std::ostringstream csv;
   csv << "scene,method,n,cloud_slices,wall_median_ms,wall_min_ms,wall_max_ms,gpu_median_ms,shafts_"
          "pass_median_"

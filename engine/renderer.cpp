@@ -62,7 +62,7 @@ void Renderer::ensure_persistent_images() {
 
 const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
   if (!spec.has_terrain()) return nullptr;
-  if (uploaded_scene_ == spec.scene.get()) return &terrain_;
+  if (terrain_scene_ == spec.scene) return &terrain_;
   vkDeviceWaitIdle(device_->device);
   if (terrain_.vertices.buffer) destroy_buffer(*device_, terrain_.vertices);
   if (terrain_.indices.buffer) destroy_buffer(*device_, terrain_.indices);
@@ -86,7 +86,7 @@ const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
   upload_buffer(*device_, terrain_.indices, m.indices.data(), m.indices.size() * sizeof(uint32_t),
                 VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT);
   terrain_.index_count = uint32_t(m.indices.size());
-  uploaded_scene_ = spec.scene.get();
+  terrain_scene_ = spec.scene;
   return &terrain_;
 }
 

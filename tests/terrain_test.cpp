@@ -186,5 +186,33 @@ TEST_P(ShadowMapAgreement, VisibilityMatchesExactRayTestAwayFromShadowEdges) {
 
 INSTANTIATE_TEST_SUITE_P(Sizes, ShadowMapAgreement, ::testing::Values(1024u, 2048u));
 
+// One renderer, a sequence of scenes that each live only for their frame:
+// every frame must equal a fresh renderer's frame of the same scene. The
+// renderer once recognised its uploaded terrain by the scene's address, which
+// a new scene allocated where a freed one was can share, so a frame drew the
+// previous scene's (here: moved) terrain.
+TEST_F(GpuTest, ASceneAtAFreedScenesAddressGetsItsOwnTerrain) {
+  const Scene original = load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf");
+  auto scene = [&](bool moved) {
+    auto s = std::make_shared<Scene>(original);
+    if (moved)
+      for (glm::vec3& p : s->terrain->mesh.positions) p.y -= 3000.0f;  // sunk out of view
+    FrameSpec f = spec_from_scene(std::move(s));
+    f.width = 32;
+    f.height = 18;
+    f.shaft_method = ShaftMethod::None;
+    return f;
+  };
+  std::vector<float> expected[2];
+  for (int moved = 0; moved < 2; ++moved)
+    expected[moved] = Renderer(validated()).render(scene(moved)).hdr.rgba;
+  ASSERT_NE(expected[0], expected[1]) << "the sunk terrain must change the frame";
+  Renderer r(validated());
+  for (int i = 0; i < 4; ++i) {
+    const int moved = i % 2;
+    EXPECT_EQ(r.render(scene(moved)).hdr.rgba, expected[moved]) << "frame " << i;
+  }
+}
+
 }  // namespace
 }  // namespace shafts

@@ -20,6 +20,7 @@
 #include <set>
 
 #include "engine/scene_limits.h"
+#include "tests/readme_example.h"
 
 namespace shafts {
 namespace {
@@ -552,45 +553,25 @@ TEST(SceneLoad, Float16AndFloat32VolumesAreScaled) {
   }
 }
 
-// The complete example in scenes/README.md, with the data files it names.
+// The complete example in scenes/README.md, with the data files it names
+// (FrameGraph.ReadmeExampleMakesAFrame builds and compiles its frame).
 TEST(SceneFormat, ReadmeExampleLoads) {
-  std::ifstream in(fs::path(SHAFTS_SOURCE_DIR) / "scenes" / "README.md");
-  std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  size_t heading = readme.find("### A complete example");
-  ASSERT_NE(heading, std::string::npos);
-  size_t open = readme.find("```json\n", heading), close = readme.find("```\n", open + 8);
-  ASSERT_NE(open, std::string::npos);
-  ASSERT_NE(close, std::string::npos);
   TempDir d;
-  write_text(d.path / "example.gltf", readme.substr(open + 8, close - open - 8));
-
-  Heightmap m;  // 6 x 6 vertices, 2 km apart, heights 0..1500 m as the accessor's min/max say
-  m.nx = m.nz = 6;
-  m.origin = {-5000.0, -5000.0};
-  m.spacing = {2000.0, 2000.0};
-  for (uint32_t i = 0; i < 36; ++i) m.heights.push_back(float(i % 7) * 250.0f);
-  TriangleMesh mesh = grid_mesh(m);
-  std::vector<uint8_t> bin;
-  append(bin, mesh.positions);
-  append(bin, mesh.normals);
-  append(bin, std::vector<uint16_t>(mesh.indices.begin(), mesh.indices.end()));
-  write_bytes(d.path / "terrain.bin", bin.data(), bin.size());
-  std::vector<uint8_t> cloud(32 * 16 * 32, 128);
-  write_bytes(d.path / "cloud.raw", cloud.data(), cloud.size());
-
-  Scene s = load_scene(d.path / "example.gltf");
+  test::ReadmeExample ex =
+      test::write_readme_example(d.path, fs::path(SHAFTS_SOURCE_DIR) / "scenes" / "README.md");
+  Scene s = load_scene(ex.gltf);
   EXPECT_EQ(s.name, "example");
   SunAngles sun = sun_angles(s.sun.direction);
   EXPECT_NEAR(sun.altitude, 9.0 * kDeg, 1e-6);
   EXPECT_NEAR(sun.azimuth, 0.0, 1e-6);
   expect_near_vec(s.camera->forward, {0, 0, -1}, 1e-15);
   ASSERT_TRUE(s.terrain && s.terrain->heightmap && s.clouds);
-  EXPECT_EQ(s.terrain->heightmap->heights, m.heights);
+  EXPECT_EQ(s.terrain->heightmap->heights, ex.heights);
   EXPECT_EQ(s.clouds->dims, glm::uvec3(32, 16, 32));
   EXPECT_FLOAT_EQ(s.clouds->voxel(0, 0, 0), float(128 / 255.0 * 0.02));
   expect_near_vec(s.atmosphere.sun_irradiance, {20.0, 19.0, 18.0}, 1e-12);
   EXPECT_EQ(s.atmosphere.mie_scattering, 1.2e-5);
-  EXPECT_EQ(s.settings.method, "shielded");
+  EXPECT_EQ(s.settings.method, "subtract32");
   EXPECT_EQ(s.settings.cloud_slices, 83u);
 }
 

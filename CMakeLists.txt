@@ -172,6 +172,14 @@ target_compile_options(shafts_scenegen PRIVATE ${SHAFTS_WARNINGS})
 # The regeneration test runs the generator and compares with the committed scenes.
 add_dependencies(shafts_cpu_tests shafts_scenegen)
 target_compile_definitions(shafts_cpu_tests PRIVATE SHAFTS_SCENEGEN="$<TARGET_FILE:shafts_scenegen>")
+# The bad-scene tests (SceneBadInput.*) also run each file through `shafts render`
+# (issue 3 §5: message and exit code as a user meets them; the binary needs no device
+# for that). Not in the sanitizer build, which builds only the CPU tests and the
+# generator (.ci/run): there they check the loader alone.
+if(NOT SHAFTS_SANITIZE)
+  add_dependencies(shafts_cpu_tests shafts)
+  target_compile_definitions(shafts_cpu_tests PRIVATE SHAFTS_BINARY="$<TARGET_FILE:shafts>")
+endif()
 
 # ---------------------------------------------------------------------------
 # Fuzzing (clang only): tests/fuzz_scene_loader.cpp is a libFuzzer target for

@@ -7,6 +7,7 @@
 #include "engine/scene.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,6 +20,7 @@
 #include <random>
 #include <set>
 
+#include "engine/cli.h"
 #include "engine/scene_limits.h"
 #include "tests/readme_example.h"
 
@@ -186,8 +188,45 @@ struct SceneFiles {
   }
 };
 
+std::string shell_quoted(const fs::path& p) {
+  std::string out = "'";
+  for (char c : p.string()) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// The same file through the command line, as a user meets it (issue 3 §5):
+// `shafts render FILE -o OUT.exr --png OUT.png` exits 1, its stderr is
+// exactly the loader's line as main prints it, and it leaves no file (no
+// output, no temporary). It runs with no Vulkan driver visible, so a scene
+// loaded only after a device is created would fail with another message.
+// SHAFTS_BINARY is defined in the normal build only: the sanitizer build
+// (.ci/run) builds the CPU tests without the shafts binary.
+void expect_cli_refuses(const fs::path& file, const std::string& what) {
+#ifdef SHAFTS_BINARY
+  TempDir out, log;
+  const fs::path exr = out.path / "out.exr", png = out.path / "out.png", err = log.path / "stderr";
+  std::string cmd =
+      "VK_ICD_FILENAMES=/nonexistent/icd.json VK_DRIVER_FILES=/nonexistent/icd.json " +
+      shell_quoted(SHAFTS_BINARY) + " render " + shell_quoted(file) + " -o " + shell_quoted(exr) +
+      " --png " + shell_quoted(png) + " >/dev/null 2>" + shell_quoted(err);
+  int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1)
+      << "shafts render " << file << ": status " << status;
+  std::ifstream in(err);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "shafts render: " + cli::escape_controls(what) + "\n")
+      << "shafts render " << file;
+  for (const auto& entry : fs::directory_iterator(out.path))
+    ADD_FAILURE() << "shafts render " << file << " left " << entry.path();
+#else
+  (void)file;
+  (void)what;
+#endif
+}
+
 // Loading must fail with a one-line message "<file>: <field>: <problem>"
-// whose field contains `field` and whose problem contains `problem`.
+// whose field contains `field` and whose problem contains `problem`; and
+// `shafts render` must refuse the file with that line (expect_cli_refuses).
 void expect_scene_error(const fs::path& file, const std::string& field,
                         const std::string& problem) {
   try {
@@ -200,6 +239,7 @@ void expect_scene_error(const fs::path& file, const std::string& field,
     EXPECT_NE(e.field.find(field), std::string::npos) << "field '" << e.field << "' in: " << what;
     EXPECT_NE(e.problem.find(problem), std::string::npos) << what;
     EXPECT_EQ(what, e.file + ": " + e.field + ": " + e.problem);
+    expect_cli_refuses(file, what);
   }
 }
 

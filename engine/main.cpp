@@ -1,8 +1,12 @@
 // shafts: the command line. Subcommands: render, graph, devices, view.
 // Exit codes (README): 0 success; 1 the work failed (bad input file, device
 // error); 2 bad command line; 3 validation messages were reported.
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <numbers>
@@ -148,14 +152,44 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
                        [&](const std::string&) { f.surface_shadows = false; }});
 }
 
-// The frame: the scene's (if any) with the command line's overrides on top.
-// With toggles false (the viewer), --no-terrain and --no-clouds are left to
-// the caller.
-FrameSpec make_spec(const FrameOptions& f, const std::vector<std::string>& positional,
+// The scene `render`, `graph` and `view` use without a SCENE argument (issue 3
+// §6): scenes/valley.gltf in the working directory, else in the source tree
+// the binary was built in (the first folder above the executable that has
+// it: build/shafts -> scenes/valley.gltf), as the viewer finds glsl/ and the
+// bench bench/plot.py. No machine's path is compiled in.
+constexpr const char* kDefaultScene = "scenes/valley.gltf";
+
+std::optional<std::filesystem::path> find_default_scene() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_regular_file(kDefaultScene, ec)) return fs::path(kDefaultScene);
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec)
+    for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path();
+         dir = dir.parent_path())
+      if (fs::is_regular_file(dir / kDefaultScene, ec)) return dir / kDefaultScene;
+  return std::nullopt;
+}
+
+// The scene file a command renders: its SCENE argument, else the default
+// valley, else none (the built-in sky), said in one line on stderr.
+std::optional<std::string> scene_argument(const std::vector<std::string>& positional,
+                                          const char* command) {
+  if (!positional.empty()) return positional[0];
+  if (auto found = find_default_scene()) return found->string();
+  std::cerr << "shafts " << command << ": no SCENE and no default " << kDefaultScene
+            << " (in the working directory or the source tree): rendering the built-in sky\n";
+  return std::nullopt;
+}
+
+// The frame: the scene's (if any; none: the built-in sky) with the command
+// line's overrides on top. With toggles false (the viewer), --no-terrain and
+// --no-clouds are left to the caller.
+FrameSpec make_spec(const FrameOptions& f, const std::optional<std::string>& scene_file,
                     bool toggles = true) {
   FrameSpec s;
-  if (!positional.empty()) {
-    auto scene = std::make_shared<Scene>(load_scene(positional[0]));
+  if (scene_file) {
+    auto scene = std::make_shared<Scene>(load_scene(*scene_file));
     if (toggles && !f.terrain) scene->terrain.reset();
     if (toggles && !f.clouds) scene->clouds.reset();
     s = spec_from_scene(std::move(scene));
@@ -210,10 +244,67 @@ int finish(int code) {
   return code;
 }
 
+// An output file's folder must exist and the file must not be a folder:
+// checked before rendering, in the writers' words (image_io.h).
+void check_output_path(const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+  std::string problem;
+  if (out.filename().empty() || fs::is_directory(out, ec))
+    problem = "is a directory";
+  else if (!fs::exists(dir, ec))
+    problem = "its directory does not exist";
+  else if (!fs::is_directory(dir, ec))
+    problem = "its directory is not a directory";
+  else if (::access(dir.c_str(), W_OK) != 0)
+    problem = "its directory is not writable: " + std::string(std::strerror(errno));
+  if (!problem.empty()) throw std::runtime_error("output \"" + out.string() + "\": " + problem);
+}
+
+// Files written under temporary names beside their targets (dot-prefixed, so
+// globs like *.exr skip them), renamed over the targets by commit(); removed
+// if commit() is never reached.
+class StagedOutputs {
+ public:
+  StagedOutputs() = default;
+  StagedOutputs(const StagedOutputs&) = delete;
+  StagedOutputs& operator=(const StagedOutputs&) = delete;
+  ~StagedOutputs() {
+    std::error_code ec;
+    for (const auto& [temporary, target] : files_) std::filesystem::remove(temporary, ec);
+  }
+  // The temporary to write `target` to.
+  std::filesystem::path add(const std::filesystem::path& target) {
+    std::filesystem::path t = target;
+    t.replace_filename("." + target.filename().string() + ".partial." + std::to_string(getpid()));
+    files_.emplace_back(t, target);
+    return t;
+  }
+  void commit() {
+    for (const auto& [temporary, target] : files_)
+      if (std::rename(temporary.c_str(), target.c_str()) != 0)
+        throw std::runtime_error(
+            "\"" + target.string() +
+            "\": cannot rename the written image over it: " + std::strerror(errno));
+    files_.clear();
+  }
+
+ private:
+  std::vector<std::pair<std::filesystem::path, std::filesystem::path>> files_;
+};
+
 int cmd_render(const std::vector<std::string>& args) {
-  cli::Command c{"render",  "Render a frame to an EXR (linear radiance) and optionally a PNG.",
-                 "[SCENE]", 1,
-                 {},        {}};
+  cli::Command c{"render",
+                 "Render a frame to an EXR (linear radiance) and optionally a PNG.\n"
+                 "SCENE is a glTF scene (scenes/README.md); without it, scenes/valley.gltf\n"
+                 "in the working directory, else in the source tree the binary was built in,\n"
+                 "else the built-in sky (said on stderr). The outputs are all or nothing:\n"
+                 "a failed run leaves neither file changed.",
+                 "[SCENE]",
+                 1,
+                 {},
+                 {}};
   FrameOptions f;
   std::string out_exr, out_png, dump_dir;
   c.options.push_back({"--output", "-o", "OUT.exr", "EXR file to write (half-float RGBA, linear)",
@@ -227,19 +318,30 @@ int cmd_render(const std::vector<std::string>& args) {
   add_frame_options(c, f);
   if (!cli::parse(c, args)) return 0;
   if (out_exr.empty()) throw cli::UsageError("-o OUT.exr is required");
-  FrameSpec spec = make_spec(f, c.positional);  // loads (and checks) the scene first
+  // The scene is loaded and checked, and the outputs' folders too, before a
+  // device exists: bad input fails fast, and without a device.
+  FrameSpec spec = make_spec(f, scene_argument(c.positional, "render"));
+  std::vector<std::filesystem::path> outputs{out_exr};
+  if (!out_png.empty()) outputs.push_back(out_png);
+  for (const std::filesystem::path& out : outputs) check_output_path(out);
   Renderer r(device_options(f));
   RecordOptions ro;
   ro.read_back_intermediates = !dump_dir.empty();
   RenderResult res = r.render(spec, ro);
-  write_exr(out_exr, res.hdr);
-  if (!out_png.empty()) write_png_rgba8(out_png, res.ldr.width, res.ldr.height, res.ldr.rgba);
+  // All or nothing: both images are written to temporaries beside their
+  // targets, and renamed over them only when both (and the intermediates)
+  // are written.
+  StagedOutputs staged;
+  write_exr(staged.add(out_exr), res.hdr);
+  if (!out_png.empty())
+    write_png_rgba8(staged.add(out_png), res.ldr.width, res.ldr.height, res.ldr.rgba);
   if (!dump_dir.empty()) {
     std::filesystem::create_directories(dump_dir);
     for (const IntermediateImage& im : res.intermediates)
       write_exr(std::filesystem::path(dump_dir) / (im.file_stem + ".exr"),
                 {im.width, im.height, im.rgba});
   }
+  staged.commit();
   return finish(0);
 }
 
@@ -258,7 +360,7 @@ int cmd_graph(const std::vector<std::string>& args) {
                        [&](const std::string&) { steady = true; }});
   add_frame_options(c, f);
   if (!cli::parse(c, args)) return 0;
-  FrameSpec spec = make_spec(f, c.positional);
+  FrameSpec spec = make_spec(f, scene_argument(c.positional, "graph"));
   Renderer r(device_options(f));
   if (steady) r.render(spec);
   std::cout << r.graph_text(spec, json  ? Renderer::GraphFormat::Json
@@ -318,7 +420,7 @@ int cmd_view(const std::vector<std::string>& args) {
   }
   v.terrain = f.terrain;
   v.clouds = f.clouds;
-  FrameSpec spec = make_spec(f, c.positional, false);
+  FrameSpec spec = make_spec(f, scene_argument(c.positional, "view"), false);
   return finish(run_viewer(std::move(spec), device_options(f), v));
 }
 #endif

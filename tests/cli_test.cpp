@@ -2,6 +2,7 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "engine/image_io.h"
@@ -24,10 +25,14 @@ std::string slurp(const std::filesystem::path& p) {
   return s.str();
 }
 
-// Runs `shafts ARGS` with validation on; captures stdout and stderr.
-ProcessResult shafts(const std::string& args, const TempDir& dir) {
-  std::string cmd = "SHAFTS_VALIDATE=1 '" + std::string(SHAFTS_BINARY) + "' " + args + " >'" +
-                    (dir / "stdout").string() + "' 2>'" + (dir / "stderr").string() + "'";
+// Runs `shafts ARGS` with validation on (in the folder `cwd` when given,
+// with the binary `binary` when given); captures stdout and stderr.
+ProcessResult shafts(const std::string& args, const TempDir& dir,
+                     const std::filesystem::path& cwd = {},
+                     const std::filesystem::path& binary = SHAFTS_BINARY) {
+  std::string cmd = (cwd.empty() ? "" : "cd '" + cwd.string() + "' && ") + "SHAFTS_VALIDATE=1 '" +
+                    binary.string() + "' " + args + " >'" + (dir / "stdout").string() + "' 2>'" +
+                    (dir / "stderr").string() + "'";
   int status = std::system(cmd.c_str());
   ProcessResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -41,9 +46,10 @@ size_t lines(const std::string& s) { return size_t(std::count(s.begin(), s.end()
 TEST(Cli, RenderWritesExrAndPngOfTheRequestedSize) {
   TempDir dir;
   auto exr = dir / "sky.exr", png = dir / "sky.png";
-  ProcessResult r = shafts("render -o '" + exr.string() + "' --png '" + png.string() +
-                               "' --width 40 --height 30 --sun-altitude 9",
-                           dir);
+  ProcessResult r =
+      shafts("render '" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/sky.gltf' -o '" + exr.string() +
+                 "' --png '" + png.string() + "' --width 40 --height 30 --sun-altitude 9",
+             dir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   ImageRGBA32F img = read_exr(exr);
@@ -51,7 +57,7 @@ TEST(Cli, RenderWritesExrAndPngOfTheRequestedSize) {
   EXPECT_EQ(img.height, 30u);
   ImageRGBA8 ldr = read_png(png);
   EXPECT_EQ(ldr.width, 40u);
-  // The upper half of the default view is sky: bluish and not black.
+  // The upper half of the sky scene's view is sky: bluish and not black.
   const float* top = &img.rgba[(2 * 40 + 20) * 4];
   EXPECT_GT(top[2], top[0]);
   EXPECT_GT(top[2], 0.f);
@@ -91,8 +97,57 @@ TEST(Cli, UnwritableOutputFailsCleanly) {
   ProcessResult r =
       shafts("render -o '" + (dir / "missing" / "x.exr").string() + "' --width 8 --height 8", dir);
   EXPECT_EQ(r.code, 1);
-  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_EQ(r.err, "shafts render: output \"" + (dir / "missing" / "x.exr").string() +
+                       "\": its directory does not exist\n");
   EXPECT_FALSE(std::filesystem::exists(dir / "missing"));
+}
+
+// The EXR and the PNG are all or nothing: when either cannot be written,
+// neither is (an existing file keeps its bytes) and no temporary is left.
+TEST(Cli, OutputsAreAllOrNothing) {
+  namespace fs = std::filesystem;
+  TempDir dir, out;
+  const fs::path exr = out / "out.exr", png = out / "out.png";
+  const std::string sky =
+      "'" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/sky.gltf' --width 8 --height 8";
+  auto only_files_are = [&](std::set<std::string> names, const std::string& what) {
+    std::set<std::string> found;
+    for (const auto& e : fs::directory_iterator(out.path)) found.insert(e.path().filename());
+    EXPECT_EQ(found, names) << what;
+  };
+  // The PNG's folder does not exist: refused before rendering.
+  ProcessResult r = shafts("render " + sky + " -o '" + exr.string() + "' --png '" +
+                               (out / "missing" / "out.png").string() + "'",
+                           dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "shafts render: output \"" + (out / "missing" / "out.png").string() +
+                       "\": its directory does not exist\n");
+  only_files_are({}, "PNG folder missing");
+  // The PNG is a folder; the EXR exists and keeps its bytes.
+  fs::create_directory(out / "adir");
+  std::ofstream(exr) << "old";
+  r = shafts("render " + sky + " -o '" + exr.string() + "' --png '" + (out / "adir").string() + "'",
+             dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "shafts render: output \"" + (out / "adir").string() + "\": is a directory\n");
+  EXPECT_EQ(slurp(exr), "old");
+  only_files_are({"adir", "out.exr"}, "PNG is a folder");
+  // A failure after both images are written (the intermediates' folder is a
+  // file): neither replaces its target.
+  std::ofstream(out / "afile") << "x";
+  r = shafts("render " + sky + " -o '" + exr.string() + "' --png '" + png.string() +
+                 "' --dump-intermediates '" + (out / "afile").string() + "'",
+             dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_EQ(slurp(exr), "old");
+  only_files_are({"adir", "afile", "out.exr"}, "late failure");
+  // And when all is well, both.
+  r = shafts("render " + sky + " -o '" + exr.string() + "' --png '" + png.string() + "'", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(read_exr(exr).width, 8u);
+  EXPECT_EQ(read_png(png).width, 8u);
+  only_files_are({"adir", "afile", "out.exr", "out.png"}, "success");
 }
 
 TEST(Cli, HelpListsEveryOptionWithItsDefault) {
@@ -147,20 +202,21 @@ TEST(Cli, EverySubcommandTakesHelpAndVersionAnywhere) {
 
 TEST(Cli, GraphPrintsTheSkyFrameAndItsSteadyState) {
   TempDir dir;
-  ProcessResult first = shafts("graph", dir);
+  const std::string sky = "graph '" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/sky.gltf'";
+  ProcessResult first = shafts(sky, dir);
   ASSERT_EQ(first.code, 0) << first.err;
   for (const char* pass :
        {"gsun (compute)", "sky_integrate (graphics)", "sky (graphics)", "output (compute)"})
     EXPECT_NE(first.out.find(pass), std::string::npos) << pass << "\n" << first.out;
   EXPECT_NE(first.out.find("barrier 'hdr'"), std::string::npos);
-  ProcessResult steady = shafts("graph --steady", dir);
+  ProcessResult steady = shafts(sky + " --steady", dir);
   ASSERT_EQ(steady.code, 0) << steady.err;
   EXPECT_EQ(steady.out.find("sky_integrate"), std::string::npos) << steady.out;
   EXPECT_NE(
       steady.out.find("sky_dome_rayleigh  R16G16B16A16_SFLOAT  128x256  imported (contents kept)"),
       std::string::npos)
       << steady.out;
-  ProcessResult dot = shafts("graph --dot", dir);
+  ProcessResult dot = shafts(sky + " --dot", dir);
   EXPECT_EQ(dot.out.rfind("digraph", 0), 0u);
 }
 
@@ -271,6 +327,68 @@ TEST(Cli, GraphJsonAndIntermediatesDump) {
   float top = depth.rgba[0], bottom = depth.rgba[(47 * 1 + 26 * 48) * 4];
   EXPECT_EQ(top, 0.f);
   EXPECT_GT(bottom, 0.f);
+}
+
+// Issue 3 §6: without a SCENE, render (and graph) use scenes/valley.gltf;
+// from the build folder (ctest's working directory) it is found in the
+// source tree above the binary.
+TEST(Cli, TheDefaultSceneIsTheValley) {
+  TempDir dir;
+  const std::string valley = "'" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf'";
+  const std::string size = " --width 48 --height 27";
+  ProcessResult a =
+      shafts("render -o '" + (dir / "default.exr").string() + "'" + size, dir, dir.path);
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_EQ(a.err, "");
+  ProcessResult b =
+      shafts("render " + valley + " -o '" + (dir / "valley.exr").string() + "'" + size, dir);
+  ASSERT_EQ(b.code, 0) << b.err;
+  ImageRGBA32F da = read_exr(dir / "default.exr"), vb = read_exr(dir / "valley.exr");
+  EXPECT_EQ(da.width, 48u);
+  EXPECT_EQ(da.rgba, vb.rgba);
+  ProcessResult g = shafts("graph", dir, dir.path), gv = shafts("graph " + valley, dir);
+  ASSERT_EQ(g.code, 0) << g.err;
+  EXPECT_EQ(g.err, "");
+  EXPECT_EQ(g.out, gv.out);
+  EXPECT_NE(g.out.find("shadow_map (graphics)"), std::string::npos) << g.out;
+}
+
+// scenes/valley.gltf in the working directory comes first (here: the sky
+// under that name).
+TEST(Cli, TheDefaultSceneInTheWorkingDirectoryComesFirst) {
+  namespace fs = std::filesystem;
+  TempDir dir, cwd;
+  fs::create_directory(cwd / "scenes");
+  fs::copy_file(fs::path(SHAFTS_SOURCE_DIR) / "scenes" / "sky.gltf",
+                cwd / "scenes" / "valley.gltf");
+  ProcessResult g = shafts("graph", dir, cwd.path);
+  ASSERT_EQ(g.code, 0) << g.err;
+  EXPECT_EQ(g.err, "");
+  EXPECT_EQ(g.out,
+            shafts("graph '" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/sky.gltf'", dir).out);
+}
+
+// A binary with no scenes/valley.gltf in its working directory or above it
+// renders the built-in sky and says so in one line.
+TEST(Cli, WithoutTheDefaultSceneRenderSaysSoAndRendersTheSky) {
+  namespace fs = std::filesystem;
+  TempDir dir, alone;
+  fs::copy_file(SHAFTS_BINARY, alone / "shafts");
+  fs::permissions(alone / "shafts", fs::perms::owner_exec, fs::perm_options::add);
+  const std::string note =
+      ": no SCENE and no default scenes/valley.gltf (in the working directory or the source "
+      "tree): rendering the built-in sky\n";
+  ProcessResult r =
+      shafts("render -o '" + (alone / "sky.exr").string() + "' --width 16 --height 12", dir,
+             alone.path, alone / "shafts");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "shafts render" + note);
+  EXPECT_EQ(read_exr(alone / "sky.exr").width, 16u);
+  ProcessResult g = shafts("graph", dir, alone.path, alone / "shafts");
+  ASSERT_EQ(g.code, 0) << g.err;
+  EXPECT_EQ(g.err, "shafts graph" + note);
+  EXPECT_NE(g.out.find("sky_integrate (graphics)"), std::string::npos) << g.out;
+  EXPECT_EQ(g.out.find("shadow_map"), std::string::npos) << g.out;
 }
 
 TEST(Cli, DevicesListsLavapipeOrAGpu) {

@@ -2,6 +2,7 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -389,6 +390,47 @@ TEST(Cli, WithoutTheDefaultSceneRenderSaysSoAndRendersTheSky) {
   EXPECT_EQ(g.err, "shafts graph" + note);
   EXPECT_NE(g.out.find("sky_integrate (graphics)"), std::string::npos) << g.out;
   EXPECT_EQ(g.out.find("shadow_map"), std::string::npos) << g.out;
+}
+
+// Issue 3 §6: --slices, --cloud-slices and --method take precedence over the
+// scene's shaft_slices, cloud_slices and method. A copy of cumulus whose
+// settings say 7, 5, fullvolume, rendered with --slices 20 --cloud-slices 9
+// --method subtract, is the image of a copy whose settings say 20, 9, subtract
+// (and not the image of its own settings).
+TEST(Cli, SliceAndMethodOptionsOverrideTheScene) {
+  namespace fs = std::filesystem;
+  TempDir dir;
+  const fs::path scenes = fs::path(SHAFTS_SOURCE_DIR) / "scenes";
+  for (const char* data : {"terrain.bin", "cumulus.raw"})
+    fs::create_symlink(scenes / data, dir / data);
+  nlohmann::json gltf = nlohmann::json::parse(slurp(scenes / "cumulus.gltf"));
+  auto write = [&](const std::string& name, int shaft_slices, int cloud_slices,
+                   const std::string& method) {
+    nlohmann::json g = gltf;
+    g["scenes"][0]["extras"]["shafts"]["render"] = {{"width", 32},
+                                                    {"height", 18},
+                                                    {"shaft_slices", shaft_slices},
+                                                    {"cloud_slices", cloud_slices},
+                                                    {"method", method}};
+    std::ofstream(dir / name) << g.dump();
+    return "'" + (dir / name).string() + "'";
+  };
+  const std::string scene = write("scene.gltf", 7, 5, "fullvolume");
+  const std::string wanted = write("wanted.gltf", 20, 9, "subtract");
+  auto render = [&](const std::string& args, const std::string& out) {
+    ProcessResult r = shafts("render " + args + " -o '" + (dir / out).string() + "'", dir);
+    EXPECT_EQ(r.code, 0) << args << ": " << r.err;
+    return read_exr(dir / out).rgba;
+  };
+  std::vector<float> overridden =
+      render(scene + " --slices 20 --cloud-slices 9 --method subtract", "overridden.exr");
+  EXPECT_EQ(overridden, render(wanted, "wanted.exr"));
+  EXPECT_NE(overridden, render(scene, "scene.exr"));
+  // Each option alone wins too, as the graph shows for the method.
+  ProcessResult g = shafts("graph " + scene + " --method raymarch", dir);
+  ASSERT_EQ(g.code, 0) << g.err;
+  EXPECT_NE(g.out.find("shafts_raymarch"), std::string::npos) << g.out;
+  EXPECT_EQ(g.out.find("fullvolume"), std::string::npos) << g.out;
 }
 
 TEST(Cli, DevicesListsLavapipeOrAGpu) {

@@ -110,6 +110,9 @@ add_custom_target(shafts_git_commit
   COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/git_commit.h
           -P ${CMAKE_SOURCE_DIR}/engine/git_commit.cmake
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_commit.h)
+# The stability table (engine/stability.cpp) names its commit too.
+add_dependencies(shafts_engine shafts_git_commit)
+target_include_directories(shafts_engine PRIVATE ${CMAKE_BINARY_DIR}/generated)
 add_executable(shafts ${SHAFTS_APP_SOURCES})
 add_dependencies(shafts shafts_git_commit)
 target_include_directories(shafts PRIVATE ${CMAKE_BINARY_DIR}/generated)

@@ -5,6 +5,9 @@
 #include "engine/stability.h"
 
 #include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "engine/renderer.h"
 #include "tests/gpu_fixture.h"
@@ -14,38 +17,73 @@ namespace {
 
 class Stability : public test::GpuTest, public ::testing::WithParamInterface<size_t> {};
 
+// Relative RMSE against the frame without the shafts pass that counts as
+// "the same within rounding" when nothing is shielded: the images are stored
+// in RGBA16F (half an ulp is 2^-11 = 4.9e-4 relative).
+constexpr double kUnshadowedRounding = 1e-3;
+
 TEST_P(Stability, EveryMethodStaysFiniteNonNegativeCleanAndNearTheReference) {
   StabilityCase c = stability_cases().at(GetParam());
   if (c.slow) GTEST_SKIP() << c.name << " runs in `shafts stability --all`";
   Renderer r(validated());
   for (const StabilityResult& res :
        run_stability_case(r, c, std::string(SHAFTS_SOURCE_DIR) + "/scenes")) {
+    EXPECT_EQ(res.case_problem, "") << c.name << " is not what its name says";
+    if (!res.case_problem.empty()) continue;
     if (!res.error.empty()) {
       std::cout << c.name << ": refused: " << res.error << "\n";
       continue;
     }
+    const double bound = c.bounds.of(res.method);
+    ASSERT_TRUE(std::isfinite(bound)) << c.name << " states no bound for " << res.method;
     EXPECT_TRUE(res.finite) << c.name << " / " << res.method;
     EXPECT_TRUE(res.non_negative) << c.name << " / " << res.method;
     EXPECT_EQ(res.validation_messages, 0) << c.name << " / " << res.method;
+    // Every case has an occluder (terrain or clouds): the method ran.
+    EXPECT_TRUE(res.shafts) << c.name << " / " << res.method << ": no shafts pass";
     bool known = std::find(c.known_over_bound.begin(), c.known_over_bound.end(), res.method) !=
                  c.known_over_bound.end();
     if (known) {
       // Listed as over the bound (engine/stability.cpp says why): still over,
       // or the entry must go.
-      EXPECT_GT(res.rel_rmse, c.bound)
-          << c.name << " / " << res.method
-          << " is now within the bound: remove it from known_over_bound";
+      EXPECT_GT(res.rel_rmse, bound) << c.name << " / " << res.method
+                                     << " is now within the bound: remove it from known_over_bound";
       std::cout << "KNOWN DEFECT " << c.name << " / " << res.method << ": " << c.known_reason
                 << "\n";
     } else {
-      EXPECT_LE(res.rel_rmse, c.bound) << c.name << " / " << res.method;
+      EXPECT_LE(res.rel_rmse, bound) << c.name << " / " << res.method;
     }
-    std::cout << c.name << " / " << res.method << ": rel. RMSE " << res.rel_rmse << ", "
-              << res.wall_ms << " ms\n";
+    if (c.empty_shielded_volume) {
+      if (res.method == "subtract" || res.method == "subtract32") {
+        EXPECT_EQ(res.slices, 0u) << c.name << " / " << res.method;
+        EXPECT_EQ(res.coverage, 0.0) << c.name << " / " << res.method;
+      }
+      // fullvolume cannot match: it replaces the whole unshadowed
+      // in-scattering with its own slices' sum (passes/shafts_fullvolume.h),
+      // so it differs by its discretisation error even with nothing
+      // shielded; its error against the reference is bounded above.
+      if (res.method != "fullvolume") {
+        EXPECT_LE(res.rel_diff_unshadowed, kUnshadowedRounding)
+            << c.name << " / " << res.method << " differs from the frame without shafts";
+      }
+      std::cout << c.name << " / " << res.method << ": vs no shafts " << res.rel_diff_unshadowed
+                << ", coverage " << res.coverage << ", " << res.slices << " slices\n";
+    }
+    std::cout << c.name << " / " << res.method << ": rel. RMSE " << res.rel_rmse << " (bound "
+              << bound << "), " << res.wall_ms << " ms\n";
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, Stability, ::testing::Range<size_t>(0, stability_cases().size()));
+
+// README's Stability section states how many cases there are.
+TEST(StabilityReadme, StatesTheNumberOfCases) {
+  std::ifstream in(std::string(SHAFTS_SOURCE_DIR) + "/README.md");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string phrase =
+      "renders the " + std::to_string(stability_cases().size()) + " stiff\nand extreme cases";
+  EXPECT_NE(text.find(phrase), std::string::npos) << "README.md should say: " << phrase;
+}
 
 TEST(StabilityRefusal, CameraUnderTheTerrainIsRefusedWithAReason) {
   FrameSpec s = spec_from_scene(std::make_shared<const Scene>(

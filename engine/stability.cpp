@@ -320,11 +320,14 @@ std::vector<StabilityCase> stability_cases() {
         s.atmosphere.rayleigh_scale_height = 1e9;
         s.atmosphere.mie_scale_height = 1e9;
       },
-      // measured 0 / 0 / 0.0138 / 0; shafts' effect 0
-      {1e-06, 0.021, 1e-06});
+      // measured 6.88e-05 / 4.46e-05 / 0.0138 / 5.34e-06; shafts' effect 0.00155
+      // (an earlier 0 / 0 / - / 0 was the previous case's moved terrain, reused
+      // by address: engine/renderer.h terrain_scene_)
+      {1.1e-04, 0.021, 8.1e-06});
   add("output 1x1", "valley.gltf", [](FrameSpec& s) { s.width = s.height = 1; },
-      // measured 0 / 0 / 0.00073 / 0; shafts' effect 0
-      {1e-06, 0.0011, 1e-06});
+      // measured 0.0662 / 0.0766 / 0.041 / 0.00381; shafts' effect 0.571 (see
+      // the flat earth for the earlier zeros)
+      {0.12, 0.062, 0.0058});
   add("output 4096x4096", "valley.gltf", [](FrameSpec& s) { s.width = s.height = 4096; },
       // not measured at this size yet: the 64x36 bounds of the same frame (sun 9.0 deg)
       {0.051, 0.027, 0.00075})

@@ -213,6 +213,7 @@ int run_bench(const std::vector<std::string>& args) {
   std::vector<ShaftMethod> methods = {ShaftMethod::Subtract, ShaftMethod::Subtract32,
                                       ShaftMethod::FullVolume, ShaftMethod::RayMarch};
   std::optional<glm::uvec3> volume_dims;
+  ShaftDensity density = ShaftDensity::Constant;
   bool slices_given = false, steps_given = false;
   c.options.push_back({"--slices", "", "N,N,...", "shaft slice counts", "8,16,32,54,83,128,256",
                        [&](const std::string& v) {
@@ -249,6 +250,15 @@ int run_bench(const std::vector<std::string>& args) {
        "each scene's own (83 in cumulus)", [&](const std::string& v) {
          cloud_slices = parse_counts("--cloud-slices", v, 1, int(kMaxSlices));
        }});
+  c.options.push_back({"--shaft-density", "", "constant|local",
+                       "I_v of the slice methods: the paper's constant density or the real one "
+                       "at each sample (as `render --shaft-density`)",
+                       "constant", [&](const std::string& v) {
+                         density = cli::parse_choice("--shaft-density", v, {"constant", "local"}) ==
+                                           "local"
+                                       ? ShaftDensity::Local
+                                       : ShaftDensity::Constant;
+                       }});
   c.options.push_back({"--shadow-map-size", "", "N,N,...",
                        "shadow-map sizes: every configuration of a scene with terrain at each "
                        "(issue 3's cost)",
@@ -315,6 +325,7 @@ int run_bench(const std::vector<std::string>& args) {
   std::vector<Measured> results;
   for (const std::string& scene : scenes) {
     FrameSpec base = scene_spec(scene, width, height, volume_dims);
+    base.shaft_density = density;
     std::string name = std::filesystem::path(scene).stem().string();
     // The references, rendered once, untimed.
     FrameSpec ref_spec = base;
@@ -408,6 +419,10 @@ int run_bench(const std::vector<std::string>& args) {
      << "- frames: " << frames << " counted after " << warmup
      << " warm-up, configurations interleaved\n"
      << "- reference: ray march, " << reference_steps << " steps, fp32\n"
+     << "- I_v of the slice methods: "
+     << (density == ShaftDensity::Local ? "local density (--shaft-density local)"
+                                        : "the paper's constant density")
+     << "\n"
      << "- commit: " << SHAFTS_GIT_COMMIT << "\n"
      << "- date: " << started << " (UTC, when the run started)\n\n"
      << "Times: median (min–max) in ms over the counted frames; fps = 1000 / median wall time. "
@@ -460,6 +475,7 @@ int run_bench(const std::vector<std::string>& args) {
   js["height"] = height;
   js["frames"] = frames;
   js["reference_steps"] = reference_steps;
+  js["shaft_density"] = density == ShaftDensity::Local ? "local" : "constant";
   js["commit"] = SHAFTS_GIT_COMMIT;
   js["date"] = started;
   std::ostringstream csv;

@@ -433,6 +433,32 @@ TEST(Cli, SliceAndMethodOptionsOverrideTheScene) {
   EXPECT_EQ(g.out.find("fullvolume"), std::string::npos) << g.out;
 }
 
+// --shaft-density local (I_v at the real density; issue 5 decision 2 measured in
+// the README) changes the subtract image and nothing else's; a bad value is a
+// usage error.
+TEST(Cli, ShaftDensityOptionSelectsIv) {
+  TempDir dir;
+  const std::string valley = "'" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf'";
+  auto render = [&](const std::string& args, const std::string& out) {
+    ProcessResult r = shafts("render " + valley + " --width 32 --height 18 " + args + " -o '" +
+                                 (dir / out).string() + "'",
+                             dir);
+    EXPECT_EQ(r.code, 0) << args << ": " << r.err;
+    return read_exr(dir / out).rgba;
+  };
+  std::vector<float> constant = render("--method subtract32", "c.exr");
+  EXPECT_EQ(constant, render("--method subtract32 --shaft-density constant", "c2.exr"));
+  EXPECT_NE(constant, render("--method subtract32 --shaft-density local", "l.exr"));
+  // The full-volume baseline always uses the real density.
+  EXPECT_EQ(render("--method fullvolume", "f.exr"),
+            render("--method fullvolume --shaft-density local", "f2.exr"));
+  ProcessResult bad = shafts(
+      "render " + valley + " --shaft-density sometimes -o '" + (dir / "x.exr").string() + "'", dir);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(lines(bad.err), 1u) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.exr"));
+}
+
 TEST(Cli, DevicesListsLavapipeOrAGpu) {
   TempDir dir;
   ProcessResult r = shafts("devices", dir);

@@ -158,6 +158,20 @@ struct Measured {
   Errors err;
 };
 
+// Per counted frame, the summed GPU ms of the passes whose names start with
+// `prefix` ("shafts": every shafts pass, the ray march's shafts_raymarch too;
+// "cloud": the cloud passes).
+std::vector<double> frame_ms_of_passes(const Measured& x, const std::string& prefix) {
+  std::vector<double> sum;
+  for (const auto& [pass, v] : x.pass_ms)
+    if (pass.rfind(prefix, 0) == 0)
+      for (size_t i = 0; i < v.size(); ++i) {
+        if (sum.size() <= i) sum.resize(i + 1, 0);
+        sum[i] += v[i];
+      }
+  return sum;
+}
+
 // The scene's frame at w x h; with volume_dims, its cloud volume resampled to
 // those dims (an experiment on what volume size costs in time and memory).
 FrameSpec scene_spec(const std::string& path, uint32_t w, uint32_t h,
@@ -485,14 +499,7 @@ int run_bench(const std::vector<std::string>& args) {
          "rel_rmse_shafts,max_abs,psnr_db,coverage,clamped_pixels,peak_device_mib\n";
   for (const Measured& x : results) {
     Stats w = stats_of(x.wall_ms), g = stats_of(x.gpu_ms);
-    std::vector<double> shaft_pass;
-    for (const auto& [pass, v] : x.pass_ms)
-      if (pass.rfind("shafts", 0) == 0 || pass.rfind("raymarch", 0) == 0)
-        for (size_t i = 0; i < v.size(); ++i) {
-          if (shaft_pass.size() <= i) shaft_pass.resize(i + 1, 0);
-          shaft_pass[i] += v[i];
-        }
-    Stats sp = stats_of(shaft_pass);
+    Stats sp = stats_of(frame_ms_of_passes(x, "shafts"));
     md << "| " << x.scene << " | " << x.config.label() << " | " << fmt(w) << " | "
        << (sp.n ? fmt(sp) : "-") << " | " << std::setprecision(3) << x.err.rel_rmse << " | "
        << x.err.rel_rmse_shafts << " | " << x.err.max_abs << " | " << std::fixed
@@ -557,15 +564,9 @@ int run_bench(const std::vector<std::string>& args) {
        << "|---|---|---|---|---|\n";
     for (const Measured& x : results) {
       if (!x.cloud_slices || x.config.method != ShaftMethod::None) continue;
-      std::vector<double> cl;
-      for (const auto& [pass, v] : x.pass_ms)
-        if (pass.rfind("cloud", 0) == 0)
-          for (size_t i = 0; i < v.size(); ++i) {
-            if (cl.size() <= i) cl.resize(i + 1, 0);
-            cl[i] += v[i];
-          }
-      md << "| " << x.scene << " | " << x.cloud_slices << " | " << fmt(stats_of(cl)) << " | "
-         << fmt(stats_of(x.wall_ms)) << " | " << std::setprecision(4) << x.peak_mib << " |\n";
+      md << "| " << x.scene << " | " << x.cloud_slices << " | "
+         << fmt(stats_of(frame_ms_of_passes(x, "cloud"))) << " | " << fmt(stats_of(x.wall_ms))
+         << " | " << std::setprecision(4) << x.peak_mib << " |\n";
     }
   }
 
@@ -594,20 +595,11 @@ int run_bench(const std::vector<std::string>& args) {
          1000 / stats_of(cu->wall_ms).median, 3.0, true);
   // The shafts step itself: its passes' GPU time, paired frame by frame (the
   // slice passes are graphics passes, whose timestamps lavapipe does report).
-  auto shaft_ms = [](const Measured& x) {
-    std::vector<double> v;
-    for (const auto& [pass, t] : x.pass_ms)
-      if (pass.rfind("shafts", 0) == 0)
-        for (size_t i = 0; i < t.size(); ++i) {
-          if (v.size() <= i) v.resize(i + 1, 0);
-          v[i] += t[i];
-        }
-    return v;
-  };
   for (uint32_t n : slices)
     if (const Measured* a = find("valley", ShaftMethod::Subtract, n))
       if (const Measured* b = find("valley", ShaftMethod::FullVolume, n)) {
-        std::vector<double> ta = shaft_ms(*a), tb = shaft_ms(*b), ratio;
+        std::vector<double> ta = frame_ms_of_passes(*a, "shafts"),
+                            tb = frame_ms_of_passes(*b, "shafts"), ratio;
         for (size_t i = 0; i < std::min(ta.size(), tb.size()); ++i)
           ratio.push_back(tb[i] / std::max(ta[i], 1e-9));
         goal("valley n = " + std::to_string(n) +

@@ -240,8 +240,10 @@ int run_bench(const std::vector<std::string>& args) {
                          steps_given = true;
                        }});
   c.options.push_back({"--methods", "", "M,M,...",
-                       "shaft methods: subtract, subtract32, fullvolume, raymarch (the frame "
-                       "without shafts, none, is always measured; `none` alone: only it)",
+                       "shaft methods: subtract, subtract32, fullvolume, raymarch, and "
+                       "subtract_inplace (the paper's fp16 blending in place, a precision "
+                       "study; not in the default set). The frame without shafts, none, is "
+                       "always measured; `none` alone: only it",
                        "all four", [&](const std::string& v) {
                          methods.clear();
                          if (v == "none") return;  // the frame without shafts only
@@ -249,9 +251,10 @@ int run_bench(const std::vector<std::string>& args) {
                          while (start <= v.size()) {
                            size_t end = v.find(',', start);
                            if (end == std::string::npos) end = v.size();
-                           std::string name = cli::parse_choice(
-                               "--methods", v.substr(start, end - start),
-                               {"subtract", "subtract32", "fullvolume", "raymarch"});
+                           std::string name =
+                               cli::parse_choice("--methods", v.substr(start, end - start),
+                                                 {"subtract", "subtract32", "fullvolume",
+                                                  "raymarch", "subtract_inplace"});
                            ShaftMethod m = *parse_shaft_method(name);
                            if (std::find(methods.begin(), methods.end(), m) == methods.end())
                              methods.push_back(m);

@@ -23,6 +23,8 @@ const char* shaft_method_name(ShaftMethod m) {
       return "subtract";
     case ShaftMethod::Subtract32:
       return "subtract32";
+    case ShaftMethod::SubtractInPlace:
+      return "subtract_inplace";
     case ShaftMethod::FullVolume:
       return "fullvolume";
     case ShaftMethod::RayMarch:
@@ -32,8 +34,9 @@ const char* shaft_method_name(ShaftMethod m) {
 }
 
 std::optional<ShaftMethod> parse_shaft_method(std::string_view name) {
-  for (ShaftMethod m : {ShaftMethod::None, ShaftMethod::Subtract, ShaftMethod::Subtract32,
-                        ShaftMethod::FullVolume, ShaftMethod::RayMarch})
+  for (ShaftMethod m :
+       {ShaftMethod::None, ShaftMethod::Subtract, ShaftMethod::Subtract32,
+        ShaftMethod::SubtractInPlace, ShaftMethod::FullVolume, ShaftMethod::RayMarch})
     if (name == shaft_method_name(m)) return m;
   return std::nullopt;
 }
@@ -94,9 +97,10 @@ FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene) {
   if (scene->settings.method) {
     auto m = parse_shaft_method(*scene->settings.method);
     if (!m)
-      throw SceneError(scene->path, "scenes[0].extras.shafts.render.method",
-                       "unknown shaft method '" + *scene->settings.method +
-                           "' (subtract, subtract32, fullvolume, raymarch or none)");
+      throw SceneError(
+          scene->path, "scenes[0].extras.shafts.render.method",
+          "unknown shaft method '" + *scene->settings.method +
+              "' (subtract, subtract32, subtract_inplace, fullvolume, raymarch or none)");
     s.shaft_method = *m;
   }
   s.scene = std::move(scene);

@@ -21,10 +21,12 @@ namespace shafts {
 enum class Projection { Perspective, Fisheye };
 
 // Shafts of light (paper §5, step 5; passes/shafts.h). `subtract` is the
-// paper's method (RGBA16F), `subtract32` the same with the shielded sum
-// accumulated in fp32, `fullvolume` the Dobashi et al. 2002 baseline,
+// paper's method (the shielded sum in RGBA16F), `subtract32` the same with
+// the shielded sum accumulated in fp32, `subtract_inplace` the paper's fp16
+// blending straight into the buffer (a precision study:
+// passes/shafts_subtract.h), `fullvolume` the Dobashi et al. 2002 baseline,
 // `raymarch` the per-pixel fp32 reference, `none` no shafts pass.
-enum class ShaftMethod { None, Subtract, Subtract32, FullVolume, RayMarch };
+enum class ShaftMethod { None, Subtract, Subtract32, SubtractInPlace, FullVolume, RayMarch };
 const char* shaft_method_name(ShaftMethod m);
 std::optional<ShaftMethod> parse_shaft_method(std::string_view name);
 // I_v of eq. 7: at a constant density (the paper) or at the sample's altitude.

@@ -14,8 +14,9 @@ namespace shafts {
 // (shaft_method_name), in the order help texts list them.
 inline std::vector<std::string> shaft_method_names() {
   std::vector<std::string> names;
-  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
-                        ShaftMethod::RayMarch, ShaftMethod::None})
+  for (ShaftMethod m :
+       {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
+        ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::None})
     names.push_back(shaft_method_name(m));
   return names;
 }

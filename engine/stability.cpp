@@ -357,10 +357,9 @@ std::vector<StabilityCase> stability_cases() {
         "measured 0.0013 / 0.00131 against a shafts' effect of 0.00132 (bound 0.00066); "
         "subtract differs from the frame without shafts by only 2.7e-5 (coverage 0.025, 83 "
         "slices)");
-  known("cloud density x1e-6", {"subtract"},
-        "fp16 subtract with a near-empty cloud: measured 0.0224 against a shafts' effect of "
-        "0.0229 (bound 0.012), and 0.0301 from the frame without shafts; subtract32 is 0.00664 "
-        "and subtract with no cloud (x0) 0.00692");
+  // (Fixed: "cloud density x1e-6" was a known defect of subtract, 0.0224 against
+  // subtract32's 0.00664, while subtract blended every slice into the RGBA16F
+  // buffer; with the shielded sum in its own image it measures 0.00666.)
   return c;
 }
 

@@ -232,12 +232,14 @@ struct ShaftMethodEntry {
   const char* cli;    // as `shafts render --method` spells it
 };
 
-// fp16 / fp32: Subtract accumulates the shielded sum in the RGBA16F buffer,
-// Subtract32 in fp32; the others are the paper's baseline and the reference.
+// fp16 / fp32: Subtract accumulates the shielded sum in RGBA16F, Subtract32
+// in fp32, SubtractInPlace blends every slice straight into the RGBA16F
+// buffer; the others are the paper's baseline and the reference.
 template <class M>
-std::array<ShaftMethodEntry<M>, 5> shaft_methods() {
+std::array<ShaftMethodEntry<M>, 6> shaft_methods() {
   return {{{M::Subtract, "subtract (paper, fp16)", "subtract"},
            {M::Subtract32, "subtract (fp32)", "subtract32"},
+           {M::SubtractInPlace, "subtract in place (fp16 blending)", "subtract_inplace"},
            {M::FullVolume, "full volume (Dobashi 2002)", "fullvolume"},
            {M::RayMarch, "ray march (reference)", "raymarch"},
            {M::None, "none", "none"}}};

@@ -1,6 +1,7 @@
 #version 450
-// Paper §5, the end of `subtract32`: the shielded sum of eq. 7 was accumulated
-// in fp32 (additive blending into shafts_accum, RGBA32F); subtract it from the
+// Paper §5, the end of `subtract` and `subtract32`: the shielded sum of eq. 7
+// was accumulated from zero by additive blending (shafts_shielded, RGBA16F,
+// or shafts_accum, RGBA32F: passes/shafts_subtract.h); subtract it from the
 // offscreen buffer once, in fp32, then clamp and count (shafts_stats.glsl).
 // Only the final difference is rounded to fp16.
 #extension GL_GOOGLE_include_directive : require

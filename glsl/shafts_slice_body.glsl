@@ -12,9 +12,10 @@
 // shafts_ray_end.comp) and sampled at the middle of what is left, so the last slab in front of a surface counts only
 // the part in front of it and takes V there, not behind the surface.
 //
-// Subtract (eq. 7): out = (1 - G_p V) I_v(t) Delta t, removed from the
-// offscreen buffer by the blend (REVERSE_SUBTRACT into hdr, RGBA16F: the
-// paper's path) or summed (ADD into an RGBA32F accumulator: subtract32).
+// Subtract (eq. 7): out = (1 - G_p V) I_v(t) Delta t, summed (ADD into the
+// RGBA16F shafts_shielded for subtract, the RGBA32F shafts_accum for
+// subtract32) and taken off the buffer by shafts_resolve.comp, or removed
+// by the blend itself (REVERSE_SUBTRACT into hdr: subtract_inplace).
 // Full volume (Dobashi et al. 2002): out = G_p V I_v(t) Delta t with the real
 // density, summed in fp32 (ADD) to replace the buffer's unshadowed
 // in-scattering (shafts_fullvolume_resolve.comp).

@@ -608,11 +608,16 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftInputs& in)
   out.slices = slicing.count;
   switch (spec.shaft_method) {
     case ShaftMethod::Subtract:
-      out.hdr = shafts_subtract_pass(g, si, in.hdr, polygons);
-      out.hdr = shafts_clamp_pass(g, out.hdr, out.stats);
+      out.hdr =
+          shafts_subtract_pass(g, si, in.hdr, out.stats, VK_FORMAT_R16G16B16A16_SFLOAT, polygons);
       break;
     case ShaftMethod::Subtract32:
-      out.hdr = shafts_subtract32_pass(g, si, in.hdr, out.stats, polygons);
+      out.hdr =
+          shafts_subtract_pass(g, si, in.hdr, out.stats, VK_FORMAT_R32G32B32A32_SFLOAT, polygons);
+      break;
+    case ShaftMethod::SubtractInPlace:
+      out.hdr = shafts_subtract_inplace_pass(g, si, in.hdr, polygons);
+      out.hdr = shafts_clamp_pass(g, out.hdr, out.stats);
       break;
     case ShaftMethod::FullVolume:
       out.hdr = shafts_fullvolume_pass(g, si, in.dome, in.hdr, out.stats, polygons);

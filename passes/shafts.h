@@ -4,10 +4,12 @@
 //   I_sh(t_k) = (1 - G_p(t_k) V(t_k)) I_v(t_k) Delta t_k      (eq. 7)
 // summed over sampling slices placed only across the shielded volume.
 // Methods (FrameSpec::shaft_method; one file each):
-//   subtract    the paper's: slices blended with REVERSE_SUBTRACT straight
-//               into the RGBA16F offscreen buffer (passes/shafts_subtract.h)
-//   subtract32  the same slices summed in an RGBA32F accumulator, subtracted
-//               once in fp32 (passes/shafts_subtract.h)
+//   subtract    the paper's: the slices' shielded sum blended (ADD) into its
+//               own RGBA16F image, then subtracted from the buffer once
+//               (passes/shafts_subtract.h, which says why not in place)
+//   subtract32  the same slices summed in an RGBA32F accumulator
+//   subtract_inplace  the paper's blending taken literally: every slice
+//               REVERSE_SUBTRACTed straight into the RGBA16F buffer
 //   fullvolume  the Dobashi et al. 2002 baseline: slices through the whole
 //               view volume accumulating the lit in-scattering directly, in
 //               fp32 (passes/shafts_fullvolume.h)

@@ -1,12 +1,14 @@
 #include "passes/shafts_subtract.h"
 
+#include <stdexcept>
+
 #include "engine/record.h"
 
 namespace shafts {
 
-ImageHandle shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
-                                 std::shared_ptr<const std::vector<SlicePolygon>> slices) {
-  uint32_t p = g.add_pass("shafts_subtract", PassType::Graphics);
+ImageHandle shafts_subtract_inplace_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
+                                         std::shared_ptr<const std::vector<SlicePolygon>> slices) {
+  uint32_t p = g.add_pass("shafts_subtract_inplace", PassType::Graphics);
   read_slice_inputs(g, p, in);
   ImageHandle out = g.write(p, hdr, Access::ColorAttachmentBlend);
   const bool clouds = in.cloud_attenuation.has_value();
@@ -19,18 +21,21 @@ ImageHandle shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hd
   return out;
 }
 
-ImageHandle shafts_subtract32_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
-                                   ImageHandle& stats,
-                                   std::shared_ptr<const std::vector<SlicePolygon>> slices) {
-  ImageHandle accum =
-      g.create_image({"shafts_accum", VK_FORMAT_R32G32B32A32_SFLOAT, ImageExtent::relative()});
-  uint32_t p = g.add_pass("shafts_subtract32", PassType::Graphics);
+ImageHandle shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
+                                 ImageHandle& stats, VkFormat accum_format,
+                                 std::shared_ptr<const std::vector<SlicePolygon>> slices) {
+  const bool fp32 = accum_format == VK_FORMAT_R32G32B32A32_SFLOAT;
+  if (!fp32 && accum_format != VK_FORMAT_R16G16B16A16_SFLOAT)
+    throw std::logic_error("shafts_subtract_pass: the shielded sum is RGBA16F or RGBA32F");
+  ImageHandle accum = g.create_image(
+      {fp32 ? "shafts_accum" : "shafts_shielded", accum_format, ImageExtent::relative()});
+  uint32_t p = g.add_pass(fp32 ? "shafts_subtract32" : "shafts_subtract", PassType::Graphics);
   read_slice_inputs(g, p, in);
   accum = g.write(p, accum, Access::ColorAttachmentWrite);  // cleared to 0, then summed
   const bool clouds = in.cloud_attenuation.has_value();
-  g.set_record(p, [in, slices, clouds](PassContext& ctx) {
-    const Pipeline& pipe = slice_pipeline(ctx, "shafts_subtract", clouds,
-                                          VK_FORMAT_R32G32B32A32_SFLOAT, Blend::Additive);
+  g.set_record(p, [in, slices, clouds, accum_format](PassContext& ctx) {
+    const Pipeline& pipe =
+        slice_pipeline(ctx, "shafts_subtract", clouds, accum_format, Blend::Additive);
     draw_slices(ctx, pipe, in, *slices);
   });
 

@@ -4,13 +4,23 @@
 //   I_sh(t_k) = (1 - G_p(t_k) V(t_k)) I_v(t_k) Delta t_k
 // from it, with I_v at a constant density (glsl/shafts_common.glsl).
 //
-// Precision (issue 5 §3). `subtract` is the paper's RGBA16F path: every
-// slice is blended with REVERSE_SUBTRACT straight into the offscreen buffer,
-// so each subtraction rounds to fp16's 11 bits against the (large) unshadowed
-// value, and the small remainders of a deep shadow lose their digits.
-// `subtract32` sums the slices in an RGBA32F accumulator (ADD), then takes
-// the sum off the buffer once in fp32 (glsl/shafts_resolve.comp): only the
-// final difference is rounded to fp16. Both then clamp at zero and count.
+// Precision (issue 5 §3): three ways to take the slices off the buffer.
+// - `subtract` (the default; RGBA16F, the paper's precision): the slices are
+//   summed from zero (ADD) in their own RGBA16F image, `shafts_shielded`,
+//   and the sum is taken off the buffer once, in fp32, by the resolve
+//   (glsl/shafts_resolve.comp). Each add rounds against the running shielded
+//   sum, not against the whole pixel, so a pixel's rounding error is a few
+//   fp16 ulps of what the shadows remove.
+// - `subtract32`: the same with the sum in RGBA32F (`shafts_accum`).
+// - `subtract_inplace`: the paper's blending taken literally, every slice
+//   REVERSE_SUBTRACT straight into the RGBA16F offscreen buffer. Each slice
+//   then rounds to fp16's 11 bits against the (large) unshadowed value: a
+//   slice smaller than half an ulp of the pixel is lost entirely, and the
+//   losses grow with n. On the wall's closed form (tests/shafts_test.cpp,
+//   96x72) its relative L1 error was 0.097 / 0.038 / 0.137 at n = 16 / 64 /
+//   256 where subtract32 had 0.0047 at n = 256 (lavapipe, 2026-12-16): the
+//   reason `subtract` no longer works this way. Kept to measure the effect.
+// All three then clamp at zero and count the clamped pixels.
 #pragma once
 #include <memory>
 #include <vector>
@@ -19,14 +29,15 @@
 
 namespace shafts {
 
-// The slices, REVERSE_SUBTRACT into `hdr` (RGBA16F). Clamp afterwards.
+// The slices summed in an accumulator of `accum_format` (RGBA16F for
+// `subtract`, RGBA32F for `subtract32`), then hdr - sum in fp32, clamped and
+// counted into `stats`.
 ImageHandle shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
+                                 ImageHandle& stats, VkFormat accum_format,
                                  std::shared_ptr<const std::vector<SlicePolygon>> slices);
 
-// The slices summed in fp32 (shafts_accum, RGBA32F), then hdr - sum, clamped
-// and counted into `stats`.
-ImageHandle shafts_subtract32_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
-                                   ImageHandle& stats,
-                                   std::shared_ptr<const std::vector<SlicePolygon>> slices);
+// The slices, REVERSE_SUBTRACT into `hdr` (RGBA16F). Clamp afterwards.
+ImageHandle shafts_subtract_inplace_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
+                                         std::shared_ptr<const std::vector<SlicePolygon>> slices);
 
 }  // namespace shafts

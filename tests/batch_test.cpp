@@ -230,7 +230,8 @@ TEST(Batch, BadManifestsNameTheFileAndKeyAndRenderNothing) {
       {R"({"scenes": [3]})", "m.json: scenes[0]: expected a file name, got 3"},
       {"[1, 2", "m.json: json: not valid JSON"},
       {R"({"scenes": ["sky.gltf"], "variants": {"method": ["subtract", "shielded"]}})",
-       "m.json: variants.method[1]: expected one of subtract|subtract32|fullvolume|raymarch|none, "
+       "m.json: variants.method[1]: expected one of "
+       "subtract|subtract32|subtract_inplace|fullvolume|raymarch|none, "
        "got \"shielded\"\n"},
       {R"({"scenes": ["sky.gltf"], "variants": {"method": 3}})",
        "m.json: variants.method: expected one of subtract|"},

@@ -80,6 +80,7 @@ const V kTerrainImages = {"shadow_map  D32_SFLOAT  2048x2048",
 const std::string kRayEnd = "shafts_ray_end  OTHER_FORMAT  960x540 (output x1)";  // R32G32_SFLOAT
 const std::string kShaftStats = "shaft_stats  R32_SFLOAT  120x68  exported as TransferSrc";
 const std::string kShaftAccum = "shafts_accum  R32G32B32A32_SFLOAT  960x540 (output x1)";
+const std::string kShaftShielded = "shafts_shielded  R16G16B16A16_SFLOAT  960x540 (output x1)";
 const V kCloudImages = {"cloud_density  R32_SFLOAT  130x66x130  imported (contents kept)",
                         "cloud_attenuation  R16G16B16A16_SFLOAT  128x128 [83 layers]",
                         "cloud_accum  R32G32B32A32_SFLOAT  960x540 (output x1)"};
@@ -95,12 +96,13 @@ struct MethodPasses {
   bool cloud_moments;  // reads the clouds' view moments
 };
 const MethodPasses kMethods[] = {
-    {ShaftMethod::Subtract, {"shafts_subtract", "shafts_clamp"}, {}, true},
+    {ShaftMethod::Subtract, {"shafts_subtract", "shafts_resolve"}, {kShaftShielded}, true},
     {ShaftMethod::Subtract32, {"shafts_subtract32", "shafts_resolve"}, {kShaftAccum}, true},
     {ShaftMethod::FullVolume,
      {"shafts_fullvolume", "shafts_fullvolume_resolve"},
      {kShaftAccum},
      true},
+    {ShaftMethod::SubtractInPlace, {"shafts_subtract_inplace", "shafts_clamp"}, {}, true},
     {ShaftMethod::RayMarch, {"shafts_raymarch"}, {}, false},
 };
 
@@ -124,8 +126,9 @@ TEST(FrameGraph, SteadyFrameReusesTheTables) {
 
 // No occluder, no shafts: every method gives the same sky frame.
 TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
-  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
-                        ShaftMethod::RayMarch, ShaftMethod::None}) {
+  for (ShaftMethod m :
+       {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
+        ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::None}) {
     Lists l = frame_of("sky.gltf", true, m);
     EXPECT_EQ(l.passes, (V{"sky", "output"})) << shaft_method_name(m);
     EXPECT_EQ(l.images, concat({kDomes, {kHdr, kLdr}})) << shaft_method_name(m);
@@ -144,10 +147,13 @@ TEST(FrameGraph, TerrainScenesWithShaftsAddTheSubtraction) {
   for (const char* scene : {"valley.gltf", "noon.gltf"}) {
     Lists l = frame_of(scene, true);  // the scene's default method: subtract
     EXPECT_EQ(l.passes, (V{"shadow_map", "terrain", "shafts_ray_end", "sky", "shafts_subtract",
-                           "shafts_clamp", "output"}))
+                           "shafts_resolve", "output"}))
         << scene;
-    EXPECT_EQ(l.images,
-              concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, {kRayEnd, kShaftStats, kLdr}}))
+    EXPECT_EQ(l.images, concat({{kGsun},
+                                kDomes,
+                                {kHdr},
+                                kTerrainImages,
+                                {kRayEnd, kShaftStats, kShaftShielded, kLdr}}))
         << scene;
   }
 }
@@ -171,14 +177,14 @@ TEST(FrameGraph, CumulusHasTerrainAndItsClouds) {
   Lists l = frame_of("cumulus.gltf", true);  // the scene's default method: subtract
   EXPECT_EQ(l.passes,
             (V{"shadow_map", "terrain", "shafts_ray_end", "sky", "cloud_attenuation",
-               "cloud_slices", "cloud_composite", "shafts_subtract", "shafts_clamp", "output"}));
+               "cloud_slices", "cloud_composite", "shafts_subtract", "shafts_resolve", "output"}));
   EXPECT_EQ(l.images, concat({{kGsun},
                               kDomes,
                               {kHdr},
                               kTerrainImages,
                               {kRayEnd},
                               kCloudImages,
-                              {kCloudMoments, kShaftStats, kLdr}}));
+                              {kCloudMoments, kShaftStats, kShaftShielded, kLdr}}));
 }
 
 TEST(FrameGraph, CumulusWithEachShaftMethod) {

@@ -290,8 +290,9 @@ WallComparison compare_wall(const WallSceneParams& w, const FrameSpec& s, const 
 
 class ShaftAnalytic : public GpuTest, public ::testing::WithParamInterface<ShaftMethod> {};
 
-// The paper's fp16 path is left out here: on this device its error at 256
-// slices is dominated by the rounding of fp16 blending (ShaftPrecision below).
+// The paper's fp16 blending in place (subtract_inplace) is left out: its
+// error at 256 slices is dominated by fp16 rounding against the whole pixel
+// (ShaftPrecisionOfTheFp16Paths below).
 TEST_P(ShaftAnalytic, WallShadowMatchesTheClosedFormAt256Slices) {
   WallSceneParams w;
   FrameSpec s = wall_spec(w, 96, 72);
@@ -315,8 +316,8 @@ TEST_P(ShaftAnalytic, WallShadowMatchesTheClosedFormAt256Slices) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, ShaftAnalytic,
-                         ::testing::Values(ShaftMethod::Subtract32, ShaftMethod::FullVolume,
-                                           ShaftMethod::RayMarch),
+                         ::testing::Values(ShaftMethod::Subtract, ShaftMethod::Subtract32,
+                                           ShaftMethod::FullVolume, ShaftMethod::RayMarch),
                          [](const auto& info) {
                            return std::string(shaft_method_name(info.param));
                          });
@@ -416,11 +417,18 @@ TEST_F(GpuTest, ShaftPrecisionOfFp16AndFp32Blending) {
   }
 }
 
-// The paper's RGBA16F path against fp32 accumulation on the wall: its only
-// extra error is fp16 rounding, at most one fp16 ulp of the pixel per slice
-// whose sample is in the shadow (a bound any logic error would break), and
-// fp32 accumulation is at least as close to the closed form.
-TEST_F(GpuTest, ShaftPrecisionPaperPathOnTheWall) {
+// The two fp16 paths against fp32 accumulation on the wall. Each one's only
+// extra error is fp16 rounding, bounded per pixel by the slices whose sample
+// is in the shadow (a bound any logic error would break):
+// - subtract (the shielded sum blended from zero in RGBA16F): each add
+//   rounds to at most one fp16 ulp of the pixel's whole shielded sum S, and
+//   the final difference to one ulp of the result;
+// - subtract_inplace (every slice blended into the pixel): each subtraction
+//   rounds to at most one fp16 ulp of the unshadowed pixel.
+// fp32 accumulation must be at least as close to the closed form as either,
+// and the in-place path's error must be the larger at n = 256 (printed: it
+// was 0.137 there against subtract's 0.005 on lavapipe).
+TEST_F(GpuTest, ShaftPrecisionOfTheFp16PathsOnTheWall) {
   WallSceneParams w;
   FrameSpec s = wall_spec(w, 96, 72);
   Renderer r(validated());
@@ -428,16 +436,25 @@ TEST_F(GpuTest, ShaftPrecisionPaperPathOnTheWall) {
   none.shaft_method = ShaftMethod::None;
   RenderResult base = r.render(none);
   const double pre = pre_exposure(s);
+  // One fp16 ulp of a radiance, as stored (pre-exposed); 0 for 0.
+  auto ulp = [pre](double radiance) {
+    double v = std::abs(radiance) * pre;
+    return v > 0 ? std::ldexp(1.0, int(std::floor(std::log2(v))) - 10) / pre : 0.0;
+  };
   PixelRays ray(s);
   for (uint32_t n : {16u, 64u, 256u}) {
     s.shaft_slices = n;
     s.shaft_method = ShaftMethod::Subtract;
     RenderResult r16 = r.render(s);
+    s.shaft_method = ShaftMethod::SubtractInPlace;
+    RenderResult rin = r.render(s);
     s.shaft_method = ShaftMethod::Subtract32;
     RenderResult r32 = r.render(s);
-    WallComparison e16 = compare_wall(w, s, base, r16), e32 = compare_wall(w, s, base, r32);
+    WallComparison e16 = compare_wall(w, s, base, r16), ein = compare_wall(w, s, base, rin),
+                   e32 = compare_wall(w, s, base, r32);
     ShaftSlicing sl = shaft_slicing(s);
-    int over = 0;
+    int over16 = 0, over_in = 0;
+    double worst16 = 0;  // the largest |fp16 - fp32| over its bound
     for (uint32_t y = 0; y < s.height; ++y)
       for (uint32_t x = 0; x < s.width; ++x) {
         glm::dvec3 d = ray(x, y);
@@ -446,16 +463,26 @@ TEST_F(GpuTest, ShaftPrecisionPaperPathOnTheWall) {
         double frags = iv ? (iv->b - iv->a) * glm::dot(d, sl.normal) / sl.spacing + 2.0 : 0.0;
         for (int c = 0; c < 3; ++c) {
           size_t i = (size_t(y) * s.width + x) * 4 + c;
-          // One fp16 ulp of the unshadowed pixel, as stored (pre-exposed).
-          double ulp =
-              std::ldexp(1.0, int(std::floor(std::log2(base.hdr.rgba[i] * pre))) - 10) / pre;
-          if (std::abs(double(r16.hdr.rgba[i]) - r32.hdr.rgba[i]) > frags * ulp + 1e-7) ++over;
+          const double b = base.hdr.rgba[i], v32 = r32.hdr.rgba[i];
+          const double shielded = b - v32;  // S, the sum the slices remove
+          const double bound16 = frags * ulp(shielded) + ulp(v32) + 1e-7;
+          const double d16 = std::abs(double(r16.hdr.rgba[i]) - v32);
+          worst16 = std::max(worst16, d16 / bound16);
+          if (d16 > bound16) ++over16;
+          if (std::abs(double(rin.hdr.rgba[i]) - v32) > frags * ulp(b) + 1e-7) ++over_in;
         }
       }
-    std::cout << "wall n = " << n << ": RGBA16F relative L1 " << e16.l1 << " (bias " << e16.bias
-              << "), fp32 accumulation " << e32.l1 << " (bias " << e32.bias << ")\n";
-    EXPECT_EQ(over, 0) << "fp16 differs from fp32 by more than its rounding can explain";
-    EXPECT_LE(e32.l1, e16.l1 + 1e-3);
+    std::cout << "wall n = " << n << ": relative L1 (bias) subtract, fp16 sum " << e16.l1 << " ("
+              << e16.bias << "); subtract_inplace " << ein.l1 << " (" << ein.bias
+              << "); subtract32 " << e32.l1 << " (" << e32.bias
+              << "); subtract's largest |fp16 - fp32| is " << worst16 << " of its rounding bound\n";
+    EXPECT_EQ(over16, 0) << "subtract differs from fp32 by more than its rounding can explain";
+    EXPECT_EQ(over_in, 0) << "subtract_inplace differs from fp32 by more than its rounding can "
+                             "explain";
+    EXPECT_LE(e32.l1, std::min(e16.l1, ein.l1) + 1e-3);
+    if (n == 256) {
+      EXPECT_LT(e16.l1, ein.l1);
+    }
   }
 }
 
@@ -569,7 +596,8 @@ TEST_F(GpuTest, ShaftClampedPixelsAreCounted) {
   none.shaft_method = ShaftMethod::None;
   RenderResult base = r.render(none);
   s.shaft_density_altitude = -3000.0;
-  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32}) {
+  for (ShaftMethod m :
+       {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace}) {
     s.shaft_method = m;
     RenderResult res = r.render(s);
     int64_t zeros = 0;
@@ -742,8 +770,9 @@ TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
   FrameSpec sky = small(sample_scene("sky"), 48, 32);
   sky.shaft_method = ShaftMethod::None;
   RenderResult without = r.render(sky);
-  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
-                        ShaftMethod::RayMarch}) {
+  for (ShaftMethod m :
+       {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
+        ShaftMethod::FullVolume, ShaftMethod::RayMarch}) {
     sky.shaft_method = m;
     RenderResult with = r.render(sky);
     EXPECT_FALSE(with.shafts);
@@ -752,8 +781,9 @@ TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
   }
   FrameSpec valley = small(sample_scene("valley"), 48, 32);
   const std::pair<ShaftMethod, std::vector<const char*>> passes[] = {
-      {ShaftMethod::Subtract, {"shafts_ray_end", "shafts_subtract", "shafts_clamp"}},
+      {ShaftMethod::Subtract, {"shafts_ray_end", "shafts_subtract", "shafts_resolve"}},
       {ShaftMethod::Subtract32, {"shafts_ray_end", "shafts_subtract32", "shafts_resolve"}},
+      {ShaftMethod::SubtractInPlace, {"shafts_ray_end", "shafts_subtract_inplace", "shafts_clamp"}},
       {ShaftMethod::FullVolume,
        {"shafts_ray_end", "shafts_fullvolume", "shafts_fullvolume_resolve"}},
       {ShaftMethod::RayMarch, {"shafts_ray_end", "shafts_raymarch"}}};

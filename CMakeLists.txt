@@ -83,6 +83,7 @@ target_compile_options(shafts_graph PRIVATE ${SHAFTS_WARNINGS})
 # CPU code that needs no device: references, numerics, image files, scenes.
 shafts_existing(SHAFTS_CORE_SOURCES engine/atmosphere.cpp engine/image_io.cpp engine/scene.cpp
                 engine/scene_limits.cpp engine/heightmap.cpp engine/volume.cpp engine/camera.cpp engine/cli.cpp
+                engine/source_tree.cpp
                 engine/shaft_reference.cpp engine/cloud_reference.cpp)
 add_library(shafts_core STATIC ${SHAFTS_CORE_SOURCES})
 target_include_directories(shafts_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/glsl)

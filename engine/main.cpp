@@ -20,6 +20,7 @@
 #include "engine/graph.h"
 #include "engine/image_io.h"
 #include "engine/renderer.h"
+#include "engine/source_tree.h"
 #include "engine/stability.h"
 #ifdef SHAFTS_HAVE_VIEWER
 #include "engine/viewer.h"
@@ -169,15 +170,7 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
 constexpr const char* kDefaultScene = "scenes/valley.gltf";
 
 std::optional<std::filesystem::path> find_default_scene() {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::is_regular_file(kDefaultScene, ec)) return fs::path(kDefaultScene);
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec)
-    for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path();
-         dir = dir.parent_path())
-      if (fs::is_regular_file(dir / kDefaultScene, ec)) return dir / kDefaultScene;
-  return std::nullopt;
+  return find_in_source_tree(kDefaultScene);  // engine/source_tree.h
 }
 
 // The scene file a command renders: its SCENE argument, else the default

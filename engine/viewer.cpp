@@ -25,6 +25,7 @@
 #include "engine/pipelines.h"
 #include "engine/renderer.h"
 #include "engine/resources.h"
+#include "engine/source_tree.h"
 #include "engine/swapchain.h"
 #include "engine/vk_check.h"
 
@@ -193,16 +194,10 @@ fs::path make_temp_dir() {
   return p;
 }
 
-// glsl/ in the working directory, else beside the folder of the executable
-// (a build folder in the source tree).
+// glsl/ in the working directory, else in the source tree above the
+// executable (engine/source_tree.h).
 std::optional<fs::path> find_glsl_dir() {
-  std::error_code ec;
-  if (fs::is_regular_file("glsl/shared_types.h", ec)) return fs::path("glsl");
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec)
-    for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path();
-         dir = dir.parent_path())
-      if (fs::is_regular_file(dir / "glsl" / "shared_types.h", ec)) return dir / "glsl";
+  if (auto header = find_in_source_tree("glsl/shared_types.h")) return header->parent_path();
   return std::nullopt;
 }
 

@@ -24,6 +24,7 @@
 #include "engine/cli.h"
 #include "engine/renderer.h"
 #include "engine/scene_limits.h"
+#include "engine/source_tree.h"
 #include "engine/volume.h"
 #include "git_commit.h"
 
@@ -78,16 +79,24 @@ struct Config {
 };
 
 // "8,16,32": whole numbers in [min, max], at least one.
-std::vector<uint32_t> parse_counts_any(const std::string& option, const std::string& v, int min,
-                                       int max) {
-  std::vector<uint32_t> out;
+// "a,b,,c" -> {"a", "b", "", "c"} (an empty item is kept: its parser names it).
+std::vector<std::string> split_commas(const std::string& v) {
+  std::vector<std::string> out;
   size_t start = 0;
   while (start <= v.size()) {
     size_t end = v.find(',', start);
     if (end == std::string::npos) end = v.size();
-    out.push_back(uint32_t(cli::parse_int(option, v.substr(start, end - start), min, max)));
+    out.push_back(v.substr(start, end - start));
     start = end + 1;
   }
+  return out;
+}
+
+std::vector<uint32_t> parse_counts_any(const std::string& option, const std::string& v, int min,
+                                       int max) {
+  std::vector<uint32_t> out;
+  for (const std::string& item : split_commas(v))
+    out.push_back(uint32_t(cli::parse_int(option, item, min, max)));
   return out;
 }
 
@@ -247,18 +256,14 @@ int run_bench(const std::vector<std::string>& args) {
                        "all four", [&](const std::string& v) {
                          methods.clear();
                          if (v == "none") return;  // the frame without shafts only
-                         size_t start = 0;
-                         while (start <= v.size()) {
-                           size_t end = v.find(',', start);
-                           if (end == std::string::npos) end = v.size();
+                         for (const std::string& item : split_commas(v)) {
                            std::string name =
-                               cli::parse_choice("--methods", v.substr(start, end - start),
+                               cli::parse_choice("--methods", item,
                                                  {"subtract", "subtract32", "fullvolume",
                                                   "raymarch", "subtract_inplace"});
                            ShaftMethod m = *parse_shaft_method(name);
                            if (std::find(methods.begin(), methods.end(), m) == methods.end())
                              methods.push_back(m);
-                           start = end + 1;
                          }
                        }});
   c.options.push_back(
@@ -306,13 +311,9 @@ int run_bench(const std::vector<std::string>& args) {
     scenes.push_back(path);
   };
   auto sample = [](const std::string& name) {
-    std::string p = "scenes/" + name;
-    if (std::filesystem::exists(p)) return p;
-    std::error_code ec;
-    auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-    if (!ec && std::filesystem::exists(exe.parent_path().parent_path() / p))
-      return (exe.parent_path().parent_path() / p).string();
-    return p;  // not found: load_scene says so, naming the file
+    const std::string p = "scenes/" + name;
+    auto found = find_in_source_tree(p);  // engine/source_tree.h
+    return found ? found->string() : p;   // not found: load_scene says so, naming the file
   };
   if (!only)
     for (const char* name : quick ? std::vector<const char*>{"valley.gltf"}
@@ -458,16 +459,29 @@ int run_bench(const std::vector<std::string>& args) {
         "0.3 fps; "
         "shafts only, Fig. 4(b) and 4(c) with different slice counts, 11.4 and 21.2 fps; Fig. 7 "
         "shows "
-        "n = 83, 54, 32.\n\n| scene | n |";
-  for (ShaftMethod mth : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume})
-    md << " " << shaft_method_name(mth) << " fps |";
-  md << " subtract / fullvolume time |\n|---|---|---|---|---|---|\n";
-  for (const std::string& scene : scenes) {
+        "n = 83, 54, 32.\n\n";
+  // Columns: the slice methods this run measured, in --methods order; the
+  // ratio only with both subtract and fullvolume.
+  std::vector<ShaftMethod> slice_methods;
+  for (ShaftMethod mth : methods)
+    if (mth != ShaftMethod::RayMarch) slice_methods.push_back(mth);
+  const bool ratio_column = std::count(methods.begin(), methods.end(), ShaftMethod::Subtract) &&
+                            std::count(methods.begin(), methods.end(), ShaftMethod::FullVolume);
+  if (slice_methods.empty())
+    md << "(no slice method in this run: `--methods`)\n";
+  else {
+    md << "| scene | n |";
+    for (ShaftMethod mth : slice_methods) md << " " << shaft_method_name(mth) << " fps |";
+    if (ratio_column) md << " subtract / fullvolume time |";
+    md << "\n|---|---|";
+    for (size_t i = 0; i < slice_methods.size() + ratio_column; ++i) md << "---|";
+    md << "\n";
+  }
+  for (const std::string& scene : slice_methods.empty() ? std::vector<std::string>{} : scenes) {
     std::string name = std::filesystem::path(scene).stem().string();
     for (uint32_t n : slices) {
       md << "| " << name << " | " << n << " |";
-      for (ShaftMethod mth :
-           {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume}) {
+      for (ShaftMethod mth : slice_methods) {
         const Measured* x = find(name, mth, n);
         md << " "
            << (x ? fmt(Stats{1000 / stats_of(x->wall_ms).median, 1000 / stats_of(x->wall_ms).max,
@@ -478,7 +492,8 @@ int run_bench(const std::vector<std::string>& args) {
       }
       const Measured* a = find(name, ShaftMethod::Subtract, n);
       const Measured* b = find(name, ShaftMethod::FullVolume, n);
-      md << " " << (a && b ? fmt(ratio_stats(*a, *b), 2) : "-") << " |\n";
+      if (ratio_column) md << " " << (a && b ? fmt(ratio_stats(*a, *b), 2) : "-") << " |";
+      md << "\n";
     }
   }
   md << "\n## Error against run time\n\n"
@@ -642,13 +657,9 @@ int run_bench(const std::vector<std::string>& args) {
     put("results.json", js.dump(2) + "\n");
     // The plot, with Debian's python3-matplotlib when it is there.
     // bench/plot.py from the working directory (the repository root, like the
-    // default scene paths), else beside the build directory the binary is in.
-    std::string plot = "bench/plot.py";
-    if (!std::filesystem::exists(plot)) {
-      std::error_code ec;
-      auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-      if (!ec) plot = (exe.parent_path().parent_path() / "bench" / "plot.py").string();
-    }
+    // sample scenes), else from the source tree above the binary.
+    const std::string plot =
+        find_in_source_tree("bench/plot.py").value_or("bench/plot.py").string();
     // `python3` first; then Debian's own interpreter, which has python3-matplotlib
     // even where another python3 comes first on PATH.
     std::string tail =

@@ -30,5 +30,24 @@ TEST(Bench, QuickRunWritesTablesAndJson) {
             (std::set<std::string>{"none", "subtract", "subtract32", "fullvolume", "raymarch"}));
 }
 
+// With no slice method (`--methods none`: only the frame without shafts),
+// the paper's fps table says so instead of printing rows of dashes.
+TEST(Bench, FpsTableWithoutASliceMethodSaysSo) {
+  test::TempDir dir;
+  std::string cmd = "'" + std::string(SHAFTS_BINARY) + "' bench --quick --methods none --only '" +
+                    std::string(SHAFTS_SOURCE_DIR) + "/scenes/sky.gltf' --out '" +
+                    (dir / "out").string() + "' >'" + (dir / "log").string() + "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(dir / "out" / "results.md");
+  std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  size_t table = md.find("## Frames per second against slice count");
+  ASSERT_NE(table, std::string::npos) << md;
+  size_t next = md.find("\n## ", table + 1);
+  std::string section = md.substr(table, next - table);
+  EXPECT_NE(section.find("(no slice method in this run: `--methods`)"), std::string::npos)
+      << section;
+  EXPECT_EQ(section.find("| sky |"), std::string::npos) << section;
+}
+
 }  // namespace
 }  // namespace shafts

@@ -249,10 +249,13 @@ struct Key {
 const std::vector<Key>& keys() {
   static const std::vector<Key> k = {
       {"method", KeyType::Choice, 0, 0, shaft_method_names(), ""},
+      // I_v's density (issue 5, decision 2; as `render --shaft-density`).
+      {"shaft_density", KeyType::Choice, 0, 0, {"constant", "local"}, ""},
       {"sun_altitude", KeyType::Number, -90, 90, {}, "alt"},
       {"sun_azimuth", KeyType::Number, -360, 360, {}, "az"},
       {"slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "n"},
       {"cloud_slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "cs"},
+      {"cloud_ambient", KeyType::Number, 0, kMaxCloudAmbient, {}, "amb"},
       {"fov", KeyType::Number, 1, 179, {}, "fov"},
       {"camera_altitude", KeyType::Number, 0, 1e7, {}, "cam"},
       {"exposure", KeyType::Number, 0, 1e9, {}, "exp"},
@@ -513,7 +516,10 @@ FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
   }
   if (s.contains("exposure")) f.exposure = num("exposure");
   if (s.contains("cloud_slices")) f.cloud_slices = s["cloud_slices"].get<uint32_t>();
+  if (s.contains("cloud_ambient")) f.cloud_ambient = num("cloud_ambient");
   if (s.contains("method")) f.shaft_method = *parse_shaft_method(s["method"].get<std::string>());
+  if (s.contains("shaft_density"))
+    f.shaft_density = s["shaft_density"] == "local" ? ShaftDensity::Local : ShaftDensity::Constant;
   if (s.contains("slices")) f.shaft_slices = s["slices"].get<uint32_t>();
   return f;
 }
@@ -546,6 +552,7 @@ json frame_json(const FrameSpec& f) {
       {"cloud_ambient", f.cloud_ambient},
       {"shaft_method", shaft_method_name(f.shaft_method)},
       {"shaft_slices", f.shaft_slices},
+      {"shaft_density", f.shaft_density == ShaftDensity::Local ? "local" : "constant"},
       {"atmosphere",
        {{"ground_radius", a.ground_radius},
         {"top_radius", a.top_radius},

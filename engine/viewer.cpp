@@ -259,19 +259,26 @@ void shaft_controls(Spec& s) {
     int slices = int(s.shaft_slices);
     if (ImGui::SliderInt("shaft slices", &slices, 1, 512))
       s.shaft_slices = uint32_t(std::max(slices, 1));
+    // I_v of the slice methods (issue 5, decision 2): the paper's constant
+    // density, or beyond the paper each sample's own.
+    bool local = s.shaft_density == ShaftDensity::Local;
+    if (ImGui::Checkbox("I_v at the local density", &local))
+      s.shaft_density = local ? ShaftDensity::Local : ShaftDensity::Constant;
   } else {
     ImGui::TextDisabled("shaft method / slices: not in this build");
   }
 }
 
-// " --method M --slices N" for the final view, when there are such settings.
+// " --method M --slices N [--shaft-density local]" for the final view, when
+// there are such settings.
 template <class Spec>
 std::string shaft_args(const Spec& s) {
   if constexpr (kHasShaftSettings<Spec>) {
     using M = decltype(s.shaft_method);
     for (const auto& e : shaft_methods<M>())
       if (e.method == s.shaft_method)
-        return std::string(" --method ") + e.cli + " --slices " + std::to_string(s.shaft_slices);
+        return std::string(" --method ") + e.cli + " --slices " + std::to_string(s.shaft_slices) +
+               (s.shaft_density == ShaftDensity::Local ? " --shaft-density local" : "");
   }
   return "";
 }

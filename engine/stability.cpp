@@ -443,6 +443,13 @@ std::vector<StabilityResult> run_stability_case(Renderer& r, const StabilityCase
       if (v < 0) res.non_negative = false;
     }
     res.rel_rmse = !res.finite ? INFINITY : rel_rmse(img.hdr, reference);
+    double max_diff = 0, max_ref = 0;
+    for (size_t i = 0; i < img.hdr.rgba.size(); ++i) {
+      if (i % 4 == 3) continue;
+      max_diff = std::max(max_diff, std::abs(double(img.hdr.rgba[i]) - reference.rgba[i]));
+      max_ref = std::max(max_ref, double(reference.rgba[i]));
+    }
+    res.max_rel_error = !res.finite ? INFINITY : max_ref > 0 ? max_diff / max_ref : max_diff;
     res.rel_diff_unshadowed = !res.finite ? INFINITY : rel_rmse(img.hdr, unshadowed);
     res.reference_vs_unshadowed = reference_vs_unshadowed;
     out.push_back(res);
@@ -463,6 +470,10 @@ int run_stability_command(const std::vector<std::string>& args) {
                        [&](const std::string& v) { scenes_dir = v; }});
   c.options.push_back({"--all", "", "", "include the slow cases (4096x4096)", "",
                        [&](const std::string&) { all = true; }});
+  std::string only;
+  c.options.push_back({"--case", "", "TEXT",
+                       "only the cases whose name contains TEXT (a slow one still needs --all)",
+                       "every case", [&](const std::string& v) { only = v; }});
   if (!cli::parse(c, args)) return 0;
   DeviceOptions d;
   d.validate = true;
@@ -480,13 +491,16 @@ int run_stability_command(const std::vector<std::string>& args) {
        << "- device: " << p.properties.deviceName << ", " << driver.driverName << " "
        << driver.driverInfo << "\n"
        << "- commit: " << SHAFTS_GIT_COMMIT << "\n"
-       << "- cases: " << (all ? "all" : "all but the slow ones (--all adds them)") << "\n\n";
+       << "- cases: " << (all ? "all" : "all but the slow ones (--all adds them)")
+       << (only.empty() ? "" : ", only those named with \"" + only + "\"") << "\n\n";
   }
   md << "Every case of `engine/stability.cpp` rendered by every shafts method at 64x36 (unless "
         "the case sets the size; validation and synchronization validation on), checked for "
         "finite and non-negative radiance and compared with the ray-marched reference of the "
         "same case (512 steps): relative RMSE of linear radiance over the image, against the "
-        "bound the case states for the method's family. Coverage and slices: the slices' share "
+        "bound the case states for the method's family; max error: the largest |method - "
+        "reference| of any pixel and channel over the reference's largest value. Coverage and "
+        "slices: the slices' share "
         "of the view volume and the slices drawn (0 for raymarch). `vs no shafts`: relative "
         "RMSE against the same frame without the shafts pass; on the reference's row it is the "
         "shafts' whole effect on the image (an error near it: the method does little better "
@@ -496,27 +510,28 @@ int run_stability_command(const std::vector<std::string>& args) {
         "validation on, on a shared machine. Regenerate: "
         "`./build/shafts stability --all --out bench/results/stability.md` (from the "
         "repository root).\n\n"
-     << "| case | method | finite | ≥ 0 | validation | rel. RMSE vs reference | bound | "
-        "coverage | slices | vs no shafts | wall ms | ok |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "| case | method | finite | ≥ 0 | validation | rel. RMSE vs reference | max error | bound "
+        "| coverage | slices | vs no shafts | wall ms | ok |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   int failures = 0;
   std::vector<std::string> known_notes;
   for (const StabilityCase& sc : stability_cases()) {
     if (sc.slow && !all) continue;
+    if (!only.empty() && sc.name.find(only) == std::string::npos) continue;
     const std::vector<StabilityResult> results = run_stability_case(r, sc, scenes_dir);
     if (!results.empty() && !std::isnan(results[0].reference_vs_unshadowed))
-      md << "| " << sc.name << " | (reference, 512 steps) | | | | | | | | " << std::setprecision(3)
-         << results[0].reference_vs_unshadowed << " | | |\n";
+      md << "| " << sc.name << " | (reference, 512 steps) | | | | | | | | | "
+         << std::setprecision(3) << results[0].reference_vs_unshadowed << " | | |\n";
     for (const StabilityResult& res : results) {
       if (!res.case_problem.empty()) {
         md << "| " << sc.name
            << " | (case) | | | | the case is not what it says: " << res.case_problem
-           << " | | | | | | **NO** |\n";
+           << " | | | | | | | **NO** |\n";
         ++failures;
         continue;
       }
       if (!res.error.empty()) {
-        md << "| " << sc.name << " | refused | | | | " << res.error << " | | | | | | yes |\n";
+        md << "| " << sc.name << " | refused | | | | " << res.error << " | | | | | | | yes |\n";
         continue;
       }
       bool known = std::find(sc.known_over_bound.begin(), sc.known_over_bound.end(), res.method) !=
@@ -526,8 +541,8 @@ int run_stability_command(const std::vector<std::string>& args) {
       failures += !ok && !known;
       md << "| " << sc.name << " | " << res.method << " | " << (res.finite ? "yes" : "NO") << " | "
          << (res.non_negative ? "yes" : "NO") << " | " << res.validation_messages << " | "
-         << std::setprecision(3) << res.rel_rmse << " | " << bound << " | " << std::setprecision(3)
-         << res.coverage << " | " << res.slices << " | ";
+         << std::setprecision(3) << res.rel_rmse << " | " << res.max_rel_error << " | " << bound
+         << " | " << std::setprecision(3) << res.coverage << " | " << res.slices << " | ";
       md << std::setprecision(3) << res.rel_diff_unshadowed << " | " << std::fixed
          << std::setprecision(0) << res.wall_ms << std::defaultfloat << " | "
          << (ok      ? "yes"

@@ -62,6 +62,9 @@ struct StabilityResult {
   bool finite = true, non_negative = true;
   int validation_messages = 0;
   double rel_rmse = 0;  // against the reference ray march of the same case
+  // The largest error of any pixel and channel, max |image - reference|, over
+  // the reference's largest value: where RMSE averages a bad spot away.
+  double max_rel_error = 0;
   double wall_ms = 0;
   // The shafts pass as the renderer reports it (RenderResult): whether the
   // frame had it, the slices' coverage of the view volume, the slices drawn.

@@ -10,7 +10,11 @@
 //   and the sum is taken off the buffer once, in fp32, by the resolve
 //   (glsl/shafts_resolve.comp). Each add rounds against the running shielded
 //   sum, not against the whole pixel, so a pixel's rounding error is a few
-//   fp16 ulps of what the shadows remove.
+//   fp16 ulps of what the shadows remove. On the wall at n = 256 that is a
+//   relative L1 of 0.016 against subtract32's 0.0047 (lavapipe, whose fp16
+//   blending rounds toward zero, so the error is a bias of -0.013; a device
+//   that rounds to nearest should do better: ShaftPrecisionOfFp16AndFp32Blending
+//   prints which rounding the device does).
 // - `subtract32`: the same with the sum in RGBA32F (`shafts_accum`).
 // - `subtract_inplace`: the paper's blending taken literally, every slice
 //   REVERSE_SUBTRACT straight into the RGBA16F offscreen buffer. Each slice

@@ -69,8 +69,8 @@ TEST_P(Stability, EveryMethodStaysFiniteNonNegativeCleanAndNearTheReference) {
       std::cout << c.name << " / " << res.method << ": vs no shafts " << res.rel_diff_unshadowed
                 << ", coverage " << res.coverage << ", " << res.slices << " slices\n";
     }
-    std::cout << c.name << " / " << res.method << ": rel. RMSE " << res.rel_rmse << " (bound "
-              << bound << "), " << res.wall_ms << " ms\n";
+    std::cout << c.name << " / " << res.method << ": rel. RMSE " << res.rel_rmse << ", max error "
+              << res.max_rel_error << " (bound " << bound << "), " << res.wall_ms << " ms\n";
   }
 }
 

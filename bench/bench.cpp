@@ -634,7 +634,10 @@ int run_bench(const std::vector<std::string>& args) {
       if (x.scene == name && x.config.method == ShaftMethod::RayMarch &&
           x.err.rel_rmse_shafts <= s->err.rel_rmse_shafts)
         if (!best || stats_of(x.wall_ms).median < stats_of(best->wall_ms).median) best = &x;
-    if (best)
+    if (std::find(methods.begin(), methods.end(), ShaftMethod::RayMarch) == methods.end())
+      md << "- " << name << ": raymarch at subtract n = 83's error: not measured (no raymarch in "
+         << "`--methods`)\n";
+    else if (best)
       goal(name + ": raymarch at subtract n = 83's error (" + best->config.label() +
                ") / subtract time",
            stats_of(best->wall_ms).median / stats_of(s->wall_ms).median, 10.0, true);

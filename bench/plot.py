@@ -21,7 +21,8 @@ def main(src, dst):
         data = json.load(f)
     scenes = sorted({c["scene"] for c in data["configurations"]})
     fig, axes = plt.subplots(1, len(scenes), figsize=(6.5 * len(scenes), 4.8), squeeze=False)
-    styles = {"subtract": "o-", "subtract32": "s--", "fullvolume": "^-", "raymarch": "d-"}
+    styles = {"subtract": "o-", "subtract32": "s--", "subtract_inplace": "v:",
+              "fullvolume": "^-", "raymarch": "d-"}
     for ax, scene in zip(axes[0], scenes):
         for method, style in styles.items():
             pts = sorted(

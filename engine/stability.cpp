@@ -105,15 +105,15 @@ std::vector<StabilityCase> stability_cases() {
   for (const Altitude& a : {
            // measured 0 / 0 / 0.000606 / 0; shafts' effect 0
            Altitude{-5.0, {1e-06, 0.00091, 1e-06}},
-           // measured 0.0566 / 0.0486 / 0.0103 / 0.000532; shafts' effect 0.17
+           // measured 0.0478 / 0.0486 / 0.0103 / 0.000532; shafts' effect 0.17
            Altitude{-0.5, {0.085, 0.016, 0.0008}},
-           // measured 0.0964 / 0.0907 / 0.0163 / 0.000767; shafts' effect 0.333
+           // measured 0.09 / 0.0907 / 0.0163 / 0.000767; shafts' effect 0.333
            Altitude{0.0, {0.15, 0.025, 0.0012}},
            // measured 0.129 / 0.128 / 0.0184 / 0.000801; shafts' effect 0.436
            Altitude{0.5, {0.2, 0.028, 0.0013}},
-           // measured 0.159 / 0.162 / 0.0238 / 0.00102; shafts' effect 0.525
+           // measured 0.163 / 0.162 / 0.0238 / 0.00102; shafts' effect 0.525
            Altitude{2.0, {0.25, 0.036, 0.0016}},
-           // measured 0.0333 / 0.0338 / 0.0179 / 0.000497; shafts' effect 0.136
+           // measured 0.034 / 0.0338 / 0.0179 / 0.000497; shafts' effect 0.136
            Altitude{9.0, {0.051, 0.027, 0.00075}},
            // measured 0.000118 / 0.000118 / 0.000901 / 5.8e-05; shafts' effect 0.000125
            Altitude{45.0, {0.00018, 0.0014, 8.7e-05}},
@@ -135,14 +135,14 @@ std::vector<StabilityCase> stability_cases() {
         pitch_camera(s, -4.0);
         s.sun_direction = -s.camera.forward;
       },
-      // measured 0.000905 / 0.000883 / 0.00326 / 0.000137; shafts' effect 0.0078
+      // measured 0.000885 / 0.000883 / 0.00326 / 0.000137; shafts' effect 0.0078
       {0.0014, 0.0049, 0.00021})
       .check = [](const FrameSpec& s) {
     if (!(s.sun_direction.y > 0)) return std::string("the sun is not above the horizon");
     return sun_exactly_along_forward(s, -1.0);
   };
   add("sun exactly in front of the camera", "valley.gltf",
-      // measured 0.163 / 0.167 / 0.0265 / 0.00124; shafts' effect 0.539
+      // measured 0.169 / 0.167 / 0.0265 / 0.00124; shafts' effect 0.539
       [](FrameSpec& s) { s.sun_direction = s.camera.forward; }, {0.26, 0.04, 0.0019})
       .check = [](const FrameSpec& s) {
     if (!(s.sun_direction.y > 0)) return std::string("the sun is not above the horizon");
@@ -154,10 +154,10 @@ std::vector<StabilityCase> stability_cases() {
         auto h = s.scene->terrain->heightmap->height_at(s.camera.position.x, s.camera.position.z);
         s.camera.position.y = (h ? *h : 0.0) + 1.0;
       },
-      // measured 0.0539 / 0.0552 / 0.0195 / 0.000696; shafts' effect 0.19
+      // measured 0.0556 / 0.0552 / 0.0195 / 0.000696; shafts' effect 0.19
       {0.083, 0.03, 0.0011});
   add("camera at 8 km", "valley.gltf", [](FrameSpec& s) { s.camera.position.y = 8000; },
-      // measured 0.00183 / 0.00199 / 0.00398 / 4.84e-05; shafts' effect 0.00627
+      // measured 0.00199 / 0.00199 / 0.00398 / 4.84e-05; shafts' effect 0.00627
       {0.003, 0.006, 7.3e-05});
   add("camera at 60 km (top of the atmosphere)", "valley.gltf",
       // measured 0 / 0 / 0.00808 / 0; shafts' effect 0
@@ -180,7 +180,7 @@ std::vector<StabilityCase> stability_cases() {
         s.camera =
             camera_looking_at(p, p + 1e5 * glm::normalize(limb + to_terrain), between + 8 * kDeg);
       },
-      // measured 0.0013 / 0.00131 / 0.0204 / 1.94e-05; shafts' effect 0.00132
+      // measured 0.00131 / 0.00131 / 0.0204 / 1.94e-05; shafts' effect 0.00132
       {0.00066, 0.031, 3e-05})
       .check = [](const FrameSpec& s) {
     double a = altitude_of(s.camera.position, s.atmosphere.ground_radius);
@@ -199,7 +199,7 @@ std::vector<StabilityCase> stability_cases() {
                         (best / (size_t(v.dims.x) * v.dims.y) + 0.5) / v.dims.z);
         s.camera.position = glm::dvec3(v.unit_cube_to_world * glm::dvec4(unit, 1.0));
       },
-      // measured 0.000124 / 0.000194 / 0.000277 / 2.23e-05; shafts' effect 0.000782
+      // measured 0.000194 / 0.000194 / 0.000277 / 2.23e-05; shafts' effect 0.000782
       {0.0003, 0.00042, 3.4e-05});
   // Optical-depth extremes.
   struct Density {
@@ -208,11 +208,11 @@ std::vector<StabilityCase> stability_cases() {
     StabilityBounds b;
   };
   for (const Density& d : {
-           // measured 0.00692 / 0.00708 / 0.00816 / 0.000329; shafts' effect 0.0228
+           // measured 0.00711 / 0.00708 / 0.00816 / 0.000329; shafts' effect 0.0228
            Density{0.0, "0", {0.011, 0.013, 0.0005}},
-           // measured 0.0224 / 0.00664 / 0.0081 / 0.000325; shafts' effect 0.0229
+           // measured 0.00666 / 0.00664 / 0.0081 / 0.000325; shafts' effect 0.0229
            Density{1e-6, "1e-6", {0.012, 0.013, 0.00049, 0.01}},
-           // measured 0.245 / 0.241 / 0.0419 / 0.0302; shafts' effect 0.493
+           // measured 0.238 / 0.241 / 0.0419 / 0.0302; shafts' effect 0.493
            Density{1e4, "1e4", {0.37, 0.063, 0.046}},
        })
     add(
@@ -229,7 +229,7 @@ std::vector<StabilityCase> stability_cases() {
         s.atmosphere.mie_scattering *= 50;
         s.atmosphere.mie_extinction *= 50;
       },
-      // measured 0.013 / 0.0126 / 0.00912 / 0.000194; shafts' effect 0.0291
+      // measured 0.0124 / 0.0126 / 0.00912 / 0.000194; shafts' effect 0.0291
       {0.02, 0.014, 0.0003});
   add("nearly clear air (x1e-3)", "valley.gltf",
       [](FrameSpec& s) {
@@ -237,27 +237,27 @@ std::vector<StabilityCase> stability_cases() {
         s.atmosphere.mie_scattering *= 1e-3;
         s.atmosphere.mie_extinction *= 1e-3;
       },
-      // measured 0.0007 / 0.000419 / 0.000565 / 7.43e-05; shafts' effect 0.00171
+      // measured 0.000421 / 0.000419 / 0.000565 / 7.43e-05; shafts' effect 0.00171
       {0.0011, 0.00085, 0.00012});
   struct MieG {
     double g;
     StabilityBounds b;
   };
   for (const MieG& m : {
-           // measured 0.00735 / 0.00759 / 0.00907 / 0.000263; shafts' effect 0.049
+           // measured 0.00767 / 0.00759 / 0.00907 / 0.000263; shafts' effect 0.049
            MieG{0.0, {0.012, 0.014, 0.0004}},
-           // measured 0.0328 / 0.0334 / 0.0181 / 0.000508; shafts' effect 0.133
+           // measured 0.0336 / 0.0334 / 0.0181 / 0.000508; shafts' effect 0.133
            MieG{0.76, {0.051, 0.028, 0.00077}},
-           // measured 0.000573 / 0.000563 / 0.00129 / 7.21e-06; shafts' effect 0.00195
+           // measured 0.000562 / 0.000563 / 0.00129 / 7.21e-06; shafts' effect 0.00195
            MieG{0.99, {0.00086, 0.002, 1.1e-05}},
-           // measured 1.36e-05 / 1.37e-05 / 0.000801 / 7.46e-07; shafts' effect 0.000129
+           // measured 1.46e-05 / 1.37e-05 / 0.000801 / 7.46e-07; shafts' effect 0.000129
            MieG{0.999, {2.1e-05, 0.0013, 1.2e-06}},
        })
     add(
         "Mie g = " + std::to_string(m.g).substr(0, 5), "valley.gltf",
         [g = m.g](FrameSpec& s) { s.atmosphere.mie_g = g; }, m.b);
   add("sun irradiance 1e6 (fp16 overflow unless pre-exposed)", "valley.gltf",
-      // measured 0.0333 / 0.0338 / 0.0179 / 0.000497; shafts' effect 0.136
+      // measured 0.034 / 0.0338 / 0.0179 / 0.000497; shafts' effect 0.136
       [](FrameSpec& s) { s.atmosphere.sun_irradiance *= 1e6; }, {0.051, 0.027, 0.00075});
   struct Slices {
     uint32_t n;
@@ -268,7 +268,7 @@ std::vector<StabilityCase> stability_cases() {
            Slices{1, {0.15, 0.068, 0.00075}},
            // measured 0.0971 / 0.0971 / 0.798 / 0.000497; shafts' effect 0.136
            Slices{2, {0.15, 0.068, 0.00075}},
-           // measured 0.0298 / 0.0337 / 0.00132 / 0.000497; shafts' effect 0.136
+           // measured 0.0357 / 0.0337 / 0.00132 / 0.000497; shafts' effect 0.136
            Slices{1024, {0.051, 0.002, 0.00075}},
        })
     add(
@@ -311,7 +311,7 @@ std::vector<StabilityCase> stability_cases() {
         s.scene = scene;
         s.camera.position += offset;
       },
-      // measured 0.0265 / 0.027 / 0.0183 / 0.000422; shafts' effect 0.115
+      // measured 0.0271 / 0.027 / 0.0183 / 0.000422; shafts' effect 0.115
       {0.041, 0.028, 0.00064});
   add("flat earth, homogeneous atmosphere (R = H = 1e9 m)", "valley.gltf",
       [](FrameSpec& s) {
@@ -320,16 +320,19 @@ std::vector<StabilityCase> stability_cases() {
         s.atmosphere.rayleigh_scale_height = 1e9;
         s.atmosphere.mie_scale_height = 1e9;
       },
-      // measured 6.88e-05 / 4.46e-05 / 0.0138 / 5.34e-06; shafts' effect 0.00155
+      // measured 4.44e-05 / 4.46e-05 / 0.0138 / 5.34e-06; shafts' effect 0.00155
       // (an earlier 0 / 0 / - / 0 was the previous case's moved terrain, reused
       // by address: engine/renderer.h terrain_scene_)
       {1.1e-04, 0.021, 8.1e-06});
   add("output 1x1", "valley.gltf", [](FrameSpec& s) { s.width = s.height = 1; },
-      // measured 0.0662 / 0.0766 / 0.041 / 0.00381; shafts' effect 0.571 (see
+      // measured 0.0804 / 0.0766 / 0.041 / 0.00381; shafts' effect 0.571 (see
       // the flat earth for the earlier zeros)
       {0.12, 0.062, 0.0058});
   add("output 4096x4096", "valley.gltf", [](FrameSpec& s) { s.width = s.height = 4096; },
-      // not measured at this size yet: the 64x36 bounds of the same frame (sun 9.0 deg)
+      // measured 0.0355 / 0.0353 / 0.0195 / 0.000589; shafts' effect 0.144 (max
+      // error 0.072 / 0.072 / 0.065 / 0.0057), 26 min for the whole `stability
+      // --all` here; the 64x36 bounds of the same frame (sun 9.0 deg) hold, at
+      // 1.27-1.44x the measured values
       {0.051, 0.027, 0.00075})
       .slow = true;
   // Known defects: a method over any sensible bound. The bound there is half
@@ -354,8 +357,8 @@ std::vector<StabilityCase> stability_cases() {
         "subtract is 0.0971 off");
   known("camera at 200 km looking at the terrain and the limb", {"subtract", "subtract32"},
         "from 200 km the subtract methods take out almost none of the terrain's shadows: "
-        "measured 0.0013 / 0.00131 against a shafts' effect of 0.00132 (bound 0.00066); "
-        "subtract differs from the frame without shafts by only 2.7e-5 (coverage 0.025, 83 "
+        "measured 0.00131 / 0.00131 against a shafts' effect of 0.00132 (bound 0.00066); "
+        "subtract differs from the frame without shafts by only 1.5e-5 (coverage 0.025, 83 "
         "slices)");
   // (Fixed: "cloud density x1e-6" was a known defect of subtract, 0.0224 against
   // subtract32's 0.00664, while subtract blended every slice into the RGBA16F

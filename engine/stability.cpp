@@ -478,6 +478,11 @@ int run_stability_command(const std::vector<std::string>& args) {
                        "only the cases whose name contains TEXT (a slow one still needs --all)",
                        "every case", [&](const std::string& v) { only = v; }});
   if (!cli::parse(c, args)) return 0;
+  const std::vector<StabilityCase> cases = stability_cases();
+  if (!only.empty() && std::none_of(cases.begin(), cases.end(), [&](const StabilityCase& k) {
+        return k.name.find(only) != std::string::npos;
+      }))
+    throw cli::UsageError("--case: no case's name contains '" + only + "'");
   DeviceOptions d;
   d.validate = true;
   Renderer r(d);
@@ -518,7 +523,7 @@ int run_stability_command(const std::vector<std::string>& args) {
      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   int failures = 0;
   std::vector<std::string> known_notes;
-  for (const StabilityCase& sc : stability_cases()) {
+  for (const StabilityCase& sc : cases) {
     if (sc.slow && !all) continue;
     if (!only.empty() && sc.name.find(only) == std::string::npos) continue;
     const std::vector<StabilityResult> results = run_stability_case(r, sc, scenes_dir);

@@ -4,8 +4,12 @@
 // (4096x4096) run only in `shafts stability --all`.
 #include "engine/stability.h"
 
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -14,6 +18,8 @@
 
 namespace shafts {
 namespace {
+
+namespace fs = std::filesystem;
 
 class Stability : public test::GpuTest, public ::testing::WithParamInterface<size_t> {};
 
@@ -94,6 +100,41 @@ TEST(StabilityRefusal, CameraUnderTheTerrainIsRefusedWithAReason) {
   s.camera.position.y = 10;  // above the ground sphere, but the valley floor is higher
   p = frame_spec_problem(s);
   EXPECT_NE(p.find("under the terrain surface"), std::string::npos) << p;
+}
+
+// `shafts stability --case TEXT`: only the cases whose name contains TEXT,
+// said in the table's header; a TEXT that names no case is a usage error
+// (exit 2, one line) before any device is made.
+TEST(StabilityCommand, CaseSelectsByNameAndANameOfNoCaseIsAUsageError) {
+  test::TempDir dir;
+  const fs::path md = dir / "s.md";
+  auto run = [&](const std::string& args) {
+    std::string cmd = "cd '" + std::string(SHAFTS_SOURCE_DIR) + "' && '" +
+                      std::string(SHAFTS_BINARY) + "' stability " + args + " >'" +
+                      (dir / "out").string() + "' 2>'" + (dir / "err").string() + "'";
+    int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  ASSERT_EQ(run("--case 'sun altitude 90' --out '" + md.string() + "'"), 0) << slurp(dir / "err");
+  const std::string table = slurp(md);
+  EXPECT_NE(table.find("only those named with \"sun altitude 90\""), std::string::npos);
+  for (const char* m : {"subtract", "subtract32", "fullvolume", "raymarch"})
+    EXPECT_NE(table.find(std::string("| sun altitude 90.0 deg | ") + m + " | yes | yes | 0 |"),
+              std::string::npos)
+        << m << "\n"
+        << table;
+  EXPECT_EQ(table.find("sun altitude 45"), std::string::npos) << table;
+  EXPECT_EQ(table.find("| camera"), std::string::npos) << table;
+
+  const fs::path none = dir / "none.md";
+  EXPECT_EQ(run("--case 'no such case' --out '" + none.string() + "'"), 2);
+  EXPECT_EQ(slurp(dir / "err"),
+            "shafts stability: --case: no case's name contains 'no such case'\n");
+  EXPECT_FALSE(fs::exists(none));
 }
 
 }  // namespace

@@ -751,8 +751,9 @@ TEST_F(GpuTest, ShaftSunExactlyBehindAndInFrontOfTheCamera) {
   FrameSpec s = small(sample_scene("valley"), 64, 36);
   const glm::dvec3 f = s.camera.forward;
   for (glm::dvec3 sun : {f, -f})
-    for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
-                          ShaftMethod::RayMarch}) {
+    for (ShaftMethod m :
+         {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
+          ShaftMethod::FullVolume, ShaftMethod::RayMarch}) {
       FrameSpec q = s;
       q.sun_direction = sun;
       q.shaft_method = m;

@@ -250,7 +250,7 @@ const std::vector<Key>& keys() {
   static const std::vector<Key> k = {
       {"method", KeyType::Choice, 0, 0, shaft_method_names(), ""},
       // I_v's density (issue 5, decision 2; as `render --shaft-density`).
-      {"shaft_density", KeyType::Choice, 0, 0, {"constant", "local"}, ""},
+      {"shaft_density", KeyType::Choice, 0, 0, shaft_density_names(), ""},
       {"sun_altitude", KeyType::Number, -90, 90, {}, "alt"},
       {"sun_azimuth", KeyType::Number, -360, 360, {}, "az"},
       {"slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "n"},
@@ -519,7 +519,7 @@ FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
   if (s.contains("cloud_ambient")) f.cloud_ambient = num("cloud_ambient");
   if (s.contains("method")) f.shaft_method = *parse_shaft_method(s["method"].get<std::string>());
   if (s.contains("shaft_density"))
-    f.shaft_density = s["shaft_density"] == "local" ? ShaftDensity::Local : ShaftDensity::Constant;
+    f.shaft_density = *parse_shaft_density(s["shaft_density"].get<std::string>());
   if (s.contains("slices")) f.shaft_slices = s["slices"].get<uint32_t>();
   return f;
 }
@@ -552,7 +552,7 @@ json frame_json(const FrameSpec& f) {
       {"cloud_ambient", f.cloud_ambient},
       {"shaft_method", shaft_method_name(f.shaft_method)},
       {"shaft_slices", f.shaft_slices},
-      {"shaft_density", f.shaft_density == ShaftDensity::Local ? "local" : "constant"},
+      {"shaft_density", shaft_density_name(f.shaft_density)},
       {"atmosphere",
        {{"ground_radius", a.ground_radius},
         {"top_radius", a.top_radius},

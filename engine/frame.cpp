@@ -34,10 +34,18 @@ const char* shaft_method_name(ShaftMethod m) {
 }
 
 std::optional<ShaftMethod> parse_shaft_method(std::string_view name) {
-  for (ShaftMethod m :
-       {ShaftMethod::None, ShaftMethod::Subtract, ShaftMethod::Subtract32,
-        ShaftMethod::SubtractInPlace, ShaftMethod::FullVolume, ShaftMethod::RayMarch})
+  for (ShaftMethod m : kShaftMethods)
     if (name == shaft_method_name(m)) return m;
+  return std::nullopt;
+}
+
+const char* shaft_density_name(ShaftDensity d) {
+  return d == ShaftDensity::Local ? "local" : "constant";
+}
+
+std::optional<ShaftDensity> parse_shaft_density(std::string_view name) {
+  for (ShaftDensity d : {ShaftDensity::Constant, ShaftDensity::Local})
+    if (name == shaft_density_name(d)) return d;
   return std::nullopt;
 }
 
@@ -96,11 +104,16 @@ FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene) {
   if (scene->settings.shaft_slices) s.shaft_slices = *scene->settings.shaft_slices;
   if (scene->settings.method) {
     auto m = parse_shaft_method(*scene->settings.method);
-    if (!m)
-      throw SceneError(
-          scene->path, "scenes[0].extras.shafts.render.method",
-          "unknown shaft method '" + *scene->settings.method +
-              "' (subtract, subtract32, subtract_inplace, fullvolume, raymarch or none)");
+    if (!m) {
+      std::string known;  // "subtract, subtract32, ... or none"
+      for (size_t i = 0; i < kShaftMethods.size(); ++i)
+        known += (i == 0                          ? ""
+                  : i + 1 == kShaftMethods.size() ? " or "
+                                                  : ", ") +
+                 std::string(shaft_method_name(kShaftMethods[i]));
+      throw SceneError(scene->path, "scenes[0].extras.shafts.render.method",
+                       "unknown shaft method '" + *scene->settings.method + "' (" + known + ")");
+    }
     s.shaft_method = *m;
   }
   s.scene = std::move(scene);

@@ -27,10 +27,17 @@ enum class Projection { Perspective, Fisheye };
 // passes/shafts_subtract.h), `fullvolume` the Dobashi et al. 2002 baseline,
 // `raymarch` the per-pixel fp32 reference, `none` no shafts pass.
 enum class ShaftMethod { None, Subtract, Subtract32, SubtractInPlace, FullVolume, RayMarch };
+// Every method, in the order help texts and messages list them.
+inline constexpr std::array<ShaftMethod, 6> kShaftMethods = {
+    ShaftMethod::Subtract,   ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
+    ShaftMethod::FullVolume, ShaftMethod::RayMarch,   ShaftMethod::None};
 const char* shaft_method_name(ShaftMethod m);
 std::optional<ShaftMethod> parse_shaft_method(std::string_view name);
 // I_v of eq. 7: at a constant density (the paper) or at the sample's altitude.
 enum class ShaftDensity { Constant, Local };
+// "constant" / "local", as `--shaft-density` and a manifest spell them.
+const char* shaft_density_name(ShaftDensity d);
+std::optional<ShaftDensity> parse_shaft_density(std::string_view name);
 
 struct FrameSpec {
   uint32_t width = 640, height = 480;

@@ -11,14 +11,16 @@
 namespace shafts {
 
 // The shaft methods as `--method` and a manifest's `method` spell them
-// (shaft_method_name), in the order help texts list them.
+// (shaft_method_name), in the order help texts list them (kShaftMethods).
 inline std::vector<std::string> shaft_method_names() {
   std::vector<std::string> names;
-  for (ShaftMethod m :
-       {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
-        ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::None})
-    names.push_back(shaft_method_name(m));
+  for (ShaftMethod m : kShaftMethods) names.push_back(shaft_method_name(m));
   return names;
+}
+
+// I_v's densities as `--shaft-density` and a manifest's `shaft_density` spell them.
+inline std::vector<std::string> shaft_density_names() {
+  return {shaft_density_name(ShaftDensity::Constant), shaft_density_name(ShaftDensity::Local)};
 }
 
 // Shaft and cloud slice counts: 1 .. kMaxSlices (the limit the scene loader

@@ -43,8 +43,8 @@ struct FrameOptions {
   double exposure = 8.0;
   std::string device;
   bool validate = false;
-  std::optional<std::string> shaft_method;   // shafts (passes/shafts.h)
-  std::optional<std::string> shaft_density;  // I_v's density (issue 5, decision 2)
+  std::optional<std::string> shaft_method;    // shafts (passes/shafts.h)
+  std::optional<ShaftDensity> shaft_density;  // I_v's density (issue 5, decision 2)
   std::optional<uint32_t> shaft_slices;
   std::optional<uint32_t> cloud_slices;  // clouds (passes/clouds.h)
   std::optional<double> cloud_ambient;
@@ -140,7 +140,8 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
        "at each sample with g_view integrated along the ray (beyond the paper: removes the "
        "constant density's bias, measured in the README)",
        "constant", [&](const std::string& v) {
-         f.shaft_density = cli::parse_choice("--shaft-density", v, {"constant", "local"});
+         f.shaft_density =
+             *parse_shaft_density(cli::parse_choice("--shaft-density", v, shaft_density_names()));
        }});
   c.options.push_back({"--cloud-slices", "", "N", "sampling slices of the clouds (paper §4.2)",
                        "83 or the scene's", [&](const std::string& v) {
@@ -224,8 +225,7 @@ FrameSpec make_spec(const FrameOptions& f, const std::optional<std::string>& sce
   s.exposure = f.exposure;
   if (f.shaft_method) s.shaft_method = *parse_shaft_method(*f.shaft_method);
   if (f.shaft_slices) s.shaft_slices = *f.shaft_slices;
-  if (f.shaft_density)
-    s.shaft_density = *f.shaft_density == "local" ? ShaftDensity::Local : ShaftDensity::Constant;
+  if (f.shaft_density) s.shaft_density = *f.shaft_density;
   if (f.cloud_slices) s.cloud_slices = *f.cloud_slices;
   if (f.cloud_ambient) s.cloud_ambient = *f.cloud_ambient;
   s.surface_shadows = f.surface_shadows;

@@ -211,76 +211,57 @@ double default_speed(const FrameSpec& spec) {
   return std::clamp(glm::length(hi - lo) / 20.0, 1.0, 10000.0);
 }
 
-// Shaft settings (FrameSpec::shaft_method, shaft_slices; passes/shafts.h):
-// the controls appear when frame.h has them, so that the viewer builds with
-// or without the shafts pass.
-template <class Spec>
-constexpr bool kHasShaftSettings = requires(Spec s) {
-  s.shaft_method;
-  s.shaft_slices;
-};
-
-template <class M>
-struct ShaftMethodEntry {
-  M method;
-  const char* label;  // in the UI
-  const char* cli;    // as `shafts render --method` spells it
-};
-
-// fp16 / fp32: Subtract accumulates the shielded sum in RGBA16F, Subtract32
-// in fp32, SubtractInPlace blends every slice straight into the RGBA16F
-// buffer; the others are the paper's baseline and the reference.
-template <class M>
-std::array<ShaftMethodEntry<M>, 6> shaft_methods() {
-  return {{{M::Subtract, "subtract (paper, fp16)", "subtract"},
-           {M::Subtract32, "subtract (fp32)", "subtract32"},
-           {M::SubtractInPlace, "subtract in place (fp16 blending)", "subtract_inplace"},
-           {M::FullVolume, "full volume (Dobashi 2002)", "fullvolume"},
-           {M::RayMarch, "ray march (reference)", "raymarch"},
-           {M::None, "none", "none"}}};
+// The shaft methods' labels in the UI. fp16 / fp32: Subtract accumulates the
+// shielded sum in RGBA16F, Subtract32 in fp32, SubtractInPlace blends every
+// slice straight into the RGBA16F buffer; the others are the paper's
+// baseline and the reference.
+const char* shaft_method_label(ShaftMethod m) {
+  switch (m) {
+    case ShaftMethod::Subtract:
+      return "subtract (paper, fp16)";
+    case ShaftMethod::Subtract32:
+      return "subtract (fp32)";
+    case ShaftMethod::SubtractInPlace:
+      return "subtract in place (fp16 blending)";
+    case ShaftMethod::FullVolume:
+      return "full volume (Dobashi 2002)";
+    case ShaftMethod::RayMarch:
+      return "ray march (reference)";
+    case ShaftMethod::None:
+      break;
+  }
+  return "none";
 }
 
-template <class Spec>
-void shaft_controls(Spec& s) {
-  if constexpr (kHasShaftSettings<Spec>) {
-    using M = decltype(s.shaft_method);
-    const char* current = "?";
-    for (const auto& e : shaft_methods<M>())
-      if (e.method == s.shaft_method) current = e.label;
-    if (ImGui::BeginCombo("shaft method", current)) {
-      for (const auto& e : shaft_methods<M>())
-        if (ImGui::Selectable(e.label, e.method == s.shaft_method)) s.shaft_method = e.method;
-      ImGui::EndCombo();
-    }
-    bool fp32 = s.shaft_method == M::Subtract32;
-    if ((s.shaft_method == M::Subtract || s.shaft_method == M::Subtract32) &&
-        ImGui::Checkbox("fp32 accumulation", &fp32))
-      s.shaft_method = fp32 ? M::Subtract32 : M::Subtract;
-    int slices = int(s.shaft_slices);
-    if (ImGui::SliderInt("shaft slices", &slices, 1, 512))
-      s.shaft_slices = uint32_t(std::max(slices, 1));
-    // I_v of the slice methods (issue 5, decision 2): the paper's constant
-    // density, or beyond the paper each sample's own.
-    bool local = s.shaft_density == ShaftDensity::Local;
-    if (ImGui::Checkbox("I_v at the local density", &local))
-      s.shaft_density = local ? ShaftDensity::Local : ShaftDensity::Constant;
-  } else {
-    ImGui::TextDisabled("shaft method / slices: not in this build");
+// Shaft settings (FrameSpec::shaft_method, shaft_slices, shaft_density;
+// passes/shafts.h).
+void shaft_controls(FrameSpec& s) {
+  if (ImGui::BeginCombo("shaft method", shaft_method_label(s.shaft_method))) {
+    for (ShaftMethod m : kShaftMethods)
+      if (ImGui::Selectable(shaft_method_label(m), m == s.shaft_method)) s.shaft_method = m;
+    ImGui::EndCombo();
   }
+  bool fp32 = s.shaft_method == ShaftMethod::Subtract32;
+  if ((s.shaft_method == ShaftMethod::Subtract || s.shaft_method == ShaftMethod::Subtract32) &&
+      ImGui::Checkbox("fp32 accumulation", &fp32))
+    s.shaft_method = fp32 ? ShaftMethod::Subtract32 : ShaftMethod::Subtract;
+  int slices = int(s.shaft_slices);
+  if (ImGui::SliderInt("shaft slices", &slices, 1, 512))
+    s.shaft_slices = uint32_t(std::max(slices, 1));
+  // I_v of the slice methods (issue 5, decision 2): the paper's constant
+  // density, or beyond the paper each sample's own.
+  bool local = s.shaft_density == ShaftDensity::Local;
+  if (ImGui::Checkbox("I_v at the local density", &local))
+    s.shaft_density = local ? ShaftDensity::Local : ShaftDensity::Constant;
 }
 
-// " --method M --slices N [--shaft-density local]" for the final view, when
-// there are such settings.
-template <class Spec>
-std::string shaft_args(const Spec& s) {
-  if constexpr (kHasShaftSettings<Spec>) {
-    using M = decltype(s.shaft_method);
-    for (const auto& e : shaft_methods<M>())
-      if (e.method == s.shaft_method)
-        return std::string(" --method ") + e.cli + " --slices " + std::to_string(s.shaft_slices) +
-               (s.shaft_density == ShaftDensity::Local ? " --shaft-density local" : "");
-  }
-  return "";
+// " --method M --slices N [--shaft-density local]" for the final view.
+std::string shaft_args(const FrameSpec& s) {
+  return std::string(" --method ") + shaft_method_name(s.shaft_method) + " --slices " +
+         std::to_string(s.shaft_slices) +
+         (s.shaft_density == ShaftDensity::Local
+              ? std::string(" --shaft-density ") + shaft_density_name(s.shaft_density)
+              : "");
 }
 
 class Viewer {

@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "engine/cli.h"
+#include "engine/frame_settings.h"
 #include "engine/renderer.h"
 #include "engine/scene_limits.h"
 #include "engine/source_tree.h"
@@ -256,11 +257,10 @@ int run_bench(const std::vector<std::string>& args) {
                        "all four", [&](const std::string& v) {
                          methods.clear();
                          if (v == "none") return;  // the frame without shafts only
+                         std::vector<std::string> choices = shaft_method_names();
+                         std::erase(choices, shaft_method_name(ShaftMethod::None));
                          for (const std::string& item : split_commas(v)) {
-                           std::string name =
-                               cli::parse_choice("--methods", item,
-                                                 {"subtract", "subtract32", "fullvolume",
-                                                  "raymarch", "subtract_inplace"});
+                           std::string name = cli::parse_choice("--methods", item, choices);
                            ShaftMethod m = *parse_shaft_method(name);
                            if (std::find(methods.begin(), methods.end(), m) == methods.end())
                              methods.push_back(m);
@@ -276,10 +276,8 @@ int run_bench(const std::vector<std::string>& args) {
                        "I_v of the slice methods: the paper's constant density or the real one "
                        "at each sample (as `render --shaft-density`)",
                        "constant", [&](const std::string& v) {
-                         density = cli::parse_choice("--shaft-density", v, {"constant", "local"}) ==
-                                           "local"
-                                       ? ShaftDensity::Local
-                                       : ShaftDensity::Constant;
+                         density = *parse_shaft_density(
+                             cli::parse_choice("--shaft-density", v, shaft_density_names()));
                        }});
   c.options.push_back({"--shadow-map-size", "", "N,N,...",
                        "shadow-map sizes: every configuration of a scene with terrain at each "
@@ -301,7 +299,7 @@ int run_bench(const std::vector<std::string>& args) {
 
   // The scenes, plus any given (--only: just those given). The sample
   // scenes are looked up like bench/plot.py: from the working directory (the
-  // repository root), else beside the build directory the binary is in.
+  // repository root), else in the source tree above the binary.
   std::vector<std::string> scenes;
   auto add_scene = [&](const std::string& path) {
     std::error_code ec;
@@ -358,22 +356,20 @@ int run_bench(const std::vector<std::string>& args) {
     for (ShaftMethod m : methods)
       for (uint32_t n : m == ShaftMethod::RayMarch ? march_steps : slices)
         configs.push_back({m, n});
-    if (!cloud_slices.empty() && base.has_clouds()) {
+    // Every configuration at each of `values` of one field (cloud slices,
+    // shadow-map size), when the scene has what the field is about.
+    auto at_each = [&](const std::vector<uint32_t>& values, uint32_t Config::*field, bool applies) {
+      if (values.empty() || !applies) return;
       std::vector<Config> each;
       for (const Config& k : configs)
-        for (uint32_t cn : cloud_slices) each.push_back({k.method, k.n, cn, k.shadow_n});
-      configs = each;
-    }
-    if (!shadow_map_sizes.empty() && base.has_terrain()) {
-      std::vector<Config> each;
-      for (const Config& k : configs)
-        for (uint32_t sn : shadow_map_sizes) {
-          Config e = k;
-          e.shadow_n = sn;
-          each.push_back(e);
+        for (uint32_t v : values) {
+          each.push_back(k);
+          each.back().*field = v;
         }
       configs = each;
-    }
+    };
+    at_each(cloud_slices, &Config::cloud_n, base.has_clouds());
+    at_each(shadow_map_sizes, &Config::shadow_n, base.has_terrain());
     std::vector<Measured> m(configs.size());
     std::vector<FrameSpec> specs(configs.size(), base);
     for (size_t k = 0; k < configs.size(); ++k) {
@@ -507,7 +503,7 @@ int run_bench(const std::vector<std::string>& args) {
   js["height"] = height;
   js["frames"] = frames;
   js["reference_steps"] = reference_steps;
-  js["shaft_density"] = density == ShaftDensity::Local ? "local" : "constant";
+  js["shaft_density"] = shaft_density_name(density);
   js["commit"] = SHAFTS_GIT_COMMIT;
   js["date"] = started;
   std::ostringstream csv;

@@ -143,70 +143,58 @@ TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
   }
 }
 
+// The frames a terrain scene (valley, noon) and cumulus make with method m.
+Lists terrain_frame(const MethodPasses& m) {
+  return {
+      concat({{"shadow_map", "terrain", "shafts_ray_end", "sky"}, m.passes, {"output"}}),
+      concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, {kRayEnd, kShaftStats}, m.images, {kLdr}})};
+}
+
+Lists cumulus_frame(const MethodPasses& m) {
+  return {concat({{"shadow_map", "terrain", "shafts_ray_end", "sky", "cloud_attenuation",
+                   "cloud_slices", "cloud_composite"},
+                  m.passes,
+                  {"output"}}),
+          concat({{kGsun},
+                  kDomes,
+                  {kHdr},
+                  kTerrainImages,
+                  {kRayEnd},
+                  kCloudImages,
+                  m.cloud_moments ? V{kCloudMoments} : V{},
+                  {kShaftStats},
+                  m.images,
+                  {kLdr}})};
+}
+
+void expect_lists(const Lists& got, const Lists& want, const std::string& what) {
+  EXPECT_EQ(got.passes, want.passes) << what;
+  EXPECT_EQ(got.images, want.images) << what;
+}
+
+// The scenes' default method is subtract (kMethods[0]).
 TEST(FrameGraph, TerrainScenesWithShaftsAddTheSubtraction) {
-  for (const char* scene : {"valley.gltf", "noon.gltf"}) {
-    Lists l = frame_of(scene, true);  // the scene's default method: subtract
-    EXPECT_EQ(l.passes, (V{"shadow_map", "terrain", "shafts_ray_end", "sky", "shafts_subtract",
-                           "shafts_resolve", "output"}))
-        << scene;
-    EXPECT_EQ(l.images, concat({{kGsun},
-                                kDomes,
-                                {kHdr},
-                                kTerrainImages,
-                                {kRayEnd, kShaftStats, kShaftShielded, kLdr}}))
-        << scene;
-  }
+  ASSERT_EQ(kMethods[0].method, ShaftMethod::Subtract);
+  for (const char* scene : {"valley.gltf", "noon.gltf"})
+    expect_lists(frame_of(scene, true), terrain_frame(kMethods[0]), scene);
 }
 
 TEST(FrameGraph, TerrainScenesWithEachShaftMethod) {
   for (const char* scene : {"valley.gltf", "noon.gltf"})
-    for (const MethodPasses& m : kMethods) {
-      Lists l = frame_of(scene, true, m.method);
-      EXPECT_EQ(l.passes,
-                concat({{"shadow_map", "terrain", "shafts_ray_end", "sky"}, m.passes, {"output"}}))
-          << scene << " " << shaft_method_name(m.method);
-      EXPECT_EQ(
-          l.images,
-          concat(
-              {{kGsun}, kDomes, {kHdr}, kTerrainImages, {kRayEnd, kShaftStats}, m.images, {kLdr}}))
-          << scene << " " << shaft_method_name(m.method);
-    }
+    for (const MethodPasses& m : kMethods)
+      expect_lists(frame_of(scene, true, m.method), terrain_frame(m),
+                   std::string(scene) + " " + shaft_method_name(m.method));
 }
 
 TEST(FrameGraph, CumulusHasTerrainAndItsClouds) {
-  Lists l = frame_of("cumulus.gltf", true);  // the scene's default method: subtract
-  EXPECT_EQ(l.passes,
-            (V{"shadow_map", "terrain", "shafts_ray_end", "sky", "cloud_attenuation",
-               "cloud_slices", "cloud_composite", "shafts_subtract", "shafts_resolve", "output"}));
-  EXPECT_EQ(l.images, concat({{kGsun},
-                              kDomes,
-                              {kHdr},
-                              kTerrainImages,
-                              {kRayEnd},
-                              kCloudImages,
-                              {kCloudMoments, kShaftStats, kShaftShielded, kLdr}}));
+  ASSERT_EQ(kMethods[0].method, ShaftMethod::Subtract);
+  expect_lists(frame_of("cumulus.gltf", true), cumulus_frame(kMethods[0]), "cumulus");
 }
 
 TEST(FrameGraph, CumulusWithEachShaftMethod) {
-  for (const MethodPasses& m : kMethods) {
-    Lists l = frame_of("cumulus.gltf", true, m.method);
-    EXPECT_EQ(l.passes, concat({{"shadow_map", "terrain", "shafts_ray_end", "sky",
-                                 "cloud_attenuation", "cloud_slices", "cloud_composite"},
-                                m.passes,
-                                {"output"}}))
-        << shaft_method_name(m.method);
-    EXPECT_EQ(l.images, concat({{kGsun},
-                                kDomes,
-                                {kHdr},
-                                kTerrainImages,
-                                {kRayEnd},
-                                kCloudImages,
-                                m.cloud_moments ? V{kCloudMoments} : V{},
-                                {kShaftStats},
-                                m.images,
-                                {kLdr}}))
-        << shaft_method_name(m.method);
-  }
+  for (const MethodPasses& m : kMethods)
+    expect_lists(frame_of("cumulus.gltf", true, m.method), cumulus_frame(m),
+                 shaft_method_name(m.method));
   Lists none = frame_of("cumulus.gltf", true, ShaftMethod::None);
   EXPECT_EQ(none.passes, (V{"shadow_map", "terrain", "sky", "cloud_attenuation", "cloud_slices",
                             "cloud_composite", "output"}));

@@ -97,33 +97,34 @@ std::vector<StabilityCase> stability_cases() {
     k.bounds = b;
     return c.emplace_back(std::move(k));
   };
-  // Sun altitudes. Measured subtract / subtract32 / fullvolume / raymarch:
-  struct Altitude {
-    double deg;
+  // A parameter swept over values, each with its bounds.
+  struct Sweep {
+    double value;
     StabilityBounds b;
   };
-  for (const Altitude& a : {
+  // Sun altitudes. Measured subtract / subtract32 / fullvolume / raymarch:
+  for (const Sweep& a : {
            // measured 0 / 0 / 0.000606 / 0; shafts' effect 0
-           Altitude{-5.0, {1e-06, 0.00091, 1e-06}},
+           Sweep{-5.0, {1e-06, 0.00091, 1e-06}},
            // measured 0.0478 / 0.0486 / 0.0103 / 0.000532; shafts' effect 0.17
-           Altitude{-0.5, {0.085, 0.016, 0.0008}},
+           Sweep{-0.5, {0.085, 0.016, 0.0008}},
            // measured 0.09 / 0.0907 / 0.0163 / 0.000767; shafts' effect 0.333
-           Altitude{0.0, {0.15, 0.025, 0.0012}},
+           Sweep{0.0, {0.15, 0.025, 0.0012}},
            // measured 0.129 / 0.128 / 0.0184 / 0.000801; shafts' effect 0.436
-           Altitude{0.5, {0.2, 0.028, 0.0013}},
+           Sweep{0.5, {0.2, 0.028, 0.0013}},
            // measured 0.163 / 0.162 / 0.0238 / 0.00102; shafts' effect 0.525
-           Altitude{2.0, {0.25, 0.036, 0.0016}},
+           Sweep{2.0, {0.25, 0.036, 0.0016}},
            // measured 0.034 / 0.0338 / 0.0179 / 0.000497; shafts' effect 0.136
-           Altitude{9.0, {0.051, 0.027, 0.00075}},
+           Sweep{9.0, {0.051, 0.027, 0.00075}},
            // measured 0.000118 / 0.000118 / 0.000901 / 5.8e-05; shafts' effect 0.000125
-           Altitude{45.0, {0.00018, 0.0014, 8.7e-05}},
+           Sweep{45.0, {0.00018, 0.0014, 8.7e-05}},
            // measured 0 / 0 / 0.000501 / 0; shafts' effect 0
-           Altitude{90.0, {1e-06, 0.00076, 1e-06}},
+           Sweep{90.0, {1e-06, 0.00076, 1e-06}},
        }) {
     std::ostringstream name;
-    name << "sun altitude " << std::fixed << std::setprecision(1) << a.deg << " deg";
+    name << "sun altitude " << std::fixed << std::setprecision(1) << a.value << " deg";
     add(
-        name.str(), "valley.gltf", [alt = a.deg](FrameSpec& s) { sun_at(s, alt); }, a.b);
+        name.str(), "valley.gltf", [alt = a.value](FrameSpec& s) { sun_at(s, alt); }, a.b);
   }
   // The sun exactly behind and exactly in front of the camera: the half-angle
   // vector of the slices degenerates (passes/shafts.h: n = forward then). The
@@ -239,41 +240,33 @@ std::vector<StabilityCase> stability_cases() {
       },
       // measured 0.000421 / 0.000419 / 0.000565 / 7.43e-05; shafts' effect 0.00171
       {0.0011, 0.00085, 0.00012});
-  struct MieG {
-    double g;
-    StabilityBounds b;
-  };
-  for (const MieG& m : {
+  for (const Sweep& m : {
            // measured 0.00767 / 0.00759 / 0.00907 / 0.000263; shafts' effect 0.049
-           MieG{0.0, {0.012, 0.014, 0.0004}},
+           Sweep{0.0, {0.012, 0.014, 0.0004}},
            // measured 0.0336 / 0.0334 / 0.0181 / 0.000508; shafts' effect 0.133
-           MieG{0.76, {0.051, 0.028, 0.00077}},
+           Sweep{0.76, {0.051, 0.028, 0.00077}},
            // measured 0.000562 / 0.000563 / 0.00129 / 7.21e-06; shafts' effect 0.00195
-           MieG{0.99, {0.00086, 0.002, 1.1e-05}},
+           Sweep{0.99, {0.00086, 0.002, 1.1e-05}},
            // measured 1.46e-05 / 1.37e-05 / 0.000801 / 7.46e-07; shafts' effect 0.000129
-           MieG{0.999, {2.1e-05, 0.0013, 1.2e-06}},
+           Sweep{0.999, {2.1e-05, 0.0013, 1.2e-06}},
        })
     add(
-        "Mie g = " + std::to_string(m.g).substr(0, 5), "valley.gltf",
-        [g = m.g](FrameSpec& s) { s.atmosphere.mie_g = g; }, m.b);
+        "Mie g = " + std::to_string(m.value).substr(0, 5), "valley.gltf",
+        [g = m.value](FrameSpec& s) { s.atmosphere.mie_g = g; }, m.b);
   add("sun irradiance 1e6 (fp16 overflow unless pre-exposed)", "valley.gltf",
       // measured 0.034 / 0.0338 / 0.0179 / 0.000497; shafts' effect 0.136
       [](FrameSpec& s) { s.atmosphere.sun_irradiance *= 1e6; }, {0.051, 0.027, 0.00075});
-  struct Slices {
-    uint32_t n;
-    StabilityBounds b;
-  };
-  for (const Slices& n : {
+  for (const Sweep& n : {
            // measured 0.0989 / 0.0989 / 0.872 / 0.000497; shafts' effect 0.136
-           Slices{1, {0.15, 0.068, 0.00075}},
+           Sweep{1, {0.15, 0.068, 0.00075}},
            // measured 0.0971 / 0.0971 / 0.798 / 0.000497; shafts' effect 0.136
-           Slices{2, {0.15, 0.068, 0.00075}},
+           Sweep{2, {0.15, 0.068, 0.00075}},
            // measured 0.0357 / 0.0337 / 0.00132 / 0.000497; shafts' effect 0.136
-           Slices{1024, {0.051, 0.002, 0.00075}},
+           Sweep{1024, {0.051, 0.002, 0.00075}},
        })
     add(
-        "slices " + std::to_string(n.n), "valley.gltf",
-        [n = n.n](FrameSpec& s) { s.shaft_slices = n; }, n.b);
+        "slices " + std::to_string(uint32_t(n.value)), "valley.gltf",
+        [n = uint32_t(n.value)](FrameSpec& s) { s.shaft_slices = n; }, n.b);
   // A shielded volume of zero size with the terrain and the shafts pass
   // present: the camera 100 m above the terrain's highest point, looking up
   // so steeply that the lowest edge of the view is above the horizon. No
@@ -421,6 +414,9 @@ std::vector<StabilityResult> run_stability_case(Renderer& r, const StabilityCase
   ImageRGBA32F unshadowed = r.render(none).hdr;
   ref_messages += validation_message_count() - before;  // charged to subtract, as the reference's
   const double reference_vs_unshadowed = rel_rmse(reference, unshadowed);
+  double max_ref = 0;  // the reference's largest value, the scale of the max error
+  for (size_t i = 0; i < reference.rgba.size(); ++i)
+    if (i % 4 != 3) max_ref = std::max(max_ref, double(reference.rgba[i]));
   for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
                         ShaftMethod::RayMarch}) {
     FrameSpec s = base;
@@ -439,19 +435,15 @@ std::vector<StabilityResult> run_stability_case(Renderer& r, const StabilityCase
     res.shafts = img.shafts;
     res.coverage = img.shaft_coverage;
     res.slices = img.shaft_slices;
+    double max_diff = 0;
     for (size_t i = 0; i < img.hdr.rgba.size(); ++i) {
       if (i % 4 == 3) continue;
       float v = img.hdr.rgba[i];
       if (!std::isfinite(v)) res.finite = false;
       if (v < 0) res.non_negative = false;
+      max_diff = std::max(max_diff, std::abs(double(v) - reference.rgba[i]));
     }
     res.rel_rmse = !res.finite ? INFINITY : rel_rmse(img.hdr, reference);
-    double max_diff = 0, max_ref = 0;
-    for (size_t i = 0; i < img.hdr.rgba.size(); ++i) {
-      if (i % 4 == 3) continue;
-      max_diff = std::max(max_diff, std::abs(double(img.hdr.rgba[i]) - reference.rgba[i]));
-      max_ref = std::max(max_ref, double(reference.rgba[i]));
-    }
     res.max_rel_error = !res.finite ? INFINITY : max_ref > 0 ? max_diff / max_ref : max_diff;
     res.rel_diff_unshadowed = !res.finite ? INFINITY : rel_rmse(img.hdr, unshadowed);
     res.reference_vs_unshadowed = reference_vs_unshadowed;

@@ -56,7 +56,7 @@ foreach(src ${SHAFTS_SHADER_SOURCES})
   string(APPEND SHAFTS_SHADER_REGISTRY_ENTRIES
          "    {\"${fname}\", spv_${var}, sizeof(spv_${var}) / sizeof(uint32_t)},\n")
 endforeach()
-configure_file(${CMAKE_SOURCE_DIR}/engine/shader_registry.cpp.in
+configure_file(${CMAKE_SOURCE_DIR}/cmake/shader_registry.cpp.in
                ${SHAFTS_SHADER_OUT}/shader_registry.cpp @ONLY)
 add_custom_target(shafts_shaders DEPENDS ${SHAFTS_SHADER_HEADERS})
 
@@ -75,16 +75,16 @@ endfunction()
 # The render graph core: plain C++ that needs only Vulkan's enum values
 # (vulkan_core.h), so it is compiled, culled, ordered and barrier-planned and
 # unit-tested without a device.
-add_library(shafts_graph STATIC engine/access.cpp engine/graph.cpp engine/graph_print.cpp
-            engine/graph_verify.cpp)
+add_library(shafts_graph STATIC engine/graph/access.cpp engine/graph/graph.cpp engine/graph/graph_print.cpp
+            engine/graph/graph_verify.cpp)
 target_include_directories(shafts_graph PUBLIC ${CMAKE_SOURCE_DIR} ${Vulkan_INCLUDE_DIRS})
 target_compile_options(shafts_graph PRIVATE ${SHAFTS_WARNINGS})
 
 # CPU code that needs no device: references, numerics, image files, scenes.
-shafts_existing(SHAFTS_CORE_SOURCES engine/atmosphere.cpp engine/image_io.cpp engine/scene.cpp
-                engine/scene_limits.cpp engine/heightmap.cpp engine/volume.cpp engine/camera.cpp engine/cli.cpp
-                engine/source_tree.cpp
-                engine/shaft_reference.cpp engine/cloud_reference.cpp)
+shafts_existing(SHAFTS_CORE_SOURCES engine/core/atmosphere.cpp engine/core/image_io.cpp engine/scene/scene.cpp
+                engine/scene/scene_limits.cpp engine/scene/heightmap.cpp engine/scene/volume.cpp engine/scene/camera.cpp engine/app/cli.cpp
+                engine/app/source_tree.cpp
+                engine/reference/shaft_reference.cpp engine/reference/cloud_reference.cpp)
 add_library(shafts_core STATIC ${SHAFTS_CORE_SOURCES})
 target_include_directories(shafts_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/glsl)
 target_link_libraries(shafts_core PUBLIC shafts_graph glm::glm OpenEXR::OpenEXR PNG::PNG
@@ -93,9 +93,9 @@ target_compile_options(shafts_core PRIVATE ${SHAFTS_WARNINGS})
 target_compile_definitions(shafts_core PUBLIC SHAFTS_VERSION="${PROJECT_VERSION}")
 
 # The Vulkan engine and the paper's passes (one file per paper step).
-shafts_existing(SHAFTS_ENGINE_SOURCES engine/vk_check.cpp engine/device.cpp engine/resources.cpp
-                engine/pipelines.cpp engine/gpu_timer.cpp engine/record.cpp engine/frame.cpp
-                engine/renderer.cpp engine/stability.cpp)
+shafts_existing(SHAFTS_ENGINE_SOURCES engine/vk/vk_check.cpp engine/vk/device.cpp engine/vk/resources.cpp
+                engine/vk/pipelines.cpp engine/vk/gpu_timer.cpp engine/vk/record.cpp engine/frame/frame.cpp
+                engine/frame/renderer.cpp engine/app/stability.cpp)
 file(GLOB SHAFTS_PASS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/passes/*.cpp)
 list(FILTER SHAFTS_PASS_SOURCES EXCLUDE REGEX "_test\\.cpp$")
 add_library(shafts_engine STATIC ${SHAFTS_ENGINE_SOURCES} ${SHAFTS_PASS_SOURCES}
@@ -105,13 +105,13 @@ target_include_directories(shafts_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOUR
 target_link_libraries(shafts_engine PUBLIC shafts_core Vulkan::Vulkan)
 target_compile_options(shafts_engine PRIVATE ${SHAFTS_WARNINGS})
 
-shafts_existing(SHAFTS_APP_SOURCES engine/main.cpp engine/bench.cpp engine/batch.cpp
+shafts_existing(SHAFTS_APP_SOURCES engine/app/main.cpp engine/bench.cpp engine/app/batch.cpp
                 bench/bench.cpp)
 add_custom_target(shafts_git_commit
   COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/git_commit.h
-          -P ${CMAKE_SOURCE_DIR}/engine/git_commit.cmake
+          -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_commit.h)
-# The stability table (engine/stability.cpp) names its commit too.
+# The stability table (engine/app/stability.cpp) names its commit too.
 add_dependencies(shafts_engine shafts_git_commit)
 target_include_directories(shafts_engine PRIVATE ${CMAKE_BINARY_DIR}/generated)
 add_executable(shafts ${SHAFTS_APP_SOURCES})
@@ -120,19 +120,19 @@ target_include_directories(shafts PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(shafts PRIVATE shafts_engine)
 target_compile_options(shafts PRIVATE ${SHAFTS_WARNINGS})
 
-# --- viewer: `shafts view` (engine/viewer.cpp, README "Viewer") ---------------
+# --- viewer: `shafts view` (engine/app/viewer.cpp, README "Viewer") ---------------
 # GLFW from libglfw3-dev (its CMake package) and Dear ImGui from libimgui-dev
 # (pkg-config `imgui`, which also pulls in stb): Debian compiles the GLFW and
 # Vulkan backends into libimgui.a and ships their headers in imgui/backends/.
-# Shader hot reload (engine/hot_reload.cpp) needs neither and is in the engine.
+# Shader hot reload (engine/vk/hot_reload.cpp) needs neither and is in the engine.
 option(SHAFTS_VIEWER "Build `shafts view` (needs libglfw3-dev and libimgui-dev)" ON)
-target_sources(shafts_engine PRIVATE ${CMAKE_SOURCE_DIR}/engine/hot_reload.cpp)
+target_sources(shafts_engine PRIVATE ${CMAKE_SOURCE_DIR}/engine/vk/hot_reload.cpp)
 if(SHAFTS_VIEWER)
   find_package(glfw3 3.3 REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(SHAFTS_IMGUI REQUIRED IMPORTED_TARGET imgui)
-  target_sources(shafts PRIVATE ${CMAKE_SOURCE_DIR}/engine/viewer.cpp
-                                ${CMAKE_SOURCE_DIR}/engine/swapchain.cpp)
+  target_sources(shafts PRIVATE ${CMAKE_SOURCE_DIR}/engine/app/viewer.cpp
+                                ${CMAKE_SOURCE_DIR}/engine/vk/swapchain.cpp)
   target_link_libraries(shafts PRIVATE glfw PkgConfig::SHAFTS_IMGUI)
   target_compile_definitions(shafts PRIVATE SHAFTS_HAVE_VIEWER=1)
 endif()
@@ -147,7 +147,7 @@ enable_testing()
 include(GoogleTest)
 
 # CPU tests: engine/*_test.cpp whose code under test needs no device.
-file(GLOB SHAFTS_CPU_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/*_test.cpp)
+file(GLOB SHAFTS_CPU_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/*/*_test.cpp)
 list(FILTER SHAFTS_CPU_TESTS EXCLUDE REGEX "_gpu_test\\.cpp$")
 add_executable(shafts_cpu_tests ${SHAFTS_CPU_TESTS})
 target_link_libraries(shafts_cpu_tests PRIVATE shafts_core GTest::gtest_main)
@@ -157,7 +157,7 @@ gtest_discover_tests(shafts_cpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cpu
 
 # GPU and command-line tests: tests/*_test.cpp, engine/*_gpu_test.cpp, passes/*_test.cpp.
 file(GLOB SHAFTS_GPU_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*_test.cpp
-     ${CMAKE_SOURCE_DIR}/engine/*_gpu_test.cpp ${CMAKE_SOURCE_DIR}/passes/*_test.cpp)
+     ${CMAKE_SOURCE_DIR}/engine/*/*_gpu_test.cpp ${CMAKE_SOURCE_DIR}/passes/*_test.cpp)
 if(SHAFTS_GPU_TESTS)
   add_executable(shafts_gpu_tests ${SHAFTS_GPU_TESTS})
   target_link_libraries(shafts_gpu_tests PRIVATE shafts_engine GTest::gtest_main)

@@ -21,12 +21,12 @@
 #include <optional>
 #include <sstream>
 
-#include "engine/cli.h"
-#include "engine/frame_settings.h"
-#include "engine/renderer.h"
-#include "engine/scene_limits.h"
-#include "engine/source_tree.h"
-#include "engine/volume.h"
+#include "engine/app/cli.h"
+#include "engine/frame/frame_settings.h"
+#include "engine/frame/renderer.h"
+#include "engine/scene/scene_limits.h"
+#include "engine/app/source_tree.h"
+#include "engine/scene/volume.h"
 #include "git_commit.h"
 
 namespace shafts {
@@ -310,7 +310,7 @@ int run_bench(const std::vector<std::string>& args) {
   };
   auto sample = [](const std::string& name) {
     const std::string p = "scenes/" + name;
-    auto found = find_in_source_tree(p);  // engine/source_tree.h
+    auto found = find_in_source_tree(p);  // engine/app/source_tree.h
     return found ? found->string() : p;   // not found: load_scene says so, naming the file
   };
   if (!only)

@@ -1,7 +1,7 @@
-// The numerically stable building blocks of engine/numerics.h in float, for
+// The numerically stable building blocks of engine/core/numerics.h in float, for
 // the GPU passes, under the same names and with the same meaning (see that
 // file for why each form is needed), plus the densities and coefficients of
-// engine/atmosphere.h read from the Atmosphere struct (glsl/shared_types.h).
+// engine/core/atmosphere.h read from the Atmosphere struct (glsl/shared_types.h).
 // Paper §4, eq. 1-6. Metres, radians; h is altitude above the ground sphere,
 // kept apart from the radius R + h (in float R + h has a 0.5 m ulp).
 //

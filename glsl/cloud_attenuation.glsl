@@ -31,7 +31,7 @@ bool cloud_inside(vec3 unit) {
 // Texture coordinates in the density texture, which has one voxel of zeros
 // on every side (passes/clouds.cpp, padded_cloud_density): with clamp-to-edge
 // filtering that is the CPU's "voxels beyond the edges count as zero"
-// (engine/volume.h) without a border-colour sampler.
+// (engine/scene/volume.h) without a border-colour sampler.
 vec3 cloud_texture_coord(FrameUniforms f, vec3 unit) {
   vec3 n = f.cloud_volume.xyz;
   return (unit * n + 1.0) / (n + 2.0);

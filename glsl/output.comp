@@ -2,7 +2,7 @@
 // Paper Fig. 1 step 6: the RGBA16F offscreen buffer is copied out. The linear
 // image itself is exported untouched for EXR; this pass makes the 8-bit
 // display copy (exposure, tonemap, sRGB) with the same function the CPU PNG
-// writer uses (tonemap.glsl / engine/image_io.cpp).
+// writer uses (tonemap.glsl / engine/core/image_io.cpp).
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
 #include "tonemap.glsl"

@@ -43,7 +43,7 @@ pc;
 // The t in [0, t_max] for which o + t d lies in the box [lo, hi] swept along
 // -s (some s' >= 0 puts o + t d + s' s in the box): a convex polygon in the
 // (t, s') plane, clipped from a rectangle by the six slab half-planes (the
-// CPU's swept_box_interval, engine/shaft_reference.cpp, does the same).
+// CPU's swept_box_interval, engine/reference/shaft_reference.cpp, does the same).
 bool swept_box_interval(vec3 lo, vec3 hi, vec3 s, vec3 o, vec3 d, float t_max, out vec2 iv) {
   vec3 centre = 0.5 * (lo + hi);
   float reach = length(o - centre) + t_max * length(d) + length(hi - lo);

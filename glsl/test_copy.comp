@@ -1,4 +1,4 @@
-// Test shader (engine/device_gpu_test.cpp, tests/sync_validation_test.cpp):
+// Test shader (engine/vk/device_gpu_test.cpp, tests/sync_validation_test.cpp):
 // dst = src, reading a `readonly` storage image; no push constants.
 // readonly matters: synchronization validation classifies a storage image
 // the shader can write as written (never read), and it suppresses

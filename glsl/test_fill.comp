@@ -1,4 +1,4 @@
-// Test shader (engine/device_gpu_test.cpp): writes a pattern the test can
+// Test shader (engine/vk/device_gpu_test.cpp): writes a pattern the test can
 // predict exactly in RGBA16F: (x, y, value.x, value.y) per texel.
 #version 460
 layout(local_size_x = 8, local_size_y = 8) in;

@@ -1,4 +1,4 @@
-// The PNG tonemap on the GPU: the same function, in float, as engine/image_io.cpp
+// The PNG tonemap on the GPU: the same function, in float, as engine/core/image_io.cpp
 // (tonemap_channel / tonemap_to_srgb / tonemap_to_srgb8). Change both or neither;
 // a test compares them.
 //

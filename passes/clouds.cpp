@@ -5,7 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "engine/record.h"
+#include "engine/vk/record.h"
 #include "glsl/shared_types.h"
 
 namespace shafts {

@@ -96,10 +96,10 @@
 #include <optional>
 #include <vector>
 
-#include "engine/frame.h"
-#include "engine/graph.h"
-#include "engine/resources.h"
-#include "engine/volume.h"
+#include "engine/frame/frame.h"
+#include "engine/graph/graph.h"
+#include "engine/vk/resources.h"
+#include "engine/scene/volume.h"
 
 namespace shafts {
 

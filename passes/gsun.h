@@ -4,7 +4,7 @@
 // The table depends only on the atmosphere, so the renderer keeps it across
 // frames (an imported image) and runs this pass only when the atmosphere changes.
 #pragma once
-#include "engine/graph.h"
+#include "engine/graph/graph.h"
 
 namespace shafts {
 

@@ -1,6 +1,6 @@
 #include "passes/output.h"
 
-#include "engine/record.h"
+#include "engine/vk/record.h"
 
 namespace shafts {
 

@@ -4,7 +4,7 @@
 // ACES tonemap, sRGB: glsl/tonemap.glsl, the same function as the CPU's PNG
 // writer).
 #pragma once
-#include "engine/graph.h"
+#include "engine/graph/graph.h"
 
 namespace shafts {
 

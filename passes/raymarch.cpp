@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/record.h"
+#include "engine/vk/record.h"
 
 namespace shafts {
 

@@ -1,6 +1,6 @@
 #include "passes/shadow_map.h"
 
-#include "engine/record.h"
+#include "engine/vk/record.h"
 #include "passes/terrain.h"
 
 namespace shafts {

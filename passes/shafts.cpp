@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "engine/numerics.h"
-#include "engine/record.h"
+#include "engine/core/numerics.h"
+#include "engine/vk/record.h"
 #include "passes/clouds.h"
 #include "passes/raymarch.h"
 #include "passes/shadow_map.h"
@@ -55,7 +55,7 @@ Polytope joined(const Polytope& a, const Polytope& b) {
   return r;
 }
 
-// The camera's frame and frustum (the projection of engine/frame.cpp:
+// The camera's frame and frustum (the projection of engine/frame/frame.cpp:
 // make_uniforms, in double).
 struct ViewFrame {
   glm::dvec3 forward, up, right;

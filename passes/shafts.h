@@ -53,9 +53,9 @@
 #include <optional>
 #include <vector>
 
-#include "engine/frame.h"
-#include "engine/graph.h"
-#include "engine/pipelines.h"
+#include "engine/frame/frame.h"
+#include "engine/graph/graph.h"
+#include "engine/vk/pipelines.h"
 #include "passes/sky.h"
 
 namespace shafts {
@@ -144,7 +144,7 @@ struct ShaftOutputs {
 // depth image, which the sky and cloud passes then use as a read-only depth
 // attachment. (Sampling the depth after those passes is a read-after-write
 // hazard the graph cannot see: a render pass's STORE_OP_STORE on a read-only
-// depth attachment counts as a write, engine/pipelines.cpp.)
+// depth attachment counts as a write, engine/vk/pipelines.cpp.)
 ImageDesc shaft_ray_end_desc();
 ImageHandle shafts_ray_end_pass(Graph& g, ImageHandle depth);
 

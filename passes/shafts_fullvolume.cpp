@@ -1,6 +1,6 @@
 #include "passes/shafts_fullvolume.h"
 
-#include "engine/record.h"
+#include "engine/vk/record.h"
 
 namespace shafts {
 

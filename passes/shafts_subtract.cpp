@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "engine/record.h"
+#include "engine/vk/record.h"
 
 namespace shafts {
 

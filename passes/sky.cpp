@@ -1,6 +1,6 @@
 #include "passes/sky.h"
 
-#include "engine/record.h"
+#include "engine/vk/record.h"
 #include "glsl/shared_types.h"
 
 namespace shafts {

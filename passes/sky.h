@@ -10,7 +10,7 @@
 #pragma once
 #include <optional>
 
-#include "engine/graph.h"
+#include "engine/graph/graph.h"
 
 namespace shafts {
 

@@ -3,9 +3,9 @@
 // medium at this step) and a sun-lit surface attenuated by g_sun with surface
 // shadows from the shadow map. Shader: glsl/terrain.{vert,frag}.
 #pragma once
-#include "engine/graph.h"
-#include "engine/pipelines.h"
-#include "engine/resources.h"
+#include "engine/graph/graph.h"
+#include "engine/vk/pipelines.h"
+#include "engine/vk/resources.h"
 
 namespace shafts {
 

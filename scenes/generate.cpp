@@ -24,9 +24,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/camera.h"
-#include "engine/heightmap.h"
-#include "engine/volume.h"
+#include "engine/scene/camera.h"
+#include "engine/scene/heightmap.h"
+#include "engine/scene/volume.h"
 
 namespace {
 

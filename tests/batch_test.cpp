@@ -8,7 +8,7 @@
 #include <sstream>
 #include <thread>
 
-#include "engine/image_io.h"
+#include "engine/core/image_io.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {

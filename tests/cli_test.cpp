@@ -6,7 +6,7 @@
 #include <set>
 #include <sstream>
 
-#include "engine/image_io.h"
+#include "engine/core/image_io.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {

@@ -1,5 +1,5 @@
 // The clouds (paper §4.2, passes/clouds.h) on the GPU against the
-// double-precision CPU ray march of the same model (engine/cloud_reference.h):
+// double-precision CPU ray march of the same model (engine/reference/cloud_reference.h):
 // accuracy and its convergence in the slice count, the slicing's degenerate
 // sun directions, exactness without cloud, stiffness with an opaque one, and
 // the attenuation buffer's G_p as the shafts will read it.
@@ -11,9 +11,9 @@
 #include <iostream>
 #include <numbers>
 
-#include "engine/cloud_reference.h"
-#include "engine/record.h"
-#include "engine/renderer.h"
+#include "engine/reference/cloud_reference.h"
+#include "engine/vk/record.h"
+#include "engine/frame/renderer.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {

@@ -6,7 +6,7 @@
 
 #include <sstream>
 
-#include "engine/frame.h"
+#include "engine/frame/frame.h"
 #include "tests/gpu_fixture.h"
 #include "tests/readme_example.h"
 

@@ -1,4 +1,4 @@
-// libFuzzer target for the scene loader (engine/scene.h): glTF and .glb
+// libFuzzer target for the scene loader (engine/scene/scene.h): glTF and .glb
 // parsing, the shafts extras, buffers, accessors and the raw-volume size
 // logic. Built only with clang (-DSHAFTS_FUZZ=ON, see the end of
 // CMakeLists.txt); .ci/run runs it for a minute from the seed corpus.
@@ -51,9 +51,9 @@
 #include <system_error>
 #include <vector>
 
-#include "engine/image_io.h"
-#include "engine/scene.h"
-#include "engine/scene_limits.h"
+#include "engine/core/image_io.h"
+#include "engine/scene/scene.h"
+#include "engine/scene/scene_limits.h"
 
 namespace {
 

@@ -11,7 +11,7 @@
 #include <random>
 #include <string>
 
-#include "engine/device.h"
+#include "engine/vk/device.h"
 
 namespace shafts::test {
 

@@ -1,6 +1,6 @@
 // The complete example scene of scenes/README.md ("A complete example"), with
 // the data files it names, written into a folder: shared by the loader's test
-// (engine/scene_test.cpp, SceneFormat.ReadmeExampleLoads) and the frame's
+// (engine/scene/scene_test.cpp, SceneFormat.ReadmeExampleLoads) and the frame's
 // (tests/frame_graph_test.cpp), so the example stays a scene that loads and
 // renders.
 #pragma once
@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/heightmap.h"
+#include "engine/scene/heightmap.h"
 
 namespace shafts::test {
 

@@ -1,7 +1,7 @@
 // Paper §5 (step 5, eq. 7): the shafts of light against independent
 // references. The slicing (bound, polygons) on the CPU against exact
 // heightmap shadow tests; every method on the GPU against the closed form of
-// the analytic wall case (engine/shaft_reference.h); the slice methods against
+// the analytic wall case (engine/reference/shaft_reference.h); the slice methods against
 // the converged fp32 ray march; the ray march against itself at twice the
 // steps; degenerate suns; the graph without occluders.
 #include "passes/shafts.h"
@@ -15,11 +15,11 @@
 #include <random>
 #include <tuple>
 
-#include "engine/cloud_reference.h"
-#include "engine/record.h"
-#include "engine/renderer.h"
-#include "engine/scene.h"
-#include "engine/shaft_reference.h"
+#include "engine/reference/cloud_reference.h"
+#include "engine/vk/record.h"
+#include "engine/frame/renderer.h"
+#include "engine/scene/scene.h"
+#include "engine/reference/shaft_reference.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {

@@ -1,11 +1,11 @@
 // The paper's sky (§4.1, eq. 1-6) on the GPU against the independent
-// double-precision CPU integration (engine/atmosphere.cpp), the persistent
+// double-precision CPU integration (engine/core/atmosphere.cpp), the persistent
 // dome (§3), and the output pass's tonemap against the CPU's.
 #include <cmath>
 #include <numbers>
 
-#include "engine/atmosphere.h"
-#include "engine/renderer.h"
+#include "engine/core/atmosphere.h"
+#include "engine/frame/renderer.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {

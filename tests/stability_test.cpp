@@ -1,8 +1,8 @@
-// The stability suite (issue 7 §1, engine/stability.h): every case, every
+// The stability suite (issue 7 §1, engine/app/stability.h): every case, every
 // shafts method: finite, non-negative, validation clean, and within the
 // case's stated error bound against the ray-marched reference. The slow cases
 // (4096x4096) run only in `shafts stability --all`.
-#include "engine/stability.h"
+#include "engine/app/stability.h"
 
 #include <sys/wait.h>
 
@@ -13,7 +13,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "engine/renderer.h"
+#include "engine/frame/renderer.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {
@@ -50,7 +50,7 @@ TEST_P(Stability, EveryMethodStaysFiniteNonNegativeCleanAndNearTheReference) {
     bool known = std::find(c.known_over_bound.begin(), c.known_over_bound.end(), res.method) !=
                  c.known_over_bound.end();
     if (known) {
-      // Listed as over the bound (engine/stability.cpp says why): still over,
+      // Listed as over the bound (engine/app/stability.cpp says why): still over,
       // or the entry must go.
       EXPECT_GT(res.rel_rmse, bound) << c.name << " / " << res.method
                                      << " is now within the bound: remove it from known_over_bound";

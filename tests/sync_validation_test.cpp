@@ -1,10 +1,10 @@
 // The synchronization checks are shown able to fail: a barrier the graph
 // derived is left out of a real plan, and both the CPU verifier
-// (engine/graph_verify.h) and the Khronos synchronization validation on the
+// (engine/graph/graph_verify.h) and the Khronos synchronization validation on the
 // GPU report it. Graphics passes are recorded with VkRenderPass because
 // Debian 12's layer misses hazards inside dynamic rendering.
-#include "engine/graph_verify.h"
-#include "engine/record.h"
+#include "engine/graph/graph_verify.h"
+#include "engine/vk/record.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {
@@ -120,7 +120,7 @@ TEST_F(GpuTest, DroppedComputeBarrierIsCaughtByVerifierAndSynchronizationValidat
 // does not report a missing barrier between two successive render passes on
 // the same attachment -- measured: a write then a LOAD or CLEAR pass with no
 // barrier gave no message -- so that case is covered by the CPU verifier,
-// engine/graph_test.cpp, and this test uses the compute -> render pass case the
+// engine/graph/graph_test.cpp, and this test uses the compute -> render pass case the
 // layer does see.)
 struct ComputeThenBlend {
   Graph g{"compute-then-blend"};

@@ -1,12 +1,12 @@
 // Paper steps 2-3 against independent CPU references: the aerial perspective
 // of terrain pixels against the double-precision integral along their view
-// rays (engine/atmosphere.cpp), and shadow-map visibility against an exact
-// ray test on the heightmap (engine/heightmap.cpp).
+// rays (engine/core/atmosphere.cpp), and shadow-map visibility against an exact
+// ray test on the heightmap (engine/scene/heightmap.cpp).
 #include <cmath>
 
-#include "engine/atmosphere.h"
-#include "engine/renderer.h"
-#include "engine/scene.h"
+#include "engine/core/atmosphere.h"
+#include "engine/frame/renderer.h"
+#include "engine/scene/scene.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {

@@ -1,5 +1,5 @@
-// The interactive viewer (engine/viewer.cpp) and its shader hot reload
-// (engine/hot_reload.cpp).
+// The interactive viewer (engine/app/viewer.cpp) and its shader hot reload
+// (engine/vk/hot_reload.cpp).
 //
 // - Viewer.ScriptedRunMatchesRenderOfTheFinalView runs `shafts view` under
 //   xvfb-run (a virtual X server: GLFW and a lavapipe swapchain work there)
@@ -14,9 +14,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/hot_reload.h"
-#include "engine/image_io.h"
-#include "engine/renderer.h"
+#include "engine/vk/hot_reload.h"
+#include "engine/core/image_io.h"
+#include "engine/frame/renderer.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {

@@ -1,0 +1,1002 @@
+#include "engine/app/batch.h"
+
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <future>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "engine/app/cli.h"
+#include "engine/frame/frame_settings.h"
+#include "engine/frame/renderer.h"
+#include "engine/scene/scene.h"
+#include "engine/scene/scene_limits.h"
+#include "git_commit.h"
+
+namespace shafts {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Messages are one line each: "a\n  b" -> "a; b".
+std::string one_line(const std::string& text) {
+  std::string out;
+  bool newline = false;
+  for (char c : text) {
+    if (c == '\n' || c == '\r') {
+      newline = true;
+    } else if (newline && (c == ' ' || c == '\t')) {
+      continue;
+    } else {
+      if (newline && !out.empty()) out += out.back() == ':' ? " " : "; ";
+      newline = false;
+      out += c;
+    }
+  }
+  return out;
+}
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// --- SHA-256 (FIPS 180-4) of the input files ------------------------------------
+
+class Sha256 {
+ public:
+  void update(const uint8_t* p, size_t n) {
+    total_ += n;
+    while (n > 0) {
+      size_t take = std::min(n, size_t(64) - fill_);
+      std::copy(p, p + take, block_.begin() + fill_);
+      fill_ += take;
+      p += take;
+      n -= take;
+      if (fill_ == 64) {
+        compress();
+        fill_ = 0;
+      }
+    }
+  }
+  std::string hex() {
+    uint64_t bits = total_ * 8;
+    const uint8_t one = 0x80, zero = 0;
+    update(&one, 1);
+    while (fill_ != 56) update(&zero, 1);
+    for (int i = 7; i >= 0; --i) {
+      uint8_t b = uint8_t(bits >> (8 * i));
+      update(&b, 1);
+    }
+    std::ostringstream o;
+    for (uint32_t v : h_) o << std::hex << std::setw(8) << std::setfill('0') << v;
+    return o.str();
+  }
+
+ private:
+  static uint32_t rotr(uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
+  void compress() {
+    static constexpr uint32_t k[64] = {
+        0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4,
+        0xab1c5ed5, 0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe,
+        0x9bdc06a7, 0xc19bf174, 0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f,
+        0x4a7484aa, 0x5cb0a9dc, 0x76f988da, 0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7,
+        0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967, 0x27b70a85, 0x2e1b2138, 0x4d2c6dfc,
+        0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85, 0xa2bfe8a1, 0xa81a664b,
+        0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070, 0x19a4c116,
+        0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
+        0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7,
+        0xc67178f2};
+    uint32_t w[64];
+    for (int i = 0; i < 16; ++i)
+      w[i] = uint32_t(block_[4 * i]) << 24 | uint32_t(block_[4 * i + 1]) << 16 |
+             uint32_t(block_[4 * i + 2]) << 8 | uint32_t(block_[4 * i + 3]);
+    for (int i = 16; i < 64; ++i) {
+      uint32_t s0 = rotr(w[i - 15], 7) ^ rotr(w[i - 15], 18) ^ (w[i - 15] >> 3);
+      uint32_t s1 = rotr(w[i - 2], 17) ^ rotr(w[i - 2], 19) ^ (w[i - 2] >> 10);
+      w[i] = w[i - 16] + s0 + w[i - 7] + s1;
+    }
+    uint32_t a = h_[0], b = h_[1], c = h_[2], d = h_[3], e = h_[4], f = h_[5], g = h_[6], h = h_[7];
+    for (int i = 0; i < 64; ++i) {
+      uint32_t t1 =
+          h + (rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25)) + ((e & f) ^ (~e & g)) + k[i] + w[i];
+      uint32_t t2 = (rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22)) + ((a & b) ^ (a & c) ^ (b & c));
+      h = g;
+      g = f;
+      f = e;
+      e = d + t1;
+      d = c;
+      c = b;
+      b = a;
+      a = t1 + t2;
+    }
+    h_[0] += a, h_[1] += b, h_[2] += c, h_[3] += d, h_[4] += e, h_[5] += f, h_[6] += g, h_[7] += h;
+  }
+  std::array<uint32_t, 8> h_ = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
+                                0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
+  std::array<uint8_t, 64> block_{};
+  size_t fill_ = 0;
+  uint64_t total_ = 0;
+};
+
+// The file's SHA-256 in hex, or nothing when it cannot be read.
+std::optional<std::string> sha256_file(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) return std::nullopt;
+  Sha256 h;
+  std::vector<char> buf(1 << 16);
+  while (f) {
+    f.read(buf.data(), std::streamsize(buf.size()));
+    h.update(reinterpret_cast<const uint8_t*>(buf.data()), size_t(f.gcount()));
+  }
+  if (f.bad()) return std::nullopt;
+  return h.hex();
+}
+
+std::optional<std::string> read_text(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) return std::nullopt;
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// Percent-escapes in uris, decoded as the scene loader does.
+std::string url_decode(const std::string& uri) {
+  std::string out;
+  for (size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(uint8_t(uri[i + 1])) &&
+        std::isxdigit(uint8_t(uri[i + 2]))) {
+      out += char(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      out += uri[i];
+    }
+  }
+  return out;
+}
+
+// Every file a scene reads: the scene file, then each "uri" anywhere in its
+// JSON (buffers, images, the cloud volume of the extras) that is not a data:
+// uri, in order of appearance. Each with its SHA-256, null when unreadable
+// (which the render will then report).
+json scene_inputs(const fs::path& scene) {
+  json inputs = json::array();
+  inputs.push_back({{"file", scene.filename().string()}, {"sha256", nullptr}});
+  std::optional<std::string> text = read_text(scene);
+  if (!text) return inputs;
+  inputs[0]["sha256"] = sha256_file(scene).value_or("");
+  std::string doc = *text;
+  // A .glb: the JSON chunk follows the 12-byte header and its 8-byte chunk header.
+  if (doc.size() >= 20 && doc.compare(0, 4, "glTF") == 0) {
+    auto u32 = [&](size_t at) {
+      return uint32_t(uint8_t(doc[at])) | uint32_t(uint8_t(doc[at + 1])) << 8 |
+             uint32_t(uint8_t(doc[at + 2])) << 16 | uint32_t(uint8_t(doc[at + 3])) << 24;
+    };
+    uint32_t len = u32(12);
+    doc = len <= doc.size() - 20 ? doc.substr(20, len) : std::string();
+  }
+  json j = json::parse(doc, nullptr, false);
+  if (j.is_discarded()) return inputs;
+  std::vector<std::string> uris;
+  std::function<void(const json&)> walk = [&](const json& v) {
+    if (v.is_object()) {
+      for (auto it = v.begin(); it != v.end(); ++it) {
+        if (it.key() == "uri" && it->is_string()) {
+          std::string u = it->get<std::string>();
+          if (u.rfind("data:", 0) != 0 && std::find(uris.begin(), uris.end(), u) == uris.end())
+            uris.push_back(u);
+        }
+        walk(*it);
+      }
+    } else if (v.is_array()) {
+      for (const json& e : v) walk(e);
+    }
+  };
+  walk(j);
+  for (const std::string& u : uris) {
+    std::optional<std::string> h = sha256_file(scene.parent_path() / url_decode(u));
+    inputs.push_back({{"file", u}, {"sha256", h ? json(*h) : json(nullptr)}});
+  }
+  return inputs;
+}
+
+bool inputs_complete(const json& inputs) {
+  for (const json& i : inputs)
+    if (!i["sha256"].is_string() || i["sha256"].get<std::string>().empty()) return false;
+  return true;
+}
+
+// --- Settings: the manifest's keys ------------------------------------------------
+
+enum class KeyType { Int, Number, Choice, Size };
+
+struct Key {
+  const char* name;
+  KeyType type;
+  double min = 0, max = 0;
+  std::vector<std::string> choices;
+  const char* token = "";  // prefix in the image name: "alt" -> valley_alt9
+};
+
+// In the order the image name lists them and the product varies them (the
+// last fastest). width, height and size make the name's WxH.
+const std::vector<Key>& keys() {
+  static const std::vector<Key> k = {
+      {"method", KeyType::Choice, 0, 0, shaft_method_names(), ""},
+      // I_v's density (issue 5, decision 2; as `render --shaft-density`).
+      {"shaft_density", KeyType::Choice, 0, 0, shaft_density_names(), ""},
+      {"sun_altitude", KeyType::Number, -90, 90, {}, "alt"},
+      {"sun_azimuth", KeyType::Number, -360, 360, {}, "az"},
+      {"slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "n"},
+      {"cloud_slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "cs"},
+      {"cloud_ambient", KeyType::Number, 0, kMaxCloudAmbient, {}, "amb"},
+      {"fov", KeyType::Number, 1, 179, {}, "fov"},
+      {"camera_altitude", KeyType::Number, 0, 1e7, {}, "cam"},
+      {"exposure", KeyType::Number, 0, 1e9, {}, "exp"},
+      {"projection", KeyType::Choice, 0, 0, {"perspective", "fisheye"}, ""},
+      {"size", KeyType::Size, 1, kMaxRenderExtent, {}, ""},
+      {"width", KeyType::Int, 1, kMaxRenderExtent, {}, ""},
+      {"height", KeyType::Int, 1, kMaxRenderExtent, {}, ""},
+  };
+  return k;
+}
+
+std::string key_list() {
+  std::string s;
+  for (const Key& k : keys()) s += (s.empty() ? "" : ", ") + std::string(k.name);
+  return s;
+}
+
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+std::string number_text(double v) {
+  if (v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(int64_t(v));
+  char buf[32];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, end);
+}
+
+// One value of `key`, checked; the settings it makes (size makes two).
+json::object_t setting_value(const Key& key, const json& v, const std::string& where) {
+  auto fail = [&](const std::string& what) {
+    throw InputError(where + ": expected " + what + ", got " + v.dump());
+  };
+  auto range = [&] { return "[" + number_text(key.min) + ", " + number_text(key.max) + "]"; };
+  switch (key.type) {
+    case KeyType::Int:
+      if (!v.is_number() || !std::isfinite(v.get<double>()) ||
+          v.get<double>() != std::floor(v.get<double>()) || v.get<double>() < key.min ||
+          v.get<double>() > key.max)
+        fail("an integer in " + range());
+      return {{key.name, int64_t(v.get<double>())}};
+    case KeyType::Number:
+      if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < key.min ||
+          v.get<double>() > key.max)
+        fail("a number in " + range());
+      return {{key.name, v.get<double>()}};
+    case KeyType::Choice: {
+      std::string list;
+      for (const auto& c : key.choices) list += (list.empty() ? "" : "|") + c;
+      if (!v.is_string() || std::find(key.choices.begin(), key.choices.end(),
+                                      v.get<std::string>()) == key.choices.end())
+        fail("one of " + list);
+      return {{key.name, v}};
+    }
+    case KeyType::Size: {
+      const std::string what = "\"WxH\" with W and H in " + range();
+      if (!v.is_string()) fail(what);
+      const std::string s = v.get<std::string>();
+      size_t x = s.find('x');
+      if (x == std::string::npos) fail(what);
+      int w = 0, h = 0;
+      auto [pw, ew] = std::from_chars(s.data(), s.data() + x, w);
+      auto [ph, eh] = std::from_chars(s.data() + x + 1, s.data() + s.size(), h);
+      if (ew != std::errc() || pw != s.data() + x || eh != std::errc() ||
+          ph != s.data() + s.size() || w < key.min || w > key.max || h < key.min || h > key.max)
+        fail(what);
+      return {{"width", w}, {"height", h}};
+    }
+  }
+  return {};
+}
+
+// One variants object -> its cartesian product, in key-table order.
+std::vector<json> expand_variants(const json& variants, const std::string& where) {
+  if (!variants.is_object()) throw InputError(where + ": expected an object of setting lists");
+  for (auto it = variants.begin(); it != variants.end(); ++it) {
+    const Key* key = nullptr;
+    for (const Key& k : keys())
+      if (it.key() == k.name) key = &k;
+    if (!key)
+      throw InputError(where + "." + it.key() + ": unknown key (expected one of " + key_list() +
+                       ")");
+  }
+  if (variants.contains("size") && (variants.contains("width") || variants.contains("height")))
+    throw InputError(where + ".size: give either size or width/height, not both");
+  std::vector<json> product = {json::object()};
+  for (const Key& key : keys()) {
+    if (!variants.contains(key.name)) continue;
+    const json& v = variants[key.name];
+    const std::string at = where + "." + key.name;
+    std::vector<json::object_t> values;
+    if (v.is_array()) {
+      if (v.empty()) throw InputError(at + ": is empty (the batch would have no images)");
+      for (size_t i = 0; i < v.size(); ++i)
+        values.push_back(setting_value(key, v[i], at + "[" + std::to_string(i) + "]"));
+    } else {
+      values.push_back(setting_value(key, v, at));
+    }
+    std::vector<json> next;
+    for (const json& p : product)
+      for (const json::object_t& add : values) {
+        json q = p;
+        for (const auto& [k, x] : add) q[k] = x;
+        next.push_back(std::move(q));
+      }
+    product = std::move(next);
+  }
+  return product;
+}
+
+// --- The work list ------------------------------------------------------------------
+
+struct Item {
+  fs::path scene;        // as the renderer opens it
+  std::string manifest;  // the manifest that listed it; "" when given directly
+  json settings;         // the request (besides the scene): what the record is compared on
+  std::string name;      // output file stem
+  json inputs;           // scene_inputs(scene)
+  bool up_to_date = false;
+};
+
+struct Defaults {
+  std::optional<uint32_t> width, height;
+};
+
+std::string stem_of(const fs::path& scene) {
+  std::string s = scene.stem().string();
+  for (char& c : s)
+    if (!std::isalnum(uint8_t(c)) && c != '-' && c != '_' && c != '.') c = '_';
+  return s.empty() ? "scene" : s;
+}
+
+std::string image_name(const fs::path& scene, const json& s) {
+  std::string name = stem_of(scene);
+  for (const Key& k : keys()) {
+    if (!s.contains(k.name) || k.type == KeyType::Size || std::string(k.name) == "width" ||
+        std::string(k.name) == "height")
+      continue;
+    const json& v = s[k.name];
+    name += "_" + std::string(k.token) +
+            (v.is_string() ? v.get<std::string>() : number_text(v.get<double>()));
+  }
+  if (s.contains("width") && s.contains("height"))
+    name += "_" + std::to_string(s["width"].get<int64_t>()) + "x" +
+            std::to_string(s["height"].get<int64_t>());
+  else if (s.contains("width"))
+    name += "_w" + std::to_string(s["width"].get<int64_t>());
+  else if (s.contains("height"))
+    name += "_h" + std::to_string(s["height"].get<int64_t>());
+  return name;
+}
+
+Item make_item(const fs::path& scene, const std::string& manifest, json settings,
+               const Defaults& d) {
+  if (d.width && !settings.contains("width")) settings["width"] = *d.width;
+  if (d.height && !settings.contains("height")) settings["height"] = *d.height;
+  Item it;
+  it.scene = scene;
+  it.manifest = manifest;
+  it.name = image_name(scene, settings);
+  it.settings = std::move(settings);
+  return it;
+}
+
+// A manifest: {"scenes": [...], "variants": {...} or [{...}, ...]}; scene paths
+// relative to the manifest. Every problem is an InputError naming the file and
+// the key.
+std::vector<Item> read_manifest(const std::string& path, const Defaults& d) {
+  std::optional<std::string> text = read_text(path);
+  if (!text) throw InputError(path + ": file: cannot be read");
+  json m = json::parse(*text, nullptr, false);
+  if (m.is_discarded()) throw InputError(path + ": json: not valid JSON");
+  if (!m.is_object()) throw InputError(path + ": json: expected an object");
+  for (auto it = m.begin(); it != m.end(); ++it)
+    if (it.key() != "scenes" && it.key() != "variants")
+      throw InputError(path + ": " + it.key() + ": unknown key (expected scenes, variants)");
+  if (!m.contains("scenes") || !m["scenes"].is_array() || m["scenes"].empty())
+    throw InputError(path + ": scenes: expected a non-empty list of scene files");
+  std::vector<json> combos;
+  if (!m.contains("variants")) {
+    combos = {json::object()};
+  } else if (m["variants"].is_array()) {
+    if (m["variants"].empty()) throw InputError(path + ": variants: is empty");
+    for (size_t i = 0; i < m["variants"].size(); ++i) {
+      std::vector<json> c =
+          expand_variants(m["variants"][i], path + ": variants[" + std::to_string(i) + "]");
+      combos.insert(combos.end(), c.begin(), c.end());
+    }
+  } else {
+    combos = expand_variants(m["variants"], path + ": variants");
+  }
+  std::vector<Item> items;
+  const fs::path dir = fs::path(path).parent_path();
+  for (size_t i = 0; i < m["scenes"].size(); ++i) {
+    const json& s = m["scenes"][i];
+    if (!s.is_string() || s.get<std::string>().empty())
+      throw InputError(path + ": scenes[" + std::to_string(i) + "]: expected a file name, got " +
+                       s.dump());
+    fs::path p(s.get<std::string>());
+    if (p.is_relative()) p = dir / p;
+    for (const json& c : combos) items.push_back(make_item(p, path, c, d));
+  }
+  return items;
+}
+
+// Drops repeats of the same image (same scene file, same settings); two
+// different images with one name are an InputError.
+std::vector<Item> dedupe(std::vector<Item> items) {
+  std::vector<Item> out;
+  std::map<std::string, size_t> by_name;
+  for (Item& it : items) {
+    auto [pos, fresh] = by_name.emplace(it.name, out.size());
+    if (fresh) {
+      out.push_back(std::move(it));
+      continue;
+    }
+    const Item& first = out[pos->second];
+    std::error_code e1, e2;
+    bool same_file = fs::weakly_canonical(first.scene, e1) == fs::weakly_canonical(it.scene, e2);
+    if (!same_file || first.settings != it.settings)
+      throw InputError("output name '" + it.name + "' would be written for both " +
+                       first.scene.string() + " and " + it.scene.string() +
+                       " (rename one of the scene files)");
+  }
+  return out;
+}
+
+// The image's record says it was made from these settings, these inputs and
+// this code, and its images are there.
+bool is_up_to_date(const Item& it, const fs::path& out) {
+  if (!inputs_complete(it.inputs)) return false;
+  for (const char* ext : {".exr", ".png"})
+    if (!fs::is_regular_file(out / (it.name + ext))) return false;
+  std::optional<std::string> text = read_text(out / (it.name + ".json"));
+  if (!text) return false;
+  json r = json::parse(*text, nullptr, false);
+  if (r.is_discarded() || !r.is_object()) return false;
+  return r.value("settings", json()) == it.settings && r.value("inputs", json()) == it.inputs &&
+         r.value("commit", json()) == json(SHAFTS_GIT_COMMIT);
+}
+
+// --- Rendering one item -------------------------------------------------------------
+
+FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
+  FrameSpec f = spec_from_scene(std::move(scene));
+  auto num = [&](const char* k) { return s[k].get<double>(); };
+  if (s.contains("width")) f.width = s["width"].get<uint32_t>();
+  if (s.contains("height")) f.height = s["height"].get<uint32_t>();
+  if (s.contains("projection"))
+    f.projection = s["projection"] == "fisheye" ? Projection::Fisheye : Projection::Perspective;
+  if (s.contains("camera_altitude")) f.camera.position.y = num("camera_altitude");
+  if (s.contains("fov")) f.camera.yfov = num("fov") * kDeg;
+  if (s.contains("sun_altitude") || s.contains("sun_azimuth")) {
+    SunAngles a = sun_angles(f.sun_direction);
+    f.sun_direction =
+        sun_direction(s.contains("sun_altitude") ? num("sun_altitude") * kDeg : a.altitude,
+                      s.contains("sun_azimuth") ? num("sun_azimuth") * kDeg : a.azimuth);
+  }
+  if (s.contains("exposure")) f.exposure = num("exposure");
+  if (s.contains("cloud_slices")) f.cloud_slices = s["cloud_slices"].get<uint32_t>();
+  if (s.contains("cloud_ambient")) f.cloud_ambient = num("cloud_ambient");
+  if (s.contains("method")) f.shaft_method = *parse_shaft_method(s["method"].get<std::string>());
+  if (s.contains("shaft_density"))
+    f.shaft_density = *parse_shaft_density(s["shaft_density"].get<std::string>());
+  if (s.contains("slices")) f.shaft_slices = s["slices"].get<uint32_t>();
+  return f;
+}
+
+json vec3(const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); }
+
+// Every value the frame was rendered with, whether set or the scene's.
+json frame_json(const FrameSpec& f) {
+  SunAngles sun = sun_angles(f.sun_direction);
+  const AtmosphereParams& a = f.atmosphere;
+  return {
+      {"width", f.width},
+      {"height", f.height},
+      {"projection", f.projection == Projection::Fisheye ? "fisheye" : "perspective"},
+      {"camera",
+       {{"position", vec3(f.camera.position)},
+        {"forward", vec3(f.camera.forward)},
+        {"up", vec3(f.camera.up)},
+        {"fov_deg", f.camera.yfov / kDeg}}},
+      {"sun", {{"altitude_deg", sun.altitude / kDeg}, {"azimuth_deg", sun.azimuth / kDeg}}},
+      {"exposure", f.exposure},
+      {"terrain_albedo", f.terrain_albedo},
+      {"ambient", f.ambient},
+      {"shadow_map_size", f.shadow_map_size},
+      {"surface_shadows", f.surface_shadows},
+      {"terrain", f.has_terrain()},
+      {"clouds", f.has_clouds()},
+      {"shafts", f.has_shafts()},
+      {"cloud_slices", f.cloud_slices},
+      {"cloud_ambient", f.cloud_ambient},
+      {"shaft_method", shaft_method_name(f.shaft_method)},
+      {"shaft_slices", f.shaft_slices},
+      {"shaft_density", shaft_density_name(f.shaft_density)},
+      {"atmosphere",
+       {{"ground_radius", a.ground_radius},
+        {"top_radius", a.top_radius},
+        {"rayleigh_scattering", vec3(a.rayleigh_scattering)},
+        {"rayleigh_scale_height", a.rayleigh_scale_height},
+        {"mie_scattering", a.mie_scattering},
+        {"mie_extinction", a.mie_extinction},
+        {"mie_scale_height", a.mie_scale_height},
+        {"mie_g", a.mie_g},
+        {"sun_irradiance", vec3(a.sun_irradiance)},
+        {"sun_angular_radius", a.sun_angular_radius}}},
+  };
+}
+
+json device_json(const Device& d) {
+  VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+  VkPhysicalDeviceProperties2 p{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
+  vkGetPhysicalDeviceProperties2(d.physical, &p);
+  uint32_t v = p.properties.apiVersion;
+  return {{"name", p.properties.deviceName},
+          {"driver", driver.driverName},
+          {"driver_info", driver.driverInfo},
+          {"api", std::to_string(VK_API_VERSION_MAJOR(v)) + "." +
+                      std::to_string(VK_API_VERSION_MINOR(v)) + "." +
+                      std::to_string(VK_API_VERSION_PATCH(v))}};
+}
+
+std::string utc_now() {
+  std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// --- Progress -----------------------------------------------------------------------
+
+// On a terminal: one line redrawn with \r. Otherwise: one line per image. Every
+// write holds the lock, so lines from parallel jobs never interleave.
+class Progress {
+ public:
+  explicit Progress(size_t total) : total_(total), start_(Clock::now()) {
+    tty_ = isatty(STDOUT_FILENO) == 1;
+    const char* no_color = std::getenv("NO_COLOR");
+    const char* term = std::getenv("TERM");
+    color_ = tty_ && !(no_color && *no_color) && !(term && std::string(term) == "dumb");
+  }
+  bool tty() const { return tty_; }
+  std::string red(const std::string& s) const { return color_ ? "\033[31m" + s + "\033[0m" : s; }
+
+  void info(const std::string& line) {
+    std::lock_guard l(m_);
+    clear();
+    std::cout << line << "\n" << std::flush;
+    draw();
+  }
+  // One line on stderr, unless this exact line was already reported.
+  void error(const std::string& line) {
+    std::lock_guard l(m_);
+    if (!reported_.insert(line).second) return;
+    clear();
+    std::cerr << "shafts batch: " << one_line(line) << "\n" << std::flush;
+    draw();
+  }
+  void finished(const std::string& name, bool ok, const std::string& detail) {
+    std::lock_guard l(m_);
+    ++done_;
+    if (!ok) ++failed_;
+    last_ = name;
+    if (tty_) {
+      draw();
+    } else {
+      std::cout << "[" << done_ << "/" << total_ << "] " << (ok ? "rendered " : "failed   ") << name
+                << (detail.empty() ? "" : "  " + one_line(detail)) << "\n"
+                << std::flush;
+    }
+  }
+  void end() {
+    std::lock_guard l(m_);
+    clear();
+  }
+
+ private:
+  void clear() {
+    if (!tty_ || drawn_ == 0) return;
+    std::cout << "\r" << std::string(drawn_, ' ') << "\r" << std::flush;
+    drawn_ = 0;
+  }
+  void draw() {
+    if (!tty_ || total_ == 0) return;
+    winsize ws{};
+    size_t cols = ioctl(STDOUT_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0 ? ws.ws_col : 80;
+    const size_t bar = 24, filled = bar * done_ / total_;
+    std::ostringstream o;
+    o << "[" << std::string(filled, '#') << std::string(bar - filled, '.') << "] " << done_ << "/"
+      << total_;
+    if (done_ > 0 && done_ < total_) {
+      double eta = seconds_since(start_) / double(done_) * double(total_ - done_);
+      o << "  eta " << int(eta) / 60 << ":" << std::setw(2) << std::setfill('0') << int(eta) % 60;
+    }
+    std::string text = o.str(), plain_tail;
+    if (!last_.empty()) plain_tail = "  " + last_;
+    size_t plain = text.size() + (failed_ ? std::to_string(failed_).size() + 9 : 0);
+    if (plain + plain_tail.size() + 1 > cols)
+      plain_tail = plain + 1 < cols ? plain_tail.substr(0, cols - plain - 1) : "";
+    std::cout << "\r" << text;
+    if (failed_) std::cout << "  " << red(std::to_string(failed_) + " failed");
+    std::cout << plain_tail;
+    size_t len = plain + plain_tail.size();
+    if (len < drawn_) std::cout << std::string(drawn_ - len, ' ');
+    std::cout << std::flush;
+    drawn_ = std::max(len, drawn_);
+  }
+
+  std::mutex m_;
+  size_t total_, done_ = 0, failed_ = 0, drawn_ = 0;
+  Clock::time_point start_;
+  bool tty_ = false, color_ = false;
+  std::string last_;
+  std::set<std::string> reported_;
+};
+
+// Scenes loaded once and shared by the jobs, dropped when no image still to
+// render needs them.
+class SceneCache {
+ public:
+  void expect(const std::string& key) {
+    std::lock_guard l(m_);
+    ++entries_[key].remaining;
+  }
+  std::shared_ptr<const Scene> get(const std::string& key) {
+    std::shared_future<std::shared_ptr<const Scene>> f;
+    std::promise<std::shared_ptr<const Scene>> p;
+    bool load = false;
+    {
+      std::lock_guard l(m_);
+      Entry& e = entries_[key];
+      if (!e.future.valid()) {
+        e.future = p.get_future().share();
+        load = true;
+      }
+      f = e.future;
+    }
+    if (load) {
+      try {
+        p.set_value(std::make_shared<const Scene>(load_scene(key)));
+      } catch (...) {
+        p.set_exception(std::current_exception());
+      }
+    }
+    return f.get();
+  }
+  void release(const std::string& key) {
+    std::lock_guard l(m_);
+    auto it = entries_.find(key);
+    if (it != entries_.end() && --it->second.remaining == 0) entries_.erase(it);
+  }
+
+ private:
+  struct Entry {
+    std::shared_future<std::shared_ptr<const Scene>> future;
+    size_t remaining = 0;
+  };
+  std::mutex m_;
+  std::map<std::string, Entry> entries_;
+};
+
+struct Batch {
+  std::vector<Item*> todo;
+  fs::path out;
+  DeviceOptions device;
+  std::atomic<size_t> next{0};
+  std::atomic<size_t> rendered{0}, failed{0};
+  std::atomic<bool> stop{false};
+  std::vector<std::string> failed_names;  // under failed_mutex
+  std::mutex failed_mutex;
+  SceneCache scenes;
+  Progress* progress = nullptr;
+};
+
+void write_text(const fs::path& p, const std::string& text) {
+  write_file_atomically(
+      p, std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(text.data()), text.size()),
+      "batch");
+}
+
+// Renders one image and writes NAME.exr, NAME.png, then NAME.json.
+void render_item(Batch& b, const Item& it, Renderer& r, std::shared_ptr<const Scene> scene,
+                 double load_ms, bool& device_failed) {
+  FrameSpec spec = make_frame(std::move(scene), it.settings);
+  RenderResult res;
+  device_failed = true;
+  res = r.render(spec);
+  device_failed = false;
+  auto t0 = Clock::now();
+  const fs::path base = b.out / it.name;
+  std::error_code ec;
+  fs::remove(base.string() + ".json", ec);  // from here on the image is not up to date
+  write_exr(base.string() + ".exr", res.hdr);
+  write_png_rgba8(base.string() + ".png", res.ldr.width, res.ldr.height, res.ldr.rgba);
+  double gpu = 0;
+  json passes = json::array();
+  for (const PassTime& p : res.pass_ms) {
+    passes.push_back({{"pass", p.pass}, {"ms", p.ms}});
+    gpu += p.ms;
+  }
+  json rec = {
+      {"name", it.name},
+      {"scene", it.scene.string()},
+      {"manifest", it.manifest.empty() ? json(nullptr) : json(it.manifest)},
+      {"settings", it.settings},
+      {"frame", frame_json(spec)},
+      {"inputs", it.inputs},
+      {"commit", SHAFTS_GIT_COMMIT},
+      {"version", SHAFTS_VERSION},
+      {"device", device_json(r.device())},
+      {"validation", b.device.validate || (std::getenv("SHAFTS_VALIDATE") &&
+                                           std::string(std::getenv("SHAFTS_VALIDATE")) == "1")},
+      {"time", utc_now()},
+      {"pass_ms", passes},
+      {"gpu_ms", gpu},
+      {"wall_ms", res.wall_ms},
+      {"load_ms", load_ms},
+      {"write_ms", seconds_since(t0) * 1e3},
+      {"files", {{"exr", it.name + ".exr"}, {"png", it.name + ".png"}}},
+  };
+  write_text(base.string() + ".json", rec.dump(2) + "\n");
+}
+
+void worker(Batch& b) {
+  std::unique_ptr<Renderer> r;
+  // The scene this renderer last drew, kept alive: the renderer knows its
+  // uploaded terrain by the Scene's address, which a freed scene could pass on.
+  std::shared_ptr<const Scene> last_scene;
+  for (;;) {
+    if (b.stop) return;
+    size_t i = b.next++;
+    if (i >= b.todo.size()) return;
+    const Item& it = *b.todo[i];
+    const std::string key = it.scene.string();
+    auto t0 = Clock::now();
+    bool ok = false;
+    std::string detail;
+    try {
+      std::shared_ptr<const Scene> scene = b.scenes.get(key);
+      double load_ms = seconds_since(t0) * 1e3;
+      if (!r) {
+        try {
+          r = std::make_unique<Renderer>(b.device);
+        } catch (const std::exception& e) {
+          b.progress->error(std::string("device: ") + e.what() + " (stopping)");
+          b.stop = true;
+          throw;
+        }
+      }
+      bool device_failed = false;
+      try {
+        render_item(b, it, *r, scene, load_ms, device_failed);
+        last_scene = scene;
+      } catch (...) {
+        if (device_failed) {  // start the next image on a fresh device
+          r.reset();
+          last_scene.reset();
+        }
+        throw;
+      }
+      ok = true;
+      std::ostringstream o;
+      o << std::fixed << std::setprecision(2) << seconds_since(t0) << " s";
+      detail = o.str();
+    } catch (const SceneError& e) {
+      b.progress->error(e.what());
+      detail = e.what();
+    } catch (const std::exception& e) {
+      std::string msg = e.what();
+      while (!msg.empty() && msg.back() == '\n') msg.pop_back();
+      if (!b.stop) b.progress->error(it.name + ": " + msg);
+      detail = msg;
+    }
+    b.scenes.release(key);
+    if (ok) {
+      ++b.rendered;
+    } else {
+      ++b.failed;
+      std::lock_guard l(b.failed_mutex);
+      b.failed_names.push_back(it.name);
+    }
+    b.progress->finished(it.name, ok, detail);
+  }
+}
+
+std::pair<size_t, size_t> parse_shard(const std::string& v) {
+  auto bad = [&] {
+    return cli::UsageError("--shard: expected I/N with 0 <= I < N, got '" + v + "'");
+  };
+  size_t slash = v.find('/');
+  if (slash == std::string::npos) throw bad();
+  size_t i = 0, n = 0;
+  auto [pi, ei] = std::from_chars(v.data(), v.data() + slash, i);
+  auto [pn, en] = std::from_chars(v.data() + slash + 1, v.data() + v.size(), n);
+  if (ei != std::errc() || pi != v.data() + slash || en != std::errc() ||
+      pn != v.data() + v.size() || n == 0 || i >= n || n > 1000000)
+    throw bad();
+  return {i, n};
+}
+
+}  // namespace
+
+int run_batch(const std::vector<std::string>& args) {
+  cli::Command c{"batch",
+                 "Render scenes and manifest variants into OUTDIR: NAME.exr, NAME.png, NAME.json "
+                 "per image; skips images already up to date.",
+                 "SCENE|MANIFEST.json...",
+                 SIZE_MAX,
+                 {},
+                 {}};
+  std::string out;
+  int jobs = 1;
+  bool force = false, list = false;
+  std::pair<size_t, size_t> shard{0, 1};
+  Defaults defaults;
+  DeviceOptions dopt;
+  c.options.push_back({"--output", "-o", "OUTDIR", "directory for the images and records", "",
+                       [&](const std::string& v) { out = v; }});
+  c.options.push_back({"--jobs", "-j", "N", "images rendered at once, each job with its own device",
+                       "1",
+                       [&](const std::string& v) { jobs = cli::parse_int("--jobs", v, 1, 64); }});
+  c.options.push_back({"--force", "", "", "render every image, even those up to date", "",
+                       [&](const std::string&) { force = true; }});
+  c.options.push_back({"--shard", "", "I/N",
+                       "render only items k with k mod N == I of the work list (job arrays)", "0/1",
+                       [&](const std::string& v) { shard = parse_shard(v); }});
+  c.options.push_back({"--list", "", "",
+                       "print this shard's images (name, state, scene) and exit; renders nothing",
+                       "", [&](const std::string&) { list = true; }});
+  c.options.push_back({"--width", "", "W", "width of images whose manifest sets none",
+                       "the scene's", [&](const std::string& v) {
+                         defaults.width = uint32_t(cli::parse_int("--width", v, 1, 16384));
+                       }});
+  c.options.push_back({"--height", "", "H", "height of images whose manifest sets none",
+                       "the scene's", [&](const std::string& v) {
+                         defaults.height = uint32_t(cli::parse_int("--height", v, 1, 16384));
+                       }});
+  c.options.push_back({"--device", "", "N|NAME", "Vulkan device: index or part of its name",
+                       "a GPU if there is one, else the first",
+                       [&](const std::string& v) { dopt.selector = v; }});
+  c.options.push_back({"--validate", "", "",
+                       "Khronos validation + synchronization validation; "
+                       "any message makes the exit code 3",
+                       "off (or env SHAFTS_VALIDATE=1)",
+                       [&](const std::string&) { dopt.validate = true; }});
+  if (!cli::parse(c, args)) return 0;
+  if (c.positional.empty()) throw cli::UsageError("no scenes given (see shafts batch --help)");
+  if (out.empty() && !list) throw cli::UsageError("-o OUTDIR is required");
+
+  // The work list: every argument's images in argument order, each manifest's
+  // scenes x variants in its order. The same arguments give the same list on
+  // every machine, which is what --shard relies on.
+  std::vector<Item> all;
+  try {
+    for (const std::string& a : c.positional) {
+      std::vector<Item> items;
+      if (fs::path(a).extension() == ".json")
+        items = read_manifest(a, defaults);
+      else
+        items = {make_item(a, "", json::object(), defaults)};
+      all.insert(all.end(), std::make_move_iterator(items.begin()),
+                 std::make_move_iterator(items.end()));
+    }
+    all = dedupe(std::move(all));
+  } catch (const InputError& e) {
+    std::cerr << "shafts batch: " << e.what() << "\n";
+    return 1;
+  }
+  std::vector<Item> mine;
+  for (size_t k = 0; k < all.size(); ++k)
+    if (k % shard.second == shard.first) mine.push_back(std::move(all[k]));
+
+  std::map<std::string, json> inputs;  // per scene file
+  size_t current = 0;
+  for (Item& it : mine) {
+    auto [pos, fresh] = inputs.emplace(it.scene.string(), json());
+    if (fresh) pos->second = scene_inputs(it.scene);
+    it.inputs = pos->second;
+    it.up_to_date = !force && !out.empty() && is_up_to_date(it, out);
+    current += it.up_to_date;
+  }
+  if (list) {
+    for (const Item& it : mine)
+      std::cout << it.name << "\t" << (it.up_to_date ? "up to date" : "to render") << "\t"
+                << it.scene.string() << "\n";
+    return 0;
+  }
+
+  fs::create_directories(out);
+  Batch b;
+  b.out = out;
+  b.device = dopt;
+  for (Item& it : mine)
+    if (!it.up_to_date) {
+      b.todo.push_back(&it);
+      b.scenes.expect(it.scene.string());
+    }
+  Progress progress(b.todo.size());
+  b.progress = &progress;
+  std::ostringstream head;
+  head << "shafts batch: " << mine.size() << " image" << (mine.size() == 1 ? "" : "s");
+  if (shard.second > 1)
+    head << " (shard " << shard.first << "/" << shard.second << " of " << all.size() << ")";
+  head << ": " << b.todo.size() << " to render, " << current << " up to date";
+  size_t threads = std::min<size_t>(size_t(jobs), b.todo.size());
+  if (threads > 1) head << ", " << threads << " jobs";
+  progress.info(head.str());
+  if (!progress.tty())
+    for (const Item& it : mine)
+      if (it.up_to_date) progress.info("up to date " + it.name);
+
+  auto start = Clock::now();
+  std::vector<std::thread> pool;
+  for (size_t t = 0; t + 1 < threads; ++t) pool.emplace_back(worker, std::ref(b));
+  if (threads > 0) worker(b);
+  for (std::thread& t : pool) t.join();
+  progress.end();
+
+  size_t failed =
+      b.failed + (b.todo.size() - std::min(b.todo.size(), size_t(b.rendered + b.failed)));
+  std::ostringstream sum;
+  sum << "shafts batch: " << b.rendered << " rendered, " << current << " up to date, ";
+  std::string f = std::to_string(failed) + " failed";
+  sum << (failed ? progress.red(f) : f) << " in " << std::fixed << std::setprecision(1)
+      << seconds_since(start) << " s";
+  std::cout << sum.str() << "\n" << std::flush;
+  if (failed) {
+    std::sort(b.failed_names.begin(), b.failed_names.end());
+    std::string names;
+    for (const std::string& n : b.failed_names) names += (names.empty() ? "" : ", ") + n;
+    if (failed > b.failed_names.size())
+      names += (names.empty() ? "" : ", ") + std::to_string(failed - b.failed_names.size()) +
+               " not attempted";
+    std::cerr << "shafts batch: " << failed << " failed: " << names << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace shafts

@@ -1,0 +1,125 @@
+#include "engine/app/cli.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <iostream>
+#include <sstream>
+
+namespace shafts::cli {
+
+std::string help_text(const Command& cmd) {
+  std::ostringstream o;
+  o << "usage: shafts " << cmd.name;
+  if (!cmd.positional_name.empty()) o << " " << cmd.positional_name;
+  o << " [options]\n" << cmd.summary << "\n\noptions:\n";
+  for (const Option& opt : cmd.options) {
+    std::string left = "  ";
+    if (!opt.short_name.empty()) left += opt.short_name + ", ";
+    left += opt.name;
+    if (!opt.value_name.empty()) left += " " + opt.value_name;
+    o << left;
+    o << std::string(left.size() < 30 ? 30 - left.size() : 1, ' ') << opt.help;
+    if (!opt.default_text.empty()) o << " (default: " << opt.default_text << ")";
+    o << "\n";
+  }
+  o << "  -h, --help                  print this help and exit\n";
+  o << "  --version                   print the version and exit\n";
+  return o.str();
+}
+
+bool parse(Command& cmd, const std::vector<std::string>& args) {
+  // --help and --version win wherever they are, even after a bad argument
+  // (`shafts render --widht 3 --help` prints the help); an option's value
+  // that happens to read "--help" is a value.
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << help_text(cmd);
+      return false;
+    }
+    if (a == "--version") {
+      std::cout << "shafts " << SHAFTS_VERSION << "\n";
+      return false;
+    }
+    for (const Option& o : cmd.options)
+      if (!o.value_name.empty() && (o.name == a || (!o.short_name.empty() && o.short_name == a)))
+        ++i;
+  }
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(a[1]) || a[1] == '.'))) {
+      std::string name = a, value;
+      bool inline_value = false;
+      if (auto eq = a.find('='); eq != std::string::npos && a.rfind("--", 0) == 0) {
+        name = a.substr(0, eq);
+        value = a.substr(eq + 1);
+        inline_value = true;
+      }
+      const Option* opt = nullptr;
+      for (const Option& o : cmd.options)
+        if (o.name == name || (!o.short_name.empty() && o.short_name == name)) opt = &o;
+      if (!opt)
+        throw UsageError("unknown option '" + name + "' (see shafts " + cmd.name + " --help)");
+      if (opt->value_name.empty()) {
+        if (inline_value) throw UsageError(opt->name + ": takes no value");
+        opt->parse("");
+        continue;
+      }
+      if (!inline_value) {
+        if (i + 1 >= args.size())
+          throw UsageError(opt->name + ": needs a value " + opt->value_name);
+        value = args[++i];
+      }
+      opt->parse(value);
+      continue;
+    }
+    if (cmd.positional.size() >= cmd.max_positional)
+      throw UsageError("unexpected argument '" + a + "' (see shafts " + cmd.name + " --help)");
+    cmd.positional.push_back(a);
+  }
+  return true;
+}
+
+int parse_int(const std::string& option, const std::string& v, int min, int max) {
+  int x = 0;
+  auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (ec != std::errc() || ptr != v.data() + v.size() || x < min || x > max)
+    throw UsageError(option + ": expected an integer in [" + std::to_string(min) + ", " +
+                     std::to_string(max) + "], got '" + v + "'");
+  return x;
+}
+
+double parse_double(const std::string& option, const std::string& v, double min, double max) {
+  double x = 0;
+  auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (ec != std::errc() || ptr != v.data() + v.size() || !std::isfinite(x) || x < min || x > max) {
+    std::ostringstream o;
+    o << option << ": expected a number in [" << min << ", " << max << "], got '" << v << "'";
+    throw UsageError(o.str());
+  }
+  return x;
+}
+
+std::string parse_choice(const std::string& option, const std::string& v,
+                         const std::vector<std::string>& choices) {
+  for (const auto& c : choices)
+    if (c == v) return v;
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "" : "|") + c;
+  throw UsageError(option + ": expected one of " + list + ", got '" + v + "'");
+}
+
+std::string escape_controls(const std::string& text) {
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (char c : text) {
+    if (uint8_t(c) < 0x20 || c == 0x7f)
+      out += {'\\', 'x', hex[uint8_t(c) >> 4], hex[uint8_t(c) & 15]};
+    else
+      out += c;
+  }
+  return out;
+}
+
+}  // namespace shafts::cli

@@ -1,0 +1,255 @@
+#include "engine/frame/renderer.h"
+
+#include <chrono>
+#include <cstring>
+#include <stdexcept>
+
+#include "engine/app/stability.h"
+#include "engine/vk/vk_check.h"
+#include "passes/clouds.h"
+#include "passes/gsun.h"
+#include "passes/sky.h"
+
+namespace shafts {
+
+Renderer::Renderer(const DeviceOptions& options) : device_(create_device(options)) {
+  uniforms_ = create_buffer(*device_, "frame_uniforms", sizeof(gpu::FrameUniforms),
+                            VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+  timer_ = create_gpu_timer(*device_, "pass_timer", 64);
+  ensure_persistent_images();
+}
+
+Renderer::~Renderer() {
+  if (!device_) return;
+  vkDeviceWaitIdle(device_->device);
+  destroy_pool(*device_, pool_);
+  destroy_pipelines(*device_, pipelines_);
+  for (Image& img : persistent_)
+    if (img.image) destroy_image(*device_, img);
+  destroy_gpu_timer(*device_, timer_);
+  if (terrain_.vertices.buffer) destroy_buffer(*device_, terrain_.vertices);
+  if (terrain_.indices.buffer) destroy_buffer(*device_, terrain_.indices);
+  if (cloud_density_.image) destroy_image(*device_, cloud_density_);
+  destroy_buffer(*device_, uniforms_);
+}
+
+void Renderer::ensure_persistent_images() {
+  auto make = [&](Persistent p, const ImageDesc& desc, VkImageUsageFlags usage) {
+    Image& img = persistent_[size_t(p)];
+    if (img.image) return;
+    ImageCreateInfo info;
+    info.name = desc.name;
+    info.format = desc.format;
+    info.extent = {desc.extent.width, desc.extent.height, 1};
+    info.usage = usage;
+    img = create_image(*device_, info);
+    // Persistent images start every frame in the state a frame leaves them in
+    // (sampled by fragment shaders); put a fresh one there once.
+    std::vector<uint8_t> zeros(size_t(info.extent.width) * info.extent.height *
+                               format_texel_size(info.format));
+    upload_image(*device_, img, zeros.data(), zeros.size(),
+                 VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                 VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+  };
+  const VkImageUsageFlags sampled = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                                    VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+  make(Persistent::GsunTable, gsun_table_desc(), sampled | VK_IMAGE_USAGE_STORAGE_BIT);
+  make(Persistent::DomeRayleigh, sky_dome_desc("sky_dome_rayleigh"),
+       sampled | VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
+  make(Persistent::DomeMie, sky_dome_desc("sky_dome_mie"),
+       sampled | VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
+}
+
+const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
+  if (!spec.has_terrain()) return nullptr;
+  if (terrain_scene_ == spec.scene) return &terrain_;
+  vkDeviceWaitIdle(device_->device);
+  if (terrain_.vertices.buffer) destroy_buffer(*device_, terrain_.vertices);
+  if (terrain_.indices.buffer) destroy_buffer(*device_, terrain_.indices);
+  const TriangleMesh& m = spec.scene->terrain->mesh;
+  std::vector<float> interleaved;
+  interleaved.reserve(m.positions.size() * 6);
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    const glm::vec3& p = m.positions[i];
+    const glm::vec3& n = m.normals[i];
+    interleaved.insert(interleaved.end(), {p.x, p.y, p.z, n.x, n.y, n.z});
+  }
+  terrain_.vertices =
+      create_buffer(*device_, "terrain_vertices", interleaved.size() * sizeof(float),
+                    VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+  upload_buffer(*device_, terrain_.vertices, interleaved.data(), interleaved.size() * sizeof(float),
+                VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT,
+                VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT);
+  terrain_.indices =
+      create_buffer(*device_, "terrain_indices", m.indices.size() * sizeof(uint32_t),
+                    VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+  upload_buffer(*device_, terrain_.indices, m.indices.data(), m.indices.size() * sizeof(uint32_t),
+                VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT);
+  terrain_.index_count = uint32_t(m.indices.size());
+  terrain_scene_ = spec.scene;
+  return &terrain_;
+}
+
+void Renderer::upload_clouds(const FrameSpec& spec) {
+  if (!spec.has_clouds() || cloud_scene_ == spec.scene) return;
+  vkDeviceWaitIdle(device_->device);
+  if (cloud_density_.image) destroy_image(*device_, cloud_density_);
+  cloud_density_ = upload_cloud_density(*device_, *spec.scene->clouds);
+  cloud_scene_ = spec.scene;
+}
+
+void Renderer::invalidate_persistent() {
+  for (auto& k : persistent_key_) k.clear();
+}
+
+void Renderer::reload_shaders() {
+  VK_CHECK(vkDeviceWaitIdle(device_->device));
+  destroy_pipelines(*device_, pipelines_);
+  invalidate_persistent();
+}
+
+std::array<bool, kPersistentCount> Renderer::valid_for(const FrameSpec& spec) const {
+  std::array<bool, kPersistentCount> v{};
+  v[size_t(Persistent::GsunTable)] =
+      persistent_key_[size_t(Persistent::GsunTable)] == gsun_key(spec);
+  std::string dk = dome_key(spec);
+  v[size_t(Persistent::DomeRayleigh)] = persistent_key_[size_t(Persistent::DomeRayleigh)] == dk;
+  v[size_t(Persistent::DomeMie)] = persistent_key_[size_t(Persistent::DomeMie)] == dk;
+  return v;
+}
+
+namespace {
+
+FormatFeatureQuery device_formats(const Device& d) {
+  return [&d](VkFormat f) { return format_features(d, f); };
+}
+
+// submit_and_wait with the hook's semaphores (FrameHook): ends, submits,
+// waits on a fence and frees the command buffer.
+void submit_hooked_and_wait(const Device& d, VkCommandBuffer cmd, const FrameHook& hook) {
+  VK_CHECK(vkEndCommandBuffer(cmd));
+  VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VkFence fence = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateFence(d.device, &fence_info, nullptr, &fence));
+  set_debug_name(d, fence, "frame fence");
+  VkCommandBufferSubmitInfo cmd_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
+  cmd_info.commandBuffer = cmd;
+  VkSemaphoreSubmitInfo wait = {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+  wait.semaphore = hook.wait;
+  wait.stageMask = hook.wait_stages;
+  VkSemaphoreSubmitInfo signal = {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+  signal.semaphore = hook.signal;
+  signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+  VkSubmitInfo2 submit = {VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
+  submit.waitSemaphoreInfoCount = hook.wait ? 1 : 0;
+  submit.pWaitSemaphoreInfos = &wait;
+  submit.commandBufferInfoCount = 1;
+  submit.pCommandBufferInfos = &cmd_info;
+  submit.signalSemaphoreInfoCount = hook.signal ? 1 : 0;
+  submit.pSignalSemaphoreInfos = &signal;
+  VkResult submitted = vkQueueSubmit2(d.queue, 1, &submit, fence);
+  VkResult waited = submitted == VK_SUCCESS
+                        ? vkWaitForFences(d.device, 1, &fence, VK_TRUE, UINT64_MAX)
+                        : VK_SUCCESS;
+  vkDestroyFence(d.device, fence, nullptr);
+  vkFreeCommandBuffers(d.device, d.command_pool, 1, &cmd);
+  vk_check(submitted, "vkQueueSubmit2", __FILE__, __LINE__);
+  vk_check(waited, "vkWaitForFences", __FILE__, __LINE__);
+}
+
+CompiledGraph compile_or_throw(const FrameGraph& f, const FrameSpec& spec, const Device& d) {
+  CompileResult r = f.graph.compile(spec.width, spec.height, device_formats(d));
+  if (!r.ok()) throw std::runtime_error(r.error_text());
+  return *r.graph;
+}
+
+}  // namespace
+
+std::string Renderer::graph_text(const FrameSpec& spec, GraphFormat format) const {
+  FrameGraph f = build_frame(spec, valid_for(spec));
+  CompiledGraph c = compile_or_throw(f, spec, *device_);
+  if (format == GraphFormat::Dot) return dump_dot(f.graph, c);
+  if (format == GraphFormat::Json) return dump_json(f.graph, c);
+  return dump_text(f.graph, c);
+}
+
+RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& options,
+                              const FrameHook* hook) {
+  if (spec.width == 0 || spec.height == 0) throw std::invalid_argument("output size is zero");
+  if (std::string problem = frame_spec_problem(spec); !problem.empty())
+    throw std::invalid_argument(problem);
+  auto start = std::chrono::steady_clock::now();
+  std::array<bool, kPersistentCount> valid = valid_for(spec);
+  FrameGraph f = build_frame(spec, valid, upload_scene(spec));
+  upload_clouds(spec);
+  CompiledGraph c = compile_or_throw(f, spec, *device_);
+
+  gpu::FrameUniforms u = make_uniforms(spec);
+  std::memcpy(uniforms_.mapped, &u, sizeof(u));
+
+  std::map<uint32_t, Image*> imports;
+  for (size_t p = 0; p < kPersistentCount; ++p) imports[f.persistent_ids[p]] = &persistent_[p];
+  if (f.cloud_density_id != UINT32_MAX) imports[f.cloud_density_id] = &cloud_density_;
+  prepare_images(*device_, f.graph, c, pool_, imports);
+
+  VkCommandBuffer cmd = begin_commands(*device_);
+  RecordOptions opts = options;
+  if (!opts.timer && timer_.supported()) {
+    timer_.reset(cmd);
+    opts.timer = &timer_;
+  }
+  record_graph(*device_, pipelines_, uniforms_, f.graph, c, pool_, cmd, opts);
+  if (hook && hook->record)
+    hook->record(cmd, *pool_.bound.at(f.hdr.id), *pool_.bound.at(f.ldr.id), opts.timer);
+  if (hook)
+    submit_hooked_and_wait(*device_, cmd, *hook);
+  else
+    submit_and_wait(*device_, cmd);
+
+  RenderResult result;
+  result.wall_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (opts.timer == &timer_)
+    for (auto& [name, ms] : timer_.read_ms(*device_)) result.pass_ms.push_back({name, ms});
+  result.graph_text = dump_text(f.graph, c);
+  if (opts.read_back_intermediates)
+    result.intermediates = read_back_images(*device_, f.graph, c, pool_);
+  result.shafts = f.shafts;
+  result.shaft_coverage = f.shaft_coverage;
+  result.shaft_fill = f.shaft_fill;
+  result.shaft_slices = f.shaft_slices;
+
+  // The persistent images now hold this frame's contents.
+  persistent_key_[size_t(Persistent::GsunTable)] = gsun_key(spec);
+  persistent_key_[size_t(Persistent::DomeRayleigh)] = dome_key(spec);
+  persistent_key_[size_t(Persistent::DomeMie)] = dome_key(spec);
+
+  if (hook && !hook->readback) return result;
+  const Image& hdr = *pool_.bound.at(f.hdr.id);
+  std::vector<uint8_t> hdr_bytes =
+      readback_image(*device_, hdr, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                     VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+  result.hdr.width = spec.width;
+  result.hdr.height = spec.height;
+  result.hdr.rgba = to_rgba32f(hdr_bytes, hdr.format);
+  const float unexpose = float(1.0 / double(u.params.x));
+  for (size_t i = 0; i < result.hdr.rgba.size(); ++i)
+    if (i % 4 != 3) result.hdr.rgba[i] *= unexpose;
+  const Image& ldr = *pool_.bound.at(f.ldr.id);
+  result.ldr.width = spec.width;
+  result.ldr.height = spec.height;
+  result.ldr.rgba = readback_image(*device_, ldr, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                   VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+  if (f.shafts) {  // clamped pixels per 8x8 tile (glsl/shafts_stats.glsl)
+    const Image& stats = *pool_.bound.at(f.shaft_stats.id);
+    std::vector<float> tiles =
+        to_rgba32f(readback_image(*device_, stats, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                  VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT),
+                   stats.format);
+    result.shaft_clamped_pixels = 0;
+    for (size_t i = 0; i < tiles.size(); i += 4) result.shaft_clamped_pixels += int64_t(tiles[i]);
+  }
+  return result;
+}
+
+}  // namespace shafts

@@ -1,0 +1,498 @@
+// Render graph compile phases: validate, cull, order, plan barriers, allocate.
+// See engine/graph/graph.h for the model. Each phase is a free function over the
+// declared graph, so each can be reasoned about (and tested) on its own.
+#include "engine/graph/graph.h"
+
+#include <algorithm>
+#include <map>
+#include <queue>
+#include <set>
+#include <sstream>
+
+namespace shafts {
+
+const PhysicalImage* CompiledGraph::physical(uint32_t image_id) const {
+  for (const auto& p : images)
+    if (p.image == image_id) return &p;
+  return nullptr;
+}
+
+std::string CompileResult::error_text() const {
+  std::string out;
+  for (const auto& e : errors) out += "graph " + e.phase + ": " + e.message + "\n";
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// Declaration
+
+ImageHandle Graph::create_image(ImageDesc desc) {
+  images_.push_back({std::move(desc), false, {}, 0, std::nullopt});
+  return {uint32_t(images_.size() - 1), 0};
+}
+
+ImageHandle Graph::import_image(ImageDesc desc, ImportState state) {
+  images_.push_back({std::move(desc), true, state, 0, std::nullopt});
+  return {uint32_t(images_.size() - 1), 0};
+}
+
+void Graph::export_image(ImageHandle h, Access access) {
+  if (h.id >= images_.size()) {
+    declare_errors_.push_back({"validate", "export of an invalid image handle"});
+    return;
+  }
+  auto& img = images_[h.id];
+  if (h.version != img.latest_version)
+    declare_errors_.push_back({"validate", "export of '" + img.desc.name + "' uses stale handle v" +
+                                               std::to_string(h.version) + " (latest is v" +
+                                               std::to_string(img.latest_version) + ")"});
+  img.export_access = access;
+}
+
+uint32_t Graph::add_pass(std::string name, PassType type) {
+  Pass p;
+  p.name = std::move(name);
+  p.type = type;
+  passes_.push_back(std::move(p));
+  return uint32_t(passes_.size() - 1);
+}
+
+namespace {
+std::string handle_text(const ImageNode& img, ImageHandle h) {
+  return "'" + img.desc.name + "' v" + std::to_string(h.version);
+}
+}  // namespace
+
+ImageHandle Graph::read(uint32_t p, ImageHandle h, Access access, uint32_t base_layer,
+                        uint32_t layer_count) {
+  Pass& pass = passes_.at(p);
+  if (h.id >= images_.size()) {
+    declare_errors_.push_back(
+        {"validate", "pass '" + pass.name + "' reads an invalid image handle"});
+    return h;
+  }
+  const ImageNode& img = images_[h.id];
+  if (access_info(access).writes)
+    declare_errors_.push_back({"validate", "pass '" + pass.name + "' declares " +
+                                               std::string(access_name(access)) + " of " +
+                                               handle_text(img, h) + " as a read; use write()"});
+  if (h.version != img.latest_version)
+    declare_errors_.push_back({"validate", "pass '" + pass.name + "' reads " + handle_text(img, h) +
+                                               " through a stale handle (latest is v" +
+                                               std::to_string(img.latest_version) + ")"});
+  ImageUse u;
+  u.image = h;
+  u.access = access;
+  u.base_layer = base_layer;
+  u.layer_count = layer_count;
+  pass.uses.push_back(u);
+  return h;
+}
+
+ImageHandle Graph::write(uint32_t p, ImageHandle h, Access access, ClearValue clear,
+                         bool clear_on_load) {
+  Pass& pass = passes_.at(p);
+  if (h.id >= images_.size()) {
+    declare_errors_.push_back(
+        {"validate", "pass '" + pass.name + "' writes an invalid image handle"});
+    return h;
+  }
+  ImageNode& img = images_[h.id];
+  if (!access_info(access).writes)
+    declare_errors_.push_back({"validate", "pass '" + pass.name + "' declares " +
+                                               std::string(access_name(access)) + " of " +
+                                               handle_text(img, h) + " as a write; use read()"});
+  if (h.version != img.latest_version)
+    declare_errors_.push_back({"validate", "pass '" + pass.name + "' writes " +
+                                               handle_text(img, h) +
+                                               " through a stale handle (latest is v" +
+                                               std::to_string(img.latest_version) + ")"});
+  ImageUse u;
+  u.image = h;
+  u.access = access;
+  u.clear = clear;
+  u.clear_on_load = clear_on_load;
+  pass.uses.push_back(u);
+  ImageHandle out{h.id, ++img.latest_version};
+  pass.outputs.push_back(out);
+  return out;
+}
+
+void Graph::set_record(uint32_t p, std::function<void(PassContext&)> fn) {
+  passes_.at(p).record = std::move(fn);
+}
+
+// ---------------------------------------------------------------------------
+// Compile
+
+namespace {
+
+struct Version {
+  uint32_t image, version;
+  auto operator<=>(const Version&) const = default;
+};
+
+// Who produced each image version, and who read it: the data flow that
+// culling and ordering work on.
+struct Flow {
+  std::map<Version, uint32_t> producer;              // version -> writing pass
+  std::map<Version, std::vector<uint32_t>> readers;  // version -> passes that read it
+};
+
+Flow build_flow(const Graph& g) {
+  Flow f;
+  for (uint32_t p = 0; p < g.passes().size(); ++p) {
+    const Pass& pass = g.passes()[p];
+    size_t out = 0;
+    for (const ImageUse& u : pass.uses) {
+      const AccessInfo& info = access_info(u.access);
+      if (info.writes) {
+        f.producer[{u.image.id, pass.outputs[out].version}] = p;
+        ++out;
+        if (info.reads) f.readers[{u.image.id, u.image.version}].push_back(p);
+      } else {
+        f.readers[{u.image.id, u.image.version}].push_back(p);
+      }
+    }
+  }
+  return f;
+}
+
+void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatureQuery& formats,
+              std::vector<CompileError>& errors) {
+  auto err = [&](std::string m) { errors.push_back({"validate", std::move(m)}); };
+  if (out_w == 0 || out_h == 0) err("output extent is zero");
+  for (const ImageNode& img : g.images()) {
+    const auto& e = img.desc.extent;
+    if (img.desc.name.empty()) err("an image has no name");
+    if (e.kind == ImageExtent::Kind::Absolute && (e.width == 0 || e.height == 0 || e.depth == 0))
+      err("image '" + img.desc.name + "' has a zero extent");
+    if (e.kind == ImageExtent::Kind::OutputRelative && !(e.scale_x > 0 && e.scale_y > 0))
+      err("image '" + img.desc.name + "' has a non-positive relative scale");
+    if (img.desc.layers == 0) err("image '" + img.desc.name + "' has zero layers");
+  }
+  for (const Pass& pass : g.passes()) {
+    std::set<uint32_t> seen;
+    std::optional<std::pair<ImageExtent, uint32_t>> attachment_extent;
+    for (const ImageUse& u : pass.uses) {
+      if (u.image.id >= g.images().size()) continue;  // reported at declaration
+      const ImageNode& img = g.images()[u.image.id];
+      const AccessInfo& info = access_info(u.access);
+      const std::string where =
+          "pass '" + pass.name + "' uses '" + img.desc.name + "' as " + std::string(info.name);
+      if (!seen.insert(u.image.id).second)
+        err("pass '" + pass.name + "' uses '" + img.desc.name +
+            "' twice; declare one access that covers both (e.g. StorageReadWriteCompute)");
+      if (u.access == Access::None || u.access == Access::Count) err(where + ": not an access");
+      bool compute_access = (info.stages & VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT) != 0;
+      bool graphics_access =
+          info.attachment || (info.stages & (VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT |
+                                             VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT));
+      bool transfer_access = (info.stages & VK_PIPELINE_STAGE_2_TRANSFER_BIT) != 0;
+      if (pass.type == PassType::Compute && !compute_access)
+        err(where + ", which a compute pass cannot do");
+      if (pass.type == PassType::Graphics && !graphics_access)
+        err(where + ", which a graphics pass cannot do");
+      if (pass.type == PassType::Transfer && !transfer_access)
+        err(where + ", which a transfer pass cannot do");
+      if (info.depth != is_depth_format(img.desc.format) && u.access != Access::None)
+        err(where + " but its format " + std::string(format_name(img.desc.format)) +
+            (info.depth ? " is not a depth format" : " is a depth format"));
+      if (formats) {
+        VkFormatFeatureFlags2 have = formats(img.desc.format);
+        if ((have & info.format_feature) != info.format_feature)
+          err(where + " but the device does not support that for " +
+              std::string(format_name(img.desc.format)));
+      }
+      if (!info.reads || info.writes) {
+        // fine: writes may target anything declared
+      }
+      if (info.reads && u.image.version == 0 && !(img.imported && img.import_state.contents_valid))
+        err("pass '" + pass.name + "' reads '" + img.desc.name +
+            "', which no pass wrote and which was not imported with contents");
+      if (info.attachment) {
+        std::pair<ImageExtent, uint32_t> ext{img.desc.extent, img.desc.layers};
+        auto same = [](const ImageExtent& a, const ImageExtent& b) {
+          return a.kind == b.kind && a.width == b.width && a.height == b.height &&
+                 a.scale_x == b.scale_x && a.scale_y == b.scale_y;
+        };
+        if (attachment_extent && !same(attachment_extent->first, ext.first))
+          err("pass '" + pass.name + "' has attachments of different extents ('" + img.desc.name +
+              "')");
+        attachment_extent = ext;
+      }
+    }
+    if (pass.type == PassType::Graphics && !attachment_extent)
+      err("graphics pass '" + pass.name + "' has no attachment");
+  }
+  for (const ImageNode& img : g.images()) {
+    if (img.export_access && img.latest_version == 0 &&
+        !(img.imported && img.import_state.contents_valid))
+      err("image '" + img.desc.name + "' is exported but no pass writes it");
+  }
+}
+
+// Reference counting from the exports backwards (Filament's culling): a pass
+// is kept if it has side effects or produces a version that a kept pass reads
+// or that is exported.
+std::vector<bool> cull(const Graph& g, const Flow& flow, std::vector<CulledPass>& culled) {
+  const auto& passes = g.passes();
+  std::vector<bool> kept(passes.size(), false);
+  std::vector<Version> work;
+  for (uint32_t i = 0; i < g.images().size(); ++i)
+    if (g.images()[i].export_access) work.push_back({i, g.images()[i].latest_version});
+  std::vector<uint32_t> pass_work;
+  for (uint32_t p = 0; p < passes.size(); ++p)
+    if (passes[p].side_effect) pass_work.push_back(p);
+  std::set<Version> needed;
+  auto keep_pass = [&](uint32_t p) {
+    if (kept[p]) return;
+    kept[p] = true;
+    for (const ImageUse& u : passes[p].uses)
+      if (access_info(u.access).reads) work.push_back({u.image.id, u.image.version});
+  };
+  for (uint32_t p : pass_work) keep_pass(p);
+  while (!work.empty()) {
+    Version v = work.back();
+    work.pop_back();
+    if (!needed.insert(v).second) continue;
+    auto it = flow.producer.find(v);
+    if (it != flow.producer.end()) keep_pass(it->second);
+  }
+  for (uint32_t p = 0; p < passes.size(); ++p) {
+    if (kept[p]) continue;
+    std::string outs;
+    for (const ImageHandle& o : passes[p].outputs) {
+      if (!outs.empty()) outs += ", ";
+      outs += "'" + g.images()[o.id].desc.name + "' v" + std::to_string(o.version);
+    }
+    culled.push_back({p, outs.empty()
+                             ? "it writes nothing and has no side effect"
+                             : "nothing kept reads or exports what it writes (" + outs + ")"});
+  }
+  return kept;
+}
+
+// Topological order of the kept passes: a read waits for the version's
+// producer; a write waits for the producer and every reader of the version it
+// overwrites. Ties go to declaration order, so the order is deterministic.
+std::optional<std::vector<uint32_t>> order(const Graph& g, const Flow& flow,
+                                           const std::vector<bool>& kept,
+                                           std::vector<CompileError>& errors) {
+  const auto& passes = g.passes();
+  std::vector<std::set<uint32_t>> after(passes.size());  // edges p -> successors
+  std::vector<int> indegree(passes.size(), 0);
+  auto edge = [&](uint32_t from, uint32_t to) {
+    if (from == to || !kept[from] || !kept[to]) return;
+    if (after[from].insert(to).second) ++indegree[to];
+  };
+  for (uint32_t p = 0; p < passes.size(); ++p) {
+    if (!kept[p]) continue;
+    for (const ImageUse& u : passes[p].uses) {
+      Version in{u.image.id, u.image.version};
+      auto prod = flow.producer.find(in);
+      if (prod != flow.producer.end()) edge(prod->second, p);
+      if (access_info(u.access).writes) {
+        auto rd = flow.readers.find(in);
+        if (rd != flow.readers.end())
+          for (uint32_t r : rd->second) edge(r, p);
+      }
+    }
+  }
+  std::priority_queue<uint32_t, std::vector<uint32_t>, std::greater<>> ready;
+  for (uint32_t p = 0; p < passes.size(); ++p)
+    if (kept[p] && indegree[p] == 0) ready.push(p);
+  std::vector<uint32_t> out;
+  while (!ready.empty()) {
+    uint32_t p = ready.top();
+    ready.pop();
+    out.push_back(p);
+    for (uint32_t s : after[p])
+      if (--indegree[s] == 0) ready.push(s);
+  }
+  size_t kept_count = std::count(kept.begin(), kept.end(), true);
+  if (out.size() != kept_count) {
+    std::string names;
+    for (uint32_t p = 0; p < passes.size(); ++p)
+      if (kept[p] && indegree[p] > 0) names += (names.empty() ? "'" : ", '") + passes[p].name + "'";
+    errors.push_back({"order", "cycle between passes " + names});
+    return std::nullopt;
+  }
+  return out;
+}
+
+// Access bits that are writes: only these go in a barrier's source access mask
+// (a read needs no availability operation, only an execution dependency).
+VkAccessFlags2 write_bits(VkAccessFlags2 a) {
+  return a & (VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT |
+              VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT |
+              VK_ACCESS_2_HOST_WRITE_BIT | VK_ACCESS_2_MEMORY_WRITE_BIT);
+}
+
+// What the barrier planner knows about an image between passes.
+struct ImageState {
+  VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;
+  bool has_write = false;  // a write whose hazards later uses must respect
+  VkPipelineStageFlags2 write_stages = 0;
+  VkAccessFlags2 write_access = 0;
+  VkPipelineStageFlags2 visible_stages = 0;  // stages the write was made visible to
+  VkAccessFlags2 visible_access = 0;
+  VkPipelineStageFlags2 read_stages = 0;  // reads since the write (a later write must wait)
+  bool write_available = false;           // an earlier barrier already flushed the write's memory
+};
+
+ImageState initial_state(const ImageNode& img) {
+  ImageState s;
+  if (!img.imported || img.import_state.last_access == Access::None) return s;
+  const AccessInfo& a = access_info(img.import_state.last_access);
+  s.layout = a.layout;
+  // Work from an earlier frame finished before this frame's submission (the
+  // renderer waits on its fence), so only layout and the reads that a write
+  // must wait for in this command buffer matter.
+  s.read_stages = 0;
+  return s;
+}
+
+// Plans the barrier (if any) that must precede `use` and updates the state.
+// `whole` says whether the use covers every layer, so old contents may be
+// discarded when the access does not read them.
+std::optional<Barrier> plan_use(uint32_t image, ImageState& s, Access access, bool whole,
+                                uint32_t base_layer, uint32_t layer_count) {
+  const AccessInfo& info = access_info(access);
+  const bool transition = s.layout != info.layout;
+  std::optional<Barrier> b;
+  auto make = [&](VkPipelineStageFlags2 src_stages, VkAccessFlags2 src_access) {
+    Barrier bar;
+    bar.image = image;
+    bar.old_layout = s.layout;
+    bar.new_layout = info.layout;
+    bar.src_stages = src_stages ? src_stages : VK_PIPELINE_STAGE_2_NONE;
+    bar.src_access = src_access;
+    bar.dst_stages = info.stages;
+    bar.dst_access = info.access;
+    bar.base_layer = base_layer;
+    bar.layer_count = layer_count;
+    return bar;
+  };
+  // Source scope: once a barrier has made the last write available, later
+  // barriers chain through that barrier's destination stages and need no
+  // source access (the narrowest masks that are still correct); before that
+  // they wait on the writing stages and flush the write.
+  auto src_stages = [&] {
+    return (s.write_available ? s.visible_stages : s.write_stages) | s.read_stages;
+  };
+  auto src_access = [&] { return s.has_write && !s.write_available ? s.write_access : 0; };
+  if (info.writes) {
+    if (transition || s.has_write || s.read_stages) {
+      // Wait for the last write (WAW) and every read since (WAR).
+      b = make(src_stages(), src_access());
+      if (!info.reads && whole && transition) b->old_layout = VK_IMAGE_LAYOUT_UNDEFINED;  // discard
+    }
+    s.layout = info.layout;
+    s.has_write = true;
+    s.write_stages = info.stages;
+    s.write_access = write_bits(info.access);
+    s.visible_stages = s.visible_access = 0;
+    s.read_stages = 0;
+    s.write_available = false;
+  } else {
+    if (transition) {
+      b = make(src_stages(), src_access());
+      s.layout = info.layout;
+      // The transition is itself a write, visible exactly to this use.
+      s.visible_stages = info.stages;
+      s.visible_access = info.access;
+      s.read_stages = 0;
+      s.write_available = s.has_write;
+    } else if (s.has_write &&
+               ((info.stages & ~s.visible_stages) || (info.access & ~s.visible_access))) {
+      b = make(s.write_available ? s.visible_stages : s.write_stages, src_access());
+      s.visible_stages |= info.stages;
+      s.visible_access |= info.access;
+      s.write_available = true;
+    }
+    s.read_stages |= info.stages;
+  }
+  return b;
+}
+
+}  // namespace
+
+CompileResult Graph::compile(uint32_t out_w, uint32_t out_h,
+                             const FormatFeatureQuery& formats) const {
+  CompileResult r;
+  r.errors = declare_errors_;
+  validate(*this, out_w, out_h, formats, r.errors);
+  if (!r.errors.empty()) return r;
+
+  CompiledGraph c;
+  c.output_width = out_w;
+  c.output_height = out_h;
+  Flow flow = build_flow(*this);
+  std::vector<bool> kept = cull(*this, flow, c.culled);
+  auto ordered = order(*this, flow, kept, r.errors);
+  if (!ordered) return r;
+
+  // Plan barriers.
+  std::vector<ImageState> state(images_.size());
+  for (uint32_t i = 0; i < images_.size(); ++i) state[i] = initial_state(images_[i]);
+  std::vector<bool> touched(images_.size(), false);
+  std::vector<uint32_t> first_use(images_.size(), UINT32_MAX), last_use(images_.size(), 0);
+  for (uint32_t pos = 0; pos < ordered->size(); ++pos) {
+    uint32_t p = (*ordered)[pos];
+    PlannedPass planned{p, {}};
+    for (const ImageUse& u : passes_[p].uses) {
+      const ImageNode& img = images_[u.image.id];
+      bool whole =
+          u.base_layer == 0 && (u.layer_count == UINT32_MAX || u.layer_count >= img.desc.layers);
+      if (auto b =
+              plan_use(u.image.id, state[u.image.id], u.access, whole, u.base_layer, u.layer_count))
+        planned.barriers.push_back(*b);
+      touched[u.image.id] = true;
+      first_use[u.image.id] = std::min(first_use[u.image.id], pos);
+      last_use[u.image.id] = pos;
+    }
+    c.order.push_back(std::move(planned));
+  }
+  for (uint32_t i = 0; i < images_.size(); ++i) {
+    if (!images_[i].export_access) continue;
+    if (auto b = plan_use(i, state[i], *images_[i].export_access, true, 0, UINT32_MAX))
+      c.final_barriers.push_back(*b);
+    touched[i] = true;
+    if (first_use[i] == UINT32_MAX) first_use[i] = uint32_t(ordered->size());
+    last_use[i] = uint32_t(ordered->size());
+  }
+
+  // Allocate: concrete extents and the union of the usages the kept uses need.
+  for (uint32_t i = 0; i < images_.size(); ++i) {
+    if (!touched[i]) {
+      c.culled_images.push_back(i);
+      continue;
+    }
+    const ImageDesc& d = images_[i].desc;
+    PhysicalImage ph;
+    ph.image = i;
+    if (d.extent.kind == ImageExtent::Kind::Absolute) {
+      ph.width = d.extent.width;
+      ph.height = d.extent.height;
+      ph.depth = d.extent.depth;
+    } else {
+      ph.width = std::max(1u, uint32_t(float(out_w) * d.extent.scale_x));
+      ph.height = std::max(1u, uint32_t(float(out_h) * d.extent.scale_y));
+    }
+    ph.layers = d.layers;
+    for (uint32_t p : *ordered)
+      for (const ImageUse& u : passes_[p].uses)
+        if (u.image.id == i) ph.usage |= access_info(u.access).usage;
+    if (images_[i].export_access) ph.usage |= access_info(*images_[i].export_access).usage;
+    if (images_[i].imported && images_[i].import_state.last_access != Access::None)
+      ph.usage |= access_info(images_[i].import_state.last_access).usage;
+    ph.first_use = first_use[i];
+    ph.last_use = last_use[i];
+    c.images.push_back(ph);
+  }
+  r.graph = std::move(c);
+  return r;
+}
+
+}  // namespace shafts

@@ -1,0 +1,182 @@
+// The render graph: images and passes are declared each frame, then compiled
+// in named phases (validate, cull, order, plan barriers, allocate) into a plan
+// that engine/vk/record.cpp turns into Vulkan calls. Everything here is plain
+// C++: it includes vulkan_core.h for enum values and links nothing, so every
+// phase is unit-tested on the CPU (engine/graph/graph_test.cpp).
+//
+// Handles are versioned (Filament's idea): a write returns a new version of the
+// image's handle, and using an older version after a newer one exists is a
+// stale-handle error, so the data flow is explicit and ordering follows from it.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/graph/access.h"
+
+namespace shafts {
+
+struct PassContext;  // engine/vk/record.h: command buffer, views, extent
+
+struct ImageHandle {
+  uint32_t id = UINT32_MAX;
+  uint32_t version = 0;
+  bool valid() const { return id != UINT32_MAX; }
+  bool operator==(const ImageHandle&) const = default;
+};
+
+struct ImageExtent {
+  enum class Kind : uint8_t { Absolute, OutputRelative };
+  Kind kind = Kind::OutputRelative;
+  uint32_t width = 0, height = 0, depth = 1;  // Absolute
+  float scale_x = 1.f, scale_y = 1.f;         // OutputRelative
+  static ImageExtent absolute(uint32_t w, uint32_t h, uint32_t d = 1) {
+    return {Kind::Absolute, w, h, d, 1.f, 1.f};
+  }
+  static ImageExtent relative(float sx = 1.f, float sy = 1.f) {
+    return {Kind::OutputRelative, 0, 0, 1, sx, sy};
+  }
+};
+
+struct ImageDesc {
+  std::string name;
+  VkFormat format = VK_FORMAT_R16G16B16A16_SFLOAT;
+  ImageExtent extent = ImageExtent::relative();
+  uint32_t layers = 1;                  // array layers (a layered 2D image when > 1)
+  VkImageType type = VK_IMAGE_TYPE_2D;  // VK_IMAGE_TYPE_3D: extent.depth is the depth
+};
+
+// The state an imported image is in when the frame starts, and whether its
+// contents are meaningful (a persistent LUT from an earlier frame) or not.
+struct ImportState {
+  Access last_access = Access::None;  // None: layout UNDEFINED, contents undefined
+  bool contents_valid = false;
+};
+
+enum class PassType : uint8_t { Compute, Graphics, Transfer };
+
+struct ClearValue {
+  float color[4] = {0, 0, 0, 0};
+  float depth = 1.f;
+};
+
+struct ImageUse {
+  ImageHandle image;  // the version used (for a write: the version written over)
+  Access access = Access::None;
+  ClearValue clear;           // for ColorAttachmentWrite / DepthAttachmentWrite (CLEAR)
+  bool clear_on_load = true;  // ColorAttachmentWrite: CLEAR (true) or DONT_CARE
+  uint32_t base_layer = 0, layer_count = UINT32_MAX;  // subresource range (UINT32_MAX: all)
+};
+
+struct Pass {
+  std::string name;
+  PassType type = PassType::Compute;
+  std::vector<ImageUse> uses;        // reads and writes, in declaration order
+  std::vector<ImageHandle> outputs;  // versions this pass produced (parallel to its writes)
+  std::function<void(PassContext&)> record;
+  bool side_effect = false;  // never culled (e.g. writes a host buffer)
+};
+
+struct ImageNode {
+  ImageDesc desc;
+  bool imported = false;
+  ImportState import_state;
+  uint32_t latest_version = 0;
+  std::optional<Access> export_access;  // exported: must be in this state at the end
+};
+
+// What a device can do with a format; the CPU tests pass a fake.
+using FormatFeatureQuery = std::function<VkFormatFeatureFlags2(VkFormat)>;
+
+struct Barrier {
+  uint32_t image = 0;  // image id
+  VkImageLayout old_layout = VK_IMAGE_LAYOUT_UNDEFINED, new_layout = VK_IMAGE_LAYOUT_UNDEFINED;
+  VkPipelineStageFlags2 src_stages = 0, dst_stages = 0;
+  VkAccessFlags2 src_access = 0, dst_access = 0;
+  uint32_t base_layer = 0, layer_count = UINT32_MAX;
+  bool operator==(const Barrier&) const = default;
+};
+
+struct PlannedPass {
+  uint32_t pass = 0;              // index into Graph::passes()
+  std::vector<Barrier> barriers;  // recorded before the pass
+};
+
+struct PhysicalImage {
+  uint32_t image = 0;  // image id
+  uint32_t width = 1, height = 1, depth = 1, layers = 1;
+  VkImageUsageFlags usage = 0;
+  uint32_t first_use = 0, last_use = 0;  // positions in CompiledGraph::order
+};
+
+struct CulledPass {
+  uint32_t pass = 0;
+  std::string reason;
+};
+
+struct CompiledGraph {
+  uint32_t output_width = 0, output_height = 0;
+  std::vector<PlannedPass> order;       // kept passes in execution order
+  std::vector<Barrier> final_barriers;  // to the export states, after the last pass
+  std::vector<CulledPass> culled;
+  std::vector<uint32_t> culled_images;  // image ids no kept pass touches
+  std::vector<PhysicalImage> images;    // one per kept image
+  const PhysicalImage* physical(uint32_t image_id) const;
+};
+
+struct CompileError {
+  std::string phase;    // "validate", ...
+  std::string message;  // names the pass and the image
+};
+
+struct CompileResult {
+  std::optional<CompiledGraph> graph;
+  std::vector<CompileError> errors;
+  bool ok() const { return graph.has_value(); }
+  std::string error_text() const;
+};
+
+class Graph {
+ public:
+  explicit Graph(std::string name = "frame") : name_(std::move(name)) {}
+
+  ImageHandle create_image(ImageDesc desc);
+  ImageHandle import_image(ImageDesc desc, ImportState state);
+  // The image (at this version) must be in `access`'s state when the frame ends.
+  void export_image(ImageHandle h, Access access);
+
+  uint32_t add_pass(std::string name, PassType type);
+  // Reads `h` in pass `p`. Returns h.
+  ImageHandle read(uint32_t p, ImageHandle h, Access access, uint32_t base_layer = 0,
+                   uint32_t layer_count = UINT32_MAX);
+  // Writes `h` in pass `p` (an access with writes == true); returns the new version.
+  ImageHandle write(uint32_t p, ImageHandle h, Access access, ClearValue clear = {},
+                    bool clear_on_load = true);
+  void set_record(uint32_t p, std::function<void(PassContext&)> fn);
+  void set_side_effect(uint32_t p) { passes_[p].side_effect = true; }
+
+  CompileResult compile(uint32_t output_width, uint32_t output_height,
+                        const FormatFeatureQuery& formats) const;
+
+  const std::string& name() const { return name_; }
+  const std::vector<Pass>& passes() const { return passes_; }
+  const std::vector<ImageNode>& images() const { return images_; }
+  const ImageNode& image(ImageHandle h) const { return images_.at(h.id); }
+
+ private:
+  std::string name_;
+  std::vector<ImageNode> images_;
+  std::vector<Pass> passes_;
+  std::vector<CompileError> declare_errors_;  // misuse found while declaring, reported by compile
+};
+
+// Printing is a phase of its own: a stable text dump (golden-file material)
+// and Graphviz DOT with culled passes greyed out.
+std::string dump_text(const Graph& g, const CompiledGraph& c);
+std::string dump_dot(const Graph& g, const CompiledGraph& c);
+// The same content as dump_text as JSON, for tools.
+std::string dump_json(const Graph& g, const CompiledGraph& c);
+
+}  // namespace shafts

@@ -1,0 +1,597 @@
+#include "engine/vk/device.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <initializer_list>
+#include <stdexcept>
+
+#include "engine/vk/vk_check.h"
+
+namespace shafts {
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+
+std::atomic<int> g_validation_messages{0};
+std::atomic<bool> g_validation_expected{false};
+
+VKAPI_ATTR VkBool32 VKAPI_CALL debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                              VkDebugUtilsMessageTypeFlagsEXT,
+                                              const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                              void*) {
+  // The messenger is created for warnings and errors only; info and verbose
+  // are the loader's and layer's chatter, neither shown nor counted.
+  if (severity < VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) return VK_FALSE;
+  std::fprintf(stderr, "validation%s: %s: %s\n", g_validation_expected ? " (expected)" : "",
+               data->pMessageIdName ? data->pMessageIdName : "(no id)",
+               data->pMessage ? data->pMessage : "");
+  g_validation_messages.fetch_add(1, std::memory_order_relaxed);
+  return VK_FALSE;  // never abort the call: the application decides from the count
+}
+
+VkDebugUtilsMessengerCreateInfoEXT messenger_info() {
+  VkDebugUtilsMessengerCreateInfoEXT info = {
+      VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+  info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
+                         VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                     VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                     VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+  info.pfnUserCallback = debug_callback;
+  return info;
+}
+
+bool env_validate() {
+  const char* v = std::getenv("SHAFTS_VALIDATE");
+  return v && *v && std::strcmp(v, "0") != 0;
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string version_string(uint32_t v) {
+  return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) +
+         "." + std::to_string(VK_API_VERSION_PATCH(v));
+}
+
+const char* type_name(VkPhysicalDeviceType type) {
+  switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return "discrete";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return "integrated";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return "virtual";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return "cpu";
+    default:
+      return "other";
+  }
+}
+
+// Higher is preferred when no selector is given.
+int type_rank(VkPhysicalDeviceType type) {
+  switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return 3;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return 1;
+    default:
+      return 0;
+  }
+}
+
+std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
+  uint32_t count = 0;
+  VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, nullptr));
+  std::vector<VkPhysicalDevice> devices(count);
+  VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, devices.data()));
+  devices.resize(count);
+  return devices;
+}
+
+bool has_device_extension(VkPhysicalDevice physical, const char* name) {
+  uint32_t count = 0;
+  VK_CHECK(vkEnumerateDeviceExtensionProperties(physical, nullptr, &count, nullptr));
+  std::vector<VkExtensionProperties> props(count);
+  VK_CHECK(vkEnumerateDeviceExtensionProperties(physical, nullptr, &count, props.data()));
+  for (const auto& p : props)
+    if (std::strcmp(p.extensionName, name) == 0) return true;
+  return false;
+}
+
+std::vector<VkExtensionProperties> instance_extensions(const char* layer) {
+  uint32_t count = 0;
+  VK_CHECK(vkEnumerateInstanceExtensionProperties(layer, &count, nullptr));
+  std::vector<VkExtensionProperties> props(count);
+  VK_CHECK(vkEnumerateInstanceExtensionProperties(layer, &count, props.data()));
+  props.resize(count);
+  return props;
+}
+
+bool contains(const std::vector<VkExtensionProperties>& props, const char* name) {
+  for (const auto& p : props)
+    if (std::strcmp(p.extensionName, name) == 0) return true;
+  return false;
+}
+
+// The family used for everything: graphics and compute (graphics implies
+// transfer). UINT32_MAX when there is none.
+uint32_t find_queue_family(VkPhysicalDevice physical) {
+  uint32_t count = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(physical, &count, nullptr);
+  std::vector<VkQueueFamilyProperties> families(count);
+  vkGetPhysicalDeviceQueueFamilyProperties(physical, &count, families.data());
+  for (uint32_t i = 0; i < count; ++i) {
+    VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+    if ((families[i].queueFlags & need) == need) return i;
+  }
+  return UINT32_MAX;
+}
+
+struct SupportedFeatures {
+  VkPhysicalDeviceFeatures2 f10 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+  VkPhysicalDeviceVulkan12Features f12 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+  VkPhysicalDeviceVulkan13Features f13 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+};
+
+void query_features(VkPhysicalDevice physical, SupportedFeatures& s) {
+  s.f10.pNext = &s.f12;
+  s.f12.pNext = &s.f13;
+  s.f13.pNext = nullptr;
+  vkGetPhysicalDeviceFeatures2(physical, &s.f10);
+}
+
+// "" when create_device can use the device, else why not (shown by `shafts
+// devices` and in create_device's error).
+std::string unsupported_reason(VkPhysicalDevice physical, bool swapchain) {
+  VkPhysicalDeviceProperties props;
+  vkGetPhysicalDeviceProperties(physical, &props);
+  if (props.apiVersion < VK_API_VERSION_1_3)
+    return "Vulkan " + version_string(props.apiVersion) + " < 1.3";
+  std::vector<std::string> missing;
+  // Every pass binds its resources with push descriptors.
+  if (!has_device_extension(physical, VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME))
+    missing.push_back(VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
+  if (swapchain && !has_device_extension(physical, VK_KHR_SWAPCHAIN_EXTENSION_NAME))
+    missing.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  if (find_queue_family(physical) == UINT32_MAX) missing.push_back("a graphics+compute queue");
+  SupportedFeatures s;
+  query_features(physical, s);
+  if (!s.f13.synchronization2) missing.push_back("synchronization2");
+  // glslang's vulkan1.3 SPIR-V declares workgroup sizes with LocalSizeId.
+  if (!s.f13.maintenance4) missing.push_back("maintenance4");
+  if (!s.f12.hostQueryReset) missing.push_back("hostQueryReset");
+  // engine/graph/access.cpp uses DEPTH_ATTACHMENT_OPTIMAL / DEPTH_READ_ONLY_OPTIMAL.
+  if (!s.f12.separateDepthStencilLayouts) missing.push_back("separateDepthStencilLayouts");
+  if (missing.empty()) return "";
+  std::string out = "missing";
+  for (size_t i = 0; i < missing.size(); ++i) out += (i ? ", " : " ") + missing[i];
+  return out;
+}
+
+std::string describe(uint32_t index, VkPhysicalDevice physical) {
+  VkPhysicalDeviceDriverProperties driver = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+  VkPhysicalDeviceProperties2 props = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
+  vkGetPhysicalDeviceProperties2(physical, &props);
+  std::string name = props.properties.deviceName;
+  // Mesa's driverInfo repeats the LLVM version the device name already has:
+  // "Mesa 22.3.6 (LLVM 15.0.6)" is shown as "Mesa 22.3.6".
+  std::string info = driver.driverInfo;
+  size_t paren = info.find(" (");
+  if (paren != std::string::npos && info.back() == ')' &&
+      name.find(info.substr(paren + 2, info.size() - paren - 3)) != std::string::npos)
+    info.resize(paren);
+  if (info.empty()) info = driver.driverName;
+  return std::to_string(index) + ": " + name + " [" + type_name(props.properties.deviceType) +
+         "] Vulkan " + version_string(props.properties.apiVersion) + ", driver " + info;
+}
+
+// Synchronization validation in the 1.3.239 layer checks each command buffer
+// on its own; hazards between command buffers (one frame's passes against the
+// next's, or two command buffers of one submit) are only checked with this
+// extra setting, which VkValidationFeaturesEXT cannot turn on in that
+// version: it is read from VK_LAYER_ENABLES (':'-separated on Linux). Added
+// to what the user has there, before the instance (and so the layer) exists.
+void enable_submit_time_sync_validation() {
+  constexpr const char* kSubmit = "VALIDATION_CHECK_ENABLE_SYNCHRONIZATION_VALIDATION_QUEUE_SUBMIT";
+  const char* current = std::getenv("VK_LAYER_ENABLES");
+  std::string value = current ? current : "";
+  if (value.find(kSubmit) != std::string::npos) return;
+  value += (value.empty() ? "" : ":") + std::string(kSubmit);
+  setenv("VK_LAYER_ENABLES", value.c_str(), 1);
+}
+
+VkInstance create_instance(bool validate, const std::vector<const char*>& extra_extensions,
+                           bool* debug_utils) {
+  uint32_t loader_version = VK_API_VERSION_1_0;
+  VK_CHECK(vkEnumerateInstanceVersion(&loader_version));
+  if (loader_version < VK_API_VERSION_1_3)
+    throw std::runtime_error("create_device: the Vulkan loader supports " +
+                             version_string(loader_version) + "; shafts needs Vulkan 1.3");
+
+  std::vector<const char*> layers;
+  std::vector<const char*> extensions;
+  std::vector<VkExtensionProperties> available = instance_extensions(nullptr);
+  if (validate) {
+    uint32_t count = 0;
+    VK_CHECK(vkEnumerateInstanceLayerProperties(&count, nullptr));
+    std::vector<VkLayerProperties> props(count);
+    VK_CHECK(vkEnumerateInstanceLayerProperties(&count, props.data()));
+    bool found = false;
+    for (const auto& p : props) found = found || std::strcmp(p.layerName, kValidationLayer) == 0;
+    if (!found)
+      throw std::runtime_error(
+          std::string("create_device: validation was asked for (--validate or SHAFTS_VALIDATE=1) "
+                      "but ") +
+          kValidationLayer + " is not installed (Debian: apt install vulkan-validationlayers)");
+    layers.push_back(kValidationLayer);
+    enable_submit_time_sync_validation();
+    std::vector<VkExtensionProperties> layer_ext = instance_extensions(kValidationLayer);
+    if (!contains(layer_ext, VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME))
+      throw std::runtime_error(std::string("create_device: ") + kValidationLayer + " lacks " +
+                               VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME +
+                               " (needed to turn on synchronization validation)");
+    extensions.push_back(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
+    available.insert(available.end(), layer_ext.begin(), layer_ext.end());
+  }
+  // Debug utils also without validation: object names and labels help
+  // captures (RenderDoc), and cost nothing when no tool listens.
+  *debug_utils = contains(available, VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+  if (validate && !*debug_utils)
+    throw std::runtime_error("create_device: validation needs VK_EXT_debug_utils, not available");
+  if (*debug_utils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+  for (const char* e : extra_extensions) {
+    if (!contains(available, e))
+      throw std::runtime_error(std::string("create_device: instance extension ") + e +
+                               " is not available");
+    if (std::find_if(extensions.begin(), extensions.end(),
+                     [&](const char* x) { return std::strcmp(x, e) == 0; }) == extensions.end())
+      extensions.push_back(e);
+  }
+
+  VkApplicationInfo app = {VK_STRUCTURE_TYPE_APPLICATION_INFO};
+  app.pApplicationName = "shafts";
+  app.pEngineName = "shafts";
+  app.apiVersion = VK_API_VERSION_1_3;
+
+  VkInstanceCreateInfo info = {VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  info.pApplicationInfo = &app;
+  info.enabledLayerCount = uint32_t(layers.size());
+  info.ppEnabledLayerNames = layers.data();
+  info.enabledExtensionCount = uint32_t(extensions.size());
+  info.ppEnabledExtensionNames = extensions.data();
+
+  // Synchronization validation is off by default in the layer; the whole
+  // point of validating here is to catch missing render graph barriers.
+  VkValidationFeatureEnableEXT enables[] = {
+      VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+  VkValidationFeaturesEXT features = {VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+  features.enabledValidationFeatureCount = 1;
+  features.pEnabledValidationFeatures = enables;
+  // Chained messenger: also catches messages from vkCreateInstance and
+  // vkDestroyInstance, which the real messenger does not live to see.
+  VkDebugUtilsMessengerCreateInfoEXT chained = messenger_info();
+  if (validate) {
+    chained.pNext = &features;
+    info.pNext = &chained;
+  }
+  VkInstance instance = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateInstance(&info, nullptr, &instance));
+  return instance;
+}
+
+}  // namespace
+
+int validation_message_count() { return g_validation_messages.load(std::memory_order_relaxed); }
+
+void set_validation_messages_expected(bool expected) { g_validation_expected = expected; }
+
+std::vector<std::string> list_devices() {
+  bool debug_utils = false;
+  VkInstance instance = create_instance(false, {}, &debug_utils);
+  std::vector<std::string> out;
+  try {
+    std::vector<VkPhysicalDevice> devices = physical_devices(instance);
+    for (uint32_t i = 0; i < devices.size(); ++i) {
+      std::string line = describe(i, devices[i]);
+      std::string why = unsupported_reason(devices[i], false);
+      if (!why.empty()) line += " - unsupported: " + why;
+      out.push_back(line);
+    }
+  } catch (...) {
+    vkDestroyInstance(instance, nullptr);
+    throw;
+  }
+  vkDestroyInstance(instance, nullptr);
+  return out;
+}
+
+namespace {
+
+VkPhysicalDevice pick_physical(VkInstance instance, const DeviceOptions& options) {
+  std::vector<VkPhysicalDevice> devices = physical_devices(instance);
+  std::string listing;
+  std::vector<std::string> reasons;
+  for (uint32_t i = 0; i < devices.size(); ++i) {
+    reasons.push_back(unsupported_reason(devices[i], options.swapchain));
+    listing += "\n  " + describe(i, devices[i]) +
+               (reasons.back().empty() ? "" : " - unsupported: " + reasons.back());
+  }
+  if (devices.empty())
+    throw std::runtime_error(
+        "create_device: no Vulkan device found (is a driver installed? "
+        "Debian: mesa-vulkan-drivers provides llvmpipe)");
+
+  const std::string& sel = options.selector;
+  auto fail = [&](const std::string& why) -> VkPhysicalDevice {
+    throw std::runtime_error("create_device: " + why + "; devices:" + listing);
+  };
+  if (sel.empty()) {
+    int best = -1, best_rank = -1;
+    for (uint32_t i = 0; i < devices.size(); ++i) {
+      VkPhysicalDeviceProperties p;
+      vkGetPhysicalDeviceProperties(devices[i], &p);
+      if (reasons[i].empty() && type_rank(p.deviceType) > best_rank) {
+        best = int(i);
+        best_rank = type_rank(p.deviceType);
+      }
+    }
+    if (best < 0) return fail("no device supports what shafts needs");
+    return devices[best];
+  }
+  if (std::all_of(sel.begin(), sel.end(), [](char c) { return std::isdigit((unsigned char)c); })) {
+    size_t index = std::stoul(sel);
+    if (index >= devices.size()) return fail("device index " + sel + " out of range");
+    if (!reasons[index].empty())
+      return fail("device " + sel + " is unsupported: " + reasons[index]);
+    return devices[index];
+  }
+  std::string rejected;
+  for (uint32_t i = 0; i < devices.size(); ++i) {
+    VkPhysicalDeviceProperties p;
+    vkGetPhysicalDeviceProperties(devices[i], &p);
+    if (lower(p.deviceName).find(lower(sel)) == std::string::npos) continue;
+    if (reasons[i].empty()) return devices[i];
+    rejected = std::string(p.deviceName) + " is unsupported: " + reasons[i];
+  }
+  return fail(rejected.empty() ? "no device name contains \"" + sel + "\"" : rejected);
+}
+
+VkSampler create_sampler(Device& d, VkFilter filter, bool compare, const char* name) {
+  VkSamplerCreateInfo info = {VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+  info.magFilter = filter;
+  info.minFilter = filter;
+  info.mipmapMode =
+      filter == VK_FILTER_LINEAR ? VK_SAMPLER_MIPMAP_MODE_LINEAR : VK_SAMPLER_MIPMAP_MODE_NEAREST;
+  VkSamplerAddressMode mode =
+      compare ? VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER : VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  info.addressModeU = info.addressModeV = info.addressModeW = mode;
+  info.anisotropyEnable = VK_FALSE;  // samplerAnisotropy is not enabled
+  info.compareEnable = compare;
+  info.compareOp = compare ? VK_COMPARE_OP_LESS_OR_EQUAL : VK_COMPARE_OP_ALWAYS;
+  info.maxLod = VK_LOD_CLAMP_NONE;
+  info.borderColor = VK_BORDER_COLOR_FLOAT_OPAQUE_WHITE;
+  VkSampler sampler = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateSampler(d.device, &info, nullptr, &sampler));
+  set_debug_name(d, sampler, name);
+  return sampler;
+}
+
+}  // namespace
+
+std::unique_ptr<Device> create_device(const DeviceOptions& options) {
+  auto d = std::make_unique<Device>();
+  d->validation = options.validate || env_validate();
+  d->instance = create_instance(d->validation, options.instance_extensions, &d->debug_utils);
+  // From here on ~Device cleans up whatever exists if something throws.
+
+  if (d->debug_utils) {
+    auto proc = [&](const char* name) { return vkGetInstanceProcAddr(d->instance, name); };
+    d->vkSetDebugUtilsObjectNameEXT =
+        reinterpret_cast<PFN_vkSetDebugUtilsObjectNameEXT>(proc("vkSetDebugUtilsObjectNameEXT"));
+    d->vkCmdBeginDebugUtilsLabelEXT =
+        reinterpret_cast<PFN_vkCmdBeginDebugUtilsLabelEXT>(proc("vkCmdBeginDebugUtilsLabelEXT"));
+    d->vkCmdEndDebugUtilsLabelEXT =
+        reinterpret_cast<PFN_vkCmdEndDebugUtilsLabelEXT>(proc("vkCmdEndDebugUtilsLabelEXT"));
+    d->vkCmdInsertDebugUtilsLabelEXT =
+        reinterpret_cast<PFN_vkCmdInsertDebugUtilsLabelEXT>(proc("vkCmdInsertDebugUtilsLabelEXT"));
+  }
+  if (d->validation) {
+    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(d->instance, "vkCreateDebugUtilsMessengerEXT"));
+    VkDebugUtilsMessengerCreateInfoEXT info = messenger_info();
+    VK_CHECK(create(d->instance, &info, nullptr, &d->messenger));
+  }
+
+  d->physical = pick_physical(d->instance, options);
+  vkGetPhysicalDeviceProperties(d->physical, &d->properties);
+  vkGetPhysicalDeviceMemoryProperties(d->physical, &d->memory_properties);
+  d->queue_family = find_queue_family(d->physical);
+  {
+    uint32_t count = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(d->physical, &count, nullptr);
+    std::vector<VkQueueFamilyProperties> families(count);
+    vkGetPhysicalDeviceQueueFamilyProperties(d->physical, &count, families.data());
+    d->timestamp_valid_bits = families[d->queue_family].timestampValidBits;
+  }
+
+  // Enable exactly what is used (unsupported_reason checked the required ones).
+  SupportedFeatures supported;
+  query_features(d->physical, supported);
+  SupportedFeatures enable;
+  enable.f10.features.depthClamp = supported.f10.features.depthClamp;  // shadow map, optional
+  enable.f10.features.samplerAnisotropy = VK_FALSE;
+  enable.f12.hostQueryReset = VK_TRUE;               // GpuTimer may reset from the host
+  enable.f12.separateDepthStencilLayouts = VK_TRUE;  // depth-only layouts in engine/graph/access.cpp
+  enable.f13.synchronization2 = VK_TRUE;             // every barrier is a *2 barrier
+  enable.f13.maintenance4 = VK_TRUE;                 // LocalSizeId in glslang's SPIR-V 1.6
+  d->depth_clamp = enable.f10.features.depthClamp;
+  enable.f10.pNext = &enable.f12;
+  enable.f12.pNext = &enable.f13;
+
+  std::vector<const char*> extensions = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
+  if (options.swapchain) extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+
+  float priority = 1.f;
+  VkDeviceQueueCreateInfo queue = {VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+  queue.queueFamilyIndex = d->queue_family;
+  queue.queueCount = 1;
+  queue.pQueuePriorities = &priority;
+
+  VkDeviceCreateInfo info = {VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &enable.f10};
+  info.queueCreateInfoCount = 1;
+  info.pQueueCreateInfos = &queue;
+  info.enabledExtensionCount = uint32_t(extensions.size());
+  info.ppEnabledExtensionNames = extensions.data();
+  VK_CHECK(vkCreateDevice(d->physical, &info, nullptr, &d->device));
+  set_debug_name(*d, VK_OBJECT_TYPE_DEVICE, uint64_t(d->device), "shafts device");
+
+  d->vkCmdPushDescriptorSetKHR = reinterpret_cast<PFN_vkCmdPushDescriptorSetKHR>(
+      vkGetDeviceProcAddr(d->device, "vkCmdPushDescriptorSetKHR"));
+  if (!d->vkCmdPushDescriptorSetKHR)
+    throw std::runtime_error("create_device: vkCmdPushDescriptorSetKHR not found");
+
+  vkGetDeviceQueue(d->device, d->queue_family, 0, &d->queue);
+  set_debug_name(*d, d->queue, "main queue");
+
+  VkCommandPoolCreateInfo pool = {VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pool.queueFamilyIndex = d->queue_family;
+  VK_CHECK(vkCreateCommandPool(d->device, &pool, nullptr, &d->command_pool));
+  set_debug_name(*d, d->command_pool, "main command pool");
+
+  d->linear_clamp = create_sampler(*d, VK_FILTER_LINEAR, false, "linear_clamp");
+  d->nearest_clamp = create_sampler(*d, VK_FILTER_NEAREST, false, "nearest_clamp");
+  d->shadow_compare = create_sampler(*d, VK_FILTER_LINEAR, true, "shadow_compare");
+  return d;
+}
+
+Device::~Device() { destroy_device(*this); }
+
+void destroy_device(Device& d) {
+  if (d.device) {
+    vkDeviceWaitIdle(d.device);  // no throw: this runs from a destructor
+    for (auto& f : d.framebuffers) vkDestroyFramebuffer(d.device, f.framebuffer, nullptr);
+    d.framebuffers.clear();
+    for (auto& r : d.render_passes) vkDestroyRenderPass(d.device, r.pass, nullptr);
+    d.render_passes.clear();
+    for (VkSampler* s : {&d.linear_clamp, &d.nearest_clamp, &d.shadow_compare}) {
+      vkDestroySampler(d.device, *s, nullptr);
+      *s = VK_NULL_HANDLE;
+    }
+    vkDestroyCommandPool(d.device, d.command_pool, nullptr);
+    d.command_pool = VK_NULL_HANDLE;
+    vkDestroyDevice(d.device, nullptr);
+    d.device = VK_NULL_HANDLE;
+    d.queue = VK_NULL_HANDLE;
+  }
+  if (d.messenger) {
+    auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(d.instance, "vkDestroyDebugUtilsMessengerEXT"));
+    destroy(d.instance, d.messenger, nullptr);
+    d.messenger = VK_NULL_HANDLE;
+  }
+  if (d.instance) {
+    vkDestroyInstance(d.instance, nullptr);
+    d.instance = VK_NULL_HANDLE;
+  }
+}
+
+VkFormatFeatureFlags2 format_features(const Device& d, VkFormat format) {
+  VkFormatProperties3 props3 = {VK_STRUCTURE_TYPE_FORMAT_PROPERTIES_3};
+  VkFormatProperties2 props = {VK_STRUCTURE_TYPE_FORMAT_PROPERTIES_2, &props3};
+  vkGetPhysicalDeviceFormatProperties2(d.physical, format, &props);
+  return props3.optimalTilingFeatures;
+}
+
+void set_debug_name(const Device& d, VkObjectType type, uint64_t handle, const char* name) {
+  if (!d.vkSetDebugUtilsObjectNameEXT || !d.device || !handle) return;
+  VkDebugUtilsObjectNameInfoEXT info = {VK_STRUCTURE_TYPE_DEBUG_UTILS_OBJECT_NAME_INFO_EXT};
+  info.objectType = type;
+  info.objectHandle = handle;
+  info.pObjectName = name;
+  VK_CHECK(d.vkSetDebugUtilsObjectNameEXT(d.device, &info));
+}
+
+#define SHAFTS_NAME_OVERLOAD(Type, ObjectType)                               \
+  void set_debug_name(const Device& d, Type object, const char* name) {      \
+    set_debug_name(d, ObjectType, reinterpret_cast<uint64_t>(object), name); \
+  }
+SHAFTS_NAME_OVERLOAD(VkImage, VK_OBJECT_TYPE_IMAGE)
+SHAFTS_NAME_OVERLOAD(VkImageView, VK_OBJECT_TYPE_IMAGE_VIEW)
+SHAFTS_NAME_OVERLOAD(VkBuffer, VK_OBJECT_TYPE_BUFFER)
+SHAFTS_NAME_OVERLOAD(VkDeviceMemory, VK_OBJECT_TYPE_DEVICE_MEMORY)
+SHAFTS_NAME_OVERLOAD(VkPipeline, VK_OBJECT_TYPE_PIPELINE)
+SHAFTS_NAME_OVERLOAD(VkPipelineLayout, VK_OBJECT_TYPE_PIPELINE_LAYOUT)
+SHAFTS_NAME_OVERLOAD(VkDescriptorSetLayout, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT)
+SHAFTS_NAME_OVERLOAD(VkShaderModule, VK_OBJECT_TYPE_SHADER_MODULE)
+SHAFTS_NAME_OVERLOAD(VkSampler, VK_OBJECT_TYPE_SAMPLER)
+SHAFTS_NAME_OVERLOAD(VkRenderPass, VK_OBJECT_TYPE_RENDER_PASS)
+SHAFTS_NAME_OVERLOAD(VkFramebuffer, VK_OBJECT_TYPE_FRAMEBUFFER)
+SHAFTS_NAME_OVERLOAD(VkQueryPool, VK_OBJECT_TYPE_QUERY_POOL)
+SHAFTS_NAME_OVERLOAD(VkCommandPool, VK_OBJECT_TYPE_COMMAND_POOL)
+SHAFTS_NAME_OVERLOAD(VkCommandBuffer, VK_OBJECT_TYPE_COMMAND_BUFFER)
+SHAFTS_NAME_OVERLOAD(VkFence, VK_OBJECT_TYPE_FENCE)
+SHAFTS_NAME_OVERLOAD(VkSemaphore, VK_OBJECT_TYPE_SEMAPHORE)
+SHAFTS_NAME_OVERLOAD(VkQueue, VK_OBJECT_TYPE_QUEUE)
+#undef SHAFTS_NAME_OVERLOAD
+
+void begin_label(const Device& d, VkCommandBuffer cmd, const char* name) {
+  if (!d.vkCmdBeginDebugUtilsLabelEXT) return;
+  VkDebugUtilsLabelEXT label = {VK_STRUCTURE_TYPE_DEBUG_UTILS_LABEL_EXT};
+  label.pLabelName = name;
+  d.vkCmdBeginDebugUtilsLabelEXT(cmd, &label);
+}
+
+void end_label(const Device& d, VkCommandBuffer cmd) {
+  if (d.vkCmdEndDebugUtilsLabelEXT) d.vkCmdEndDebugUtilsLabelEXT(cmd);
+}
+
+VkCommandBuffer begin_commands(const Device& d) {
+  VkCommandBufferAllocateInfo alloc = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  alloc.commandPool = d.command_pool;
+  alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  alloc.commandBufferCount = 1;
+  VkCommandBuffer cmd = VK_NULL_HANDLE;
+  VK_CHECK(vkAllocateCommandBuffers(d.device, &alloc, &cmd));
+  set_debug_name(d, cmd, "one-shot commands");
+  VkCommandBufferBeginInfo begin = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  VK_CHECK(vkBeginCommandBuffer(cmd, &begin));
+  return cmd;
+}
+
+void submit_and_wait(const Device& d, VkCommandBuffer cmd) {
+  VK_CHECK(vkEndCommandBuffer(cmd));
+  VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VkFence fence = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateFence(d.device, &fence_info, nullptr, &fence));
+  set_debug_name(d, fence, "one-shot fence");
+  VkCommandBufferSubmitInfo cmd_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
+  cmd_info.commandBuffer = cmd;
+  VkSubmitInfo2 submit = {VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
+  submit.commandBufferInfoCount = 1;
+  submit.pCommandBufferInfos = &cmd_info;
+  // Clean up before reporting a failure, so a lost device leaks nothing more.
+  VkResult submitted = vkQueueSubmit2(d.queue, 1, &submit, fence);
+  VkResult waited = submitted == VK_SUCCESS
+                        ? vkWaitForFences(d.device, 1, &fence, VK_TRUE, UINT64_MAX)
+                        : VK_SUCCESS;
+  vkDestroyFence(d.device, fence, nullptr);
+  vkFreeCommandBuffers(d.device, d.command_pool, 1, &cmd);
+  vk_check(submitted, "vkQueueSubmit2", __FILE__, __LINE__);
+  vk_check(waited, "vkWaitForFences", __FILE__, __LINE__);
+}
+
+}  // namespace shafts

@@ -1,0 +1,149 @@
+// The Vulkan instance, device, queue and the few objects every pass shares
+// (command pool, samplers, render pass and framebuffer caches). One graphics +
+// compute queue: the renderer is a chain of passes on one queue, synchronised
+// only by the render graph's barriers.
+#pragma once
+#include <vulkan/vulkan_core.h>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace shafts {
+
+struct DeviceOptions {
+  bool validate = false;   // also on when the environment has SHAFTS_VALIDATE=1
+  std::string selector;    // "": prefer a real GPU (discrete > integrated > virtual > CPU);
+                           // else an index into list_devices() or a case-insensitive
+                           // substring of the device name
+  bool swapchain = false;  // enable VK_KHR_swapchain (the caller checks present support
+                           // of `queue_family` on its surface)
+  std::vector<const char*> instance_extensions;  // e.g. the window system's surface extensions
+};
+
+// One attachment of a render pass (engine/vk/pipelines.h). Declared here because
+// the Device owns the cache of render passes.
+struct RenderPassAttachment {
+  VkFormat format = VK_FORMAT_UNDEFINED;
+  VkAttachmentLoadOp load = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  // initialLayout = subpass layout = finalLayout: the render pass does no
+  // layout transition; the render graph's barriers do them all.
+  VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;
+  bool operator==(const RenderPassAttachment&) const = default;
+};
+
+struct CachedRenderPass {
+  std::vector<RenderPassAttachment> colors;
+  std::optional<RenderPassAttachment> depth;
+  VkRenderPass pass = VK_NULL_HANDLE;
+};
+
+struct CachedFramebuffer {
+  VkRenderPass pass = VK_NULL_HANDLE;
+  std::vector<VkImageView> views;
+  uint32_t width = 0, height = 0;
+  VkFramebuffer framebuffer = VK_NULL_HANDLE;
+};
+
+struct Device {
+  VkInstance instance = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;  // only with validation
+  VkPhysicalDevice physical = VK_NULL_HANDLE;
+  VkPhysicalDeviceProperties properties = {};
+  VkPhysicalDeviceMemoryProperties memory_properties = {};
+  VkDevice device = VK_NULL_HANDLE;
+  uint32_t queue_family = 0;
+  VkQueue queue = VK_NULL_HANDLE;
+  uint32_t timestamp_valid_bits = 0;            // of queue_family; 0: no timestamps
+  VkCommandPool command_pool = VK_NULL_HANDLE;  // RESET_COMMAND_BUFFER, for queue_family
+  VkSampler linear_clamp = VK_NULL_HANDLE;
+  VkSampler nearest_clamp = VK_NULL_HANDLE;
+  // Shadow-map lookups: compare LESS_OR_EQUAL (lit when the reference depth is
+  // not behind the stored one), linear (2x2 PCF in hardware), and outside the
+  // map clamps to a white border = depth 1 = lit.
+  VkSampler shadow_compare = VK_NULL_HANDLE;
+  bool validation = false;
+  bool depth_clamp = false;  // the feature was supported and is enabled
+  bool debug_utils = false;  // VK_EXT_debug_utils present: names and labels work
+
+  // Extension entry points (not exported by the loader).
+  PFN_vkCmdPushDescriptorSetKHR vkCmdPushDescriptorSetKHR = nullptr;
+  PFN_vkSetDebugUtilsObjectNameEXT vkSetDebugUtilsObjectNameEXT = nullptr;
+  PFN_vkCmdBeginDebugUtilsLabelEXT vkCmdBeginDebugUtilsLabelEXT = nullptr;
+  PFN_vkCmdEndDebugUtilsLabelEXT vkCmdEndDebugUtilsLabelEXT = nullptr;
+  PFN_vkCmdInsertDebugUtilsLabelEXT vkCmdInsertDebugUtilsLabelEXT = nullptr;
+
+  // Caches (engine/vk/pipelines.cpp); counts are small, so plain vectors.
+  std::vector<CachedRenderPass> render_passes;
+  std::vector<CachedFramebuffer> framebuffers;
+
+  // Device memory accounting (engine/vk/resources.cpp): every allocation made
+  // through allocate_memory is counted; the bench reports the peak.
+  VkDeviceSize memory_current = 0, memory_peak = 0;
+  std::vector<std::pair<VkDeviceMemory, VkDeviceSize>> allocations;
+
+  Device() = default;
+  Device(const Device&) = delete;
+  Device& operator=(const Device&) = delete;
+  ~Device();  // destroy_device
+};
+
+// Throws std::runtime_error with a clear message when no device fits (the
+// message lists the devices and why each was rejected), when validation is
+// asked for and the layer is missing, or when a required feature is missing.
+std::unique_ptr<Device> create_device(const DeviceOptions& options);
+// Waits for the device to be idle and destroys what create_device made
+// (idempotent). Resources made with engine/vk/resources.h must be destroyed first:
+// the validation layer reports leaks at vkDestroyDevice.
+void destroy_device(Device& device);
+
+// "0: llvmpipe (LLVM 15.0.6, 256 bits) [cpu] Vulkan 1.3.230, driver Mesa 22.3.6", one
+// per physical device, with " - unsupported: <why>" for those create_device rejects.
+std::vector<std::string> list_devices();
+
+// Validation-layer messages (warnings and errors) seen by this process, over
+// every Device. Tests compare it before and after; the app picks exit codes.
+int validation_message_count();
+// For tests that break a rule on purpose: while set, messages are still
+// counted but printed as "validation (expected): ...", so a log of a passing
+// run shows no bare "validation:" line.
+void set_validation_messages_expected(bool expected);
+
+// Optimal-tiling features of a format (VkFormatProperties3, 64-bit flags).
+VkFormatFeatureFlags2 format_features(const Device& device, VkFormat format);
+
+// Debug-utils names (shown by the validation layer and RenderDoc). No-ops
+// without VK_EXT_debug_utils. The typed overloads rely on non-dispatchable
+// handles being distinct pointer types (64-bit builds).
+void set_debug_name(const Device& device, VkObjectType type, uint64_t handle, const char* name);
+void set_debug_name(const Device& device, VkImage object, const char* name);
+void set_debug_name(const Device& device, VkImageView object, const char* name);
+void set_debug_name(const Device& device, VkBuffer object, const char* name);
+void set_debug_name(const Device& device, VkDeviceMemory object, const char* name);
+void set_debug_name(const Device& device, VkPipeline object, const char* name);
+void set_debug_name(const Device& device, VkPipelineLayout object, const char* name);
+void set_debug_name(const Device& device, VkDescriptorSetLayout object, const char* name);
+void set_debug_name(const Device& device, VkShaderModule object, const char* name);
+void set_debug_name(const Device& device, VkSampler object, const char* name);
+void set_debug_name(const Device& device, VkRenderPass object, const char* name);
+void set_debug_name(const Device& device, VkFramebuffer object, const char* name);
+void set_debug_name(const Device& device, VkQueryPool object, const char* name);
+void set_debug_name(const Device& device, VkCommandPool object, const char* name);
+void set_debug_name(const Device& device, VkCommandBuffer object, const char* name);
+void set_debug_name(const Device& device, VkFence object, const char* name);
+void set_debug_name(const Device& device, VkSemaphore object, const char* name);
+void set_debug_name(const Device& device, VkQueue object, const char* name);
+
+void begin_label(const Device& device, VkCommandBuffer cmd, const char* name);
+void end_label(const Device& device, VkCommandBuffer cmd);
+
+// One-shot command buffers (uploads, readbacks, tests): begin_commands
+// allocates and begins one; submit_and_wait ends, submits, waits on a fence
+// and frees it.
+VkCommandBuffer begin_commands(const Device& device);
+void submit_and_wait(const Device& device, VkCommandBuffer cmd);
+
+}  // namespace shafts

@@ -1,0 +1,134 @@
+// Shaders, pipelines, render passes, framebuffers and push descriptors.
+//
+// Graphics passes are recorded with classic VkRenderPass/VkFramebuffer
+// objects, not dynamic rendering (vkCmdBeginRendering): Debian 12's
+// validation layer (1.3.239) does not report synchronization hazards inside
+// dynamic-rendering passes (measured), while it does inside render passes. The
+// render passes made here do no synchronization work of their own: each has
+// explicit external subpass dependencies with empty (NONE/0) masks, which
+// replace the implicit ones, and initialLayout = subpass layout = finalLayout,
+// so there are no implicit layout transitions. The render graph's barriers,
+// recorded before vkCmdBeginRenderPass, do all of it, and a missing graph
+// barrier shows up in synchronization validation.
+//
+// Every pipeline has one descriptor set layout (set 0) created with
+// PUSH_DESCRIPTOR_BIT_KHR: passes bind with vkCmdPushDescriptorSetKHR through
+// DescriptorWriter, so there are no descriptor pools or sets to manage.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "engine/vk/device.h"
+#include "engine/vk/resources.h"
+
+namespace shafts {
+
+// The SPIR-V embedded at build time (kEmbeddedShaders), e.g. "sky.frag".
+// Throws when there is none by that name.
+std::span<const uint32_t> shader_code(const char* name);
+// What pipeline creation uses: $SHAFTS_SHADER_DIR/NAME.spv when that
+// environment variable is set and the file exists (hot reload: recreate the
+// pipeline to pick up a new file), else the embedded code. Throws on a file
+// that is not SPIR-V.
+std::vector<uint32_t> load_shader_code(const char* name);
+// Names of every embedded shader.
+std::vector<std::string> embedded_shader_names();
+
+struct Binding {
+  uint32_t binding = 0;
+  VkDescriptorType type = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  VkShaderStageFlags stages = 0;
+};
+
+struct Pipeline {
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;  // set 0, PUSH_DESCRIPTOR_BIT_KHR
+  VkPipelineBindPoint bind_point = VK_PIPELINE_BIND_POINT_COMPUTE;
+  uint32_t push_constant_size = 0;  // bytes; stages: COMPUTE, or VERTEX | FRAGMENT
+  VkShaderStageFlags push_constant_stages = 0;
+  std::vector<Binding> bindings;  // DescriptorWriter::push checks its writes against these
+  std::string name;
+};
+
+Pipeline create_compute_pipeline(Device& device, const char* name, const char* shader,
+                                 std::vector<Binding> bindings, uint32_t push_constant_size);
+
+// Blend equations, the same for colour and alpha (src = fragment output):
+enum class Blend {
+  None,
+  Additive,           // dst = dst + src
+  PremultipliedOver,  // dst = src + (1 - src.a) dst    (back-to-front, premultiplied)
+  Under,              // dst = dst + (1 - dst.a) src    (front-to-back)
+  ReverseSubtract,    // dst = dst - src
+  Multiply,           // dst = dst * src
+};
+
+struct GraphicsPipelineDesc {
+  std::string name;
+  const char* vertex_shader = nullptr;
+  const char* fragment_shader = nullptr;
+  std::vector<Binding> bindings;
+  uint32_t push_constant_size = 0;
+  std::vector<VkFormat> color_formats;
+  VkFormat depth_format = VK_FORMAT_UNDEFINED;
+  Blend blend = Blend::None;  // applied to every colour attachment
+  bool depth_test = false, depth_write = false;
+  VkCompareOp depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
+  VkCullModeFlags cull = VK_CULL_MODE_NONE;  // front faces are counter-clockwise
+  bool depth_clamp = false;  // ignored when the device lacks depthClamp (Device::depth_clamp)
+  bool depth_bias = false;
+  float depth_bias_constant = 0, depth_bias_slope = 0;
+  // Vertex input. vertex_stride 0: no vertex buffer (e.g. a full-screen
+  // triangle from gl_VertexIndex); else one buffer at binding 0, per vertex.
+  uint32_t vertex_stride = 0;
+  std::vector<VkVertexInputAttributeDescription> vertex_attributes;
+  VkPrimitiveTopology topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+};
+
+// Viewport and scissor are dynamic state. The pipeline is created against a
+// render pass built from the formats alone (any render pass with the same
+// formats is compatible, whatever its load ops and layouts).
+Pipeline create_graphics_pipeline(Device& device, const GraphicsPipelineDesc& desc);
+void destroy_pipeline(Device& device, Pipeline& pipeline);
+
+// RenderPassAttachment {format, load, layout} is declared in engine/vk/device.h.
+// Store ops are always STORE. Depth formats are depth-only (no stencil).
+// Cached in the Device by value; lives until destroy_device.
+VkRenderPass get_render_pass(Device& device, const std::vector<RenderPassAttachment>& colors,
+                             std::optional<RenderPassAttachment> depth);
+// Views in attachment order (colours, then depth). Cached by (render pass,
+// views, size); destroy_image drops the entries of its views.
+VkFramebuffer get_framebuffer(Device& device, VkRenderPass pass,
+                              const std::vector<VkImageView>& views, uint32_t width,
+                              uint32_t height);
+void invalidate_framebuffers(Device& device, VkImageView view);
+
+// Collects push-descriptor writes for set 0:
+//   DescriptorWriter().uniform(0, frame_ubo).sampled(1, lut.view, layout, d.linear_clamp)
+//       .storage(2, out.view).push(d, cmd, pipeline);
+// push() throws when a write does not match the pipeline's bindings (wrong
+// type or unknown binding) or a binding is left unwritten.
+struct DescriptorWriter {
+  struct Entry {
+    uint32_t binding;
+    VkDescriptorType type;
+    VkDescriptorImageInfo image;
+    VkDescriptorBufferInfo buffer;
+  };
+  std::vector<Entry> entries;
+
+  DescriptorWriter& uniform(uint32_t binding, const Buffer& buffer);
+  DescriptorWriter& uniform(uint32_t binding, VkBuffer buffer, VkDeviceSize offset,
+                            VkDeviceSize range);
+  DescriptorWriter& sampled(uint32_t binding, VkImageView view, VkImageLayout layout,
+                            VkSampler sampler);
+  DescriptorWriter& storage(uint32_t binding, VkImageView view);  // layout GENERAL
+  DescriptorWriter& storage_buffer(uint32_t binding, const Buffer& buffer);
+  void push(const Device& device, VkCommandBuffer cmd, const Pipeline& pipeline) const;
+};
+
+}  // namespace shafts

@@ -1,0 +1,255 @@
+#include "engine/vk/record.h"
+
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "engine/vk/gpu_timer.h"
+#include "engine/vk/pipelines.h"
+#include "engine/vk/vk_check.h"
+
+namespace shafts {
+namespace {
+
+std::string pool_key(const ImageDesc& d, const PhysicalImage& ph) {
+  std::ostringstream o;
+  o << d.name << '|' << int(d.format) << '|' << int(d.type) << '|' << ph.width << 'x' << ph.height
+    << 'x' << ph.depth << '|' << ph.layers << '|' << ph.usage;
+  return o.str();
+}
+
+VkImageAspectFlags aspect_of(VkFormat f) {
+  return is_depth_format(f) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
+}
+
+VkImageMemoryBarrier2 to_vk(const Barrier& b, const Image& img) {
+  VkImageMemoryBarrier2 v{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+  v.srcStageMask = b.src_stages;
+  v.srcAccessMask = b.src_access;
+  v.dstStageMask = b.dst_stages;
+  v.dstAccessMask = b.dst_access;
+  v.oldLayout = b.old_layout;
+  v.newLayout = b.new_layout;
+  v.srcQueueFamilyIndex = v.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  v.image = img.image;
+  v.subresourceRange.aspectMask = aspect_of(img.format);
+  v.subresourceRange.baseMipLevel = 0;
+  v.subresourceRange.levelCount = 1;
+  v.subresourceRange.baseArrayLayer = b.base_layer;
+  v.subresourceRange.layerCount =
+      b.layer_count == UINT32_MAX ? VK_REMAINING_ARRAY_LAYERS : b.layer_count;
+  return v;
+}
+
+void emit_barriers(Device& d, VkCommandBuffer cmd, const ImagePool& pool,
+                   const std::vector<Barrier>& barriers, std::optional<uint32_t> skip) {
+  (void)d;
+  std::vector<VkImageMemoryBarrier2> vk;
+  for (uint32_t i = 0; i < barriers.size(); ++i) {
+    if (skip && *skip == i) continue;
+    vk.push_back(to_vk(barriers[i], *pool.bound.at(barriers[i].image)));
+  }
+  if (vk.empty()) return;
+  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+  dep.imageMemoryBarrierCount = uint32_t(vk.size());
+  dep.pImageMemoryBarriers = vk.data();
+  vkCmdPipelineBarrier2(cmd, &dep);
+}
+
+}  // namespace
+
+const Image& PassContext::image(ImageHandle h) const { return *pool.bound.at(h.id); }
+
+VkImageLayout PassContext::layout(ImageHandle h) const {
+  for (const ImageUse& u : graph.passes()[pass].uses)
+    if (u.image.id == h.id) return access_info(u.access).layout;
+  throw std::logic_error("pass '" + graph.passes()[pass].name + "' does not use image '" +
+                         graph.images()[h.id].desc.name + "'");
+}
+
+const Pipeline& PassContext::pipeline(const std::string& name,
+                                      const std::function<Pipeline(Device&)>& make) {
+  auto it = pipelines.by_name.find(name);
+  if (it == pipelines.by_name.end()) it = pipelines.by_name.emplace(name, make(device)).first;
+  return it->second;
+}
+
+void destroy_pipelines(Device& d, PipelineCache& cache) {
+  for (auto& [name, p] : cache.by_name) destroy_pipeline(d, p);
+  cache.by_name.clear();
+}
+
+std::vector<IntermediateImage> read_back_images(Device& d, const Graph& g, const CompiledGraph& c,
+                                                const ImagePool& pool) {
+  std::vector<IntermediateImage> out;
+  for (const PhysicalImage& ph : c.images) {
+    const ImageNode& node = g.images()[ph.image];
+    if (node.desc.type == VK_IMAGE_TYPE_3D) continue;
+    // Replay the plan for this image: its last access, and who last wrote it.
+    Access last = node.imported ? node.import_state.last_access : Access::None;
+    std::string writer = node.imported ? "imported" : "";
+    int writer_pos = -1;
+    for (uint32_t pos = 0; pos < c.order.size(); ++pos)
+      for (const ImageUse& u : g.passes()[c.order[pos].pass].uses)
+        if (u.image.id == ph.image) {
+          last = u.access;
+          if (access_info(u.access).writes) {
+            writer = g.passes()[c.order[pos].pass].name;
+            writer_pos = int(pos);
+          }
+        }
+    if (node.export_access) last = *node.export_access;
+    if (last == Access::None) continue;  // never holds defined contents
+    const AccessInfo& info = access_info(last);
+    const Image& img = *pool.bound.at(ph.image);
+    if (!(img.usage & VK_IMAGE_USAGE_TRANSFER_SRC_BIT)) continue;  // an import made without it
+    for (uint32_t layer = 0; layer < ph.layers; ++layer) {
+      IntermediateImage im;
+      char pos[16];
+      std::snprintf(pos, sizeof pos, "%02d", writer_pos + 1);
+      im.file_stem = std::string(pos) + "_" + writer + "_" + node.desc.name;
+      if (ph.layers > 1) im.file_stem += "_layer" + std::to_string(layer);
+      im.width = ph.width;
+      im.height = ph.height;
+      im.rgba = to_rgba32f(readback_image(d, img, info.layout, info.stages, info.access, layer),
+                           img.format);
+      out.push_back(std::move(im));
+    }
+  }
+  return out;
+}
+
+VkImageUsageFlags planned_usage(const CompiledGraph& c, ImageHandle h) {
+  const PhysicalImage* ph = c.physical(h.id);
+  return ph ? ph->usage : 0;
+}
+
+void prepare_images(Device& d, const Graph& g, const CompiledGraph& c, ImagePool& pool,
+                    const std::map<uint32_t, Image*>& imports) {
+  pool.bound.clear();
+  for (const PhysicalImage& ph : c.images) {
+    const ImageNode& node = g.images()[ph.image];
+    if (node.imported) {
+      auto it = imports.find(ph.image);
+      if (it == imports.end() || !it->second)
+        throw std::logic_error("imported image '" + node.desc.name + "' has no physical image");
+      if ((it->second->usage & ph.usage) != ph.usage)
+        throw std::logic_error("imported image '" + node.desc.name +
+                               "' lacks usage flags the graph needs");
+      pool.bound[ph.image] = it->second;
+      continue;
+    }
+    std::string key = pool_key(node.desc, ph);
+    auto it = pool.transient.find(node.desc.name);
+    if (it != pool.transient.end() && it->second.key != key) {
+      destroy_image(d, it->second.image);
+      pool.transient.erase(it);
+      it = pool.transient.end();
+    }
+    if (it == pool.transient.end()) {
+      ImageCreateInfo info;
+      info.name = node.desc.name;
+      info.format = node.desc.format;
+      info.type = node.desc.type;
+      info.extent = {ph.width, ph.height, ph.depth};
+      info.layers = ph.layers;
+      // Every transient image can also be copied out, so any of them can be
+      // read back (`render --dump-intermediates`, tests) without recreating
+      // the pool; on lavapipe and desktop GPUs the extra usage costs nothing
+      // measurable, on tilers it may disable lossless compression.
+      info.usage = ph.usage | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+      it = pool.transient.emplace(node.desc.name, ImagePool::Entry{create_image(d, info), key})
+               .first;
+    }
+    pool.bound[ph.image] = &it->second.image;
+  }
+}
+
+void destroy_pool(Device& d, ImagePool& pool) {
+  for (auto& [name, e] : pool.transient) destroy_image(d, e.image);
+  pool.transient.clear();
+  pool.bound.clear();
+}
+
+void record_graph(Device& d, PipelineCache& pipelines, const Buffer& uniforms, const Graph& g,
+                  const CompiledGraph& c, const ImagePool& pool, VkCommandBuffer cmd,
+                  const RecordOptions& options) {
+  for (uint32_t pos = 0; pos < c.order.size(); ++pos) {
+    const PlannedPass& pp = c.order[pos];
+    const Pass& pass = g.passes()[pp.pass];
+    std::optional<uint32_t> skip;
+    if (options.drop_barrier && options.drop_barrier->first == pos)
+      skip = options.drop_barrier->second;
+
+    begin_label(d, cmd, pass.name.c_str());
+    emit_barriers(d, cmd, pool, pp.barriers, skip);
+    if (options.timer) options.timer->begin(cmd, pass.name);
+
+    PassContext ctx{d, pipelines, uniforms, cmd, g, c, pool, pp.pass};
+    ctx.extent = {c.output_width, c.output_height};
+    if (pass.type == PassType::Graphics) {
+      // The pass's attachments, in declaration order; colour first, then depth.
+      std::vector<RenderPassAttachment> colors;
+      std::optional<RenderPassAttachment> depth;
+      std::vector<VkImageView> views;
+      std::vector<VkClearValue> clears;
+      VkImageView depth_view = VK_NULL_HANDLE;
+      VkClearValue depth_clear{};
+      for (const ImageUse& u : pass.uses) {
+        const AccessInfo& info = access_info(u.access);
+        if (!info.attachment) continue;
+        const Image& img = *pool.bound.at(u.image.id);
+        VkAttachmentLoadOp load = VK_ATTACHMENT_LOAD_OP_LOAD;
+        if (u.access == Access::ColorAttachmentWrite)
+          load = u.clear_on_load ? VK_ATTACHMENT_LOAD_OP_CLEAR : VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+        if (u.access == Access::DepthAttachmentWrite) load = VK_ATTACHMENT_LOAD_OP_CLEAR;
+        VkImageView view = img.view;
+        if (u.layer_count != UINT32_MAX && img.layers > 1) view = img.layer_views.at(u.base_layer);
+        ctx.extent = {img.extent.width, img.extent.height};
+        if (info.depth) {
+          depth = RenderPassAttachment{img.format, load, info.layout};
+          depth_view = view;
+          depth_clear.depthStencil = {u.clear.depth, 0};
+        } else {
+          colors.push_back({img.format, load, info.layout});
+          views.push_back(view);
+          VkClearValue cv{};
+          for (int k = 0; k < 4; ++k) cv.color.float32[k] = u.clear.color[k];
+          clears.push_back(cv);
+        }
+      }
+      if (depth) {
+        views.push_back(depth_view);
+        clears.push_back(depth_clear);
+      }
+      ctx.render_pass = get_render_pass(d, colors, depth);
+      VkFramebuffer fb =
+          get_framebuffer(d, ctx.render_pass, views, ctx.extent.width, ctx.extent.height);
+      VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+      begin.renderPass = ctx.render_pass;
+      begin.framebuffer = fb;
+      begin.renderArea = {{0, 0}, ctx.extent};
+      begin.clearValueCount = uint32_t(clears.size());
+      begin.pClearValues = clears.data();
+      vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
+      VkViewport vp{0, 0, float(ctx.extent.width), float(ctx.extent.height), 0, 1};
+      VkRect2D sc{{0, 0}, ctx.extent};
+      vkCmdSetViewport(cmd, 0, 1, &vp);
+      vkCmdSetScissor(cmd, 0, 1, &sc);
+      if (pass.record) pass.record(ctx);
+      vkCmdEndRenderPass(cmd);
+    } else {
+      if (pass.record) pass.record(ctx);
+    }
+    if (options.timer) options.timer->end(cmd);
+    end_label(d, cmd);
+  }
+  begin_label(d, cmd, "end of frame");
+  std::optional<uint32_t> skip;
+  if (options.drop_barrier && options.drop_barrier->first == c.order.size())
+    skip = options.drop_barrier->second;
+  emit_barriers(d, cmd, pool, c.final_barriers, skip);
+  end_label(d, cmd);
+}
+
+}  // namespace shafts

@@ -22,10 +22,10 @@
 #include <sstream>
 
 #include "engine/app/cli.h"
+#include "engine/app/source_tree.h"
 #include "engine/frame/frame_settings.h"
 #include "engine/frame/renderer.h"
 #include "engine/scene/scene_limits.h"
-#include "engine/app/source_tree.h"
 #include "engine/scene/volume.h"
 #include "git_commit.h"
 

@@ -98,8 +98,8 @@
 
 #include "engine/frame/frame.h"
 #include "engine/graph/graph.h"
-#include "engine/vk/resources.h"
 #include "engine/scene/volume.h"
+#include "engine/vk/resources.h"
 
 namespace shafts {
 

@@ -11,9 +11,9 @@
 #include <iostream>
 #include <numbers>
 
+#include "engine/frame/renderer.h"
 #include "engine/reference/cloud_reference.h"
 #include "engine/vk/record.h"
-#include "engine/frame/renderer.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {

@@ -15,11 +15,11 @@
 #include <random>
 #include <tuple>
 
-#include "engine/reference/cloud_reference.h"
-#include "engine/vk/record.h"
 #include "engine/frame/renderer.h"
-#include "engine/scene/scene.h"
+#include "engine/reference/cloud_reference.h"
 #include "engine/reference/shaft_reference.h"
+#include "engine/scene/scene.h"
+#include "engine/vk/record.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {

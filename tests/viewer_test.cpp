@@ -14,9 +14,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/vk/hot_reload.h"
 #include "engine/core/image_io.h"
 #include "engine/frame/renderer.h"
+#include "engine/vk/hot_reload.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {

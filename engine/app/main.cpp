@@ -15,13 +15,13 @@
 #include "bench/bench.h"
 #include "engine/app/batch.h"
 #include "engine/app/cli.h"
-#include "engine/vk/device.h"
-#include "engine/frame/frame_settings.h"
-#include "engine/graph/graph.h"
-#include "engine/core/image_io.h"
-#include "engine/frame/renderer.h"
 #include "engine/app/source_tree.h"
 #include "engine/app/stability.h"
+#include "engine/core/image_io.h"
+#include "engine/frame/frame_settings.h"
+#include "engine/frame/renderer.h"
+#include "engine/graph/graph.h"
+#include "engine/vk/device.h"
 #ifdef SHAFTS_HAVE_VIEWER
 #include "engine/app/viewer.h"
 #endif

@@ -11,8 +11,8 @@
 #include <stdexcept>
 
 #include "engine/app/cli.h"
-#include "engine/vk/device.h"
 #include "engine/frame/renderer.h"
+#include "engine/vk/device.h"
 #include "git_commit.h"
 
 namespace shafts {

@@ -20,12 +20,12 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "engine/vk/hot_reload.h"
-#include "engine/core/image_io.h"
-#include "engine/vk/pipelines.h"
-#include "engine/frame/renderer.h"
-#include "engine/vk/resources.h"
 #include "engine/app/source_tree.h"
+#include "engine/core/image_io.h"
+#include "engine/frame/renderer.h"
+#include "engine/vk/hot_reload.h"
+#include "engine/vk/pipelines.h"
+#include "engine/vk/resources.h"
 #include "engine/vk/swapchain.h"
 #include "engine/vk/vk_check.h"
 

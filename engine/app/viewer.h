@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "engine/frame/frame.h"
 #include "engine/scene/camera.h"
 #include "engine/vk/device.h"
-#include "engine/frame/frame.h"
 
 namespace shafts {
 

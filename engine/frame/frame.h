@@ -11,8 +11,8 @@
 #include <string_view>
 
 #include "engine/core/atmosphere.h"
-#include "engine/scene/camera.h"
 #include "engine/graph/graph.h"
+#include "engine/scene/camera.h"
 #include "engine/scene/scene.h"
 #include "glsl/shared_types.h"
 

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/vk/device.h"
-#include "engine/frame/frame.h"
-#include "engine/vk/gpu_timer.h"
 #include "engine/core/image_io.h"
+#include "engine/frame/frame.h"
+#include "engine/vk/device.h"
+#include "engine/vk/gpu_timer.h"
 #include "engine/vk/record.h"
 #include "engine/vk/resources.h"
 #include "passes/terrain.h"

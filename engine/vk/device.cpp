@@ -432,10 +432,11 @@ std::unique_ptr<Device> create_device(const DeviceOptions& options) {
   SupportedFeatures enable;
   enable.f10.features.depthClamp = supported.f10.features.depthClamp;  // shadow map, optional
   enable.f10.features.samplerAnisotropy = VK_FALSE;
-  enable.f12.hostQueryReset = VK_TRUE;               // GpuTimer may reset from the host
-  enable.f12.separateDepthStencilLayouts = VK_TRUE;  // depth-only layouts in engine/graph/access.cpp
-  enable.f13.synchronization2 = VK_TRUE;             // every barrier is a *2 barrier
-  enable.f13.maintenance4 = VK_TRUE;                 // LocalSizeId in glslang's SPIR-V 1.6
+  enable.f12.hostQueryReset = VK_TRUE;  // GpuTimer may reset from the host
+  enable.f12.separateDepthStencilLayouts =
+      VK_TRUE;                            // depth-only layouts in engine/graph/access.cpp
+  enable.f13.synchronization2 = VK_TRUE;  // every barrier is a *2 barrier
+  enable.f13.maintenance4 = VK_TRUE;      // LocalSizeId in glslang's SPIR-V 1.6
   d->depth_clamp = enable.f10.features.depthClamp;
   enable.f10.pNext = &enable.f12;
   enable.f12.pNext = &enable.f13;

@@ -12,9 +12,9 @@
 #include <fstream>
 #include <iostream>
 
+#include "engine/core/image_io.h"  // half_to_float
 #include "engine/vk/device.h"
 #include "engine/vk/gpu_timer.h"
-#include "engine/core/image_io.h"  // half_to_float
 #include "engine/vk/pipelines.h"
 #include "engine/vk/resources.h"
 #include "engine/vk/vk_check.h"
@@ -127,8 +127,8 @@ TEST(VkCheck, MessageNamesCallResultAndProjectRelativePlace) {
     EXPECT_EQ(e.result, VK_ERROR_OUT_OF_DEVICE_MEMORY);
     std::string what = e.what();
     EXPECT_EQ(
-        what.rfind("fake_call failed: VK_ERROR_OUT_OF_DEVICE_MEMORY (engine/vk/device_gpu_test.cpp:",
-                   0),
+        what.rfind(
+            "fake_call failed: VK_ERROR_OUT_OF_DEVICE_MEMORY (engine/vk/device_gpu_test.cpp:", 0),
         0u)
         << what;
   }

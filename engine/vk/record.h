@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/vk/device.h"
 #include "engine/graph/graph.h"
+#include "engine/vk/device.h"
 #include "engine/vk/pipelines.h"
 #include "engine/vk/resources.h"
 

@@ -5,8 +5,8 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "engine/graph/access.h"
 #include "engine/core/image_io.h"  // half_to_float
+#include "engine/graph/access.h"
 #include "engine/vk/pipelines.h"
 #include "engine/vk/vk_check.h"
 

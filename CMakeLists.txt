@@ -29,6 +29,66 @@ if(SHAFTS_SANITIZE)
 endif()
 
 # ---------------------------------------------------------------------------
+# Layers. Each folder of engine/ (and passes/, bench/) is one library that links
+# only the layers below it, bottom to top:
+#   engine/graph      shafts_graph      the render graph core (Vulkan's enums only)
+#   engine/core       shafts_core       numerics, the atmosphere (eq. 1-6), image files
+#   engine/scene      shafts_scene      scenes, camera, heightmap, volumes, the frame's settings
+#   engine/reference  shafts_reference  the double-precision CPU references (tests)
+#   engine/vk         shafts_vk         device, resources, pipelines, recording, swapchain
+#   passes            shafts_passes     one paper step per file
+#   engine/frame      shafts_frame      which passes a frame has; the renderer
+#   engine/app, bench shafts_app        the front ends (command line, batch, viewer, bench)
+# A library sees only its own headers and those of the layers it links: each
+# compiles against an include view (a folder in the build tree that links just
+# those source folders), so an #include of a higher layer fails to build. Its
+# sources are its folder's *.cpp; *_test.cpp beside them are its unit tests.
+function(shafts_include_view target)
+  set(view ${CMAKE_BINARY_DIR}/include_views/${target})
+  file(REMOVE_RECURSE ${view})
+  foreach(dir ${ARGN})
+    get_filename_component(parent ${view}/${dir} DIRECTORY)
+    file(MAKE_DIRECTORY ${parent})
+    file(CREATE_LINK ${CMAKE_SOURCE_DIR}/${dir} ${view}/${dir} SYMBOLIC)
+  endforeach()
+  target_include_directories(${target} PRIVATE ${view})
+  # __FILE__ of a header seen through the view is project-relative too.
+  target_compile_options(${target} PRIVATE -fmacro-prefix-map=${view}/=)
+endfunction()
+
+# The source folders a target may include: its own, then its layers' (transitively).
+function(shafts_view_dirs out)
+  set(dirs)
+  foreach(item ${ARGN})
+    if(TARGET ${item})
+      get_property(d TARGET ${item} PROPERTY SHAFTS_VIEW_DIRS)
+      list(APPEND dirs ${d})
+    else()
+      list(APPEND dirs ${item})
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES dirs)
+  set(${out} ${dirs} PARENT_SCOPE)
+endfunction()
+
+# shafts_library(NAME FOLDER [DIRS extra folders it includes] [LAYERS libraries
+# below it] [LINK other libraries] [SOURCES extra sources] [EXCLUDE file names])
+function(shafts_library name folder)
+  cmake_parse_arguments(L "" "" "DIRS;LAYERS;LINK;SOURCES;EXCLUDE" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${folder}/*.cpp)
+  list(FILTER sources EXCLUDE REGEX "_test\\.cpp$")
+  foreach(e ${L_EXCLUDE})
+    list(REMOVE_ITEM sources ${CMAKE_SOURCE_DIR}/${folder}/${e})
+  endforeach()
+  add_library(${name} STATIC ${sources} ${L_SOURCES})
+  shafts_view_dirs(dirs ${folder} ${L_DIRS} ${L_LAYERS})
+  set_property(TARGET ${name} PROPERTY SHAFTS_VIEW_DIRS ${dirs})
+  shafts_include_view(${name} ${dirs})
+  target_link_libraries(${name} PUBLIC ${L_LAYERS} ${L_LINK})
+  target_compile_options(${name} PRIVATE ${SHAFTS_WARNINGS})
+endfunction()
+
+# ---------------------------------------------------------------------------
 # Shaders: every glsl/*.{vert,frag,comp} is compiled to SPIR-V at build time and
 # embedded in the binary as a uint32_t array (glslangValidator --vn), so the
 # program needs no shader files at run time. No .spv is committed.
@@ -60,118 +120,118 @@ configure_file(${CMAKE_SOURCE_DIR}/cmake/shader_registry.cpp.in
                ${SHAFTS_SHADER_OUT}/shader_registry.cpp @ONLY)
 add_custom_target(shafts_shaders DEPENDS ${SHAFTS_SHADER_HEADERS})
 
-# ---------------------------------------------------------------------------
-# Libraries. engine/ is flat; the lists below say which files need a device.
-function(shafts_existing out)
-  set(result)
-  foreach(f ${ARGN})
-    if(EXISTS ${CMAKE_SOURCE_DIR}/${f})
-      list(APPEND result ${CMAKE_SOURCE_DIR}/${f})
-    endif()
-  endforeach()
-  set(${out} ${result} PARENT_SCOPE)
-endfunction()
-
-# The render graph core: plain C++ that needs only Vulkan's enum values
-# (vulkan_core.h), so it is compiled, culled, ordered and barrier-planned and
-# unit-tested without a device.
-add_library(shafts_graph STATIC engine/graph/access.cpp engine/graph/graph.cpp engine/graph/graph_print.cpp
-            engine/graph/graph_verify.cpp)
-target_include_directories(shafts_graph PUBLIC ${CMAKE_SOURCE_DIR} ${Vulkan_INCLUDE_DIRS})
-target_compile_options(shafts_graph PRIVATE ${SHAFTS_WARNINGS})
-
-# CPU code that needs no device: references, numerics, image files, scenes.
-shafts_existing(SHAFTS_CORE_SOURCES engine/core/atmosphere.cpp engine/core/image_io.cpp engine/scene/scene.cpp
-                engine/scene/scene_limits.cpp engine/scene/heightmap.cpp engine/scene/volume.cpp engine/scene/camera.cpp engine/app/cli.cpp
-                engine/app/source_tree.cpp
-                engine/reference/shaft_reference.cpp engine/reference/cloud_reference.cpp)
-add_library(shafts_core STATIC ${SHAFTS_CORE_SOURCES})
-target_include_directories(shafts_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/glsl)
-target_link_libraries(shafts_core PUBLIC shafts_graph glm::glm OpenEXR::OpenEXR PNG::PNG
-                      TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
-target_compile_options(shafts_core PRIVATE ${SHAFTS_WARNINGS})
-target_compile_definitions(shafts_core PUBLIC SHAFTS_VERSION="${PROJECT_VERSION}")
-
-# The Vulkan engine and the paper's passes (one file per paper step).
-shafts_existing(SHAFTS_ENGINE_SOURCES engine/vk/vk_check.cpp engine/vk/device.cpp engine/vk/resources.cpp
-                engine/vk/pipelines.cpp engine/vk/gpu_timer.cpp engine/vk/record.cpp engine/frame/frame.cpp
-                engine/frame/renderer.cpp engine/app/stability.cpp)
-file(GLOB SHAFTS_PASS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/passes/*.cpp)
-list(FILTER SHAFTS_PASS_SOURCES EXCLUDE REGEX "_test\\.cpp$")
-add_library(shafts_engine STATIC ${SHAFTS_ENGINE_SOURCES} ${SHAFTS_PASS_SOURCES}
-                                 ${SHAFTS_SHADER_OUT}/shader_registry.cpp)
-add_dependencies(shafts_engine shafts_shaders)
-target_include_directories(shafts_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/glsl)
-target_link_libraries(shafts_engine PUBLIC shafts_core Vulkan::Vulkan)
-target_compile_options(shafts_engine PRIVATE ${SHAFTS_WARNINGS})
-
-shafts_existing(SHAFTS_APP_SOURCES engine/app/main.cpp engine/bench.cpp engine/app/batch.cpp
-                bench/bench.cpp)
+# The commit the build is of, for bench results, render records and the stability table.
 add_custom_target(shafts_git_commit
   COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/git_commit.h
           -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_commit.h)
-# The stability table (engine/app/stability.cpp) names its commit too.
-add_dependencies(shafts_engine shafts_git_commit)
-target_include_directories(shafts_engine PRIVATE ${CMAKE_BINARY_DIR}/generated)
-add_executable(shafts ${SHAFTS_APP_SOURCES})
-add_dependencies(shafts shafts_git_commit)
-target_include_directories(shafts PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(shafts PRIVATE shafts_engine)
-target_compile_options(shafts PRIVATE ${SHAFTS_WARNINGS})
 
-# --- viewer: `shafts view` (engine/app/viewer.cpp, README "Viewer") ---------------
-# GLFW from libglfw3-dev (its CMake package) and Dear ImGui from libimgui-dev
-# (pkg-config `imgui`, which also pulls in stb): Debian compiles the GLFW and
-# Vulkan backends into libimgui.a and ships their headers in imgui/backends/.
-# Shader hot reload (engine/vk/hot_reload.cpp) needs neither and is in the engine.
+# ---------------------------------------------------------------------------
+# The CPU layers: no device and no Vulkan loader (the graph needs only the
+# enum values of vulkan_core.h), so they are unit-tested without one.
+shafts_library(shafts_graph engine/graph LINK Vulkan::Headers)
+shafts_library(shafts_core engine/core DIRS glsl
+               LINK glm::glm OpenEXR::OpenEXR PNG::PNG)
+shafts_library(shafts_scene engine/scene LAYERS shafts_core
+               LINK TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+shafts_library(shafts_reference engine/reference LAYERS shafts_scene)
+
+# The Vulkan layer. The swapchain and shader hot reload need no window system
+# library (the viewer brings GLFW), so they are always built.
+shafts_library(shafts_vk engine/vk LAYERS shafts_graph shafts_core LINK Vulkan::Vulkan
+               SOURCES ${SHAFTS_SHADER_OUT}/shader_registry.cpp)
+add_dependencies(shafts_vk shafts_shaders)
+
+# The paper's steps, then the frame made of them.
+shafts_library(shafts_passes passes LAYERS shafts_vk shafts_scene)
+shafts_library(shafts_frame engine/frame LAYERS shafts_passes)
+
+# --- the front ends ------------------------------------------------------------
+# `shafts view` (engine/app/viewer.cpp, README "Viewer"): GLFW from libglfw3-dev
+# (its CMake package) and Dear ImGui from libimgui-dev (pkg-config `imgui`,
+# which also pulls in stb): Debian compiles the GLFW and Vulkan backends into
+# libimgui.a and ships their headers in imgui/backends/.
 option(SHAFTS_VIEWER "Build `shafts view` (needs libglfw3-dev and libimgui-dev)" ON)
-target_sources(shafts_engine PRIVATE ${CMAKE_SOURCE_DIR}/engine/vk/hot_reload.cpp)
+set(SHAFTS_APP_LINK)
+set(SHAFTS_APP_EXCLUDE main.cpp)
 if(SHAFTS_VIEWER)
   find_package(glfw3 3.3 REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(SHAFTS_IMGUI REQUIRED IMPORTED_TARGET imgui)
-  target_sources(shafts PRIVATE ${CMAKE_SOURCE_DIR}/engine/app/viewer.cpp
-                                ${CMAKE_SOURCE_DIR}/engine/vk/swapchain.cpp)
-  target_link_libraries(shafts PRIVATE glfw PkgConfig::SHAFTS_IMGUI)
-  target_compile_definitions(shafts PRIVATE SHAFTS_HAVE_VIEWER=1)
+  set(SHAFTS_APP_LINK glfw PkgConfig::SHAFTS_IMGUI)
+else()
+  list(APPEND SHAFTS_APP_EXCLUDE viewer.cpp)
 endif()
-# --- end viewer ----------------------------------------------------------------
+file(GLOB SHAFTS_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+shafts_library(shafts_app engine/app DIRS bench LAYERS shafts_frame LINK ${SHAFTS_APP_LINK}
+               SOURCES ${SHAFTS_BENCH_SOURCES} EXCLUDE ${SHAFTS_APP_EXCLUDE})
+add_dependencies(shafts_app shafts_git_commit)
+target_include_directories(shafts_app PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_compile_definitions(shafts_app PUBLIC SHAFTS_VERSION="${PROJECT_VERSION}")
+if(SHAFTS_VIEWER)
+  target_compile_definitions(shafts_app PUBLIC SHAFTS_HAVE_VIEWER=1)
+endif()
+
+add_executable(shafts ${CMAKE_SOURCE_DIR}/engine/app/main.cpp)
+get_property(SHAFTS_APP_DIRS TARGET shafts_app PROPERTY SHAFTS_VIEW_DIRS)
+shafts_include_view(shafts ${SHAFTS_APP_DIRS})
+target_link_libraries(shafts PRIVATE shafts_app)
+target_compile_options(shafts PRIVATE ${SHAFTS_WARNINGS})
 
 # ---------------------------------------------------------------------------
 # Tests. Unit tests live beside the code they test (foo_test.cpp next to foo.cpp);
 # GPU and command-line tests live in tests/. Every GPU test runs with the
 # validation layer and synchronization validation on (SHAFTS_VALIDATE=1) and any
-# message fails it.
+# message fails it. `ctest -L cpu` runs the tests that need no device.
 enable_testing()
 include(GoogleTest)
 
-# CPU tests: engine/*_test.cpp whose code under test needs no device.
-file(GLOB SHAFTS_CPU_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/*/*_test.cpp)
-list(FILTER SHAFTS_CPU_TESTS EXCLUDE REGEX "_gpu_test\\.cpp$")
-add_executable(shafts_cpu_tests ${SHAFTS_CPU_TESTS})
-target_link_libraries(shafts_cpu_tests PRIVATE shafts_core GTest::gtest_main)
-target_compile_options(shafts_cpu_tests PRIVATE ${SHAFTS_WARNINGS})
-target_compile_definitions(shafts_cpu_tests PRIVATE SHAFTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-gtest_discover_tests(shafts_cpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cpu)
+# shafts_test_executable(NAME LABEL SOURCES... LAYERS libraries): tests see
+# every folder of the libraries they link, and tests/.
+function(shafts_test_executable name label)
+  cmake_parse_arguments(T "" "" "SOURCES;LAYERS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  shafts_view_dirs(dirs tests ${T_LAYERS})
+  shafts_include_view(${name} ${dirs})
+  target_link_libraries(${name} PRIVATE ${T_LAYERS} GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${SHAFTS_WARNINGS})
+  target_compile_definitions(${name} PRIVATE SHAFTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  if(label STREQUAL "gpu")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS gpu ENVIRONMENT "SHAFTS_VALIDATE=1")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
+  endif()
+endfunction()
 
-# GPU and command-line tests: tests/*_test.cpp, engine/*_gpu_test.cpp, passes/*_test.cpp.
+# The CPU layers' unit tests (no Vulkan loader: the sanitizer build runs these).
+file(GLOB SHAFTS_CPU_TESTS CONFIGURE_DEPENDS
+     ${CMAKE_SOURCE_DIR}/engine/graph/*_test.cpp ${CMAKE_SOURCE_DIR}/engine/core/*_test.cpp
+     ${CMAKE_SOURCE_DIR}/engine/scene/*_test.cpp ${CMAKE_SOURCE_DIR}/engine/reference/*_test.cpp)
+shafts_test_executable(shafts_cpu_tests cpu SOURCES ${SHAFTS_CPU_TESTS}
+                       LAYERS shafts_graph shafts_reference)
+
+# The frame's tests that need no device (its compiled graph, the slicing
+# geometry, the command line's source lookup): CPU tests of the upper layers.
+file(GLOB SHAFTS_FRAME_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/passes/*_test.cpp
+     ${CMAKE_SOURCE_DIR}/engine/frame/*_test.cpp ${CMAKE_SOURCE_DIR}/engine/app/*_test.cpp
+     ${CMAKE_SOURCE_DIR}/tests/frame_graph_test.cpp)
+shafts_test_executable(shafts_frame_tests cpu SOURCES ${SHAFTS_FRAME_TESTS}
+                       LAYERS shafts_app shafts_reference)
+
+# GPU and command-line tests: tests/*_test.cpp, engine/vk/*_gpu_test.cpp.
 file(GLOB SHAFTS_GPU_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*_test.cpp
-     ${CMAKE_SOURCE_DIR}/engine/*/*_gpu_test.cpp ${CMAKE_SOURCE_DIR}/passes/*_test.cpp)
-if(SHAFTS_GPU_TESTS)
-  add_executable(shafts_gpu_tests ${SHAFTS_GPU_TESTS})
-  target_link_libraries(shafts_gpu_tests PRIVATE shafts_engine GTest::gtest_main)
-  target_compile_options(shafts_gpu_tests PRIVATE ${SHAFTS_WARNINGS})
-  target_compile_definitions(shafts_gpu_tests PRIVATE SHAFTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                             SHAFTS_BINARY="$<TARGET_FILE:shafts>")
-  add_dependencies(shafts_gpu_tests shafts)
-  gtest_discover_tests(shafts_gpu_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS gpu ENVIRONMENT "SHAFTS_VALIDATE=1")
-endif()
+     ${CMAKE_SOURCE_DIR}/engine/vk/*_gpu_test.cpp)
+list(REMOVE_ITEM SHAFTS_GPU_TESTS ${CMAKE_SOURCE_DIR}/tests/frame_graph_test.cpp)
+shafts_test_executable(shafts_gpu_tests gpu SOURCES ${SHAFTS_GPU_TESTS}
+                       LAYERS shafts_app shafts_reference)
+target_compile_definitions(shafts_gpu_tests PRIVATE SHAFTS_BINARY="$<TARGET_FILE:shafts>")
+add_dependencies(shafts_gpu_tests shafts)
 
 # The sample-scene generator (scenes/generate.cpp): writes scenes/*.gltf and their data.
 add_executable(shafts_scenegen scenes/generate.cpp)
-target_link_libraries(shafts_scenegen PRIVATE shafts_core)
+shafts_include_view(shafts_scenegen engine/scene engine/core glsl)
+target_link_libraries(shafts_scenegen PRIVATE shafts_scene)
 target_compile_options(shafts_scenegen PRIVATE ${SHAFTS_WARNINGS})
 # The regeneration test runs the generator and compares with the committed scenes.
 add_dependencies(shafts_cpu_tests shafts_scenegen)
@@ -201,7 +261,7 @@ if(SHAFTS_FUZZ)
   endif()
   set(SHAFTS_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined
                              -fno-omit-frame-pointer)
-  foreach(lib shafts_graph shafts_core)
+  foreach(lib shafts_graph shafts_core shafts_scene)
     target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${SHAFTS_FUZZ_SANITIZERS})
   endforeach()
   find_path(SHAFTS_STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
@@ -211,7 +271,8 @@ if(SHAFTS_FUZZ)
   target_compile_options(shafts_fuzz_scene_loader PRIVATE ${SHAFTS_WARNINGS} -fsanitize=fuzzer
                          ${SHAFTS_FUZZ_SANITIZERS})
   target_link_options(shafts_fuzz_scene_loader PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(shafts_fuzz_scene_loader PRIVATE shafts_core ${SHAFTS_STB_LIBRARY})
+  shafts_include_view(shafts_fuzz_scene_loader engine/scene engine/core glsl)
+  target_link_libraries(shafts_fuzz_scene_loader PRIVATE shafts_scene ${SHAFTS_STB_LIBRARY})
 
   file(GLOB SHAFTS_SAMPLE_SCENES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenes/*.gltf
        ${CMAKE_SOURCE_DIR}/scenes/*.bin ${CMAKE_SOURCE_DIR}/scenes/*.raw)

@@ -308,8 +308,7 @@ ImageHandle cloud_composite_pass(Graph& g, ImageHandle accum, ImageHandle hdr,
 std::array<uint32_t, 4> cloud_screen_rect(const FrameSpec& spec) {
   const std::array<uint32_t, 4> full = {0, 0, spec.width, spec.height};
   if (!spec.has_clouds()) return full;
-  const gpu::FrameUniforms u = make_uniforms(spec);
-  const glm::dmat4 vp(u.view_proj);
+  const glm::dmat4 vp = view_projection(spec);
   const double n = spec.camera.znear > 0 ? spec.camera.znear : 0.1;
   glm::dvec2 lo(1e300), hi(-1e300);
   for (const glm::dvec3& c : box_rel(spec)) {

@@ -96,8 +96,8 @@
 #include <optional>
 #include <vector>
 
-#include "engine/frame/frame.h"
 #include "engine/graph/graph.h"
+#include "engine/scene/frame_spec.h"
 #include "engine/scene/volume.h"
 #include "engine/vk/resources.h"
 

@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "engine/core/numerics.h"
+#include "engine/scene/shadow_fit.h"
 #include "engine/vk/record.h"
 #include "passes/clouds.h"
 #include "passes/raymarch.h"
@@ -56,7 +57,7 @@ Polytope joined(const Polytope& a, const Polytope& b) {
 }
 
 // The camera's frame and frustum (the projection of engine/frame/frame.cpp:
-// make_uniforms, in double).
+// view_projection).
 struct ViewFrame {
   glm::dvec3 forward, up, right;
   double tx = 1, ty = 1, znear = 0.1;

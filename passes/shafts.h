@@ -53,8 +53,8 @@
 #include <optional>
 #include <vector>
 
-#include "engine/frame/frame.h"
 #include "engine/graph/graph.h"
+#include "engine/scene/frame_spec.h"
 #include "engine/vk/pipelines.h"
 #include "passes/sky.h"
 

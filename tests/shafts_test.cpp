@@ -19,6 +19,7 @@
 #include "engine/reference/cloud_reference.h"
 #include "engine/reference/shaft_reference.h"
 #include "engine/scene/scene.h"
+#include "engine/scene/shadow_fit.h"
 #include "engine/vk/record.h"
 #include "tests/gpu_fixture.h"
 

@@ -44,9 +44,5 @@ double parse_double(const std::string& option, const std::string& v, double min,
 std::string parse_choice(const std::string& option, const std::string& v,
                          const std::vector<std::string>& choices);
 
-// Text from outside (a file name, a field or value from a file, an argument)
-// as a one-line message shows it: every control byte, newlines included,
-// written as \xHH, so the line says exactly which bytes were there.
-std::string escape_controls(const std::string& text);
 
 }  // namespace shafts::cli

@@ -15,6 +15,7 @@
 #include "bench/bench.h"
 #include "engine/app/batch.h"
 #include "engine/app/cli.h"
+#include "engine/core/text.h"
 #include "engine/app/source_tree.h"
 #include "engine/app/stability.h"
 #include "engine/core/image_io.h"
@@ -475,18 +476,18 @@ int main(int argc, char** argv) {
     if (command == "bench") return finish(run_bench(args));
     if (command == "stability") return finish(run_stability_command(args));
     if (command == "batch") return finish(run_batch(args));
-    std::cerr << "shafts: unknown command '" << cli::escape_controls(command)
+    std::cerr << "shafts: unknown command '" << escape_controls(command)
               << "' (see shafts --help)\n";
     return 2;
   } catch (const cli::UsageError& e) {
     // One line, whatever bytes the arguments held.
-    std::cerr << "shafts " << cli::escape_controls(command) << ": "
-              << cli::escape_controls(e.what()) << "\n";
+    std::cerr << "shafts " << escape_controls(command) << ": "
+              << escape_controls(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::string msg = e.what();
     while (!msg.empty() && msg.back() == '\n') msg.pop_back();
-    std::cerr << "shafts " << cli::escape_controls(command) << ": " << cli::escape_controls(msg)
+    std::cerr << "shafts " << escape_controls(command) << ": " << escape_controls(msg)
               << "\n";
     return finish(1);
   }

@@ -63,23 +63,6 @@ double StabilityBounds::of(const std::string& method) const {
   return NAN;
 }
 
-std::string frame_spec_problem(const FrameSpec& s) {
-  const glm::dvec3 p = s.camera.position;
-  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-    return "the camera position is not finite";
-  if (!(glm::length(s.sun_direction) > 0) || !std::isfinite(glm::length(s.sun_direction)))
-    return "the sun direction is zero or not finite";
-  double altitude = altitude_of(p, s.atmosphere.ground_radius);
-  if (altitude < 0)
-    return "the camera is " + std::to_string(-altitude) + " m below the ground sphere";
-  if (s.has_terrain() && s.scene->terrain->heightmap) {
-    if (auto h = s.scene->terrain->heightmap->height_at(p.x, p.z); h && p.y < *h)
-      return "the camera (y = " + std::to_string(p.y) +
-             " m) is under the terrain surface (y = " + std::to_string(*h) + " m there)";
-  }
-  return {};
-}
-
 std::vector<StabilityCase> stability_cases() {
   // Bounds: relative RMSE against the 512-step ray march, per method family
   // (StabilityBounds: subtract [subtract32], fullvolume, raymarch at 128

@@ -88,10 +88,6 @@ struct StabilityResult {
 std::vector<StabilityResult> run_stability_case(Renderer& r, const StabilityCase& c,
                                                 const std::string& scenes_dir);
 
-// Problems that make a frame meaningless, found before anything is rendered
-// (e.g. the camera under the terrain): empty when the spec is fine.
-std::string frame_spec_problem(const FrameSpec& spec);
-
 int run_stability_command(const std::vector<std::string>& args);
 
 }  // namespace shafts

@@ -512,4 +512,10 @@ glm::dvec3 sky_radiance(const AtmosphereParams& p, double camera_altitude,
                                std::clamp(glm::dot(v, s), -1.0, 1.0));
 }
 
+double altitude_of(const glm::dvec3& p, double R) {
+  double d2_minus_R2 = p.x * p.x + p.z * p.z + p.y * (2.0 * R + p.y);
+  double d = std::sqrt(p.x * p.x + p.z * p.z + (p.y + R) * (p.y + R));
+  return d2_minus_R2 / (d + R);
+}
+
 }  // namespace shafts

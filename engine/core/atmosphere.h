@@ -117,4 +117,8 @@ glm::dvec3 apply_phase_functions(const AtmosphereParams& p, const SkyRadianceCom
 // channel (0 R, 1 G, 2 B): the check on the quadrature.
 double vertical_transmittance_closed_form(const AtmosphereParams& p, int channel);
 
+// Altitude above the ground sphere of a world position, without cancellation
+// (|p - c|^2 - R^2 formed from the coordinates, c = (0, -R, 0)).
+double altitude_of(const glm::dvec3& p, double ground_radius);
+
 }  // namespace shafts

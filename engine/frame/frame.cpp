@@ -5,6 +5,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "engine/scene/shadow_fit.h"
 #include "passes/clouds.h"
 #include "passes/gsun.h"
 #include "passes/output.h"
@@ -14,40 +15,6 @@
 #include "passes/terrain.h"
 
 namespace shafts {
-
-const char* shaft_method_name(ShaftMethod m) {
-  switch (m) {
-    case ShaftMethod::None:
-      return "none";
-    case ShaftMethod::Subtract:
-      return "subtract";
-    case ShaftMethod::Subtract32:
-      return "subtract32";
-    case ShaftMethod::SubtractInPlace:
-      return "subtract_inplace";
-    case ShaftMethod::FullVolume:
-      return "fullvolume";
-    case ShaftMethod::RayMarch:
-      return "raymarch";
-  }
-  return "?";
-}
-
-std::optional<ShaftMethod> parse_shaft_method(std::string_view name) {
-  for (ShaftMethod m : kShaftMethods)
-    if (name == shaft_method_name(m)) return m;
-  return std::nullopt;
-}
-
-const char* shaft_density_name(ShaftDensity d) {
-  return d == ShaftDensity::Local ? "local" : "constant";
-}
-
-std::optional<ShaftDensity> parse_shaft_density(std::string_view name) {
-  for (ShaftDensity d : {ShaftDensity::Constant, ShaftDensity::Local})
-    if (name == shaft_density_name(d)) return d;
-  return std::nullopt;
-}
 
 const char* persistent_name(Persistent p) {
   switch (p) {
@@ -84,107 +51,6 @@ std::string dome_key(const FrameSpec& s) {
   return o.str();
 }
 
-double altitude_of(const glm::dvec3& p, double R) {
-  double d2_minus_R2 = p.x * p.x + p.z * p.z + p.y * (2.0 * R + p.y);
-  double d = std::sqrt(p.x * p.x + p.z * p.z + (p.y + R) * (p.y + R));
-  return d2_minus_R2 / (d + R);
-}
-
-FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene) {
-  FrameSpec s;
-  if (scene->camera) s.camera = *scene->camera;
-  s.sun_direction = scene->sun.direction;
-  s.atmosphere = scene->atmosphere;
-  if (scene->settings.width) s.width = *scene->settings.width;
-  if (scene->settings.height) s.height = *scene->settings.height;
-  // Clouds (passes/clouds.h): slice count and the constant ambient term.
-  if (scene->settings.cloud_slices) s.cloud_slices = *scene->settings.cloud_slices;
-  if (scene->settings.ambient) s.cloud_ambient = *scene->settings.ambient;
-  // Shafts (passes/shafts.h): the scene's method and slice count.
-  if (scene->settings.shaft_slices) s.shaft_slices = *scene->settings.shaft_slices;
-  if (scene->settings.method) {
-    auto m = parse_shaft_method(*scene->settings.method);
-    if (!m) {
-      std::string known;  // "subtract, subtract32, ... or none"
-      for (size_t i = 0; i < kShaftMethods.size(); ++i)
-        known += (i == 0                          ? ""
-                  : i + 1 == kShaftMethods.size() ? " or "
-                                                  : ", ") +
-                 std::string(shaft_method_name(kShaftMethods[i]));
-      throw SceneError(scene->path, "scenes[0].extras.shafts.render.method",
-                       "unknown shaft method '" + *scene->settings.method + "' (" + known + ")");
-    }
-    s.shaft_method = *m;
-  }
-  s.scene = std::move(scene);
-  return s;
-}
-
-glm::dmat4 shadow_fit(const FrameSpec& s) {
-  if (!s.has_terrain()) return glm::dmat4(1.0);
-  const auto& pos = s.scene->terrain->mesh.positions;
-  const glm::dvec3 cam = s.camera.position;
-  glm::dvec3 lo(1e300), hi(-1e300);
-  for (const glm::vec3& p : pos) {
-    lo = glm::min(lo, glm::dvec3(p) - cam);
-    hi = glm::max(hi, glm::dvec3(p) - cam);
-  }
-  // Light view: looking along -sun from the camera-relative origin.
-  glm::dvec3 l = glm::normalize(s.sun_direction);
-  glm::dvec3 helper = std::abs(l.y) < 0.99 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
-  glm::dvec3 x = glm::normalize(glm::cross(helper, l));
-  glm::dvec3 y = glm::cross(l, x);
-  auto to_light = [&](glm::dvec3 p) {
-    return glm::dvec3(glm::dot(p, x), glm::dot(p, y), glm::dot(p, l));
-  };
-  glm::dvec3 tlo(1e300), thi(-1e300);
-  double far = 0;
-  for (int i = 0; i < 8; ++i) {
-    glm::dvec3 c((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z);
-    far = std::max(far, glm::length(c));
-    glm::dvec3 t = to_light(c);
-    tlo = glm::min(tlo, t);
-    thi = glm::max(thi, t);
-  }
-  // The view frustum up to the farthest terrain corner, in light space.
-  if (s.projection == Projection::Perspective) {
-    glm::dvec3 f = s.camera.forward, u = s.camera.up, r = glm::normalize(glm::cross(f, u));
-    double ty = std::tan(s.camera.yfov * 0.5), tx = ty * double(s.width) / double(s.height);
-    glm::dvec3 flo = to_light(glm::dvec3(0)), fhi = flo;
-    for (int i = 0; i < 4; ++i) {
-      glm::dvec3 d = f + r * ((i & 1) ? tx : -tx) + u * ((i & 2) ? ty : -ty);
-      glm::dvec3 t = to_light(d * (far / glm::length(d)) * 1.0);
-      flo = glm::min(flo, t);
-      fhi = glm::max(fhi, t);
-      // Points along the edge nearer than `far` are inside the box already.
-    }
-    tlo.x = std::max(tlo.x, flo.x);
-    tlo.y = std::max(tlo.y, flo.y);
-    thi.x = std::min(thi.x, fhi.x);
-    thi.y = std::min(thi.y, fhi.y);
-    if (!(tlo.x < thi.x && tlo.y < thi.y)) {  // terrain not in view: any valid box
-      tlo.x = tlo.y = -1;
-      thi.x = thi.y = 1;
-    }
-  }
-  // Orthographic: light x/y -> [-1, 1], depth 0 at the sun side (largest dot with l).
-  glm::dmat4 m(1.0);
-  for (int k = 0; k < 3; ++k) {
-    m[k][0] = x[k];
-    m[k][1] = y[k];
-    m[k][2] = l[k];
-  }
-  glm::dmat4 ortho(1.0);
-  ortho[0][0] = 2.0 / (thi.x - tlo.x);
-  ortho[3][0] = -(thi.x + tlo.x) / (thi.x - tlo.x);
-  ortho[1][1] = 2.0 / (thi.y - tlo.y);
-  ortho[3][1] = -(thi.y + tlo.y) / (thi.y - tlo.y);
-  double margin = 1.0;  // metres, so the nearest caster is not clipped
-  ortho[2][2] = -1.0 / (thi.z - tlo.z + 2 * margin);
-  ortho[3][2] = (thi.z + margin) / (thi.z - tlo.z + 2 * margin);
-  return ortho * m;
-}
-
 double pre_exposure(const FrameSpec& s) {
   const AtmosphereParams& a = s.atmosphere;
   double sun = std::max({a.sun_irradiance.x, a.sun_irradiance.y, a.sun_irradiance.z, 1e-30});
@@ -204,20 +70,7 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& s) {
   double altitude = altitude_of(pos, R);
   glm::dvec3 sun = glm::normalize(s.sun_direction);
 
-  // Camera-relative view-projection (world - camera), reverse-Z with an
-  // infinite far plane: depth = znear / distance, 1 at the near plane, 0 at
-  // infinity. Vulkan's clip y points down.
-  glm::dmat4 view = view_matrix(s.camera);
-  view[3] = glm::dvec4(0, 0, 0, 1);  // rotation only: positions are camera-relative
-  double aspect = double(s.width) / double(s.height);
-  double f = 1.0 / std::tan(s.camera.yfov * 0.5);
-  double n = s.camera.znear > 0 ? s.camera.znear : 0.1;
-  glm::dmat4 proj(0.0);
-  proj[0][0] = f / aspect;
-  proj[1][1] = -f;
-  proj[2][3] = -1.0;
-  proj[3][2] = n;
-  glm::dmat4 vp = proj * view;
+  const glm::dmat4 vp = view_projection(s);
   u.view_proj = glm::mat4(vp);
   u.inv_view_proj = glm::mat4(glm::inverse(vp));
   u.camera = glm::vec4(glm::vec3(pos), float(altitude));

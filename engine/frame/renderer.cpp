@@ -4,7 +4,6 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "engine/app/stability.h"
 #include "engine/vk/vk_check.h"
 #include "passes/clouds.h"
 #include "passes/gsun.h"

@@ -17,7 +17,7 @@
 #include <system_error>
 #include <vector>
 
-#include "engine/app/cli.h"
+#include "engine/core/text.h"
 #include "engine/scene/scene_limits.h"
 
 namespace shafts {
@@ -849,18 +849,18 @@ struct Loader {
       const std::string name = url_decode(uri);
       // The system would read the name only up to the NUL: another file.
       if (name.find('\0') != std::string::npos)
-        fail(field + ".uri", cli::escape_controls(uri) + " holds a NUL byte once decoded");
+        fail(field + ".uri", escape_controls(uri) + " holds a NUL byte once decoded");
       const fs::path p = dir / name;
       if (!fs::is_regular_file(p, ec))
-        fail(field + ".uri", cli::escape_controls(uri) + " does not exist or is not a file");
+        fail(field + ".uri", escape_controls(uri) + " does not exist or is not a file");
       const uint64_t have = fs::file_size(p, ec);
       if (ec)
         fail(field + ".uri",
-             cli::escape_controls(uri) + ": cannot read its size (" + ec.message() + ")");
+             escape_controls(uri) + ": cannot read its size (" + ec.message() + ")");
       if (b.contains("byteLength") && b["byteLength"].is_number_unsigned() &&
           b["byteLength"].get<uint64_t>() != have)
         fail(field + ".byteLength", std::to_string(b["byteLength"].get<uint64_t>()) + " but " +
-                                        cli::escape_controls(uri) + " holds " +
+                                        escape_controls(uri) + " holds " +
                                         std::to_string(have) + " bytes");
     }
   }
@@ -921,10 +921,10 @@ SceneError::SceneError(std::string file_, std::string field_, std::string proble
     // The file name and the field are shown byte for byte, control bytes
     // escaped; the problem may hold a library's message, whose line breaks
     // become spaces.
-    : std::runtime_error(cli::escape_controls(file_) + ": " + cli::escape_controls(field_) + ": " +
+    : std::runtime_error(escape_controls(file_) + ": " + escape_controls(field_) + ": " +
                          one_line(problem_)),
       file(std::move(file_)),
-      field(cli::escape_controls(field_)),
+      field(escape_controls(field_)),
       problem(one_line(std::move(problem_))) {}
 
 Scene load_scene(const fs::path& path) {

@@ -595,4 +595,14 @@ void submit_and_wait(const Device& d, VkCommandBuffer cmd) {
   vk_check(waited, "vkWaitForFences", __FILE__, __LINE__);
 }
 
+void invalidate_framebuffers(Device& d, VkImageView view) {
+  // A view handle can be reused after destruction, so a cache keyed by
+  // handles must forget every framebuffer that names a destroyed view.
+  std::erase_if(d.framebuffers, [&](const CachedFramebuffer& f) {
+    if (std::find(f.views.begin(), f.views.end(), view) == f.views.end()) return false;
+    vkDestroyFramebuffer(d.device, f.framebuffer, nullptr);
+    return true;
+  });
+}
+
 }  // namespace shafts

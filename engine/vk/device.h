@@ -78,7 +78,7 @@ struct Device {
 
   // Caches (engine/vk/pipelines.cpp); counts are small, so plain vectors.
   std::vector<CachedRenderPass> render_passes;
-  std::vector<CachedFramebuffer> framebuffers;
+  std::vector<CachedFramebuffer> framebuffers;  // get_framebuffer (engine/vk/pipelines.h)
 
   // Device memory accounting (engine/vk/resources.cpp): every allocation made
   // through allocate_memory is counted; the bench reports the peak.
@@ -145,5 +145,9 @@ void end_label(const Device& device, VkCommandBuffer cmd);
 // and frees it.
 VkCommandBuffer begin_commands(const Device& device);
 void submit_and_wait(const Device& device, VkCommandBuffer cmd);
+
+// Destroys and forgets every cached framebuffer that uses `view` (destroy_image
+// and the swapchain call it before they destroy a view).
+void invalidate_framebuffers(Device& device, VkImageView view);
 
 }  // namespace shafts

@@ -387,16 +387,6 @@ VkFramebuffer get_framebuffer(Device& d, VkRenderPass pass, const std::vector<Vk
   return framebuffer;
 }
 
-void invalidate_framebuffers(Device& d, VkImageView view) {
-  // A view handle can be reused after destruction, so a cache keyed by
-  // handles must forget every framebuffer that names a destroyed view.
-  std::erase_if(d.framebuffers, [&](const CachedFramebuffer& f) {
-    if (std::find(f.views.begin(), f.views.end(), view) == f.views.end()) return false;
-    vkDestroyFramebuffer(d.device, f.framebuffer, nullptr);
-    return true;
-  });
-}
-
 DescriptorWriter& DescriptorWriter::uniform(uint32_t binding, const Buffer& buffer) {
   return uniform(binding, buffer.buffer, 0, VK_WHOLE_SIZE);
 }

@@ -101,11 +101,11 @@ void destroy_pipeline(Device& device, Pipeline& pipeline);
 VkRenderPass get_render_pass(Device& device, const std::vector<RenderPassAttachment>& colors,
                              std::optional<RenderPassAttachment> depth);
 // Views in attachment order (colours, then depth). Cached by (render pass,
-// views, size); destroy_image drops the entries of its views.
+// views, size); destroy_image drops the entries of its views
+// (invalidate_framebuffers, engine/vk/device.h).
 VkFramebuffer get_framebuffer(Device& device, VkRenderPass pass,
                               const std::vector<VkImageView>& views, uint32_t width,
                               uint32_t height);
-void invalidate_framebuffers(Device& device, VkImageView view);
 
 // Collects push-descriptor writes for set 0:
 //   DescriptorWriter().uniform(0, frame_ubo).sampled(1, lut.view, layout, d.linear_clamp)

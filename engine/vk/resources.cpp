@@ -7,7 +7,6 @@
 
 #include "engine/core/image_io.h"  // half_to_float
 #include "engine/graph/access.h"
-#include "engine/vk/pipelines.h"
 #include "engine/vk/vk_check.h"
 
 namespace shafts {

@@ -1,0 +1,102 @@
+#include "engine/scene/frame_spec.h"
+
+#include <cmath>
+
+namespace shafts {
+
+const char* shaft_method_name(ShaftMethod m) {
+  switch (m) {
+    case ShaftMethod::None:
+      return "none";
+    case ShaftMethod::Subtract:
+      return "subtract";
+    case ShaftMethod::Subtract32:
+      return "subtract32";
+    case ShaftMethod::SubtractInPlace:
+      return "subtract_inplace";
+    case ShaftMethod::FullVolume:
+      return "fullvolume";
+    case ShaftMethod::RayMarch:
+      return "raymarch";
+  }
+  return "?";
+}
+
+std::optional<ShaftMethod> parse_shaft_method(std::string_view name) {
+  for (ShaftMethod m : kShaftMethods)
+    if (name == shaft_method_name(m)) return m;
+  return std::nullopt;
+}
+
+const char* shaft_density_name(ShaftDensity d) {
+  return d == ShaftDensity::Local ? "local" : "constant";
+}
+
+std::optional<ShaftDensity> parse_shaft_density(std::string_view name) {
+  for (ShaftDensity d : {ShaftDensity::Constant, ShaftDensity::Local})
+    if (name == shaft_density_name(d)) return d;
+  return std::nullopt;
+}
+
+FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene) {
+  FrameSpec s;
+  if (scene->camera) s.camera = *scene->camera;
+  s.sun_direction = scene->sun.direction;
+  s.atmosphere = scene->atmosphere;
+  if (scene->settings.width) s.width = *scene->settings.width;
+  if (scene->settings.height) s.height = *scene->settings.height;
+  // Clouds (passes/clouds.h): slice count and the constant ambient term.
+  if (scene->settings.cloud_slices) s.cloud_slices = *scene->settings.cloud_slices;
+  if (scene->settings.ambient) s.cloud_ambient = *scene->settings.ambient;
+  // Shafts (passes/shafts.h): the scene's method and slice count.
+  if (scene->settings.shaft_slices) s.shaft_slices = *scene->settings.shaft_slices;
+  if (scene->settings.method) {
+    auto m = parse_shaft_method(*scene->settings.method);
+    if (!m) {
+      std::string known;  // "subtract, subtract32, ... or none"
+      for (size_t i = 0; i < kShaftMethods.size(); ++i)
+        known += (i == 0                          ? ""
+                  : i + 1 == kShaftMethods.size() ? " or "
+                                                  : ", ") +
+                 std::string(shaft_method_name(kShaftMethods[i]));
+      throw SceneError(scene->path, "scenes[0].extras.shafts.render.method",
+                       "unknown shaft method '" + *scene->settings.method + "' (" + known + ")");
+    }
+    s.shaft_method = *m;
+  }
+  s.scene = std::move(scene);
+  return s;
+}
+
+std::string frame_spec_problem(const FrameSpec& s) {
+  const glm::dvec3 p = s.camera.position;
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+    return "the camera position is not finite";
+  if (!(glm::length(s.sun_direction) > 0) || !std::isfinite(glm::length(s.sun_direction)))
+    return "the sun direction is zero or not finite";
+  double altitude = altitude_of(p, s.atmosphere.ground_radius);
+  if (altitude < 0)
+    return "the camera is " + std::to_string(-altitude) + " m below the ground sphere";
+  if (s.has_terrain() && s.scene->terrain->heightmap) {
+    if (auto h = s.scene->terrain->heightmap->height_at(p.x, p.z); h && p.y < *h)
+      return "the camera (y = " + std::to_string(p.y) +
+             " m) is under the terrain surface (y = " + std::to_string(*h) + " m there)";
+  }
+  return {};
+}
+
+glm::dmat4 view_projection(const FrameSpec& s) {
+  glm::dmat4 view = view_matrix(s.camera);
+  view[3] = glm::dvec4(0, 0, 0, 1);  // rotation only: positions are camera-relative
+  const double aspect = double(s.width) / double(s.height);
+  const double f = 1.0 / std::tan(s.camera.yfov * 0.5);
+  const double n = s.camera.znear > 0 ? s.camera.znear : 0.1;
+  glm::dmat4 proj(0.0);
+  proj[0][0] = f / aspect;
+  proj[1][1] = -f;
+  proj[2][3] = -1.0;
+  proj[3][2] = n;
+  return proj * view;
+}
+
+}  // namespace shafts

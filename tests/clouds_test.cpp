@@ -14,6 +14,7 @@
 #include "engine/frame/renderer.h"
 #include "engine/reference/cloud_reference.h"
 #include "engine/vk/record.h"
+#include "tests/cloud_scenes.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {
@@ -21,71 +22,11 @@ namespace {
 
 using test::GpuTest;
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr uint32_t kWidth = 96, kHeight = 72;
-
-// A small cloud: three smooth lobes on a 24 x 12 x 24 grid, 2.4 x 1.2 x 2.4 km
-// at 1.4-2.6 km, peak extinction ~0.012/m (optical depth ~10 through it).
-CloudVolume blob_volume(double scale) {
-  CloudVolume v;
-  v.dims = {24, 12, 24};
-  v.density_scale = scale;
-  v.density.resize(v.voxel_count());
-  const glm::dvec3 lobes[3] = {{0.5, 0.45, 0.5}, {0.3, 0.55, 0.4}, {0.68, 0.5, 0.62}};
-  const double radii[3] = {0.28, 0.2, 0.18};
-  for (uint32_t z = 0; z < v.dims.z; ++z)
-    for (uint32_t y = 0; y < v.dims.y; ++y)
-      for (uint32_t x = 0; x < v.dims.x; ++x) {
-        glm::dvec3 q = (glm::dvec3(x, y, z) + 0.5) / glm::dvec3(v.dims);
-        double f = -0.35;
-        for (int i = 0; i < 3; ++i) {
-          glm::dvec3 e = (q - lobes[i]) / glm::dvec3(radii[i], radii[i] * 0.9, radii[i]);
-          f += std::exp(-glm::dot(e, e));
-        }
-        v.density[(size_t(z) * v.dims.y + y) * v.dims.x + x] =
-            float(std::max(0.0, f) * 0.02 * scale);
-      }
-  v.unit_cube_to_world = glm::dmat4(1.0);
-  v.unit_cube_to_world[0][0] = 2400;
-  v.unit_cube_to_world[1][1] = 1200;
-  v.unit_cube_to_world[2][2] = 2400;
-  v.unit_cube_to_world[3] = glm::dvec4(-1200, 1400, -6200, 1);
-  return v;
-}
-
-// These tests are of steps 4a/4b alone, against a reference without the
-// shafts (step 5): frames are made without the shafts pass.
-void clouds_only(FrameSpec& s) { s.shaft_method = ShaftMethod::None; }
-
-std::shared_ptr<const Scene> scene_with(std::optional<CloudVolume> clouds) {
-  auto s = std::make_shared<Scene>();
-  s->name = "cloud-test";
-  s->clouds = std::move(clouds);
-  return s;
-}
-
-struct View {
-  const char* name;
-  glm::dvec3 camera;
-  double sun_altitude_deg, sun_azimuth_deg;  // NaN azimuth: the sun along +-forward
-  int along_forward = 0;                     // +1 exactly ahead, -1 exactly behind
-};
-
-FrameSpec spec_for(const View& view, std::shared_ptr<const Scene> scene, uint32_t slices) {
-  FrameSpec s;
-  s.width = kWidth;
-  s.height = kHeight;
-  s.camera = camera_looking_at(view.camera, {0, 2000, -5000}, 40 * kDeg);
-  s.camera.znear = 1.0;
-  if (view.along_forward != 0)
-    s.sun_direction = double(view.along_forward) * s.camera.forward;
-  else
-    s.sun_direction = sun_direction(view.sun_altitude_deg * kDeg, view.sun_azimuth_deg * kDeg);
-  s.scene = std::move(scene);
-  s.cloud_slices = slices;
-  s.cloud_ambient = 0.8;
-  clouds_only(s);
-  return s;
-}
+using test::blob_volume;
+using test::clouds_only;
+using test::scene_with;
+using test::spec_for;
+using test::View;
 
 // Pixel ray directions as the renderer's projection makes them.
 glm::dvec3 pixel_dir(const FrameSpec& s, uint32_t x, uint32_t y) {
@@ -194,27 +135,6 @@ INSTANTIATE_TEST_SUITE_P(CloudSun, CloudAccuracy,
                          });
 
 class CloudTest : public GpuTest {};
-
-TEST_F(CloudTest, SlicingFollowsTheSunSideAndNeverDegenerates) {
-  const auto cloudy = scene_with(blob_volume(1.0));
-  for (int side : {+1, -1}) {
-    View v{"", side > 0 ? glm::dvec3(0, 400, 0) : glm::dvec3(0, 3800, 0), 0, 0, side};
-    FrameSpec s = spec_for(v, cloudy, 83);
-    CloudSlicing sl = cloud_slicing(s);
-    EXPECT_EQ(sl.back_to_front, side > 0);
-    // s = l when the sun is exactly ahead (l = v) or behind (l = -v).
-    EXPECT_NEAR(glm::length(sl.normal - glm::normalize(s.sun_direction)), 0.0, 1e-9);
-    EXPECT_GT(sl.spacing, 0.0);
-    EXPECT_NEAR(sl.light_path, sl.spacing, 1e-9);
-  }
-  // Sun at right angles to the view: 45 degrees to both.
-  FrameSpec s = spec_for(View{"", {0, 400, 0}, 0, 0, 0}, cloudy, 83);
-  const glm::dvec3 side = glm::normalize(glm::cross(s.camera.forward, s.camera.up));
-  s.sun_direction = side;
-  CloudSlicing sl = cloud_slicing(s);
-  EXPECT_NEAR(glm::dot(sl.normal, side), std::sqrt(0.5), 1e-9);
-  EXPECT_NEAR(glm::dot(sl.normal, s.camera.forward), std::sqrt(0.5), 1e-9);
-}
 
 TEST_F(CloudTest, DensityScaleZeroGivesExactlyTheCloudFreeImage) {
   Renderer r(validated());

@@ -44,5 +44,4 @@ double parse_double(const std::string& option, const std::string& v, double min,
 std::string parse_choice(const std::string& option, const std::string& v,
                          const std::vector<std::string>& choices);
 
-
 }  // namespace shafts::cli

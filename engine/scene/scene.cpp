@@ -860,8 +860,8 @@ struct Loader {
       if (b.contains("byteLength") && b["byteLength"].is_number_unsigned() &&
           b["byteLength"].get<uint64_t>() != have)
         fail(field + ".byteLength", std::to_string(b["byteLength"].get<uint64_t>()) + " but " +
-                                        escape_controls(uri) + " holds " +
-                                        std::to_string(have) + " bytes");
+                                        escape_controls(uri) + " holds " + std::to_string(have) +
+                                        " bytes");
     }
   }
 };

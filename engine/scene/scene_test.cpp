@@ -214,8 +214,7 @@ void expect_cli_refuses(const fs::path& file, const std::string& what) {
       << "shafts render " << file << ": status " << status;
   std::ifstream in(err);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(text, "shafts render: " + escape_controls(what) + "\n")
-      << "shafts render " << file;
+  EXPECT_EQ(text, "shafts render: " + escape_controls(what) + "\n") << "shafts render " << file;
   for (const auto& entry : fs::directory_iterator(out.path))
     ADD_FAILURE() << "shafts render " << file << " left " << entry.path();
 #else

@@ -130,6 +130,14 @@ add_custom_target(shafts_git_commit
 # The CPU layers: no device and no Vulkan loader (the graph needs only the
 # enum values of vulkan_core.h), so they are unit-tested without one.
 shafts_library(shafts_graph engine/graph LINK Vulkan::Headers)
+# Every VkFormat's name, from the Vulkan headers themselves (format_name, parse_format).
+find_file(SHAFTS_VULKAN_CORE_H vulkan/vulkan_core.h PATHS ${Vulkan_INCLUDE_DIRS} REQUIRED NO_DEFAULT_PATH)
+set(VULKAN_CORE_H ${SHAFTS_VULKAN_CORE_H})
+set(VULKAN_CORE_H_NAME vulkan/vulkan_core.h)
+set(OUT ${CMAKE_BINARY_DIR}/generated/graph/vk_format_names.inc)
+include(${CMAKE_SOURCE_DIR}/cmake/vk_format_names.cmake)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SHAFTS_VULKAN_CORE_H})
+target_include_directories(shafts_graph PRIVATE ${CMAKE_BINARY_DIR}/generated/graph)
 shafts_library(shafts_core engine/core DIRS glsl
                LINK glm::glm OpenEXR::OpenEXR PNG::PNG)
 shafts_library(shafts_scene engine/scene LAYERS shafts_core

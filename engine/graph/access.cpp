@@ -148,31 +148,30 @@ std::string_view layout_name(VkImageLayout layout) {
   }
 }
 
+namespace {
+
+struct FormatName {
+  VkFormat format;
+  std::string_view name;
+};
+// Every format of the Vulkan headers built against (cmake/vk_format_names.cmake).
+constexpr FormatName kFormatNames[] = {
+#include "vk_format_names.inc"
+};
+
+}  // namespace
+
 std::string_view format_name(VkFormat format) {
-  switch (format) {
-    case VK_FORMAT_R16G16B16A16_SFLOAT:
-      return "R16G16B16A16_SFLOAT";
-    case VK_FORMAT_R32G32B32A32_SFLOAT:
-      return "R32G32B32A32_SFLOAT";
-    case VK_FORMAT_R8G8B8A8_UNORM:
-      return "R8G8B8A8_UNORM";
-    case VK_FORMAT_B8G8R8A8_UNORM:
-      return "B8G8R8A8_UNORM";
-    case VK_FORMAT_R8_UNORM:
-      return "R8_UNORM";
-    case VK_FORMAT_R16_SFLOAT:
-      return "R16_SFLOAT";
-    case VK_FORMAT_R32_SFLOAT:
-      return "R32_SFLOAT";
-    case VK_FORMAT_R16G16_SFLOAT:
-      return "R16G16_SFLOAT";
-    case VK_FORMAT_D32_SFLOAT:
-      return "D32_SFLOAT";
-    case VK_FORMAT_D16_UNORM:
-      return "D16_UNORM";
-    default:
-      return "OTHER_FORMAT";
-  }
+  for (const FormatName& f : kFormatNames)
+    if (f.format == format) return f.name;
+  return "UNKNOWN_FORMAT";
+}
+
+std::optional<VkFormat> parse_format(std::string_view name) {
+  if (name.rfind("VK_FORMAT_", 0) == 0) name.remove_prefix(10);
+  for (const FormatName& f : kFormatNames)
+    if (f.name == name) return f.format;
+  return std::nullopt;
 }
 
 bool is_depth_format(VkFormat format) {

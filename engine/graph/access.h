@@ -5,6 +5,7 @@
 #include <vulkan/vulkan_core.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -50,7 +51,11 @@ std::string_view access_name(Access a);
 std::string stage_names(VkPipelineStageFlags2 stages);
 std::string access_mask_names(VkAccessFlags2 access);
 std::string_view layout_name(VkImageLayout layout);
+// The format's name without VK_FORMAT_ ("R32G32_SFLOAT"), for every format
+// the Vulkan headers define; "UNKNOWN_FORMAT" for a value they do not.
 std::string_view format_name(VkFormat format);
+// The format named `name`, with or without the VK_FORMAT_ prefix.
+std::optional<VkFormat> parse_format(std::string_view name);
 bool is_depth_format(VkFormat format);
 
 }  // namespace shafts

@@ -493,5 +493,22 @@ TEST(GraphPrint, JsonHasPassesBarriersAndCulledPasses) {
   EXPECT_EQ(std::count(js.begin(), js.end(), '['), std::count(js.begin(), js.end(), ']'));
 }
 
+// The dump and the error messages name every format, the project's and any
+// other the headers define, and a name parses back to its format.
+TEST(GraphFormats, EveryFormatHasANameThatParsesBack) {
+  EXPECT_EQ(format_name(VK_FORMAT_R32G32_SFLOAT), "R32G32_SFLOAT");
+  EXPECT_EQ(format_name(VK_FORMAT_B10G11R11_UFLOAT_PACK32), "B10G11R11_UFLOAT_PACK32");
+  EXPECT_EQ(format_name(VK_FORMAT_D32_SFLOAT), "D32_SFLOAT");
+  EXPECT_EQ(format_name(VkFormat(123456789)), "UNKNOWN_FORMAT");
+  for (int f = int(VK_FORMAT_R4G4_UNORM_PACK8); f <= int(VK_FORMAT_ASTC_12x12_SRGB_BLOCK); ++f) {
+    const std::string_view name = format_name(VkFormat(f));
+    ASSERT_NE(name, "UNKNOWN_FORMAT") << f;
+    EXPECT_EQ(parse_format(name), VkFormat(f)) << name;
+  }
+  EXPECT_EQ(parse_format("VK_FORMAT_R16G16B16A16_SFLOAT"), VK_FORMAT_R16G16B16A16_SFLOAT);
+  EXPECT_EQ(parse_format("R16G16B16A16_SFLOAT"), VK_FORMAT_R16G16B16A16_SFLOAT);
+  EXPECT_EQ(parse_format("RGBA16F"), std::nullopt);
+}
+
 }  // namespace
 }  // namespace shafts

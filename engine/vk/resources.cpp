@@ -14,7 +14,7 @@ namespace {
 
 std::string format_text(VkFormat format) {
   std::string_view name = format_name(format);
-  if (name == "OTHER_FORMAT") return "VkFormat " + std::to_string(int(format));
+  if (name == "UNKNOWN_FORMAT") return "VkFormat " + std::to_string(int(format));
   return std::string(name);
 }
 

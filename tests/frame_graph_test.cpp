@@ -1,44 +1,19 @@
-// The compiled graph holds only what each scene needs (issue 3 §4): the exact
-// passes and images of every sample scene, read from the stable text dump.
+// The compiled graph holds only what each scene needs: the exact passes and
+// images of every sample scene, read from the compiled plan.
 // Building and compiling a frame needs no device; formats are taken as
 // supported.
 #include <gtest/gtest.h>
 
-#include <sstream>
-
 #include "engine/frame/frame.h"
 #include "tests/gpu_fixture.h"
+#include "tests/graph_testing.h"
 #include "tests/readme_example.h"
 
 namespace shafts {
 namespace {
 
-struct Lists {
-  std::vector<std::string> passes;
-  // "name  FORMAT  extent[  imported ...][  exported as ...]", as the dump
-  // prints each image.
-  std::vector<std::string> images;
-};
-
-// Parses the "passes" and "images" sections of dump_text.
-Lists lists_of(const std::string& dump) {
-  Lists l;
-  std::istringstream in(dump);
-  std::string line, section;
-  while (std::getline(in, line)) {
-    if (line.rfind("images (", 0) == 0)
-      section = "images";
-    else if (line.rfind("passes (", 0) == 0)
-      section = "passes";
-    else if (line.rfind("end of frame", 0) == 0)
-      section = "";
-    else if (section == "images" && line.rfind("  ", 0) == 0)
-      l.images.push_back(line.substr(2));
-    else if (section == "passes" && line.size() > 4 && line[2] >= '0' && line[2] <= '9')
-      l.passes.push_back(line.substr(line.find(". ") + 2, line.find(" (") - line.find(". ") - 2));
-  }
-  return l;
-}
+using test::KeptImage;
+using Lists = test::KeptFrame;
 
 Lists frame_of(const FrameSpec& spec, bool steady) {
   std::array<bool, kPersistentCount> valid{};
@@ -48,7 +23,7 @@ Lists frame_of(const FrameSpec& spec, bool steady) {
       f.graph.compile(spec.width, spec.height, [](VkFormat) { return ~VkFormatFeatureFlags2(0); });
   EXPECT_TRUE(r.ok()) << r.error_text();
   if (!r.ok()) return {};
-  return lists_of(dump_text(f.graph, *r.graph));
+  return test::kept_of(f.graph, *r.graph);
 }
 
 Lists frame_of(const std::string& scene_file, bool steady,
@@ -61,37 +36,74 @@ Lists frame_of(const std::string& scene_file, bool steady,
   return frame_of(spec, steady);
 }
 
-using V = std::vector<std::string>;
+using V = std::vector<KeptImage>;
+using P = std::vector<std::string>;
 
-V concat(std::initializer_list<V> parts) {
-  V out;
-  for (const V& p : parts) out.insert(out.end(), p.begin(), p.end());
+template <class T>
+std::vector<T> joined(std::initializer_list<std::vector<T>> parts) {
+  std::vector<T> out;
+  for (const std::vector<T>& p : parts) out.insert(out.end(), p.begin(), p.end());
   return out;
 }
+V concat(std::initializer_list<V> parts) { return joined(parts); }
+P concat_passes(std::initializer_list<P> parts) { return joined(parts); }
 
-// The images every sample scene shares (960 x 540), as the dump prints them.
-const std::string kGsun = "gsun_table  R32G32B32A32_SFLOAT  256x128  imported (contents kept)";
-const V kDomes = {"sky_dome_rayleigh  R16G16B16A16_SFLOAT  128x256  imported (contents kept)",
-                  "sky_dome_mie  R16G16B16A16_SFLOAT  128x256  imported (contents kept)"};
-const std::string kHdr = "hdr  R16G16B16A16_SFLOAT  960x540 (output x1)  exported as TransferSrc";
-const std::string kLdr = "ldr  R8G8B8A8_UNORM  960x540 (output x1)  exported as TransferSrc";
-const V kTerrainImages = {"shadow_map  D32_SFLOAT  2048x2048",
-                          "depth  D32_SFLOAT  960x540 (output x1)"};
-const std::string kRayEnd = "shafts_ray_end  OTHER_FORMAT  960x540 (output x1)";  // R32G32_SFLOAT
-const std::string kShaftStats = "shaft_stats  R32_SFLOAT  120x68  exported as TransferSrc";
-const std::string kShaftAccum = "shafts_accum  R32G32B32A32_SFLOAT  960x540 (output x1)";
-const std::string kShaftShielded = "shafts_shielded  R16G16B16A16_SFLOAT  960x540 (output x1)";
-const V kCloudImages = {"cloud_density  R32_SFLOAT  130x66x130  imported (contents kept)",
-                        "cloud_attenuation  R16G16B16A16_SFLOAT  128x128 [83 layers]",
-                        "cloud_accum  R32G32B32A32_SFLOAT  960x540 (output x1)"};
+// The images every sample scene shares (960 x 540).
+constexpr VkFormat kRGBA16F = VK_FORMAT_R16G16B16A16_SFLOAT,
+                   kRGBA32F = VK_FORMAT_R32G32B32A32_SFLOAT;
+KeptImage output_image(std::string name, VkFormat format, std::optional<Access> exported = {}) {
+  return {.name = std::move(name),
+          .format = format,
+          .width = 960,
+          .height = 540,
+          .output_relative = true,
+          .exported = exported};
+}
+const KeptImage kGsun = {.name = "gsun_table",
+                         .format = kRGBA32F,
+                         .width = 256,
+                         .height = 128,
+                         .import = KeptImage::ImportedKept};
+const V kDomes = {{.name = "sky_dome_rayleigh",
+                   .format = kRGBA16F,
+                   .width = 128,
+                   .height = 256,
+                   .import = KeptImage::ImportedKept},
+                  {.name = "sky_dome_mie",
+                   .format = kRGBA16F,
+                   .width = 128,
+                   .height = 256,
+                   .import = KeptImage::ImportedKept}};
+const KeptImage kHdr = output_image("hdr", kRGBA16F, Access::TransferSrc);
+const KeptImage kLdr = output_image("ldr", VK_FORMAT_R8G8B8A8_UNORM, Access::TransferSrc);
+const V kTerrainImages = {
+    {.name = "shadow_map", .format = VK_FORMAT_D32_SFLOAT, .width = 2048, .height = 2048},
+    output_image("depth", VK_FORMAT_D32_SFLOAT)};
+const KeptImage kRayEnd = output_image("shafts_ray_end", VK_FORMAT_R32G32_SFLOAT);
+const KeptImage kShaftStats = {.name = "shaft_stats",
+                               .format = VK_FORMAT_R32_SFLOAT,
+                               .width = 120,
+                               .height = 68,
+                               .exported = Access::TransferSrc};
+const KeptImage kShaftAccum = output_image("shafts_accum", kRGBA32F);
+const KeptImage kShaftShielded = output_image("shafts_shielded", kRGBA16F);
+const V kCloudImages = {
+    {.name = "cloud_density",
+     .format = VK_FORMAT_R32_SFLOAT,
+     .width = 130,
+     .height = 66,
+     .depth = 130,
+     .import = KeptImage::ImportedKept},
+    {.name = "cloud_attenuation", .format = kRGBA16F, .width = 128, .height = 128, .layers = 83},
+    output_image("cloud_accum", kRGBA32F)};
 // The clouds' view moments, which only the slice-based shaft methods read.
-const std::string kCloudMoments = "cloud_view_moments  R32G32B32A32_SFLOAT  960x540 (output x1)";
+const KeptImage kCloudMoments = output_image("cloud_view_moments", kRGBA32F);
 
 // Each method's passes after the sky (and the clouds), and the images it adds
 // after shafts_ray_end's statistics.
 struct MethodPasses {
   ShaftMethod method;
-  V passes;
+  P passes;
   V images;
   bool cloud_moments;  // reads the clouds' view moments
 };
@@ -108,19 +120,33 @@ const MethodPasses kMethods[] = {
 
 TEST(FrameGraph, SkySceneHasNoTerrainShadowMapOrDepth) {
   Lists l = frame_of("sky.gltf", false);
-  EXPECT_EQ(l.passes, (V{"gsun", "sky_integrate", "sky", "output"}));
+  EXPECT_EQ(l.passes, (P{"gsun", "sky_integrate", "sky", "output"}));
   // The first frame writes the persistent tables and hands them on.
-  EXPECT_EQ(l.images,
-            (V{"gsun_table  R32G32B32A32_SFLOAT  256x128  imported  exported as SampledFragment",
-               "sky_dome_rayleigh  R16G16B16A16_SFLOAT  128x256  imported  exported as "
-               "SampledFragment",
-               "sky_dome_mie  R16G16B16A16_SFLOAT  128x256  imported  exported as SampledFragment",
-               kHdr, kLdr}));
+  EXPECT_EQ(l.images, (V{{.name = "gsun_table",
+                          .format = kRGBA32F,
+                          .width = 256,
+                          .height = 128,
+                          .import = KeptImage::Imported,
+                          .exported = Access::SampledFragment},
+                         {.name = "sky_dome_rayleigh",
+                          .format = kRGBA16F,
+                          .width = 128,
+                          .height = 256,
+                          .import = KeptImage::Imported,
+                          .exported = Access::SampledFragment},
+                         {.name = "sky_dome_mie",
+                          .format = kRGBA16F,
+                          .width = 128,
+                          .height = 256,
+                          .import = KeptImage::Imported,
+                          .exported = Access::SampledFragment},
+                         kHdr,
+                         kLdr}));
 }
 
 TEST(FrameGraph, SteadyFrameReusesTheTables) {
   Lists l = frame_of("sky.gltf", true);
-  EXPECT_EQ(l.passes, (V{"sky", "output"}));
+  EXPECT_EQ(l.passes, (P{"sky", "output"}));
   EXPECT_EQ(l.images, concat({kDomes, {kHdr, kLdr}}));
 }
 
@@ -130,7 +156,7 @@ TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
        {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
         ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::None}) {
     Lists l = frame_of("sky.gltf", true, m);
-    EXPECT_EQ(l.passes, (V{"sky", "output"})) << shaft_method_name(m);
+    EXPECT_EQ(l.passes, (P{"sky", "output"})) << shaft_method_name(m);
     EXPECT_EQ(l.images, concat({kDomes, {kHdr, kLdr}})) << shaft_method_name(m);
   }
 }
@@ -138,7 +164,7 @@ TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
 TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
   for (const char* scene : {"valley.gltf", "noon.gltf"}) {
     Lists l = frame_of(scene, true, ShaftMethod::None);
-    EXPECT_EQ(l.passes, (V{"shadow_map", "terrain", "sky", "output"})) << scene;
+    EXPECT_EQ(l.passes, (P{"shadow_map", "terrain", "sky", "output"})) << scene;
     EXPECT_EQ(l.images, concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, {kLdr}})) << scene;
   }
 }
@@ -146,15 +172,15 @@ TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
 // The frames a terrain scene (valley, noon) and cumulus make with method m.
 Lists terrain_frame(const MethodPasses& m) {
   return {
-      concat({{"shadow_map", "terrain", "shafts_ray_end", "sky"}, m.passes, {"output"}}),
+      concat_passes({{"shadow_map", "terrain", "shafts_ray_end", "sky"}, m.passes, {"output"}}),
       concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, {kRayEnd, kShaftStats}, m.images, {kLdr}})};
 }
 
 Lists cumulus_frame(const MethodPasses& m) {
-  return {concat({{"shadow_map", "terrain", "shafts_ray_end", "sky", "cloud_attenuation",
-                   "cloud_slices", "cloud_composite"},
-                  m.passes,
-                  {"output"}}),
+  return {concat_passes({{"shadow_map", "terrain", "shafts_ray_end", "sky", "cloud_attenuation",
+                          "cloud_slices", "cloud_composite"},
+                         m.passes,
+                         {"output"}}),
           concat({{kGsun},
                   kDomes,
                   {kHdr},
@@ -196,7 +222,7 @@ TEST(FrameGraph, CumulusWithEachShaftMethod) {
     expect_lists(frame_of("cumulus.gltf", true, m.method), cumulus_frame(m),
                  shaft_method_name(m.method));
   Lists none = frame_of("cumulus.gltf", true, ShaftMethod::None);
-  EXPECT_EQ(none.passes, (V{"shadow_map", "terrain", "sky", "cloud_attenuation", "cloud_slices",
+  EXPECT_EQ(none.passes, (P{"shadow_map", "terrain", "sky", "cloud_attenuation", "cloud_slices",
                             "cloud_composite", "output"}));
   EXPECT_EQ(none.images, concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, kCloudImages, {kLdr}}));
 }
@@ -214,10 +240,10 @@ TEST(FrameGraph, ReadmeExampleMakesAFrame) {
   EXPECT_EQ(spec.shaft_slices, 83u);
   EXPECT_EQ(spec.cloud_ambient, 0.1);
   Lists l = frame_of(spec, true);
-  EXPECT_EQ(l.passes, concat({{"shadow_map", "terrain", "shafts_ray_end", "sky",
-                               "cloud_attenuation", "cloud_slices", "cloud_composite"},
-                              kMethods[1].passes,
-                              {"output"}}));
+  EXPECT_EQ(l.passes, concat_passes({{"shadow_map", "terrain", "shafts_ray_end", "sky",
+                                      "cloud_attenuation", "cloud_slices", "cloud_composite"},
+                                     kMethods[1].passes,
+                                     {"output"}}));
 }
 
 }  // namespace

@@ -83,7 +83,7 @@ ImageDesc cloud_view_moments_desc() {
 }
 
 ImageHandle cloud_attenuation_pass(Graph& g, ImageHandle density, ImageHandle attenuation) {
-  uint32_t p = g.add_pass("cloud_attenuation", PassType::Compute);
+  PassId p = g.add_pass("cloud_attenuation", PassType::Compute);
   g.read(p, density, Access::SampledCompute);
   ImageHandle out = g.write(p, attenuation, Access::StorageWriteCompute);
   g.set_record(p, [density, out](PassContext& ctx) {
@@ -107,11 +107,11 @@ ImageHandle cloud_attenuation_pass(Graph& g, ImageHandle density, ImageHandle at
   return out;
 }
 
-ImageHandle cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandle density,
-                              ImageHandle attenuation, ImageHandle accum,
-                              std::optional<ImageHandle> depth, const CloudSlicing& slicing,
-                              std::optional<ImageHandle>* view_moments) {
-  uint32_t p = g.add_pass("cloud_slices", PassType::Graphics);
+CloudSlicesResult cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandle density,
+                                    ImageHandle attenuation, ImageHandle accum,
+                                    std::optional<ImageHandle> depth, const CloudSlicing& slicing,
+                                    std::optional<ImageHandle> view_moments) {
+  PassId p = g.add_pass("cloud_slices", PassType::Graphics);
   g.read(p, gsun_table, Access::SampledVertex);
   g.read(p, density, Access::SampledFragment);
   g.read(p, attenuation, Access::SampledFragment);
@@ -119,8 +119,8 @@ ImageHandle cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandle dens
   ImageHandle out = g.write(p, accum, Access::ColorAttachmentWrite);  // cleared to 0
   // Attachment 1: the view moments, cleared to 0 (its alpha must start at 0:
   // glsl/cloud_view_moments.glsl has why the colour's blend then adds).
-  const bool moments = view_moments && view_moments->has_value();
-  if (moments) **view_moments = g.write(p, **view_moments, Access::ColorAttachmentWrite);
+  const bool moments = view_moments.has_value();
+  if (moments) view_moments = g.write(p, *view_moments, Access::ColorAttachmentWrite);
   const bool tested = depth.has_value();
   const VkFormat depth_format = depth ? g.image(*depth).desc.format : VK_FORMAT_UNDEFINED;
   const bool over = slicing.back_to_front;
@@ -161,12 +161,12 @@ ImageHandle cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandle dens
     // Instance k is slice k, sun side first; instances rasterize in order.
     vkCmdDraw(ctx.cmd, 12, count, 0, 0);
   });
-  return out;
+  return {out, view_moments};
 }
 
 ImageHandle cloud_composite_pass(Graph& g, ImageHandle accum, ImageHandle hdr,
                                  std::array<uint32_t, 4> scissor) {
-  uint32_t p = g.add_pass("cloud_composite", PassType::Graphics);
+  PassId p = g.add_pass("cloud_composite", PassType::Graphics);
   g.read(p, accum, Access::SampledFragment);
   ImageHandle out = g.write(p, hdr, Access::ColorAttachmentBlend);
   g.set_record(p, [accum, scissor](PassContext& ctx) {
@@ -207,10 +207,12 @@ CloudOutputs clouds_pass(Graph& g, const FrameSpec& spec, ImageHandle gsun_table
   out.attenuation = cloud_attenuation_pass(g, density, attenuation);
   ImageHandle accum =
       g.create_image({"cloud_accum", VK_FORMAT_R32G32B32A32_SFLOAT, ImageExtent::relative()});
-  if (view_moments) out.view_moments = g.create_image(cloud_view_moments_desc());
-  accum = cloud_slices_pass(g, gsun_table, density, out.attenuation, accum, depth, slicing,
-                            &out.view_moments);
-  out.hdr = cloud_composite_pass(g, accum, hdr, cloud_screen_rect(spec));
+  std::optional<ImageHandle> moments;
+  if (view_moments) moments = g.create_image(cloud_view_moments_desc());
+  const CloudSlicesResult slices =
+      cloud_slices_pass(g, gsun_table, density, out.attenuation, accum, depth, slicing, moments);
+  out.view_moments = slices.view_moments;
+  out.hdr = cloud_composite_pass(g, slices.accum, hdr, cloud_screen_rect(spec));
   return out;
 }
 

@@ -110,11 +110,15 @@ ImageDesc cloud_view_moments_desc();
 // The three passes (see above); `density` is the imported cloud_density.
 ImageHandle cloud_attenuation_pass(Graph& g, ImageHandle density, ImageHandle attenuation);
 // `view_moments`, when set, is written as the second attachment (cleared to
-// 0) and replaced by its written version.
-ImageHandle cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandle density,
-                              ImageHandle attenuation, ImageHandle accum,
-                              std::optional<ImageHandle> depth, const CloudSlicing& slicing,
-                              std::optional<ImageHandle>* view_moments = nullptr);
+// 0); the result holds the written versions.
+struct CloudSlicesResult {
+  ImageHandle accum;
+  std::optional<ImageHandle> view_moments;
+};
+CloudSlicesResult cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandle density,
+                                    ImageHandle attenuation, ImageHandle accum,
+                                    std::optional<ImageHandle> depth, const CloudSlicing& slicing,
+                                    std::optional<ImageHandle> view_moments = std::nullopt);
 // `scissor`: x, y, width, height in pixels (the box's screen rectangle).
 ImageHandle cloud_composite_pass(Graph& g, ImageHandle accum, ImageHandle hdr,
                                  std::array<uint32_t, 4> scissor);

@@ -13,7 +13,7 @@ ImageDesc gsun_table_desc() {
 }
 
 ImageHandle gsun_pass(Graph& g, ImageHandle table) {
-  uint32_t p = g.add_pass("gsun", PassType::Compute);
+  PassId p = g.add_pass("gsun", PassType::Compute);
   ImageHandle out = g.write(p, table, Access::StorageWriteCompute);
   g.set_record(p, [out](PassContext& ctx) {
     const Pipeline& pipe = ctx.pipeline("gsun", [](Device& d) {

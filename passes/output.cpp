@@ -5,7 +5,7 @@
 namespace shafts {
 
 ImageHandle output_pass(Graph& g, ImageHandle hdr, ImageHandle ldr) {
-  uint32_t p = g.add_pass("output", PassType::Compute);
+  PassId p = g.add_pass("output", PassType::Compute);
   g.read(p, hdr, Access::SampledCompute);
   ImageHandle out = g.write(p, ldr, Access::StorageWriteCompute);
   g.set_record(p, [hdr, out](PassContext& ctx) {

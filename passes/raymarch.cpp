@@ -8,22 +8,21 @@
 
 namespace shafts {
 
-ImageHandle shafts_raymarch_pass(Graph& g, const SliceInputs& in,
+ShaftResult shafts_raymarch_pass(Graph& g, const SliceInputs& in,
                                  std::optional<ImageHandle> cloud_density, ImageHandle hdr,
-                                 ImageHandle& stats, uint32_t steps) {
+                                 ImageHandle stats, uint32_t steps) {
   // Loop iterations per invocation: steps / 4 + steps + steps * (steps / 8) / 8
   // with clouds, which must stay under lavapipe's 65535 (see raymarch.h).
   if (cloud_density && steps > kMaxCloudReferenceSteps)
     throw std::invalid_argument("raymarch: at most " + std::to_string(kMaxCloudReferenceSteps) +
                                 " steps with clouds (got " + std::to_string(steps) + ")");
-  uint32_t p = g.add_pass("shafts_raymarch", PassType::Compute);
+  PassId p = g.add_pass("shafts_raymarch", PassType::Compute);
   g.read(p, in.gsun_table, Access::SampledCompute);
   g.read(p, in.shadow_map, Access::DepthSampledCompute);
   g.read(p, in.ray_end, Access::SampledCompute);
   if (cloud_density) g.read(p, *cloud_density, Access::SampledCompute);
   ImageHandle out = g.write(p, hdr, Access::StorageReadWriteCompute);
-  stats = g.write(p, stats, Access::StorageWriteCompute);
-  ImageHandle st = stats;
+  ImageHandle st = g.write(p, stats, Access::StorageWriteCompute);
   struct Push {
     uint32_t steps, sun_steps;
   } push{std::max(steps, 1u), std::max(steps / 8, 16u)};
@@ -61,7 +60,7 @@ ImageHandle shafts_raymarch_pass(Graph& g, const SliceInputs& in,
     const VkExtent3D e = ctx.image(out).extent;
     vkCmdDispatch(ctx.cmd, (e.width + 7) / 8, (e.height + 7) / 8, 1);
   });
-  return out;
+  return {out, st};
 }
 
 }  // namespace shafts

@@ -29,8 +29,8 @@ namespace shafts {
 // (at least 16).
 constexpr uint32_t kMaxCloudReferenceSteps = 1536;
 
-ImageHandle shafts_raymarch_pass(Graph& g, const SliceInputs& in,
+ShaftResult shafts_raymarch_pass(Graph& g, const SliceInputs& in,
                                  std::optional<ImageHandle> cloud_density, ImageHandle hdr,
-                                 ImageHandle& stats, uint32_t steps);
+                                 ImageHandle stats, uint32_t steps);
 
 }  // namespace shafts

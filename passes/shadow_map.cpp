@@ -10,7 +10,7 @@ ImageDesc shadow_map_desc(uint32_t size) {
 }
 
 ImageHandle shadow_map_pass(Graph& g, ImageHandle shadow_map, const TerrainBuffers* terrain) {
-  uint32_t p = g.add_pass("shadow_map", PassType::Graphics);
+  PassId p = g.add_pass("shadow_map", PassType::Graphics);
   ClearValue clear;
   clear.depth = 1.f;  // ordinary depth: 0 nearest the sun, cleared to the far end
   ImageHandle out = g.write(p, shadow_map, Access::DepthAttachmentWrite, clear);

@@ -41,7 +41,7 @@ namespace {
 
 // A graphics pass that only clears a depth image (no draws).
 ImageHandle clear_depth_pass(Graph& g, const char* name, ImageHandle image, float value) {
-  uint32_t p = g.add_pass(name, PassType::Graphics);
+  PassId p = g.add_pass(name, PassType::Graphics);
   ClearValue clear;
   clear.depth = value;
   return g.write(p, image, Access::DepthAttachmentWrite, clear);
@@ -55,7 +55,7 @@ static_assert(sizeof(SlicePush) == 112);
 
 }  // namespace
 
-void read_slice_inputs(Graph& g, uint32_t p, const SliceInputs& in) {
+void read_slice_inputs(Graph& g, PassId p, const SliceInputs& in) {
   g.read(p, in.gsun_table, Access::SampledFragment);
   g.read(p, in.shadow_map, Access::DepthSampledFragment);
   g.read(p, in.ray_end, Access::SampledFragment);
@@ -118,11 +118,10 @@ void draw_slices(PassContext& ctx, const Pipeline& pipe, const SliceInputs& in,
   }
 }
 
-ImageHandle shafts_clamp_pass(Graph& g, ImageHandle hdr, ImageHandle& stats) {
-  uint32_t p = g.add_pass("shafts_clamp", PassType::Compute);
+ShaftResult shafts_clamp_pass(Graph& g, ImageHandle hdr, ImageHandle stats) {
+  PassId p = g.add_pass("shafts_clamp", PassType::Compute);
   ImageHandle out = g.write(p, hdr, Access::StorageReadWriteCompute);
-  stats = g.write(p, stats, Access::StorageWriteCompute);
-  ImageHandle st = stats;
+  ImageHandle st = g.write(p, stats, Access::StorageWriteCompute);
   g.set_record(p, [out, st](PassContext& ctx) {
     const Pipeline& pipe = ctx.pipeline("shafts_clamp", [](Device& d) {
       return create_compute_pipeline(
@@ -139,7 +138,7 @@ ImageHandle shafts_clamp_pass(Graph& g, ImageHandle hdr, ImageHandle& stats) {
     const VkExtent3D e = ctx.image(out).extent;
     vkCmdDispatch(ctx.cmd, (e.width + 7) / 8, (e.height + 7) / 8, 1);
   });
-  return out;
+  return {out, st};
 }
 
 ImageDesc shaft_ray_end_desc() {
@@ -147,7 +146,7 @@ ImageDesc shaft_ray_end_desc() {
 }
 
 ImageHandle shafts_ray_end_pass(Graph& g, ImageHandle depth) {
-  uint32_t p = g.add_pass("shafts_ray_end", PassType::Compute);
+  PassId p = g.add_pass("shafts_ray_end", PassType::Compute);
   g.read(p, depth, Access::DepthSampledCompute);
   ImageHandle out = g.write(p, g.create_image(shaft_ray_end_desc()), Access::StorageWriteCompute);
   g.set_record(p, [depth, out](PassContext& ctx) {
@@ -201,30 +200,30 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftInputs& in)
   out.coverage = slicing.coverage;
   out.fill = shaft_fill(*polygons, slicing.count);
   out.slices = slicing.count;
+  ShaftResult r;
   switch (spec.shaft_method) {
     case ShaftMethod::Subtract:
-      out.hdr =
-          shafts_subtract_pass(g, si, in.hdr, out.stats, VK_FORMAT_R16G16B16A16_SFLOAT, polygons);
+      r = shafts_subtract_pass(g, si, in.hdr, out.stats, VK_FORMAT_R16G16B16A16_SFLOAT, polygons);
       break;
     case ShaftMethod::Subtract32:
-      out.hdr =
-          shafts_subtract_pass(g, si, in.hdr, out.stats, VK_FORMAT_R32G32B32A32_SFLOAT, polygons);
+      r = shafts_subtract_pass(g, si, in.hdr, out.stats, VK_FORMAT_R32G32B32A32_SFLOAT, polygons);
       break;
     case ShaftMethod::SubtractInPlace:
-      out.hdr = shafts_subtract_inplace_pass(g, si, in.hdr, polygons);
-      out.hdr = shafts_clamp_pass(g, out.hdr, out.stats);
+      r = shafts_clamp_pass(g, shafts_subtract_inplace_pass(g, si, in.hdr, polygons), out.stats);
       break;
     case ShaftMethod::FullVolume:
-      out.hdr = shafts_fullvolume_pass(g, si, in.dome, in.hdr, out.stats, polygons);
+      r = shafts_fullvolume_pass(g, si, in.dome, in.hdr, out.stats, polygons);
       break;
     case ShaftMethod::RayMarch:
-      out.hdr = shafts_raymarch_pass(g, si, in.cloud_density, in.hdr, out.stats,
-                                     spec.shaft_reference_steps);
+      r = shafts_raymarch_pass(g, si, in.cloud_density, in.hdr, out.stats,
+                               spec.shaft_reference_steps);
       out.coverage = 0;
       break;
     case ShaftMethod::None:
       throw std::logic_error("shafts_pass: method none");
   }
+  out.hdr = r.hdr;
+  out.stats = r.stats;
   return out;
 }
 

@@ -47,6 +47,12 @@ struct ShaftInputs {
   std::optional<ImageHandle> cloud_view_moments;
 };
 
+// What each method's last pass returns: the buffer with the shafts, and the
+// statistics image it counted the clamped pixels into (both new versions).
+struct ShaftResult {
+  ImageHandle hdr, stats;
+};
+
 struct ShaftOutputs {
   ImageHandle hdr;    // with the shafts
   ImageHandle stats;  // R32F, one texel per 8x8 pixels: pixels clamped at zero
@@ -79,7 +85,7 @@ struct SliceInputs {
   std::optional<ImageHandle> cloud_view_moments;  // with clouds, for the slice methods
 };
 // Declares the slice pass's reads.
-void read_slice_inputs(Graph& g, uint32_t pass, const SliceInputs& in);
+void read_slice_inputs(Graph& g, PassId pass, const SliceInputs& in);
 // The slice pipeline (shafts_slice.vert + `fragment`, one colour attachment of
 // `format` blended with `blend`), made on first use.
 const Pipeline& slice_pipeline(PassContext& ctx, const char* fragment, bool clouds, VkFormat format,
@@ -89,6 +95,6 @@ const Pipeline& slice_pipeline(PassContext& ctx, const char* fragment, bool clou
 void draw_slices(PassContext& ctx, const Pipeline& pipe, const SliceInputs& in,
                  const std::vector<SlicePolygon>& polygons);
 // Clamps hdr at zero and counts (glsl/shafts_clamp.comp).
-ImageHandle shafts_clamp_pass(Graph& g, ImageHandle hdr, ImageHandle& stats);
+ShaftResult shafts_clamp_pass(Graph& g, ImageHandle hdr, ImageHandle stats);
 
 }  // namespace shafts

@@ -4,12 +4,12 @@
 
 namespace shafts {
 
-ImageHandle shafts_fullvolume_pass(Graph& g, const SliceInputs& in, SkyDome dome, ImageHandle hdr,
-                                   ImageHandle& stats,
+ShaftResult shafts_fullvolume_pass(Graph& g, const SliceInputs& in, SkyDome dome, ImageHandle hdr,
+                                   ImageHandle stats,
                                    std::shared_ptr<const std::vector<SlicePolygon>> slices) {
   ImageHandle accum =
       g.create_image({"shafts_accum", VK_FORMAT_R32G32B32A32_SFLOAT, ImageExtent::relative()});
-  uint32_t p = g.add_pass("shafts_fullvolume", PassType::Graphics);
+  PassId p = g.add_pass("shafts_fullvolume", PassType::Graphics);
   read_slice_inputs(g, p, in);
   accum = g.write(p, accum, Access::ColorAttachmentWrite);  // cleared to 0, then summed
   const bool clouds = in.cloud_attenuation.has_value();
@@ -19,15 +19,15 @@ ImageHandle shafts_fullvolume_pass(Graph& g, const SliceInputs& in, SkyDome dome
     draw_slices(ctx, pipe, in, *slices);
   });
 
-  uint32_t r = g.add_pass("shafts_fullvolume_resolve", PassType::Compute);
+  PassId r = g.add_pass("shafts_fullvolume_resolve", PassType::Compute);
   g.read(r, in.gsun_table, Access::SampledCompute);
   g.read(r, dome.rayleigh, Access::SampledCompute);
   g.read(r, dome.mie, Access::SampledCompute);
   g.read(r, in.ray_end, Access::SampledCompute);
   g.read(r, accum, Access::SampledCompute);
   ImageHandle out = g.write(r, hdr, Access::StorageReadWriteCompute);
-  stats = g.write(r, stats, Access::StorageWriteCompute);
-  ImageHandle gsun = in.gsun_table, ray_end = in.ray_end, st = stats;
+  ImageHandle st = g.write(r, stats, Access::StorageWriteCompute);
+  ImageHandle gsun = in.gsun_table, ray_end = in.ray_end;
   g.set_record(r, [gsun, dome, ray_end, accum, out, st](PassContext& ctx) {
     const Pipeline& pipe = ctx.pipeline("shafts_fullvolume_resolve", [](Device& d) {
       std::vector<Binding> b = {
@@ -55,7 +55,7 @@ ImageHandle shafts_fullvolume_pass(Graph& g, const SliceInputs& in, SkyDome dome
     const VkExtent3D e = ctx.image(out).extent;
     vkCmdDispatch(ctx.cmd, (e.width + 7) / 8, (e.height + 7) / 8, 1);
   });
-  return out;
+  return {out, st};
 }
 
 }  // namespace shafts

@@ -24,8 +24,8 @@ namespace shafts {
 
 // The slices, then hdr - unshadowed in-scattering + their sum, clamped and
 // counted into `stats`.
-ImageHandle shafts_fullvolume_pass(Graph& g, const SliceInputs& in, SkyDome dome, ImageHandle hdr,
-                                   ImageHandle& stats,
+ShaftResult shafts_fullvolume_pass(Graph& g, const SliceInputs& in, SkyDome dome, ImageHandle hdr,
+                                   ImageHandle stats,
                                    std::shared_ptr<const std::vector<SlicePolygon>> slices);
 
 }  // namespace shafts

@@ -8,7 +8,7 @@ namespace shafts {
 
 ImageHandle shafts_subtract_inplace_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
                                          std::shared_ptr<const std::vector<SlicePolygon>> slices) {
-  uint32_t p = g.add_pass("shafts_subtract_inplace", PassType::Graphics);
+  PassId p = g.add_pass("shafts_subtract_inplace", PassType::Graphics);
   read_slice_inputs(g, p, in);
   ImageHandle out = g.write(p, hdr, Access::ColorAttachmentBlend);
   const bool clouds = in.cloud_attenuation.has_value();
@@ -21,15 +21,15 @@ ImageHandle shafts_subtract_inplace_pass(Graph& g, const SliceInputs& in, ImageH
   return out;
 }
 
-ImageHandle shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
-                                 ImageHandle& stats, VkFormat accum_format,
+ShaftResult shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
+                                 ImageHandle stats, VkFormat accum_format,
                                  std::shared_ptr<const std::vector<SlicePolygon>> slices) {
   const bool fp32 = accum_format == VK_FORMAT_R32G32B32A32_SFLOAT;
   if (!fp32 && accum_format != VK_FORMAT_R16G16B16A16_SFLOAT)
     throw std::logic_error("shafts_subtract_pass: the shielded sum is RGBA16F or RGBA32F");
   ImageHandle accum = g.create_image(
       {fp32 ? "shafts_accum" : "shafts_shielded", accum_format, ImageExtent::relative()});
-  uint32_t p = g.add_pass(fp32 ? "shafts_subtract32" : "shafts_subtract", PassType::Graphics);
+  PassId p = g.add_pass(fp32 ? "shafts_subtract32" : "shafts_subtract", PassType::Graphics);
   read_slice_inputs(g, p, in);
   accum = g.write(p, accum, Access::ColorAttachmentWrite);  // cleared to 0, then summed
   const bool clouds = in.cloud_attenuation.has_value();
@@ -39,11 +39,10 @@ ImageHandle shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hd
     draw_slices(ctx, pipe, in, *slices);
   });
 
-  uint32_t r = g.add_pass("shafts_resolve", PassType::Compute);
+  PassId r = g.add_pass("shafts_resolve", PassType::Compute);
   g.read(r, accum, Access::SampledCompute);
   ImageHandle out = g.write(r, hdr, Access::StorageReadWriteCompute);
-  stats = g.write(r, stats, Access::StorageWriteCompute);
-  ImageHandle st = stats;
+  ImageHandle st = g.write(r, stats, Access::StorageWriteCompute);
   g.set_record(r, [accum, out, st](PassContext& ctx) {
     const Pipeline& pipe = ctx.pipeline("shafts_resolve", [](Device& d) {
       return create_compute_pipeline(
@@ -62,7 +61,7 @@ ImageHandle shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hd
     const VkExtent3D e = ctx.image(out).extent;
     vkCmdDispatch(ctx.cmd, (e.width + 7) / 8, (e.height + 7) / 8, 1);
   });
-  return out;
+  return {out, st};
 }
 
 }  // namespace shafts

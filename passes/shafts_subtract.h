@@ -36,8 +36,8 @@ namespace shafts {
 // The slices summed in an accumulator of `accum_format` (RGBA16F for
 // `subtract`, RGBA32F for `subtract32`), then hdr - sum in fp32, clamped and
 // counted into `stats`.
-ImageHandle shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
-                                 ImageHandle& stats, VkFormat accum_format,
+ShaftResult shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
+                                 ImageHandle stats, VkFormat accum_format,
                                  std::shared_ptr<const std::vector<SlicePolygon>> slices);
 
 // The slices, REVERSE_SUBTRACT into `hdr` (RGBA16F). Clamp afterwards.

@@ -11,11 +11,11 @@ ImageDesc sky_dome_desc(const char* name) {
 }
 
 SkyDome sky_integrate_pass(Graph& g, ImageHandle gsun_table, SkyDome dome) {
-  uint32_t p = g.add_pass("sky_integrate", PassType::Graphics);
+  PassId p = g.add_pass("sky_integrate", PassType::Graphics);
   g.read(p, gsun_table, Access::SampledFragment);
   SkyDome out;
-  out.rayleigh = g.write(p, dome.rayleigh, Access::ColorAttachmentWrite, {}, false);
-  out.mie = g.write(p, dome.mie, Access::ColorAttachmentWrite, {}, false);
+  out.rayleigh = g.write(p, dome.rayleigh, Access::ColorAttachmentWrite, {}, LoadOp::DontCare);
+  out.mie = g.write(p, dome.mie, Access::ColorAttachmentWrite, {}, LoadOp::DontCare);
   g.set_record(p, [gsun_table](PassContext& ctx) {
     const Pipeline& pipe = ctx.pipeline("sky_integrate", [](Device& d) {
       GraphicsPipelineDesc desc;
@@ -39,7 +39,7 @@ SkyDome sky_integrate_pass(Graph& g, ImageHandle gsun_table, SkyDome dome) {
 }
 
 ImageHandle sky_pass(Graph& g, SkyDome dome, ImageHandle hdr, std::optional<ImageHandle> depth) {
-  uint32_t p = g.add_pass("sky", PassType::Graphics);
+  PassId p = g.add_pass("sky", PassType::Graphics);
   g.read(p, dome.rayleigh, Access::SampledFragment);
   g.read(p, dome.mie, Access::SampledFragment);
   ImageHandle out;
@@ -48,7 +48,7 @@ ImageHandle sky_pass(Graph& g, SkyDome dome, ImageHandle hdr, std::optional<Imag
     g.read(p, *depth, Access::DepthAttachmentRead);
     out = g.write(p, hdr, Access::ColorAttachmentBlend);
   } else {
-    out = g.write(p, hdr, Access::ColorAttachmentWrite, {}, false);
+    out = g.write(p, hdr, Access::ColorAttachmentWrite, {}, LoadOp::DontCare);
   }
   bool tested = depth.has_value();
   VkFormat depth_format = depth ? g.image(*depth).desc.format : VK_FORMAT_UNDEFINED;

@@ -22,7 +22,7 @@ void draw_terrain(VkCommandBuffer cmd, const TerrainBuffers& t) {
 
 TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow_map,
                             ImageHandle hdr, ImageHandle depth, const TerrainBuffers* terrain) {
-  uint32_t p = g.add_pass("terrain", PassType::Graphics);
+  PassId p = g.add_pass("terrain", PassType::Graphics);
   g.read(p, gsun_table, Access::SampledFragment);
   g.read(p, shadow_map, Access::DepthSampledFragment);
   TerrainOutputs out;

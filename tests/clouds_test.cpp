@@ -217,7 +217,7 @@ AttenuationRun run_attenuation(const DeviceOptions& options, const FrameSpec& sp
   const CloudSlicing sl = cloud_slicing(spec);
   ImageHandle att = g.create_image(cloud_attenuation_desc(sl.count));
   att = cloud_attenuation_pass(g, dens, att);
-  uint32_t probe = g.add_pass("clouds_probe", PassType::Compute);
+  PassId probe = g.add_pass("clouds_probe", PassType::Compute);
   g.read(probe, att, Access::SampledCompute);
   g.set_side_effect(probe);
   g.set_record(probe, [att, &points, n_probe](PassContext& ctx) {

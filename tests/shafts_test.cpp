@@ -177,7 +177,7 @@ double round_half(double x, bool toward_zero) {
 double blend_slices(Device& d, VkFormat format, float start, float value, int slices, Blend blend) {
   Graph g("blend-precision");
   ImageHandle x = g.create_image({"x", format, ImageExtent::absolute(4, 4)});
-  uint32_t p = g.add_pass("slices", PassType::Graphics);
+  PassId p = g.add_pass("slices", PassType::Graphics);
   ClearValue clear;
   for (float& c : clear.color) c = start;
   x = g.write(p, x, Access::ColorAttachmentWrite, clear);

@@ -20,7 +20,7 @@ struct ComputeChain {
   ComputeChain() {
     x = g.create_image({"x", kHdr, ImageExtent::absolute(64, 64)});
     y = g.create_image({"y", kHdr, ImageExtent::absolute(64, 64)});
-    uint32_t fill = g.add_pass("fill", PassType::Compute);
+    PassId fill = g.add_pass("fill", PassType::Compute);
     x = g.write(fill, x, Access::StorageWriteCompute);
     ImageHandle xw = x;
     g.set_record(fill, [xw](PassContext& ctx) {
@@ -35,7 +35,7 @@ struct ComputeChain {
       vkCmdPushConstants(ctx.cmd, p.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, 16, value);
       vkCmdDispatch(ctx.cmd, 8, 8, 1);
     });
-    uint32_t copy = g.add_pass("copy", PassType::Compute);
+    PassId copy = g.add_pass("copy", PassType::Compute);
     g.read(copy, x, Access::StorageReadCompute);
     y = g.write(copy, y, Access::StorageWriteCompute);
     ImageHandle xr = x, yw = y;
@@ -127,7 +127,7 @@ struct ComputeThenBlend {
   ImageHandle x;
   ComputeThenBlend() {
     x = g.create_image({"x", kHdr, ImageExtent::absolute(64, 64)});
-    uint32_t fill = g.add_pass("fill", PassType::Compute);
+    PassId fill = g.add_pass("fill", PassType::Compute);
     x = g.write(fill, x, Access::StorageWriteCompute);
     ImageHandle xw = x;
     g.set_record(fill, [xw](PassContext& ctx) {
@@ -142,7 +142,7 @@ struct ComputeThenBlend {
       vkCmdPushConstants(ctx.cmd, p.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, 16, value);
       vkCmdDispatch(ctx.cmd, 8, 8, 1);
     });
-    uint32_t blend = g.add_pass("blend", PassType::Graphics);
+    PassId blend = g.add_pass("blend", PassType::Graphics);
     x = g.write(blend, x, Access::ColorAttachmentBlend);
     g.set_record(blend, [](PassContext& ctx) {
       const Pipeline& pipe = ctx.pipeline("test_blend", [](Device& d) {

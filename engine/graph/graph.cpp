@@ -49,12 +49,12 @@ void Graph::export_image(ImageHandle h, Access access) {
   img.export_access = access;
 }
 
-uint32_t Graph::add_pass(std::string name, PassType type) {
+PassId Graph::add_pass(std::string name, PassType type) {
   Pass p;
   p.name = std::move(name);
   p.type = type;
   passes_.push_back(std::move(p));
-  return uint32_t(passes_.size() - 1);
+  return PassId{uint32_t(passes_.size() - 1)};
 }
 
 namespace {
@@ -63,9 +63,9 @@ std::string handle_text(const ImageNode& img, ImageHandle h) {
 }
 }  // namespace
 
-ImageHandle Graph::read(uint32_t p, ImageHandle h, Access access, uint32_t base_layer,
+ImageHandle Graph::read(PassId p, ImageHandle h, Access access, uint32_t base_layer,
                         uint32_t layer_count) {
-  Pass& pass = passes_.at(p);
+  Pass& pass = passes_.at(p.index);
   if (h.id >= images_.size()) {
     declare_errors_.push_back(
         {"validate", "pass '" + pass.name + "' reads an invalid image handle"});
@@ -89,9 +89,8 @@ ImageHandle Graph::read(uint32_t p, ImageHandle h, Access access, uint32_t base_
   return h;
 }
 
-ImageHandle Graph::write(uint32_t p, ImageHandle h, Access access, ClearValue clear,
-                         bool clear_on_load) {
-  Pass& pass = passes_.at(p);
+ImageHandle Graph::write(PassId p, ImageHandle h, Access access, ClearValue clear, LoadOp load) {
+  Pass& pass = passes_.at(p.index);
   if (h.id >= images_.size()) {
     declare_errors_.push_back(
         {"validate", "pass '" + pass.name + "' writes an invalid image handle"});
@@ -111,15 +110,15 @@ ImageHandle Graph::write(uint32_t p, ImageHandle h, Access access, ClearValue cl
   u.image = h;
   u.access = access;
   u.clear = clear;
-  u.clear_on_load = clear_on_load;
+  u.load = load;
   pass.uses.push_back(u);
   ImageHandle out{h.id, ++img.latest_version};
   pass.outputs.push_back(out);
   return out;
 }
 
-void Graph::set_record(uint32_t p, std::function<void(PassContext&)> fn) {
-  passes_.at(p).record = std::move(fn);
+void Graph::set_record(PassId p, std::function<void(PassContext&)> fn) {
+  passes_.at(p.index).record = std::move(fn);
 }
 
 // ---------------------------------------------------------------------------

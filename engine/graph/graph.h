@@ -27,6 +27,18 @@ struct ImageHandle {
   bool operator==(const ImageHandle&) const = default;
 };
 
+// A declared pass: its index into Graph::passes(), as a type of its own so
+// that a pass is never confused with an image id, a count or a plan position.
+struct PassId {
+  uint32_t index = UINT32_MAX;
+  bool operator==(const PassId&) const = default;
+};
+
+// How a colour attachment write starts: cleared to the write's ClearValue, or
+// with undefined contents (every texel is then written, e.g. a full-screen
+// pass). Depth attachment writes always clear.
+enum class LoadOp : uint8_t { Clear, DontCare };
+
 struct ImageExtent {
   enum class Kind : uint8_t { Absolute, OutputRelative };
   Kind kind = Kind::OutputRelative;
@@ -65,8 +77,8 @@ struct ClearValue {
 struct ImageUse {
   ImageHandle image;  // the version used (for a write: the version written over)
   Access access = Access::None;
-  ClearValue clear;           // for ColorAttachmentWrite / DepthAttachmentWrite (CLEAR)
-  bool clear_on_load = true;  // ColorAttachmentWrite: CLEAR (true) or DONT_CARE
+  ClearValue clear;             // for ColorAttachmentWrite / DepthAttachmentWrite (CLEAR)
+  LoadOp load = LoadOp::Clear;  // ColorAttachmentWrite: how the pass starts
   uint32_t base_layer = 0, layer_count = UINT32_MAX;  // subresource range (UINT32_MAX: all)
 };
 
@@ -142,20 +154,20 @@ class Graph {
  public:
   explicit Graph(std::string name = "frame") : name_(std::move(name)) {}
 
-  ImageHandle create_image(ImageDesc desc);
-  ImageHandle import_image(ImageDesc desc, ImportState state);
+  [[nodiscard]] ImageHandle create_image(ImageDesc desc);
+  [[nodiscard]] ImageHandle import_image(ImageDesc desc, ImportState state);
   // The image (at this version) must be in `access`'s state when the frame ends.
   void export_image(ImageHandle h, Access access);
 
-  uint32_t add_pass(std::string name, PassType type);
+  [[nodiscard]] PassId add_pass(std::string name, PassType type);
   // Reads `h` in pass `p`. Returns h.
-  ImageHandle read(uint32_t p, ImageHandle h, Access access, uint32_t base_layer = 0,
+  ImageHandle read(PassId p, ImageHandle h, Access access, uint32_t base_layer = 0,
                    uint32_t layer_count = UINT32_MAX);
   // Writes `h` in pass `p` (an access with writes == true); returns the new version.
-  ImageHandle write(uint32_t p, ImageHandle h, Access access, ClearValue clear = {},
-                    bool clear_on_load = true);
-  void set_record(uint32_t p, std::function<void(PassContext&)> fn);
-  void set_side_effect(uint32_t p) { passes_[p].side_effect = true; }
+  [[nodiscard]] ImageHandle write(PassId p, ImageHandle h, Access access, ClearValue clear = {},
+                                  LoadOp load = LoadOp::Clear);
+  void set_record(PassId p, std::function<void(PassContext&)> fn);
+  void set_side_effect(PassId p) { passes_.at(p.index).side_effect = true; }
 
   CompileResult compile(uint32_t output_width, uint32_t output_height,
                         const FormatFeatureQuery& formats) const;

@@ -35,7 +35,7 @@ std::vector<std::string> pass_names(const Graph& g, const CompiledGraph& c) {
 struct SkyFrame {
   Graph g{"sky-frame"};
   ImageHandle gsun, dome, hdr, ldr, debug;
-  uint32_t p_gsun, p_integrate, p_sky, p_debug, p_output;
+  PassId p_gsun, p_integrate, p_sky, p_debug, p_output;
   SkyFrame() {
     gsun = g.create_image({"gsun_table", kHdr, ImageExtent::absolute(256, 64)});
     dome = g.create_image({"sky_dome", kHdr, ImageExtent::absolute(256, 128)});
@@ -87,12 +87,12 @@ TEST(GraphCull, ChainsAreCulledTransitivelyAndSideEffectsKept) {
   Graph g;
   ImageHandle a = g.create_image({"a", kHdr});
   ImageHandle b = g.create_image({"b", kHdr});
-  uint32_t pa = g.add_pass("make_a", PassType::Compute);
+  PassId pa = g.add_pass("make_a", PassType::Compute);
   a = g.write(pa, a, Access::StorageWriteCompute);
-  uint32_t pb = g.add_pass("make_b", PassType::Compute);
+  PassId pb = g.add_pass("make_b", PassType::Compute);
   g.read(pb, a, Access::SampledCompute);
   b = g.write(pb, b, Access::StorageWriteCompute);
-  uint32_t ps = g.add_pass("host_log", PassType::Compute);
+  PassId ps = g.add_pass("host_log", PassType::Compute);
   g.read(ps, a, Access::SampledCompute);
   CompiledGraph none = compile_ok(g);
   EXPECT_TRUE(none.order.empty());
@@ -106,8 +106,8 @@ TEST(GraphOrder, FollowsDataFlowNotDeclarationOrder) {
   Graph g;
   ImageHandle x = g.create_image({"x", kHdr});
   ImageHandle y = g.create_image({"y", kHdr});
-  uint32_t consumer = g.add_pass("consumer", PassType::Compute);  // declared first
-  uint32_t producer = g.add_pass("producer", PassType::Compute);
+  PassId consumer = g.add_pass("consumer", PassType::Compute);  // declared first
+  PassId producer = g.add_pass("producer", PassType::Compute);
   x = g.write(producer, x, Access::StorageWriteCompute);
   g.read(consumer, x, Access::SampledCompute);
   y = g.write(consumer, y, Access::StorageWriteCompute);
@@ -120,10 +120,10 @@ TEST(GraphOrder, WriteWaitsForEveryReaderOfTheVersionItOverwrites) {
   Graph g;
   ImageHandle x = g.create_image({"x", kHdr});
   ImageHandle r1 = g.create_image({"r1", kHdr});
-  uint32_t p0 = g.add_pass("write1", PassType::Compute);
+  PassId p0 = g.add_pass("write1", PassType::Compute);
   x = g.write(p0, x, Access::StorageWriteCompute);
-  uint32_t overwrite = g.add_pass("write2", PassType::Compute);  // declared before the reader
-  uint32_t reader = g.add_pass("reader", PassType::Compute);
+  PassId overwrite = g.add_pass("write2", PassType::Compute);  // declared before the reader
+  PassId reader = g.add_pass("reader", PassType::Compute);
   g.read(reader, x, Access::SampledCompute);
   r1 = g.write(reader, r1, Access::StorageWriteCompute);
   x = g.write(overwrite, x, Access::StorageWriteCompute);
@@ -164,12 +164,12 @@ TEST(GraphBarriers, SampleThenSampleInTheSameLayoutNeedsNone) {
   ImageHandle x = g.create_image({"x", kHdr});
   ImageHandle a = g.create_image({"a", kHdr});
   ImageHandle b = g.create_image({"b", kHdr});
-  uint32_t w = g.add_pass("w", PassType::Compute);
+  PassId w = g.add_pass("w", PassType::Compute);
   x = g.write(w, x, Access::StorageWriteCompute);
-  uint32_t r1 = g.add_pass("r1", PassType::Compute);
+  PassId r1 = g.add_pass("r1", PassType::Compute);
   g.read(r1, x, Access::SampledCompute);
   a = g.write(r1, a, Access::StorageWriteCompute);
-  uint32_t r2 = g.add_pass("r2", PassType::Compute);
+  PassId r2 = g.add_pass("r2", PassType::Compute);
   g.read(r2, x, Access::SampledCompute);
   b = g.write(r2, b, Access::StorageWriteCompute);
   g.export_image(a, Access::TransferSrc);
@@ -184,12 +184,12 @@ TEST(GraphBarriers, ReadFromANewStageGetsAVisibilityBarrierWithoutTransition) {
   ImageHandle x = g.create_image({"x", kHdr});
   ImageHandle a = g.create_image({"a", kHdr});
   ImageHandle b = g.create_image({"b", kHdr});
-  uint32_t w = g.add_pass("w", PassType::Compute);
+  PassId w = g.add_pass("w", PassType::Compute);
   x = g.write(w, x, Access::StorageWriteCompute);
-  uint32_t r1 = g.add_pass("r1", PassType::Compute);
+  PassId r1 = g.add_pass("r1", PassType::Compute);
   g.read(r1, x, Access::SampledCompute);
   a = g.write(r1, a, Access::StorageWriteCompute);
-  uint32_t r2 = g.add_pass("r2", PassType::Graphics);
+  PassId r2 = g.add_pass("r2", PassType::Graphics);
   g.read(r2, x, Access::SampledFragment);
   b = g.write(r2, b, Access::ColorAttachmentWrite);
   g.export_image(a, Access::TransferSrc);
@@ -206,12 +206,12 @@ TEST(GraphBarriers, SampleThenWriteWaitsForTheReadsAndDiscards) {
   Graph g;
   ImageHandle x = g.create_image({"x", kHdr});
   ImageHandle a = g.create_image({"a", kHdr});
-  uint32_t w = g.add_pass("w", PassType::Graphics);
+  PassId w = g.add_pass("w", PassType::Graphics);
   x = g.write(w, x, Access::ColorAttachmentWrite);
-  uint32_t r = g.add_pass("r", PassType::Graphics);
+  PassId r = g.add_pass("r", PassType::Graphics);
   g.read(r, x, Access::SampledFragment);
   a = g.write(r, a, Access::ColorAttachmentWrite);
-  uint32_t w2 = g.add_pass("w2", PassType::Compute);
+  PassId w2 = g.add_pass("w2", PassType::Compute);
   x = g.write(w2, x, Access::StorageWriteCompute);
   g.export_image(a, Access::TransferSrc);
   g.export_image(x, Access::TransferSrc);
@@ -227,9 +227,9 @@ TEST(GraphBarriers, SampleThenWriteWaitsForTheReadsAndDiscards) {
 TEST(GraphBarriers, ReadModifyWriteKeepsContentsAndOrdersAfterTheWrite) {
   Graph g;
   ImageHandle x = g.create_image({"x", kHdr});
-  uint32_t a = g.add_pass("draw", PassType::Graphics);
+  PassId a = g.add_pass("draw", PassType::Graphics);
   x = g.write(a, x, Access::ColorAttachmentWrite);
-  uint32_t b = g.add_pass("blend", PassType::Graphics);
+  PassId b = g.add_pass("blend", PassType::Graphics);
   x = g.write(b, x, Access::ColorAttachmentBlend);
   g.export_image(x, Access::TransferSrc);
   CompiledGraph c = compile_ok(g);
@@ -261,7 +261,7 @@ TEST(GraphBarriers, ImportedPersistentImageInItsLayoutIsReadWithoutBarrier) {
   ImageHandle dome = g.import_image({"sky_dome", kHdr, ImageExtent::absolute(256, 128)},
                                     {Access::SampledFragment, true});
   ImageHandle hdr = g.create_image({"hdr", kHdr});
-  uint32_t p = g.add_pass("sky", PassType::Graphics);
+  PassId p = g.add_pass("sky", PassType::Graphics);
   g.read(p, dome, Access::SampledFragment);
   hdr = g.write(p, hdr, Access::ColorAttachmentWrite);
   g.export_image(hdr, Access::TransferSrc);
@@ -284,7 +284,7 @@ TEST(GraphValidate, ReadOfSomethingNobodyWrote) {
   Graph g;
   ImageHandle x = g.create_image({"x", kHdr});
   ImageHandle y = g.create_image({"y", kHdr});
-  uint32_t p = g.add_pass("reader", PassType::Compute);
+  PassId p = g.add_pass("reader", PassType::Compute);
   g.read(p, x, Access::SampledCompute);
   y = g.write(p, y, Access::StorageWriteCompute);
   g.export_image(y, Access::TransferSrc);
@@ -296,8 +296,8 @@ TEST(GraphValidate, Cycle) {
   Graph g;
   ImageHandle x = g.create_image({"x", kHdr});
   ImageHandle y = g.create_image({"y", kHdr});
-  uint32_t a = g.add_pass("a", PassType::Compute);
-  uint32_t b = g.add_pass("b", PassType::Compute);
+  PassId a = g.add_pass("a", PassType::Compute);
+  PassId b = g.add_pass("b", PassType::Compute);
   x = g.write(b, x, Access::StorageWriteCompute);
   g.read(a, x, Access::SampledCompute);
   y = g.write(a, y, Access::StorageWriteCompute);
@@ -310,13 +310,13 @@ TEST(GraphValidate, Cycle) {
 TEST(GraphValidate, StaleHandleOnReadWriteAndExport) {
   Graph g;
   ImageHandle v0 = g.create_image({"x", kHdr});
-  uint32_t a = g.add_pass("a", PassType::Compute);
+  PassId a = g.add_pass("a", PassType::Compute);
   ImageHandle v1 = g.write(a, v0, Access::StorageWriteCompute);
-  uint32_t b = g.add_pass("b", PassType::Compute);
-  g.write(b, v1, Access::StorageReadWriteCompute);
-  uint32_t c = g.add_pass("c", PassType::Compute);
-  g.write(c, v1, Access::StorageWriteCompute);  // v1 is stale: b made v2
-  uint32_t d = g.add_pass("d", PassType::Compute);
+  PassId b = g.add_pass("b", PassType::Compute);
+  (void)g.write(b, v1, Access::StorageReadWriteCompute);
+  PassId c = g.add_pass("c", PassType::Compute);
+  (void)g.write(c, v1, Access::StorageWriteCompute);  // v1 is stale: b made v2
+  PassId d = g.add_pass("d", PassType::Compute);
   g.read(d, v1, Access::SampledCompute);
   g.export_image(v1, Access::TransferSrc);
   std::string e = errors_of(g);
@@ -344,9 +344,9 @@ TEST(GraphValidate, AccessThatDoesNotFitThePassOrTheFormat) {
   Graph g;
   ImageHandle x = g.create_image({"x", kHdr});
   ImageHandle d = g.create_image({"depth", VK_FORMAT_D32_SFLOAT});
-  uint32_t p = g.add_pass("p", PassType::Compute);
+  PassId p = g.add_pass("p", PassType::Compute);
   x = g.write(p, x, Access::ColorAttachmentWrite);
-  uint32_t q = g.add_pass("q", PassType::Graphics);
+  PassId q = g.add_pass("q", PassType::Graphics);
   d = g.write(q, d, Access::ColorAttachmentWrite);
   g.export_image(x, Access::TransferSrc);
   g.export_image(d, Access::TransferSrc);
@@ -363,11 +363,11 @@ TEST(GraphValidate, AccessThatDoesNotFitThePassOrTheFormat) {
 TEST(GraphValidate, SameImageTwiceInAPassAndReadDeclaredAsWrite) {
   Graph g;
   ImageHandle x = g.create_image({"x", kHdr});
-  uint32_t p = g.add_pass("p", PassType::Compute);
+  PassId p = g.add_pass("p", PassType::Compute);
   ImageHandle x1 = g.write(p, x, Access::StorageWriteCompute);
-  uint32_t q = g.add_pass("q", PassType::Compute);
+  PassId q = g.add_pass("q", PassType::Compute);
   g.read(q, x1, Access::StorageReadCompute);
-  g.write(q, x1, Access::StorageWriteCompute);
+  (void)g.write(q, x1, Access::StorageWriteCompute);
   g.read(q, x1, Access::StorageWriteCompute);
   std::string e = errors_of(g);
   EXPECT_NE(e.find("pass 'q' uses 'x' twice"), std::string::npos) << e;

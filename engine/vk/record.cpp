@@ -201,7 +201,8 @@ void record_graph(Device& d, PipelineCache& pipelines, const Buffer& uniforms, c
         const Image& img = *pool.bound.at(u.image.id);
         VkAttachmentLoadOp load = VK_ATTACHMENT_LOAD_OP_LOAD;
         if (u.access == Access::ColorAttachmentWrite)
-          load = u.clear_on_load ? VK_ATTACHMENT_LOAD_OP_CLEAR : VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+          load = u.load == LoadOp::Clear ? VK_ATTACHMENT_LOAD_OP_CLEAR
+                                         : VK_ATTACHMENT_LOAD_OP_DONT_CARE;
         if (u.access == Access::DepthAttachmentWrite) load = VK_ATTACHMENT_LOAD_OP_CLEAR;
         VkImageView view = img.view;
         if (u.layer_count != UINT32_MAX && img.layers > 1) view = img.layer_views.at(u.base_layer);

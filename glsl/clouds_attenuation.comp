@@ -19,7 +19,7 @@
 #include "shared_types.h"
 #include "cloud_attenuation.glsl"
 
-layout(local_size_x = 8, local_size_y = 8) in;
+layout(local_size_x = SHAFTS_LOCAL_SIZE, local_size_y = SHAFTS_LOCAL_SIZE) in;
 layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
 layout(set = 0, binding = 1) uniform sampler3D density;
 layout(set = 0, binding = 2, rgba16f) uniform writeonly image2DArray attenuation;

@@ -7,7 +7,7 @@
 // drew, clouds = 0 and hdr is left exactly as it was.
 #extension GL_GOOGLE_include_directive : require
 
-layout(set = 0, binding = 1) uniform sampler2D clouds;
+layout(set = 0, binding = 0) uniform sampler2D clouds;
 layout(location = 0) in vec2 ndc;
 layout(location = 0) out vec4 out_color;
 

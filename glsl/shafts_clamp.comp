@@ -3,7 +3,8 @@
 // blended straight into the offscreen buffer; clamp what went below zero and
 // count it (shafts_stats.glsl).
 #extension GL_GOOGLE_include_directive : require
-layout(local_size_x = 8, local_size_y = 8) in;
+#include "shared_types.h"
+layout(local_size_x = SHAFTS_LOCAL_SIZE, local_size_y = SHAFTS_LOCAL_SIZE) in;
 layout(set = 0, binding = 0, rgba16f) uniform image2D hdr;
 layout(set = 0, binding = 1, r32f) uniform writeonly image2D shaft_stats;
 #include "shafts_stats.glsl"

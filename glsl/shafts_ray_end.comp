@@ -12,7 +12,7 @@
 #include "atmosphere.glsl"
 #include "view.glsl"
 
-layout(local_size_x = 8, local_size_y = 8) in;
+layout(local_size_x = SHAFTS_LOCAL_SIZE, local_size_y = SHAFTS_LOCAL_SIZE) in;
 layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
 layout(set = 0, binding = 1) uniform sampler2D depth_image;
 layout(set = 0, binding = 2, rg32f) uniform writeonly image2D ray_end;

@@ -20,7 +20,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
 
-layout(local_size_x = 8, local_size_y = 8) in;
+layout(local_size_x = SHAFTS_LOCAL_SIZE, local_size_y = SHAFTS_LOCAL_SIZE) in;
 layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
 layout(set = 0, binding = 1) uniform sampler2D gsun_table;
 layout(set = 0, binding = 2) uniform sampler2DShadow shadow_map;

@@ -5,7 +5,8 @@
 // offscreen buffer once, in fp32, then clamp and count (shafts_stats.glsl).
 // Only the final difference is rounded to fp16.
 #extension GL_GOOGLE_include_directive : require
-layout(local_size_x = 8, local_size_y = 8) in;
+#include "shared_types.h"
+layout(local_size_x = SHAFTS_LOCAL_SIZE, local_size_y = SHAFTS_LOCAL_SIZE) in;
 layout(set = 0, binding = 0) uniform sampler2D accum;
 layout(set = 0, binding = 1, rgba16f) uniform image2D hdr;
 layout(set = 0, binding = 2, r32f) uniform writeonly image2D shaft_stats;

@@ -1,9 +1,10 @@
 // The end of every shafts method (passes/shafts.h): where the result would
 // go below zero (the subtraction overshooting; decision 2 of issue 5) it is
-// clamped to zero, and each 8x8 workgroup writes how many of its pixels were
+// clamped to zero, and each workgroup (SHAFTS_LOCAL_SIZE^2) writes how many of its pixels were
 // clamped to one texel of `shaft_stats` (R32F), which the renderer sums into
 // RenderResult::shaft_clamped_pixels. NaN counts as clamped too.
-// The including shader declares `shaft_stats` and runs 8x8 workgroups.
+// The including shader declares `shaft_stats` and runs SHAFTS_LOCAL_SIZE^2
+// workgroups, one stats texel each.
 #ifndef SHAFTS_STATS_GLSL
 #define SHAFTS_STATS_GLSL
 

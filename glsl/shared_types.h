@@ -67,6 +67,10 @@ struct FrameUniforms {
   vec4 shaft_occluder_max;  // xyz: its other corner; w unused
 };
 
+// The workgroup of every compute pass: SHAFTS_LOCAL_SIZE x SHAFTS_LOCAL_SIZE
+// threads, one per texel (engine/vk/pass_builder.h: dispatch_threads).
+#define SHAFTS_LOCAL_SIZE 8
+
 // g_sun table (paper §4.1: "pre-computed and stored in a two-dimensional
 // texture with the height and the sun altitude"): see glsl/gsun_table.glsl.
 #define SHAFTS_GSUN_WIDTH 256   // sun elevation above the local horizon

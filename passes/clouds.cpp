@@ -5,7 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "engine/vk/record.h"
+#include "engine/vk/pass_builder.h"
 #include "glsl/shared_types.h"
 
 namespace shafts {
@@ -83,26 +83,18 @@ ImageDesc cloud_view_moments_desc() {
 }
 
 ImageHandle cloud_attenuation_pass(Graph& g, ImageHandle density, ImageHandle attenuation) {
-  PassId p = g.add_pass("cloud_attenuation", PassType::Compute);
-  g.read(p, density, Access::SampledCompute);
-  ImageHandle out = g.write(p, attenuation, Access::StorageWriteCompute);
-  g.set_record(p, [density, out](PassContext& ctx) {
-    const Pipeline& pipe = ctx.pipeline("clouds_attenuation", [](Device& d) {
-      return create_compute_pipeline(
-          d, "clouds_attenuation", "clouds_attenuation.comp",
-          {{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
-           {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_COMPUTE_BIT},
-           {2, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_SHADER_STAGE_COMPUTE_BIT}},
-          0);
+  PassBuilder b(g, "cloud_attenuation", PassType::Compute);
+  b.uniforms().sampled(density, Access::SampledCompute, Sampler::Linear);
+  ImageHandle out = b.storage(attenuation, Access::StorageWriteCompute);
+  b.record([out](PassContext& ctx, const PassBindings& bind) {
+    const Pipeline& pipe = ctx.pipeline("clouds_attenuation", [&](Device& d) {
+      return create_compute_pipeline(d, "clouds_attenuation", "clouds_attenuation.comp",
+                                     bind.layout(), 0);
     });
-    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe.pipeline);
-    const Image& att = ctx.image(out);
-    DescriptorWriter()
-        .uniform(0, ctx.uniforms)
-        .sampled(1, ctx.image(density).view, ctx.layout(density), ctx.device.linear_clamp)
-        .storage(2, att.view)
-        .push(ctx.device, ctx.cmd, pipe);
-    vkCmdDispatch(ctx.cmd, (att.extent.width + 7) / 8, (att.extent.height + 7) / 8, 1);
+    bind.push(ctx, pipe);
+    // One thread per texel of a layer; each marches every layer (the shader).
+    const VkExtent3D e = ctx.image(out).extent;
+    dispatch_threads(ctx, e.width, e.height);
   });
   return out;
 }
@@ -111,21 +103,22 @@ CloudSlicesResult cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandl
                                     ImageHandle attenuation, ImageHandle accum,
                                     std::optional<ImageHandle> depth, const CloudSlicing& slicing,
                                     std::optional<ImageHandle> view_moments) {
-  PassId p = g.add_pass("cloud_slices", PassType::Graphics);
-  g.read(p, gsun_table, Access::SampledVertex);
-  g.read(p, density, Access::SampledFragment);
-  g.read(p, attenuation, Access::SampledFragment);
-  if (depth) g.read(p, *depth, Access::DepthAttachmentRead);
-  ImageHandle out = g.write(p, accum, Access::ColorAttachmentWrite);  // cleared to 0
+  PassBuilder b(g, "cloud_slices", PassType::Graphics);
+  b.uniforms(VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT)
+      .sampled(gsun_table, Access::SampledVertex, Sampler::Linear)
+      .sampled(density, Access::SampledFragment, Sampler::Linear)
+      .sampled(attenuation, Access::SampledFragment, Sampler::Linear);
+  if (depth) b.attach_read(*depth, Access::DepthAttachmentRead);
+  ImageHandle out = b.attach(accum, Access::ColorAttachmentWrite);  // cleared to 0
   // Attachment 1: the view moments, cleared to 0 (its alpha must start at 0:
   // glsl/cloud_view_moments.glsl has why the colour's blend then adds).
   const bool moments = view_moments.has_value();
-  if (moments) view_moments = g.write(p, *view_moments, Access::ColorAttachmentWrite);
+  if (moments) view_moments = b.attach(*view_moments, Access::ColorAttachmentWrite);
   const bool tested = depth.has_value();
   const VkFormat depth_format = depth ? g.image(*depth).desc.format : VK_FORMAT_UNDEFINED;
   const bool over = slicing.back_to_front;
   const uint32_t count = slicing.count;
-  g.set_record(p, [=](PassContext& ctx) {
+  b.record([=](PassContext& ctx, const PassBindings& bind) {
     const std::string name = std::string("clouds_slice_") + (over ? "over" : "under") +
                              (tested ? "_depth" : "") + (moments ? "_moments" : "");
     const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
@@ -133,12 +126,7 @@ CloudSlicesResult cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandl
       desc.name = name;
       desc.vertex_shader = "clouds_slice.vert";
       desc.fragment_shader = moments ? "clouds_slice_moments.frag" : "clouds_slice.frag";
-      desc.bindings = {
-          {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
-           VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT},
-          {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_VERTEX_BIT},
-          {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
-          {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT}};
+      desc.bindings = bind.layout();
       desc.color_formats = {VK_FORMAT_R32G32B32A32_SFLOAT};
       if (moments) desc.color_formats.push_back(VK_FORMAT_R32G32B32A32_SFLOAT);
       // Back to front: dst = src + (1 - src.a) dst. Front to back: dst = dst +
@@ -151,13 +139,7 @@ CloudSlicesResult cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandl
       }
       return create_graphics_pipeline(d, desc);
     });
-    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.pipeline);
-    DescriptorWriter()
-        .uniform(0, ctx.uniforms)
-        .sampled(1, ctx.image(gsun_table).view, ctx.layout(gsun_table), ctx.device.linear_clamp)
-        .sampled(2, ctx.image(density).view, ctx.layout(density), ctx.device.linear_clamp)
-        .sampled(3, ctx.image(attenuation).view, ctx.layout(attenuation), ctx.device.linear_clamp)
-        .push(ctx.device, ctx.cmd, pipe);
+    bind.push(ctx, pipe);
     // Instance k is slice k, sun side first; instances rasterize in order.
     vkCmdDraw(ctx.cmd, 12, count, 0, 0);
   });
@@ -166,25 +148,21 @@ CloudSlicesResult cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandl
 
 ImageHandle cloud_composite_pass(Graph& g, ImageHandle accum, ImageHandle hdr,
                                  std::array<uint32_t, 4> scissor) {
-  PassId p = g.add_pass("cloud_composite", PassType::Graphics);
-  g.read(p, accum, Access::SampledFragment);
-  ImageHandle out = g.write(p, hdr, Access::ColorAttachmentBlend);
-  g.set_record(p, [accum, scissor](PassContext& ctx) {
-    const Pipeline& pipe = ctx.pipeline("clouds_composite", [](Device& d) {
+  PassBuilder b(g, "cloud_composite", PassType::Graphics);
+  b.sampled(accum, Access::SampledFragment, Sampler::Nearest);
+  ImageHandle out = b.attach(hdr, Access::ColorAttachmentBlend);
+  b.record([scissor](PassContext& ctx, const PassBindings& bind) {
+    const Pipeline& pipe = ctx.pipeline("clouds_composite", [&](Device& d) {
       GraphicsPipelineDesc desc;
       desc.name = "clouds_composite";
       desc.vertex_shader = "fullscreen.vert";
       desc.fragment_shader = "clouds_composite.frag";
-      desc.bindings = {
-          {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT}};
+      desc.bindings = bind.layout();
       desc.color_formats = {VK_FORMAT_R16G16B16A16_SFLOAT};
       desc.blend = Blend::PremultipliedOver;
       return create_graphics_pipeline(d, desc);
     });
-    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.pipeline);
-    DescriptorWriter()
-        .sampled(1, ctx.image(accum).view, ctx.layout(accum), ctx.device.nearest_clamp)
-        .push(ctx.device, ctx.cmd, pipe);
+    bind.push(ctx, pipe);
     VkRect2D rect{{int32_t(std::min(scissor[0], ctx.extent.width)),
                    int32_t(std::min(scissor[1], ctx.extent.height))},
                   {scissor[2], scissor[3]}};

@@ -1,6 +1,6 @@
 #include "passes/gsun.h"
 
-#include "engine/vk/record.h"
+#include "engine/vk/pass_builder.h"
 #include "glsl/shared_types.h"
 
 namespace shafts {
@@ -13,22 +13,15 @@ ImageDesc gsun_table_desc() {
 }
 
 ImageHandle gsun_pass(Graph& g, ImageHandle table) {
-  PassId p = g.add_pass("gsun", PassType::Compute);
-  ImageHandle out = g.write(p, table, Access::StorageWriteCompute);
-  g.set_record(p, [out](PassContext& ctx) {
-    const Pipeline& pipe = ctx.pipeline("gsun", [](Device& d) {
-      return create_compute_pipeline(
-          d, "gsun", "gsun.comp",
-          {{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
-           {1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_SHADER_STAGE_COMPUTE_BIT}},
-          0);
+  PassBuilder b(g, "gsun", PassType::Compute);
+  b.uniforms();
+  ImageHandle out = b.storage(table, Access::StorageWriteCompute);
+  b.record([](PassContext& ctx, const PassBindings& bind) {
+    const Pipeline& pipe = ctx.pipeline("gsun", [&](Device& d) {
+      return create_compute_pipeline(d, "gsun", "gsun.comp", bind.layout(), 0);
     });
-    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe.pipeline);
-    DescriptorWriter()
-        .uniform(0, ctx.uniforms)
-        .storage(1, ctx.image(out).view)
-        .push(ctx.device, ctx.cmd, pipe);
-    vkCmdDispatch(ctx.cmd, (SHAFTS_GSUN_WIDTH + 7) / 8, (SHAFTS_GSUN_HEIGHT + 7) / 8, 1);
+    bind.push(ctx, pipe);
+    dispatch_threads(ctx, SHAFTS_GSUN_WIDTH, SHAFTS_GSUN_HEIGHT);
   });
   return out;
 }

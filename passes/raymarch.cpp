@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/vk/record.h"
+#include "engine/vk/pass_builder.h"
 
 namespace shafts {
 
@@ -16,49 +16,27 @@ ShaftResult shafts_raymarch_pass(Graph& g, const SliceInputs& in,
   if (cloud_density && steps > kMaxCloudReferenceSteps)
     throw std::invalid_argument("raymarch: at most " + std::to_string(kMaxCloudReferenceSteps) +
                                 " steps with clouds (got " + std::to_string(steps) + ")");
-  PassId p = g.add_pass("shafts_raymarch", PassType::Compute);
-  g.read(p, in.gsun_table, Access::SampledCompute);
-  g.read(p, in.shadow_map, Access::DepthSampledCompute);
-  g.read(p, in.ray_end, Access::SampledCompute);
-  if (cloud_density) g.read(p, *cloud_density, Access::SampledCompute);
-  ImageHandle out = g.write(p, hdr, Access::StorageReadWriteCompute);
-  ImageHandle st = g.write(p, stats, Access::StorageWriteCompute);
+  PassBuilder b(g, "shafts_raymarch", PassType::Compute);
+  b.uniforms()
+      .sampled(in.gsun_table, Access::SampledCompute, Sampler::Linear)
+      .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare)
+      .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest);
+  ImageHandle out = b.storage(hdr, Access::StorageReadWriteCompute);
+  ImageHandle st = b.storage(stats, Access::StorageWriteCompute);
+  const bool clouds = cloud_density.has_value();
+  if (clouds) b.sampled(*cloud_density, Access::SampledCompute, Sampler::Linear);
   struct Push {
     uint32_t steps, sun_steps;
   } push{std::max(steps, 1u), std::max(steps / 8, 16u)};
-  g.set_record(p, [in, cloud_density, out, st, push](PassContext& ctx) {
-    const bool clouds = cloud_density.has_value();
+  b.record([clouds, out, push](PassContext& ctx, const PassBindings& bind) {
     const char* name = clouds ? "shafts_raymarch_clouds" : "shafts_raymarch";
     const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
-      std::vector<Binding> b = {
-          {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
-          {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_COMPUTE_BIT},
-          {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_COMPUTE_BIT},
-          {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_COMPUTE_BIT},
-          {4, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_SHADER_STAGE_COMPUTE_BIT},
-          {5, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_SHADER_STAGE_COMPUTE_BIT}};
-      if (clouds)
-        b.push_back({6, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_COMPUTE_BIT});
-      return create_compute_pipeline(d, name, clouds ? "raymarch_clouds.comp" : "raymarch.comp", b,
-                                     sizeof(Push));
+      return create_compute_pipeline(d, name, clouds ? "raymarch_clouds.comp" : "raymarch.comp",
+                                     bind.layout(), sizeof(Push));
     });
-    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe.pipeline);
-    DescriptorWriter w;
-    w.uniform(0, ctx.uniforms)
-        .sampled(1, ctx.image(in.gsun_table).view, ctx.layout(in.gsun_table),
-                 ctx.device.linear_clamp)
-        .sampled(2, ctx.image(in.shadow_map).view, ctx.layout(in.shadow_map),
-                 ctx.device.shadow_compare)
-        .sampled(3, ctx.image(in.ray_end).view, ctx.layout(in.ray_end), ctx.device.nearest_clamp)
-        .storage(4, ctx.image(out).view)
-        .storage(5, ctx.image(st).view);
-    if (clouds)
-      w.sampled(6, ctx.image(*cloud_density).view, ctx.layout(*cloud_density),
-                ctx.device.linear_clamp);
-    w.push(ctx.device, ctx.cmd, pipe);
+    bind.push(ctx, pipe);
     vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
-    const VkExtent3D e = ctx.image(out).extent;
-    vkCmdDispatch(ctx.cmd, (e.width + 7) / 8, (e.height + 7) / 8, 1);
+    dispatch_threads(ctx, ctx.image(out).extent);
   });
   return {out, st};
 }

@@ -1,6 +1,6 @@
 #include "passes/shadow_map.h"
 
-#include "engine/vk/record.h"
+#include "engine/vk/pass_builder.h"
 #include "passes/terrain.h"
 
 namespace shafts {
@@ -10,17 +10,18 @@ ImageDesc shadow_map_desc(uint32_t size) {
 }
 
 ImageHandle shadow_map_pass(Graph& g, ImageHandle shadow_map, const TerrainBuffers* terrain) {
-  PassId p = g.add_pass("shadow_map", PassType::Graphics);
+  PassBuilder b(g, "shadow_map", PassType::Graphics);
+  b.uniforms(VK_SHADER_STAGE_VERTEX_BIT);
   ClearValue clear;
   clear.depth = 1.f;  // ordinary depth: 0 nearest the sun, cleared to the far end
-  ImageHandle out = g.write(p, shadow_map, Access::DepthAttachmentWrite, clear);
-  g.set_record(p, [terrain](PassContext& ctx) {
+  ImageHandle out = b.attach(shadow_map, Access::DepthAttachmentWrite, clear);
+  b.record([terrain](PassContext& ctx, const PassBindings& bind) {
     if (!terrain) return;
-    const Pipeline& pipe = ctx.pipeline("shadow_map", [](Device& d) {
+    const Pipeline& pipe = ctx.pipeline("shadow_map", [&](Device& d) {
       GraphicsPipelineDesc desc = terrain_pipeline_desc("shadow_map");
       desc.vertex_shader = "shadow_map.vert";
       desc.fragment_shader = nullptr;  // depth only
-      desc.bindings = {{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_VERTEX_BIT}};
+      desc.bindings = bind.layout();
       desc.color_formats = {};
       desc.depth_format = VK_FORMAT_D32_SFLOAT;
       desc.depth_test = desc.depth_write = true;
@@ -34,8 +35,7 @@ ImageHandle shadow_map_pass(Graph& g, ImageHandle shadow_map, const TerrainBuffe
       desc.cull = VK_CULL_MODE_NONE;
       return create_graphics_pipeline(d, desc);
     });
-    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.pipeline);
-    DescriptorWriter().uniform(0, ctx.uniforms).push(ctx.device, ctx.cmd, pipe);
+    bind.push(ctx, pipe);
     draw_terrain(ctx.cmd, *terrain);
   });
   return out;

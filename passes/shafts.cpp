@@ -9,7 +9,7 @@
 
 #include "engine/core/numerics.h"
 #include "engine/scene/shadow_fit.h"
-#include "engine/vk/record.h"
+#include "engine/vk/pass_builder.h"
 #include "passes/clouds.h"
 #include "passes/raymarch.h"
 #include "passes/shadow_map.h"
@@ -41,10 +41,10 @@ namespace {
 
 // A graphics pass that only clears a depth image (no draws).
 ImageHandle clear_depth_pass(Graph& g, const char* name, ImageHandle image, float value) {
-  PassId p = g.add_pass(name, PassType::Graphics);
+  PassBuilder b(g, name, PassType::Graphics);
   ClearValue clear;
   clear.depth = value;
-  return g.write(p, image, Access::DepthAttachmentWrite, clear);
+  return b.attach(image, Access::DepthAttachmentWrite, clear);
 }
 
 struct SlicePush {
@@ -55,16 +55,19 @@ static_assert(sizeof(SlicePush) == 112);
 
 }  // namespace
 
-void read_slice_inputs(Graph& g, PassId p, const SliceInputs& in) {
-  g.read(p, in.gsun_table, Access::SampledFragment);
-  g.read(p, in.shadow_map, Access::DepthSampledFragment);
-  g.read(p, in.ray_end, Access::SampledFragment);
-  if (in.cloud_attenuation) g.read(p, *in.cloud_attenuation, Access::SampledFragment);
-  if (in.cloud_view_moments) g.read(p, *in.cloud_view_moments, Access::SampledFragment);
+void declare_slice_inputs(PassBuilder& b, const SliceInputs& in) {
+  b.uniforms(VK_SHADER_STAGE_FRAGMENT_BIT)
+      .sampled(in.gsun_table, Access::SampledFragment, Sampler::Linear)
+      .sampled(in.shadow_map, Access::DepthSampledFragment, Sampler::ShadowCompare)
+      .sampled(in.ray_end, Access::SampledFragment, Sampler::Nearest);
+  if (in.cloud_attenuation)  // G_p
+    b.sampled(*in.cloud_attenuation, Access::SampledFragment, Sampler::Linear);
+  if (in.cloud_view_moments)
+    b.sampled(*in.cloud_view_moments, Access::SampledFragment, Sampler::Nearest);
 }
 
-const Pipeline& slice_pipeline(PassContext& ctx, const char* fragment, bool clouds, VkFormat format,
-                               Blend blend) {
+const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const char* fragment,
+                               bool clouds, VkFormat format, Blend blend) {
   std::string name = std::string(fragment) + (clouds ? "_clouds" : "") + "|" +
                      std::to_string(int(format)) + "|" + std::to_string(int(blend));
   return ctx.pipeline(name, [&](Device& d) {
@@ -73,14 +76,7 @@ const Pipeline& slice_pipeline(PassContext& ctx, const char* fragment, bool clou
     desc.vertex_shader = "shafts_slice.vert";
     std::string frag = std::string(fragment) + (clouds ? "_clouds.frag" : ".frag");
     desc.fragment_shader = frag.c_str();
-    desc.bindings = {{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_FRAGMENT_BIT},
-                     {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
-                     {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
-                     {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT}};
-    if (clouds)  // G_p and the clouds' view moments
-      for (uint32_t b : {4u, 5u})
-        desc.bindings.push_back(
-            {b, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT});
+    desc.bindings = bind.layout();
     desc.push_constant_size = sizeof(SlicePush);
     desc.color_formats = {format};
     desc.blend = blend;
@@ -88,22 +84,9 @@ const Pipeline& slice_pipeline(PassContext& ctx, const char* fragment, bool clou
   });
 }
 
-void draw_slices(PassContext& ctx, const Pipeline& pipe, const SliceInputs& in,
+void draw_slices(PassContext& ctx, const Pipeline& pipe, const PassBindings& bind,
                  const std::vector<SlicePolygon>& polygons) {
-  vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.pipeline);
-  DescriptorWriter w;
-  w.uniform(0, ctx.uniforms)
-      .sampled(1, ctx.image(in.gsun_table).view, ctx.layout(in.gsun_table), ctx.device.linear_clamp)
-      .sampled(2, ctx.image(in.shadow_map).view, ctx.layout(in.shadow_map),
-               ctx.device.shadow_compare)
-      .sampled(3, ctx.image(in.ray_end).view, ctx.layout(in.ray_end), ctx.device.nearest_clamp);
-  if (in.cloud_attenuation)
-    w.sampled(4, ctx.image(*in.cloud_attenuation).view, ctx.layout(*in.cloud_attenuation),
-              ctx.device.linear_clamp);
-  if (in.cloud_view_moments)
-    w.sampled(5, ctx.image(*in.cloud_view_moments).view, ctx.layout(*in.cloud_view_moments),
-              ctx.device.nearest_clamp);
-  w.push(ctx.device, ctx.cmd, pipe);
+  bind.push(ctx, pipe);
   for (const SlicePolygon& p : polygons) {
     SlicePush push{};
     for (size_t i = 0; i < p.ndc.size() && i < kMaxSliceVertices; ++i) {
@@ -119,24 +102,15 @@ void draw_slices(PassContext& ctx, const Pipeline& pipe, const SliceInputs& in,
 }
 
 ShaftResult shafts_clamp_pass(Graph& g, ImageHandle hdr, ImageHandle stats) {
-  PassId p = g.add_pass("shafts_clamp", PassType::Compute);
-  ImageHandle out = g.write(p, hdr, Access::StorageReadWriteCompute);
-  ImageHandle st = g.write(p, stats, Access::StorageWriteCompute);
-  g.set_record(p, [out, st](PassContext& ctx) {
-    const Pipeline& pipe = ctx.pipeline("shafts_clamp", [](Device& d) {
-      return create_compute_pipeline(
-          d, "shafts_clamp", "shafts_clamp.comp",
-          {{0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_SHADER_STAGE_COMPUTE_BIT},
-           {1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_SHADER_STAGE_COMPUTE_BIT}},
-          0);
+  PassBuilder b(g, "shafts_clamp", PassType::Compute);
+  ImageHandle out = b.storage(hdr, Access::StorageReadWriteCompute);
+  ImageHandle st = b.storage(stats, Access::StorageWriteCompute);
+  b.record([out](PassContext& ctx, const PassBindings& bind) {
+    const Pipeline& pipe = ctx.pipeline("shafts_clamp", [&](Device& d) {
+      return create_compute_pipeline(d, "shafts_clamp", "shafts_clamp.comp", bind.layout(), 0);
     });
-    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe.pipeline);
-    DescriptorWriter()
-        .storage(0, ctx.image(out).view)
-        .storage(1, ctx.image(st).view)
-        .push(ctx.device, ctx.cmd, pipe);
-    const VkExtent3D e = ctx.image(out).extent;
-    vkCmdDispatch(ctx.cmd, (e.width + 7) / 8, (e.height + 7) / 8, 1);
+    bind.push(ctx, pipe);
+    dispatch_threads(ctx, ctx.image(out).extent);
   });
   return {out, st};
 }
@@ -146,26 +120,15 @@ ImageDesc shaft_ray_end_desc() {
 }
 
 ImageHandle shafts_ray_end_pass(Graph& g, ImageHandle depth) {
-  PassId p = g.add_pass("shafts_ray_end", PassType::Compute);
-  g.read(p, depth, Access::DepthSampledCompute);
-  ImageHandle out = g.write(p, g.create_image(shaft_ray_end_desc()), Access::StorageWriteCompute);
-  g.set_record(p, [depth, out](PassContext& ctx) {
-    const Pipeline& pipe = ctx.pipeline("shafts_ray_end", [](Device& d) {
-      return create_compute_pipeline(
-          d, "shafts_ray_end", "shafts_ray_end.comp",
-          {{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
-           {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_COMPUTE_BIT},
-           {2, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_SHADER_STAGE_COMPUTE_BIT}},
-          0);
+  PassBuilder b(g, "shafts_ray_end", PassType::Compute);
+  b.uniforms().sampled(depth, Access::DepthSampledCompute, Sampler::Nearest);
+  ImageHandle out = b.storage(g.create_image(shaft_ray_end_desc()), Access::StorageWriteCompute);
+  b.record([out](PassContext& ctx, const PassBindings& bind) {
+    const Pipeline& pipe = ctx.pipeline("shafts_ray_end", [&](Device& d) {
+      return create_compute_pipeline(d, "shafts_ray_end", "shafts_ray_end.comp", bind.layout(), 0);
     });
-    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe.pipeline);
-    DescriptorWriter()
-        .uniform(0, ctx.uniforms)
-        .sampled(1, ctx.image(depth).view, ctx.layout(depth), ctx.device.nearest_clamp)
-        .storage(2, ctx.image(out).view)
-        .push(ctx.device, ctx.cmd, pipe);
-    const VkExtent3D e = ctx.image(out).extent;
-    vkCmdDispatch(ctx.cmd, (e.width + 7) / 8, (e.height + 7) / 8, 1);
+    bind.push(ctx, pipe);
+    dispatch_threads(ctx, ctx.image(out).extent);
   });
   return out;
 }
@@ -175,7 +138,8 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftInputs& in)
   const ShaftSlicing slicing = shaft_slicing(spec);
   ShaftOutputs out;
   out.stats = g.create_image({"shaft_stats", VK_FORMAT_R32_SFLOAT,
-                              ImageExtent::absolute((spec.width + 7) / 8, (spec.height + 7) / 8)});
+                              ImageExtent::absolute((spec.width + kLocalSize - 1) / kLocalSize,
+                                                    (spec.height + kLocalSize - 1) / kLocalSize)});
   SliceInputs si;
   si.gsun_table = in.gsun_table;
   si.cloud_attenuation = in.cloud_attenuation;

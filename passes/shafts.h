@@ -25,13 +25,12 @@
 
 #include "engine/graph/graph.h"
 #include "engine/scene/frame_spec.h"
+#include "engine/vk/pass_builder.h"
 #include "engine/vk/pipelines.h"
 #include "passes/shaft_slicing.h"
 #include "passes/sky.h"
 
 namespace shafts {
-
-struct PassContext;
 
 // The shafts members of FrameUniforms (glsl/shared_types.h); zero without shafts.
 void set_shaft_uniforms(const FrameSpec& spec, gpu::FrameUniforms& u);
@@ -55,7 +54,7 @@ struct ShaftResult {
 
 struct ShaftOutputs {
   ImageHandle hdr;    // with the shafts
-  ImageHandle stats;  // R32F, one texel per 8x8 pixels: pixels clamped at zero
+  ImageHandle stats;  // R32F, one texel per workgroup (kLocalSize^2 pixels): pixels clamped at zero
   double coverage = 0, fill = 0;
   uint32_t slices = 0;
 };
@@ -84,15 +83,17 @@ struct SliceInputs {
   std::optional<ImageHandle> cloud_attenuation;   // with clouds
   std::optional<ImageHandle> cloud_view_moments;  // with clouds, for the slice methods
 };
-// Declares the slice pass's reads.
-void read_slice_inputs(Graph& g, PassId pass, const SliceInputs& in);
+// Declares the slice pass's inputs, in the slice shaders' binding order:
+// the uniforms, g_sun, the shadow map, the ray ends, then with clouds G_p and
+// the clouds' view moments (glsl/shafts_slice.glsl).
+void declare_slice_inputs(PassBuilder& b, const SliceInputs& in);
 // The slice pipeline (shafts_slice.vert + `fragment`, one colour attachment of
 // `format` blended with `blend`), made on first use.
-const Pipeline& slice_pipeline(PassContext& ctx, const char* fragment, bool clouds, VkFormat format,
-                               Blend blend);
+const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const char* fragment,
+                               bool clouds, VkFormat format, Blend blend);
 // Binds the inputs and draws every slice (one draw per slice, its polygon and
 // plane in push constants, nearest first).
-void draw_slices(PassContext& ctx, const Pipeline& pipe, const SliceInputs& in,
+void draw_slices(PassContext& ctx, const Pipeline& pipe, const PassBindings& bind,
                  const std::vector<SlicePolygon>& polygons);
 // Clamps hdr at zero and counts (glsl/shafts_clamp.comp).
 ShaftResult shafts_clamp_pass(Graph& g, ImageHandle hdr, ImageHandle stats);

@@ -1,6 +1,6 @@
 #include "passes/sky.h"
 
-#include "engine/vk/record.h"
+#include "engine/vk/pass_builder.h"
 #include "glsl/shared_types.h"
 
 namespace shafts {
@@ -11,58 +11,51 @@ ImageDesc sky_dome_desc(const char* name) {
 }
 
 SkyDome sky_integrate_pass(Graph& g, ImageHandle gsun_table, SkyDome dome) {
-  PassId p = g.add_pass("sky_integrate", PassType::Graphics);
-  g.read(p, gsun_table, Access::SampledFragment);
+  PassBuilder b(g, "sky_integrate", PassType::Graphics);
+  b.uniforms(VK_SHADER_STAGE_FRAGMENT_BIT)
+      .sampled(gsun_table, Access::SampledFragment, Sampler::Linear);
   SkyDome out;
-  out.rayleigh = g.write(p, dome.rayleigh, Access::ColorAttachmentWrite, {}, LoadOp::DontCare);
-  out.mie = g.write(p, dome.mie, Access::ColorAttachmentWrite, {}, LoadOp::DontCare);
-  g.set_record(p, [gsun_table](PassContext& ctx) {
-    const Pipeline& pipe = ctx.pipeline("sky_integrate", [](Device& d) {
+  out.rayleigh = b.attach(dome.rayleigh, Access::ColorAttachmentWrite, {}, LoadOp::DontCare);
+  out.mie = b.attach(dome.mie, Access::ColorAttachmentWrite, {}, LoadOp::DontCare);
+  b.record([](PassContext& ctx, const PassBindings& bind) {
+    const Pipeline& pipe = ctx.pipeline("sky_integrate", [&](Device& d) {
       GraphicsPipelineDesc desc;
       desc.name = "sky_integrate";
       desc.vertex_shader = "fullscreen.vert";
       desc.fragment_shader = "sky_integrate.frag";
-      desc.bindings = {
-          {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_FRAGMENT_BIT},
-          {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT}};
+      desc.bindings = bind.layout();
       desc.color_formats = {VK_FORMAT_R16G16B16A16_SFLOAT, VK_FORMAT_R16G16B16A16_SFLOAT};
       return create_graphics_pipeline(d, desc);
     });
-    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.pipeline);
-    DescriptorWriter()
-        .uniform(0, ctx.uniforms)
-        .sampled(1, ctx.image(gsun_table).view, ctx.layout(gsun_table), ctx.device.linear_clamp)
-        .push(ctx.device, ctx.cmd, pipe);
+    bind.push(ctx, pipe);
     vkCmdDraw(ctx.cmd, 3, 1, 0, 0);
   });
   return out;
 }
 
 ImageHandle sky_pass(Graph& g, SkyDome dome, ImageHandle hdr, std::optional<ImageHandle> depth) {
-  PassId p = g.add_pass("sky", PassType::Graphics);
-  g.read(p, dome.rayleigh, Access::SampledFragment);
-  g.read(p, dome.mie, Access::SampledFragment);
+  PassBuilder b(g, "sky", PassType::Graphics);
+  b.uniforms(VK_SHADER_STAGE_FRAGMENT_BIT)
+      .sampled(dome.rayleigh, Access::SampledFragment, Sampler::Linear)
+      .sampled(dome.mie, Access::SampledFragment, Sampler::Linear);
   ImageHandle out;
   if (depth) {
     // Geometry was drawn first into hdr: keep it, and shade only uncovered pixels.
-    g.read(p, *depth, Access::DepthAttachmentRead);
-    out = g.write(p, hdr, Access::ColorAttachmentBlend);
+    b.attach_read(*depth, Access::DepthAttachmentRead);
+    out = b.attach(hdr, Access::ColorAttachmentBlend);
   } else {
-    out = g.write(p, hdr, Access::ColorAttachmentWrite, {}, LoadOp::DontCare);
+    out = b.attach(hdr, Access::ColorAttachmentWrite, {}, LoadOp::DontCare);
   }
   bool tested = depth.has_value();
   VkFormat depth_format = depth ? g.image(*depth).desc.format : VK_FORMAT_UNDEFINED;
-  g.set_record(p, [dome, tested, depth_format](PassContext& ctx) {
+  b.record([tested, depth_format](PassContext& ctx, const PassBindings& bind) {
     const std::string name = tested ? "sky_depth_tested" : "sky";
     const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
       GraphicsPipelineDesc desc;
       desc.name = name;
       desc.vertex_shader = "fullscreen.vert";
       desc.fragment_shader = "sky.frag";
-      desc.bindings = {
-          {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_FRAGMENT_BIT},
-          {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
-          {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT}};
+      desc.bindings = bind.layout();
       desc.color_formats = {VK_FORMAT_R16G16B16A16_SFLOAT};
       if (tested) {
         desc.depth_format = depth_format;
@@ -71,13 +64,7 @@ ImageHandle sky_pass(Graph& g, SkyDome dome, ImageHandle hdr, std::optional<Imag
       }
       return create_graphics_pipeline(d, desc);
     });
-    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.pipeline);
-    DescriptorWriter()
-        .uniform(0, ctx.uniforms)
-        .sampled(1, ctx.image(dome.rayleigh).view, ctx.layout(dome.rayleigh),
-                 ctx.device.linear_clamp)
-        .sampled(2, ctx.image(dome.mie).view, ctx.layout(dome.mie), ctx.device.linear_clamp)
-        .push(ctx.device, ctx.cmd, pipe);
+    bind.push(ctx, pipe);
     vkCmdDraw(ctx.cmd, 3, 1, 0, 0);
   });
   return out;

@@ -1,6 +1,6 @@
 #include "passes/terrain.h"
 
-#include "engine/vk/record.h"
+#include "engine/vk/pass_builder.h"
 
 namespace shafts {
 
@@ -22,26 +22,23 @@ void draw_terrain(VkCommandBuffer cmd, const TerrainBuffers& t) {
 
 TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow_map,
                             ImageHandle hdr, ImageHandle depth, const TerrainBuffers* terrain) {
-  PassId p = g.add_pass("terrain", PassType::Graphics);
-  g.read(p, gsun_table, Access::SampledFragment);
-  g.read(p, shadow_map, Access::DepthSampledFragment);
+  PassBuilder b(g, "terrain", PassType::Graphics);
+  b.uniforms(VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT)
+      .sampled(gsun_table, Access::SampledFragment, Sampler::Linear)
+      .sampled(shadow_map, Access::DepthSampledFragment, Sampler::ShadowCompare);
   TerrainOutputs out;
-  out.hdr = g.write(p, hdr, Access::ColorAttachmentWrite);
+  out.hdr = b.attach(hdr, Access::ColorAttachmentWrite);
   ClearValue far;
   far.depth = 0.f;  // reverse-Z
-  out.depth = g.write(p, depth, Access::DepthAttachmentWrite, far);
+  out.depth = b.attach(depth, Access::DepthAttachmentWrite, far);
   VkFormat depth_format = g.image(depth).desc.format;
-  g.set_record(p, [=](PassContext& ctx) {
+  b.record([terrain, depth_format](PassContext& ctx, const PassBindings& bind) {
     if (!terrain) return;
     const Pipeline& pipe = ctx.pipeline("terrain", [&](Device& d) {
       GraphicsPipelineDesc desc = terrain_pipeline_desc("terrain");
       desc.vertex_shader = "terrain.vert";
       desc.fragment_shader = "terrain.frag";
-      desc.bindings = {
-          {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
-           VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT},
-          {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
-          {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT}};
+      desc.bindings = bind.layout();
       desc.color_formats = {VK_FORMAT_R16G16B16A16_SFLOAT};
       desc.depth_format = depth_format;
       desc.depth_test = desc.depth_write = true;
@@ -49,12 +46,7 @@ TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow
       desc.cull = VK_CULL_MODE_BACK_BIT;
       return create_graphics_pipeline(d, desc);
     });
-    vkCmdBindPipeline(ctx.cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.pipeline);
-    DescriptorWriter()
-        .uniform(0, ctx.uniforms)
-        .sampled(1, ctx.image(gsun_table).view, ctx.layout(gsun_table), ctx.device.linear_clamp)
-        .sampled(2, ctx.image(shadow_map).view, ctx.layout(shadow_map), ctx.device.shadow_compare)
-        .push(ctx.device, ctx.cmd, pipe);
+    bind.push(ctx, pipe);
     draw_terrain(ctx.cmd, *terrain);
   });
   return out;

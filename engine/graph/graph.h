@@ -89,6 +89,15 @@ struct Pass {
   std::vector<ImageHandle> outputs;  // versions this pass produced (parallel to its writes)
   std::function<void(PassContext&)> record;
   bool side_effect = false;  // never culled (e.g. writes a host buffer)
+  // Whether the pass declared this version of the image: a version it reads,
+  // writes over or produced.
+  bool declares(ImageHandle h) const {
+    for (const ImageUse& u : uses)
+      if (u.image == h) return true;
+    for (const ImageHandle& o : outputs)
+      if (o == h) return true;
+    return false;
+  }
 };
 
 struct ImageNode {

@@ -510,5 +510,25 @@ TEST(GraphFormats, EveryFormatHasANameThatParsesBack) {
   EXPECT_EQ(parse_format("RGBA16F"), std::nullopt);
 }
 
+// What PassContext::image checks before it hands a record function an image.
+TEST(GraphDeclare, APassDeclaresTheVersionsItReadsWritesAndProducesOnly) {
+  Graph g;
+  ImageHandle a0 = g.create_image({"a", kHdr});
+  ImageHandle b0 = g.create_image({"b", kHdr});
+  ImageHandle c0 = g.create_image({"c", kHdr});
+  PassId p = g.add_pass("p", PassType::Compute);
+  ImageHandle a1 = g.write(p, a0, Access::StorageWriteCompute);
+  PassId q = g.add_pass("q", PassType::Compute);
+  g.read(q, a1, Access::SampledCompute);
+  ImageHandle b1 = g.write(q, b0, Access::StorageWriteCompute);
+  const Pass& pq = g.passes()[q.index];
+  EXPECT_TRUE(pq.declares(a1));   // read
+  EXPECT_TRUE(pq.declares(b0));   // written over
+  EXPECT_TRUE(pq.declares(b1));   // produced
+  EXPECT_FALSE(pq.declares(a0));  // another version of a read image
+  EXPECT_FALSE(pq.declares(c0));  // never named
+  EXPECT_FALSE(g.passes()[p.index].declares(b1));
+}
+
 }  // namespace
 }  // namespace shafts

@@ -58,7 +58,19 @@ void emit_barriers(Device& d, VkCommandBuffer cmd, const ImagePool& pool,
 
 }  // namespace
 
-const Image& PassContext::image(ImageHandle h) const { return *pool.bound.at(h.id); }
+const Image& PassContext::image(ImageHandle h) const {
+  // A record function sees only what its pass declared: an image it reads
+  // without declaring would get no barrier.
+  const Pass& p = graph.passes()[pass];
+  if (!p.declares(h))
+    throw std::logic_error("pass '" + p.name + "' records with " +
+                           (h.id < graph.images().size()
+                                ? "'" + graph.images()[h.id].desc.name + "' v" +
+                                      std::to_string(h.version)
+                                : std::string("an invalid image handle")) +
+                           ", which it did not declare");
+  return *pool.bound.at(h.id);
+}
 
 VkImageLayout PassContext::layout(ImageHandle h) const {
   for (const ImageUse& u : graph.passes()[pass].uses)

@@ -187,10 +187,10 @@ TEST_P(ShadowMapAgreement, VisibilityMatchesExactRayTestAwayFromShadowEdges) {
 INSTANTIATE_TEST_SUITE_P(Sizes, ShadowMapAgreement, ::testing::Values(1024u, 2048u));
 
 // One renderer, a sequence of scenes that each live only for their frame:
-// every frame must equal a fresh renderer's frame of the same scene. The
-// renderer once recognised its uploaded terrain by the scene's address, which
-// a new scene allocated where a freed one was can share, so a frame drew the
-// previous scene's (here: moved) terrain.
+// every frame must equal a fresh renderer's frame of the same scene, even
+// when a new scene is allocated where a freed one was: recognising the
+// uploaded terrain by the scene's address would draw the previous scene's
+// (here: moved) terrain.
 TEST_F(GpuTest, ASceneAtAFreedScenesAddressGetsItsOwnTerrain) {
   const Scene original = load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf");
   auto scene = [&](bool moved) {

@@ -297,12 +297,9 @@ std::vector<StabilityCase> stability_cases() {
         s.atmosphere.mie_scale_height = 1e9;
       },
       // measured 4.44e-05 / 4.46e-05 / 0.0138 / 5.34e-06; shafts' effect 0.00155
-      // (an earlier 0 / 0 / - / 0 was the previous case's moved terrain, reused
-      // by address: engine/frame/renderer.h terrain_scene_)
       {1.1e-04, 0.021, 8.1e-06});
   add("output 1x1", "valley.gltf", [](FrameSpec& s) { s.width = s.height = 1; },
-      // measured 0.0804 / 0.0766 / 0.041 / 0.00381; shafts' effect 0.571 (see
-      // the flat earth for the earlier zeros)
+      // measured 0.0804 / 0.0766 / 0.041 / 0.00381; shafts' effect 0.571
       {0.12, 0.062, 0.0058});
   add("output 4096x4096", "valley.gltf", [](FrameSpec& s) { s.width = s.height = 4096; },
       // measured 0.0355 / 0.0353 / 0.0195 / 0.000589; shafts' effect 0.144 (max

@@ -92,9 +92,9 @@ class Renderer {
   std::array<std::string, kPersistentCount> persistent_key_{};
   TerrainBuffers terrain_{};
   // Whose terrain terrain_ holds; kept alive (like cloud_scene_) so that a new
-  // scene cannot reuse its address and be taken for it: comparing raw
-  // addresses let the stability suite's next case draw the previous case's
-  // moved terrain (its 1x1 and flat-earth cases then showed no shafts at all).
+  // scene cannot reuse its address and be taken for it (a raw address can be
+  // a freed scene's: tests/terrain_test.cpp,
+  // ASceneAtAFreedScenesAddressGetsItsOwnTerrain).
   std::shared_ptr<const Scene> terrain_scene_;
   Image cloud_density_{};  // passes/clouds.h: upload_cloud_density
   // Whose clouds cloud_density_ holds; kept alive so that a new scene cannot

@@ -18,6 +18,8 @@ find_package(PNG REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(GTest REQUIRED)
+# libcrypto (libssl-dev): SHA-256 of batch's input files, through its EVP interface.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
 set(SHAFTS_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
@@ -160,13 +162,13 @@ shafts_library(shafts_frame engine/frame LAYERS shafts_passes)
 # which also pulls in stb): Debian compiles the GLFW and Vulkan backends into
 # libimgui.a and ships their headers in imgui/backends/.
 option(SHAFTS_VIEWER "Build `shafts view` (needs libglfw3-dev and libimgui-dev)" ON)
-set(SHAFTS_APP_LINK)
+set(SHAFTS_APP_LINK OpenSSL::Crypto)  # engine/app/sha256.cpp
 set(SHAFTS_APP_EXCLUDE main.cpp)
 if(SHAFTS_VIEWER)
   find_package(glfw3 3.3 REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(SHAFTS_IMGUI REQUIRED IMPORTED_TARGET imgui)
-  set(SHAFTS_APP_LINK glfw PkgConfig::SHAFTS_IMGUI)
+  list(APPEND SHAFTS_APP_LINK glfw PkgConfig::SHAFTS_IMGUI)
 else()
   list(APPEND SHAFTS_APP_EXCLUDE viewer.cpp)
 endif()

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "engine/app/sha256.h"
 #include "engine/core/image_io.h"
 #include "tests/gpu_fixture.h"
 
@@ -98,7 +99,8 @@ TEST(Batch, BadSceneIsReportedTheRestRenderThenSkipsUpToDateAndForceRedoes) {
   EXPECT_TRUE(rec["frame"]["sun"].contains("altitude_deg"));
   ASSERT_EQ(rec["inputs"].size(), 1u);
   EXPECT_EQ(rec["inputs"][0]["file"], "sky.gltf");
-  EXPECT_EQ(rec["inputs"][0]["sha256"].get<std::string>().size(), 64u);
+  // The file's SHA-256 in hex, by the function engine/app/sha256_test.cpp checks.
+  EXPECT_EQ(rec["inputs"][0]["sha256"], sha256_file(dir / "sky.gltf").value());
   EXPECT_FALSE(rec["commit"].get<std::string>().empty());
   EXPECT_FALSE(rec["device"]["name"].get<std::string>().empty());
   EXPECT_FALSE(rec["device"]["driver"].get<std::string>().empty());

@@ -1,3 +1,10 @@
+// Kept instead of CLI11 (Debian's libcli11-dev 2.1.2: ~9,400 header lines against cli.cpp's
+// 113). CLI11 reports errors on two lines ("--width: Value abc not in range 1 to 16384",
+// then "Run with --help for more information.") with exit codes 105-114, and lays out help
+// as "Usage: shafts render [OPTIONS]" with "=640" where the tests pin one line, exit code 2,
+// "usage: shafts render" and "(default: 640 or the scene's)"; it also takes "--validate=1"
+// silently. Matching them needs a custom formatter and error handler: more code, not less.
+//
 // A small declarative command-line parser: each option has a name, a help
 // line and a default that --help prints, and a handler that parses its value.
 // Every error is one line (`shafts render: --width: expected a positive

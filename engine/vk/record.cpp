@@ -64,10 +64,9 @@ const Image& PassContext::image(ImageHandle h) const {
   const Pass& p = graph.passes()[pass];
   if (!p.declares(h))
     throw std::logic_error("pass '" + p.name + "' records with " +
-                           (h.id < graph.images().size()
-                                ? "'" + graph.images()[h.id].desc.name + "' v" +
-                                      std::to_string(h.version)
-                                : std::string("an invalid image handle")) +
+                           (h.id < graph.images().size() ? "'" + graph.images()[h.id].desc.name +
+                                                               "' v" + std::to_string(h.version)
+                                                         : std::string("an invalid image handle")) +
                            ", which it did not declare");
   return *pool.bound.at(h.id);
 }

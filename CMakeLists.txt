@@ -163,7 +163,7 @@ shafts_library(shafts_frame engine/frame LAYERS shafts_passes)
 # libimgui.a and ships their headers in imgui/backends/.
 option(SHAFTS_VIEWER "Build `shafts view` (needs libglfw3-dev and libimgui-dev)" ON)
 set(SHAFTS_APP_LINK OpenSSL::Crypto)  # engine/app/sha256.cpp
-set(SHAFTS_APP_EXCLUDE main.cpp)
+set(SHAFTS_APP_EXCLUDE)
 if(SHAFTS_VIEWER)
   find_package(glfw3 3.3 REQUIRED)
   find_package(PkgConfig REQUIRED)
@@ -182,7 +182,9 @@ if(SHAFTS_VIEWER)
   target_compile_definitions(shafts_app PUBLIC SHAFTS_HAVE_VIEWER=1)
 endif()
 
-add_executable(shafts ${CMAKE_SOURCE_DIR}/engine/app/main.cpp)
+# The program: engine/main.cpp, the top floor, dispatches to every front end
+# (the app layer's and the bench's).
+add_executable(shafts ${CMAKE_SOURCE_DIR}/engine/main.cpp)
 get_property(SHAFTS_APP_DIRS TARGET shafts_app PROPERTY SHAFTS_VIEW_DIRS)
 shafts_include_view(shafts ${SHAFTS_APP_DIRS})
 target_link_libraries(shafts PRIVATE shafts_app)

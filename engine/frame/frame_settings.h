@@ -1,5 +1,5 @@
 // The frame settings that both the command line (`render`, `graph`, `view`
-// options, engine/app/main.cpp) and batch manifests (engine/app/batch.cpp) set, named
+// options, engine/main.cpp) and batch manifests (engine/app/batch.cpp) set, named
 // and bounded in one place so the two accept exactly the same values.
 #pragma once
 #include <string>

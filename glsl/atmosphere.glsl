@@ -5,14 +5,12 @@
 // Paper §4, eq. 1-6. Metres, radians; h is altitude above the ground sphere,
 // kept apart from the radius R + h (in float R + h has a 0.5 m ulp).
 //
-// Include after shared_types.h (it is included here if it was not), from a
+// Includes shared_types.h (include-guarded, so it may come first too), from a
 // shader with #extension GL_GOOGLE_include_directive : require.
 #ifndef SHAFTS_ATMOSPHERE_GLSL
 #define SHAFTS_ATMOSPHERE_GLSL
 
-#ifndef SHAFTS_PROJECTION_PERSPECTIVE  // defined by shared_types.h
-#include "shared_types.h"
-#endif
+#include "shared_types.h"  // include-guarded: nothing if it already was
 
 const float SHAFTS_PI = 3.14159265358979;
 
@@ -127,20 +125,21 @@ float visible_disk_fraction(float elevation_above_horizon, float radius) {
 
 // --- The medium (eq. 2-4), parameters from the Atmosphere struct ----------
 
-float rayleigh_density(Atmosphere atmo, float h) { return exp(-h / atmo.radii.z); }
-float mie_density(Atmosphere atmo, float h) { return exp(-h / atmo.radii.w); }
+float rayleigh_density(Atmosphere atmo, float h) { return exp(-h / atmo.rayleigh_scale_height); }
+float mie_density(Atmosphere atmo, float h) { return exp(-h / atmo.mie_scale_height); }
 
 vec3 rayleigh_scattering_coefficient(Atmosphere atmo, float h) {
-  return atmo.rayleigh.rgb * rayleigh_density(atmo, h);
+  return atmo.rayleigh_scattering * rayleigh_density(atmo, h);
 }
 float mie_scattering_coefficient(Atmosphere atmo, float h) {
-  return atmo.mie.x * mie_density(atmo, h);
+  return atmo.mie_scattering * mie_density(atmo, h);
 }
 
 // Rayleigh scattering (no absorption) plus Mie EXTINCTION: the paper's eq.
 // 2-3 attenuate by the scattering coefficients, an erratum (aerosols absorb).
 vec3 extinction_coefficient(Atmosphere atmo, float h) {
-  return atmo.rayleigh.rgb * rayleigh_density(atmo, h) + atmo.mie.y * mie_density(atmo, h);
+  return atmo.rayleigh_scattering * rayleigh_density(atmo, h) +
+         atmo.mie_extinction * mie_density(atmo, h);
 }
 
 #endif  // SHAFTS_ATMOSPHERE_GLSL

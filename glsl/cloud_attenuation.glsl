@@ -33,7 +33,7 @@ bool cloud_inside(vec3 unit) {
 // filtering that is the CPU's "voxels beyond the edges count as zero"
 // (engine/scene/volume.h) without a border-colour sampler.
 vec3 cloud_texture_coord(FrameUniforms f, vec3 unit) {
-  vec3 n = f.cloud_volume.xyz;
+  vec3 n = vec3(f.cloud_voxels);
   return (unit * n + 1.0) / (n + 2.0);
 }
 
@@ -46,13 +46,13 @@ vec2 cloud_sun_uv(FrameUniforms f, vec3 rel) { return (f.cloud_sun_view * vec4(r
 // boundaries it is interpolated linearly; across sun rays bilinearly (the
 // sampler: linear filtering, clamp to edge). `attenuation` is
 // CloudOutputs::attenuation, read with Access::SampledFragment or
-// Access::SampledCompute. Only in a frame with clouds (f.cloud_steps.y > 0).
+// Access::SampledCompute. Only in a frame with clouds (f.cloud_slice_count > 0).
 vec3 cloud_transmittance_to_sun(sampler2DArray attenuation, FrameUniforms f, vec3 rel_pos) {
-  float n = f.cloud_steps.y;
+  float n = float(f.cloud_slice_count);
   if (!(n > 0.0)) return vec3(1.0);
   vec2 uv = cloud_sun_uv(f, rel_pos);
   if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return vec3(1.0);
-  float x = (f.cloud_slicing.w - dot(rel_pos, f.cloud_slicing.xyz)) / f.cloud_steps.x;
+  float x = (f.cloud_d_max - dot(rel_pos, f.cloud_slice_normal)) / f.cloud_slab_thickness;
   if (!(x > 0.0)) return vec3(1.0);  // the sun side of the box
   x = min(x, n);
   float j0 = min(floor(x), n - 1.0);  // boundaries j0 and j0 + 1 bracket x

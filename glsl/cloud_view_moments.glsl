@@ -17,7 +17,7 @@
 //   m = (sum tau_k, sum tau_k x_k, sum tau_k (x_k^2 + dt_k^2 / 12)),
 // with tau_k = sigma dt_k the slab's view optical depth, x_k = t_k - t_ref its
 // distance along the ray from the camera less a per-frame reference distance
-// (params.y: the camera's distance to the cloud box's centre, so the second
+// (cloud_moments_reference: the camera's distance to the cloud box's centre, so the second
 // moment's cancellation, var = m2/m0 - mean^2, works on kilometres rather
 // than tens of kilometres), and dt_k^2 / 12 the variance of the slab's own
 // extent (its optical depth spread evenly over [t_k - dt/2, t_k + dt/2]): one
@@ -48,7 +48,7 @@
 // What a slab of view optical depth tau, centred at distance t along the ray
 // and dt long, adds (rgb; alpha 0, see above).
 vec4 cloud_view_moments(FrameUniforms f, float tau, float t, float dt) {
-  float x = t - f.params.y;
+  float x = t - f.cloud_moments_reference;
   return vec4(tau, tau * x, tau * (x * x + dt * dt * (1.0 / 12.0)), 0.0);
 }
 
@@ -57,7 +57,7 @@ float cloud_view_transmittance(FrameUniforms f, vec3 m, float t) {
   if (!(m.x > 0.0)) return 1.0;  // no cloud on this ray (or in front of the terrain)
   float mean = m.y / m.x;
   float w = sqrt(5.0 * max(m.z / m.x - mean * mean, 0.0));
-  float x = t - f.params.y - mean;
+  float x = t - f.cloud_moments_reference - mean;
   float phi = w > 0.0 ? smoothstep(-w, w, x) : step(0.0, x);
   return exp(-m.x * phi);
 }

@@ -34,12 +34,12 @@ void main() {
   // plane is dl further from the sun, and the unit-cube coordinates are affine
   // along the ray: unit_k = unit_0 + k du.
   vec3 p0 = (frame.cloud_sun_view_inv * vec4(uv, 0.0, 1.0)).xyz;
-  vec3 sun = frame.sun_dir.xyz;
-  vec3 s = frame.cloud_slicing.xyz;
-  float dd = frame.cloud_steps.x;
-  float dl = frame.cloud_steps.z;
-  int n = int(frame.cloud_steps.y + 0.5);
-  float d0 = frame.cloud_slicing.w - 0.5 * dd;
+  vec3 sun = frame.sun_dir;
+  vec3 s = frame.cloud_slice_normal;
+  float dd = frame.cloud_slab_thickness;
+  float dl = frame.cloud_slab_light_path;
+  int n = int(frame.cloud_slice_count);
+  float d0 = frame.cloud_d_max - 0.5 * dd;
   vec3 x0 = p0 - sun * ((dot(p0, s) - d0) / dot(sun, s));  // dot(sun, s) >= 1/sqrt(2)
   vec3 unit0 = cloud_unit(frame, x0);
   vec3 du = mat3(frame.cloud_rel_to_unit) * (-sun * dl);

@@ -41,8 +41,8 @@ const ivec2 kEdges[12] = ivec2[](ivec2(0, 1), ivec2(2, 3), ivec2(4, 5), ivec2(6,
 void main() {
   int k = gl_InstanceIndex;
   slice = k;
-  vec3 s = frame.cloud_slicing.xyz;
-  float d = frame.cloud_slicing.w - (float(k) + 0.5) * frame.cloud_steps.x;
+  vec3 s = frame.cloud_slice_normal;
+  float d = frame.cloud_d_max - (float(k) + 0.5) * frame.cloud_slab_thickness;
 
   vec3 corner[8];
   float side[8];
@@ -96,9 +96,9 @@ void main() {
 
   // The air: as terrain.frag does for a surface point.
   Atmosphere atmo = frame.atmo;
-  float R = atmo.radii.x;
-  float h0 = max(frame.camera.w, 0.0);
-  vec3 up = frame.up.xyz, sun = frame.sun_dir.xyz;
+  float R = atmo.ground_radius;
+  float h0 = max(frame.camera_altitude, 0.0);
+  vec3 up = frame.up, sun = frame.sun_dir;
   float dist = length(rel);
   vec3 dir = rel / max(dist, 1e-6);
   float mu = dot(dir, up), mu_sun = dot(sun, up), nu = dot(dir, sun);
@@ -107,5 +107,5 @@ void main() {
   air_mie = air.mie;
   float h_p = altitude_along_ray(R, h0, mu, dist);
   float mu_s_p = zenith_cosine_along_ray(R + h0, R + h_p, mu_sun, nu, dist);
-  sunlight = atmo.sun.rgb * gsun_lookup(gsun_table, atmo, h_p, mu_s_p) * air.transmittance;
+  sunlight = atmo.sun_irradiance * gsun_lookup(gsun_table, atmo, h_p, mu_s_p) * air.transmittance;
 }

@@ -9,7 +9,7 @@
 //   what they extinguish (single-scattering albedo 1, water droplets);
 // - G is G_p at the slab's centre: G at its sun-side boundary (attenuation
 //   layer k - 1, or 1 for k = 0) times this slab's own half, exp(-sigma dl/2);
-// - a/(4 pi) (cloud_volume.w) is the paper's constant ambient term (§7) for
+// - a/(4 pi) (cloud_ambient) is the paper's constant ambient term (§7) for
 //   multiple scattering: a fraction a of the sunlight reaching the cloud,
 //   scattered isotropically, not shadowed;
 // - g_view, g_sun and I_air (the air's own in-scattering between the camera
@@ -21,7 +21,7 @@
 //   each slab restores exactly the haze in front of the cloud.
 // The eye-view compositing (passes/clouds.cpp) is over, back to front, or
 // under, front to back, into an RGBA32F buffer; alpha is opacity.
-// Output is pre-exposed by params.x like every radiance image.
+// Output is pre-exposed (pre_exposure) like every radiance image.
 //
 // With CLOUDS_VIEW_MOMENTS 1 (clouds_slice_moments.frag, a frame with clouds
 // and slice-based shafts) the fragment also adds the slab's view optical-depth
@@ -54,10 +54,10 @@ void main() {
   if (!(sigma > 0.0)) discard;  // nothing here: leave the buffer as it is (exactly)
 
   vec3 dir = normalize(rel_position);
-  vec3 s = frame.cloud_slicing.xyz;
+  vec3 s = frame.cloud_slice_normal;
   // Grazing rays (|dot| -> 0) would cross a slab over an unbounded length;
   // 1e-3 bounds it at 1000 dd (the slicing keeps visible rays far from it).
-  float dt = frame.cloud_steps.x / max(abs(dot(dir, s)), 1e-3);
+  float dt = frame.cloud_slab_thickness / max(abs(dot(dir, s)), 1e-3);
   float x = sigma * dt;
   // 1 - e^{-x}: for tiny x this loses its relative digits but not its
   // absolute ones (< 1e-7), and such a slab adds nothing visible; the stable
@@ -65,14 +65,14 @@ void main() {
   float alpha = 1.0 - exp(-x);
 
   float g = slice > 0 ? textureLod(attenuation, vec3(sun_uv, float(slice - 1)), 0.0).r : 1.0;
-  g *= exp(-0.5 * sigma * frame.cloud_steps.z);
+  g *= exp(-0.5 * sigma * frame.cloud_slab_light_path);
 
-  vec3 sun = frame.sun_dir.xyz;
+  vec3 sun = frame.sun_dir;
   float c = dot(dir, sun);
-  float mie_phase = cornette_shanks_phase(c, frame.atmo.mie.z);
-  vec3 cloud = sunlight * (mie_phase * g + frame.cloud_volume.w);
-  vec3 haze = frame.atmo.sun.rgb * (rayleigh_phase(c) * air_rayleigh + mie_phase * air_mie);
-  out_color = vec4(alpha * (cloud + haze) * frame.params.x, alpha);  // pre-exposed
+  float mie_phase = cornette_shanks_phase(c, frame.atmo.mie_g);
+  vec3 cloud = sunlight * (mie_phase * g + frame.cloud_ambient);
+  vec3 haze = frame.atmo.sun_irradiance * (rayleigh_phase(c) * air_rayleigh + mie_phase * air_mie);
+  out_color = vec4(alpha * (cloud + haze) * frame.pre_exposure, alpha);  // pre-exposed
 #if CLOUDS_VIEW_MOMENTS
   out_moments = cloud_view_moments(frame, x, length(rel_position), dt);
 #endif

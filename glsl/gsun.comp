@@ -21,7 +21,7 @@ const int kSteps = 96;
 
 vec3 optical_depth_segment(Atmosphere a, float h0, float mu, float t0, float t1) {
   // Integrates extinction over [t0, t1] with samples dense near t0.
-  float R = a.radii.x;
+  float R = a.ground_radius;
   vec3 tau = vec3(0.0);
   float prev = t0;
   for (int i = 1; i <= kSteps; ++i) {
@@ -41,7 +41,7 @@ void main() {
   Atmosphere a = frame.atmo;
   vec2 hd = gsun_texel_params(a, texel);
   float h = hd.x, delta = hd.y;
-  float R = a.radii.x, R_top = a.radii.y;
+  float R = a.ground_radius, R_top = a.top_radius;
   float dip = horizon_dip(R, h);
   // Below the horizon only the part of the disk that still shows is lit, and
   // that part is seen along the horizon ray: evaluate there.
@@ -52,6 +52,6 @@ void main() {
   float t_low = clamp(-(R + h) * mu, 0.0, L);
   vec3 tau = optical_depth_segment(a, h, mu, t_low, L);
   if (t_low > 0.0) tau += optical_depth_segment(a, h, mu, t_low, 0.0);
-  float visible = visible_disk_fraction(delta, a.sun.a);
+  float visible = visible_disk_fraction(delta, a.sun_angular_radius);
   imageStore(gsun_table, texel, vec4(tau, visible));
 }

@@ -25,7 +25,7 @@ const float kGsunDeltaMax = 1.5707963 + 0.14;       // zenith plus the largest d
 
 // Texture coordinates with texel centres exactly at the ends of both ranges.
 vec2 gsun_uv(Atmosphere a, float h, float delta) {
-  float h_top = a.radii.y - a.radii.x;
+  float h_top = a.top_radius - a.ground_radius;
   float xh = sqrt(clamp(h / h_top, 0.0, 1.0));
   float xd = sqrt(clamp((delta - kGsunDeltaMin) / (kGsunDeltaMax - kGsunDeltaMin), 0.0, 1.0));
   return vec2((0.5 + xd * float(SHAFTS_GSUN_WIDTH - 1)) / float(SHAFTS_GSUN_WIDTH),
@@ -34,7 +34,7 @@ vec2 gsun_uv(Atmosphere a, float h, float delta) {
 
 // Inverse of gsun_uv at a texel centre (i, j): (altitude, delta).
 vec2 gsun_texel_params(Atmosphere a, ivec2 texel) {
-  float h_top = a.radii.y - a.radii.x;
+  float h_top = a.top_radius - a.ground_radius;
   float xd = float(texel.x) / float(SHAFTS_GSUN_WIDTH - 1);
   float xh = float(texel.y) / float(SHAFTS_GSUN_HEIGHT - 1);
   return vec2(xh * xh * h_top, kGsunDeltaMin + xd * xd * (kGsunDeltaMax - kGsunDeltaMin));
@@ -44,7 +44,7 @@ vec2 gsun_texel_params(Atmosphere a, ivec2 texel) {
 // visible fraction of the disk).
 vec3 gsun_lookup(sampler2D table, Atmosphere a, float h, float mu_s) {
   float elevation = asin(clamp(mu_s, -1.0, 1.0));
-  float delta = elevation + horizon_dip(a.radii.x, max(h, 0.0));
+  float delta = elevation + horizon_dip(a.ground_radius, max(h, 0.0));
   vec4 t = textureLod(table, gsun_uv(a, h, delta), 0.0);
   return exp(-t.rgb) * t.a;
 }

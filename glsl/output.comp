@@ -16,8 +16,8 @@ void main() {
   ivec2 p = ivec2(gl_GlobalInvocationID.xy);
   ivec2 size = imageSize(ldr);
   if (p.x >= size.x || p.y >= size.y) return;
-  vec3 c = texelFetch(hdr, p, 0).rgb / frame.params.x;  // undo the pre-exposure
+  vec3 c = texelFetch(hdr, p, 0).rgb / frame.pre_exposure;  // undo the pre-exposure
   // The shader rounds to the 8-bit code itself, the way the CPU does; k/255
   // converts back to exactly k in the UNORM store.
-  imageStore(ldr, p, vec4(vec3(tonemap_srgb8(c, frame.output_.w)) / 255.0, 1.0));
+  imageStore(ldr, p, vec4(vec3(tonemap_srgb8(c, frame.exposure)) / 255.0, 1.0));
 }

@@ -29,7 +29,7 @@ struct Inscatter {
 // the camera; nu: cosine between view and sun; L: length of the ray (m).
 Inscatter integrate_inscatter(Atmosphere a, sampler2D gsun_table, float h0, float mu,
                               float mu_sun, float nu, float L, int steps) {
-  float R = a.radii.x;
+  float R = a.ground_radius;
   Inscatter r;
   r.rayleigh = vec3(0.0);
   r.mie = vec3(0.0);
@@ -48,8 +48,8 @@ Inscatter integrate_inscatter(Atmosphere a, sampler2D gsun_table, float h0, floa
     vec3 seg = exp(-tau) * dt *
                vec3(one_minus_exp_neg_over_x(x.r), one_minus_exp_neg_over_x(x.g),
                     one_minus_exp_neg_over_x(x.b));
-    r.rayleigh += g_sun * a.rayleigh.rgb * rayleigh_density(a, h) * seg;
-    r.mie += g_sun * (a.mie.x * mie_density(a, h)) * seg;
+    r.rayleigh += g_sun * a.rayleigh_scattering * rayleigh_density(a, h) * seg;
+    r.mie += g_sun * (a.mie_scattering * mie_density(a, h)) * seg;
     tau += x;
   }
   r.transmittance = exp(-tau);

@@ -9,5 +9,5 @@ layout(location = 0) in vec3 position;  // world, metres
 layout(location = 1) in vec3 normal;
 
 void main() {
-  gl_Position = frame.light_view_proj * vec4(position - frame.camera.xyz, 1.0);
+  gl_Position = frame.light_view_proj * vec4(position - frame.camera_position, 1.0);
 }

@@ -14,7 +14,7 @@
 // shafts_ray_end image (shafts_ray_end.comp); g is 1 on terrain.
 
 // Normalised device coordinates of a pixel centre (y down, as Vulkan's).
-vec2 shaft_ndc(vec2 frag_coord, FrameUniforms f) { return frag_coord / f.output_.xy * 2.0 - 1.0; }
+vec2 shaft_ndc(vec2 frag_coord, FrameUniforms f) { return frag_coord / f.output_size * 2.0 - 1.0; }
 
 // V of eq. 7 at a camera-relative point: the shadow map compared once with
 // the sampler's 2x2 filter (Device::shadow_compare; outside the map the white
@@ -27,7 +27,7 @@ vec2 shaft_ndc(vec2 frag_coord, FrameUniforms f) { return frag_coord / f.output_
 // unclamped, that air was taken for shadow (measured: the full-volume sky 40%
 // too dark with the sun behind the camera).
 float shaft_visibility(sampler2DShadow shadow_map, FrameUniforms f, vec3 rel) {
-  if (f.shaft_occluder_min.w < 0.5) return 1.0;
+  if (f.shaft_occluder != SHAFTS_OCCLUDER_TERRAIN) return 1.0;
   vec4 c = f.light_view_proj * vec4(rel, 1.0);
   vec3 p = c.xyz / c.w;
   return texture(shadow_map, vec3(p.xy * 0.5 + 0.5, min(p.z, 1.0)));
@@ -35,9 +35,9 @@ float shaft_visibility(sampler2DShadow shadow_map, FrameUniforms f, vec3 rel) {
 
 // Altitude and sun zenith cosine at distance t along the view ray `dir`.
 void shaft_point(FrameUniforms f, vec3 dir, float t, out float h, out float mu_s) {
-  float R = f.atmo.radii.x;
-  float h0 = max(f.camera.w, 0.0);
-  vec3 up = f.up.xyz, sun = f.sun_dir.xyz;
+  float R = f.atmo.ground_radius;
+  float h0 = max(f.camera_altitude, 0.0);
+  vec3 up = f.up, sun = f.sun_dir;
   h = altitude_along_ray(R, h0, dot(dir, up), t);
   mu_s = zenith_cosine_along_ray(R + h0, R + h, dot(sun, up), dot(dir, sun), t);
 }
@@ -53,7 +53,7 @@ const float kGL8w[8] = float[](0.1012285362903763, 0.2223810344533745, 0.3137066
                                0.2223810344533745, 0.1012285362903763);
 vec3 shaft_view_optical_depth(FrameUniforms f, vec3 dir, float t) {
   Atmosphere a = f.atmo;
-  float R = a.radii.x, h0 = max(f.camera.w, 0.0), mu = dot(dir, f.up.xyz);
+  float R = a.ground_radius, h0 = max(f.camera_altitude, 0.0), mu = dot(dir, f.up);
   vec3 tau = vec3(0.0);
   float edges[3] = float[](0.0, 0.25 * t, t);
   for (int panel = 0; panel < 2; ++panel) {
@@ -71,18 +71,23 @@ vec3 shaft_view_optical_depth(FrameUniforms f, vec3 dir, float t) {
 // single scattering at distance t along `dir`,
 //   I_s g_sun (F_r k_r rho_r + F_m k_m rho_m) g_view(t).
 // g_sun is the table's (eq. 2, the real medium). The densities and g_view
-// depend on frame.shaft_medium (passes/shafts.cpp, set_shaft_uniforms):
-//   z = 0: the paper's constant density, rho_r = x, rho_m = y, and
+// depend on `local` (the slice methods pass frame.shaft_density ==
+// SHAFTS_DENSITY_LOCAL; passes/shafts.cpp, set_shaft_uniforms) and on
+// frame.shaft_view_attenuation:
+//   local false (SHAFTS_DENSITY_CONSTANT): the paper's constant density,
+//          rho_r = shaft_rho_r, rho_m = shaft_rho_m, and
 //          g_view = exp(-(k_r rho_r + k_m,ext rho_m) t);
-//   z = 1: the real density at the point, g_view integrated along the ray
-//          (shaft_view_optical_depth); the full-volume baseline always.
-//   w = 0: no g_view at all (the measured alternative of decision 1).
+//   local true (SHAFTS_DENSITY_LOCAL): the real density at the point, g_view
+//          integrated along the ray (shaft_view_optical_depth); the
+//          full-volume baseline always.
+//   shaft_view_attenuation SHAFTS_VIEW_ATTENUATION_OFF: no g_view at all (the
+//          measured alternative of decision 1).
 vec3 shaft_inscatter(sampler2D gsun_table, FrameUniforms f, vec3 dir, float t, bool local) {
   Atmosphere a = f.atmo;
   float h, mu_s;
   shaft_point(f, dir, t, h, mu_s);
   vec3 g_sun = gsun_lookup(gsun_table, a, h, mu_s);
-  float nu = dot(dir, f.sun_dir.xyz);
+  float nu = dot(dir, f.sun_dir);
   float rho_r, rho_m;
   vec3 tau;
   if (local) {
@@ -90,14 +95,14 @@ vec3 shaft_inscatter(sampler2D gsun_table, FrameUniforms f, vec3 dir, float t, b
     rho_m = mie_density(a, h);
     tau = shaft_view_optical_depth(f, dir, t);
   } else {
-    rho_r = f.shaft_medium.x;
-    rho_m = f.shaft_medium.y;
-    tau = (a.rayleigh.rgb * rho_r + a.mie.y * rho_m) * t;
+    rho_r = f.shaft_rho_r;
+    rho_m = f.shaft_rho_m;
+    tau = (a.rayleigh_scattering * rho_r + a.mie_extinction * rho_m) * t;
   }
-  vec3 g_view = f.shaft_medium.w > 0.5 ? exp(-tau) : vec3(1.0);
-  vec3 sigma = rayleigh_phase(nu) * a.rayleigh.rgb * rho_r +
-               vec3(cornette_shanks_phase(nu, a.mie.z) * a.mie.x * rho_m);
-  return a.sun.rgb * g_sun * sigma * g_view;
+  vec3 g_view = f.shaft_view_attenuation == SHAFTS_VIEW_ATTENUATION_ON ? exp(-tau) : vec3(1.0);
+  vec3 sigma = rayleigh_phase(nu) * a.rayleigh_scattering * rho_r +
+               vec3(cornette_shanks_phase(nu, a.mie_g) * a.mie_scattering * rho_m);
+  return a.sun_irradiance * g_sun * sigma * g_view;
 }
 
 #endif

@@ -34,32 +34,33 @@ layout(set = 0, binding = 7, r32f) uniform writeonly image2D shaft_stats;
 const int kTerrainSteps = 48;  // terrain.frag's kSteps
 
 vec3 unshadowed_inscatter(ivec2 p) {
-  vec2 ndc = (vec2(p) + 0.5) / frame.output_.xy * 2.0 - 1.0;
+  vec2 ndc = (vec2(p) + 0.5) / frame.output_size * 2.0 - 1.0;
   vec2 end = texelFetch(ray_end, p, 0).rg;
   float dist = end.r;
   Atmosphere a = frame.atmo;
-  vec3 sun = frame.sun_dir.xyz, up = frame.up.xyz;
+  vec3 sun = frame.sun_dir, up = frame.up;
   vec3 inscatter;
   if (end.g > 0.5) {  // terrain
     vec3 dir;
     view_direction(frame, ndc, dir);
     float mu = dot(dir, up), mu_sun = dot(sun, up), nu = dot(dir, sun);
-    Inscatter s = integrate_inscatter(a, gsun_table, max(frame.camera.w, 0.0), mu, mu_sun, nu,
-                                      dist, kTerrainSteps);
-    inscatter = a.sun.rgb * (rayleigh_phase(nu) * s.rayleigh +
-                             cornette_shanks_phase(nu, a.mie.z) * s.mie);
+    Inscatter s = integrate_inscatter(a, gsun_table, max(frame.camera_altitude, 0.0), mu, mu_sun,
+                                      nu, dist, kTerrainSteps);
+    inscatter = a.sun_irradiance * (rayleigh_phase(nu) * s.rayleigh +
+                                    cornette_shanks_phase(nu, a.mie_g) * s.mie);
   } else {
     vec3 view;
     view_direction(frame, ndc, view);
-    float horizon = -horizon_dip(a.radii.x, max(frame.camera.w, 0.0));
+    float horizon = -horizon_dip(a.ground_radius, max(frame.camera_altitude, 0.0));
     vec2 angles = dome_angles(view, sun, up);
     vec2 uv = dome_uv(angles.x, angles.y, horizon);
     vec3 ray = textureLod(dome_rayleigh, uv, 0.0).rgb * (1.0 / SHAFTS_DOME_SCALE);
     vec3 mie = textureLod(dome_mie, uv, 0.0).rgb * (1.0 / SHAFTS_DOME_SCALE);
     float c = dot(view, sun);
-    inscatter = a.sun.rgb * (rayleigh_phase(c) * ray + cornette_shanks_phase(c, a.mie.z) * mie);
+    inscatter =
+        a.sun_irradiance * (rayleigh_phase(c) * ray + cornette_shanks_phase(c, a.mie_g) * mie);
   }
-  return inscatter * frame.params.x;
+  return inscatter * frame.pre_exposure;
 }
 
 void main() {

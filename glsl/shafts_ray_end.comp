@@ -21,7 +21,7 @@ void main() {
   ivec2 p = ivec2(gl_GlobalInvocationID.xy);
   if (any(greaterThanEqual(p, imageSize(ray_end)))) return;
   float depth = texelFetch(depth_image, p, 0).r;
-  vec2 ndc = (vec2(p) + 0.5) / frame.output_.xy * 2.0 - 1.0;
+  vec2 ndc = (vec2(p) + 0.5) / frame.output_size * 2.0 - 1.0;
   vec2 end;
   if (depth > 0.0) {
     vec4 q = frame.inv_view_proj * vec4(ndc, depth, 1.0);
@@ -29,9 +29,10 @@ void main() {
   } else {
     vec3 dir;
     view_direction(frame, ndc, dir);
-    float R = frame.atmo.radii.x, h0 = max(frame.camera.w, 0.0), mu = dot(dir, frame.up.xyz);
+    float R = frame.atmo.ground_radius, h0 = max(frame.camera_altitude, 0.0);
+    float mu = dot(dir, frame.up);
     float tg = distance_to_ground(R, h0, mu);
-    end = vec2(tg >= 0.0 ? tg : distance_to_top_sphere(R, frame.atmo.radii.y, h0, mu), 0.0);
+    end = vec2(tg >= 0.0 ? tg : distance_to_top_sphere(R, frame.atmo.top_radius, h0, mu), 0.0);
   }
   imageStore(ray_end, p, vec4(end, 0.0, 0.0));
 }

@@ -88,7 +88,7 @@ float cloud_extinction(vec3 rel) {
 // G_p by a march toward the sun through the box: exp(-optical depth).
 float cloud_sun_transmittance(vec3 rel) {
   vec3 o = cloud_unit(frame, rel);
-  vec3 s = (frame.cloud_rel_to_unit * vec4(frame.sun_dir.xyz, 0.0)).xyz;  // unit cube per metre
+  vec3 s = (frame.cloud_rel_to_unit * vec4(frame.sun_dir, 0.0)).xyz;  // unit cube per metre
   float s0 = 0.0, s1 = 1e30;
   for (int i = 0; i < 3; ++i) {
     if (abs(s[i]) < 1e-20) {
@@ -119,12 +119,12 @@ float cloud_sun_transmittance(vec3 rel) {
 
 vec3 missing_inscatter(vec3 dir, float t_end, ivec2 p) {
   Atmosphere a = frame.atmo;
-  vec3 sun = frame.sun_dir.xyz;
+  vec3 sun = frame.sun_dir;
   float t_max = min(t_end, 1e7);
   vec2 iv = vec2(1e30, -1e30);
   vec2 part;
-  if (frame.shaft_occluder_min.w > 0.5 &&
-      swept_box_interval(frame.shaft_occluder_min.xyz, frame.shaft_occluder_max.xyz, sun,
+  if (frame.shaft_occluder == SHAFTS_OCCLUDER_TERRAIN &&
+      swept_box_interval(frame.shaft_occluder_min, frame.shaft_occluder_max, sun,
                          vec3(0.0), dir, t_max, part))
     iv = vec2(min(iv.x, part.x), max(iv.y, part.y));
 #if SHAFTS_CLOUDS
@@ -139,7 +139,7 @@ vec3 missing_inscatter(vec3 dir, float t_end, ivec2 p) {
 #endif
   if (!(iv.y > iv.x)) return vec3(0.0);
 
-  float R = a.radii.x, h0 = max(frame.camera.w, 0.0), mu = dot(dir, frame.up.xyz);
+  float R = a.ground_radius, h0 = max(frame.camera_altitude, 0.0), mu = dot(dir, frame.up);
   // Optical depth from the camera to the interval.
   vec3 tau = vec3(0.0);
   uint pre_steps = max(pc.steps / 4u, 1u);
@@ -148,7 +148,7 @@ vec3 missing_inscatter(vec3 dir, float t_end, ivec2 p) {
     tau += extinction_coefficient(a, altitude_along_ray(R, h0, mu, (float(i) + 0.5) * dt0)) * dt0;
 
   float nu = dot(dir, sun);
-  float fr = rayleigh_phase(nu), fm = cornette_shanks_phase(nu, a.mie.z);
+  float fr = rayleigh_phase(nu), fm = cornette_shanks_phase(nu, a.mie_g);
   float dt = (iv.y - iv.x) / float(pc.steps);
   vec3 missing = vec3(0.0);
   for (uint i = 0u; i < pc.steps; ++i) {
@@ -170,11 +170,11 @@ vec3 missing_inscatter(vec3 dir, float t_end, ivec2 p) {
     tau += x;
     if (lit >= 1.0) continue;
     vec3 g_sun = gsun_lookup(gsun_table, a, h, mu_s);
-    vec3 sigma = fr * a.rayleigh.rgb * rayleigh_density(a, h) +
-                 vec3(fm * a.mie.x * mie_density(a, h));
+    vec3 sigma = fr * a.rayleigh_scattering * rayleigh_density(a, h) +
+                 vec3(fm * a.mie_scattering * mie_density(a, h));
     missing += (1.0 - lit) * g_sun * sigma * seg;
   }
-  return a.sun.rgb * missing;
+  return a.sun_irradiance * missing;
 }
 
 void main() {
@@ -187,7 +187,7 @@ void main() {
     float t_end = texelFetch(ray_end, p, 0).r;
     vec3 missing = missing_inscatter(dir, t_end, p);
     vec4 c = imageLoad(hdr, p);
-    imageStore(hdr, p, vec4(shaft_clamp(c.rgb - missing * frame.params.x), c.a));
+    imageStore(hdr, p, vec4(shaft_clamp(c.rgb - missing * frame.pre_exposure), c.a));
   }
   shaft_stats_end();
 }

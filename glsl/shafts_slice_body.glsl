@@ -19,7 +19,7 @@
 // Full volume (Dobashi et al. 2002): out = G_p V I_v(t) Delta t with the real
 // density, summed in fp32 (ADD) to replace the buffer's unshadowed
 // in-scattering (shafts_fullvolume_resolve.comp).
-// Pre-exposed like every radiance in the offscreen buffer (params.x); alpha 0
+// Pre-exposed like every radiance in the offscreen buffer (pre_exposure); alpha 0
 // leaves the buffer's alpha alone.
 //
 // With clouds, the buffer this step corrects already has the clouds
@@ -57,7 +57,7 @@ void main() {
   vec2 ndc = shaft_ndc(gl_FragCoord.xy, frame);
   vec3 dir;
   view_direction(frame, ndc, dir);
-  float c = dot(frame.shaft_plane.xyz, dir);
+  float c = dot(frame.shaft_normal, dir);
   if (!(c > 1e-4)) discard;  // a ray (nearly) parallel to the slices never meets them
   float dt = pc.slice.z / c;
   float tk = pc.slice.x / c;
@@ -85,7 +85,8 @@ void main() {
 #else
   vec3 shield = view_t * (1.0 - lit);
   if (!any(greaterThan(shield, vec3(0.0)))) discard;
-  vec3 radiance = shield * shaft_inscatter(gsun_table, frame, dir, t, frame.shaft_medium.z > 0.5);
+  vec3 radiance = shield * shaft_inscatter(gsun_table, frame, dir, t,
+                                           frame.shaft_density == SHAFTS_DENSITY_LOCAL);
 #endif
-  out_color = vec4(radiance * ((t1 - t0) * frame.params.x), 0.0);
+  out_color = vec4(radiance * ((t1 - t0) * frame.pre_exposure), 0.0);
 }

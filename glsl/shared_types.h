@@ -1,27 +1,72 @@
 // Types and constants shared by C++ and GLSL. Included by both: in C++ through
 // engine code (namespace shafts::gpu), in GLSL with GL_GOOGLE_include_directive.
-// Only vec4/mat4-sized members, so std140 and C++ layouts agree without padding
-// rules. Units: metres, radians, +Y up, ground at y = 0, planet centre at
+//
+// Layout: the uniform structs follow std140, and every member sits where
+// both those rules and a plain C++ struct of glm types put it: a vec3 is always
+// followed by a 4-byte scalar (std140 aligns a vec3 to 16 bytes but lets a
+// scalar fill its fourth component; C++ packs them the same 16 bytes), a
+// mat4 or a group of four scalars starts on 16 bytes, and an explicit pad_*
+// member fills what is left of a 16-byte group. The C++ side checks sizeof and
+// the offsets of the groups with static_asserts at the end of this file, so
+// a member added on one side only fails to build. Flags are uints compared to
+// the named constants below, never floats compared to 0.5.
+//
+// Units: metres, radians, +Y up, ground at y = 0, planet centre at
 // (0, -ground_radius, 0).
+#ifndef SHAFTS_SHARED_TYPES_H  // GLSL has no #pragma once
+#define SHAFTS_SHARED_TYPES_H
 #ifdef __cplusplus
-#pragma once
 #include <glm/glm.hpp>
+#include <cstddef>
 #include <cstdint>
 namespace shafts::gpu {
 using vec2 = glm::vec2;
+using vec3 = glm::vec3;
 using vec4 = glm::vec4;
+using uvec3 = glm::uvec3;
 using ivec4 = glm::ivec4;
 using uvec4 = glm::uvec4;
 using mat4 = glm::mat4;
 using uint = uint32_t;
 #endif
 
-// Scattering medium (paper §4, eq. 1-6; coefficients are per metre at sea level).
+// --- Constants of the flag members -------------------------------------------
+// FrameUniforms::projection (README, Conventions; glsl/view.glsl).
+#define SHAFTS_PROJECTION_PERSPECTIVE 0u
+#define SHAFTS_PROJECTION_FISHEYE 1u
+// FrameUniforms::surface_shadows: the terrain's shadow-map lookup (paper Fig. 1 step 3).
+#define SHAFTS_SURFACE_SHADOWS_OFF 0u
+#define SHAFTS_SURFACE_SHADOWS_ON 1u
+// FrameUniforms::cloud_order: the order the cloud slices are composited in
+// (passes/clouds.h has the half-angle rule that picks it).
+#define SHAFTS_CLOUDS_FRONT_TO_BACK 0u
+#define SHAFTS_CLOUDS_BACK_TO_FRONT 1u
+// FrameUniforms::shaft_density: the densities of I_v in the slice methods'
+// subtraction (paper §5, eq. 7; glsl/shafts_common.glsl, shaft_inscatter).
+#define SHAFTS_DENSITY_CONSTANT 0u  // the paper's constant shaft_rho_r, shaft_rho_m
+#define SHAFTS_DENSITY_LOCAL 1u     // the real (altitude-varying) density at the point
+// FrameUniforms::shaft_view_attenuation: whether I_v includes g_view.
+#define SHAFTS_VIEW_ATTENUATION_OFF 0u
+#define SHAFTS_VIEW_ATTENUATION_ON 1u
+// FrameUniforms::shaft_occluder: whether the shaft_occluder_min/max box holds a caster.
+#define SHAFTS_OCCLUDER_NONE 0u
+#define SHAFTS_OCCLUDER_TERRAIN 1u
+
+// Scattering medium (paper §4, eq. 1-6; coefficients are per metre at sea
+// level). engine/core/atmosphere.h's AtmosphereParams::to_gpu fills it.
 struct Atmosphere {
-  vec4 radii;     // x ground radius R, y top radius, z Rayleigh scale height, w Mie scale height
-  vec4 rayleigh;  // rgb Rayleigh scattering k_r (= extinction; no absorption), a unused
-  vec4 mie;       // x Mie scattering k_m, y Mie extinction (Mie absorbs), z g, w unused
-  vec4 sun;       // rgb sun irradiance I_s, a sun angular radius (rad)
+  float ground_radius;          // R (m)
+  float top_radius;             // the top of the atmosphere, R_top > R (m)
+  float rayleigh_scale_height;  // H_r of rho_r(h) = exp(-h / H_r) (m)
+  float mie_scale_height;       // H_m of rho_m(h) = exp(-h / H_m) (m)
+  vec3 rayleigh_scattering;     // k_r per colour channel (1/m); also the extinction (no absorption)
+  float mie_scattering;         // k_m (1/m), grey
+  vec3 sun_irradiance;          // I_s per colour channel
+  float sun_angular_radius;     // the sun disk's angular radius (rad)
+  float mie_extinction;         // k_m plus absorption (1/m): Mie absorbs
+  float mie_g;                  // Cornette-Shanks asymmetry g, in (-1, 1)
+  float pad_atmosphere0;
+  float pad_atmosphere1;
 };
 
 // Everything a pass may want to know about the frame, bound as a uniform buffer
@@ -29,42 +74,63 @@ struct Atmosphere {
 struct FrameUniforms {
   Atmosphere atmo;
   // World positions are kept relative to the camera (planet-scale coordinates
-  // lose float precision otherwise): clip = view_proj * (world - camera.xyz).
+  // lose float precision otherwise): clip = view_proj * (world - camera_position).
   mat4 view_proj;
   mat4 inv_view_proj;
-  vec4 camera;     // xyz world position (m), w altitude above the ground sphere (m)
-  vec4 up;         // xyz local zenith at the camera (planet centre to camera), w unused
-  vec4 sun_dir;    // xyz unit vector toward the sun, w sun altitude (rad)
-  vec4 output_;    // x width, y height, z projection (0 perspective, 1 fisheye), w exposure
+  vec3 camera_position;  // world position of the camera (m)
+  float camera_altitude; // its altitude above the ground sphere (m); may be < 0 (clamp before use)
+  vec3 up;               // unit local zenith at the camera (planet centre to camera)
+  float pad_up;
+  vec3 sun_dir;          // unit vector toward the sun
+  float sun_altitude;    // the sun's elevation above the camera's local horizon (rad)
+  vec2 output_size;      // the output's width and height (pixels, whole numbers)
+  uint projection;       // SHAFTS_PROJECTION_PERSPECTIVE or SHAFTS_PROJECTION_FISHEYE
+  float exposure;        // the tone mapper's exposure multiplier (glsl/tonemap.glsl)
   // Shadow map (paper Fig. 1 steps 2-3): camera-relative world -> the sun's
   // orthographic clip space, depth 0 nearest the sun.
   mat4 light_view_proj;
-  vec4 terrain;    // x albedo, y ambient irradiance fraction, z shadow texel (m), w 1: surface shadows on
-  // x: pre-exposure. Radiance is stored in the RGBA16F images multiplied by it
-  // so that it stays inside fp16's normal range (6.1e-5 .. 65504): without it
-  // the dim ground-ward sky (~1e-6 for unit irradiance) is subnormal and
-  // loses its digits. Readback divides it out. y: with clouds, the reference
-  // distance (m) of the clouds' view moments (glsl/cloud_view_moments.glsl).
-  // zw: free (documented where used).
-  vec4 params;
+  float terrain_albedo;   // the terrain's Lambertian albedo, in [0, 1]
+  float terrain_ambient;  // ambient irradiance on the terrain as a fraction of the direct sun's
+  float shadow_texel;     // one shadow-map texel's width in the sun's view (m); 0 without terrain
+  uint surface_shadows;   // SHAFTS_SURFACE_SHADOWS_ON: the terrain looks up the shadow map
+  // Radiance is stored in the RGBA16F images multiplied by the pre-exposure so
+  // that it stays inside fp16's normal range (6.1e-5 .. 65504): without it the
+  // dim ground-ward sky (~1e-6 for unit irradiance) is subnormal and loses its
+  // digits. Readback divides it out (engine/frame/frame.h, pre_exposure).
+  float pre_exposure;
+  // With clouds, the reference distance (m) of the clouds' view moments
+  // (glsl/cloud_view_moments.glsl): the camera's distance to the cloud box's
+  // centre. 0 without clouds.
+  float cloud_moments_reference;
+  float pad_exposure0;
+  float pad_exposure1;
   // --- Clouds (paper §4.2, Fig. 1 steps 4a/4b; passes/clouds.h) -------------
   // Set by set_cloud_uniforms (passes/clouds.cpp); all zero in a frame without
-  // clouds (cloud_steps.y == 0). "rel" is camera-relative world (m).
+  // clouds (cloud_slice_count == 0). "rel" is camera-relative world (m).
   mat4 cloud_rel_to_unit;  // rel -> the volume's unit cube [0,1]^3
   mat4 cloud_box_to_rel;   // unit cube -> rel of the box the slices cover (occupied_unit_box)
   mat4 cloud_sun_view;     // rel -> attenuation buffer (u, v) in [0,1]^2; z = dot(rel, sun)
   mat4 cloud_sun_view_inv; // its inverse
-  vec4 cloud_volume;       // xyz voxel dims, w ambient source a / (4 pi) (1/sr)
-  vec4 cloud_slicing;      // xyz unit slice normal s, w d_max = largest dot(rel, s) of the box
-  vec4 cloud_steps;        // x slab thickness dd along s (m), y slice count N, z light path
-                           // per slab dd / dot(sun, s) (m), w +1 back-to-front, -1 front-to-back
+  uvec3 cloud_voxels;          // the density volume's voxel counts along x, y, z
+  float cloud_ambient;         // the ambient source a / (4 pi) (1/sr; paper §7)
+  vec3 cloud_slice_normal;     // unit slice normal s (the half-angle rule)
+  float cloud_d_max;           // d_max = the largest dot(rel, s) of the box (m)
+  float cloud_slab_thickness;  // dd, the slabs' thickness along s (m)
+  uint cloud_slice_count;      // N, the number of slices (0: no clouds)
+  float cloud_slab_light_path; // the sun's path through one slab, dd / dot(sun, s) (m)
+  uint cloud_order;            // SHAFTS_CLOUDS_BACK_TO_FRONT or SHAFTS_CLOUDS_FRONT_TO_BACK
   // --- Shafts of light (paper §5, eq. 7; passes/shafts.h) ---------------------
   // Set by set_shaft_uniforms (passes/shafts.cpp); all zero without shafts.
-  vec4 shaft_plane;         // xyz unit slice normal n (dot(n, forward) > 0), w mean spacing (m)
-  vec4 shaft_medium;        // x, y: the constant densities rho_r, rho_m of I_v; z 1: I_v at
-                            // the real (local) density; w 1: I_v includes g_view
-  vec4 shaft_occluder_min;  // xyz: the terrain's box, camera-relative (m); w 1 with terrain
-  vec4 shaft_occluder_max;  // xyz: its other corner; w unused
+  vec3 shaft_normal;            // unit slice normal n (dot(n, forward) > 0)
+  float shaft_spacing;          // the slices' mean spacing along n (m)
+  float shaft_rho_r;            // the constant Rayleigh density rho_r of I_v (relative to sea level)
+  float shaft_rho_m;            // the constant Mie density rho_m of I_v (relative to sea level)
+  uint shaft_density;           // SHAFTS_DENSITY_CONSTANT or SHAFTS_DENSITY_LOCAL
+  uint shaft_view_attenuation;  // SHAFTS_VIEW_ATTENUATION_ON: I_v includes g_view
+  vec3 shaft_occluder_min;      // the terrain's box, camera-relative (m): one corner
+  uint shaft_occluder;          // SHAFTS_OCCLUDER_TERRAIN when the box holds the terrain
+  vec3 shaft_occluder_max;      // its other corner (m)
+  float pad_occluder;
 };
 
 // g_sun table (paper §4.1: "pre-computed and stored in a two-dimensional
@@ -78,9 +144,46 @@ struct FrameUniforms {
 // pre-exposure: the shortest ground-ward rays integrate to ~5e-5.
 #define SHAFTS_DOME_SCALE 1024.0
 
-#define SHAFTS_PROJECTION_PERSPECTIVE 0
-#define SHAFTS_PROJECTION_FISHEYE 1
-
 #ifdef __cplusplus
+// The offsets std140 gives the members.
+static_assert(sizeof(Atmosphere) == 64);
+static_assert(offsetof(Atmosphere, rayleigh_scattering) == 16);
+static_assert(offsetof(Atmosphere, mie_scattering) == 28);
+static_assert(offsetof(Atmosphere, sun_irradiance) == 32);
+static_assert(offsetof(Atmosphere, sun_angular_radius) == 44);
+static_assert(offsetof(Atmosphere, mie_extinction) == 48);
+static_assert(offsetof(Atmosphere, mie_g) == 52);
+static_assert(offsetof(FrameUniforms, view_proj) == 64);
+static_assert(offsetof(FrameUniforms, inv_view_proj) == 128);
+static_assert(offsetof(FrameUniforms, camera_position) == 192);
+static_assert(offsetof(FrameUniforms, camera_altitude) == 204);
+static_assert(offsetof(FrameUniforms, up) == 208);
+static_assert(offsetof(FrameUniforms, sun_dir) == 224);
+static_assert(offsetof(FrameUniforms, sun_altitude) == 236);
+static_assert(offsetof(FrameUniforms, output_size) == 240);
+static_assert(offsetof(FrameUniforms, projection) == 248);
+static_assert(offsetof(FrameUniforms, exposure) == 252);
+static_assert(offsetof(FrameUniforms, light_view_proj) == 256);
+static_assert(offsetof(FrameUniforms, terrain_albedo) == 320);
+static_assert(offsetof(FrameUniforms, surface_shadows) == 332);
+static_assert(offsetof(FrameUniforms, pre_exposure) == 336);
+static_assert(offsetof(FrameUniforms, cloud_moments_reference) == 340);
+static_assert(offsetof(FrameUniforms, cloud_rel_to_unit) == 352);
+static_assert(offsetof(FrameUniforms, cloud_sun_view_inv) == 544);
+static_assert(offsetof(FrameUniforms, cloud_voxels) == 608);
+static_assert(offsetof(FrameUniforms, cloud_ambient) == 620);
+static_assert(offsetof(FrameUniforms, cloud_slice_normal) == 624);
+static_assert(offsetof(FrameUniforms, cloud_d_max) == 636);
+static_assert(offsetof(FrameUniforms, cloud_slab_thickness) == 640);
+static_assert(offsetof(FrameUniforms, cloud_order) == 652);
+static_assert(offsetof(FrameUniforms, shaft_normal) == 656);
+static_assert(offsetof(FrameUniforms, shaft_spacing) == 668);
+static_assert(offsetof(FrameUniforms, shaft_rho_r) == 672);
+static_assert(offsetof(FrameUniforms, shaft_view_attenuation) == 684);
+static_assert(offsetof(FrameUniforms, shaft_occluder_min) == 688);
+static_assert(offsetof(FrameUniforms, shaft_occluder) == 700);
+static_assert(offsetof(FrameUniforms, shaft_occluder_max) == 704);
+static_assert(sizeof(FrameUniforms) == 720);
 }  // namespace shafts::gpu
 #endif
+#endif  // SHAFTS_SHARED_TYPES_H

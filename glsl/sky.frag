@@ -24,15 +24,15 @@ void main() {
     out_color = vec4(0.0);  // outside the fisheye circle
     return;
   }
-  vec3 up = frame.up.xyz;
-  vec3 sun = frame.sun_dir.xyz;
-  float horizon = -horizon_dip(frame.atmo.radii.x, max(frame.camera.w, 0.0));
+  vec3 up = frame.up;
+  vec3 sun = frame.sun_dir;
+  float horizon = -horizon_dip(frame.atmo.ground_radius, max(frame.camera_altitude, 0.0));
   vec2 angles = dome_angles(view, sun, up);
   vec2 uv = dome_uv(angles.x, angles.y, horizon);
   vec3 ray = textureLod(dome_rayleigh, uv, 0.0).rgb * (1.0 / SHAFTS_DOME_SCALE);
   vec3 mie = textureLod(dome_mie, uv, 0.0).rgb * (1.0 / SHAFTS_DOME_SCALE);
   float c = dot(view, sun);
-  vec3 radiance = frame.atmo.sun.rgb *
-                  (rayleigh_phase(c) * ray + cornette_shanks_phase(c, frame.atmo.mie.z) * mie);
-  out_color = vec4(radiance * frame.params.x, 1.0);  // pre-exposed (shared_types.h)
+  vec3 radiance = frame.atmo.sun_irradiance *
+                  (rayleigh_phase(c) * ray + cornette_shanks_phase(c, frame.atmo.mie_g) * mie);
+  out_color = vec4(radiance * frame.pre_exposure, 1.0);  // pre-exposed (shared_types.h)
 }

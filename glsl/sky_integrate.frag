@@ -31,14 +31,14 @@ const int kSteps = 64;
 
 void main() {
   Atmosphere a = frame.atmo;
-  float R = a.radii.x, R_top = a.radii.y;
-  float h0 = max(frame.camera.w, 0.0);
+  float R = a.ground_radius, R_top = a.top_radius;
+  float h0 = max(frame.camera_altitude, 0.0);
   float horizon = -horizon_dip(R, h0);
   vec3 ea = dome_texel_direction(ivec2(gl_FragCoord.xy), horizon);
   float elevation = ea.x, azimuth = ea.y;
   bool to_ground = ea.z > 0.5;
   // Local frame: up = +Y, the sun in the XY plane.
-  float sun_elevation = frame.sun_dir.w;
+  float sun_elevation = frame.sun_altitude;
   float mu = sin(elevation);
   float mu_sun = sin(sun_elevation);
   float nu = cos(elevation) * cos(sun_elevation) * cos(azimuth) + mu * mu_sun;  // cos(view, sun)

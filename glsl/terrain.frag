@@ -42,24 +42,26 @@ float shadow_visibility(vec3 rel) {
 
 void main() {
   Atmosphere a = frame.atmo;
-  float R = a.radii.x;
-  float h0 = max(frame.camera.w, 0.0);
-  vec3 up = frame.up.xyz, sun = frame.sun_dir.xyz;
+  float R = a.ground_radius;
+  float h0 = max(frame.camera_altitude, 0.0);
+  vec3 up = frame.up, sun = frame.sun_dir;
   float dist = length(rel_position);
   vec3 dir = rel_position / max(dist, 1e-6);
   float mu = dot(dir, up), mu_sun = dot(sun, up), nu = dot(dir, sun);
 
   Inscatter s = integrate_inscatter(a, gsun_table, h0, mu, mu_sun, nu, dist, kSteps);
-  vec3 inscatter = a.sun.rgb * (rayleigh_phase(nu) * s.rayleigh +
-                                cornette_shanks_phase(nu, a.mie.z) * s.mie);
+  vec3 inscatter = a.sun_irradiance * (rayleigh_phase(nu) * s.rayleigh +
+                                       cornette_shanks_phase(nu, a.mie_g) * s.mie);
 
   float h_p = altitude_along_ray(R, h0, mu, dist);
   float mu_s_p = zenith_cosine_along_ray(R + h0, R + h_p, mu_sun, nu, dist);
   vec3 g_sun = gsun_lookup(gsun_table, a, h_p, mu_s_p);
   vec3 n = normalize(world_normal);
-  float visibility = frame.terrain.w > 0.5 ? shadow_visibility(rel_position) : 1.0;
+  float visibility =
+      frame.surface_shadows == SHAFTS_SURFACE_SHADOWS_ON ? shadow_visibility(rel_position) : 1.0;
   float lit = max(dot(n, sun), 0.0) * visibility;
-  vec3 surface = frame.terrain.x / SHAFTS_PI * a.sun.rgb * g_sun * (lit + frame.terrain.y);
+  vec3 surface = frame.terrain_albedo / SHAFTS_PI * a.sun_irradiance * g_sun *
+                 (lit + frame.terrain_ambient);
 
-  out_color = vec4((surface * s.transmittance + inscatter) * frame.params.x, 1.0);  // pre-exposed
+  out_color = vec4((surface * s.transmittance + inscatter) * frame.pre_exposure, 1.0);  // pre-exposed
 }

@@ -11,7 +11,7 @@ layout(location = 0) out vec3 rel_position;  // world - camera
 layout(location = 1) out vec3 world_normal;
 
 void main() {
-  rel_position = position - frame.camera.xyz;
+  rel_position = position - frame.camera_position;
   world_normal = normal;
   gl_Position = frame.view_proj * vec4(rel_position, 1.0);
 }

@@ -4,7 +4,7 @@
 
 // ndc in [-1, 1]^2 with y down (Vulkan). Returns false outside the fisheye disk.
 bool view_direction(FrameUniforms f, vec2 ndc, out vec3 dir) {
-  if (f.output_.z == float(SHAFTS_PROJECTION_FISHEYE)) {
+  if (f.projection == SHAFTS_PROJECTION_FISHEYE) {
     // Equidistant fisheye of the upward hemisphere: (u, v) with v up,
     // r = |(u, v)|, zenith angle theta = r pi/2, direction
     // (sin theta u/r, cos theta, -sin theta v/r).

@@ -20,17 +20,20 @@ void set_cloud_uniforms(const FrameSpec& spec, gpu::FrameUniforms& u) {
   u.cloud_sun_view = glm::mat4(sl.sun_view);
   u.cloud_sun_view_inv = glm::mat4(glm::inverse(sl.sun_view));
   // The ambient term as a phase-function-like source: a / (4 pi) per sr.
-  u.cloud_volume = glm::vec4(float(vol.dims.x), float(vol.dims.y), float(vol.dims.z),
-                             float(spec.cloud_ambient / (4.0 * std::numbers::pi)));
-  u.cloud_slicing = glm::vec4(glm::vec3(sl.normal), float(sl.d_max));
-  u.cloud_steps = glm::vec4(float(sl.spacing), float(sl.count), float(sl.light_path),
-                            sl.back_to_front ? 1.f : -1.f);
+  u.cloud_voxels = glm::uvec3(vol.dims);
+  u.cloud_ambient = float(spec.cloud_ambient / (4.0 * std::numbers::pi));
+  u.cloud_slice_normal = glm::vec3(sl.normal);
+  u.cloud_d_max = float(sl.d_max);
+  u.cloud_slab_thickness = float(sl.spacing);
+  u.cloud_slice_count = sl.count;
+  u.cloud_slab_light_path = float(sl.light_path);
+  u.cloud_order = sl.back_to_front ? SHAFTS_CLOUDS_BACK_TO_FRONT : SHAFTS_CLOUDS_FRONT_TO_BACK;
   // The view moments' reference distance (glsl/cloud_view_moments.glsl): the
   // camera's distance to the box's centre.
   const auto corners = cloud_box_rel(spec);
   glm::dvec3 centre(0.0);
   for (const glm::dvec3& c : corners) centre += c / 8.0;
-  u.params.y = float(glm::length(centre));
+  u.cloud_moments_reference = float(glm::length(centre));
 }
 
 ImageDesc cloud_density_desc(const CloudVolume& v) {

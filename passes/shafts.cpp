@@ -20,18 +20,23 @@ namespace shafts {
 void set_shaft_uniforms(const FrameSpec& spec, gpu::FrameUniforms& u) {
   if (!spec.has_shafts()) return;
   const ShaftSlicing s = shaft_slicing(spec);
-  u.shaft_plane = glm::vec4(glm::vec3(s.normal), float(s.spacing));
-  u.shaft_medium = glm::vec4(float(s.rho_r), float(s.rho_m),
-                             spec.shaft_density == ShaftDensity::Local ? 1.f : 0.f,
-                             spec.shaft_view_attenuation ? 1.f : 0.f);
+  u.shaft_normal = glm::vec3(s.normal);
+  u.shaft_spacing = float(s.spacing);
+  u.shaft_rho_r = float(s.rho_r);
+  u.shaft_rho_m = float(s.rho_m);
+  u.shaft_density =
+      spec.shaft_density == ShaftDensity::Local ? SHAFTS_DENSITY_LOCAL : SHAFTS_DENSITY_CONSTANT;
+  u.shaft_view_attenuation =
+      spec.shaft_view_attenuation ? SHAFTS_VIEW_ATTENUATION_ON : SHAFTS_VIEW_ATTENUATION_OFF;
   if (spec.has_terrain()) {
     glm::dvec3 lo(1e300), hi(-1e300);
     for (const glm::vec3& p : spec.scene->terrain->mesh.positions) {
       lo = glm::min(lo, glm::dvec3(p));
       hi = glm::max(hi, glm::dvec3(p));
     }
-    u.shaft_occluder_min = glm::vec4(glm::vec3(lo - spec.camera.position), 1.f);
-    u.shaft_occluder_max = glm::vec4(glm::vec3(hi - spec.camera.position), 0.f);
+    u.shaft_occluder_min = glm::vec3(lo - spec.camera.position);
+    u.shaft_occluder_max = glm::vec3(hi - spec.camera.position);
+    u.shaft_occluder = SHAFTS_OCCLUDER_TERRAIN;
   }
 }
 

@@ -129,7 +129,7 @@ TEST_P(ShadowMapAgreement, VisibilityMatchesExactRayTestAwayFromShadowEdges) {
   unshadowed.surface_shadows = false;
   RenderResult open_sky = r.render(unshadowed);  // the same pixels as if nothing cast a shadow
   gpu::FrameUniforms u = make_uniforms(s);
-  const double texel = std::abs(u.terrain.z);
+  const double texel = std::abs(u.shadow_texel);
   const Heightmap& hm = *scene->terrain->heightmap;
   glm::dvec3 sun = glm::normalize(s.sun_direction);
   glm::dvec3 helper = std::abs(sun.y) < 0.99 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);

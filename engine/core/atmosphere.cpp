@@ -11,13 +11,16 @@ namespace shafts {
 
 gpu::Atmosphere AtmosphereParams::to_gpu() const {
   gpu::Atmosphere a{};
-  a.radii = {float(ground_radius), float(top_radius), float(rayleigh_scale_height),
-             float(mie_scale_height)};
-  a.rayleigh = {float(rayleigh_scattering.x), float(rayleigh_scattering.y),
-                float(rayleigh_scattering.z), 0.f};
-  a.mie = {float(mie_scattering), float(mie_extinction), float(mie_g), 0.f};
-  a.sun = {float(sun_irradiance.x), float(sun_irradiance.y), float(sun_irradiance.z),
-           float(sun_angular_radius)};
+  a.ground_radius = float(ground_radius);
+  a.top_radius = float(top_radius);
+  a.rayleigh_scale_height = float(rayleigh_scale_height);
+  a.mie_scale_height = float(mie_scale_height);
+  a.rayleigh_scattering = glm::vec3(rayleigh_scattering);
+  a.mie_scattering = float(mie_scattering);
+  a.sun_irradiance = glm::vec3(sun_irradiance);
+  a.sun_angular_radius = float(sun_angular_radius);
+  a.mie_extinction = float(mie_extinction);
+  a.mie_g = float(mie_g);
   return a;
 }
 

@@ -47,7 +47,7 @@ std::string dome_key(const FrameSpec& s) {
   gpu::FrameUniforms u = make_uniforms(s);
   std::ostringstream o;
   o.precision(9);
-  o << gsun_key(s) << " | " << u.camera.w << ' ' << u.sun_dir.w;
+  o << gsun_key(s) << " | " << u.camera_altitude << ' ' << u.sun_altitude;
   return o.str();
 }
 
@@ -73,20 +73,24 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& s) {
   const glm::dmat4 vp = view_projection(s);
   u.view_proj = glm::mat4(vp);
   u.inv_view_proj = glm::mat4(glm::inverse(vp));
-  u.camera = glm::vec4(glm::vec3(pos), float(altitude));
-  u.up = glm::vec4(glm::vec3(up), 0.f);
-  u.sun_dir = glm::vec4(glm::vec3(sun), float(std::asin(std::clamp(glm::dot(sun, up), -1.0, 1.0))));
-  u.output_ = glm::vec4(float(s.width), float(s.height),
-                        s.projection == Projection::Fisheye ? float(SHAFTS_PROJECTION_FISHEYE)
-                                                            : float(SHAFTS_PROJECTION_PERSPECTIVE),
-                        float(s.exposure));
-  u.params = glm::vec4(float(pre_exposure(s)), 0.f, 0.f, 0.f);
+  u.camera_position = glm::vec3(pos);
+  u.camera_altitude = float(altitude);
+  u.up = glm::vec3(up);
+  u.sun_dir = glm::vec3(sun);
+  u.sun_altitude = float(std::asin(std::clamp(glm::dot(sun, up), -1.0, 1.0)));
+  u.output_size = glm::vec2(float(s.width), float(s.height));
+  u.projection = s.projection == Projection::Fisheye ? SHAFTS_PROJECTION_FISHEYE
+                                                     : SHAFTS_PROJECTION_PERSPECTIVE;
+  u.exposure = float(s.exposure);
+  u.pre_exposure = float(pre_exposure(s));
   u.light_view_proj = glm::mat4(shadow_fit(s));
   double texel = 0;
   if (s.has_terrain())
     texel = 2.0 / (double(glm::dmat4(u.light_view_proj)[0][0]) * s.shadow_map_size);
-  u.terrain = glm::vec4(float(s.terrain_albedo), float(s.ambient), float(texel),
-                        s.surface_shadows ? 1.f : 0.f);
+  u.terrain_albedo = float(s.terrain_albedo);
+  u.terrain_ambient = float(s.ambient);
+  u.shadow_texel = float(texel);
+  u.surface_shadows = s.surface_shadows ? SHAFTS_SURFACE_SHADOWS_ON : SHAFTS_SURFACE_SHADOWS_OFF;
   set_cloud_uniforms(s, u);  // clouds (passes/clouds.h); zero without
   set_shaft_uniforms(s, u);  // shafts (passes/shafts.h); zero without
   return u;

@@ -57,7 +57,7 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
 gpu::FrameUniforms make_uniforms(const FrameSpec& spec);
 
 // The factor radiance is stored with in the RGBA16F images (shared_types.h,
-// params.x): 256 over a bound on the brightest sky radiance, which is the sun's
+// pre_exposure): 256 over a bound on the brightest sky radiance, which is the sun's
 // irradiance times the Mie phase peak over its value at g = 0.8 (~4).
 // Values from 6e-5/256 up to 65504/256 of that bound keep full fp16 precision.
 double pre_exposure(const FrameSpec& spec);

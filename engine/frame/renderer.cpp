@@ -231,7 +231,7 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   result.hdr.width = spec.width;
   result.hdr.height = spec.height;
   result.hdr.rgba = to_rgba32f(hdr_bytes, hdr.format);
-  const float unexpose = float(1.0 / double(u.params.x));
+  const float unexpose = float(1.0 / double(u.pre_exposure));
   for (size_t i = 0; i < result.hdr.rgba.size(); ++i)
     if (i % 4 != 3) result.hdr.rgba[i] *= unexpose;
   const Image& ldr = *pool_.bound.at(f.ldr.id);

@@ -34,11 +34,7 @@ layout(set = 0, binding = 6) uniform sampler3D cloud_density;
 #include "shafts_common.glsl"
 #include "shafts_stats.glsl"
 
-layout(push_constant) uniform Push {
-  uint steps;      // across the interval where shadows are possible
-  uint sun_steps;  // toward the sun through the cloud box
-}
-pc;
+layout(push_constant, std430) uniform RaymarchPushBlock { RaymarchPush pc; };  // shared_types.h
 
 // The t in [0, t_max] for which o + t d lies in the box [lo, hi] swept along
 // -s (some s' >= 0 puts o + t d + s' s in the box): a convex polygon in the

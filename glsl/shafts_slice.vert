@@ -9,7 +9,5 @@
 void main() {
   int tri = gl_VertexIndex / 3, corner = gl_VertexIndex % 3;
   int v = corner == 0 ? 0 : tri + corner;
-  vec4 pair = pc.polygon[v / 2];
-  vec2 ndc = (v % 2 == 0) ? pair.xy : pair.zw;
-  gl_Position = vec4(ndc, 0.0, 1.0);
+  gl_Position = vec4(pc.polygon[v], 0.0, 1.0);
 }

@@ -59,8 +59,8 @@ void main() {
   view_direction(frame, ndc, dir);
   float c = dot(frame.shaft_normal, dir);
   if (!(c > 1e-4)) discard;  // a ray (nearly) parallel to the slices never meets them
-  float dt = pc.slice.z / c;
-  float tk = pc.slice.x / c;
+  float dt = pc.thickness / c;
+  float tk = pc.plane_distance / c;
   float t_end = texelFetch(ray_end, ivec2(gl_FragCoord.xy), 0).r;
   float t0 = max(tk - 0.5 * dt, 0.0);
   float t1 = min(tk + 0.5 * dt, t_end);

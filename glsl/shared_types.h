@@ -1,8 +1,9 @@
 // Types and constants shared by C++ and GLSL. Included by both: in C++ through
 // engine code (namespace shafts::gpu), in GLSL with GL_GOOGLE_include_directive.
 //
-// Layout: the uniform structs follow std140, and every member sits where
-// both those rules and a plain C++ struct of glm types put it: a vec3 is always
+// Layout: the uniform structs follow std140 and the push-constant structs
+// std430 (declared so at their blocks), and every member sits where both
+// those rules and a plain C++ struct of glm types put it: a vec3 is always
 // followed by a 4-byte scalar (std140 aligns a vec3 to 16 bytes but lets a
 // scalar fill its fourth component; C++ packs them the same 16 bytes), a
 // mat4 or a group of four scalars starts on 16 bytes, and an explicit pad_*
@@ -133,6 +134,27 @@ struct FrameUniforms {
   float pad_occluder;
 };
 
+// The per-slice push constants of the shafts' slice passes (paper §5;
+// passes/shafts.cpp, draw_slices; glsl/shafts_slice.glsl): the slice's polygon
+// in normalised device coordinates (the plane clipped to the shielded bound
+// and the view frustum on the CPU, drawn as a triangle fan) and the plane's
+// distance along the slice normal. std430: 112 bytes of the 128 every device has.
+#define SHAFTS_MAX_SLICE_VERTICES 12
+struct SlicePush {
+  vec2 polygon[SHAFTS_MAX_SLICE_VERTICES];  // NDC of the fan's vertices; vertex_count of them used
+  float plane_distance;  // D_k = dot(rel, n) of the slice plane (m)
+  uint vertex_count;     // 3 .. SHAFTS_MAX_SLICE_VERTICES
+  float thickness;       // dD_k, the thickness of the slice's slab along n (m)
+  float pad_slice;
+};
+
+// The push constants of the reference ray march (passes/raymarch.cpp,
+// glsl/shafts_raymarch.glsl). std430.
+struct RaymarchPush {
+  uint steps;      // midpoint steps across the interval where shadows are possible
+  uint sun_steps;  // steps toward the sun through the cloud box (clouds only)
+};
+
 // g_sun table (paper §4.1: "pre-computed and stored in a two-dimensional
 // texture with the height and the sun altitude"): see glsl/gsun_table.glsl.
 #define SHAFTS_GSUN_WIDTH 256   // sun elevation above the local horizon
@@ -145,7 +167,7 @@ struct FrameUniforms {
 #define SHAFTS_DOME_SCALE 1024.0
 
 #ifdef __cplusplus
-// The offsets std140 gives the members.
+// The offsets std140 (uniforms) and std430 (push constants) give the members.
 static_assert(sizeof(Atmosphere) == 64);
 static_assert(offsetof(Atmosphere, rayleigh_scattering) == 16);
 static_assert(offsetof(Atmosphere, mie_scattering) == 28);
@@ -184,6 +206,10 @@ static_assert(offsetof(FrameUniforms, shaft_occluder_min) == 688);
 static_assert(offsetof(FrameUniforms, shaft_occluder) == 700);
 static_assert(offsetof(FrameUniforms, shaft_occluder_max) == 704);
 static_assert(sizeof(FrameUniforms) == 720);
+static_assert(sizeof(SlicePush) == 112);  // std430: vec2 stride 8
+static_assert(offsetof(SlicePush, plane_distance) == 96);
+static_assert(offsetof(SlicePush, thickness) == 104);
+static_assert(sizeof(RaymarchPush) == 8);
 }  // namespace shafts::gpu
 #endif
 #endif  // SHAFTS_SHARED_TYPES_H

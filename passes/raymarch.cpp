@@ -23,9 +23,8 @@ ShaftResult shafts_raymarch_pass(Graph& g, const SliceInputs& in,
   if (cloud_density) g.read(p, *cloud_density, Access::SampledCompute);
   ImageHandle out = g.write(p, hdr, Access::StorageReadWriteCompute);
   ImageHandle st = g.write(p, stats, Access::StorageWriteCompute);
-  struct Push {
-    uint32_t steps, sun_steps;
-  } push{std::max(steps, 1u), std::max(steps / 8, 16u)};
+  using Push = gpu::RaymarchPush;  // glsl/shared_types.h, as the shader reads it
+  const Push push{std::max(steps, 1u), std::max(steps / 8, 16u)};
   g.set_record(p, [in, cloud_density, out, st, push](PassContext& ctx) {
     const bool clouds = cloud_density.has_value();
     const char* name = clouds ? "shafts_raymarch_clouds" : "shafts_raymarch";

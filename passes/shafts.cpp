@@ -52,11 +52,8 @@ ImageHandle clear_depth_pass(Graph& g, const char* name, ImageHandle image, floa
   return g.write(p, image, Access::DepthAttachmentWrite, clear);
 }
 
-struct SlicePush {
-  float polygon[kMaxSliceVertices * 2];
-  float slice[4];
-};
-static_assert(sizeof(SlicePush) == 112);
+using SlicePush = gpu::SlicePush;  // glsl/shared_types.h, as the shaders read it
+static_assert(kMaxSliceVertices == SHAFTS_MAX_SLICE_VERTICES);
 
 }  // namespace
 
@@ -111,13 +108,11 @@ void draw_slices(PassContext& ctx, const Pipeline& pipe, const SliceInputs& in,
   w.push(ctx.device, ctx.cmd, pipe);
   for (const SlicePolygon& p : polygons) {
     SlicePush push{};
-    for (size_t i = 0; i < p.ndc.size() && i < kMaxSliceVertices; ++i) {
-      push.polygon[2 * i] = float(p.ndc[i].x);
-      push.polygon[2 * i + 1] = float(p.ndc[i].y);
-    }
-    push.slice[0] = float(p.d);
-    push.slice[1] = float(p.ndc.size());
-    push.slice[2] = float(p.thickness);
+    for (size_t i = 0; i < p.ndc.size() && i < kMaxSliceVertices; ++i)
+      push.polygon[i] = glm::vec2(p.ndc[i]);
+    push.plane_distance = float(p.d);
+    push.vertex_count = uint32_t(p.ndc.size());
+    push.thickness = float(p.thickness);
     vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
     vkCmdDraw(ctx.cmd, uint32_t(3 * (p.ndc.size() - 2)), 1, 0, 0);
   }

@@ -25,9 +25,8 @@ ShaftResult shafts_raymarch_pass(Graph& g, const SliceInputs& in,
   ImageHandle st = b.storage(stats, Access::StorageWriteCompute);
   const bool clouds = cloud_density.has_value();
   if (clouds) b.sampled(*cloud_density, Access::SampledCompute, Sampler::Linear);
-  struct Push {
-    uint32_t steps, sun_steps;
-  } push{std::max(steps, 1u), std::max(steps / 8, 16u)};
+  using Push = gpu::RaymarchPush;  // glsl/shared_types.h, as the shader reads it
+  const Push push{std::max(steps, 1u), std::max(steps / 8, 16u)};
   b.record([clouds, out, push](PassContext& ctx, const PassBindings& bind) {
     const char* name = clouds ? "shafts_raymarch_clouds" : "shafts_raymarch";
     const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {

@@ -20,18 +20,23 @@ namespace shafts {
 void set_shaft_uniforms(const FrameSpec& spec, gpu::FrameUniforms& u) {
   if (!spec.has_shafts()) return;
   const ShaftSlicing s = shaft_slicing(spec);
-  u.shaft_plane = glm::vec4(glm::vec3(s.normal), float(s.spacing));
-  u.shaft_medium = glm::vec4(float(s.rho_r), float(s.rho_m),
-                             spec.shaft_density == ShaftDensity::Local ? 1.f : 0.f,
-                             spec.shaft_view_attenuation ? 1.f : 0.f);
+  u.shaft_normal = glm::vec3(s.normal);
+  u.shaft_spacing = float(s.spacing);
+  u.shaft_rho_r = float(s.rho_r);
+  u.shaft_rho_m = float(s.rho_m);
+  u.shaft_density =
+      spec.shaft_density == ShaftDensity::Local ? SHAFTS_DENSITY_LOCAL : SHAFTS_DENSITY_CONSTANT;
+  u.shaft_view_attenuation =
+      spec.shaft_view_attenuation ? SHAFTS_VIEW_ATTENUATION_ON : SHAFTS_VIEW_ATTENUATION_OFF;
   if (spec.has_terrain()) {
     glm::dvec3 lo(1e300), hi(-1e300);
     for (const glm::vec3& p : spec.scene->terrain->mesh.positions) {
       lo = glm::min(lo, glm::dvec3(p));
       hi = glm::max(hi, glm::dvec3(p));
     }
-    u.shaft_occluder_min = glm::vec4(glm::vec3(lo - spec.camera.position), 1.f);
-    u.shaft_occluder_max = glm::vec4(glm::vec3(hi - spec.camera.position), 0.f);
+    u.shaft_occluder_min = glm::vec3(lo - spec.camera.position);
+    u.shaft_occluder_max = glm::vec3(hi - spec.camera.position);
+    u.shaft_occluder = SHAFTS_OCCLUDER_TERRAIN;
   }
 }
 
@@ -47,11 +52,8 @@ ImageHandle clear_depth_pass(Graph& g, const char* name, ImageHandle image, floa
   return b.attach(image, Access::DepthAttachmentWrite, clear);
 }
 
-struct SlicePush {
-  float polygon[kMaxSliceVertices * 2];
-  float slice[4];
-};
-static_assert(sizeof(SlicePush) == 112);
+using SlicePush = gpu::SlicePush;  // glsl/shared_types.h, as the shaders read it
+static_assert(kMaxSliceVertices == SHAFTS_MAX_SLICE_VERTICES);
 
 }  // namespace
 
@@ -89,13 +91,11 @@ void draw_slices(PassContext& ctx, const Pipeline& pipe, const PassBindings& bin
   bind.push(ctx, pipe);
   for (const SlicePolygon& p : polygons) {
     SlicePush push{};
-    for (size_t i = 0; i < p.ndc.size() && i < kMaxSliceVertices; ++i) {
-      push.polygon[2 * i] = float(p.ndc[i].x);
-      push.polygon[2 * i + 1] = float(p.ndc[i].y);
-    }
-    push.slice[0] = float(p.d);
-    push.slice[1] = float(p.ndc.size());
-    push.slice[2] = float(p.thickness);
+    for (size_t i = 0; i < p.ndc.size() && i < kMaxSliceVertices; ++i)
+      push.polygon[i] = glm::vec2(p.ndc[i]);
+    push.plane_distance = float(p.d);
+    push.vertex_count = uint32_t(p.ndc.size());
+    push.thickness = float(p.thickness);
     vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
     vkCmdDraw(ctx.cmd, uint32_t(3 * (p.ndc.size() - 2)), 1, 0, 0);
   }

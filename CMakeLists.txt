@@ -13,7 +13,14 @@ option(SHAFTS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 # Every dependency is a Debian 12 package, found here; nothing is downloaded.
 find_package(Vulkan REQUIRED)
 find_package(glm REQUIRED)
-find_package(OpenEXR REQUIRED)
+# OpenEXR (and Imath) through their pkg-config files rather than
+# find_package(OpenEXR): Debian 12's libimath-dev CMake package also declares
+# Imath::PyImath_Python3_11, whose library is in python3-imath (Python
+# bindings, ~30 MB with numpy and Boost.Python, that shafts does not use), so
+# every configure printed that the file is missing. OpenEXR.pc and Imath.pc
+# (the same packages) name the same headers and libraries, and print nothing.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SHAFTS_OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
 find_package(PNG REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -131,7 +138,7 @@ add_custom_target(shafts_git_commit
 # enum values of vulkan_core.h), so they are unit-tested without one.
 shafts_library(shafts_graph engine/graph LINK Vulkan::Headers)
 shafts_library(shafts_core engine/core DIRS glsl
-               LINK glm::glm OpenEXR::OpenEXR PNG::PNG)
+               LINK glm::glm PkgConfig::SHAFTS_OPENEXR PNG::PNG)
 shafts_library(shafts_scene engine/scene LAYERS shafts_core
                LINK TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 shafts_library(shafts_reference engine/reference LAYERS shafts_scene)
@@ -156,7 +163,6 @@ set(SHAFTS_APP_LINK)
 set(SHAFTS_APP_EXCLUDE main.cpp)
 if(SHAFTS_VIEWER)
   find_package(glfw3 3.3 REQUIRED)
-  find_package(PkgConfig REQUIRED)
   pkg_check_modules(SHAFTS_IMGUI REQUIRED IMPORTED_TARGET imgui)
   set(SHAFTS_APP_LINK glfw PkgConfig::SHAFTS_IMGUI)
 else()

@@ -174,6 +174,26 @@ shafts_library(shafts_app engine/app DIRS bench LAYERS shafts_frame LINK ${SHAFT
 add_dependencies(shafts_app shafts_git_commit)
 target_include_directories(shafts_app PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(shafts_app PUBLIC SHAFTS_VERSION="${PROJECT_VERSION}")
+# Where an installed shafts finds its data (engine/app/source_tree.h): the
+# install's data folder relative to its bin/ folder, "../share/shafts" under
+# the GNU layout. Relative, so the prefix can be chosen at install time
+# (cmake --install build --prefix P); no machine's path is compiled in.
+include(GNUInstallDirs)
+set(SHAFTS_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/shafts)
+file(RELATIVE_PATH SHAFTS_DATA_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${SHAFTS_INSTALL_DATADIR})
+target_compile_definitions(shafts_app PRIVATE SHAFTS_DATA_FROM_BIN="${SHAFTS_DATA_FROM_BIN}")
+# A build finds the source tree it was configured from, wherever the build
+# directory is: this file, next to the executables, holds the source tree's
+# path relative to the build directory (real paths, so that it resolves from
+# the executable's own path, /proc/self/exe). Not installed.
+file(REAL_PATH ${CMAKE_SOURCE_DIR} SHAFTS_REAL_SOURCE_DIR)
+file(REAL_PATH ${CMAKE_BINARY_DIR} SHAFTS_REAL_BINARY_DIR)
+file(RELATIVE_PATH SHAFTS_SOURCE_FROM_BUILD ${SHAFTS_REAL_BINARY_DIR} ${SHAFTS_REAL_SOURCE_DIR})
+if(SHAFTS_SOURCE_FROM_BUILD STREQUAL "")
+  set(SHAFTS_SOURCE_FROM_BUILD .)
+endif()
+file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/shafts-source-tree CONTENT "${SHAFTS_SOURCE_FROM_BUILD}\n")
 if(SHAFTS_VIEWER)
   target_compile_definitions(shafts_app PUBLIC SHAFTS_HAVE_VIEWER=1)
 endif()

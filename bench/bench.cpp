@@ -299,7 +299,8 @@ int run_bench(const std::vector<std::string>& args) {
 
   // The scenes, plus any given (--only: just those given). The sample
   // scenes are looked up like bench/plot.py: from the working directory (the
-  // repository root), else in the source tree above the binary.
+  // repository root), else in the installed data or the source tree
+  // (engine/app/source_tree.h).
   std::vector<std::string> scenes;
   auto add_scene = [&](const std::string& path) {
     std::error_code ec;
@@ -310,8 +311,8 @@ int run_bench(const std::vector<std::string>& args) {
   };
   auto sample = [](const std::string& name) {
     const std::string p = "scenes/" + name;
-    auto found = find_in_source_tree(p);  // engine/app/source_tree.h
-    return found ? found->string() : p;   // not found: load_scene says so, naming the file
+    auto found = find_data_file(p);      // engine/app/source_tree.h
+    return found ? found->string() : p;  // not found: load_scene says so, naming the file
   };
   if (!only)
     for (const char* name : quick ? std::vector<const char*>{"valley.gltf"}
@@ -656,9 +657,8 @@ int run_bench(const std::vector<std::string>& args) {
     put("results.json", js.dump(2) + "\n");
     // The plot, with Debian's python3-matplotlib when it is there.
     // bench/plot.py from the working directory (the repository root, like the
-    // sample scenes), else from the source tree above the binary.
-    const std::string plot =
-        find_in_source_tree("bench/plot.py").value_or("bench/plot.py").string();
+    // sample scenes), else from the installed data or the source tree.
+    const std::string plot = find_data_file("bench/plot.py").value_or("bench/plot.py").string();
     // `python3` first; then Debian's own interpreter, which has python3-matplotlib
     // even where another python3 comes first on PATH.
     std::string tail =

@@ -331,8 +331,8 @@ TEST(Cli, GraphJsonAndIntermediatesDump) {
 }
 
 // Issue 3 §6: without a SCENE, render (and graph) use scenes/valley.gltf;
-// from the build folder (ctest's working directory) it is found in the
-// source tree above the binary.
+// from any folder it is found in the source tree of the binary's build
+// (through the build's shafts-source-tree file, wherever the build is).
 TEST(Cli, TheDefaultSceneIsTheValley) {
   TempDir dir;
   const std::string valley = "'" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf'";
@@ -377,8 +377,8 @@ TEST(Cli, WithoutTheDefaultSceneRenderSaysSoAndRendersTheSky) {
   fs::copy_file(SHAFTS_BINARY, alone / "shafts");
   fs::permissions(alone / "shafts", fs::perms::owner_exec, fs::perm_options::add);
   const std::string note =
-      ": no SCENE and no default scenes/valley.gltf (in the working directory or the source "
-      "tree): rendering the built-in sky\n";
+      ": no SCENE and no default scenes/valley.gltf (in the working directory, the installed "
+      "data or the source tree): rendering the built-in sky\n";
   ProcessResult r =
       shafts("render -o '" + (alone / "sky.exr").string() + "' --width 16 --height 12", dir,
              alone.path, alone / "shafts");

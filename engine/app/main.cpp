@@ -165,14 +165,14 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
 }
 
 // The scene `render`, `graph` and `view` use without a SCENE argument (issue 3
-// §6): scenes/valley.gltf in the working directory, else in the source tree
-// the binary was built in (the first folder above the executable that has
-// it: build/shafts -> scenes/valley.gltf), as the viewer finds glsl/ and the
-// bench bench/plot.py. No machine's path is compiled in.
+// §6): scenes/valley.gltf in the working directory, else in the installed data
+// (<prefix>/share/shafts), else in the source tree the binary was built from
+// (engine/app/source_tree.h), as the viewer finds glsl/ and the bench
+// bench/plot.py. No machine's path is compiled in.
 constexpr const char* kDefaultScene = "scenes/valley.gltf";
 
 std::optional<std::filesystem::path> find_default_scene() {
-  return find_in_source_tree(kDefaultScene);  // engine/app/source_tree.h
+  return find_data_file(kDefaultScene);  // engine/app/source_tree.h
 }
 
 // The scene file a command renders: its SCENE argument, else the default
@@ -182,7 +182,8 @@ std::optional<std::string> scene_argument(const std::vector<std::string>& positi
   if (!positional.empty()) return positional[0];
   if (auto found = find_default_scene()) return found->string();
   std::cerr << "shafts " << command << ": no SCENE and no default " << kDefaultScene
-            << " (in the working directory or the source tree): rendering the built-in sky\n";
+            << " (in the working directory, the installed data or the source tree): rendering the "
+               "built-in sky\n";
   return std::nullopt;
 }
 
@@ -303,8 +304,9 @@ int cmd_render(const std::vector<std::string>& args) {
   cli::Command c{"render",
                  "Render a frame to an EXR (linear radiance) and optionally a PNG.\n"
                  "SCENE is a glTF scene (scenes/README.md); without it, scenes/valley.gltf\n"
-                 "in the working directory, else in the source tree the binary was built in,\n"
-                 "else the built-in sky (said on stderr). The outputs are all or nothing:\n"
+                 "in the working directory, else in the installed data (PREFIX/share/shafts),\n"
+                 "else in the source tree the binary was built from, else the built-in sky\n"
+                 "(said on stderr). The outputs are all or nothing:\n"
                  "a failed run leaves neither file changed.",
                  "[SCENE]",
                  1,
@@ -402,7 +404,7 @@ int cmd_view(const std::vector<std::string>& args) {
                        "scripted input, e.g. 'w:10; mouse:40,-15; sun:20,45; key:F1'", "",
                        [&](const std::string& s) { v.script = s; }});
   c.options.push_back({"--glsl", "", "DIR|off", "shader sources watched for hot reload",
-                       "./glsl or the source tree's; off with --frames",
+                       "./glsl, else the installed or the source tree's; off with --frames",
                        [&](const std::string& s) { v.glsl_dir = s; }});
   c.options.push_back(
       {"--scale", "", "S", "render resolution over window resolution", "1",

@@ -194,10 +194,10 @@ fs::path make_temp_dir() {
   return p;
 }
 
-// glsl/ in the working directory, else in the source tree above the
-// executable (engine/app/source_tree.h).
+// glsl/ in the working directory, else in the installed data or the source
+// tree (engine/app/source_tree.h).
 std::optional<fs::path> find_glsl_dir() {
-  if (auto header = find_in_source_tree("glsl/shared_types.h")) return header->parent_path();
+  if (auto header = find_data_file("glsl/shared_types.h")) return header->parent_path();
   return std::nullopt;
 }
 

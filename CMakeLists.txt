@@ -205,6 +205,23 @@ target_link_libraries(shafts PRIVATE shafts_app)
 target_compile_options(shafts PRIVATE ${SHAFTS_WARNINGS})
 
 # ---------------------------------------------------------------------------
+# Install (GNU layout): bin/shafts and, under share/shafts/, what it reads at
+# run time: the sample scenes with their data (the default scene, the bench's
+# scenes, the sweep manifest), bench/plot.py (the bench's plot) and, with the
+# viewer, glsl/ (the sources its shader hot reload rebuilds). The installed
+# binary finds them relative to itself (engine/app/source_tree.h).
+#   cmake --install build --prefix P   ->   P/bin/shafts, P/share/shafts/...
+install(TARGETS shafts RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+file(GLOB SHAFTS_INSTALL_SCENES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenes/*.gltf
+     ${CMAKE_SOURCE_DIR}/scenes/*.bin ${CMAKE_SOURCE_DIR}/scenes/*.raw
+     ${CMAKE_SOURCE_DIR}/scenes/*.json ${CMAKE_SOURCE_DIR}/scenes/README.md)
+install(FILES ${SHAFTS_INSTALL_SCENES} DESTINATION ${SHAFTS_INSTALL_DATADIR}/scenes)
+install(PROGRAMS ${CMAKE_SOURCE_DIR}/bench/plot.py DESTINATION ${SHAFTS_INSTALL_DATADIR}/bench)
+if(SHAFTS_VIEWER)
+  install(DIRECTORY ${CMAKE_SOURCE_DIR}/glsl/ DESTINATION ${SHAFTS_INSTALL_DATADIR}/glsl)
+endif()
+
+# ---------------------------------------------------------------------------
 # Tests. Unit tests live beside the code they test (foo_test.cpp next to foo.cpp);
 # GPU and command-line tests live in tests/. Every GPU test runs with the
 # validation layer and synchronization validation on (SHAFTS_VALIDATE=1) and any
@@ -252,6 +269,9 @@ list(REMOVE_ITEM SHAFTS_GPU_TESTS ${CMAKE_SOURCE_DIR}/tests/frame_graph_test.cpp
 shafts_test_executable(shafts_gpu_tests gpu SOURCES ${SHAFTS_GPU_TESTS}
                        LAYERS shafts_app shafts_reference)
 target_compile_definitions(shafts_gpu_tests PRIVATE SHAFTS_BINARY="$<TARGET_FILE:shafts>")
+# tests/install_test.cpp installs this build into a temporary prefix.
+target_compile_definitions(shafts_gpu_tests PRIVATE SHAFTS_CMAKE="${CMAKE_COMMAND}"
+                                                    SHAFTS_BUILD_DIR="${CMAKE_BINARY_DIR}")
 add_dependencies(shafts_gpu_tests shafts)
 
 # The sample-scene generator (scenes/generate.cpp): writes scenes/*.gltf and their data.

@@ -268,7 +268,8 @@ int run_bench(const std::vector<std::string>& args) {
                        }});
   c.options.push_back(
       {"--cloud-slices", "", "N,N,...",
-       "cloud slice counts: every configuration of a scene with clouds at each (issue 4's table)",
+       "cloud slice counts: every configuration of a scene with clouds at each (adds the "
+       "\"Cloud passes\" table)",
        "each scene's own (83 in cumulus)", [&](const std::string& v) {
          cloud_slices = parse_counts("--cloud-slices", v, 1, int(kMaxSlices));
        }});
@@ -281,7 +282,7 @@ int run_bench(const std::vector<std::string>& args) {
                        }});
   c.options.push_back({"--shadow-map-size", "", "N,N,...",
                        "shadow-map sizes: every configuration of a scene with terrain at each "
-                       "(issue 3's cost)",
+                       "(the terrain passes' cost against shadow-map size)",
                        "2048", [&](const std::string& v) {
                          shadow_map_sizes = parse_counts("--shadow-map-size", v, 16, 16384);
                        }});

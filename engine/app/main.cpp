@@ -436,13 +436,13 @@ const char* kUsage =
     "usage: shafts <command> [options]\n"
     "A Vulkan renderer for shafts of light (Moro, Miyazaki, Dobashi, Nishita 2006).\n\n"
     "commands:\n"
-    "  render [SCENE] -o OUT.exr   render a frame (the embedded default sky without SCENE)\n"
+    "  render [SCENE] -o OUT.exr   render a frame (scenes/valley.gltf without SCENE)\n"
     "  graph [SCENE]               print the frame's compiled render graph\n"
 #ifdef SHAFTS_HAVE_VIEWER  // listed only where it exists
     "  view [SCENE]                interactive viewer (GLFW window, Dear ImGui controls)\n"
 #endif
     "  devices                     list Vulkan devices\n"
-    "  bench [SCENE...]            fps against slices, error against run time (issue 6)\n"
+    "  bench [SCENE...]            fps against slices, error against run time, per method\n"
     "  stability                   the stiff and extreme cases, every method: the table\n"
     "  batch SCENES... -o OUTDIR   render scenes and manifest variants; skips up-to-date images\n\n"
     "  shafts <command> --help     options of a command\n"

@@ -15,10 +15,10 @@
 #include "bench/bench.h"
 #include "engine/app/batch.h"
 #include "engine/app/cli.h"
-#include "engine/core/text.h"
 #include "engine/app/source_tree.h"
 #include "engine/app/stability.h"
 #include "engine/core/image_io.h"
+#include "engine/core/text.h"
 #include "engine/frame/frame_settings.h"
 #include "engine/frame/renderer.h"
 #include "engine/graph/graph.h"
@@ -483,14 +483,12 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const cli::UsageError& e) {
     // One line, whatever bytes the arguments held.
-    std::cerr << "shafts " << escape_controls(command) << ": "
-              << escape_controls(e.what()) << "\n";
+    std::cerr << "shafts " << escape_controls(command) << ": " << escape_controls(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::string msg = e.what();
     while (!msg.empty() && msg.back() == '\n') msg.pop_back();
-    std::cerr << "shafts " << escape_controls(command) << ": " << escape_controls(msg)
-              << "\n";
+    std::cerr << "shafts " << escape_controls(command) << ": " << escape_controls(msg) << "\n";
     return finish(1);
   }
 }

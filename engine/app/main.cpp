@@ -306,8 +306,8 @@ int cmd_render(const std::vector<std::string>& args) {
                  "SCENE is a glTF scene (scenes/README.md); without it, scenes/valley.gltf\n"
                  "in the working directory, else in the installed data (PREFIX/share/shafts),\n"
                  "else in the source tree the binary was built from, else the built-in sky\n"
-                 "(said on stderr). The outputs are all or nothing:\n"
-                 "a failed run leaves neither file changed.",
+                 "(said on stderr). The outputs are all or nothing: a failed run leaves\n"
+                 "neither file changed.",
                  "[SCENE]",
                  1,
                  {},

@@ -221,6 +221,25 @@ if(SHAFTS_VIEWER)
   install(DIRECTORY ${CMAKE_SOURCE_DIR}/glsl/ DESTINATION ${SHAFTS_INSTALL_DATADIR}/glsl)
 endif()
 
+# The same install as a Debian package (.ci/run builds it and asks apt whether it
+# would install it):  cd build && cpack   ->   build/shafts_0.1.0_amd64.deb
+#   apt-get install ./build/shafts_0.1.0_amd64.deb
+# Its library dependencies come from dpkg-shlibdeps (dpkg-dev); a Vulkan driver is
+# named by hand (lavapipe or any other), and what only some commands use is recommended.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME shafts)
+set(CPACK_PACKAGE_CONTACT "shafts developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Vulkan renderer of shafts of light in outdoor scenes (Moro et al. 2006)")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "mesa-vulkan-drivers | vulkan-icd")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-matplotlib, glslang-tools")
+include(CPack)
+
 # ---------------------------------------------------------------------------
 # Tests. Unit tests live beside the code they test (foo_test.cpp next to foo.cpp);
 # GPU and command-line tests live in tests/. Every GPU test runs with the

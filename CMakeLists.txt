@@ -13,7 +13,14 @@ option(SHAFTS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 # Every dependency is a Debian 12 package, found here; nothing is downloaded.
 find_package(Vulkan REQUIRED)
 find_package(glm REQUIRED)
-find_package(OpenEXR REQUIRED)
+# OpenEXR (and Imath) through their pkg-config files rather than
+# find_package(OpenEXR): Debian 12's libimath-dev CMake package also declares
+# Imath::PyImath_Python3_11, whose library is in python3-imath (Python
+# bindings, ~30 MB with numpy and Boost.Python, that shafts does not use), so
+# every configure printed that the file is missing. OpenEXR.pc and Imath.pc
+# (the same packages) name the same headers and libraries, and print nothing.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SHAFTS_OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
 find_package(PNG REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -141,7 +148,7 @@ include(${CMAKE_SOURCE_DIR}/cmake/vk_format_names.cmake)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SHAFTS_VULKAN_CORE_H})
 target_include_directories(shafts_graph PRIVATE ${CMAKE_BINARY_DIR}/generated/graph)
 shafts_library(shafts_core engine/core DIRS glsl
-               LINK glm::glm OpenEXR::OpenEXR PNG::PNG)
+               LINK glm::glm PkgConfig::SHAFTS_OPENEXR PNG::PNG)
 shafts_library(shafts_scene engine/scene LAYERS shafts_core
                LINK TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 shafts_library(shafts_reference engine/reference LAYERS shafts_scene)
@@ -166,7 +173,6 @@ set(SHAFTS_APP_LINK OpenSSL::Crypto)  # engine/app/sha256.cpp
 set(SHAFTS_APP_EXCLUDE)
 if(SHAFTS_VIEWER)
   find_package(glfw3 3.3 REQUIRED)
-  find_package(PkgConfig REQUIRED)
   pkg_check_modules(SHAFTS_IMGUI REQUIRED IMPORTED_TARGET imgui)
   list(APPEND SHAFTS_APP_LINK glfw PkgConfig::SHAFTS_IMGUI)
 else()
@@ -178,6 +184,26 @@ shafts_library(shafts_app engine/app DIRS bench LAYERS shafts_frame LINK ${SHAFT
 add_dependencies(shafts_app shafts_git_commit)
 target_include_directories(shafts_app PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(shafts_app PUBLIC SHAFTS_VERSION="${PROJECT_VERSION}")
+# Where an installed shafts finds its data (engine/app/source_tree.h): the
+# install's data folder relative to its bin/ folder, "../share/shafts" under
+# the GNU layout. Relative, so the prefix can be chosen at install time
+# (cmake --install build --prefix P); no machine's path is compiled in.
+include(GNUInstallDirs)
+set(SHAFTS_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/shafts)
+file(RELATIVE_PATH SHAFTS_DATA_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${SHAFTS_INSTALL_DATADIR})
+target_compile_definitions(shafts_app PRIVATE SHAFTS_DATA_FROM_BIN="${SHAFTS_DATA_FROM_BIN}")
+# A build finds the source tree it was configured from, wherever the build
+# directory is: this file, next to the executables, holds the source tree's
+# path relative to the build directory (real paths, so that it resolves from
+# the executable's own path, /proc/self/exe). Not installed.
+file(REAL_PATH ${CMAKE_SOURCE_DIR} SHAFTS_REAL_SOURCE_DIR)
+file(REAL_PATH ${CMAKE_BINARY_DIR} SHAFTS_REAL_BINARY_DIR)
+file(RELATIVE_PATH SHAFTS_SOURCE_FROM_BUILD ${SHAFTS_REAL_BINARY_DIR} ${SHAFTS_REAL_SOURCE_DIR})
+if(SHAFTS_SOURCE_FROM_BUILD STREQUAL "")
+  set(SHAFTS_SOURCE_FROM_BUILD .)
+endif()
+file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/shafts-source-tree CONTENT "${SHAFTS_SOURCE_FROM_BUILD}\n")
 if(SHAFTS_VIEWER)
   target_compile_definitions(shafts_app PUBLIC SHAFTS_HAVE_VIEWER=1)
 endif()
@@ -189,6 +215,42 @@ get_property(SHAFTS_APP_DIRS TARGET shafts_app PROPERTY SHAFTS_VIEW_DIRS)
 shafts_include_view(shafts ${SHAFTS_APP_DIRS})
 target_link_libraries(shafts PRIVATE shafts_app)
 target_compile_options(shafts PRIVATE ${SHAFTS_WARNINGS})
+
+# ---------------------------------------------------------------------------
+# Install (GNU layout): bin/shafts and, under share/shafts/, what it reads at
+# run time: the sample scenes with their data (the default scene, the bench's
+# scenes, the sweep manifest), bench/plot.py (the bench's plot) and, with the
+# viewer, glsl/ (the sources its shader hot reload rebuilds). The installed
+# binary finds them relative to itself (engine/app/source_tree.h).
+#   cmake --install build --prefix P   ->   P/bin/shafts, P/share/shafts/...
+install(TARGETS shafts RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+file(GLOB SHAFTS_INSTALL_SCENES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenes/*.gltf
+     ${CMAKE_SOURCE_DIR}/scenes/*.bin ${CMAKE_SOURCE_DIR}/scenes/*.raw
+     ${CMAKE_SOURCE_DIR}/scenes/*.json ${CMAKE_SOURCE_DIR}/scenes/README.md)
+install(FILES ${SHAFTS_INSTALL_SCENES} DESTINATION ${SHAFTS_INSTALL_DATADIR}/scenes)
+install(PROGRAMS ${CMAKE_SOURCE_DIR}/bench/plot.py DESTINATION ${SHAFTS_INSTALL_DATADIR}/bench)
+if(SHAFTS_VIEWER)
+  install(DIRECTORY ${CMAKE_SOURCE_DIR}/glsl/ DESTINATION ${SHAFTS_INSTALL_DATADIR}/glsl)
+endif()
+
+# The same install as a Debian package (.ci/run builds it and asks apt whether it
+# would install it):  cd build && cpack   ->   build/shafts_0.1.0_amd64.deb
+#   apt-get install ./build/shafts_0.1.0_amd64.deb
+# Its library dependencies come from dpkg-shlibdeps (dpkg-dev); a Vulkan driver is
+# named by hand (lavapipe or any other), and what only some commands use is recommended.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME shafts)
+set(CPACK_PACKAGE_CONTACT "shafts developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Vulkan renderer of shafts of light in outdoor scenes (Moro et al. 2006)")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "mesa-vulkan-drivers | vulkan-icd")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-matplotlib, glslang-tools")
+include(CPack)
 
 # ---------------------------------------------------------------------------
 # Tests. Unit tests live beside the code they test (foo_test.cpp next to foo.cpp);
@@ -238,6 +300,9 @@ list(REMOVE_ITEM SHAFTS_GPU_TESTS ${CMAKE_SOURCE_DIR}/tests/frame_graph_test.cpp
 shafts_test_executable(shafts_gpu_tests gpu SOURCES ${SHAFTS_GPU_TESTS}
                        LAYERS shafts_app shafts_reference)
 target_compile_definitions(shafts_gpu_tests PRIVATE SHAFTS_BINARY="$<TARGET_FILE:shafts>")
+# tests/install_test.cpp installs this build into a temporary prefix.
+target_compile_definitions(shafts_gpu_tests PRIVATE SHAFTS_CMAKE="${CMAKE_COMMAND}"
+                                                    SHAFTS_BUILD_DIR="${CMAKE_BINARY_DIR}")
 add_dependencies(shafts_gpu_tests shafts)
 
 # The sample-scene generator (scenes/generate.cpp): writes scenes/*.gltf and their data.

@@ -165,14 +165,14 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
 }
 
 // The scene `render`, `graph` and `view` use without a SCENE argument (issue 3
-// §6): scenes/valley.gltf in the working directory, else in the source tree
-// the binary was built in (the first folder above the executable that has
-// it: build/shafts -> scenes/valley.gltf), as the viewer finds glsl/ and the
-// bench bench/plot.py. No machine's path is compiled in.
+// §6): scenes/valley.gltf in the working directory, else in the installed data
+// (<prefix>/share/shafts), else in the source tree the binary was built from
+// (engine/app/source_tree.h), as the viewer finds glsl/ and the bench
+// bench/plot.py. No machine's path is compiled in.
 constexpr const char* kDefaultScene = "scenes/valley.gltf";
 
 std::optional<std::filesystem::path> find_default_scene() {
-  return find_in_source_tree(kDefaultScene);  // engine/app/source_tree.h
+  return find_data_file(kDefaultScene);  // engine/app/source_tree.h
 }
 
 // The scene file a command renders: its SCENE argument, else the default
@@ -182,7 +182,8 @@ std::optional<std::string> scene_argument(const std::vector<std::string>& positi
   if (!positional.empty()) return positional[0];
   if (auto found = find_default_scene()) return found->string();
   std::cerr << "shafts " << command << ": no SCENE and no default " << kDefaultScene
-            << " (in the working directory or the source tree): rendering the built-in sky\n";
+            << " (in the working directory, the installed data or the source tree): rendering the "
+               "built-in sky\n";
   return std::nullopt;
 }
 
@@ -303,9 +304,10 @@ int cmd_render(const std::vector<std::string>& args) {
   cli::Command c{"render",
                  "Render a frame to an EXR (linear radiance) and optionally a PNG.\n"
                  "SCENE is a glTF scene (scenes/README.md); without it, scenes/valley.gltf\n"
-                 "in the working directory, else in the source tree the binary was built in,\n"
-                 "else the built-in sky (said on stderr). The outputs are all or nothing:\n"
-                 "a failed run leaves neither file changed.",
+                 "in the working directory, else in the installed data (PREFIX/share/shafts),\n"
+                 "else in the source tree the binary was built from, else the built-in sky\n"
+                 "(said on stderr). The outputs are all or nothing: a failed run leaves\n"
+                 "neither file changed.",
                  "[SCENE]",
                  1,
                  {},
@@ -402,7 +404,7 @@ int cmd_view(const std::vector<std::string>& args) {
                        "scripted input, e.g. 'w:10; mouse:40,-15; sun:20,45; key:F1'", "",
                        [&](const std::string& s) { v.script = s; }});
   c.options.push_back({"--glsl", "", "DIR|off", "shader sources watched for hot reload",
-                       "./glsl or the source tree's; off with --frames",
+                       "./glsl, else the installed or the source tree's; off with --frames",
                        [&](const std::string& s) { v.glsl_dir = s; }});
   c.options.push_back(
       {"--scale", "", "S", "render resolution over window resolution", "1",
@@ -434,13 +436,13 @@ const char* kUsage =
     "usage: shafts <command> [options]\n"
     "A Vulkan renderer for shafts of light (Moro, Miyazaki, Dobashi, Nishita 2006).\n\n"
     "commands:\n"
-    "  render [SCENE] -o OUT.exr   render a frame (the embedded default sky without SCENE)\n"
+    "  render [SCENE] -o OUT.exr   render a frame (scenes/valley.gltf without SCENE)\n"
     "  graph [SCENE]               print the frame's compiled render graph\n"
 #ifdef SHAFTS_HAVE_VIEWER  // listed only where it exists
     "  view [SCENE]                interactive viewer (GLFW window, Dear ImGui controls)\n"
 #endif
     "  devices                     list Vulkan devices\n"
-    "  bench [SCENE...]            fps against slices, error against run time (issue 6)\n"
+    "  bench [SCENE...]            fps against slices, error against run time, per method\n"
     "  stability                   the stiff and extreme cases, every method: the table\n"
     "  batch SCENES... -o OUTDIR   render scenes and manifest variants; skips up-to-date images\n\n"
     "  shafts <command> --help     options of a command\n"

@@ -89,8 +89,9 @@ TEST(Install, AnInstalledCopyRendersAndBenchesWithoutASourceTree) {
   // The plot, where python3 with matplotlib is there to draw it (the bench
   // tries `python3`, then Debian's /usr/bin/python3).
   if (std::system("{ python3 -c 'import matplotlib' || /usr/bin/python3 -c 'import matplotlib'; } "
-                  ">/dev/null 2>&1") == 0)
+                  ">/dev/null 2>&1") == 0) {
     EXPECT_TRUE(fs::is_regular_file(work / "out" / "error_vs_time.png")) << slurp(log);
+  }
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <utility>
 
 #include "engine/core/image_io.h"  // half_to_float
 #include "engine/vk/device.h"
@@ -447,6 +448,62 @@ TEST_F(DeviceTest, FullScreenTriangleThroughRenderPass) {
   EXPECT_EQ(d.framebuffers.size(), framebuffers - 2);
   destroy_pipeline(d, opaque);
   destroy_pipeline(d, additive);
+}
+
+// GraphicsPipelineDesc::specialization reaches both stages; an id a stage
+// does not declare is ignored, one given twice is refused.
+TEST_F(DeviceTest, SpecializationConstantsReachBothStages) {
+  Device& d = *device_;
+  const uint32_t w = 4, h = 4;
+  Image target =
+      create_image(d, {"specialization target",
+                       kRgba16f,
+                       VK_IMAGE_TYPE_2D,
+                       {w, h, 1},
+                       1,
+                       VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT});
+  VkRenderPass pass = get_render_pass(
+      d, {{kRgba16f, VK_ATTACHMENT_LOAD_OP_CLEAR, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL}}, {});
+  // Draws with the constants and returns texel (0, 0)'s red and green.
+  auto render = [&](std::vector<SpecializationConstant> constants) {
+    GraphicsPipelineDesc desc;
+    desc.name = "test specialization";
+    desc.vertex_shader = "test_specialized.vert";
+    desc.fragment_shader = "test_specialized.frag";
+    desc.color_formats = {kRgba16f};
+    desc.specialization = std::move(constants);
+    Pipeline p = create_graphics_pipeline(d, desc);
+    VkCommandBuffer cmd = begin_commands(d);
+    barrier(cmd, target, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+            VK_PIPELINE_STAGE_2_NONE, 0, kColorOut, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+    VkClearValue clear = {};
+    VkRenderPassBeginInfo begin = {VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    begin.renderPass = pass;
+    begin.framebuffer = get_framebuffer(d, pass, {target.view}, w, h);
+    begin.renderArea = {{0, 0}, {w, h}};
+    begin.clearValueCount = 1;
+    begin.pClearValues = &clear;
+    vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.pipeline);
+    VkViewport viewport = {0, 0, float(w), float(h), 0, 1};
+    VkRect2D scissor = {{0, 0}, {w, h}};
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRenderPass(cmd);
+    submit_and_wait(d, cmd);
+    std::vector<float> rgba =
+        to_rgba32f(readback_image(d, target, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, kColorOut,
+                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT),
+                   kRgba16f);
+    destroy_pipeline(d, p);
+    return std::pair<float, float>(rgba[0], rgba[1]);
+  };
+  EXPECT_EQ(render({}), std::pair(1.f, 2.f));                  // the shaders' defaults
+  EXPECT_EQ(render({{0, 7}, {1, 11}}), std::pair(7.f, 11.f));  // each stage reads its own
+  EXPECT_EQ(render({{1, 5}, {9, 3}}), std::pair(1.f, 5.f));    // 0 left at its default; 9 unused
+  EXPECT_THROW(render({{0, 7}, {0, 8}}), std::runtime_error);
+  destroy_image(d, target);
 }
 
 TEST_F(DeviceTest, GpuTimerGivesFiniteTimes) {

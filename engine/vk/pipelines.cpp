@@ -217,6 +217,25 @@ Pipeline create_graphics_pipeline(Device& d, const GraphicsPipelineDesc& desc) {
     stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
     stages[1].module = fs;
     stages[1].pName = "main";
+    std::vector<VkSpecializationMapEntry> spec_entries;
+    std::vector<uint32_t> spec_values;
+    for (const SpecializationConstant& c : desc.specialization) {
+      for (const VkSpecializationMapEntry& e : spec_entries)
+        if (e.constantID == c.constant_id)
+          throw std::runtime_error("create_graphics_pipeline '" + desc.name +
+                                   "': specialization constant " + std::to_string(c.constant_id) +
+                                   " given twice");
+      spec_entries.push_back(
+          {c.constant_id, uint32_t(spec_values.size() * sizeof(uint32_t)), sizeof(uint32_t)});
+      spec_values.push_back(c.value);
+    }
+    VkSpecializationInfo spec = {};
+    spec.mapEntryCount = uint32_t(spec_entries.size());
+    spec.pMapEntries = spec_entries.data();
+    spec.dataSize = spec_values.size() * sizeof(uint32_t);
+    spec.pData = spec_values.data();
+    if (!spec_entries.empty())
+      stages[0].pSpecializationInfo = stages[1].pSpecializationInfo = &spec;
 
     VkVertexInputBindingDescription vertex_binding = {0, desc.vertex_stride,
                                                       VK_VERTEX_INPUT_RATE_VERTEX};

@@ -67,10 +67,23 @@ enum class Blend {
   Multiply,           // dst = dst * src
 };
 
+// One specialization constant: the shader's `layout(constant_id = id) const
+// uint NAME = default;` takes `value` when the pipeline is made. A shader
+// variant without a second copy of the source, and unlike a uniform the
+// compiler sees the value: a branch on it is folded away (lavapipe otherwise
+// runs both sides of a branch on a uniform, per fragment).
+struct SpecializationConstant {
+  uint32_t constant_id = 0;
+  uint32_t value = 0;
+};
+
 struct GraphicsPipelineDesc {
   std::string name;
   const char* vertex_shader = nullptr;
   const char* fragment_shader = nullptr;
+  // Applied to both stages; an id a stage does not declare is ignored there
+  // (Vulkan's rule), one listed twice is refused.
+  std::vector<SpecializationConstant> specialization;
   std::vector<Binding> bindings;
   uint32_t push_constant_size = 0;
   std::vector<VkFormat> color_formats;

@@ -71,8 +71,9 @@ vec3 shaft_view_optical_depth(FrameUniforms f, vec3 dir, float t) {
 // single scattering at distance t along `dir`,
 //   I_s g_sun (F_r k_r rho_r + F_m k_m rho_m) g_view(t).
 // g_sun is the table's (eq. 2, the real medium). The densities and g_view
-// depend on `local` (the slice methods pass frame.shaft_density ==
-// SHAFTS_DENSITY_LOCAL; passes/shafts.cpp, set_shaft_uniforms) and on
+// depend on `local` (the subtract slices pass their specialization constant
+// kShaftDensity == SHAFTS_DENSITY_LOCAL, glsl/shafts_slice_body.glsl; call
+// it with a compile-time value, see there) and on
 // frame.shaft_view_attenuation:
 //   local false (SHAFTS_DENSITY_CONSTANT): the paper's constant density,
 //          rho_r = shaft_rho_r, rho_m = shaft_rho_m, and

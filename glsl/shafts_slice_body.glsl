@@ -51,6 +51,16 @@ layout(set = 0, binding = 5) uniform sampler2D cloud_view_moments_image;  // clo
 #include "shafts_common.glsl"
 #include "shafts_slice.glsl"
 
+#if !SHAFTS_FULLVOLUME
+// I_v's densities for the subtraction, SHAFTS_DENSITY_CONSTANT or
+// SHAFTS_DENSITY_LOCAL, fixed when the pipeline is made (one pipeline per
+// mode: passes/shafts.cpp, slice_pipeline). A specialization constant, not a
+// uniform: lavapipe evaluates both sides of a branch on a uniform for every
+// fragment, so the constant mode paid for the local mode's quadrature too.
+// The full-volume baseline always takes the real density.
+layout(constant_id = SHAFTS_SPEC_SHAFT_DENSITY) const uint kShaftDensity = SHAFTS_DENSITY_CONSTANT;
+#endif
+
 layout(location = 0) out vec4 out_color;
 
 void main() {
@@ -85,8 +95,8 @@ void main() {
 #else
   vec3 shield = view_t * (1.0 - lit);
   if (!any(greaterThan(shield, vec3(0.0)))) discard;
-  vec3 radiance = shield * shaft_inscatter(gsun_table, frame, dir, t,
-                                           frame.shaft_density == SHAFTS_DENSITY_LOCAL);
+  vec3 radiance =
+      shield * shaft_inscatter(gsun_table, frame, dir, t, kShaftDensity == SHAFTS_DENSITY_LOCAL);
 #endif
   out_color = vec4(radiance * ((t1 - t0) * frame.pre_exposure), 0.0);
 }

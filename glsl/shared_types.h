@@ -42,10 +42,17 @@ using uint = uint32_t;
 // (passes/clouds.h has the half-angle rule that picks it).
 #define SHAFTS_CLOUDS_FRONT_TO_BACK 0u
 #define SHAFTS_CLOUDS_BACK_TO_FRONT 1u
-// FrameUniforms::shaft_density: the densities of I_v in the slice methods'
-// subtraction (paper §5, eq. 7; glsl/shafts_common.glsl, shaft_inscatter).
+// The densities of I_v in the subtract methods' slices (paper §5, eq. 7;
+// glsl/shafts_common.glsl, shaft_inscatter): the value of the subtract
+// fragment shaders' specialization constant SHAFTS_SPEC_SHAFT_DENSITY
+// (glsl/shafts_slice_body.glsl; passes/shafts.cpp, slice_pipeline), not a
+// uniform: lavapipe runs both sides of a branch on a uniform per fragment,
+// the local density's 16-point quadrature included (measured: valley,
+// n = 54, 640x480, constant density, the shafts pass 232 -> 160 ms with the
+// mode fixed at compile time, the same image).
 #define SHAFTS_DENSITY_CONSTANT 0u  // the paper's constant shaft_rho_r, shaft_rho_m
 #define SHAFTS_DENSITY_LOCAL 1u     // the real (altitude-varying) density at the point
+#define SHAFTS_SPEC_SHAFT_DENSITY 0 // its constant_id
 // FrameUniforms::shaft_view_attenuation: whether I_v includes g_view.
 #define SHAFTS_VIEW_ATTENUATION_OFF 0u
 #define SHAFTS_VIEW_ATTENUATION_ON 1u
@@ -126,7 +133,7 @@ struct FrameUniforms {
   float shaft_spacing;          // the slices' mean spacing along n (m)
   float shaft_rho_r;            // the constant Rayleigh density rho_r of I_v (relative to sea level)
   float shaft_rho_m;            // the constant Mie density rho_m of I_v (relative to sea level)
-  uint shaft_density;           // SHAFTS_DENSITY_CONSTANT or SHAFTS_DENSITY_LOCAL
+  uint pad_density;             // (the density mode is a specialization constant: SHAFTS_DENSITY_*)
   uint shaft_view_attenuation;  // SHAFTS_VIEW_ATTENUATION_ON: I_v includes g_view
   vec3 shaft_occluder_min;      // the terrain's box, camera-relative (m): one corner
   uint shaft_occluder;          // SHAFTS_OCCLUDER_TERRAIN when the box holds the terrain

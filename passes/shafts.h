@@ -82,15 +82,20 @@ struct SliceInputs {
   ImageHandle gsun_table, ray_end, shadow_map;
   std::optional<ImageHandle> cloud_attenuation;   // with clouds
   std::optional<ImageHandle> cloud_view_moments;  // with clouds, for the slice methods
+  // I_v's densities in the subtract methods' slices (FrameSpec::shaft_density),
+  // taken when the pass is declared: it picks the pipeline (slice_pipeline).
+  ShaftDensity density = ShaftDensity::Constant;
 };
 // Declares the slice pass's inputs, in the slice shaders' binding order:
 // the uniforms, g_sun, the shadow map, the ray ends, then with clouds G_p and
 // the clouds' view moments (glsl/shafts_slice.glsl).
 void declare_slice_inputs(PassBuilder& b, const SliceInputs& in);
 // The slice pipeline (shafts_slice.vert + `fragment`, one colour attachment of
-// `format` blended with `blend`), made on first use.
+// `format` blended with `blend`), made on first use, with `density` as the
+// fragment shader's specialization constant SHAFTS_SPEC_SHAFT_DENSITY (one
+// pipeline per density; glsl/shafts_slice_body.glsl says why not a uniform).
 const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const char* fragment,
-                               bool clouds, VkFormat format, Blend blend);
+                               bool clouds, VkFormat format, Blend blend, ShaftDensity density);
 // Binds the inputs and draws every slice (one draw per slice, its polygon and
 // plane in push constants, nearest first).
 void draw_slices(PassContext& ctx, const Pipeline& pipe, const PassBindings& bind,

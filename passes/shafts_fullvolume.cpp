@@ -14,8 +14,11 @@ ShaftResult shafts_fullvolume_pass(Graph& g, const SliceInputs& in, SkyDome dome
   accum = b.attach(accum, Access::ColorAttachmentWrite);  // cleared to 0, then summed
   const bool clouds = in.cloud_attenuation.has_value();
   b.record([slices, clouds](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = slice_pipeline(ctx, bind, "shafts_fullvolume", clouds,
-                                          VK_FORMAT_R32G32B32A32_SFLOAT, Blend::Additive);
+    // The baseline always takes the real density (its shader has no density
+    // constant), whatever FrameSpec::shaft_density says: one pipeline.
+    const Pipeline& pipe =
+        slice_pipeline(ctx, bind, "shafts_fullvolume", clouds, VK_FORMAT_R32G32B32A32_SFLOAT,
+                       Blend::Additive, ShaftDensity::Local);
     draw_slices(ctx, pipe, bind, *slices);
   });
 

@@ -14,23 +14,15 @@
 
 #include "engine/scene/scene.h"
 #include "engine/scene/shadow_fit.h"
+#include "tests/sample_scenes.h"
 
 namespace shafts {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-std::shared_ptr<const Scene> sample_scene(const char* name) {
-  return std::make_shared<const Scene>(
-      load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/" + name + ".gltf"));
-}
-
-FrameSpec small(std::shared_ptr<const Scene> scene, uint32_t w, uint32_t h) {
-  FrameSpec s = spec_from_scene(std::move(scene));
-  s.width = w;
-  s.height = h;
-  return s;
-}
+using test::sample_scene;
+using test::small;
 
 // The camera-relative rays through pixel centres (the projection the GPU
 // uses, in double).

@@ -22,6 +22,7 @@
 #include "engine/scene/shadow_fit.h"
 #include "engine/vk/record.h"
 #include "tests/gpu_fixture.h"
+#include "tests/sample_scenes.h"
 
 namespace shafts {
 namespace {
@@ -29,17 +30,8 @@ namespace {
 using test::GpuTest;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-std::shared_ptr<const Scene> sample_scene(const char* name) {
-  return std::make_shared<const Scene>(
-      load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/" + name + ".gltf"));
-}
-
-FrameSpec small(std::shared_ptr<const Scene> scene, uint32_t w, uint32_t h) {
-  FrameSpec s = spec_from_scene(std::move(scene));
-  s.width = w;
-  s.height = h;
-  return s;
-}
+using test::sample_scene;
+using test::small;
 
 // The world-space rays through pixel centres, as the GPU builds them.
 struct PixelRays {

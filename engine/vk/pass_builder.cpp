@@ -2,8 +2,6 @@
 
 #include <stdexcept>
 
-#include "glsl/shared_types.h"
-
 namespace shafts {
 namespace {
 
@@ -30,8 +28,6 @@ VkSampler sampler_of(const Device& d, Sampler s) {
 }
 
 }  // namespace
-
-const uint32_t kLocalSize = SHAFTS_LOCAL_SIZE;
 
 std::vector<Binding> PassBindings::layout() const {
   std::vector<Binding> out;

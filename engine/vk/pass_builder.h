@@ -26,6 +26,7 @@
 #include "engine/graph/graph.h"
 #include "engine/vk/pipelines.h"
 #include "engine/vk/record.h"
+#include "glsl/shared_types.h"
 
 namespace shafts {
 
@@ -70,9 +71,6 @@ class PassBuilder {
                                    LoadOp load = LoadOp::Clear);
   PassBuilder& attach_read(ImageHandle h, Access access);
 
-  void side_effect() { g_.set_side_effect(id_); }
-  PassId id() const { return id_; }
-  const PassBindings& bindings() const { return bindings_; }
   // The record function gets the bindings declared by then.
   void record(std::function<void(PassContext&, const PassBindings&)> fn);
 
@@ -84,7 +82,7 @@ class PassBuilder {
 };
 
 // The workgroup size of every compute shader (SHAFTS_LOCAL_SIZE x SHAFTS_LOCAL_SIZE).
-extern const uint32_t kLocalSize;
+inline constexpr uint32_t kLocalSize = SHAFTS_LOCAL_SIZE;
 // Dispatches enough workgroups to cover width x height x depth threads.
 void dispatch_threads(PassContext& ctx, uint32_t width, uint32_t height, uint32_t depth = 1);
 inline void dispatch_threads(PassContext& ctx, VkExtent3D threads) {

@@ -232,11 +232,8 @@ ShaftSlicing shaft_slicing(const FrameSpec& s) {
     glm::dvec4 rz = row(2);
     p.push_back(half_space(-glm::dvec3(rz), rz.w));
     if (sun_up) {
-      double y_lo = 1e300, y_hi = -1e300;
-      for (const glm::vec3& v : s.scene->terrain->mesh.positions) {
-        y_lo = std::min(y_lo, double(v.y));
-        y_hi = std::max(y_hi, double(v.y));
-      }
+      const Box3& tb = s.scene->terrain->mesh.bounds;  // computed once, with the terrain
+      const double y_lo = tb.lo.y, y_hi = tb.hi.y;
       p.push_back(half_space({0, 1, 0}, y_hi - cam.y + 1.0));
       const double y_floor = floor_y(s, joined(p, r.view), y_lo);
       p.push_back(half_space({0, -1, 0}, -(y_floor - cam.y)));
@@ -265,10 +262,7 @@ ShaftSlicing shaft_slicing(const FrameSpec& s) {
     p.push_back(half_space(l, sun_side + 1.0));
     if (sun_up) {
       p.push_back(half_space({0, 1, 0}, y_hi - cam.y + 1.0));
-      double lowest = s.has_terrain() ? 1e300 : 0.0;
-      if (s.has_terrain())
-        for (const glm::vec3& v : s.scene->terrain->mesh.positions)
-          lowest = std::min(lowest, double(v.y));
+      const double lowest = s.has_terrain() ? s.scene->terrain->mesh.bounds.lo.y : 0.0;
       const double y_floor = floor_y(s, joined(p, r.view), std::min(lowest, y_lo));
       p.push_back(half_space({0, -1, 0}, -(y_floor - cam.y)));
     }

@@ -37,11 +37,7 @@ void pitch_camera(FrameSpec& s, double pitch_deg) {
 }
 
 // The terrain's highest point (world y).
-double terrain_top(const FrameSpec& s) {
-  double top = -INFINITY;
-  for (const glm::vec3& p : s.scene->terrain->mesh.positions) top = std::max(top, double(p.y));
-  return top;
-}
+double terrain_top(const FrameSpec& s) { return s.scene->terrain->mesh.bounds.hi.y; }
 
 // "The sun is exactly at `sign` x forward": empty when dot(sun, forward) is
 // sign within 1e-12 (both normalised).
@@ -283,6 +279,7 @@ std::vector<StabilityCase> stability_cases() {
         auto scene = std::make_shared<Scene>(*s.scene);
         const glm::dvec3 offset(100000, 0, 0);
         for (glm::vec3& p : scene->terrain->mesh.positions) p += glm::vec3(offset);
+        scene->terrain->mesh.bounds = bounds_of(scene->terrain->mesh.positions);
         if (scene->terrain->heightmap) scene->terrain->heightmap->origin.x += offset.x;
         s.scene = scene;
         s.camera.position += offset;

@@ -172,6 +172,7 @@ Scene make_wall_scene(const WallSceneParams& w) {
            {hi.x, lo.y, hi.z});  // +x
   add_quad(m, {lo.x, lo.y, lo.z}, {lo.x, lo.y, hi.z}, {lo.x, hi.y, hi.z},
            {lo.x, hi.y, lo.z});  // -x
+  m.bounds = bounds_of(m.positions);
   s.terrain = std::move(t);
   return s;
 }

@@ -77,6 +77,13 @@ std::string frame_spec_problem(const FrameSpec& s) {
   double altitude = altitude_of(p, s.atmosphere.ground_radius);
   if (altitude < 0)
     return "the camera is " + std::to_string(-altitude) + " m below the ground sphere";
+  if (s.has_terrain()) {
+    // The frame reads the terrain's stored bounds (the shadow-map fit, the
+    // shafts' bound); a mesh built without them would give NaN fits.
+    const TriangleMesh& m = s.scene->terrain->mesh;
+    if (!m.positions.empty() && !(m.bounds.lo.x <= m.bounds.hi.x))
+      return "the terrain mesh's bounds are not set (bounds_of its positions)";
+  }
   if (s.has_terrain() && s.scene->terrain->heightmap) {
     if (auto h = s.scene->terrain->heightmap->height_at(p.x, p.z); h && p.y < *h)
       return "the camera (y = " + std::to_string(p.y) +

@@ -187,7 +187,17 @@ TriangleMesh grid_mesh(const Heightmap& m) {
     }
   }
   mesh.normals = vertex_normals(mesh.positions, mesh.indices);
+  mesh.bounds = bounds_of(mesh.positions);
   return mesh;
+}
+
+Box3 bounds_of(const std::vector<glm::vec3>& positions) {
+  Box3 b;
+  for (const glm::vec3& p : positions) {
+    b.lo = glm::min(b.lo, glm::dvec3(p));
+    b.hi = glm::max(b.hi, glm::dvec3(p));
+  }
+  return b;
 }
 
 std::vector<glm::vec3> vertex_normals(const std::vector<glm::vec3>& positions,

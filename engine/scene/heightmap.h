@@ -58,14 +58,27 @@ struct Heightmap {
                                   double t_max = std::numeric_limits<double>::infinity()) const;
 };
 
+// An axis-aligned box (world, m); lo > hi when it holds nothing.
+struct Box3 {
+  glm::dvec3 lo{std::numeric_limits<double>::infinity()};
+  glm::dvec3 hi{-std::numeric_limits<double>::infinity()};
+};
+
+// The box of a set of points.
+Box3 bounds_of(const std::vector<glm::vec3>& positions);
+
 struct TriangleMesh {
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;  // unit, one per position
   std::vector<uint32_t> indices;   // triangle list, counter-clockwise front faces
+  // bounds_of(positions), computed once when the mesh is made (the loader,
+  // grid_mesh), so that no frame walks the vertices (the shadow-map fit, the
+  // shafts' bound); whoever moves vertices afterwards sets it again.
+  Box3 bounds;
 };
 
 // The mesh of a heightmap: vertex (ix, iz) at index iz * nx + ix, two
-// triangles per cell in row order, normals from vertex_normals.
+// triangles per cell in row order, normals from vertex_normals, its bounds.
 TriangleMesh grid_mesh(const Heightmap& heightmap);
 
 // Area-weighted vertex normals of a triangle list; +Y where no triangle

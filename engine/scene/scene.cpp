@@ -692,6 +692,7 @@ struct Loader {
     }
     if (!every_primitive_has_normals)
       t.mesh.normals = vertex_normals(t.mesh.positions, t.mesh.indices);
+    t.mesh.bounds = bounds_of(t.mesh.positions);
     t.heightmap = recover_heightmap(t.mesh.positions, t.mesh.indices);
     return t;
   }

@@ -454,6 +454,14 @@ TEST(SceneHeightmap, NoHeightmapForMeshesThatAreNotOneRegularGrid) {
   }
 }
 
+TEST(SceneHeightmap, GridMeshHasItsBounds) {
+  const Box3 b = grid_mesh(small_heightmap()).bounds;
+  expect_near_vec(b.lo, {-10, 0, -10}, 0);
+  expect_near_vec(b.hi, {10, 5, 10}, 0);
+  const Box3 none = bounds_of({});
+  EXPECT_GT(none.lo.x, none.hi.x);  // empty
+}
+
 TEST(SceneHeightmap, VertexNormalsOfAFlatGridPointUp) {
   Heightmap m = small_heightmap();
   m.heights.assign(9, 7.0f);
@@ -499,6 +507,9 @@ TEST(SceneLoad, MinimalSceneHasEveryPart) {
   ASSERT_TRUE(s.terrain);
   EXPECT_EQ(s.terrain->mesh.positions.size(), 9u);
   EXPECT_EQ(s.terrain->mesh.indices.size(), 24u);
+  // The loader stores the mesh's bounds, so that no frame walks its vertices.
+  expect_near_vec(s.terrain->mesh.bounds.lo, bounds_of(s.terrain->mesh.positions).lo, 0);
+  expect_near_vec(s.terrain->mesh.bounds.hi, bounds_of(s.terrain->mesh.positions).hi, 0);
   ASSERT_TRUE(s.terrain->heightmap);
   EXPECT_EQ(s.terrain->heightmap->heights, small_heightmap().heights);
   EXPECT_DOUBLE_EQ(*s.terrain->heightmap->height_at(-5, -5), 2.5);  // (0+5)/2 on the diagonal

@@ -17,9 +17,8 @@
 #include "passes/shafts_subtract.h"
 
 namespace shafts {
-void set_shaft_uniforms(const FrameSpec& spec, gpu::FrameUniforms& u) {
+void set_shaft_uniforms(const FrameSpec& spec, const ShaftSlicing& s, gpu::FrameUniforms& u) {
   if (!spec.has_shafts()) return;
-  const ShaftSlicing s = shaft_slicing(spec);
   u.shaft_normal = glm::vec3(s.normal);
   u.shaft_spacing = float(s.spacing);
   u.shaft_rho_r = float(s.rho_r);
@@ -27,13 +26,9 @@ void set_shaft_uniforms(const FrameSpec& spec, gpu::FrameUniforms& u) {
   u.shaft_view_attenuation =
       spec.shaft_view_attenuation ? SHAFTS_VIEW_ATTENUATION_ON : SHAFTS_VIEW_ATTENUATION_OFF;
   if (spec.has_terrain()) {
-    glm::dvec3 lo(1e300), hi(-1e300);
-    for (const glm::vec3& p : spec.scene->terrain->mesh.positions) {
-      lo = glm::min(lo, glm::dvec3(p));
-      hi = glm::max(hi, glm::dvec3(p));
-    }
-    u.shaft_occluder_min = glm::vec3(lo - spec.camera.position);
-    u.shaft_occluder_max = glm::vec3(hi - spec.camera.position);
+    const Box3& b = spec.scene->terrain->mesh.bounds;  // computed once, with the terrain
+    u.shaft_occluder_min = glm::vec3(b.lo - spec.camera.position);
+    u.shaft_occluder_max = glm::vec3(b.hi - spec.camera.position);
     u.shaft_occluder = SHAFTS_OCCLUDER_TERRAIN;
   }
 }
@@ -137,9 +132,9 @@ ImageHandle shafts_ray_end_pass(Graph& g, ImageHandle depth) {
   return out;
 }
 
-ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftInputs& in) {
+ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& slicing,
+                         const ShaftInputs& in) {
   if (!spec.has_shafts()) throw std::logic_error("shafts_pass: the frame has no shafts");
-  const ShaftSlicing slicing = shaft_slicing(spec);
   ShaftOutputs out;
   out.stats = g.create_image({"shaft_stats", VK_FORMAT_R32_SFLOAT,
                               ImageExtent::absolute((spec.width + kLocalSize - 1) / kLocalSize,

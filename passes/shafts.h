@@ -32,8 +32,9 @@
 
 namespace shafts {
 
-// The shafts members of FrameUniforms (glsl/shared_types.h); zero without shafts.
-void set_shaft_uniforms(const FrameSpec& spec, gpu::FrameUniforms& u);
+// The shafts members of FrameUniforms (glsl/shared_types.h); zero without
+// shafts. `slicing` is shaft_slicing(spec), computed once per frame.
+void set_shaft_uniforms(const FrameSpec& spec, const ShaftSlicing& slicing, gpu::FrameUniforms& u);
 
 struct ShaftInputs {
   ImageHandle hdr;         // the unshadowed offscreen buffer (pre-exposed RGBA16F)
@@ -71,8 +72,9 @@ ImageDesc shaft_ray_end_desc();
 ImageHandle shafts_ray_end_pass(Graph& g, ImageHandle depth);
 
 // Step 5 for `spec` (spec.has_shafts()): after the sky, terrain and clouds,
-// before the output pass.
-ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftInputs& in);
+// before the output pass. `slicing` is shaft_slicing(spec), the frame's.
+ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& slicing,
+                         const ShaftInputs& in);
 
 // --- Shared by the method files ----------------------------------------------
 

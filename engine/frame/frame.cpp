@@ -41,13 +41,31 @@ std::string gsun_key(const FrameSpec& s) {
   return o.str();
 }
 
+namespace {
+
+// The camera's altitude and the sun's altitude above the camera's horizon, as
+// the uniforms hold them (the dome's key reads them without the rest of the
+// uniforms, whose shafts members need the frame's slicing).
+struct Altitudes {
+  float camera = 0, sun = 0;
+};
+Altitudes altitudes(const FrameSpec& s) {
+  const double R = s.atmosphere.ground_radius;
+  const glm::dvec3 pos = s.camera.position;
+  glm::dvec3 up = glm::normalize(pos - glm::dvec3(0.0, -R, 0.0));
+  glm::dvec3 sun = glm::normalize(s.sun_direction);
+  return {float(altitude_of(pos, R)), float(std::asin(std::clamp(glm::dot(sun, up), -1.0, 1.0)))};
+}
+
+}  // namespace
+
 std::string dome_key(const FrameSpec& s) {
   // §3: the dome changes only with the sun altitude and the viewpoint height
   // (and the medium); not with the camera's orientation or the sun's azimuth.
-  gpu::FrameUniforms u = make_uniforms(s);
+  const Altitudes a = altitudes(s);
   std::ostringstream o;
   o.precision(9);
-  o << gsun_key(s) << " | " << u.camera_altitude << ' ' << u.sun_altitude;
+  o << gsun_key(s) << " | " << a.camera << ' ' << a.sun;
   return o.str();
 }
 
@@ -61,23 +79,25 @@ double pre_exposure(const FrameSpec& s) {
   return 256.0 / (sun * std::max(1.0, peak / 4.0));
 }
 
-gpu::FrameUniforms make_uniforms(const FrameSpec& s) {
+gpu::FrameUniforms make_uniforms(const FrameSpec& s) { return make_uniforms(s, shaft_slicing(s)); }
+
+gpu::FrameUniforms make_uniforms(const FrameSpec& s, const ShaftSlicing& slicing) {
   gpu::FrameUniforms u{};
   u.atmo = s.atmosphere.to_gpu();
   const double R = s.atmosphere.ground_radius;
   const glm::dvec3 pos = s.camera.position;
   glm::dvec3 up = glm::normalize(pos - glm::dvec3(0.0, -R, 0.0));
-  double altitude = altitude_of(pos, R);
+  const Altitudes altitude = altitudes(s);
   glm::dvec3 sun = glm::normalize(s.sun_direction);
 
   const glm::dmat4 vp = view_projection(s);
   u.view_proj = glm::mat4(vp);
   u.inv_view_proj = glm::mat4(glm::inverse(vp));
   u.camera_position = glm::vec3(pos);
-  u.camera_altitude = float(altitude);
+  u.camera_altitude = altitude.camera;
   u.up = glm::vec3(up);
   u.sun_dir = glm::vec3(sun);
-  u.sun_altitude = float(std::asin(std::clamp(glm::dot(sun, up), -1.0, 1.0)));
+  u.sun_altitude = altitude.sun;
   u.output_size = glm::vec2(float(s.width), float(s.height));
   u.projection = s.projection == Projection::Fisheye ? SHAFTS_PROJECTION_FISHEYE
                                                      : SHAFTS_PROJECTION_PERSPECTIVE;
@@ -91,8 +111,8 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& s) {
   u.terrain_ambient = float(s.ambient);
   u.shadow_texel = float(texel);
   u.surface_shadows = s.surface_shadows ? SHAFTS_SURFACE_SHADOWS_ON : SHAFTS_SURFACE_SHADOWS_OFF;
-  set_cloud_uniforms(s, u);  // clouds (passes/clouds.h); zero without
-  set_shaft_uniforms(s, u);  // shafts (passes/shafts.h); zero without
+  set_cloud_uniforms(s, u);           // clouds (passes/clouds.h); zero without
+  set_shaft_uniforms(s, slicing, u);  // shafts (passes/shafts.h); zero without
   return u;
 }
 
@@ -162,7 +182,8 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     shaft_in.hdr = hdr;
     shaft_in.gsun_table = gsun;
     shaft_in.dome = dome;
-    ShaftOutputs shafts = shafts_pass(g, spec, shaft_in);
+    f.slicing = shaft_slicing(spec);  // once per frame: the uniforms take it from here
+    ShaftOutputs shafts = shafts_pass(g, spec, f.slicing, shaft_in);
     hdr = shafts.hdr;
     g.export_image(shafts.stats, Access::TransferSrc);
     f.shafts = true;

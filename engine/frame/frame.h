@@ -13,6 +13,7 @@
 #include "engine/graph/graph.h"
 #include "engine/scene/frame_spec.h"
 #include "glsl/shared_types.h"
+#include "passes/shaft_slicing.h"
 
 namespace shafts {
 
@@ -42,6 +43,9 @@ struct FrameGraph {
   ImageHandle shaft_stats;
   double shaft_coverage = 0, shaft_fill = 0;
   uint32_t shaft_slices = 0;  // slices drawn (0 for raymarch)
+  // The frame's slicing (passes/shaft_slicing.h), computed once: the shafts
+  // pass and the uniforms (make_uniforms) both use it. Empty without shafts.
+  ShaftSlicing slicing;
 };
 
 struct TerrainBuffers;
@@ -55,6 +59,8 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
                        const TerrainBuffers* terrain = nullptr);
 
 gpu::FrameUniforms make_uniforms(const FrameSpec& spec);
+// The same with the frame's slicing (FrameGraph::slicing) instead of computing it again.
+gpu::FrameUniforms make_uniforms(const FrameSpec& spec, const ShaftSlicing& slicing);
 
 // The factor radiance is stored with in the RGBA16F images (shared_types.h,
 // pre_exposure): 256 over a bound on the brightest sky radiance, which is the sun's

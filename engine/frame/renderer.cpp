@@ -183,7 +183,7 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   upload_clouds(spec);
   CompiledGraph c = compile_or_throw(f, spec, *device_);
 
-  gpu::FrameUniforms u = make_uniforms(spec);
+  gpu::FrameUniforms u = make_uniforms(spec, f.slicing);
   std::memcpy(uniforms_.mapped, &u, sizeof(u));
 
   std::map<uint32_t, Image*> imports;

@@ -362,9 +362,11 @@ int cmd_graph(const std::vector<std::string>& args) {
                        [&](const std::string&) { dot = true; }});
   c.options.push_back({"--json", "", "", "print JSON instead of text (for tools)", "",
                        [&](const std::string&) { json = true; }});
-  c.options.push_back({"--steady", "", "",
-                       "print a later frame, which reuses the persistent tables", "",
-                       [&](const std::string&) { steady = true; }});
+  c.options.push_back(
+      {"--steady", "", "",
+       "print a steady frame: every persistent image (the sky's tables, the terrain's "
+       "shadow map) kept from the frame before, so their passes are left out",
+       "", [&](const std::string&) { steady = true; }});
   add_frame_options(c, f);
   if (!cli::parse(c, args)) return 0;
   FrameSpec spec = make_spec(f, scene_argument(c.positional, "graph"));

@@ -162,6 +162,15 @@ struct RaymarchPush {
   uint sun_steps;  // steps toward the sun through the cloud box (clouds only)
 };
 
+// The push constants of the shadow-map pass (passes/shadow_map.cpp,
+// glsl/shadow_map.vert): its fit, anchored to the scene rather than to the
+// camera (engine/scene/shadow_fit.h), so the map is kept across camera moves. std430.
+struct ShadowMapPush {
+  mat4 light_from_anchor;  // (world - anchor) -> the sun's clip space
+  vec3 anchor;             // world (m)
+  float pad_shadow_map;
+};
+
 // The workgroup of every compute pass: SHAFTS_LOCAL_SIZE x SHAFTS_LOCAL_SIZE
 // threads, one per texel (engine/vk/pass_builder.h: dispatch_threads).
 #define SHAFTS_LOCAL_SIZE 8
@@ -221,6 +230,8 @@ static_assert(sizeof(SlicePush) == 112);  // std430: vec2 stride 8
 static_assert(offsetof(SlicePush, plane_distance) == 96);
 static_assert(offsetof(SlicePush, thickness) == 104);
 static_assert(sizeof(RaymarchPush) == 8);
+static_assert(sizeof(ShadowMapPush) == 80);
+static_assert(offsetof(ShadowMapPush, anchor) == 64);
 }  // namespace shafts::gpu
 #endif
 #endif  // SHAFTS_SHARED_TYPES_H

@@ -9,19 +9,23 @@ ImageDesc shadow_map_desc(uint32_t size) {
   return {"shadow_map", VK_FORMAT_D32_SFLOAT, ImageExtent::absolute(size, size)};
 }
 
-ImageHandle shadow_map_pass(Graph& g, ImageHandle shadow_map, const TerrainBuffers* terrain) {
+ImageHandle shadow_map_pass(Graph& g, ImageHandle shadow_map, const ShadowFit& fit,
+                            const TerrainBuffers* terrain) {
   PassBuilder b(g, "shadow_map", PassType::Graphics);
-  b.uniforms(VK_SHADER_STAGE_VERTEX_BIT);
+  gpu::ShadowMapPush push{};
+  push.light_from_anchor = glm::mat4(fit.light_from_anchor);
+  push.anchor = glm::vec3(fit.anchor);  // exact: the fit's anchor is a float vec3
   ClearValue clear;
   clear.depth = 1.f;  // ordinary depth: 0 nearest the sun, cleared to the far end
   ImageHandle out = b.attach(shadow_map, Access::DepthAttachmentWrite, clear);
-  b.record([terrain](PassContext& ctx, const PassBindings& bind) {
+  b.record([terrain, push](PassContext& ctx, const PassBindings& bind) {
     if (!terrain) return;
     const Pipeline& pipe = ctx.pipeline("shadow_map", [&](Device& d) {
       GraphicsPipelineDesc desc = terrain_pipeline_desc("shadow_map");
       desc.vertex_shader = "shadow_map.vert";
       desc.fragment_shader = nullptr;  // depth only
       desc.bindings = bind.layout();
+      desc.push_constant_size = sizeof(gpu::ShadowMapPush);
       desc.color_formats = {};
       desc.depth_format = VK_FORMAT_D32_SFLOAT;
       desc.depth_test = desc.depth_write = true;
@@ -36,6 +40,7 @@ ImageHandle shadow_map_pass(Graph& g, ImageHandle shadow_map, const TerrainBuffe
       return create_graphics_pipeline(d, desc);
     });
     bind.push(ctx, pipe);
+    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
     draw_terrain(ctx.cmd, *terrain);
   });
   return out;

@@ -15,15 +15,20 @@ namespace {
 using test::KeptImage;
 using Lists = test::KeptFrame;
 
-Lists frame_of(const FrameSpec& spec, bool steady) {
-  std::array<bool, kPersistentCount> valid{};
-  valid.fill(steady);
+Lists frame_of(const FrameSpec& spec, const std::array<bool, kPersistentCount>& valid) {
   FrameGraph f = build_frame(spec, valid);
   CompileResult r =
       f.graph.compile(spec.width, spec.height, [](VkFormat) { return ~VkFormatFeatureFlags2(0); });
   EXPECT_TRUE(r.ok()) << r.error_text();
   if (!r.ok()) return {};
   return test::kept_of(f.graph, *r.graph);
+}
+
+// steady: every persistent image valid (a later frame of the same view).
+Lists frame_of(const FrameSpec& spec, bool steady) {
+  std::array<bool, kPersistentCount> valid{};
+  valid.fill(steady);
+  return frame_of(spec, valid);
 }
 
 Lists frame_of(const std::string& scene_file, bool steady,
@@ -76,9 +81,16 @@ const V kDomes = {{.name = "sky_dome_rayleigh",
                    .import = KeptImage::ImportedKept}};
 const KeptImage kHdr = output_image("hdr", kRGBA16F, Access::TransferSrc);
 const KeptImage kLdr = output_image("ldr", VK_FORMAT_R8G8B8A8_UNORM, Access::TransferSrc);
-const V kTerrainImages = {
-    {.name = "shadow_map", .format = VK_FORMAT_D32_SFLOAT, .width = 2048, .height = 2048},
-    output_image("depth", VK_FORMAT_D32_SFLOAT)};
+// The shadow map is persistent (fitted to the terrain, not to the camera): a
+// steady frame imports it with its contents and hands it on in the state it
+// imports it in.
+const KeptImage kShadowMap = {.name = "shadow_map",
+                              .format = VK_FORMAT_D32_SFLOAT,
+                              .width = 2048,
+                              .height = 2048,
+                              .import = KeptImage::ImportedKept,
+                              .exported = Access::DepthSampledFragment};
+const V kTerrainImages = {kShadowMap, output_image("depth", VK_FORMAT_D32_SFLOAT)};
 const KeptImage kRayEnd = output_image("shafts_ray_end", VK_FORMAT_R32G32_SFLOAT);
 const KeptImage kShaftStats = {.name = "shaft_stats",
                                .format = VK_FORMAT_R32_SFLOAT,
@@ -161,10 +173,48 @@ TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
   }
 }
 
+// The first frame of a terrain scene draws every persistent image: the sky's
+// tables and the shadow map, which it hands on to the next frame.
+TEST(FrameGraph, FirstTerrainFrameDrawsTheShadowMapAndTheSky) {
+  Lists l = frame_of("valley.gltf", false);
+  EXPECT_EQ(l.passes, (P{"gsun", "sky_integrate", "shadow_map", "terrain", "shafts_ray_end", "sky",
+                         "shafts_subtract", "shafts_resolve", "output"}));
+  KeptImage shadow = kShadowMap;
+  shadow.import = KeptImage::Imported;
+  ASSERT_GE(l.images.size(), 5u);
+  EXPECT_EQ(l.images[4], shadow);
+}
+
+// A steady frame (every persistent image valid): the shadow map and the sky's
+// passes are left out, and what is left is the camera's work.
+TEST(FrameGraph, SteadyTerrainFrameLeavesOutTheShadowMapAndSkyPasses) {
+  Lists l = frame_of("valley.gltf", true);
+  EXPECT_EQ(l.passes,
+            (P{"terrain", "shafts_ray_end", "sky", "shafts_subtract", "shafts_resolve", "output"}));
+  ASSERT_GE(l.images.size(), 5u);
+  EXPECT_EQ(l.images[4], kShadowMap);
+}
+
+// Each persistent image is kept or redrawn on its own key (the renderer's
+// keys; that a moved camera keeps the shadow map is tested on the device in
+// tests/terrain_test.cpp): here the shadow map alone stale, then alone kept.
+TEST(FrameGraph, TheShadowMapIsKeptOrDrawnOnItsOwn) {
+  FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(
+      load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf")));
+  spec.shaft_method = ShaftMethod::None;
+  std::array<bool, kPersistentCount> valid{};
+  valid.fill(true);
+  valid[size_t(Persistent::ShadowMap)] = false;
+  EXPECT_EQ(frame_of(spec, valid).passes, (P{"shadow_map", "terrain", "sky", "output"}));
+  valid.fill(false);
+  valid[size_t(Persistent::ShadowMap)] = true;
+  EXPECT_EQ(frame_of(spec, valid).passes, (P{"gsun", "sky_integrate", "terrain", "sky", "output"}));
+}
+
 TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
   for (const char* scene : {"valley.gltf", "noon.gltf"}) {
     Lists l = frame_of(scene, true, ShaftMethod::None);
-    EXPECT_EQ(l.passes, (P{"shadow_map", "terrain", "sky", "output"})) << scene;
+    EXPECT_EQ(l.passes, (P{"terrain", "sky", "output"})) << scene;
     EXPECT_EQ(l.images, concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, {kLdr}})) << scene;
   }
 }
@@ -172,13 +222,13 @@ TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
 // The frames a terrain scene (valley, noon) and cumulus make with method m.
 Lists terrain_frame(const MethodPasses& m) {
   return {
-      concat_passes({{"shadow_map", "terrain", "shafts_ray_end", "sky"}, m.passes, {"output"}}),
+      concat_passes({{"terrain", "shafts_ray_end", "sky"}, m.passes, {"output"}}),
       concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, {kRayEnd, kShaftStats}, m.images, {kLdr}})};
 }
 
 Lists cumulus_frame(const MethodPasses& m) {
-  return {concat_passes({{"shadow_map", "terrain", "shafts_ray_end", "sky", "cloud_attenuation",
-                          "cloud_slices", "cloud_composite"},
+  return {concat_passes({{"terrain", "shafts_ray_end", "sky", "cloud_attenuation", "cloud_slices",
+                          "cloud_composite"},
                          m.passes,
                          {"output"}}),
           concat({{kGsun},
@@ -222,7 +272,7 @@ TEST(FrameGraph, CumulusWithEachShaftMethod) {
     expect_lists(frame_of("cumulus.gltf", true, m.method), cumulus_frame(m),
                  shaft_method_name(m.method));
   Lists none = frame_of("cumulus.gltf", true, ShaftMethod::None);
-  EXPECT_EQ(none.passes, (P{"shadow_map", "terrain", "sky", "cloud_attenuation", "cloud_slices",
+  EXPECT_EQ(none.passes, (P{"terrain", "sky", "cloud_attenuation", "cloud_slices",
                             "cloud_composite", "output"}));
   EXPECT_EQ(none.images, concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, kCloudImages, {kLdr}}));
 }
@@ -240,8 +290,8 @@ TEST(FrameGraph, ReadmeExampleMakesAFrame) {
   EXPECT_EQ(spec.shaft_slices, 83u);
   EXPECT_EQ(spec.cloud_ambient, 0.1);
   Lists l = frame_of(spec, true);
-  EXPECT_EQ(l.passes, concat_passes({{"shadow_map", "terrain", "shafts_ray_end", "sky",
-                                      "cloud_attenuation", "cloud_slices", "cloud_composite"},
+  EXPECT_EQ(l.passes, concat_passes({{"terrain", "shafts_ray_end", "sky", "cloud_attenuation",
+                                      "cloud_slices", "cloud_composite"},
                                      kMethods[1].passes,
                                      {"output"}}));
 }

@@ -186,6 +186,54 @@ TEST_P(ShadowMapAgreement, VisibilityMatchesExactRayTestAwayFromShadowEdges) {
 
 INSTANTIATE_TEST_SUITE_P(Sizes, ShadowMapAgreement, ::testing::Values(1024u, 2048u));
 
+bool draws_shadow_map(const RenderResult& r) {
+  return r.graph_text.find("shadow_map (graphics)") != std::string::npos;
+}
+
+// The shadow map is fitted to the terrain, not to the camera
+// (engine/scene/shadow_fit.h), and kept across frames: a moved and turned
+// camera reuses it (no shadow_map pass) and renders bit for bit what a fresh
+// renderer renders for that camera; a new sun or a new size redraws it (and
+// still matches a fresh renderer). With shafts, so their slices read the kept
+// map too.
+TEST_F(GpuTest, ShadowMapIsKeptWhileTheCameraMovesAndRedrawnForANewSun) {
+  FrameSpec s = spec_from_scene(valley());
+  s.width = 64;
+  s.height = 36;
+  s.shadow_map_size = 512;
+  ASSERT_TRUE(s.has_shafts());
+  Renderer r(validated());
+  EXPECT_TRUE(draws_shadow_map(r.render(s)));
+  EXPECT_FALSE(draws_shadow_map(r.render(s)));  // the same view: steady
+
+  FrameSpec moved = s;
+  moved.camera.position += glm::dvec3(400, 60, -300);
+  moved.camera.forward = glm::normalize(moved.camera.forward + glm::dvec3(0.3, -0.05, 0));
+  moved.camera.up = glm::normalize(
+      glm::cross(glm::cross(moved.camera.forward, glm::dvec3(0, 1, 0)), moved.camera.forward));
+  const RenderResult kept = r.render(moved);
+  EXPECT_FALSE(draws_shadow_map(kept)) << kept.graph_text;
+  const RenderResult fresh = Renderer(validated()).render(moved);
+  EXPECT_TRUE(draws_shadow_map(fresh));
+  EXPECT_EQ(kept.hdr.rgba, fresh.hdr.rgba);
+  EXPECT_EQ(kept.ldr.rgba, fresh.ldr.rgba);
+
+  FrameSpec new_sun = moved;
+  new_sun.sun_direction = glm::normalize(new_sun.sun_direction + glm::dvec3(0.2, 0.05, 0.1));
+  const RenderResult redrawn = r.render(new_sun);
+  EXPECT_TRUE(draws_shadow_map(redrawn));
+  EXPECT_EQ(redrawn.hdr.rgba, Renderer(validated()).render(new_sun).hdr.rgba);
+  ASSERT_NE(redrawn.hdr.rgba, kept.hdr.rgba) << "the new sun must change the frame";
+
+  FrameSpec resized = new_sun;  // `--shadow-map-size` between frames: a new image
+  resized.shadow_map_size = 256;
+  const RenderResult smaller = r.render(resized);
+  EXPECT_TRUE(draws_shadow_map(smaller));
+  EXPECT_EQ(smaller.hdr.rgba, Renderer(validated()).render(resized).hdr.rgba);
+  EXPECT_FALSE(draws_shadow_map(r.render(resized)));
+  EXPECT_TRUE(draws_shadow_map(r.render(new_sun)));  // and back
+}
+
 // One renderer, a sequence of scenes that each live only for their frame:
 // every frame must equal a fresh renderer's frame of the same scene, even
 // when a new scene is allocated where a freed one was: recognising the
@@ -195,8 +243,10 @@ TEST_F(GpuTest, ASceneAtAFreedScenesAddressGetsItsOwnTerrain) {
   const Scene original = load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf");
   auto scene = [&](bool moved) {
     auto s = std::make_shared<Scene>(original);
-    if (moved)
+    if (moved) {
       for (glm::vec3& p : s->terrain->mesh.positions) p.y -= 3000.0f;  // sunk out of view
+      s->terrain->mesh.bounds = bounds_of(s->terrain->mesh.positions);
+    }
     FrameSpec f = spec_from_scene(std::move(s));
     f.width = 32;
     f.height = 18;

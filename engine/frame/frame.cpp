@@ -24,6 +24,8 @@ const char* persistent_name(Persistent p) {
       return "sky_dome_rayleigh";
     case Persistent::DomeMie:
       return "sky_dome_mie";
+    case Persistent::ShadowMap:
+      return "shadow_map";
     case Persistent::Count:
       break;
   }
@@ -69,6 +71,18 @@ std::string dome_key(const FrameSpec& s) {
   return o.str();
 }
 
+std::string shadow_map_key(const FrameSpec& s) {
+  // The fit holds the sun direction and the terrain's bounds (shadow_fit.h);
+  // the camera is not in it.
+  const ShadowFit f = shadow_map_fit(s);
+  std::ostringstream o;
+  o.precision(17);
+  o << s.shadow_map_size << " | " << f.anchor.x << ' ' << f.anchor.y << ' ' << f.anchor.z << " |";
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) o << ' ' << f.light_from_anchor[c][r];
+  return o.str();
+}
+
 double pre_exposure(const FrameSpec& s) {
   const AtmosphereParams& a = s.atmosphere;
   double sun = std::max({a.sun_irradiance.x, a.sun_irradiance.y, a.sun_irradiance.z, 1e-30});
@@ -104,9 +118,7 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& s, const ShaftSlicing& slicing
   u.exposure = float(s.exposure);
   u.pre_exposure = float(pre_exposure(s));
   u.light_view_proj = glm::mat4(shadow_fit(s));
-  double texel = 0;
-  if (s.has_terrain())
-    texel = 2.0 / (double(glm::dmat4(u.light_view_proj)[0][0]) * s.shadow_map_size);
+  const double texel = shadow_map_fit(s).texel;
   u.terrain_albedo = float(s.terrain_albedo);
   u.terrain_ambient = float(s.ambient);
   u.shadow_texel = float(texel);
@@ -120,10 +132,10 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
                        const TerrainBuffers* terrain) {
   FrameGraph f;
   Graph& g = f.graph;
-  auto persistent = [&](Persistent p, ImageDesc desc) {
+  auto persistent = [&](Persistent p, ImageDesc desc, Access state = Access::SampledFragment) {
     // A persistent image ends every frame sampled by fragment shaders, which is
     // the state the next frame imports it in.
-    ImageHandle h = g.import_image(std::move(desc), {Access::SampledFragment, valid[size_t(p)]});
+    ImageHandle h = g.import_image(std::move(desc), {state, valid[size_t(p)]});
     f.persistent_ids[size_t(p)] = h.id;
     return h;
   };
@@ -147,8 +159,15 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
   if (spec.has_terrain()) {
     // Steps 2-3: the shadow map, then the terrain with aerial perspective; the
     // sky then shades only the pixels the terrain left uncovered.
-    ImageHandle shadow = g.create_image(shadow_map_desc(spec.shadow_map_size));
-    shadow = shadow_map_pass(g, shadow, terrain);
+    // The shadow map is fitted to the terrain, not to the camera
+    // (engine/scene/shadow_fit.h), so it is kept across frames and drawn only
+    // when its key changes. It ends every frame in the state it is imported in
+    // (exported even when only read: the ray march samples it from compute).
+    ImageHandle shadow = persistent(Persistent::ShadowMap, shadow_map_desc(spec.shadow_map_size),
+                                    Access::DepthSampledFragment);
+    if (!valid[size_t(Persistent::ShadowMap)])
+      shadow = shadow_map_pass(g, shadow, shadow_map_fit(spec), terrain);
+    g.export_image(shadow, Access::DepthSampledFragment);
     ImageHandle depth = g.create_image({"depth", VK_FORMAT_D32_SFLOAT, ImageExtent::relative()});
     TerrainOutputs t = terrain_pass(g, gsun, shadow, hdr, depth, terrain);
     if (spec.has_shafts()) shaft_in.ray_end = shafts_ray_end_pass(g, t.depth);  // before the sky

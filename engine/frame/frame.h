@@ -17,21 +17,31 @@
 
 namespace shafts {
 
-// Images that outlive a frame: the g_sun table (depends on the atmosphere)
-// and the sky dome (depends also on the sun altitude and the viewpoint height).
-enum class Persistent { GsunTable, DomeRayleigh, DomeMie, Count };
+// Images that outlive a frame: the g_sun table (depends on the atmosphere),
+// the sky dome (depends also on the sun altitude and the viewpoint height)
+// and the terrain's shadow map (depends on the terrain, the sun direction and
+// the map's size, not on the camera: engine/scene/shadow_fit.h).
+enum class Persistent { GsunTable, DomeRayleigh, DomeMie, ShadowMap, Count };
 constexpr size_t kPersistentCount = size_t(Persistent::Count);
 const char* persistent_name(Persistent p);
 
 // Cache keys: a persistent image is reused while its key is unchanged.
 std::string gsun_key(const FrameSpec& s);
 std::string dome_key(const FrameSpec& s);
+// The shadow map's key holds its size and fit; which terrain it was drawn from
+// the renderer checks itself (by the scene it uploaded).
+std::string shadow_map_key(const FrameSpec& s);
 
 struct FrameGraph {
   Graph graph{"frame"};
   ImageHandle hdr, ldr;
-  // Which graph image is which persistent image (by image id).
-  std::array<uint32_t, kPersistentCount> persistent_ids{};
+  // Which graph image is which persistent image (by image id; UINT32_MAX for
+  // one the frame does not declare, e.g. the shadow map without terrain).
+  std::array<uint32_t, kPersistentCount> persistent_ids = [] {
+    std::array<uint32_t, kPersistentCount> ids;
+    ids.fill(UINT32_MAX);
+    return ids;
+  }();
   // Clouds (passes/clouds.h): the imported density texture's image id
   // (UINT32_MAX without clouds) and the attenuation buffer.
   uint32_t cloud_density_id = UINT32_MAX;

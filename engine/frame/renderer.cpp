@@ -7,6 +7,7 @@
 #include "engine/vk/vk_check.h"
 #include "passes/clouds.h"
 #include "passes/gsun.h"
+#include "passes/shadow_map.h"
 #include "passes/sky.h"
 
 namespace shafts {
@@ -57,6 +58,32 @@ void Renderer::ensure_persistent_images() {
        sampled | VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
   make(Persistent::DomeMie, sky_dome_desc("sky_dome_mie"),
        sampled | VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
+  // The shadow map's size comes with the frame (ensure_shadow_map).
+}
+
+void Renderer::ensure_shadow_map(uint32_t size) {
+  Image& img = persistent_[size_t(Persistent::ShadowMap)];
+  if (img.image && img.extent.width == size && img.extent.height == size) return;
+  if (img.image) {
+    // A size change (`--shadow-map-size` between frames): a new image.
+    // render() waits for each frame; the wait is for work recorded outside
+    // it (as upload_scene does before freeing the terrain's buffers).
+    VK_CHECK(vkDeviceWaitIdle(device_->device));
+    destroy_image(*device_, img);
+  }
+  const ImageDesc desc = shadow_map_desc(size);
+  ImageCreateInfo info;
+  info.name = desc.name;
+  info.format = desc.format;
+  info.extent = {size, size, 1};
+  info.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
+               VK_IMAGE_USAGE_TRANSFER_SRC_BIT;  // read back like any intermediate
+  img = create_image(*device_, info);
+  // Its layout is UNDEFINED, not the state frames import it in; that is safe
+  // because a frame that finds it invalid (its key dropped here) starts by
+  // drawing it, and the graph discards the old contents on that write (the
+  // barrier's old layout is UNDEFINED).
+  persistent_key_[size_t(Persistent::ShadowMap)].clear();
 }
 
 const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
@@ -86,6 +113,7 @@ const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
                 VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT);
   terrain_.index_count = uint32_t(m.indices.size());
   terrain_scene_ = spec.scene;
+  persistent_key_[size_t(Persistent::ShadowMap)].clear();  // drawn from the old terrain
   return &terrain_;
 }
 
@@ -114,6 +142,13 @@ std::array<bool, kPersistentCount> Renderer::valid_for(const FrameSpec& spec) co
   std::string dk = dome_key(spec);
   v[size_t(Persistent::DomeRayleigh)] = persistent_key_[size_t(Persistent::DomeRayleigh)] == dk;
   v[size_t(Persistent::DomeMie)] = persistent_key_[size_t(Persistent::DomeMie)] == dk;
+  // The shadow map: of this scene's terrain (the one uploaded), at this size
+  // and fit. The camera is not in it (engine/scene/shadow_fit.h).
+  const Image& shadow = persistent_[size_t(Persistent::ShadowMap)];
+  v[size_t(Persistent::ShadowMap)] =
+      spec.has_terrain() && terrain_scene_ == spec.scene && shadow.image &&
+      shadow.extent.width == spec.shadow_map_size &&
+      persistent_key_[size_t(Persistent::ShadowMap)] == shadow_map_key(spec);
   return v;
 }
 
@@ -178,6 +213,7 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   if (std::string problem = frame_spec_problem(spec); !problem.empty())
     throw std::invalid_argument(problem);
   auto start = std::chrono::steady_clock::now();
+  if (spec.has_terrain()) ensure_shadow_map(spec.shadow_map_size);
   std::array<bool, kPersistentCount> valid = valid_for(spec);
   FrameGraph f = build_frame(spec, valid, upload_scene(spec));
   upload_clouds(spec);
@@ -187,7 +223,8 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   std::memcpy(uniforms_.mapped, &u, sizeof(u));
 
   std::map<uint32_t, Image*> imports;
-  for (size_t p = 0; p < kPersistentCount; ++p) imports[f.persistent_ids[p]] = &persistent_[p];
+  for (size_t p = 0; p < kPersistentCount; ++p)
+    if (f.persistent_ids[p] != UINT32_MAX) imports[f.persistent_ids[p]] = &persistent_[p];
   if (f.cloud_density_id != UINT32_MAX) imports[f.cloud_density_id] = &cloud_density_;
   prepare_images(*device_, f.graph, c, pool_, imports);
 
@@ -222,6 +259,7 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   persistent_key_[size_t(Persistent::GsunTable)] = gsun_key(spec);
   persistent_key_[size_t(Persistent::DomeRayleigh)] = dome_key(spec);
   persistent_key_[size_t(Persistent::DomeMie)] = dome_key(spec);
+  if (spec.has_terrain()) persistent_key_[size_t(Persistent::ShadowMap)] = shadow_map_key(spec);
 
   if (hook && !hook->readback) return result;
   const Image& hdr = *pool_.bound.at(f.hdr.id);

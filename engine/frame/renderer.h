@@ -80,6 +80,8 @@ class Renderer {
  private:
   std::array<bool, kPersistentCount> valid_for(const FrameSpec& spec) const;
   void ensure_persistent_images();
+  // The shadow map at `size` (recreated, and its key dropped, when the size changes).
+  void ensure_shadow_map(uint32_t size);
   const TerrainBuffers* upload_scene(const FrameSpec& spec);
   void upload_clouds(const FrameSpec& spec);  // the density texture, once per scene
 

@@ -7,11 +7,23 @@
 
 namespace shafts {
 
-// The sun's orthographic view-projection (camera-relative world -> clip,
-// depth 0 nearest the sun) fitted to the terrain in view: the terrain's box in
-// light space, its x/y clipped to the light-space box of the view frustum (up
-// to the farthest terrain corner), its depth range all of the terrain (every
-// caster). Identity without terrain.
+// The shadow map's fit to the static casters, not to the camera: the light-space
+// box (x, y across the sun's view, depth along it) of the terrain's bounding
+// box, in a frame anchored to the scene (the box's centre), so that the map's
+// contents depend only on the terrain and the sun and the map is kept across
+// camera moves (engine/frame/renderer.cpp). The shadow-map pass draws with it.
+// Identity without terrain.
+struct ShadowFit {
+  glm::dvec3 anchor{0.0};             // world (m), exactly a float vec3 (the pass pushes it so)
+  glm::dmat4 light_from_anchor{1.0};  // (world - anchor) -> clip, depth 0 nearest the sun
+  double texel = 0;                   // one texel's width across the sun's view at `size` (m)
+};
+ShadowFit shadow_map_fit(const FrameSpec& spec);
+
+// The same fit for camera-relative positions (what the terrain and shafts
+// shaders apply to `rel`): light_from_anchor * translate(camera - anchor),
+// composed in double, so planet-scale coordinates cancel before anything is
+// rounded to float. Identity without terrain.
 glm::dmat4 shadow_fit(const FrameSpec& spec);
 
 }  // namespace shafts

@@ -49,6 +49,7 @@ struct FrameOptions {
   std::optional<uint32_t> shaft_slices;
   std::optional<uint32_t> cloud_slices;  // clouds (passes/clouds.h)
   std::optional<double> cloud_ambient;
+  std::optional<uint32_t> shadow_map_size;  // the terrain's shadow map (passes/shadow_map.h)
   // What the viewer's pass toggles switch off (make_spec applies them, cmd_view
   // hands them to the viewer as its toggles' starting state).
   bool terrain = true, clouds = true, surface_shadows = true;
@@ -155,6 +156,11 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
                          f.cloud_ambient =
                              parse_double("--cloud-ambient", v, 0.0, kMaxCloudAmbient);
                        }});
+  c.options.push_back({"--shadow-map-size", "", "N",
+                       "the terrain's shadow map is N x N texels over the whole terrain", "2048",
+                       [&](const std::string& v) {
+                         f.shadow_map_size = uint32_t(parse_int("--shadow-map-size", v, 16, 16384));
+                       }});
   c.options.push_back({"--no-terrain", "", "", "leave the scene's terrain (and its shadows) out",
                        "", [&](const std::string&) { f.terrain = false; }});
   c.options.push_back({"--no-clouds", "", "", "leave the scene's cloud volume out", "",
@@ -230,6 +236,7 @@ FrameSpec make_spec(const FrameOptions& f, const std::optional<std::string>& sce
   if (f.shaft_density) s.shaft_density = *f.shaft_density;
   if (f.cloud_slices) s.cloud_slices = *f.cloud_slices;
   if (f.cloud_ambient) s.cloud_ambient = *f.cloud_ambient;
+  if (f.shadow_map_size) s.shadow_map_size = *f.shadow_map_size;
   s.surface_shadows = f.surface_shadows;
   return s;
 }

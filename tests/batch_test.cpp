@@ -354,6 +354,32 @@ TEST(Batch, ShaftDensityAndCloudAmbientAreKeysLikeRendersOptions) {
   }
 }
 
+// shadow_map_size varies the shadow map between the items one renderer draws
+// in turn: each image is the very image `render --shadow-map-size` makes.
+TEST(Batch, ShadowMapSizeIsAKeyAndEachSizeRendersAsRenderDoes) {
+  TempDir dir;
+  for (const char* f : {"valley.gltf", "terrain.bin"})
+    fs::copy_file(fs::path(SHAFTS_SOURCE_DIR) / "scenes" / f, dir / f);
+  write(dir / "s.json", R"({"scenes": ["valley.gltf"], "variants": {
+    "method": "subtract", "shadow_map_size": [256, 64], "size": "32x18"}})");
+  ProcessResult r = batch("s.json -o out", dir);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("2 rendered, 0 up to date, 0 failed"), std::string::npos) << r.out;
+  auto pixels = [&](const std::string& name) {
+    return read_exr(dir / "out" / (name + ".exr")).rgba;
+  };
+  EXPECT_NE(pixels("valley_subtract_sm64_32x18"), pixels("valley_subtract_sm256_32x18"));
+  for (const char* n : {"64", "256"}) {
+    std::string cmd = "cd " + q(dir.path) + " && " + q(SHAFTS_BINARY) +
+                      " render valley.gltf --method subtract --shadow-map-size " + n +
+                      " --width 32 --height 18 -o r.exr >/dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    EXPECT_EQ(read_exr(dir / "r.exr").rgba,
+              pixels(std::string("valley_subtract_sm") + n + "_32x18"))
+        << n;
+  }
+}
+
 TEST(Batch, BadCommandLinesAreUsageErrors) {
   TempDir dir;
   copy_sky(dir / "sky.gltf");

@@ -221,6 +221,27 @@ TEST(Cli, GraphPrintsTheSkyFrameAndItsSteadyState) {
   EXPECT_EQ(dot.out.rfind("digraph", 0), 0u);
 }
 
+// A steady frame of a terrain scene keeps the shadow map as well as the sky's
+// tables: their passes are left out, the map is imported with its contents.
+TEST(Cli, GraphSteadyLeavesOutTheShadowMapAndTheSkyPasses) {
+  TempDir dir;
+  const std::string valley = "graph '" + std::string(SHAFTS_SOURCE_DIR) +
+                             "/scenes/valley.gltf' --width 64 --height 36 --shadow-map-size 256";
+  const char* kept[] = {"gsun (compute)", "sky_integrate (graphics)", "shadow_map (graphics)"};
+  ProcessResult first = shafts(valley, dir);
+  ASSERT_EQ(first.code, 0) << first.err;
+  for (const char* pass : kept) EXPECT_NE(first.out.find(pass), std::string::npos) << pass;
+  ProcessResult steady = shafts(valley + " --steady", dir);
+  ASSERT_EQ(steady.code, 0) << steady.err;
+  for (const char* pass : kept)
+    EXPECT_EQ(steady.out.find(pass), std::string::npos) << pass << "\n" << steady.out;
+  EXPECT_NE(steady.out.find("terrain (graphics)"), std::string::npos) << steady.out;
+  EXPECT_NE(steady.out.find("shadow_map  D32_SFLOAT  256x256  imported (contents kept)  exported "
+                            "as DepthSampledFragment"),
+            std::string::npos)
+      << steady.out;
+}
+
 TEST(Cli, BadSceneFilesGiveOneLineNamingFileAndFieldAndNoOutput) {
   TempDir dir;
   auto exr = dir / "out.exr", png = dir / "out.png";

@@ -164,6 +164,9 @@ const std::vector<Key>& keys() {
       {"slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "n"},
       {"cloud_slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "cs"},
       {"cloud_ambient", KeyType::Number, 0, kMaxCloudAmbient, {}, "amb"},
+      // The terrain's shadow map (as `render --shadow-map-size`): one renderer
+      // draws the items in turn, recreating the map when the size changes.
+      {"shadow_map_size", KeyType::Int, 16, 16384, {}, "sm"},
       {"fov", KeyType::Number, 1, 179, {}, "fov"},
       {"camera_altitude", KeyType::Number, 0, 1e7, {}, "cam"},
       {"exposure", KeyType::Number, 0, 1e9, {}, "exp"},
@@ -429,6 +432,7 @@ FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
   if (s.contains("shaft_density"))
     f.shaft_density = *parse_shaft_density(s["shaft_density"].get<std::string>());
   if (s.contains("slices")) f.shaft_slices = s["slices"].get<uint32_t>();
+  if (s.contains("shadow_map_size")) f.shadow_map_size = s["shadow_map_size"].get<uint32_t>();
   return f;
 }
 

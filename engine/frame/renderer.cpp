@@ -208,8 +208,12 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   RenderResult result;
   result.wall_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  if (opts.timer == &timer_)
-    for (auto& [name, ms] : timer_.read_ms(*device_)) result.pass_ms.push_back({name, ms});
+  if (opts.timer == &timer_) {
+    std::vector<PassCounters> counts = timer_.read_counters(*device_);
+    size_t i = 0;
+    for (auto& [name, ms] : timer_.read_ms(*device_))
+      result.pass_ms.push_back({name, ms, counts[i++]});
+  }
   result.graph_text = dump_text(f.graph, c);
   if (opts.read_back_intermediates)
     result.intermediates = read_back_images(*device_, f.graph, c, pool_);

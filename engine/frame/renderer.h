@@ -21,6 +21,7 @@ namespace shafts {
 struct PassTime {
   std::string pass;
   double ms = 0;
+  PassCounters counters;  // with RecordOptions::counters, for graphics passes
 };
 
 struct RenderResult {

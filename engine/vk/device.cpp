@@ -438,6 +438,12 @@ std::unique_ptr<Device> create_device(const DeviceOptions& options) {
   enable.f13.synchronization2 = VK_TRUE;  // every barrier is a *2 barrier
   enable.f13.maintenance4 = VK_TRUE;      // LocalSizeId in glslang's SPIR-V 1.6
   d->depth_clamp = enable.f10.features.depthClamp;
+  // Per-pass fragment counters (GpuTimer), optional: without them the bench
+  // reports no counts, and nothing else changes.
+  enable.f10.features.pipelineStatisticsQuery = supported.f10.features.pipelineStatisticsQuery;
+  enable.f10.features.occlusionQueryPrecise = supported.f10.features.occlusionQueryPrecise;
+  d->pipeline_statistics = enable.f10.features.pipelineStatisticsQuery;
+  d->occlusion_precise = enable.f10.features.occlusionQueryPrecise;
   enable.f10.pNext = &enable.f12;
   enable.f12.pNext = &enable.f13;
 

@@ -67,6 +67,11 @@ struct Device {
   VkSampler shadow_compare = VK_NULL_HANDLE;
   bool validation = false;
   bool depth_clamp = false;  // the feature was supported and is enabled
+  // Query features, enabled where supported (GpuTimer's per-pass counters):
+  // pipeline-statistics queries, and occlusion queries that count samples
+  // exactly (VK_QUERY_CONTROL_PRECISE_BIT) rather than only "any passed".
+  bool pipeline_statistics = false;
+  bool occlusion_precise = false;
   bool debug_utils = false;  // VK_EXT_debug_utils present: names and labels work
 
   // Extension entry points (not exported by the loader).

@@ -5,6 +5,7 @@
 // proves the check can fail.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -16,6 +17,7 @@
 #include "engine/core/image_io.h"  // half_to_float
 #include "engine/vk/device.h"
 #include "engine/vk/gpu_timer.h"
+#include "engine/vk/pass_builder.h"
 #include "engine/vk/pipelines.h"
 #include "engine/vk/resources.h"
 #include "engine/vk/vk_check.h"
@@ -535,6 +537,91 @@ TEST_F(DeviceTest, GpuTimerGivesFiniteTimes) {
   destroy_gpu_timer(d, timer);
   destroy_image(d, image);
   destroy_pipeline(d, p);
+}
+
+// The per-pass counters against draws of known size, through record_graph
+// (the renderer's path): a full-screen triangle writes every pixel once; the
+// same drawn twice, twice; a shader that discards every other column shades
+// as much and writes half. Without RecordOptions::counters nothing is counted.
+//
+// Written (precise occlusion) is exact. Shaded is what the implementation
+// counts: lavapipe runs the fragment shader on 4x4-pixel blocks and counts 16
+// per block a triangle touches, and it clips the full-screen triangle into
+// triangles_clipped = 3 whose shared edges cross the screen, so a block on
+// such an edge is shaded once per triangle (measured: 64x36 shades 2592 for
+// 2304 pixels, 640x480 311040 for 307200, 33x17 848 for 561). The bound
+// below allows that and no more: an edge crosses at most w/4 + h/4 blocks.
+
+TEST_F(DeviceTest, GpuTimerCountsFragmentsOfGraphicsPasses) {
+  Device& d = *device_;
+  ASSERT_TRUE(d.pipeline_statistics && d.occlusion_precise) << "lavapipe has both queries";
+  const uint32_t w = 64, h = 36;  // even width: exactly half the columns are odd
+  Graph g("counters");
+  ImageHandle target = g.create_image({"target", kRgba16f, ImageExtent::absolute(w, h)});
+  auto full_screen = [&](const char* name, const char* frag, uint32_t draws, ImageHandle in,
+                         Access access) {
+    PassBuilder b(g, name, PassType::Graphics);
+    ImageHandle out = b.attach(in, access);
+    b.record([name, frag, draws](PassContext& ctx, const PassBindings& bind) {
+      const Pipeline& p = ctx.pipeline(name, [&](Device& dev) {
+        GraphicsPipelineDesc desc;
+        desc.name = name;
+        desc.vertex_shader = "test_fullscreen.vert";
+        desc.fragment_shader = frag;
+        desc.push_constant_size = 16;
+        desc.color_formats = {kRgba16f};
+        desc.blend = Blend::Additive;
+        return create_graphics_pipeline(dev, desc);
+      });
+      bind.push(ctx, p);
+      const float color[4] = {0.f, 0.f, 1.f, 1.f};
+      vkCmdPushConstants(ctx.cmd, p.layout, p.push_constant_stages, 0, 16, color);
+      for (uint32_t i = 0; i < draws; ++i) vkCmdDraw(ctx.cmd, 3, 1, 0, 0);
+    });
+    return out;
+  };
+  ImageHandle a = full_screen("once", "test_color.frag", 1, target, Access::ColorAttachmentWrite);
+  ImageHandle b2 = full_screen("twice", "test_color.frag", 2, a, Access::ColorAttachmentBlend);
+  ImageHandle c2 =
+      full_screen("half", "test_discard_half.frag", 1, b2, Access::ColorAttachmentBlend);
+  g.export_image(c2, Access::TransferSrc);
+  CompileResult r = g.compile(w, h, [&](VkFormat f) { return format_features(d, f); });
+  ASSERT_TRUE(r.ok()) << r.error_text();
+
+  GpuTimer timer = create_gpu_timer(d, "counter test", 8);
+  ASSERT_TRUE(timer.supported() && timer.can_count());
+  ImagePool pool;
+  PipelineCache pipelines;
+  Buffer ubo = create_buffer(d, "ubo", 256, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+  prepare_images(d, g, *r.graph, pool, {});
+  auto run = [&](bool counters) {
+    VkCommandBuffer cmd = begin_commands(d);
+    timer.reset(cmd);
+    RecordOptions o;
+    o.timer = &timer;
+    o.counters = counters;
+    record_graph(d, pipelines, ubo, g, *r.graph, pool, cmd, o);
+    submit_and_wait(d, cmd);
+    return timer.read_counters(d);
+  };
+  std::vector<PassCounters> n = run(true);
+  ASSERT_EQ(n.size(), 3u);
+  const int64_t px = int64_t(w) * h;
+  EXPECT_EQ(n[0].triangles, 1);
+  EXPECT_EQ(n[0].fragments_written, px);
+  EXPECT_GE(n[0].fragments_shaded, px);
+  const int64_t shared_edges = std::max<int64_t>(n[0].triangles_clipped - 1, 0);
+  EXPECT_LE(n[0].fragments_shaded, px + shared_edges * 16 * (w / 4 + h / 4));
+  EXPECT_EQ(n[1].triangles, 2);
+  EXPECT_EQ(n[1].fragments_shaded, 2 * n[0].fragments_shaded);
+  EXPECT_EQ(n[1].fragments_written, 2 * px);
+  EXPECT_EQ(n[2].fragments_shaded, n[0].fragments_shaded);  // a discard shades all the same
+  EXPECT_EQ(n[2].fragments_written, px / 2);
+  for (const PassCounters& k : run(false)) EXPECT_FALSE(k.counted());
+  destroy_pool(d, pool);
+  destroy_pipelines(d, pipelines);
+  destroy_buffer(d, ubo);
+  destroy_gpu_timer(d, timer);
 }
 
 // Negative: a dispatch reads (readonly) what the dispatch before it wrote,

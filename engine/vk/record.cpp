@@ -248,7 +248,11 @@ void record_graph(Device& d, PipelineCache& pipelines, const Buffer& uniforms, c
       VkRect2D sc{{0, 0}, ctx.extent};
       vkCmdSetViewport(cmd, 0, 1, &vp);
       vkCmdSetScissor(cmd, 0, 1, &sc);
+      // Queries begun inside a render pass end in the same subpass.
+      const bool count = options.timer && options.counters;
+      if (count) options.timer->begin_counters(cmd);
       if (pass.record) pass.record(ctx);
+      if (count) options.timer->end_counters(cmd);
       vkCmdEndRenderPass(cmd);
     } else {
       if (pass.record) pass.record(ctx);

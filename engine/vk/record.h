@@ -64,6 +64,10 @@ struct PassContext {
 
 struct RecordOptions {
   GpuTimer* timer = nullptr;
+  // With a timer: also count each graphics pass's triangles and fragments
+  // (GpuTimer::begin_counters). Off by default: lavapipe compiles a fragment
+  // shader variant that counts while an occlusion query is active.
+  bool counters = false;
   // Test hook: leave out barrier `barrier` before the pass at position `position`
   // of the plan, to show that synchronization validation notices.
   std::optional<std::pair<uint32_t, uint32_t>> drop_barrier;

@@ -21,6 +21,7 @@
 #include <optional>
 #include <sstream>
 
+#include "bench/floors.h"
 #include "engine/app/cli.h"
 #include "engine/app/source_tree.h"
 #include "engine/frame/frame_settings.h"
@@ -166,7 +167,47 @@ struct Measured {
   double peak_mib = 0;
   uint32_t cloud_slices = 0;  // as rendered; 0 without clouds
   Errors err;
+  // Each graphics pass's counts, from one frame (the last warm-up frame; the
+  // counted frames are timed without queries). Empty without the queries.
+  std::map<std::string, PassCounters> counters;
 };
+
+// The counts of the shafts' slice passes (graphics passes whose names start
+// with "shafts"), summed: fragments shaded and fragments that contribute
+// (the slices discard a fragment whose shield is zero, so what the
+// occlusion query counts is what changes the image). -1 where not counted.
+struct SliceCounts {
+  int64_t shaded = -1, contributing = -1;
+  double fraction() const { return shaded > 0 ? double(contributing) / double(shaded) : -1; }
+};
+SliceCounts slice_counts(const Measured& x) {
+  SliceCounts s;
+  for (const auto& [pass, c] : x.counters) {
+    if (pass.rfind("shafts", 0) != 0 || c.fragments_shaded < 0) continue;
+    s.shaded = std::max<int64_t>(s.shaded, 0) + c.fragments_shaded;
+    if (c.fragments_written >= 0)
+      s.contributing = std::max<int64_t>(s.contributing, 0) + c.fragments_written;
+  }
+  return s;
+}
+int64_t terrain_fragments(const Measured& x) {
+  auto it = x.counters.find("terrain");
+  return it == x.counters.end() ? -1 : it->second.fragments_shaded;
+}
+// "1.23 M" for a count, "-" where not counted.
+std::string count_text(int64_t n) {
+  if (n < 0) return "-";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(n >= 100000 ? 3 : 0)
+    << (n >= 100000 ? double(n) * 1e-6 : double(n)) << (n >= 100000 ? " M" : "");
+  return o.str();
+}
+std::string fraction_text(double f) {
+  if (f < 0) return "-";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(1) << 100 * f << "%";
+  return o.str();
+}
 
 // Per counted frame, the summed GPU ms of the passes whose names start with
 // `prefix` ("shafts": every shafts pass, the ray march's shafts_raymarch too;
@@ -296,6 +337,18 @@ int run_bench(const std::vector<std::string>& args) {
                          if (d.size() != 3) throw cli::UsageError("--volume-dims: give N or X,Y,Z");
                          volume_dims = glm::uvec3(d[0], d[1], d[2]);
                        }});
+  bool measure_floors_too = false;
+  c.options.push_back(
+      {"--floors", "", "",
+       "first measure this device's floors with small dedicated passes at the bench's "
+       "resolution (ns per fragment: constant RGBA16F fill, additive RGBA16F blend of 8 "
+       "full-screen layers, one shadow-compare fetch, one 3D-texture fetch, depth-only fill; "
+       "ns per triangle: small depth-only triangles less their fragments), then set each "
+       "graphics pass against the floor of its counted work: a slice pass's fragments x "
+       "(blend + volume fetch - fill), the shadow map's fragments x depth fill, any other "
+       "graphics pass's fragments x fill, each + triangles x triangle (a lower bound: the "
+       "shading beyond that is left out)",
+       "", [&](const std::string&) { measure_floors_too = true; }});
   if (!cli::parse(c, args)) return 0;
 
   // The issue's scenes, plus any given (--only: just those given). The sample
@@ -340,6 +393,11 @@ int run_bench(const std::vector<std::string>& args) {
   DeviceOptions dopt;
   dopt.selector = device;
   Renderer r(dopt);
+  std::optional<Floors> floors;
+  if (measure_floors_too) {
+    std::cerr << "bench: floors\n";
+    floors = measure_floors(r.device(), width, height, warmup, frames);
+  }
   std::vector<Measured> results;
   for (const std::string& scene : scenes) {
     FrameSpec base = scene_spec(scene, width, height, volume_dims);
@@ -392,7 +450,15 @@ int run_bench(const std::vector<std::string>& args) {
       for (size_t k = 0; k < configs.size(); ++k) {
         Device& d = r.device();
         d.memory_peak = d.memory_current;
-        RenderResult res = r.render(specs[k]);
+        // The last warm-up frame counts fragments: the occlusion query makes
+        // lavapipe run a counting variant of each fragment shader, so the
+        // timed frames run without it.
+        RecordOptions ro;
+        ro.counters = i == std::max(warmup - 1, 0);
+        RenderResult res = r.render(specs[k], ro);
+        if (ro.counters)
+          for (const PassTime& p : res.pass_ms)
+            if (p.counters.counted()) m[k].counters[p.pass] = p.counters;
         m[k].peak_mib = std::max(m[k].peak_mib, double(d.memory_peak) / (1024.0 * 1024.0));
         if (i == warmup) {
           m[k].err = errors_of(res.hdr, reference, open, base.exposure);
@@ -497,8 +563,9 @@ int run_bench(const std::vector<std::string>& args) {
   md << "\n## Error against run time\n\n"
      << "| scene | configuration | frame wall ms | shafts pass GPU ms | rel. RMSE | rel. RMSE "
         "(shafts) | max abs "
-        "| PSNR dB | coverage | clamped px | peak MiB "
-        "|\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "| PSNR dB | coverage | clamped px | peak MiB | slice fragments shaded | contributing | "
+        "fraction | terrain fragments "
+        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json js;
   js["device"] = device_description(r.device());
   js["width"] = width;
@@ -512,20 +579,26 @@ int run_bench(const std::vector<std::string>& args) {
   csv << "scene,method,n,cloud_slices,wall_median_ms,wall_min_ms,wall_max_ms,gpu_median_ms,shafts_"
          "pass_median_"
          "ms,rel_rmse,"
-         "rel_rmse_shafts,max_abs,psnr_db,coverage,clamped_pixels,peak_device_mib\n";
+         "rel_rmse_shafts,max_abs,psnr_db,coverage,clamped_pixels,peak_device_mib,slice_fragments_"
+         "shaded,slice_fragments_contributing,slice_contributing_fraction,terrain_fragments_"
+         "shaded\n";
   for (const Measured& x : results) {
     Stats w = stats_of(x.wall_ms), g = stats_of(x.gpu_ms);
     Stats sp = stats_of(frame_ms_of_passes(x, "shafts"));
+    const SliceCounts sc = slice_counts(x);
     md << "| " << x.scene << " | " << x.config.label() << " | " << fmt(w) << " | "
        << (sp.n ? fmt(sp) : "-") << " | " << std::setprecision(3) << x.err.rel_rmse << " | "
        << x.err.rel_rmse_shafts << " | " << x.err.max_abs << " | " << std::fixed
        << std::setprecision(1) << x.err.psnr << std::defaultfloat << " | " << std::setprecision(3)
-       << x.coverage << " | " << x.clamped << " | " << std::setprecision(4) << x.peak_mib << " |\n";
+       << x.coverage << " | " << x.clamped << " | " << std::setprecision(4) << x.peak_mib << " | "
+       << count_text(sc.shaded) << " | " << count_text(sc.contributing) << " | "
+       << fraction_text(sc.fraction()) << " | " << count_text(terrain_fragments(x)) << " |\n";
     csv << x.scene << ',' << shaft_method_name(x.config.method) << ',' << x.config.n << ','
         << x.cloud_slices << ',' << w.median << ',' << w.min << ',' << w.max << ',' << g.median
         << ',' << sp.median << ',' << x.err.rel_rmse << ',' << x.err.rel_rmse_shafts << ','
         << x.err.max_abs << ',' << x.err.psnr << ',' << x.coverage << ',' << x.clamped << ','
-        << x.peak_mib << "\n";
+        << x.peak_mib << ',' << sc.shaded << ',' << sc.contributing << ',' << sc.fraction() << ','
+        << terrain_fragments(x) << "\n";
     nlohmann::json jc;
     jc["scene"] = x.scene;
     jc["method"] = shaft_method_name(x.config.method);
@@ -543,6 +616,23 @@ int run_bench(const std::vector<std::string>& args) {
     jc["slice_fill"] = x.fill;
     jc["clamped_pixels"] = x.clamped;
     jc["peak_device_mib"] = x.peak_mib;
+    // Counts: -1 where not counted (a device without the queries).
+    for (const auto& [pass, k] : x.counters) {
+      nlohmann::json& jp = jc["counters"][pass];
+      jp = {{"triangles", k.triangles},
+            {"triangles_clipped", k.triangles_clipped},
+            {"fragments_shaded", k.fragments_shaded},
+            {"fragments_contributing", k.fragments_written}};
+      if (floors)
+        if (auto fl = pass_floor(*floors, pass, k)) {
+          jp["floor_ms"] = fl->ms;
+          jp["floor_model"] = fl->model;
+        }
+    }
+    jc["slice_fragments"] = {{"shaded", sc.shaded},
+                             {"contributing", sc.contributing},
+                             {"contributing_fraction", sc.fraction()}};
+    jc["terrain_fragments_shaded"] = terrain_fragments(x);
     js["configurations"].push_back(jc);
   }
 
@@ -568,6 +658,66 @@ int run_bench(const std::vector<std::string>& args) {
     }
   }
 
+  // The device's floors (--floors) and each graphics pass against its own.
+  if (floors) {
+    md << "\n## This device's floors\n\n"
+       << "Small dedicated passes (`--floors`, glsl/floor_*) at " << floors->width << "x"
+       << floors->height << ": GPU time per unit, median (min–max) over the counted frames.\n\n"
+       << "| floor | what | units per frame | ns per unit |\n|---|---|---|---|\n";
+    for (const FloorMeasure& f : floors->measures) {
+      Stats st = stats_of(f.ns);
+      md << "| " << f.name << " | " << f.what << " | " << count_text(f.units) << " " << f.unit
+         << "s" << (f.counted ? "" : " (from the geometry: no counters)") << " | " << fmt(st, 3)
+         << " |\n";
+      js["floors"][f.name] = {{"what", f.what},
+                              {"unit", f.unit},
+                              {"units", f.units},
+                              {"units_counted", f.counted},
+                              {"ns_per_unit", to_json(st)}};
+    }
+    if (auto tri = floors->median_ns("triangles"))
+      md << "\nTriangles: " << std::setprecision(4) << 1e6 / *tri << " per ms.\n";
+  }
+  {
+    bool any_counted = false;
+    for (const Measured& x : results) any_counted |= !x.counters.empty();
+    if (any_counted) {
+      md << "\n## Graphics passes: counted work" << (floors ? " and floor" : "") << "\n\n"
+         << "Counts from one frame (pipeline-statistics and precise occlusion queries; "
+            "contributing: past the depth test and not discarded)"
+         << (floors ? "; floor: the pass's counted work at this device's floors (`--floors`), "
+                      "and the pass's median GPU ms against it"
+                    : "; `--floors` adds each pass's floor")
+         << ".\n\n| scene | configuration | pass | GPU ms | triangles | fragments shaded | "
+            "contributing | fraction |"
+         << (floors ? " floor ms | × floor | floor model |" : "")
+         << "\n|---|---|---|---|---|---|---|---|" << (floors ? "---|---|---|" : "") << "\n";
+      for (const Measured& x : results)
+        for (const auto& [pass, k] : x.counters) {
+          auto t = x.pass_ms.find(pass);
+          Stats st = t == x.pass_ms.end() ? Stats{} : stats_of(t->second);
+          md << "| " << x.scene << " | " << x.config.label() << " | " << pass << " | "
+             << (st.n ? fmt(st) : "-") << " | " << count_text(k.triangles) << " | "
+             << count_text(k.fragments_shaded) << " | " << count_text(k.fragments_written) << " | "
+             << fraction_text(k.fragments_shaded > 0 && k.fragments_written >= 0
+                                  ? double(k.fragments_written) / double(k.fragments_shaded)
+                                  : -1)
+             << " |";
+          if (floors) {
+            auto fl = pass_floor(*floors, pass, k);
+            std::ostringstream o;
+            if (fl && fl->ms > 0 && st.n)
+              o << std::fixed << std::setprecision(2) << fl->ms << " | " << std::setprecision(1)
+                << st.median / fl->ms << "× | " << fl->model;
+            else
+              o << "- | - | -";
+            md << " " << o.str() << " |";
+          }
+          md << "\n";
+        }
+    }
+  }
+
   // The cloud passes (issue 4): their GPU time per cloud slice count, from the
   // configurations without shafts (the shafts do not change the cloud passes).
   bool any_clouds = false;
@@ -586,29 +736,212 @@ int run_bench(const std::vector<std::string>& args) {
     }
   }
 
-  // Goals of issue 6 (targets, not tests): where missed, by how much.
-  md << "\n## Goals on this machine\n\n";
-  auto goal = [&](const std::string& what, double got, double want, bool higher_is_better) {
-    bool met = higher_is_better ? got >= want : got <= want;
+  // ---- goals ---------------------------------------------------------------
+  // The targets of "fast and right by default" on this machine (targets, not
+  // tests: the bench never fails on them). Each says the measured value, met
+  // or missed and by how much (the factor between value and target), or "not
+  // measured in this run" when the run lacks the configuration, resolution or
+  // reference the goal is defined with.
+  md << "\n## Goals\n\n";
+  nlohmann::json jgoals = nlohmann::json::array();
+  const bool goal_size = width == 640 && height == 480;
+  const std::string size_note = "the goals are at 640x480; this run is " + std::to_string(width) +
+                                "x" + std::to_string(height);
+  auto number = [](double v, int digits = 3) {
     std::ostringstream o;
-    o << "- " << what << ": " << std::setprecision(3) << got << " (goal "
-      << (higher_is_better ? "≥ " : "≤ ") << want << ") — "
-      << (met ? "met"
-              : "missed by " +
-                    [&] {
-                      std::ostringstream f;
-                      f << std::setprecision(3)
-                        << (higher_is_better ? want / std::max(got, 1e-12) : got / want) << "x";
-                      return f.str();
-                    }())
-      << "\n";
-    md << o.str();
+    o << std::setprecision(digits) << v;
+    return o.str();
   };
-  if (const Measured* v = find("valley", ShaftMethod::Subtract, 54))
-    goal("valley, subtract, n = 54, fps", 1000 / stats_of(v->wall_ms).median, 11.4, true);
-  if (const Measured* cu = find("cumulus", ShaftMethod::Subtract, 83))
-    goal("cumulus full frame (83 cloud slices), subtract n = 83, fps",
-         1000 / stats_of(cu->wall_ms).median, 3.0, true);
+  // One goal: value against target, higher or lower is better.
+  auto goal = [&](const std::string& what, double got, double want, bool higher_is_better,
+                  const std::string& unit) {
+    bool met = higher_is_better ? got >= want : got <= want;
+    double by = higher_is_better ? want / std::max(got, 1e-12) : got / std::max(want, 1e-12);
+    md << "- " << what << ": " << number(got) << unit << " (goal "
+       << (higher_is_better ? "≥ " : "≤ ") << number(want) << unit << ") — "
+       << (met ? "met" : "missed by " + number(by) + "×") << "\n";
+    jgoals.push_back({{"goal", what},
+                      {"value", got},
+                      {"target", want},
+                      {"higher_is_better", higher_is_better},
+                      {"met", met},
+                      {"missed_by_factor", met ? 1.0 : by}});
+  };
+  auto not_measured = [&](const std::string& what, const std::string& why) {
+    md << "- " << what << ": not measured in this run (" << why << ")\n";
+    jgoals.push_back({{"goal", what}, {"measured", false}, {"why", why}});
+  };
+  const std::string density_note =
+      density == ShaftDensity::Local ? "local density" : "the paper's constant density";
+  // 1. valley, the paper's method at n = 54: fps and error.
+  {
+    const std::string what = "valley, subtract n = 54 (" + density_note + ")";
+    const Measured* v = find("valley", ShaftMethod::Subtract, 54);
+    if (!goal_size)
+      not_measured(what, size_note);
+    else if (!v)
+      not_measured(what, "needs valley with subtract at n = 54");
+    else {
+      goal(what + ", fps", 1000 / stats_of(v->wall_ms).median, 11.4, true, " fps");
+      if (reference_steps != 1024)
+        not_measured(what + ", shafts-region relative RMSE against the 1024-step reference",
+                     "this run's reference has " + std::to_string(reference_steps) +
+                         " steps; its error is " + number(v->err.rel_rmse_shafts));
+      else
+        goal(what + ", shafts-region relative RMSE", v->err.rel_rmse_shafts, 0.02, false, "");
+    }
+    not_measured("valley, subtract n = 54 at --shaft-scale 0.5",
+                 "the bench has no reduced-resolution shafts configuration");
+  }
+  // 2. valley without shafts: the frame wall time of the shafts-free
+  // configuration, whose counted frames repeat one camera and sun (steady).
+  {
+    const std::string what = "valley without shafts, steady frame wall ms";
+    const Measured* v = find("valley", ShaftMethod::None, 0);
+    if (!goal_size)
+      not_measured(what, size_note);
+    else if (!v)
+      not_measured(what, "needs valley");
+    else
+      goal(what, stats_of(v->wall_ms).median, 40.0, false, " ms");
+  }
+  // 3. cumulus full frame, 83 cloud slices, subtract n = 83.
+  {
+    const std::string what =
+        "cumulus full frame (83 cloud slices), subtract n = 83 (" + density_note + ")";
+    const Measured* cu = nullptr;
+    for (const Measured& x : results)
+      if (x.scene == "cumulus" && x.config.method == ShaftMethod::Subtract && x.config.n == 83 &&
+          x.cloud_slices == 83)
+        cu = &x;
+    if (!goal_size)
+      not_measured(what, size_note);
+    else if (!cu)
+      not_measured(what, "needs cumulus with subtract at n = 83 and 83 cloud slices");
+    else {
+      goal(what + ", fps", 1000 / stats_of(cu->wall_ms).median, 3.0, true, " fps");
+      if (reference_steps != 1024)
+        not_measured(what + ", shafts-region relative RMSE against the 1024-step reference",
+                     "this run's reference has " + std::to_string(reference_steps) +
+                         " steps; its error is " + number(cu->err.rel_rmse_shafts));
+      else
+        goal(what + ", shafts-region relative RMSE", cu->err.rel_rmse_shafts, 0.02, false, "");
+      if (cu->clamped < 0)
+        not_measured(what + ", clamped pixels", "no clamp count read back");
+      else
+        goal(what + ", clamped pixels", double(cu->clamped), 0.0, false, "");
+    }
+  }
+  // 4. At equal shafts-region error, the paper's method (subtract) >= 3x
+  // faster than the ray march. Each method's error-against-time front is its
+  // configurations (median frame wall ms, shafts-region relative RMSE)
+  // sorted by time, keeping a point only when its error is below that of
+  // every faster point (the least error the method reaches by that time).
+  // Along the ray march's front the time at an error e is interpolated
+  // between the two front points whose errors bracket e, linearly in
+  // (log error, log time), as these fronts are near straight lines on the
+  // bench's log-log plot; there is no extrapolation, so an error outside the
+  // ray march's measured range has no ray-march time. For each point of the
+  // subtract front with a ray-march time at its error, speedup = ray-march
+  // time / subtract time; the goal's value is the largest of them (the
+  // paper's method at its best operating point), named with its n and error.
+  // With --cloud-slices or --shadow-map-size, the fronts are at the first
+  // value given. This replaces the earlier "ray march at subtract n = 83's
+  // error" target: it compares whole fronts, not one slice count.
+  // Wall time, not GPU time: lavapipe's timestamps under-report the ray
+  // march's compute pass.
+  for (const std::string& scene : scenes) {
+    std::string name = std::filesystem::path(scene).stem().string();
+    const std::string what =
+        name + ", at equal shafts-region error, ray march time / subtract time";
+    auto front = [&](ShaftMethod mth) {
+      std::vector<std::pair<double, const Measured*>> pts;  // (time, configuration)
+      for (const Measured& x : results)
+        if (x.scene == name && x.config.method == mth && x.err.rel_rmse_shafts > 0 &&
+            (x.config.cloud_n == 0 || x.config.cloud_n == cloud_slices.front()) &&
+            (x.config.shadow_n == 0 || x.config.shadow_n == shadow_map_sizes.front()))
+          pts.push_back({stats_of(x.wall_ms).median, &x});
+      std::sort(pts.begin(), pts.end(),
+                [](const auto& a, const auto& b) { return a.first < b.first; });
+      std::vector<std::pair<double, const Measured*>> kept;
+      for (const auto& p : pts)
+        if (kept.empty() || p.second->err.rel_rmse_shafts < kept.back().second->err.rel_rmse_shafts)
+          kept.push_back(p);
+      return kept;
+    };
+    const bool has_sub = std::count(methods.begin(), methods.end(), ShaftMethod::Subtract);
+    const bool has_march = std::count(methods.begin(), methods.end(), ShaftMethod::RayMarch);
+    if (!has_sub || !has_march) {
+      not_measured(what, "needs both subtract and raymarch in --methods");
+      continue;
+    }
+    auto sub = front(ShaftMethod::Subtract), march = front(ShaftMethod::RayMarch);
+    if (sub.empty() || march.empty()) {
+      not_measured(what, "no configuration with a non-zero shafts-region error");
+      continue;
+    }
+    double best = -1, best_err = 0;
+    const Measured* best_at = nullptr;
+    for (const auto& [t_sub, x] : sub) {
+      const double e = x->err.rel_rmse_shafts;
+      for (size_t i = 0; i < march.size(); ++i) {
+        const double e1 = march[i].second->err.rel_rmse_shafts, t1 = march[i].first;
+        double t_march = -1;
+        if (e == e1)
+          t_march = t1;
+        else if (i + 1 < march.size()) {
+          const double e2 = march[i + 1].second->err.rel_rmse_shafts, t2 = march[i + 1].first;
+          if (e1 > e && e > e2) {
+            double a = std::log(e / e1) / std::log(e2 / e1);
+            t_march = std::exp(std::log(t1) + a * (std::log(t2) - std::log(t1)));
+          }
+        }
+        if (t_march > 0) {
+          double speedup = t_march / t_sub;
+          if (speedup > best) {
+            best = speedup;
+            best_err = e;
+            best_at = x;
+          }
+          break;
+        }
+      }
+    }
+    if (!best_at) {
+      std::ostringstream why;
+      why << "the fronts do not overlap in error: subtract "
+          << number(sub.back().second->err.rel_rmse_shafts) << "–"
+          << number(sub.front().second->err.rel_rmse_shafts) << ", raymarch "
+          << number(march.back().second->err.rel_rmse_shafts) << "–"
+          << number(march.front().second->err.rel_rmse_shafts);
+      // Without overlap a bound is still known, if each front goes on the
+      // way it points: the ray march's fastest point is more accurate than
+      // every subtract point, so at subtract's errors it would take at most
+      // that time (or, the other way, at least its slowest time).
+      const auto& [t_fast, fast] = march.front();
+      const auto& [t_slow, slow] = march.back();
+      if (fast->err.rel_rmse_shafts < sub.back().second->err.rel_rmse_shafts) {
+        double bound = 0;
+        for (const auto& [t_sub, x] : sub) bound = std::max(bound, t_fast / t_sub);
+        why << "; the ray march's fastest (" << fast->config.label() << ", " << number(t_fast)
+            << " ms) is already more accurate than every subtract configuration, so at their "
+               "errors the speedup is at most "
+            << number(bound) << "×; fewer --steps would measure it";
+      } else if (slow->err.rel_rmse_shafts > sub.front().second->err.rel_rmse_shafts) {
+        double bound = 1e300;
+        for (const auto& [t_sub, x] : sub) bound = std::min(bound, t_slow / t_sub);
+        why << "; the ray march's slowest (" << slow->config.label() << ", " << number(t_slow)
+            << " ms) is less accurate than every subtract configuration, so the speedup is at "
+               "least "
+            << number(bound) << "×; more --steps would measure it";
+      }
+      not_measured(what, why.str());
+    } else
+      goal(what + " (best at " + best_at->config.label() + ", error " + number(best_err) + ")",
+           best, 3.0, true, "×");
+  }
+  // An earlier target, kept beside the goals: the paper's method against its
+  // baseline (Dobashi 2002) at equal slice count.
   // The shafts step itself: its passes' GPU time, paired frame by frame (the
   // slice passes are graphics passes, whose timestamps lavapipe does report).
   for (uint32_t n : slices)
@@ -620,29 +953,9 @@ int run_bench(const std::vector<std::string>& args) {
           ratio.push_back(tb[i] / std::max(ta[i], 1e-9));
         goal("valley n = " + std::to_string(n) +
                  ", fullvolume / subtract GPU time of the shafts passes",
-             stats_of(ratio).median, 2.0, true);
+             stats_of(ratio).median, 2.0, true, "×");
       }
-  // At equal error: the ray-march configuration with the error closest to subtract n = 83's.
-  for (const std::string& scene : scenes) {
-    std::string name = std::filesystem::path(scene).stem().string();
-    const Measured* s = find(name, ShaftMethod::Subtract, 83);
-    if (!s) continue;
-    const Measured* best = nullptr;
-    for (const Measured& x : results)
-      if (x.scene == name && x.config.method == ShaftMethod::RayMarch &&
-          x.err.rel_rmse_shafts <= s->err.rel_rmse_shafts)
-        if (!best || stats_of(x.wall_ms).median < stats_of(best->wall_ms).median) best = &x;
-    if (std::find(methods.begin(), methods.end(), ShaftMethod::RayMarch) == methods.end())
-      md << "- " << name << ": raymarch at subtract n = 83's error: not measured (no raymarch in "
-         << "`--methods`)\n";
-    else if (best)
-      goal(name + ": raymarch at subtract n = 83's error (" + best->config.label() +
-               ") / subtract time",
-           stats_of(best->wall_ms).median / stats_of(s->wall_ms).median, 10.0, true);
-    else
-      md << "- " << name << ": no ray-march step count tried reaches subtract n = 83's error ("
-         << s->err.rel_rmse_shafts << ")\n";
-  }
+  js["goals"] = jgoals;
 
   std::cout << md.str();
   if (!out_dir.empty()) {

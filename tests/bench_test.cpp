@@ -11,7 +11,7 @@ namespace {
 
 TEST(Bench, QuickRunWritesTablesAndJson) {
   test::TempDir dir;
-  std::string cmd = "'" + std::string(SHAFTS_BINARY) + "' bench --quick --out '" +
+  std::string cmd = "'" + std::string(SHAFTS_BINARY) + "' bench --quick --floors --out '" +
                     (dir / "out").string() + "' '" + std::string(SHAFTS_SOURCE_DIR) +
                     "/scenes/valley.gltf' >'" + (dir / "log").string() + "' 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
@@ -28,6 +28,54 @@ TEST(Bench, QuickRunWritesTablesAndJson) {
   }
   EXPECT_EQ(methods,
             (std::set<std::string>{"none", "subtract", "subtract32", "fullvolume", "raymarch"}));
+
+  // --floors: every floor measured, per unit, from counted units.
+  ASSERT_TRUE(js.contains("floors"));
+  EXPECT_EQ(js["floors"].size(), 6u);
+  for (const auto& [name, f] : js["floors"].items()) {
+    EXPECT_TRUE(f["units_counted"].get<bool>()) << name;
+    EXPECT_GT(f["units"].get<int64_t>(), 0) << name;
+    EXPECT_GT(f["ns_per_unit"]["median"].get<double>(), 0.0) << name;
+  }
+  // 160x120: a full-screen floor shades every pixel, and on lavapipe the
+  // 4x4 blocks on the two edges its clipper makes inside the screen twice
+  // (DeviceTest.GpuTimerCountsFragmentsOfGraphicsPasses has the bound).
+  const int64_t fill = js["floors"]["fill"]["units"].get<int64_t>();
+  EXPECT_GE(fill, 160 * 120);
+  EXPECT_LE(fill, 160 * 120 + 2 * 16 * (160 / 4 + 120 / 4));
+  EXPECT_EQ(js["floors"]["blend"]["units"].get<int64_t>(), 8 * fill);
+  // The counters: the terrain shades fragments in every configuration; the
+  // slice methods' slices shade some and at most as many contribute; the
+  // frame without shafts has no slices; each counted pass has a floor.
+  for (const auto& c : js["configurations"]) {
+    const std::string label = c["method"].get<std::string>() + " " + c["n"].dump();
+    EXPECT_GT(c["terrain_fragments_shaded"].get<int64_t>(), 0) << label;
+    const int64_t shaded = c["slice_fragments"]["shaded"].get<int64_t>();
+    const int64_t contributing = c["slice_fragments"]["contributing"].get<int64_t>();
+    if (c["method"] == "none" || c["method"] == "raymarch") {
+      EXPECT_EQ(shaded, -1) << label;
+    } else {
+      EXPECT_GT(shaded, 0) << label;
+      EXPECT_GE(contributing, 0) << label;
+      EXPECT_LE(contributing, shaded) << label;
+    }
+    for (const auto& [pass, k] : c["counters"].items())
+      EXPECT_TRUE(k.contains("floor_ms")) << label << " " << pass;
+  }
+  // Goals: --quick is not 640x480, so those defined there are not measured,
+  // and say why rather than give a number.
+  ASSERT_TRUE(js.contains("goals"));
+  EXPECT_GE(js["goals"].size(), 5u);
+  for (const auto& g : js["goals"])
+    if (g.contains("measured"))
+      EXPECT_NE(g["why"].get<std::string>(), "") << g.dump();
+    else
+      EXPECT_TRUE(g.contains("met")) << g.dump();
+  std::ifstream in(dir / "out" / "results.md");
+  std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("## Goals"), std::string::npos);
+  EXPECT_NE(md.find("not measured in this run (the goals are at 640x480"), std::string::npos);
+  EXPECT_NE(md.find("## This device's floors"), std::string::npos);
 }
 
 // With no slice method (`--methods none`: only the frame without shafts),

@@ -450,9 +450,8 @@ int run_bench(const std::vector<std::string>& args) {
       for (size_t k = 0; k < configs.size(); ++k) {
         Device& d = r.device();
         d.memory_peak = d.memory_current;
-        // The last warm-up frame counts fragments: the occlusion query makes
-        // lavapipe run a counting variant of each fragment shader, so the
-        // timed frames run without it.
+        // The last warm-up frame counts fragments; the timed frames run
+        // without queries (RecordOptions::counters), as they did before.
         RecordOptions ro;
         ro.counters = i == std::max(warmup - 1, 0);
         RenderResult res = r.render(specs[k], ro);
@@ -747,9 +746,17 @@ int run_bench(const std::vector<std::string>& args) {
   const bool goal_size = width == 640 && height == 480;
   const std::string size_note = "the goals are at 640x480; this run is " + std::to_string(width) +
                                 "x" + std::to_string(height);
-  auto number = [](double v, int digits = 3) {
+  auto number = [](double v, int digits = 3) {  // 3 significant digits, never 1e+03
     std::ostringstream o;
-    o << std::setprecision(digits) << v;
+    if (std::abs(v) >= 1000)
+      o << std::fixed << std::setprecision(0) << v;
+    else
+      o << std::setprecision(digits) << v;
+    return o.str();
+  };
+  auto ms_text = [](double v) {
+    std::ostringstream o;
+    o << std::fixed << std::setprecision(v < 100 ? 1 : 0) << v;
     return o.str();
   };
   // One goal: value against target, higher or lower is better.
@@ -923,14 +930,14 @@ int run_bench(const std::vector<std::string>& args) {
       if (fast->err.rel_rmse_shafts < sub.back().second->err.rel_rmse_shafts) {
         double bound = 0;
         for (const auto& [t_sub, x] : sub) bound = std::max(bound, t_fast / t_sub);
-        why << "; the ray march's fastest (" << fast->config.label() << ", " << number(t_fast)
+        why << "; the ray march's fastest (" << fast->config.label() << ", " << ms_text(t_fast)
             << " ms) is already more accurate than every subtract configuration, so at their "
                "errors the speedup is at most "
             << number(bound) << "×; fewer --steps would measure it";
       } else if (slow->err.rel_rmse_shafts > sub.front().second->err.rel_rmse_shafts) {
         double bound = 1e300;
         for (const auto& [t_sub, x] : sub) bound = std::min(bound, t_slow / t_sub);
-        why << "; the ray march's slowest (" << slow->config.label() << ", " << number(t_slow)
+        why << "; the ray march's slowest (" << slow->config.label() << ", " << ms_text(t_slow)
             << " ms) is less accurate than every subtract configuration, so the speedup is at "
                "least "
             << number(bound) << "×; more --steps would measure it";

@@ -65,8 +65,9 @@ struct PassContext {
 struct RecordOptions {
   GpuTimer* timer = nullptr;
   // With a timer: also count each graphics pass's triangles and fragments
-  // (GpuTimer::begin_counters). Off by default: lavapipe compiles a fragment
-  // shader variant that counts while an occlusion query is active.
+  // (GpuTimer::begin_counters). Off by default, so timed frames are recorded
+  // as they were before counters existed (llvmpipe builds fragment-shader
+  // variants that count while an occlusion query is active).
   bool counters = false;
   // Test hook: leave out barrier `barrier` before the pass at position `position`
   // of the plan, to show that synchronization validation notices.

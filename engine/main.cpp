@@ -410,6 +410,14 @@ int cmd_view(const std::vector<std::string>& args) {
       {"--scale", "", "S", "render resolution over window resolution", "1",
        [&](const std::string& s) { v.scale = cli::parse_double("--scale", s, 0.05, 4); }});
   c.options.push_back(
+      {"--frame-budget", "", "MS",
+       "while the view moves, render at the largest reduced scale (down to 1/8) predicted to "
+       "take at most MS per frame, shown upscaled; when it is still, render once at full "
+       "resolution; 0: always full resolution",
+       "100", [&](const std::string& s) {
+         v.frame_budget_ms = cli::parse_double("--frame-budget", s, 0, 1e6);
+       }});
+  c.options.push_back(
       {"--speed", "", "M/S", "fly speed", "the terrain's size / 20 s",
        [&](const std::string& s) { v.speed = cli::parse_double("--speed", s, 0.01, 1e6); }});
   c.options.push_back({"--no-vsync", "", "", "present without waiting for vertical sync", "",

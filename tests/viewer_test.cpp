@@ -6,6 +6,10 @@
 //   for a few frames of scripted fly-camera input, then renders the final
 //   view it printed with `shafts render`: the screenshot, and the window as
 //   presented (UI hidden in the last frame), must be the same image.
+// - Viewer.MovingFramesAreReducedAndTheStillFrameIsRenderedOnce flies under a
+//   1 ms frame budget: the moving frames are rendered at 1/8 of the size,
+//   the view then stands still and is rendered once at full resolution and
+//   shown again without a render, and that frame equals `render`'s.
 // - ViewerHotReload.* edit a copy of glsl/ and check that the reloader
 //   rebuilds what an edit affects and that the renderer then uses it.
 #include <sys/wait.h>
@@ -49,13 +53,62 @@ std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 // The start of a process's output, for failure messages.
 std::string head(const std::string& s) { return s.size() > 4000 ? s.substr(0, 4000) + "..." : s; }
 
-TEST(Viewer, ScriptedRunMatchesRenderOfTheFinalView) {
+// Renders `args` (the final view a viewer run printed) with `shafts render`
+// and checks that the viewer's screenshot `shot` (.png and .exr) and window
+// capture `window` hold the same bytes.
+void expect_render_matches(const std::string& scene, const std::string& args, const TempDir& dir,
+                           const fs::path& shot, const fs::path& window, uint32_t width,
+                           uint32_t height) {
+  const fs::path exr = dir / "render.exr", png = dir / "render.png";
+  ProcessResult render =
+      run("SHAFTS_VALIDATE=1 '" + std::string(SHAFTS_BINARY) + "' render '" + scene + "' " + args +
+              " -o " + quoted(exr) + " --png " + quoted(png),
+          dir, "render");
+  ASSERT_EQ(render.code, 0) << head(render.err);
+
+  ImageRGBA8 a = read_png(shot), b = read_png(png), w = read_png(window);
+  ASSERT_EQ(a.width, width);
+  ASSERT_EQ(a.height, height);
+  ASSERT_EQ(b.width, a.width);
+  ASSERT_EQ(b.height, a.height);
+  ASSERT_EQ(w.width, a.width);
+  ASSERT_EQ(w.height, a.height);
+  int max_diff = 0, max_window_diff = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) {
+    max_diff = std::max(max_diff, std::abs(int(a.rgba[i]) - int(b.rgba[i])));
+    max_window_diff = std::max(max_window_diff, std::abs(int(w.rgba[i]) - int(b.rgba[i])));
+  }
+  // The same frame on the same device: the same bytes (a blit of RGBA8 into
+  // the BGRA8 swapchain changes the order of the channels, not their values).
+  EXPECT_EQ(max_diff, 0);
+  EXPECT_EQ(max_window_diff, 0);
+  ImageRGBA32F ha = read_exr(fs::path(shot).replace_extension(".exr")), hb = read_exr(exr);
+  ASSERT_EQ(ha.rgba.size(), hb.rgba.size());
+  EXPECT_EQ(ha.rgba, hb.rgba);
+}
+
+// The `final view: ` options a viewer run printed.
+std::string final_view(const std::string& out) {
+  size_t at = out.find("final view: ");
+  if (at == std::string::npos) return "";
+  return out.substr(at + 12, out.find('\n', at) - at - 12);
+}
+
+// Why the viewer cannot run here (no virtual display, no viewer in this
+// build), or "".
+std::string viewer_unavailable(const TempDir& dir) {
   for (const char* tool : {"xvfb-run", "xauth"})
     if (!ShaderReloader::find_in_path(tool))
-      GTEST_SKIP() << tool << " is not installed (Debian: xvfb, xauth); the viewer needs a display";
+      return std::string(tool) +
+             " is not installed (Debian: xvfb, xauth); the viewer needs a display";
+  if (run("'" + std::string(SHAFTS_BINARY) + "' view --help", dir, "help").code != 0)
+    return "this build has no viewer (SHAFTS_VIEWER=OFF)";
+  return "";
+}
+
+TEST(Viewer, ScriptedRunMatchesRenderOfTheFinalView) {
   TempDir dir;
-  ProcessResult help = run("'" + std::string(SHAFTS_BINARY) + "' view --help", dir, "help");
-  if (help.code != 0) GTEST_SKIP() << "this build has no viewer (SHAFTS_VIEWER=OFF)";
+  if (std::string why = viewer_unavailable(dir); !why.empty()) GTEST_SKIP() << why;
 
   const std::string scene = std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf";
   const fs::path shot = dir / "view.png", window = dir / "window.png";
@@ -86,32 +139,40 @@ TEST(Viewer, ScriptedRunMatchesRenderOfTheFinalView) {
     EXPECT_NE(args.find(want), std::string::npos) << want << " in " << args;
   ASSERT_TRUE(fs::exists(fs::path(shot).replace_extension(".exr")));
 
-  const fs::path exr = dir / "render.exr", png = dir / "render.png";
-  ProcessResult render =
-      run("SHAFTS_VALIDATE=1 '" + std::string(SHAFTS_BINARY) + "' render '" + scene + "' " + args +
-              " -o " + quoted(exr) + " --png " + quoted(png),
-          dir, "render");
-  ASSERT_EQ(render.code, 0) << head(render.err);
+  expect_render_matches(scene, args, dir, shot, window, 160, 90);
+}
 
-  ImageRGBA8 a = read_png(shot), b = read_png(png), w = read_png(window);
-  ASSERT_EQ(a.width, 160u);
-  ASSERT_EQ(a.height, 90u);
-  ASSERT_EQ(b.width, a.width);
-  ASSERT_EQ(b.height, a.height);
-  ASSERT_EQ(w.width, a.width);
-  ASSERT_EQ(w.height, a.height);
-  int max_diff = 0, max_window_diff = 0;
-  for (size_t i = 0; i < a.rgba.size(); ++i) {
-    max_diff = std::max(max_diff, std::abs(int(a.rgba[i]) - int(b.rgba[i])));
-    max_window_diff = std::max(max_window_diff, std::abs(int(w.rgba[i]) - int(b.rgba[i])));
-  }
-  // The same frame on the same device: the same bytes (a blit of RGBA8 into
-  // the BGRA8 swapchain changes the order of the channels, not their values).
-  EXPECT_EQ(max_diff, 0);
-  EXPECT_EQ(max_window_diff, 0);
-  ImageRGBA32F ha = read_exr(fs::path(shot).replace_extension(".exr")), hb = read_exr(exr);
-  ASSERT_EQ(ha.rgba.size(), hb.rgba.size());
-  EXPECT_EQ(ha.rgba, hb.rgba);
+TEST(Viewer, MovingFramesAreReducedAndTheStillFrameIsRenderedOnce) {
+  TempDir dir;
+  if (std::string why = viewer_unavailable(dir); !why.empty()) GTEST_SKIP() << why;
+  const std::string scene = std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf";
+  const fs::path shot = dir / "view.png", window = dir / "window.png";
+  // Frame 0 (the first, at full resolution) and frames 1-6 move the camera
+  // and the sun; frame 7 is the first still one; F1 hides the controls at
+  // frame 8, which changes nothing in the view; frames 8-11 show frame 7
+  // again. A budget of 1 ms no frame holds: every moving frame at 1/8.
+  const std::string script = "w:3; mouse:40,-15; d:2; sun:25,40; wait:2; key:F1; wait:3";
+  ProcessResult view =
+      run("SHAFTS_VALIDATE=1 xvfb-run -a -s '-screen 0 320x240x24' '" + std::string(SHAFTS_BINARY) +
+              "' view '" + scene + "' --width 160 --height 90 --frames 12 --frame-budget 1 " +
+              "--script '" + script + "' --screenshot " + quoted(shot) + " --capture-window " +
+              quoted(window),
+          dir, "view");
+  ASSERT_EQ(view.code, 0) << view.out << head(view.err);
+  EXPECT_EQ(view.err, "");
+  // The viewer's summary: 6 moving frames, all at 0.125 (20x11), one
+  // full-resolution render after the first, and 4 frames shown again.
+  EXPECT_NE(view.out.find("; moving 6, scale median 0.125 (min 0.125, max 0.125), "),
+            std::string::npos)
+      << view.out;
+  EXPECT_NE(view.out.find("; still (full resolution) 1, "), std::string::npos) << view.out;
+  EXPECT_NE(view.out.find("; shown again without a render 4 (budget 1 ms)"), std::string::npos)
+      << view.out;
+  std::string args = final_view(view.out);
+  ASSERT_FALSE(args.empty()) << view.out;
+  EXPECT_NE(args.find("--width 160 --height 90 "), std::string::npos) << args;
+  EXPECT_NE(args.find("--sun-altitude 25 --sun-azimuth 40"), std::string::npos) << args;
+  expect_render_matches(scene, args, dir, shot, window, 160, 90);
 }
 
 // A copy of glsl/ to edit, with SHAFTS_SHADER_DIR pointing at the reloader's

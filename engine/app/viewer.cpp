@@ -19,7 +19,9 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
+#include "engine/app/render_scale.h"
 #include "engine/app/source_tree.h"
 #include "engine/core/image_io.h"
 #include "engine/frame/renderer.h"
@@ -164,8 +166,10 @@ struct FrameInput {
 
 struct PassStat {
   double last = 0, avg = 0;  // avg: running, for the panel
-  double sum = 0;            // over the frames after the first, for the exit summary
+  double sum = 0;  // over the full-resolution frames after the first, for the exit summary
   int count = 0;
+  double moving_sum = 0;  // over the moving (reduced) frames
+  int moving_count = 0;
   bool seen = false;
 };
 
@@ -177,6 +181,16 @@ std::string vec3_text(const glm::dvec3& v) {
   char buf[128];
   std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g", v.x, v.y, v.z);
   return buf;
+}
+
+// "median M (min A, max B)" of a non-empty list, with `digits` decimals.
+std::string spread_text(std::vector<double> v, int digits) {
+  std::sort(v.begin(), v.end());
+  double median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << "median " << median << " (min " << v.front()
+    << ", max " << v.back() << ")";
+  return o.str();
 }
 
 std::string num_text(double v) {
@@ -281,11 +295,13 @@ class Viewer {
   void on_key(const std::string& key);
   void build_ui(const RenderResult* last);
   void poll_hot_reload();
-  void record_present(VkCommandBuffer cmd, const Image& ldr, GpuTimer* timer, uint32_t index,
-                      bool capture);
+  void ensure_kept(uint32_t width, uint32_t height);
+  void copy_to_kept(VkCommandBuffer cmd, const Image& ldr);
+  void record_present(VkCommandBuffer cmd, GpuTimer* timer, uint32_t index, bool capture);
+  bool present_kept(bool capture);
   void save_screenshot(const fs::path& png, const RenderResult& r);
   void save_capture(const fs::path& png);
-  void print_final_view(const FrameSpec& s) const;
+  std::string final_view_args(const FrameSpec& s) const;
 
   FrameSpec base_;  // the frame as the command line made it (scene, overrides)
   DeviceOptions device_options_;
@@ -306,6 +322,26 @@ class Viewer {
   VkRenderPass ui_pass_ = VK_NULL_HANDLE;
   bool imgui_glfw_ = false, imgui_vulkan_ = false;
   Buffer capture_{};
+  // The last rendered frame's ldr, copied out of the renderer's pool: every
+  // presented image is blitted from here, so that a frame shown again while
+  // the view is still needs no render. Full-resolution size; the frame uses
+  // its top-left kept_extent_.
+  Image kept_{};
+  VkImageLayout kept_layout_ = VK_IMAGE_LAYOUT_UNDEFINED;
+  VkExtent2D kept_extent_{0, 0};
+
+  // Moving and still frames (README, "Viewer"). shown_key_: the final-view
+  // options of the frame on screen ("" before the first); shown_full_: it was
+  // rendered at full resolution; still_result_: its readback, when it was a
+  // still frame's (screenshots while still need no render).
+  RenderScaleController scale_control_;
+  double budget_ms_ = 100;  // the panel's slider (kept while "reduce while moving" is off)
+  std::string shown_key_;
+  bool shown_full_ = false, redraw_ = false;
+  std::optional<RenderResult> still_result_;
+  double shown_scale_ = 1;
+  uint32_t shown_width_ = 0, shown_height_ = 0;
+  bool shown_moving_ = false;
 
   bool screenshot_requested_ = false;
   int screenshot_counter_ = 0;
@@ -325,6 +361,12 @@ class Viewer {
   std::vector<std::string> pass_order_;
   double frame_ms_ = 0, frame_ms_avg_ = 0, wall_ms_avg_ = 0, wall_ms_sum_ = 0;
   int wall_count_ = 0;
+  // Per kind of frame, for the exit summary: render wall ms of the moving
+  // frames and their scales, of the still (full-resolution) frames after the
+  // first, and how many frames were shown again without a render.
+  std::vector<double> moving_ms_, moving_scales_, still_ms_;
+  double first_ms_ = 0;
+  int idle_frames_ = 0;
 };
 
 Viewer::Viewer(FrameSpec spec, DeviceOptions device, const ViewerOptions& options)
@@ -347,6 +389,8 @@ Viewer::Viewer(FrameSpec spec, DeviceOptions device, const ViewerOptions& option
   settings_.speed = options_.speed > 0 ? options_.speed : default_speed(base_);
   camera_ = base_.camera;
   fly_ = FlyCamera::from(camera_);
+  scale_control_.set_budget_ms(options_.frame_budget_ms);
+  if (options_.frame_budget_ms > 0) budget_ms_ = options_.frame_budget_ms;
   if (base_.scene) scene_variants_[3] = base_.scene;
 
   // Hot reload: the sources, the compiler, and a folder for the SPIR-V that
@@ -385,6 +429,7 @@ Viewer::~Viewer() {
     if (imgui_vulkan_) ImGui_ImplVulkan_Shutdown();
     if (imgui_pool_) vkDestroyDescriptorPool(d.device, imgui_pool_, nullptr);
     if (capture_.buffer) destroy_buffer(d, capture_);
+    if (kept_.image) destroy_image(d, kept_);
     destroy_swapchain(d, swapchain_);
     if (surface_) vkDestroySurfaceKHR(d.instance, surface_, nullptr);
   }
@@ -553,6 +598,7 @@ void Viewer::on_key(const std::string& key) {
         reload_error_ = r.log;
       } else {
         renderer_->reload_shaders();
+        redraw_ = true;
         reload_error_.clear();
         reload_status_ = "rebuilt " + std::to_string(r.compiled.size()) + " shaders";
       }
@@ -641,6 +687,7 @@ void Viewer::poll_hot_reload() {
     FrameHook probe;
     probe.readback = false;
     renderer_->render(frame_spec(), {}, &probe);
+    redraw_ = true;
     reload_error_.clear();
     reload_status_ = "reloaded " + names;
     std::cout << "view: reloaded " << names << std::endl;
@@ -668,6 +715,24 @@ void Viewer::build_ui(const RenderResult* last) {
   ImGui::Text("%s  %ux%u", base_.scene ? base_.scene->name.c_str() : "sky", s.width, s.height);
   ImGui::Text("frame %.1f ms (%.1f fps)  render %.1f ms", frame_ms_avg_,
               frame_ms_avg_ > 0 ? 1000.0 / frame_ms_avg_ : 0.0, wall_ms_avg_);
+  if (ImGui::CollapsingHeader("Resolution", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (shown_width_)
+      ImGui::Text("shown: scale %.3f (%ux%u), %s", shown_scale_, shown_width_, shown_height_,
+                  shown_moving_ ? "moving" : "still");
+    bool reduce = scale_control_.budget_ms() > 0;
+    if (ImGui::Checkbox("reduce while moving", &reduce))
+      scale_control_.set_budget_ms(reduce ? budget_ms_ : 0);
+    float budget = float(budget_ms_);
+    if (!reduce) ImGui::BeginDisabled();
+    if (ImGui::SliderFloat("frame budget", &budget, 10.f, 5000.f, "%.0f ms",
+                           ImGuiSliderFlags_Logarithmic)) {
+      budget_ms_ = budget;
+      scale_control_.set_budget_ms(budget_ms_);
+    }
+    if (!reduce) ImGui::EndDisabled();
+    if (double full_ms = scale_control_.predicted_ms(1); full_ms > 0)
+      ImGui::Text("next moving scale %.3f; full frame ~%.0f ms", scale_control_.scale(), full_ms);
+  }
   if (ImGui::CollapsingHeader("GPU ms per pass", ImGuiTreeNodeFlags_DefaultOpen)) {
     double total = 0;
     for (const std::string& name : pass_order_) {
@@ -745,8 +810,43 @@ void image_barrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkIma
   vkCmdPipelineBarrier2(cmd, &dep);
 }
 
-void Viewer::record_present(VkCommandBuffer cmd, const Image& ldr, GpuTimer* timer, uint32_t index,
-                            bool capture) {
+void Viewer::ensure_kept(uint32_t width, uint32_t height) {
+  if (kept_.image && kept_.extent.width == width && kept_.extent.height == height) return;
+  Device& d = renderer_->device();
+  if (kept_.image) destroy_image(d, kept_);  // every earlier submit has been waited for
+  ImageCreateInfo info;
+  info.name = "viewer shown frame";
+  info.format = VK_FORMAT_R8G8B8A8_UNORM;  // the output pass's ldr (sRGB-encoded codes)
+  info.extent = {width, height, 1};
+  info.usage = VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+  kept_ = create_image(d, info);
+  kept_layout_ = VK_IMAGE_LAYOUT_UNDEFINED;
+  kept_extent_ = {0, 0};
+}
+
+void Viewer::copy_to_kept(VkCommandBuffer cmd, const Image& ldr) {
+  if (ldr.format != kept_.format)
+    throw std::logic_error("view: the frame's ldr is not RGBA8; the shown copy needs its format");
+  // After the blits of earlier submits that read it (WAR: an execution dependency).
+  image_barrier(cmd, kept_.image, kept_layout_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                VK_PIPELINE_STAGE_2_BLIT_BIT, 0, VK_PIPELINE_STAGE_2_COPY_BIT,
+                VK_ACCESS_2_TRANSFER_WRITE_BIT);
+  VkImageCopy region = {};
+  region.srcSubresource = region.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+  region.extent = {ldr.extent.width, ldr.extent.height, 1};
+  vkCmdCopyImage(cmd, ldr.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, kept_.image,
+                 VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+  image_barrier(cmd, kept_.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT,
+                VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_BLIT_BIT,
+                VK_ACCESS_2_TRANSFER_READ_BIT);
+  kept_layout_ = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+  kept_extent_ = {ldr.extent.width, ldr.extent.height};
+}
+
+// Blits the shown frame (kept_extent_ of kept_) into swapchain image `index`,
+// upscaled with a linear filter when it is smaller, and draws the UI over it.
+void Viewer::record_present(VkCommandBuffer cmd, GpuTimer* timer, uint32_t index, bool capture) {
   Device& d = renderer_->device();
   VkImage target = swapchain_.images[index];
   VkExtent2D ext = swapchain_.extent;
@@ -759,12 +859,13 @@ void Viewer::record_present(VkCommandBuffer cmd, const Image& ldr, GpuTimer* tim
                 VK_ACCESS_2_TRANSFER_WRITE_BIT);
   VkImageBlit region = {};
   region.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-  region.srcOffsets[1] = {int32_t(ldr.extent.width), int32_t(ldr.extent.height), 1};
+  region.srcOffsets[1] = {int32_t(kept_extent_.width), int32_t(kept_extent_.height), 1};
   region.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
   region.dstOffsets[1] = {int32_t(ext.width), int32_t(ext.height), 1};
-  bool same = ldr.extent.width == ext.width && ldr.extent.height == ext.height;
+  bool same = kept_extent_.width == ext.width && kept_extent_.height == ext.height;
   // RGBA8 -> BGRA8 (or RGBA8): the blit swizzles and keeps the sRGB-encoded codes.
-  vkCmdBlitImage(cmd, ldr.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
+  // Linear on the sRGB-encoded codes, as the full-size blit with --scale was.
+  vkCmdBlitImage(cmd, kept_.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region,
                  same ? VK_FILTER_NEAREST : VK_FILTER_LINEAR);
   image_barrier(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
@@ -816,6 +917,46 @@ void Viewer::record_present(VkCommandBuffer cmd, const Image& ldr, GpuTimer* tim
   if (timer) timer->end(cmd);
 }
 
+// A frame shown again without a render (the view is still): the shown copy
+// and the UI into a newly acquired image, in a submit of its own. False: the
+// window is out of date (nothing was shown).
+bool Viewer::present_kept(bool capture) {
+  Device& d = renderer_->device();
+  uint32_t index = 0;
+  if (acquire_image(d, swapchain_, &index) == AcquireResult::OutOfDate) return false;
+  VkCommandBuffer cmd = begin_commands(d);
+  record_present(cmd, nullptr, index, capture);
+  VK_CHECK(vkEndCommandBuffer(cmd));
+  VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VkFence fence = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateFence(d.device, &fence_info, nullptr, &fence));
+  VkCommandBufferSubmitInfo cmd_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
+  cmd_info.commandBuffer = cmd;
+  VkSemaphoreSubmitInfo wait = {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+  wait.semaphore = swapchain_.acquired;
+  wait.stageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
+  VkSemaphoreSubmitInfo signal = {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+  signal.semaphore = swapchain_.rendered[index];
+  signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+  VkSubmitInfo2 submit = {VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
+  submit.waitSemaphoreInfoCount = 1;
+  submit.pWaitSemaphoreInfos = &wait;
+  submit.commandBufferInfoCount = 1;
+  submit.pCommandBufferInfos = &cmd_info;
+  submit.signalSemaphoreInfoCount = 1;
+  submit.pSignalSemaphoreInfos = &signal;
+  VkResult submitted = vkQueueSubmit2(d.queue, 1, &submit, fence);
+  VkResult waited = submitted == VK_SUCCESS
+                        ? vkWaitForFences(d.device, 1, &fence, VK_TRUE, UINT64_MAX)
+                        : submitted;
+  vkDestroyFence(d.device, fence, nullptr);
+  vkFreeCommandBuffers(d.device, d.command_pool, 1, &cmd);
+  vk_check(submitted, "vkQueueSubmit2", __FILE__, __LINE__);
+  vk_check(waited, "vkWaitForFences", __FILE__, __LINE__);
+  if (!present_image(d, swapchain_, index)) swapchain_stale_ = true;
+  return true;
+}
+
 void Viewer::save_screenshot(const fs::path& png, const RenderResult& r) {
   fs::path exr = fs::path(png).replace_extension(".exr");
   write_png_rgba8(png, r.ldr.width, r.ldr.height, r.ldr.rgba);
@@ -840,22 +981,23 @@ void Viewer::save_capture(const fs::path& png) {
   std::cout << "view: saved the window to " << png.string() << std::endl;
 }
 
-void Viewer::print_final_view(const FrameSpec& s) const {
-  // The options that make `shafts render` draw this frame.
-  std::cout << "final view: "
-            << (device_options_.selector.empty() ? ""
-                                                 : "--device '" + device_options_.selector + "' ")
-            << "--width " << s.width << " --height " << s.height << " --camera-position "
-            << vec3_text(s.camera.position) << " --camera-forward " << vec3_text(s.camera.forward)
-            << " --camera-up " << vec3_text(s.camera.up) << " --fov " << num_text(settings_.fov_deg)
-            << " --sun-altitude " << num_text(settings_.sun_altitude_deg) << " --sun-azimuth "
-            << num_text(settings_.sun_azimuth_deg) << " --exposure " << num_text(s.exposure)
-            << (s.projection == Projection::Fisheye ? " --projection fisheye" : "") << shaft_args(s)
-            << " --cloud-slices " << s.cloud_slices << " --cloud-ambient "
-            << num_text(s.cloud_ambient)
-            << (!settings_.terrain && base_.has_terrain() ? " --no-terrain" : "")
-            << (!settings_.clouds && base_.scene && base_.scene->clouds ? " --no-clouds" : "")
-            << (s.surface_shadows ? "" : " --no-surface-shadows") << std::endl;
+// The options that make `shafts render` draw this frame: a complete
+// description of what the controls set, so the viewer also compares them to
+// tell a changed view from a still one.
+std::string Viewer::final_view_args(const FrameSpec& s) const {
+  std::ostringstream out;
+  out << (device_options_.selector.empty() ? "" : "--device '" + device_options_.selector + "' ")
+      << "--width " << s.width << " --height " << s.height << " --camera-position "
+      << vec3_text(s.camera.position) << " --camera-forward " << vec3_text(s.camera.forward)
+      << " --camera-up " << vec3_text(s.camera.up) << " --fov " << num_text(settings_.fov_deg)
+      << " --sun-altitude " << num_text(settings_.sun_altitude_deg) << " --sun-azimuth "
+      << num_text(settings_.sun_azimuth_deg) << " --exposure " << num_text(s.exposure)
+      << (s.projection == Projection::Fisheye ? " --projection fisheye" : "") << shaft_args(s)
+      << " --cloud-slices " << s.cloud_slices << " --cloud-ambient " << num_text(s.cloud_ambient)
+      << (!settings_.terrain && base_.has_terrain() ? " --no-terrain" : "")
+      << (!settings_.clouds && base_.scene && base_.scene->clouds ? " --no-clouds" : "")
+      << (s.surface_shadows ? "" : " --no-surface-shadows");
+  return out.str();
 }
 
 int Viewer::run() {
@@ -934,10 +1076,32 @@ int Viewer::run() {
 
     poll_hot_reload();
     build_ui(last ? &*last : nullptr);
-    FrameSpec spec = frame_spec();
+    const FrameSpec full = frame_spec();
+    const std::string key = final_view_args(full);
 
     bool final_frame = options_.frames > 0 && frame + 1 == options_.frames;
     bool capture = final_frame && !options_.capture_window.empty();
+    bool screenshot = screenshot_requested_ || (final_frame && !options_.screenshot.empty());
+    // What this frame does. A changed view renders at the controller's scale
+    // (moving), unless it is the first frame, the last of a scripted run (the
+    // one the final view, the screenshot and the window capture describe) or
+    // a screenshot's (screenshots are at full resolution); an unchanged view
+    // shown at a reduced scale renders once at full resolution (still); an
+    // unchanged full-resolution view is shown again without a render (idle).
+    bool changed = key != shown_key_ || redraw_;
+    enum class Kind { Moving, Still, Idle } kind;
+    if (changed && !shown_key_.empty() && !final_frame && !screenshot)
+      kind = Kind::Moving;
+    else if (changed || !shown_full_ || (screenshot && !still_result_))
+      kind = Kind::Still;
+    else
+      kind = Kind::Idle;
+    FrameSpec spec = full;
+    if (kind == Kind::Moving) {
+      ScaledSize size = scaled_size(full.width, full.height, scale_control_.scale());
+      spec.width = size.width;
+      spec.height = size.height;
+    }
     if (capture) {
       if (!(swapchain_.usage & VK_IMAGE_USAGE_TRANSFER_SRC_BIT))
         throw std::runtime_error("view: --capture-window: the window's images cannot be read");
@@ -948,6 +1112,32 @@ int Viewer::run() {
             create_buffer(d, "window capture", bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
       }
     }
+
+    if (kind == Kind::Idle) {
+      ++idle_frames_;
+      bool shown = present_kept(capture);
+      if (capture && !shown)
+        throw std::runtime_error("view: --capture-window: the window changed in the last frame");
+      if (screenshot) {
+        fs::path png = options_.screenshot;
+        if (!final_frame || png.empty()) {
+          do {
+            png = "shafts-view-" + std::to_string(++screenshot_counter_) + ".png";
+          } while (fs::exists(png));
+        }
+        save_screenshot(png, *still_result_);
+        screenshot_requested_ = false;
+      }
+      if (capture) save_capture(options_.capture_window);
+      // Nothing to draw until something happens: wait for input (the hot
+      // reload's poll interval at most) instead of showing the same frame at
+      // the display's rate, which on lavapipe takes CPU time from the next
+      // render.
+      if (!scripted_) glfwWaitEventsTimeout(kReloadPollSeconds);
+      continue;
+    }
+
+    ensure_kept(full.width, full.height);
     // The image is acquired while the frame is recorded, after the renderer's
     // own setup (scene uploads wait for the device to be idle, which the
     // 1.3.239 validation layer does not survive with an acquire pending).
@@ -955,24 +1145,61 @@ int Viewer::run() {
     bool acquired = false;
     FrameHook hook;
     hook.record = [&](VkCommandBuffer cmd, const Image&, const Image& ldr, GpuTimer* timer) {
+      copy_to_kept(cmd, ldr);
       if (acquire_image(d, swapchain_, &index) == AcquireResult::OutOfDate) {
         hook.wait = hook.signal = VK_NULL_HANDLE;  // render it, show nothing
         return;
       }
       acquired = true;
       hook.signal = swapchain_.rendered[index];
-      record_present(cmd, ldr, timer, index, capture);
+      record_present(cmd, timer, index, capture);
     };
     hook.wait = swapchain_.acquired;
     hook.wait_stages = VK_PIPELINE_STAGE_2_BLIT_BIT;
-    bool screenshot = screenshot_requested_ || (final_frame && !options_.screenshot.empty());
-    hook.readback = screenshot;
+    // A still frame is read back so that a screenshot taken while the view
+    // stays still needs no render (800x450: the readback's few ms against a
+    // render of seconds on lavapipe).
+    hook.readback = kind == Kind::Still;
+    auto render_start = std::chrono::steady_clock::now();
     RenderResult result = renderer_->render(spec, {}, &hook);
+    // The frame's time as the controller sees it: the whole render call. It
+    // is ~30 ms above RenderResult::wall_ms for cumulus even at 1/8 (the GPU
+    // timer's readout and the graph's text after the wait) and, in still
+    // frames, includes the readback (800x450: 30-80 ms of 1.9-4.6 s, measured
+    // on the shared machine), which makes the full-resolution point of the
+    // line slightly high: a slightly lower moving scale, never a higher one.
+    const double render_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - render_start)
+            .count();
     if (!acquired || !present_image(d, swapchain_, index)) swapchain_stale_ = true;
     if (capture && !acquired)
       throw std::runtime_error("view: --capture-window: the window changed in the last frame");
 
-    // Per-pass GPU times: the last frame's, and an average over ~20 frames.
+    // The controller learns from every frame after the first, which also
+    // makes the pipelines and the persistent tables and only seeds it.
+    double fraction = double(spec.width) * spec.height / (double(full.width) * full.height);
+    if (shown_key_.empty()) {
+      first_ms_ = render_ms;
+      scale_control_.seed(render_ms);
+    } else {
+      scale_control_.observe(fraction, render_ms);
+      if (kind == Kind::Moving) {
+        moving_ms_.push_back(render_ms);
+        moving_scales_.push_back(double(spec.width) / full.width);
+      } else {
+        still_ms_.push_back(render_ms);
+      }
+    }
+    shown_key_ = key;
+    redraw_ = false;
+    shown_full_ = spec.width == full.width && spec.height == full.height;
+    shown_moving_ = kind == Kind::Moving;
+    shown_scale_ = double(spec.width) / full.width;
+    shown_width_ = spec.width;
+    shown_height_ = spec.height;
+
+    // Per-pass GPU times: the last frame's, and an average over ~20 frames;
+    // the exit summary's means are over the full-resolution frames.
     for (const PassTime& p : result.pass_ms) {
       PassStat& st = pass_stats_[p.pass];
       if (std::find(pass_order_.begin(), pass_order_.end(), p.pass) == pass_order_.end())
@@ -980,9 +1207,13 @@ int Viewer::run() {
       st.avg = st.seen ? 0.95 * st.avg + 0.05 * p.ms : p.ms;
       st.last = p.ms;
       st.seen = true;
-      if (frame > 0) {  // the first frame also compiles every pipeline
+      if (frame > 0 && shown_full_) {  // the first frame also compiles every pipeline
         st.sum += p.ms;
         ++st.count;
+      }
+      if (kind == Kind::Moving) {
+        st.moving_sum += p.ms;
+        ++st.moving_count;
       }
     }
     for (const std::string& name : pass_order_) {  // passes not in this frame
@@ -991,7 +1222,7 @@ int Viewer::run() {
       if (!present) pass_stats_[name].seen = false;
     }
     wall_ms_avg_ = wall_ms_avg_ == 0 ? result.wall_ms : 0.9 * wall_ms_avg_ + 0.1 * result.wall_ms;
-    if (frame > 0) {
+    if (frame > 0 && shown_full_) {
       wall_ms_sum_ += result.wall_ms;
       ++wall_count_;
     }
@@ -1007,15 +1238,23 @@ int Viewer::run() {
       screenshot_requested_ = false;
     }
     if (capture) save_capture(options_.capture_window);
-    last = std::move(result);
-    last_spec = spec;
+    RenderResult for_ui;  // the panel needs the pass times only
+    for_ui.pass_ms = result.pass_ms;
+    last = std::move(for_ui);
+    if (kind == Kind::Still)
+      still_result_ = std::move(result);
+    else
+      still_result_.reset();
+    last_spec = full;
   }
   vkDeviceWaitIdle(d.device);
-  if (last_spec) print_final_view(*last_spec);
+  if (last_spec) std::cout << "final view: " << final_view_args(*last_spec) << std::endl;
   if (!pass_order_.empty()) {
-    // Means over the frames after the first; a pass that ran only in the
-    // first frame (the persistent tables) shows that frame's time.
-    std::cout << "GPU ms per pass (mean after frame 1):" << std::fixed << std::setprecision(3);
+    // Means over the full-resolution frames after the first; a pass that ran
+    // only in the first frame (the persistent tables), or a run with no
+    // other full-resolution frame, shows that frame's time.
+    std::cout << "GPU ms per pass (mean over the full-resolution frames after frame 1):"
+              << std::fixed << std::setprecision(3);
     for (const std::string& name : pass_order_) {
       const PassStat& st = pass_stats_[name];
       std::cout << " " << name << " " << (st.count ? st.sum / st.count : st.last)
@@ -1023,6 +1262,25 @@ int Viewer::run() {
     }
     if (wall_count_) std::cout << "; render wall " << wall_ms_sum_ / wall_count_;
     std::cout << std::defaultfloat << "\n";
+    if (!moving_ms_.empty()) {
+      std::cout << "GPU ms per pass (mean over the moving frames):" << std::fixed
+                << std::setprecision(3);
+      for (const std::string& name : pass_order_) {
+        const PassStat& st = pass_stats_[name];
+        if (st.moving_count) std::cout << " " << name << " " << st.moving_sum / st.moving_count;
+      }
+      std::cout << std::defaultfloat << "\n";
+    }
+    // Render call times by kind of frame (README, "Viewer").
+    std::cout << "frames: first " << std::fixed << std::setprecision(1) << first_ms_ << " ms";
+    if (!moving_ms_.empty())
+      std::cout << "; moving " << moving_ms_.size() << ", scale " << spread_text(moving_scales_, 3)
+                << ", " << spread_text(moving_ms_, 1) << " ms";
+    if (!still_ms_.empty())
+      std::cout << "; still (full resolution) " << still_ms_.size() << ", "
+                << spread_text(still_ms_, 1) << " ms";
+    std::cout << "; shown again without a render " << idle_frames_ << std::defaultfloat
+              << std::setprecision(6) << " (budget " << scale_control_.budget_ms() << " ms)\n";
   }
   return 0;
 }

@@ -32,6 +32,7 @@ struct ViewerOptions {
   bool show_ui = true;                   // F1 toggles
   bool terrain = true, clouds = true;    // the pass toggles' start (--no-terrain, --no-clouds)
   double scale = 1.0;                    // render resolution / window resolution
+  double frame_budget_ms = 100;          // --frame-budget: moving frames' time; 0: full resolution
   double speed = 0;                      // fly speed in m/s; 0: from the scene's size
 };
 

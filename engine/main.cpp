@@ -390,8 +390,10 @@ int cmd_view(const std::vector<std::string>& args) {
                  {}};
   FrameOptions f;
   ViewerOptions v;
-  c.options.push_back({"--frames", "", "N", "render N frames, then exit", "until closed",
-                       [&](const std::string& s) {
+  c.options.push_back({"--frames", "", "N",
+                       "run N frames (a still view's frames show it again), then exit; the "
+                       "last is at full resolution",
+                       "until closed", [&](const std::string& s) {
                          v.frames = uint32_t(cli::parse_int("--frames", s, 1, 1000000));
                        }});
   c.options.push_back({"--screenshot", "", "OUT.png",
@@ -407,7 +409,7 @@ int cmd_view(const std::vector<std::string>& args) {
                        "./glsl, else the installed or the source tree's; off with --frames",
                        [&](const std::string& s) { v.glsl_dir = s; }});
   c.options.push_back(
-      {"--scale", "", "S", "render resolution over window resolution", "1",
+      {"--scale", "", "S", "full render resolution over window resolution", "1",
        [&](const std::string& s) { v.scale = cli::parse_double("--scale", s, 0.05, 4); }});
   c.options.push_back(
       {"--frame-budget", "", "MS",

@@ -162,7 +162,7 @@ TEST(Viewer, MovingFramesAreReducedAndTheStillFrameIsRenderedOnce) {
   EXPECT_EQ(view.err, "");
   // The viewer's summary: 6 moving frames, all at 0.125 (20x11), one
   // full-resolution render after the first, and 4 frames shown again.
-  EXPECT_NE(view.out.find("; moving 6, scale median 0.125 (min 0.125, max 0.125), "),
+  EXPECT_NE(view.out.find("; moving 6, scale median 0.125 (min 0.125, max 0.125) (0 changes), "),
             std::string::npos)
       << view.out;
   EXPECT_NE(view.out.find("; still (full resolution) 1, "), std::string::npos) << view.out;

@@ -1263,19 +1263,29 @@ int Viewer::run() {
     if (wall_count_) std::cout << "; render wall " << wall_ms_sum_ / wall_count_;
     std::cout << std::defaultfloat << "\n";
     if (!moving_ms_.empty()) {
-      std::cout << "GPU ms per pass (mean over the moving frames):" << std::fixed
-                << std::setprecision(3);
+      // Per moving frame: a pass that runs in some of them only (a
+      // persistent table made again) counts with its share.
+      std::cout << "GPU ms per pass (per moving frame, " << moving_ms_.size()
+                << " frames):" << std::fixed << std::setprecision(3);
       for (const std::string& name : pass_order_) {
         const PassStat& st = pass_stats_[name];
-        if (st.moving_count) std::cout << " " << name << " " << st.moving_sum / st.moving_count;
+        if (st.moving_count)
+          std::cout << " " << name << " " << st.moving_sum / double(moving_ms_.size())
+                    << (st.moving_count < int(moving_ms_.size())
+                            ? " (in " + std::to_string(st.moving_count) + ")"
+                            : "");
       }
       std::cout << std::defaultfloat << "\n";
     }
     // Render call times by kind of frame (README, "Viewer").
     std::cout << "frames: first " << std::fixed << std::setprecision(1) << first_ms_ << " ms";
-    if (!moving_ms_.empty())
+    if (!moving_ms_.empty()) {
+      int changes = 0;  // between consecutive moving frames: the hysteresis at work
+      for (size_t i = 1; i < moving_scales_.size(); ++i)
+        changes += moving_scales_[i] != moving_scales_[i - 1];
       std::cout << "; moving " << moving_ms_.size() << ", scale " << spread_text(moving_scales_, 3)
-                << ", " << spread_text(moving_ms_, 1) << " ms";
+                << " (" << changes << " changes), " << spread_text(moving_ms_, 1) << " ms";
+    }
     if (!still_ms_.empty())
       std::cout << "; still (full resolution) " << still_ms_.size() << ", "
                 << spread_text(still_ms_, 1) << " ms";

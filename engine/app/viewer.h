@@ -2,8 +2,14 @@
 // the renderer makes (the render graph's RGBA16F image, tonemapped by the
 // output pass and blitted into the swapchain), with Dear ImGui controls on
 // top: sun altitude and azimuth, shaft method (fp16/fp32) and slices, cloud
-// slices, per-pass toggles, exposure, field of view, and per-pass GPU
-// milliseconds. README.md, "Viewer", lists the controls.
+// slices, per-pass toggles, exposure, field of view, the frame budget and
+// the scale in use, and per-pass GPU milliseconds. README.md, "Viewer", lists
+// the controls.
+//
+// While the view changes (camera, sun, any control), frames are rendered at
+// a reduced scale that holds --frame-budget (engine/app/render_scale.h) and
+// blitted upscaled; once it is still, one frame is rendered at full
+// resolution and then shown again, UI on top, without a render.
 //
 // Scripted runs (tests, batch screenshots): --frames N renders N frames and
 // exits, --screenshot OUT.png saves the last one (and OUT.exr beside it),

@@ -342,6 +342,7 @@ class Viewer {
   double shown_scale_ = 1;
   uint32_t shown_width_ = 0, shown_height_ = 0;
   bool shown_moving_ = false;
+  int quiet_frames_ = 0;  // idle frames since the last render or input
 
   bool screenshot_requested_ = false;
   int screenshot_counter_ = 0;
@@ -1132,11 +1133,19 @@ int Viewer::run() {
       // Nothing to draw until something happens: wait for input (the hot
       // reload's poll interval at most) instead of showing the same frame at
       // the display's rate, which on lavapipe takes CPU time from the next
-      // render.
-      if (!scripted_) glfwWaitEventsTimeout(kReloadPollSeconds);
+      // render. Not in the two frames after a render or an input: Dear ImGui
+      // takes a click's press and release in frames of their own.
+      if (!scripted_ && ++quiet_frames_ > 2) {
+        auto before = std::chrono::steady_clock::now();
+        glfwWaitEventsTimeout(kReloadPollSeconds);
+        double waited =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
+        if (waited < 0.9 * kReloadPollSeconds) quiet_frames_ = 0;  // woken by input
+      }
       continue;
     }
 
+    quiet_frames_ = 0;
     ensure_kept(full.width, full.height);
     // The image is acquired while the frame is recorded, after the renderer's
     // own setup (scene uploads wait for the device to be idle, which the

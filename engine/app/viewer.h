@@ -11,8 +11,9 @@
 // blitted upscaled; once it is still, one frame is rendered at full
 // resolution and then shown again, UI on top, without a render.
 //
-// Scripted runs (tests, batch screenshots): --frames N renders N frames and
-// exits, --screenshot OUT.png saves the last one (and OUT.exr beside it),
+// Scripted runs (tests, batch screenshots): --frames N runs N frames (the
+// last one at full resolution) and exits, --screenshot OUT.png saves the
+// last one (and OUT.exr beside it),
 // --script drives the fly camera and settings frame by frame with a fixed
 // time step, and the final view is printed as `shafts render` options so
 // that the same frame can be rendered offscreen.

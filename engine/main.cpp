@@ -399,8 +399,10 @@ int cmd_view(const std::vector<std::string>& args) {
                  {}};
   FrameOptions f;
   ViewerOptions v;
-  c.options.push_back({"--frames", "", "N", "render N frames, then exit", "until closed",
-                       [&](const std::string& s) {
+  c.options.push_back({"--frames", "", "N",
+                       "run N frames (a still view's frames show it again), then exit; the "
+                       "last is at full resolution",
+                       "until closed", [&](const std::string& s) {
                          v.frames = uint32_t(cli::parse_int("--frames", s, 1, 1000000));
                        }});
   c.options.push_back({"--screenshot", "", "OUT.png",
@@ -416,8 +418,16 @@ int cmd_view(const std::vector<std::string>& args) {
                        "./glsl, else the installed or the source tree's; off with --frames",
                        [&](const std::string& s) { v.glsl_dir = s; }});
   c.options.push_back(
-      {"--scale", "", "S", "render resolution over window resolution", "1",
+      {"--scale", "", "S", "full render resolution over window resolution", "1",
        [&](const std::string& s) { v.scale = cli::parse_double("--scale", s, 0.05, 4); }});
+  c.options.push_back(
+      {"--frame-budget", "", "MS",
+       "while the view moves, render at the largest reduced scale (down to 1/8) predicted to "
+       "take at most MS per frame, shown upscaled; when it is still, render once at full "
+       "resolution; 0: always full resolution",
+       "100", [&](const std::string& s) {
+         v.frame_budget_ms = cli::parse_double("--frame-budget", s, 0, 1e6);
+       }});
   c.options.push_back(
       {"--speed", "", "M/S", "fly speed", "the terrain's size / 20 s",
        [&](const std::string& s) { v.speed = cli::parse_double("--speed", s, 0.01, 1e6); }});

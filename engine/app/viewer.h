@@ -2,11 +2,18 @@
 // the renderer makes (the render graph's RGBA16F image, tonemapped by the
 // output pass and blitted into the swapchain), with Dear ImGui controls on
 // top: sun altitude and azimuth, shaft method (fp16/fp32) and slices, cloud
-// slices, per-pass toggles, exposure, field of view, and per-pass GPU
-// milliseconds. README.md, "Viewer", lists the controls.
+// slices, per-pass toggles, exposure, field of view, the frame budget and
+// the scale in use, and per-pass GPU milliseconds. README.md, "Viewer", lists
+// the controls.
 //
-// Scripted runs (tests, batch screenshots): --frames N renders N frames and
-// exits, --screenshot OUT.png saves the last one (and OUT.exr beside it),
+// While the view changes (camera, sun, any control), frames are rendered at
+// a reduced scale that holds --frame-budget (engine/app/render_scale.h) and
+// blitted upscaled; once it is still, one frame is rendered at full
+// resolution and then shown again, UI on top, without a render.
+//
+// Scripted runs (tests, batch screenshots): --frames N runs N frames (the
+// last one at full resolution) and exits, --screenshot OUT.png saves the
+// last one (and OUT.exr beside it),
 // --script drives the fly camera and settings frame by frame with a fixed
 // time step, and the final view is printed as `shafts render` options so
 // that the same frame can be rendered offscreen.
@@ -32,6 +39,7 @@ struct ViewerOptions {
   bool show_ui = true;                   // F1 toggles
   bool terrain = true, clouds = true;    // the pass toggles' start (--no-terrain, --no-clouds)
   double scale = 1.0;                    // render resolution / window resolution
+  double frame_budget_ms = 100;          // --frame-budget: moving frames' time; 0: full resolution
   double speed = 0;                      // fly speed in m/s; 0: from the scene's size
 };
 

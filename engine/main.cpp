@@ -137,10 +137,10 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
                        }});
   c.options.push_back(
       {"--shaft-density", "", "constant|local",
-       "I_v of eq. 7 for the slice methods: the paper's constant density, or the real density "
-       "at each sample with g_view integrated along the ray (beyond the paper: removes the "
-       "constant density's bias, measured in the README)",
-       "constant", [&](const std::string& v) {
+       "I_v of eq. 7 for the slice methods: the real density at each sample with g_view "
+       "along the ray, from the camera's scattering volume (beyond the paper: removes the "
+       "constant density's bias, measured in the README), or the paper's constant density",
+       "local", [&](const std::string& v) {
          f.shaft_density =
              *parse_shaft_density(cli::parse_choice("--shaft-density", v, shaft_density_names()));
        }});

@@ -7,6 +7,7 @@
 
 #include "atmosphere.glsl"
 #include "gsun_table.glsl"
+#include "scatter_volume.glsl"
 #include "view.glsl"
 
 // The distance along a pixel's view ray to where it ends (the terrain, the
@@ -71,19 +72,20 @@ vec3 shaft_view_optical_depth(FrameUniforms f, vec3 dir, float t) {
 // single scattering at distance t along `dir`,
 //   I_s g_sun (F_r k_r rho_r + F_m k_m rho_m) g_view(t).
 // g_sun is the table's (eq. 2, the real medium). The densities and g_view
-// depend on `local` (the subtract slices pass their specialization constant
-// kShaftDensity == SHAFTS_DENSITY_LOCAL, glsl/shafts_slice_body.glsl; call
-// it with a compile-time value, see there) and on
-// frame.shaft_view_attenuation:
+// depend on `local` and `view_attenuation` (the slices pass their
+// specialization constants, glsl/shafts_slice_body.glsl; call it with
+// compile-time values, see there):
 //   local false (SHAFTS_DENSITY_CONSTANT): the paper's constant density,
 //          rho_r = shaft_rho_r, rho_m = shaft_rho_m, and
 //          g_view = exp(-(k_r rho_r + k_m,ext rho_m) t);
 //   local true (SHAFTS_DENSITY_LOCAL): the real density at the point, g_view
-//          integrated along the ray (shaft_view_optical_depth); the
-//          full-volume baseline always.
-//   shaft_view_attenuation SHAFTS_VIEW_ATTENUATION_OFF: no g_view at all (the
-//          measured alternative of decision 1).
-vec3 shaft_inscatter(sampler2D gsun_table, FrameUniforms f, vec3 dir, float t, bool local) {
+//          integrated along the ray (shaft_view_optical_depth, 16 points);
+//          the slices take the same from the scattering volume instead
+//          (shaft_inscatter_from_volume);
+//   view_attenuation false: no g_view at all (the measured alternative of
+//          decision 1).
+vec3 shaft_inscatter(sampler2D gsun_table, FrameUniforms f, vec3 dir, float t, bool local,
+                     bool view_attenuation) {
   Atmosphere a = f.atmo;
   float h, mu_s;
   shaft_point(f, dir, t, h, mu_s);
@@ -100,10 +102,30 @@ vec3 shaft_inscatter(sampler2D gsun_table, FrameUniforms f, vec3 dir, float t, b
     rho_m = f.shaft_rho_m;
     tau = (a.rayleigh_scattering * rho_r + a.mie_extinction * rho_m) * t;
   }
-  vec3 g_view = f.shaft_view_attenuation == SHAFTS_VIEW_ATTENUATION_ON ? exp(-tau) : vec3(1.0);
+  vec3 g_view = view_attenuation ? exp(-tau) : vec3(1.0);
   vec3 sigma = rayleigh_phase(nu) * a.rayleigh_scattering * rho_r +
                vec3(cornette_shanks_phase(nu, a.mie_g) * a.mie_scattering * rho_m);
   return a.sun_irradiance * g_sun * sigma * g_view;
+}
+
+// I_v at the real density with g_view, as shaft_inscatter(local true,
+// view_attenuation true), with g_view from the camera's scattering volume
+// (one filtered fetch of the mean extinction, glsl/scatter_volume.glsl)
+// instead of a 16-point quadrature. The mean extinction, not g_view or
+// g_sun g_view itself: it is constant in a homogeneous medium, where g_view
+// falls e-fold within a depth slice at fog densities (measured on the wall
+// scene of tests/shafts_test.cpp, full volume at n = 256: relative L1 0.024
+// interpolating g_sun g_view, 0.005 with the 16-point quadrature).
+vec3 shaft_inscatter_from_volume(sampler2D gsun_table, sampler3D extinction, FrameUniforms f,
+                                 vec2 ndc, vec3 dir, float t) {
+  Atmosphere a = f.atmo;
+  float h, mu_s;
+  shaft_point(f, dir, t, h, mu_s);
+  vec3 g_sun = gsun_lookup(gsun_table, a, h, mu_s);
+  float nu = dot(dir, f.sun_dir);
+  vec3 sigma = rayleigh_phase(nu) * a.rayleigh_scattering * rayleigh_density(a, h) +
+               vec3(cornette_shanks_phase(nu, a.mie_g) * a.mie_scattering * mie_density(a, h));
+  return a.sun_irradiance * g_sun * sigma * aerial_transmittance(extinction, f, ndc, t);
 }
 
 #endif

@@ -6,32 +6,30 @@
 // the slices' sum put in its place, in fp32:
 //   hdr = hdr - inscatter_unshadowed + accum,
 // then clamped and counted (shafts_stats.glsl). The unshadowed part is
-// recomputed exactly as those passes did it: terrain pixels with
-// integrate_inscatter over the same 48 steps as terrain.frag (the distance
-// from the depth buffer, shafts_ray_end.comp), sky pixels from the dome table
-// as sky.frag. What is left of the buffer is the terrain's surface term times
+// recomputed exactly as those passes did it: terrain pixels from the camera's
+// scattering volume as terrain.frag (the distance from the depth buffer,
+// shafts_ray_end.comp), sky pixels from the dome table as sky.frag. What is left of the buffer is the terrain's surface term times
 // g_view (0 on the sky). With clouds the buffer holds only the part of that
 // in-scattering the clouds let through along the view ray; the slices gave
 // the rest back into accum (shafts_slice_body.glsl), so subtracting the whole
 // of it here is right.
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
-#include "scattering.glsl"
+#include "scatter_volume.glsl"
 #include "sky_dome.glsl"
 #include "view.glsl"
 
 layout(local_size_x = SHAFTS_LOCAL_SIZE, local_size_y = SHAFTS_LOCAL_SIZE) in;
 layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
-layout(set = 0, binding = 1) uniform sampler2D gsun_table;
-layout(set = 0, binding = 2) uniform sampler2D dome_rayleigh;
-layout(set = 0, binding = 3) uniform sampler2D dome_mie;
-layout(set = 0, binding = 4) uniform sampler2D ray_end;  // shafts_ray_end.comp
-layout(set = 0, binding = 5, rgba16f) uniform image2D hdr;
-layout(set = 0, binding = 6) uniform sampler2D accum;
-layout(set = 0, binding = 7, r32f) uniform writeonly image2D shaft_stats;
+layout(set = 0, binding = 1) uniform sampler3D scatter_rayleigh;  // scatter_volume.glsl
+layout(set = 0, binding = 2) uniform sampler3D scatter_mie;
+layout(set = 0, binding = 3) uniform sampler2D dome_rayleigh;
+layout(set = 0, binding = 4) uniform sampler2D dome_mie;
+layout(set = 0, binding = 5) uniform sampler2D ray_end;  // shafts_ray_end.comp
+layout(set = 0, binding = 6, rgba16f) uniform image2D hdr;
+layout(set = 0, binding = 7) uniform sampler2D accum;
+layout(set = 0, binding = 8, r32f) uniform writeonly image2D shaft_stats;
 #include "shafts_stats.glsl"
-
-const int kTerrainSteps = 48;  // terrain.frag's kSteps
 
 vec3 unshadowed_inscatter(ivec2 p) {
   vec2 ndc = (vec2(p) + 0.5) / frame.output_size * 2.0 - 1.0;
@@ -43,11 +41,7 @@ vec3 unshadowed_inscatter(ivec2 p) {
   if (end.g > 0.5) {  // terrain
     vec3 dir;
     view_direction(frame, ndc, dir);
-    float mu = dot(dir, up), mu_sun = dot(sun, up), nu = dot(dir, sun);
-    Inscatter s = integrate_inscatter(a, gsun_table, max(frame.camera_altitude, 0.0), mu, mu_sun,
-                                      nu, dist, kTerrainSteps);
-    inscatter = a.sun_irradiance * (rayleigh_phase(nu) * s.rayleigh +
-                                    cornette_shanks_phase(nu, a.mie_g) * s.mie);
+    inscatter = aerial_inscatter(scatter_rayleigh, scatter_mie, frame, ndc, dir, dist);
   } else {
     vec3 view;
     view_direction(frame, ndc, view);

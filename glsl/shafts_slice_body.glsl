@@ -47,6 +47,9 @@ layout(set = 0, binding = 4) uniform sampler2DArray cloud_attenuation;
 layout(set = 0, binding = 5) uniform sampler2D cloud_view_moments_image;  // cloud_view_moments.glsl
 #include "cloud_attenuation.glsl"
 #include "cloud_view_moments.glsl"
+layout(set = 0, binding = 6) uniform sampler3D scatter_extinction;  // scatter_volume.glsl
+#else
+layout(set = 0, binding = 4) uniform sampler3D scatter_extinction;
 #endif
 #include "shafts_common.glsl"
 #include "shafts_slice.glsl"
@@ -59,7 +62,30 @@ layout(set = 0, binding = 5) uniform sampler2D cloud_view_moments_image;  // clo
 // fragment, so the constant mode paid for the local mode's quadrature too.
 // The full-volume baseline always takes the real density.
 layout(constant_id = SHAFTS_SPEC_SHAFT_DENSITY) const uint kShaftDensity = SHAFTS_DENSITY_CONSTANT;
+const bool kLocalDensity = kShaftDensity == SHAFTS_DENSITY_LOCAL;
+#else
+const bool kLocalDensity = true;
 #endif
+// Whether I_v includes g_view (SHAFTS_VIEW_ATTENUATION_*), likewise fixed per pipeline.
+layout(constant_id = SHAFTS_SPEC_VIEW_ATTENUATION) const uint kViewAttenuation =
+    SHAFTS_VIEW_ATTENUATION_ON;
+
+// I_v at distance t. At the real density with g_view (the default) from the
+// camera's scattering volume: one 3D fetch, where the 16-point quadrature of
+// shaft_inscatter cost ~30% of the pass (valley, n = 54). Its accuracy
+// against the quadrature: README.md ("The camera's scattering volume").
+// The full-volume baseline keeps the quadrature: its slices reach ~1000 km,
+// where the altitude at a given distance changes by kilometres per degree of
+// the view ray's elevation and the volume's 2D grid is too coarse (measured:
+// camera at 8 km, relative RMSE 0.20 from a 32 x 32 grid, 0.021 from 128 x
+// 128, against 0.0xx with the quadrature; tests/shafts_test.cpp,
+// ShaftFullVolumeInDeepViewVolumes).
+vec3 slice_inscatter(vec2 ndc, vec3 dir, float t) {
+  if (!bool(SHAFTS_FULLVOLUME) && kLocalDensity && kViewAttenuation == SHAFTS_VIEW_ATTENUATION_ON)
+    return shaft_inscatter_from_volume(gsun_table, scatter_extinction, frame, ndc, dir, t);
+  return shaft_inscatter(gsun_table, frame, dir, t, kLocalDensity,
+                         kViewAttenuation == SHAFTS_VIEW_ATTENUATION_ON);
+}
 
 layout(location = 0) out vec4 out_color;
 
@@ -91,12 +117,11 @@ void main() {
   vec3 weight = lit;
 #endif
   if (!any(greaterThan(weight, vec3(0.0)))) discard;
-  vec3 radiance = weight * shaft_inscatter(gsun_table, frame, dir, t, true);
+  vec3 radiance = weight * slice_inscatter(ndc, dir, t);
 #else
   vec3 shield = view_t * (1.0 - lit);
   if (!any(greaterThan(shield, vec3(0.0)))) discard;
-  vec3 radiance =
-      shield * shaft_inscatter(gsun_table, frame, dir, t, kShaftDensity == SHAFTS_DENSITY_LOCAL);
+  vec3 radiance = shield * slice_inscatter(ndc, dir, t);
 #endif
   out_color = vec4(radiance * ((t1 - t0) * frame.pre_exposure), 0.0);
 }

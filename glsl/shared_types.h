@@ -53,9 +53,12 @@ using uint = uint32_t;
 #define SHAFTS_DENSITY_CONSTANT 0u  // the paper's constant shaft_rho_r, shaft_rho_m
 #define SHAFTS_DENSITY_LOCAL 1u     // the real (altitude-varying) density at the point
 #define SHAFTS_SPEC_SHAFT_DENSITY 0 // its constant_id
-// FrameUniforms::shaft_view_attenuation: whether I_v includes g_view.
+// Whether I_v includes g_view (FrameSpec::shaft_view_attenuation): the value
+// of the slice shaders' specialization constant SHAFTS_SPEC_VIEW_ATTENUATION,
+// for the same reason as the density's.
 #define SHAFTS_VIEW_ATTENUATION_OFF 0u
 #define SHAFTS_VIEW_ATTENUATION_ON 1u
+#define SHAFTS_SPEC_VIEW_ATTENUATION 1 // its constant_id
 // FrameUniforms::shaft_occluder: whether the shaft_occluder_min/max box holds a caster.
 #define SHAFTS_OCCLUDER_NONE 0u
 #define SHAFTS_OCCLUDER_TERRAIN 1u
@@ -134,11 +137,16 @@ struct FrameUniforms {
   float shaft_rho_r;            // the constant Rayleigh density rho_r of I_v (relative to sea level)
   float shaft_rho_m;            // the constant Mie density rho_m of I_v (relative to sea level)
   uint pad_density;             // (the density mode is a specialization constant: SHAFTS_DENSITY_*)
-  uint shaft_view_attenuation;  // SHAFTS_VIEW_ATTENUATION_ON: I_v includes g_view
+  uint pad_view_attenuation;    // (so is g_view's: SHAFTS_SPEC_VIEW_ATTENUATION)
   vec3 shaft_occluder_min;      // the terrain's box, camera-relative (m): one corner
   uint shaft_occluder;          // SHAFTS_OCCLUDER_TERRAIN when the box holds the terrain
   vec3 shaft_occluder_max;      // its other corner (m)
   float pad_occluder;
+  // --- The camera's scattering volume (passes/scatter_volume.h) -------------
+  float scatter_volume_far;     // the distance its last depth slice lies at (m)
+  float pad_scatter0;
+  float pad_scatter1;
+  float pad_scatter2;
 };
 
 // The per-slice push constants of the shafts' slice passes (paper §5;
@@ -161,6 +169,14 @@ struct RaymarchPush {
   uint steps;      // midpoint steps across the interval where shadows are possible
   uint sun_steps;  // steps toward the sun through the cloud box (clouds only)
 };
+
+// The camera's scattering volume (passes/scatter_volume.h,
+// glsl/scatter_volume.glsl): texels across x and y of the screen, depth
+// slices, and integration steps between two slices.
+#define SHAFTS_SCATTER_VOLUME_WIDTH 64
+#define SHAFTS_SCATTER_VOLUME_HEIGHT 64
+#define SHAFTS_SCATTER_VOLUME_DEPTH 32
+#define SHAFTS_SCATTER_VOLUME_SUBSTEPS 2
 
 // The workgroup of every compute pass: SHAFTS_LOCAL_SIZE x SHAFTS_LOCAL_SIZE
 // threads, one per texel (engine/vk/pass_builder.h: dispatch_threads).
@@ -212,11 +228,12 @@ static_assert(offsetof(FrameUniforms, cloud_order) == 652);
 static_assert(offsetof(FrameUniforms, shaft_normal) == 656);
 static_assert(offsetof(FrameUniforms, shaft_spacing) == 668);
 static_assert(offsetof(FrameUniforms, shaft_rho_r) == 672);
-static_assert(offsetof(FrameUniforms, shaft_view_attenuation) == 684);
+static_assert(offsetof(FrameUniforms, pad_view_attenuation) == 684);
 static_assert(offsetof(FrameUniforms, shaft_occluder_min) == 688);
 static_assert(offsetof(FrameUniforms, shaft_occluder) == 700);
 static_assert(offsetof(FrameUniforms, shaft_occluder_max) == 704);
-static_assert(sizeof(FrameUniforms) == 720);
+static_assert(offsetof(FrameUniforms, scatter_volume_far) == 720);
+static_assert(sizeof(FrameUniforms) == 736);
 static_assert(sizeof(SlicePush) == 112);  // std430: vec2 stride 8
 static_assert(offsetof(SlicePush, plane_distance) == 96);
 static_assert(offsetof(SlicePush, thickness) == 104);

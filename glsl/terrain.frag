@@ -11,23 +11,24 @@
 // where `ambient` is a constant fraction standing in for skylight.
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
-#include "scattering.glsl"
+#include "gsun_table.glsl"
+#include "scatter_volume.glsl"
 
 layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
 layout(set = 0, binding = 1) uniform sampler2D gsun_table;
 layout(set = 0, binding = 2) uniform sampler2DShadow shadow_map;
+layout(set = 0, binding = 3) uniform sampler3D scatter_rayleigh;    // scatter_volume.glsl
+layout(set = 0, binding = 4) uniform sampler3D scatter_mie;
+layout(set = 0, binding = 5) uniform sampler3D scatter_extinction;
 layout(location = 0) in vec3 rel_position;
 layout(location = 1) in vec3 world_normal;
 layout(location = 0) out vec4 out_color;
 
-// Steps of the aerial-perspective integral (the path to the surface is at most
-// tens of km). Measured on valley (tests/terrain_test.cpp, max relative error
-// against the CPU integral over 269 pixels): 48 steps 8.4e-4, 24 steps 8.4e-4,
-// 16 steps 9.0e-4, against the test's 1e-2. The terrain pass is the frame's
-// most expensive (a 48-step shader measured ~930 ms at 640x480 on lavapipe),
-// so 16.
-const int kSteps = 16;
-
+// The aerial perspective comes from the camera's scattering volume
+// (passes/scatter_volume.h): three filtered fetches instead of a 16-step
+// integral per fragment (which was ~87 ms of the pass's ~115 at 640x480 on
+// lavapipe; measured error of both against the CPU integral at
+// tests/terrain_test.cpp).
 // 3x3 PCF over hardware-filtered (2x2) compares.
 float shadow_visibility(vec3 rel) {
   vec4 c = frame.light_view_proj * vec4(rel, 1.0);
@@ -49,9 +50,9 @@ void main() {
   vec3 dir = rel_position / max(dist, 1e-6);
   float mu = dot(dir, up), mu_sun = dot(sun, up), nu = dot(dir, sun);
 
-  Inscatter s = integrate_inscatter(a, gsun_table, h0, mu, mu_sun, nu, dist, kSteps);
-  vec3 inscatter = a.sun_irradiance * (rayleigh_phase(nu) * s.rayleigh +
-                                       cornette_shanks_phase(nu, a.mie_g) * s.mie);
+  vec2 ndc = gl_FragCoord.xy / frame.output_size * 2.0 - 1.0;
+  vec3 inscatter = aerial_inscatter(scatter_rayleigh, scatter_mie, frame, ndc, dir, dist);
+  vec3 transmittance = aerial_transmittance(scatter_extinction, frame, ndc, dist);
 
   float h_p = altitude_along_ray(R, h0, mu, dist);
   float mu_s_p = zenith_cosine_along_ray(R + h0, R + h_p, mu_sun, nu, dist);
@@ -63,5 +64,5 @@ void main() {
   vec3 surface = frame.terrain_albedo / SHAFTS_PI * a.sun_irradiance * g_sun *
                  (lit + frame.terrain_ambient);
 
-  out_color = vec4((surface * s.transmittance + inscatter) * frame.pre_exposure, 1.0);  // pre-exposed
+  out_color = vec4((surface * transmittance + inscatter) * frame.pre_exposure, 1.0);  // pre-exposed
 }

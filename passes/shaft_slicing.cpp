@@ -127,6 +127,12 @@ std::optional<std::pair<double, double>> polytope_extent(const Polytope& p, cons
   return std::pair{lo, hi};
 }
 
+double polytope_farthest(const Polytope& p) {
+  double far = 0;
+  for (const glm::dvec3& x : polytope_vertices(p)) far = std::max(far, glm::length(x));
+  return far;
+}
+
 std::pair<double, double> shaft_constant_density(const FrameSpec& spec, const ShaftSlicing& s) {
   const AtmosphereParams& a = spec.atmosphere;
   const double R = a.ground_radius;

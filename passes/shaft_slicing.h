@@ -47,6 +47,9 @@ using Polytope = std::vector<HalfSpace>;
 // The extent [min, max] of dot(x, n) over a bounded convex polytope (its
 // vertices, found from every triple of planes); nothing when it is empty.
 std::optional<std::pair<double, double>> polytope_extent(const Polytope& p, const glm::dvec3& n);
+// The largest distance from the origin (the camera) of a bounded convex
+// polytope's points, i.e. of its vertices; 0 when it is empty.
+double polytope_farthest(const Polytope& p);
 
 struct ShaftSlicing {
   glm::dvec3 normal{0, 0, -1};          // n, unit, dot(n, forward) > 0

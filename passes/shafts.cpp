@@ -24,8 +24,6 @@ void set_shaft_uniforms(const FrameSpec& spec, gpu::FrameUniforms& u) {
   u.shaft_spacing = float(s.spacing);
   u.shaft_rho_r = float(s.rho_r);
   u.shaft_rho_m = float(s.rho_m);
-  u.shaft_view_attenuation =
-      spec.shaft_view_attenuation ? SHAFTS_VIEW_ATTENUATION_ON : SHAFTS_VIEW_ATTENUATION_OFF;
   if (spec.has_terrain()) {
     glm::dvec3 lo(1e300), hi(-1e300);
     for (const glm::vec3& p : spec.scene->terrain->mesh.positions) {
@@ -64,15 +62,17 @@ void declare_slice_inputs(PassBuilder& b, const SliceInputs& in) {
     b.sampled(*in.cloud_attenuation, Access::SampledFragment, Sampler::Linear);
   if (in.cloud_view_moments)
     b.sampled(*in.cloud_view_moments, Access::SampledFragment, Sampler::Nearest);
+  b.sampled(in.scatter_volume.extinction, Access::SampledFragment, Sampler::Linear);
 }
 
 const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const char* fragment,
-                               bool clouds, VkFormat format, Blend blend, ShaftDensity density) {
-  // The density is in the name: the context caches pipelines by name, and
-  // each density is its own pipeline.
+                               bool clouds, VkFormat format, Blend blend, SliceVariant variant) {
+  // The variant is in the name: the context caches pipelines by name, and
+  // each variant is its own pipeline.
   std::string name = std::string(fragment) + (clouds ? "_clouds" : "") + "|" +
                      std::to_string(int(format)) + "|" + std::to_string(int(blend)) + "|" +
-                     shaft_density_name(density);
+                     shaft_density_name(variant.density) +
+                     (variant.view_attenuation ? "" : "|no_view_attenuation");
   return ctx.pipeline(name, [&](Device& d) {
     GraphicsPipelineDesc desc;
     desc.name = name;
@@ -83,9 +83,12 @@ const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const
     desc.push_constant_size = sizeof(SlicePush);
     desc.color_formats = {format};
     desc.blend = blend;
-    desc.specialization = {{SHAFTS_SPEC_SHAFT_DENSITY, density == ShaftDensity::Local
-                                                           ? SHAFTS_DENSITY_LOCAL
-                                                           : SHAFTS_DENSITY_CONSTANT}};
+    desc.specialization = {
+        {SHAFTS_SPEC_SHAFT_DENSITY, variant.density == ShaftDensity::Local
+                                        ? SHAFTS_DENSITY_LOCAL
+                                        : SHAFTS_DENSITY_CONSTANT},
+        {SHAFTS_SPEC_VIEW_ATTENUATION,
+         variant.view_attenuation ? SHAFTS_VIEW_ATTENUATION_ON : SHAFTS_VIEW_ATTENUATION_OFF}};
     return create_graphics_pipeline(d, desc);
   });
 }
@@ -148,7 +151,8 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftInputs& in)
   si.gsun_table = in.gsun_table;
   si.cloud_attenuation = in.cloud_attenuation;
   si.cloud_view_moments = in.cloud_view_moments;
-  si.density = spec.shaft_density;
+  si.scatter_volume = in.scatter_volume;
+  si.variant = {spec.shaft_density, spec.shaft_view_attenuation};
   if (si.cloud_attenuation.has_value() != si.cloud_view_moments.has_value() &&
       spec.shaft_method != ShaftMethod::RayMarch)
     throw std::logic_error("shafts_pass: clouds without their view moments");

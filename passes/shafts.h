@@ -27,6 +27,7 @@
 #include "engine/scene/frame_spec.h"
 #include "engine/vk/pass_builder.h"
 #include "engine/vk/pipelines.h"
+#include "passes/scatter_volume.h"
 #include "passes/shaft_slicing.h"
 #include "passes/sky.h"
 
@@ -39,6 +40,7 @@ struct ShaftInputs {
   ImageHandle hdr;         // the unshadowed offscreen buffer (pre-exposed RGBA16F)
   ImageHandle gsun_table;  // g_sun (eq. 2)
   SkyDome dome;            // fullvolume takes the sky's in-scattering out with it
+  ScatterVolume scatter_volume;  // I_v at the real density (passes/scatter_volume.h)
   std::optional<ImageHandle> ray_end, shadow_map;               // with terrain
   std::optional<ImageHandle> cloud_attenuation, cloud_density;  // with clouds
   // With clouds, for the slice methods: CloudOutputs::view_moments (the
@@ -76,26 +78,37 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftInputs& in)
 
 // --- Shared by the method files ----------------------------------------------
 
+// The slice shaders' specialization constants (glsl/shafts_slice_body.glsl):
+// I_v's densities in the subtract methods' slices (FrameSpec::shaft_density;
+// the full-volume baseline always takes the real density) and whether I_v
+// includes g_view (FrameSpec::shaft_view_attenuation). Taken when the pass is
+// declared: they pick the pipeline (slice_pipeline).
+struct SliceVariant {
+  ShaftDensity density = ShaftDensity::Constant;
+  bool view_attenuation = true;
+};
+
 // The same inputs with ray ends and shadow map always present (a frame
 // without terrain gets ray ends of -1 and a lit 1x1 shadow map).
 struct SliceInputs {
   ImageHandle gsun_table, ray_end, shadow_map;
   std::optional<ImageHandle> cloud_attenuation;   // with clouds
   std::optional<ImageHandle> cloud_view_moments;  // with clouds, for the slice methods
-  // I_v's densities in the subtract methods' slices (FrameSpec::shaft_density),
-  // taken when the pass is declared: it picks the pipeline (slice_pipeline).
-  ShaftDensity density = ShaftDensity::Constant;
+  ScatterVolume scatter_volume;                   // I_v's g_view; fullvolume's resolve
+  SliceVariant variant;
 };
 // Declares the slice pass's inputs, in the slice shaders' binding order:
 // the uniforms, g_sun, the shadow map, the ray ends, then with clouds G_p and
-// the clouds' view moments (glsl/shafts_slice.glsl).
+// the clouds' view moments, then the scattering volume's mean extinction
+// (glsl/shafts_slice_body.glsl). Every variant declares them all: a
+// specialization constant folds a branch away, not the binding it reads.
 void declare_slice_inputs(PassBuilder& b, const SliceInputs& in);
 // The slice pipeline (shafts_slice.vert + `fragment`, one colour attachment of
-// `format` blended with `blend`), made on first use, with `density` as the
-// fragment shader's specialization constant SHAFTS_SPEC_SHAFT_DENSITY (one
-// pipeline per density; glsl/shafts_slice_body.glsl says why not a uniform).
+// `format` blended with `blend`), made on first use, with `variant` as the
+// fragment shader's specialization constants (one pipeline per variant;
+// glsl/shafts_slice_body.glsl says why not uniforms).
 const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const char* fragment,
-                               bool clouds, VkFormat format, Blend blend, ShaftDensity density);
+                               bool clouds, VkFormat format, Blend blend, SliceVariant variant);
 // Binds the inputs and draws every slice (one draw per slice, its polygon and
 // plane in push constants, nearest first).
 void draw_slices(PassContext& ctx, const Pipeline& pipe, const PassBindings& bind,

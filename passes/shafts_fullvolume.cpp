@@ -13,18 +13,20 @@ ShaftResult shafts_fullvolume_pass(Graph& g, const SliceInputs& in, SkyDome dome
   declare_slice_inputs(b, in);
   accum = b.attach(accum, Access::ColorAttachmentWrite);  // cleared to 0, then summed
   const bool clouds = in.cloud_attenuation.has_value();
-  b.record([slices, clouds](PassContext& ctx, const PassBindings& bind) {
-    // The baseline always takes the real density (its shader has no density
-    // constant), whatever FrameSpec::shaft_density says: one pipeline.
+  // The baseline always takes the real density (its shader has no density
+  // constant), whatever FrameSpec::shaft_density says.
+  const SliceVariant variant{ShaftDensity::Local, in.variant.view_attenuation};
+  b.record([slices, clouds, variant](PassContext& ctx, const PassBindings& bind) {
     const Pipeline& pipe =
         slice_pipeline(ctx, bind, "shafts_fullvolume", clouds, VK_FORMAT_R32G32B32A32_SFLOAT,
-                       Blend::Additive, ShaftDensity::Local);
+                       Blend::Additive, variant);
     draw_slices(ctx, pipe, bind, *slices);
   });
 
   PassBuilder r(g, "shafts_fullvolume_resolve", PassType::Compute);
   r.uniforms()
-      .sampled(in.gsun_table, Access::SampledCompute, Sampler::Linear)
+      .sampled(in.scatter_volume.rayleigh, Access::SampledCompute, Sampler::Linear)
+      .sampled(in.scatter_volume.mie, Access::SampledCompute, Sampler::Linear)
       .sampled(dome.rayleigh, Access::SampledCompute, Sampler::Linear)
       .sampled(dome.mie, Access::SampledCompute, Sampler::Linear)
       .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest);

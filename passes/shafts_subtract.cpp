@@ -13,10 +13,10 @@ ImageHandle shafts_subtract_inplace_pass(Graph& g, const SliceInputs& in, ImageH
   ImageHandle out = b.attach(hdr, Access::ColorAttachmentBlend);
   const bool clouds = in.cloud_attenuation.has_value();
   const VkFormat format = g.image(hdr).desc.format;
-  const ShaftDensity density = in.density;
-  b.record([slices, clouds, format, density](PassContext& ctx, const PassBindings& bind) {
+  const SliceVariant variant = in.variant;
+  b.record([slices, clouds, format, variant](PassContext& ctx, const PassBindings& bind) {
     const Pipeline& pipe = slice_pipeline(ctx, bind, "shafts_subtract", clouds, format,
-                                          Blend::ReverseSubtract, density);
+                                          Blend::ReverseSubtract, variant);
     draw_slices(ctx, pipe, bind, *slices);
   });
   return out;
@@ -34,10 +34,10 @@ ShaftResult shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hd
   declare_slice_inputs(b, in);
   accum = b.attach(accum, Access::ColorAttachmentWrite);  // cleared to 0, then summed
   const bool clouds = in.cloud_attenuation.has_value();
-  const ShaftDensity density = in.density;
-  b.record([slices, clouds, accum_format, density](PassContext& ctx, const PassBindings& bind) {
+  const SliceVariant variant = in.variant;
+  b.record([slices, clouds, accum_format, variant](PassContext& ctx, const PassBindings& bind) {
     const Pipeline& pipe = slice_pipeline(ctx, bind, "shafts_subtract", clouds, accum_format,
-                                          Blend::Additive, density);
+                                          Blend::Additive, variant);
     draw_slices(ctx, pipe, bind, *slices);
   });
 

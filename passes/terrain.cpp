@@ -21,11 +21,15 @@ void draw_terrain(VkCommandBuffer cmd, const TerrainBuffers& t) {
 }
 
 TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow_map,
-                            ImageHandle hdr, ImageHandle depth, const TerrainBuffers* terrain) {
+                            const ScatterVolume& volume, ImageHandle hdr, ImageHandle depth,
+                            const TerrainBuffers* terrain) {
   PassBuilder b(g, "terrain", PassType::Graphics);
   b.uniforms(VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT)
       .sampled(gsun_table, Access::SampledFragment, Sampler::Linear)
-      .sampled(shadow_map, Access::DepthSampledFragment, Sampler::ShadowCompare);
+      .sampled(shadow_map, Access::DepthSampledFragment, Sampler::ShadowCompare)
+      .sampled(volume.rayleigh, Access::SampledFragment, Sampler::Linear)
+      .sampled(volume.mie, Access::SampledFragment, Sampler::Linear)
+      .sampled(volume.extinction, Access::SampledFragment, Sampler::Linear);
   TerrainOutputs out;
   out.hdr = b.attach(hdr, Access::ColorAttachmentWrite);
   ClearValue far;

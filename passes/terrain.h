@@ -6,6 +6,7 @@
 #include "engine/graph/graph.h"
 #include "engine/vk/pipelines.h"
 #include "engine/vk/resources.h"
+#include "passes/scatter_volume.h"
 
 namespace shafts {
 
@@ -25,8 +26,10 @@ struct TerrainOutputs {
   ImageHandle hdr, depth;
 };
 
-// Clears `hdr` and `depth` (reverse-Z: 0 is the far plane) and draws the terrain.
+// Clears `hdr` and `depth` (reverse-Z: 0 is the far plane) and draws the
+// terrain; its aerial perspective comes from the camera's scattering volume.
 TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow_map,
-                            ImageHandle hdr, ImageHandle depth, const TerrainBuffers* terrain);
+                            const ScatterVolume& volume, ImageHandle hdr, ImageHandle depth,
+                            const TerrainBuffers* terrain);
 
 }  // namespace shafts

@@ -255,11 +255,12 @@ void shaft_controls(FrameSpec& s) {
     s.shaft_density = local ? ShaftDensity::Local : ShaftDensity::Constant;
 }
 
-// " --method M --slices N [--shaft-density local]" for the final view.
+// " --method M --slices N [--shaft-density constant]" for the final view
+// (local is the default).
 std::string shaft_args(const FrameSpec& s) {
   return std::string(" --method ") + shaft_method_name(s.shaft_method) + " --slices " +
          std::to_string(s.shaft_slices) +
-         (s.shaft_density == ShaftDensity::Local
+         (s.shaft_density != ShaftDensity::Local
               ? std::string(" --shaft-density ") + shaft_density_name(s.shaft_density)
               : "");
 }

@@ -9,6 +9,7 @@
 #include "passes/clouds.h"
 #include "passes/gsun.h"
 #include "passes/output.h"
+#include "passes/scatter_volume.h"
 #include "passes/shadow_map.h"
 #include "passes/shafts.h"
 #include "passes/sky.h"
@@ -91,6 +92,7 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& s) {
   u.terrain_ambient = float(s.ambient);
   u.shadow_texel = float(texel);
   u.surface_shadows = s.surface_shadows ? SHAFTS_SURFACE_SHADOWS_ON : SHAFTS_SURFACE_SHADOWS_OFF;
+  u.scatter_volume_far = float(scatter_volume_far(s));
   set_cloud_uniforms(s, u);  // clouds (passes/clouds.h); zero without
   set_shaft_uniforms(s, u);  // shafts (passes/shafts.h); zero without
   return u;
@@ -122,6 +124,9 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     g.export_image(dome.mie, Access::SampledFragment);
   }
   ImageHandle hdr = g.create_image({"hdr", VK_FORMAT_R16G16B16A16_SFLOAT, ImageExtent::relative()});
+  // The unshadowed scattering seen from the camera, for the terrain's aerial
+  // perspective and the slices' I_v (culled when neither reads it).
+  const ScatterVolume volume = scatter_volume_pass(g, gsun);
   std::optional<ImageHandle> scene_depth;  // the terrain's depth, which hides clouds behind it
   ShaftInputs shaft_in;                    // step 5's inputs (passes/shafts.h)
   if (spec.has_terrain()) {
@@ -130,7 +135,7 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     ImageHandle shadow = g.create_image(shadow_map_desc(spec.shadow_map_size));
     shadow = shadow_map_pass(g, shadow, terrain);
     ImageHandle depth = g.create_image({"depth", VK_FORMAT_D32_SFLOAT, ImageExtent::relative()});
-    TerrainOutputs t = terrain_pass(g, gsun, shadow, hdr, depth, terrain);
+    TerrainOutputs t = terrain_pass(g, gsun, shadow, volume, hdr, depth, terrain);
     if (spec.has_shafts()) shaft_in.ray_end = shafts_ray_end_pass(g, t.depth);  // before the sky
     hdr = sky_pass(g, dome, t.hdr, t.depth);
     scene_depth = t.depth;
@@ -161,6 +166,7 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
   if (spec.has_shafts()) {
     shaft_in.hdr = hdr;
     shaft_in.gsun_table = gsun;
+    shaft_in.scatter_volume = volume;
     shaft_in.dome = dome;
     ShaftOutputs shafts = shafts_pass(g, spec, shaft_in);
     hdr = shafts.hdr;

@@ -73,7 +73,11 @@ struct FrameSpec {
   ShaftMethod shaft_method = ShaftMethod::Subtract;
   uint32_t shaft_slices = 83;
   bool shaft_view_attenuation = true;
-  ShaftDensity shaft_density = ShaftDensity::Constant;
+  // I_v at the real density by default (from the camera's scattering volume,
+  // passes/scatter_volume.h, as fast as the constant density and without its
+  // bias; README, "The camera's scattering volume"); the bench measures the
+  // paper's constant density unless told otherwise.
+  ShaftDensity shaft_density = ShaftDensity::Local;
   std::optional<double> shaft_density_altitude;  // m above the ground sphere
   uint32_t shaft_reference_steps = 512;
   // The shafts pass is declared only with an occluder, in a perspective view.

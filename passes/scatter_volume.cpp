@@ -1,0 +1,76 @@
+#include "passes/scatter_volume.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/vk/pass_builder.h"
+#include "passes/shaft_slicing.h"
+
+namespace shafts {
+
+// Resolution (glsl/shared_types.h, SHAFTS_SCATTER_VOLUME_*): chosen from the
+// error of the terrain's aerial perspective against the CPU integral
+// (tests/terrain_test.cpp) and of the shafts against the reference, and the
+// pass's cost; see the measurements in README.md ("The camera's scattering
+// volume").
+double scatter_volume_far(const FrameSpec& spec) {
+  double far = 0;
+  if (spec.has_terrain()) {
+    glm::dvec3 lo(1e300), hi(-1e300);
+    for (const glm::vec3& p : spec.scene->terrain->mesh.positions) {
+      lo = glm::min(lo, glm::dvec3(p));
+      hi = glm::max(hi, glm::dvec3(p));
+    }
+    lo -= spec.camera.position;
+    hi -= spec.camera.position;
+    for (int i = 0; i < 8; ++i)
+      far = std::max(far, glm::length(glm::dvec3((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y,
+                                                 (i & 4) ? hi.z : lo.z)));
+  }
+  // The subtract methods' slices read it (the full-volume baseline and the ray
+  // march integrate their own I_v).
+  if (spec.has_shafts() && (spec.shaft_method == ShaftMethod::Subtract ||
+                            spec.shaft_method == ShaftMethod::Subtract32 ||
+                            spec.shaft_method == ShaftMethod::SubtractInPlace)) {
+    const ShaftSlicing s = shaft_slicing(spec);
+    for (const Polytope& b : s.bounds) {
+      Polytope p = b;
+      p.insert(p.end(), s.view.begin(), s.view.end());
+      far = std::max(far, polytope_farthest(p));
+    }
+  }
+  // A little beyond, so rounding never puts a reader past the last slice.
+  return std::max(far * 1.001, 1.0);
+}
+
+ScatterVolume scatter_volume_pass(Graph& g, ImageHandle gsun_table) {
+  auto desc = [](const char* name) {
+    ImageDesc d;
+    d.name = name;
+    // RGBA32F: the means per metre span ~1e-9 .. 1e-1 /m over the media the
+    // stability suite renders, beyond fp16's normal range without a scale;
+    // the three images are 32 x 32 x 64 texels, 1 MiB each.
+    d.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    d.extent = ImageExtent::absolute(SHAFTS_SCATTER_VOLUME_WIDTH, SHAFTS_SCATTER_VOLUME_HEIGHT,
+                                     SHAFTS_SCATTER_VOLUME_DEPTH);
+    d.type = VK_IMAGE_TYPE_3D;
+    return d;
+  };
+  PassBuilder b(g, "scatter_volume", PassType::Compute);
+  b.uniforms().sampled(gsun_table, Access::SampledCompute, Sampler::Linear);
+  ScatterVolume v;
+  v.rayleigh = b.storage(g.create_image(desc("scatter_rayleigh")), Access::StorageWriteCompute);
+  v.mie = b.storage(g.create_image(desc("scatter_mie")), Access::StorageWriteCompute);
+  v.extinction =
+      b.storage(g.create_image(desc("scatter_extinction")), Access::StorageWriteCompute);
+  b.record([](PassContext& ctx, const PassBindings& bind) {
+    const Pipeline& pipe = ctx.pipeline("scatter_volume", [&](Device& d) {
+      return create_compute_pipeline(d, "scatter_volume", "scatter_volume.comp", bind.layout(), 0);
+    });
+    bind.push(ctx, pipe);
+    dispatch_threads(ctx, SHAFTS_SCATTER_VOLUME_WIDTH, SHAFTS_SCATTER_VOLUME_HEIGHT);
+  });
+  return v;
+}
+
+}  // namespace shafts

@@ -341,10 +341,10 @@ TEST(Cli, GraphJsonAndIntermediatesDump) {
              dir);
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f :
-       {"01_gsun_gsun_table.exr", "03_shadow_map_shadow_map.exr", "04_terrain_depth.exr"})
+       {"01_gsun_gsun_table.exr", "03_shadow_map_shadow_map.exr", "05_terrain_depth.exr"})
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
   // The terrain pass's depth is reverse-Z: the nearest terrain is nearer 1 than the sky's 0.
-  ImageRGBA32F depth = read_exr(out / "04_terrain_depth.exr");
+  ImageRGBA32F depth = read_exr(out / "05_terrain_depth.exr");
   EXPECT_EQ(depth.width, 48u);
   float top = depth.rgba[0], bottom = depth.rgba[(47 * 1 + 26 * 48) * 4];
   EXPECT_EQ(top, 0.f);
@@ -454,9 +454,9 @@ TEST(Cli, SliceAndMethodOptionsOverrideTheScene) {
   EXPECT_EQ(g.out.find("fullvolume"), std::string::npos) << g.out;
 }
 
-// --shaft-density local (I_v at the real density; issue 5 decision 2 measured in
-// the README) changes the subtract image and nothing else's; a bad value is a
-// usage error.
+// --shaft-density (I_v at the real density, the default, or the paper's
+// constant one; measured in the README) changes the subtract image and
+// nothing else's; a bad value is a usage error.
 TEST(Cli, ShaftDensityOptionSelectsIv) {
   TempDir dir;
   const std::string valley = "'" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf'";
@@ -467,9 +467,9 @@ TEST(Cli, ShaftDensityOptionSelectsIv) {
     EXPECT_EQ(r.code, 0) << args << ": " << r.err;
     return read_exr(dir / out).rgba;
   };
-  std::vector<float> constant = render("--method subtract32", "c.exr");
-  EXPECT_EQ(constant, render("--method subtract32 --shaft-density constant", "c2.exr"));
-  EXPECT_NE(constant, render("--method subtract32 --shaft-density local", "l.exr"));
+  std::vector<float> local = render("--method subtract32", "l.exr");
+  EXPECT_EQ(local, render("--method subtract32 --shaft-density local", "l2.exr"));
+  EXPECT_NE(local, render("--method subtract32 --shaft-density constant", "c.exr"));
   // The full-volume baseline always uses the real density.
   EXPECT_EQ(render("--method fullvolume", "f.exr"),
             render("--method fullvolume --shaft-density local", "f2.exr"));

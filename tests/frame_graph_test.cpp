@@ -90,7 +90,18 @@ const KeptImage kShadowMap = {.name = "shadow_map",
                               .height = 2048,
                               .import = KeptImage::ImportedKept,
                               .exported = Access::DepthSampledFragment};
-const V kTerrainImages = {kShadowMap, output_image("depth", VK_FORMAT_D32_SFLOAT)};
+// The camera's scattering volume (passes/scatter_volume.h), declared after
+// the shadow map for the terrain's aerial perspective.
+KeptImage scatter_image(const char* name) {
+  return {.name = name,
+          .format = kRGBA32F,
+          .width = SHAFTS_SCATTER_VOLUME_WIDTH,
+          .height = SHAFTS_SCATTER_VOLUME_HEIGHT,
+          .depth = SHAFTS_SCATTER_VOLUME_DEPTH};
+}
+const V kTerrainImages = {kShadowMap, scatter_image("scatter_rayleigh"),
+                          scatter_image("scatter_mie"), scatter_image("scatter_extinction"),
+                          output_image("depth", VK_FORMAT_D32_SFLOAT)};
 const KeptImage kRayEnd = output_image("shafts_ray_end", VK_FORMAT_R32G32_SFLOAT);
 const KeptImage kShaftStats = {.name = "shaft_stats",
                                .format = VK_FORMAT_R32_SFLOAT,
@@ -177,8 +188,8 @@ TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
 // tables and the shadow map, which it hands on to the next frame.
 TEST(FrameGraph, FirstTerrainFrameDrawsTheShadowMapAndTheSky) {
   Lists l = frame_of("valley.gltf", false);
-  EXPECT_EQ(l.passes, (P{"gsun", "sky_integrate", "shadow_map", "terrain", "shafts_ray_end", "sky",
-                         "shafts_subtract", "shafts_resolve", "output"}));
+  EXPECT_EQ(l.passes, (P{"gsun", "sky_integrate", "shadow_map", "scatter_volume", "terrain",
+                         "shafts_ray_end", "sky", "shafts_subtract", "shafts_resolve", "output"}));
   KeptImage shadow = kShadowMap;
   shadow.import = KeptImage::Imported;
   ASSERT_GE(l.images.size(), 5u);
@@ -189,8 +200,8 @@ TEST(FrameGraph, FirstTerrainFrameDrawsTheShadowMapAndTheSky) {
 // passes are left out, and what is left is the camera's work.
 TEST(FrameGraph, SteadyTerrainFrameLeavesOutTheShadowMapAndSkyPasses) {
   Lists l = frame_of("valley.gltf", true);
-  EXPECT_EQ(l.passes,
-            (P{"terrain", "shafts_ray_end", "sky", "shafts_subtract", "shafts_resolve", "output"}));
+  EXPECT_EQ(l.passes, (P{"scatter_volume", "terrain", "shafts_ray_end", "sky", "shafts_subtract",
+                         "shafts_resolve", "output"}));
   ASSERT_GE(l.images.size(), 5u);
   EXPECT_EQ(l.images[4], kShadowMap);
 }
@@ -205,16 +216,18 @@ TEST(FrameGraph, TheShadowMapIsKeptOrDrawnOnItsOwn) {
   std::array<bool, kPersistentCount> valid{};
   valid.fill(true);
   valid[size_t(Persistent::ShadowMap)] = false;
-  EXPECT_EQ(frame_of(spec, valid).passes, (P{"shadow_map", "terrain", "sky", "output"}));
+  EXPECT_EQ(frame_of(spec, valid).passes,
+            (P{"shadow_map", "scatter_volume", "terrain", "sky", "output"}));
   valid.fill(false);
   valid[size_t(Persistent::ShadowMap)] = true;
-  EXPECT_EQ(frame_of(spec, valid).passes, (P{"gsun", "sky_integrate", "terrain", "sky", "output"}));
+  EXPECT_EQ(frame_of(spec, valid).passes,
+            (P{"gsun", "sky_integrate", "scatter_volume", "terrain", "sky", "output"}));
 }
 
 TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
   for (const char* scene : {"valley.gltf", "noon.gltf"}) {
     Lists l = frame_of(scene, true, ShaftMethod::None);
-    EXPECT_EQ(l.passes, (P{"terrain", "sky", "output"})) << scene;
+    EXPECT_EQ(l.passes, (P{"scatter_volume", "terrain", "sky", "output"})) << scene;
     EXPECT_EQ(l.images, concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, {kLdr}})) << scene;
   }
 }
@@ -222,13 +235,13 @@ TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
 // The frames a terrain scene (valley, noon) and cumulus make with method m.
 Lists terrain_frame(const MethodPasses& m) {
   return {
-      concat_passes({{"terrain", "shafts_ray_end", "sky"}, m.passes, {"output"}}),
+      concat_passes({{"scatter_volume", "terrain", "shafts_ray_end", "sky"}, m.passes, {"output"}}),
       concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, {kRayEnd, kShaftStats}, m.images, {kLdr}})};
 }
 
 Lists cumulus_frame(const MethodPasses& m) {
-  return {concat_passes({{"terrain", "shafts_ray_end", "sky", "cloud_attenuation", "cloud_slices",
-                          "cloud_composite"},
+  return {concat_passes({{"scatter_volume", "terrain", "shafts_ray_end", "sky", "cloud_attenuation",
+                          "cloud_slices", "cloud_composite"},
                          m.passes,
                          {"output"}}),
           concat({{kGsun},
@@ -272,7 +285,7 @@ TEST(FrameGraph, CumulusWithEachShaftMethod) {
     expect_lists(frame_of("cumulus.gltf", true, m.method), cumulus_frame(m),
                  shaft_method_name(m.method));
   Lists none = frame_of("cumulus.gltf", true, ShaftMethod::None);
-  EXPECT_EQ(none.passes, (P{"terrain", "sky", "cloud_attenuation", "cloud_slices",
+  EXPECT_EQ(none.passes, (P{"scatter_volume", "terrain", "sky", "cloud_attenuation", "cloud_slices",
                             "cloud_composite", "output"}));
   EXPECT_EQ(none.images, concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, kCloudImages, {kLdr}}));
 }
@@ -290,8 +303,8 @@ TEST(FrameGraph, ReadmeExampleMakesAFrame) {
   EXPECT_EQ(spec.shaft_slices, 83u);
   EXPECT_EQ(spec.cloud_ambient, 0.1);
   Lists l = frame_of(spec, true);
-  EXPECT_EQ(l.passes, concat_passes({{"terrain", "shafts_ray_end", "sky", "cloud_attenuation",
-                                      "cloud_slices", "cloud_composite"},
+  EXPECT_EQ(l.passes, concat_passes({{"scatter_volume", "terrain", "shafts_ray_end", "sky",
+                                      "cloud_attenuation", "cloud_slices", "cloud_composite"},
                                      kMethods[1].passes,
                                      {"output"}}));
 }

@@ -397,6 +397,7 @@ TEST_F(GpuTest, ShaftDecisionsMeasuredAgainstTheReference) {
               << e.second << ", clamped " << res.shaft_clamped_pixels << "\n";
     return e;
   };
+  s.shaft_density = ShaftDensity::Constant;  // the paper's, not the default
   auto paper = run("constant density (bound mean), with g_view", s);
   FrameSpec q = s;
   q.shaft_view_attenuation = false;
@@ -427,6 +428,7 @@ TEST_F(GpuTest, ShaftClampedPixelsAreCounted) {
   FrameSpec none = s;
   none.shaft_method = ShaftMethod::None;
   RenderResult base = r.render(none);
+  s.shaft_density = ShaftDensity::Constant;
   s.shaft_density_altitude = -3000.0;
   for (ShaftMethod m :
        {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace}) {

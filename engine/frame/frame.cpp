@@ -9,6 +9,7 @@
 #include "passes/clouds.h"
 #include "passes/gsun.h"
 #include "passes/output.h"
+#include "passes/scatter_volume.h"
 #include "passes/shadow_map.h"
 #include "passes/shafts.h"
 #include "passes/sky.h"
@@ -123,6 +124,7 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& s, const ShaftSlicing& slicing
   u.terrain_ambient = float(s.ambient);
   u.shadow_texel = float(texel);
   u.surface_shadows = s.surface_shadows ? SHAFTS_SURFACE_SHADOWS_ON : SHAFTS_SURFACE_SHADOWS_OFF;
+  u.scatter_volume_far = float(scatter_volume_far(s, slicing));
   set_cloud_uniforms(s, u);           // clouds (passes/clouds.h); zero without
   set_shaft_uniforms(s, slicing, u);  // shafts (passes/shafts.h); zero without
   return u;
@@ -154,6 +156,14 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     g.export_image(dome.mie, Access::SampledFragment);
   }
   ImageHandle hdr = g.create_image({"hdr", VK_FORMAT_R16G16B16A16_SFLOAT, ImageExtent::relative()});
+  // The unshadowed scattering seen from the camera (passes/scatter_volume.h),
+  // for the terrain's aerial perspective and the slices' I_v: declared where
+  // it is first needed, and culled when nothing reads it.
+  std::optional<ScatterVolume> scatter;
+  auto volume = [&] {
+    if (!scatter) scatter = scatter_volume_pass(g, gsun);
+    return *scatter;
+  };
   std::optional<ImageHandle> scene_depth;  // the terrain's depth, which hides clouds behind it
   ShaftInputs shaft_in;                    // step 5's inputs (passes/shafts.h)
   if (spec.has_terrain()) {
@@ -168,8 +178,9 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     if (!valid[size_t(Persistent::ShadowMap)])
       shadow = shadow_map_pass(g, shadow, shadow_map_fit(spec), terrain);
     g.export_image(shadow, Access::DepthSampledFragment);
+    const ScatterVolume aerial = volume();
     ImageHandle depth = g.create_image({"depth", VK_FORMAT_D32_SFLOAT, ImageExtent::relative()});
-    TerrainOutputs t = terrain_pass(g, gsun, shadow, hdr, depth, terrain);
+    TerrainOutputs t = terrain_pass(g, gsun, shadow, aerial, hdr, depth, terrain);
     if (spec.has_shafts()) shaft_in.ray_end = shafts_ray_end_pass(g, t.depth);  // before the sky
     hdr = sky_pass(g, dome, t.hdr, t.depth);
     scene_depth = t.depth;
@@ -200,6 +211,7 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
   if (spec.has_shafts()) {
     shaft_in.hdr = hdr;
     shaft_in.gsun_table = gsun;
+    shaft_in.scatter_volume = volume();
     shaft_in.dome = dome;
     f.slicing = shaft_slicing(spec);  // once per frame: the uniforms take it from here
     ShaftOutputs shafts = shafts_pass(g, spec, f.slicing, shaft_in);

@@ -49,7 +49,7 @@ static_assert(kMaxSliceVertices == SHAFTS_MAX_SLICE_VERTICES);
 }  // namespace
 
 void declare_slice_inputs(PassBuilder& b, const SliceInputs& in) {
-  b.uniforms(VK_SHADER_STAGE_FRAGMENT_BIT)
+  b.uniforms(VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT)
       .sampled(in.gsun_table, Access::SampledFragment, Sampler::Linear)
       .sampled(in.shadow_map, Access::DepthSampledFragment, Sampler::ShadowCompare)
       .sampled(in.ray_end, Access::SampledFragment, Sampler::Nearest);
@@ -58,6 +58,7 @@ void declare_slice_inputs(PassBuilder& b, const SliceInputs& in) {
   if (in.cloud_view_moments)
     b.sampled(*in.cloud_view_moments, Access::SampledFragment, Sampler::Nearest);
   b.sampled(in.scatter_volume.extinction, Access::SampledFragment, Sampler::Linear);
+  b.attach_read(in.depth, Access::DepthAttachmentRead);
 }
 
 const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const char* fragment,
@@ -78,6 +79,13 @@ const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const
     desc.push_constant_size = sizeof(SlicePush);
     desc.color_formats = {format};
     desc.blend = blend;
+    // Depth-tested against the terrain (shafts_slice.vert puts each slice at
+    // its slab's front face), so the rasterizer drops the fragments whose
+    // whole slab lies behind the ray's end before they are shaded.
+    desc.depth_format = VK_FORMAT_D32_SFLOAT;
+    desc.depth_test = true;
+    desc.depth_write = false;
+    desc.depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL;  // reverse-Z: greater is nearer
     desc.specialization = {
         {SHAFTS_SPEC_SHAFT_DENSITY,
          variant.density == ShaftDensity::Local ? SHAFTS_DENSITY_LOCAL : SHAFTS_DENSITY_CONSTANT},
@@ -150,14 +158,16 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
   if (si.cloud_attenuation.has_value() != si.cloud_view_moments.has_value() &&
       spec.shaft_method != ShaftMethod::RayMarch)
     throw std::logic_error("shafts_pass: clouds without their view moments");
-  if (in.ray_end && in.shadow_map) {
+  if (in.ray_end && in.shadow_map && in.depth) {
     si.ray_end = *in.ray_end;
     si.shadow_map = *in.shadow_map;
+    si.depth = *in.depth;
   } else {  // clouds without terrain: every ray reaches the sky, nothing is shadowed by terrain
     ImageHandle sky = clear_depth_pass(
         g, "shafts_no_terrain_depth",
         g.create_image({"shafts_no_depth", VK_FORMAT_D32_SFLOAT, ImageExtent::relative()}), 0.f);
     si.ray_end = shafts_ray_end_pass(g, sky);
+    si.depth = sky;
     si.shadow_map =
         clear_depth_pass(g, "shafts_no_terrain_shadow", g.create_image(shadow_map_desc(1)), 1.f);
   }

@@ -42,7 +42,10 @@ struct ShaftInputs {
   ImageHandle gsun_table;        // g_sun (eq. 2)
   SkyDome dome;                  // fullvolume takes the sky's in-scattering out with it
   ScatterVolume scatter_volume;  // I_v at the real density (passes/scatter_volume.h)
-  std::optional<ImageHandle> ray_end, shadow_map;               // with terrain
+  std::optional<ImageHandle> ray_end, shadow_map;  // with terrain
+  // With terrain: its reverse-Z depth, which the slices are depth-tested
+  // against (read-only; the version the sky and clouds passes tested against).
+  std::optional<ImageHandle> depth;
   std::optional<ImageHandle> cloud_attenuation, cloud_density;  // with clouds
   // With clouds, for the slice methods: CloudOutputs::view_moments (the
   // clouds' view transmittance, glsl/cloud_view_moments.glsl).
@@ -94,6 +97,9 @@ struct SliceVariant {
 // without terrain gets ray ends of -1 and a lit 1x1 shadow map).
 struct SliceInputs {
   ImageHandle gsun_table, ray_end, shadow_map;
+  // The slices' depth test (reverse-Z D32): the terrain's depth, or without
+  // terrain a cleared one every slice passes.
+  ImageHandle depth;
   std::optional<ImageHandle> cloud_attenuation;   // with clouds
   std::optional<ImageHandle> cloud_view_moments;  // with clouds, for the slice methods
   ScatterVolume scatter_volume;                   // I_v's g_view; fullvolume's resolve
@@ -104,6 +110,7 @@ struct SliceInputs {
 // the clouds' view moments, then the scattering volume's mean extinction
 // (glsl/shafts_slice_body.glsl). Every variant declares them all: a
 // specialization constant folds a branch away, not the binding it reads.
+// Also the depth image, as a read-only depth attachment.
 void declare_slice_inputs(PassBuilder& b, const SliceInputs& in);
 // The slice pipeline (shafts_slice.vert + `fragment`, one colour attachment of
 // `format` blended with `blend`), made on first use, with `variant` as the

@@ -184,6 +184,7 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     if (spec.has_shafts()) shaft_in.ray_end = shafts_ray_end_pass(g, t.depth);  // before the sky
     hdr = sky_pass(g, dome, t.hdr, t.depth);
     scene_depth = t.depth;
+    shaft_in.depth = t.depth;
     shaft_in.shadow_map = shadow;
   } else {
     hdr = sky_pass(g, dome, hdr);

@@ -78,7 +78,7 @@ layout(constant_id = SHAFTS_SPEC_VIEW_ATTENUATION) const uint kViewAttenuation =
 // where the altitude at a given distance changes by kilometres per degree of
 // the view ray's elevation and the volume's 2D grid is too coarse (measured:
 // camera at 8 km, relative RMSE 0.20 from a 32 x 32 grid, 0.021 from 128 x
-// 128, against 0.0xx with the quadrature; tests/shafts_test.cpp,
+// 128, against 0.0039 with the quadrature; tests/shafts_test.cpp,
 // ShaftFullVolumeInDeepViewVolumes).
 vec3 slice_inscatter(vec2 ndc, vec3 dir, float t) {
   if (!bool(SHAFTS_FULLVOLUME) && kLocalDensity && kViewAttenuation == SHAFTS_VIEW_ATTENUATION_ON)

@@ -12,6 +12,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
 #include "shafts_slice.glsl"
+#include "view.glsl"
 
 layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
 
@@ -19,8 +20,7 @@ void main() {
   int tri = gl_VertexIndex / 3, corner = gl_VertexIndex % 3;
   int v = corner == 0 ? 0 : tri + corner;
   vec2 ndc = pc.polygon[v];
-  vec4 p = frame.inv_view_proj * vec4(ndc, 0.5, 1.0);
-  vec3 dir = normalize(p.xyz / p.w);
+  vec3 dir = perspective_direction(frame, ndc);
   float front = pc.plane_distance - 0.5 * pc.thickness;
   float c = dot(frame.shaft_normal, dir);
   // The front face behind the camera: every ray's slab starts at the camera,

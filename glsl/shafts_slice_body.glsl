@@ -91,8 +91,7 @@ layout(location = 0) out vec4 out_color;
 
 void main() {
   vec2 ndc = shaft_ndc(gl_FragCoord.xy, frame);
-  vec3 dir;
-  view_direction(frame, ndc, dir);
+  vec3 dir = perspective_direction(frame, ndc);  // shafts are drawn in perspective views only
   float c = dot(frame.shaft_normal, dir);
   if (!(c > 1e-4)) discard;  // a ray (nearly) parallel to the slices never meets them
   float dt = pc.thickness / c;

@@ -2,6 +2,15 @@
 #ifndef SHAFTS_VIEW_GLSL
 #define SHAFTS_VIEW_GLSL
 
+// The perspective projection's ray, for the passes that only ever run in a
+// perspective view (the shaft slices: FrameSpec::has_shafts), which then do
+// not pay for the fisheye side of view_direction's branch on a uniform
+// (lavapipe evaluates both sides per fragment).
+vec3 perspective_direction(FrameUniforms f, vec2 ndc) {
+  vec4 p = f.inv_view_proj * vec4(ndc, 0.5, 1.0);
+  return normalize(p.xyz / p.w);
+}
+
 // ndc in [-1, 1]^2 with y down (Vulkan). Returns false outside the fisheye disk.
 bool view_direction(FrameUniforms f, vec2 ndc, out vec3 dir) {
   if (f.projection == SHAFTS_PROJECTION_FISHEYE) {
@@ -19,8 +28,7 @@ bool view_direction(FrameUniforms f, vec2 ndc, out vec3 dir) {
     dir = vec3(sin(theta) * h.x, cos(theta), -sin(theta) * h.y);
     return true;
   }
-  vec4 p = f.inv_view_proj * vec4(ndc, 0.5, 1.0);
-  dir = normalize(p.xyz / p.w);
+  dir = perspective_direction(f, ndc);
   return true;
 }
 

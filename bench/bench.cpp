@@ -764,15 +764,23 @@ int run_bench(const std::vector<std::string>& args) {
                   const std::string& unit) {
     bool met = higher_is_better ? got >= want : got <= want;
     double by = higher_is_better ? want / std::max(got, 1e-12) : got / std::max(want, 1e-12);
+    // A target of zero (no clamped pixel) has no ratio: the miss is the difference.
+    const bool by_difference = !met && want == 0;
+    const nlohmann::json missed_by = met             ? nlohmann::json(1.0)
+                                     : by_difference ? nlohmann::json()
+                                                     : nlohmann::json(by);
     md << "- " << what << ": " << number(got) << unit << " (goal "
        << (higher_is_better ? "≥ " : "≤ ") << number(want) << unit << ") — "
-       << (met ? "met" : "missed by " + number(by) + "×") << "\n";
+       << (met             ? std::string("met")
+           : by_difference ? "missed by " + number(got - want) + unit
+                           : "missed by " + number(by) + "×")
+       << "\n";
     jgoals.push_back({{"goal", what},
                       {"value", got},
                       {"target", want},
                       {"higher_is_better", higher_is_better},
                       {"met", met},
-                      {"missed_by_factor", met ? 1.0 : by}});
+                      {"missed_by_factor", missed_by}});
   };
   auto not_measured = [&](const std::string& what, const std::string& why) {
     md << "- " << what << ": not measured in this run (" << why << ")\n";

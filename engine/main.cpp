@@ -47,6 +47,7 @@ struct FrameOptions {
   std::optional<std::string> shaft_method;    // shafts (passes/shafts.h)
   std::optional<ShaftDensity> shaft_density;  // I_v's density (issue 5, decision 2)
   std::optional<uint32_t> shaft_slices;
+  std::optional<double> shaft_scale;     // the slices' resolution (FrameSpec::shaft_scale)
   std::optional<uint32_t> cloud_slices;  // clouds (passes/clouds.h)
   std::optional<double> cloud_ambient;
   std::optional<uint32_t> shadow_map_size;  // the terrain's shadow map (passes/shadow_map.h)
@@ -145,6 +146,14 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
          f.shaft_density =
              *parse_shaft_density(cli::parse_choice("--shaft-density", v, shaft_density_names()));
        }});
+  c.options.push_back(
+      {"--shaft-scale", "", "S",
+       "render the shafts' slices at S times the output's width and height (0.5: a quarter "
+       "of the fragments) and upsample them with depth awareness; methods subtract and "
+       "subtract32 only",
+       "1", [&](const std::string& v) {
+         f.shaft_scale = parse_double("--shaft-scale", v, kMinShaftScale, 1.0);
+       }});
   c.options.push_back({"--cloud-slices", "", "N", "sampling slices of the clouds (paper §4.2)",
                        "83 or the scene's", [&](const std::string& v) {
                          f.cloud_slices =
@@ -234,10 +243,13 @@ FrameSpec make_spec(const FrameOptions& f, const std::optional<std::string>& sce
   if (f.shaft_method) s.shaft_method = *parse_shaft_method(*f.shaft_method);
   if (f.shaft_slices) s.shaft_slices = *f.shaft_slices;
   if (f.shaft_density) s.shaft_density = *f.shaft_density;
+  if (f.shaft_scale) s.shaft_scale = *f.shaft_scale;
   if (f.cloud_slices) s.cloud_slices = *f.cloud_slices;
   if (f.cloud_ambient) s.cloud_ambient = *f.cloud_ambient;
   if (f.shadow_map_size) s.shadow_map_size = *f.shadow_map_size;
   s.surface_shadows = f.surface_shadows;
+  if (std::string p = shaft_scale_problem(s); !p.empty())
+    throw cli::UsageError("--shaft-scale: " + p);
   return s;
 }
 

@@ -90,7 +90,12 @@ vec3 slice_inscatter(vec2 ndc, vec3 dir, float t) {
 layout(location = 0) out vec4 out_color;
 
 void main() {
-  vec2 ndc = shaft_ndc(gl_FragCoord.xy, frame);
+  // The pixel -> NDC mapping of the target the slices draw into: the ray-end
+  // image is that target's size (the output's, or at a reduced shaft scale the
+  // reduced one, passes/shafts_reduced.h). At full scale this is exactly
+  // shaft_ndc's frame.output_size, so the images do not change.
+  vec2 target_size = vec2(textureSize(ray_end, 0));
+  vec2 ndc = gl_FragCoord.xy / target_size * 2.0 - 1.0;
   vec3 dir;
   view_direction(frame, ndc, dir);
   float c = dot(frame.shaft_normal, dir);
@@ -108,7 +113,15 @@ void main() {
 #if SHAFTS_CLOUDS
   lit *= cloud_transmittance_to_sun(cloud_attenuation, frame, rel);  // G_p
   view_t = cloud_view_transmittance(
-      frame, texelFetch(cloud_view_moments_image, ivec2(gl_FragCoord.xy), 0).rgb, t);
+      frame,
+      texelFetch(cloud_view_moments_image,
+                 // the full-resolution pixel under this fragment's centre (the
+                 // ratio is exactly 1 at full scale)
+                 ivec2(gl_FragCoord.xy * (vec2(textureSize(cloud_view_moments_image, 0)) /
+                                          target_size)),
+                 0)
+          .rgb,
+      t);
 #endif
 #if SHAFTS_FULLVOLUME
 #if SHAFTS_CLOUDS

@@ -14,6 +14,7 @@
 #include "passes/raymarch.h"
 #include "passes/shadow_map.h"
 #include "passes/shafts_fullvolume.h"
+#include "passes/shafts_reduced.h"
 #include "passes/shafts_subtract.h"
 
 namespace shafts {
@@ -168,6 +169,18 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
   out.fill = shaft_fill(*polygons, slicing.count);
   out.slices = slicing.count;
   ShaftResult r;
+  if (std::string problem = shaft_scale_problem(spec); !problem.empty())
+    throw std::invalid_argument("shafts_pass: " + problem);
+  if (spec.shaft_scale < 1.0) {  // subtract or subtract32 (shaft_scale_problem)
+    r = shafts_subtract_reduced_pass(g, si, in.hdr, out.stats,
+                                     spec.shaft_method == ShaftMethod::Subtract32
+                                         ? VK_FORMAT_R32G32B32A32_SFLOAT
+                                         : VK_FORMAT_R16G16B16A16_SFLOAT,
+                                     float(spec.shaft_scale), polygons);
+    out.hdr = r.hdr;
+    out.stats = r.stats;
+    return out;
+  }
   switch (spec.shaft_method) {
     case ShaftMethod::Subtract:
       r = shafts_subtract_pass(g, si, in.hdr, out.stats, VK_FORMAT_R16G16B16A16_SFLOAT, polygons);

@@ -4,6 +4,8 @@
 // supported.
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include "engine/frame/frame.h"
 #include "tests/gpu_fixture.h"
 #include "tests/graph_testing.h"
@@ -273,6 +275,35 @@ TEST(FrameGraph, TerrainScenesWithEachShaftMethod) {
     for (const MethodPasses& m : kMethods)
       expect_lists(frame_of(scene, true, m.method), terrain_frame(m),
                    std::string(scene) + " " + shaft_method_name(m.method));
+}
+
+// At a reduced shaft scale (FrameSpec::shaft_scale) the subtract methods
+// reduce the ray ends, draw their slices into a sum at the reduced size and
+// upsample it in place of the resolve; at scale 1 the frame is the full-scale
+// one above.
+TEST(FrameGraph, ReducedShaftScaleDrawsTheSlicesIntoReducedImages) {
+  FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(
+      load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf")));
+  spec.shaft_scale = 1.0;
+  expect_lists(frame_of(spec, true), terrain_frame(kMethods[0]), "valley at scale 1");
+  spec.shaft_scale = 0.5;
+  auto reduced = [](const char* name, VkFormat format) {
+    return KeptImage{
+        .name = name, .format = format, .width = 480, .height = 270, .output_relative = true};
+  };
+  for (auto [method, slices, sum, format] :
+       {std::tuple{ShaftMethod::Subtract, "shafts_subtract", "shafts_shielded_reduced", kRGBA16F},
+        std::tuple{ShaftMethod::Subtract32, "shafts_subtract32", "shafts_accum_reduced",
+                   kRGBA32F}}) {
+    spec.shaft_method = method;
+    MethodPasses m{
+        method,
+        {"shafts_ray_end_reduce", slices, "shafts_upsample"},
+        {reduced("shafts_ray_end_reduced", VK_FORMAT_R32G32_SFLOAT), reduced(sum, format)},
+        true};
+    expect_lists(frame_of(spec, true), terrain_frame(m),
+                 std::string("valley at scale 0.5, ") + shaft_method_name(method));
+  }
 }
 
 TEST(FrameGraph, CumulusHasTerrainAndItsClouds) {

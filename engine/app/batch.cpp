@@ -162,6 +162,8 @@ const std::vector<Key>& keys() {
       {"sun_altitude", KeyType::Number, -90, 90, {}, "alt"},
       {"sun_azimuth", KeyType::Number, -360, 360, {}, "az"},
       {"slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "n"},
+      // The slices' resolution (as `render --shaft-scale`; subtract methods only).
+      {"shaft_scale", KeyType::Number, kMinShaftScale, 1, {}, "ss"},
       {"cloud_slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "cs"},
       {"cloud_ambient", KeyType::Number, 0, kMaxCloudAmbient, {}, "amb"},
       // The terrain's shadow map (as `render --shadow-map-size`): one renderer
@@ -432,6 +434,7 @@ FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
   if (s.contains("shaft_density"))
     f.shaft_density = *parse_shaft_density(s["shaft_density"].get<std::string>());
   if (s.contains("slices")) f.shaft_slices = s["slices"].get<uint32_t>();
+  if (s.contains("shaft_scale")) f.shaft_scale = num("shaft_scale");
   if (s.contains("shadow_map_size")) f.shadow_map_size = s["shadow_map_size"].get<uint32_t>();
   return f;
 }
@@ -465,6 +468,7 @@ json frame_json(const FrameSpec& f) {
       {"shaft_method", shaft_method_name(f.shaft_method)},
       {"shaft_slices", f.shaft_slices},
       {"shaft_density", shaft_density_name(f.shaft_density)},
+      {"shaft_scale", f.shaft_scale},
       {"atmosphere",
        {{"ground_radius", a.ground_radius},
         {"top_radius", a.top_radius},

@@ -255,6 +255,10 @@ void shaft_controls(FrameSpec& s) {
       if (ImGui::Selectable(shaft_method_label(m), m == s.shaft_method)) s.shaft_method = m;
     ImGui::EndCombo();
   }
+  // A reduced shaft scale (--shaft-scale) is for the subtract methods only
+  // (shaft_scale_problem): another method chosen here renders at full scale.
+  if (s.shaft_method != ShaftMethod::Subtract && s.shaft_method != ShaftMethod::Subtract32)
+    s.shaft_scale = 1.0;
   bool fp32 = s.shaft_method == ShaftMethod::Subtract32;
   if ((s.shaft_method == ShaftMethod::Subtract || s.shaft_method == ShaftMethod::Subtract32) &&
       ImGui::Checkbox("fp32 accumulation", &fp32))

@@ -68,6 +68,25 @@ FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene) {
   return s;
 }
 
+std::string shaft_scale_problem(const FrameSpec& s) {
+  if (!(s.shaft_scale >= kMinShaftScale && s.shaft_scale <= 1.0))
+    return "the shaft scale " + std::to_string(s.shaft_scale) + " is outside [" +
+           std::to_string(kMinShaftScale) + ", 1]";
+  // Refused rather than ignored: a reduced scale asked of a method that would
+  // silently render at full resolution would make a bench row or a render
+  // claim what it did not do. The ray march is the reference, at full
+  // resolution by definition; the in-place and full-volume slices blend
+  // straight into (or replace) the full-resolution buffer and have no
+  // separate sum to upsample.
+  if (s.shaft_scale < 1.0 && s.has_shafts() && s.shaft_method != ShaftMethod::Subtract &&
+      s.shaft_method != ShaftMethod::Subtract32)
+    return std::string(
+               "a shaft scale below 1 is for the subtract and subtract32 methods only, "
+               "not ") +
+           shaft_method_name(s.shaft_method);
+  return {};
+}
+
 std::string frame_spec_problem(const FrameSpec& s) {
   const glm::dvec3 p = s.camera.position;
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
@@ -84,6 +103,7 @@ std::string frame_spec_problem(const FrameSpec& s) {
     if (!m.positions.empty() && !(m.bounds.lo.x <= m.bounds.hi.x))
       return "the terrain mesh's bounds are not set (bounds_of its positions)";
   }
+  if (std::string p = shaft_scale_problem(s); !p.empty()) return p;
   if (s.has_terrain() && s.scene->terrain->heightmap) {
     if (auto h = s.scene->terrain->heightmap->height_at(p.x, p.z); h && p.y < *h)
       return "the camera (y = " + std::to_string(p.y) +

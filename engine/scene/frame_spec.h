@@ -38,6 +38,10 @@ enum class ShaftDensity { Constant, Local };
 const char* shaft_density_name(ShaftDensity d);
 std::optional<ShaftDensity> parse_shaft_density(std::string_view name);
 
+// The smallest FrameSpec::shaft_scale: below it a reduced texel covers more
+// than 8 x 8 pixels, past what the upsample's 2 x 2 taps can follow.
+inline constexpr double kMinShaftScale = 0.125;
+
 struct FrameSpec {
   uint32_t width = 640, height = 480;
   Projection projection = Projection::Perspective;
@@ -80,6 +84,11 @@ struct FrameSpec {
   ShaftDensity shaft_density = ShaftDensity::Local;
   std::optional<double> shaft_density_altitude;  // m above the ground sphere
   uint32_t shaft_reference_steps = 512;
+  // The subtract methods' slices at this fraction of the output's width and
+  // height (1: full resolution; 0.5: a quarter of the fragments), brought back
+  // to full resolution by a depth-aware upsample (passes/shafts_reduced.h).
+  // Only `subtract` and `subtract32` take a scale below 1 (frame_spec_problem).
+  double shaft_scale = 1.0;
   // The shafts pass is declared only with an occluder, in a perspective view.
   bool has_shafts() const {
     return shaft_method != ShaftMethod::None && (has_terrain() || has_clouds()) &&
@@ -94,6 +103,9 @@ FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene);
 // Problems that make a frame meaningless, found before anything is rendered
 // (e.g. the camera under the terrain): empty when the spec is fine.
 std::string frame_spec_problem(const FrameSpec& spec);
+// The part of frame_spec_problem about shaft_scale (its range, and a scale
+// below 1 only with the subtract methods), for the command line to name it.
+std::string shaft_scale_problem(const FrameSpec& spec);
 
 // The camera-relative view-projection of the frame (world - camera -> clip):
 // reverse-Z with an infinite far plane, depth = znear / distance (1 at the

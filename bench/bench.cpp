@@ -72,11 +72,18 @@ struct Config {
   uint32_t n = 0;         // slices, or ray-march steps for raymarch
   uint32_t cloud_n = 0;   // cloud slices; 0 = the scene's own count
   uint32_t shadow_n = 0;  // shadow-map size; 0 = the default
+  double scale = 1.0;     // the subtract methods' slice resolution (FrameSpec::shaft_scale)
   std::string label() const {
     return std::string(shaft_method_name(method)) +
            (method == ShaftMethod::None ? "" : " n=" + std::to_string(n)) +
            (cloud_n ? " clouds=" + std::to_string(cloud_n) : "") +
-           (shadow_n ? " shadow=" + std::to_string(shadow_n) : "");
+           (shadow_n ? " shadow=" + std::to_string(shadow_n) : "") +
+           (scale != 1.0 ? " scale=" + scale_text() : "");
+  }
+  std::string scale_text() const {
+    std::ostringstream o;
+    o << scale;
+    return o.str();
   }
 };
 
@@ -275,6 +282,7 @@ int run_bench(const std::vector<std::string>& args) {
   std::vector<uint32_t> march_steps = {16, 32, 64, 128, 256};
   std::vector<uint32_t> cloud_slices;      // empty: each scene's own
   std::vector<uint32_t> shadow_map_sizes;  // empty: the default
+  std::vector<double> shaft_scales = {1.0};
   std::vector<ShaftMethod> methods = {ShaftMethod::Subtract, ShaftMethod::Subtract32,
                                       ShaftMethod::FullVolume, ShaftMethod::RayMarch};
   std::optional<glm::uvec3> volume_dims;
@@ -326,6 +334,19 @@ int run_bench(const std::vector<std::string>& args) {
                        "(the terrain passes' cost against shadow-map size)",
                        "2048", [&](const std::string& v) {
                          shadow_map_sizes = parse_counts("--shadow-map-size", v, 16, 16384);
+                       }});
+  c.options.push_back({"--shaft-scale", "", "S,S,...",
+                       "the subtract methods' slices at each of these fractions of the frame's "
+                       "width and height, depth-aware upsampled (as `render --shaft-scale`; "
+                       "the other methods stay at full resolution)",
+                       "1", [&](const std::string& v) {
+                         shaft_scales.clear();
+                         for (const std::string& item : split_commas(v)) {
+                           double x = cli::parse_double("--shaft-scale", item, kMinShaftScale, 1.0);
+                           if (std::find(shaft_scales.begin(), shaft_scales.end(), x) ==
+                               shaft_scales.end())
+                             shaft_scales.push_back(x);
+                         }
                        }});
   c.options.push_back({"--volume-dims", "", "N|X,Y,Z",
                        "resample each scene's cloud volume to these dims first (cost and "
@@ -430,6 +451,17 @@ int run_bench(const std::vector<std::string>& args) {
     };
     at_each(cloud_slices, &Config::cloud_n, base.has_clouds());
     at_each(shadow_map_sizes, &Config::shadow_n, base.has_terrain());
+    {  // the subtract methods at each --shaft-scale; the others at full resolution
+      std::vector<Config> each;
+      for (const Config& k : configs) {
+        bool scales = k.method == ShaftMethod::Subtract || k.method == ShaftMethod::Subtract32;
+        for (double sc : scales ? shaft_scales : std::vector<double>{1.0}) {
+          each.push_back(k);
+          each.back().scale = sc;
+        }
+      }
+      configs = each;
+    }
     std::vector<Measured> m(configs.size());
     std::vector<FrameSpec> specs(configs.size(), base);
     for (size_t k = 0; k < configs.size(); ++k) {
@@ -444,6 +476,7 @@ int run_bench(const std::vector<std::string>& args) {
         specs[k].shaft_slices = configs[k].n;
       if (configs[k].cloud_n) specs[k].cloud_slices = configs[k].cloud_n;
       if (configs[k].shadow_n) specs[k].shadow_map_size = configs[k].shadow_n;
+      specs[k].shaft_scale = configs[k].scale;
     }
     // Interleaved: every configuration's frame i before any frame i + 1.
     for (int i = 0; i < warmup + frames; ++i) {
@@ -484,7 +517,9 @@ int run_bench(const std::vector<std::string>& args) {
   // ---- report --------------------------------------------------------------
   auto find = [&](const std::string& scene, ShaftMethod method, uint32_t n) -> const Measured* {
     for (const Measured& x : results)
-      if (x.scene == scene && x.config.method == method && x.config.n == n) return &x;
+      if (x.scene == scene && x.config.method == method && x.config.n == n &&
+          x.config.scale == 1.0)  // the goals are at full resolution
+        return &x;
     return nullptr;
   };
   auto ratio_stats = [](const Measured& a, const Measured& b) {
@@ -580,7 +615,7 @@ int run_bench(const std::vector<std::string>& args) {
          "ms,rel_rmse,"
          "rel_rmse_shafts,max_abs,psnr_db,coverage,clamped_pixels,peak_device_mib,slice_fragments_"
          "shaded,slice_fragments_contributing,slice_contributing_fraction,terrain_fragments_"
-         "shaded\n";
+         "shaded,shaft_scale\n";
   for (const Measured& x : results) {
     Stats w = stats_of(x.wall_ms), g = stats_of(x.gpu_ms);
     Stats sp = stats_of(frame_ms_of_passes(x, "shafts"));
@@ -597,13 +632,14 @@ int run_bench(const std::vector<std::string>& args) {
         << ',' << sp.median << ',' << x.err.rel_rmse << ',' << x.err.rel_rmse_shafts << ','
         << x.err.max_abs << ',' << x.err.psnr << ',' << x.coverage << ',' << x.clamped << ','
         << x.peak_mib << ',' << sc.shaded << ',' << sc.contributing << ',' << sc.fraction() << ','
-        << terrain_fragments(x) << "\n";
+        << terrain_fragments(x) << ',' << x.config.scale << "\n";
     nlohmann::json jc;
     jc["scene"] = x.scene;
     jc["method"] = shaft_method_name(x.config.method);
     jc["n"] = x.config.n;
     jc["cloud_slices"] = x.cloud_slices;
     jc["shadow_map_size"] = x.config.shadow_n;
+    jc["shaft_scale"] = x.config.scale;
     jc["wall_ms"] = to_json(w);
     jc["gpu_ms"] = to_json(g);
     for (const auto& [pass, v] : x.pass_ms) jc["passes"][pass] = to_json(stats_of(v));
@@ -797,8 +833,27 @@ int run_bench(const std::vector<std::string>& args) {
       else
         goal(what + ", shafts-region relative RMSE", v->err.rel_rmse_shafts, 0.02, false, "");
     }
-    not_measured("valley, subtract n = 54 at --shaft-scale 0.5",
-                 "the bench has no reduced-resolution shafts configuration");
+    // Beside it, the same at half resolution (--shaft-scale 0.5), against
+    // the same goals: the goals themselves are at full resolution.
+    const std::string half = what + " at --shaft-scale 0.5";
+    const Measured* h = nullptr;
+    for (const Measured& x : results)
+      if (x.scene == "valley" && x.config.method == ShaftMethod::Subtract && x.config.n == 54 &&
+          x.config.scale == 0.5)
+        h = &x;
+    if (!goal_size)
+      not_measured(half, size_note);
+    else if (!h)
+      not_measured(half, "needs valley with subtract at n = 54 and --shaft-scale 0.5");
+    else {
+      goal(half + ", fps", 1000 / stats_of(h->wall_ms).median, 11.4, true, " fps");
+      if (reference_steps != 1024)
+        not_measured(half + ", shafts-region relative RMSE against the 1024-step reference",
+                     "this run's reference has " + std::to_string(reference_steps) +
+                         " steps; its error is " + number(h->err.rel_rmse_shafts));
+      else
+        goal(half + ", shafts-region relative RMSE", h->err.rel_rmse_shafts, 0.02, false, "");
+    }
   }
   // 2. valley without shafts: the frame wall time of the shafts-free
   // configuration, whose counted frames repeat one camera and sun (steady).
@@ -819,7 +874,7 @@ int run_bench(const std::vector<std::string>& args) {
     const Measured* cu = nullptr;
     for (const Measured& x : results)
       if (x.scene == "cumulus" && x.config.method == ShaftMethod::Subtract && x.config.n == 83 &&
-          x.cloud_slices == 83)
+          x.cloud_slices == 83 && x.config.scale == 1.0)
         cu = &x;
     if (!goal_size)
       not_measured(what, size_note);
@@ -866,7 +921,8 @@ int run_bench(const std::vector<std::string>& args) {
       for (const Measured& x : results)
         if (x.scene == name && x.config.method == mth && x.err.rel_rmse_shafts > 0 &&
             (x.config.cloud_n == 0 || x.config.cloud_n == cloud_slices.front()) &&
-            (x.config.shadow_n == 0 || x.config.shadow_n == shadow_map_sizes.front()))
+            (x.config.shadow_n == 0 || x.config.shadow_n == shadow_map_sizes.front()) &&
+            x.config.scale == 1.0)
           pts.push_back({stats_of(x.wall_ms).median, &x});
       std::sort(pts.begin(), pts.end(),
                 [](const auto& a, const auto& b) { return a.first < b.first; });

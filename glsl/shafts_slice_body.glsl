@@ -102,7 +102,8 @@ void main() {
   if (!(c > 1e-4)) discard;  // a ray (nearly) parallel to the slices never meets them
   float dt = pc.thickness / c;
   float tk = pc.plane_distance / c;
-  float t_end = texelFetch(ray_end, ivec2(gl_FragCoord.xy), 0).r;
+  vec2 end = texelFetch(ray_end, ivec2(gl_FragCoord.xy), 0).rg;
+  float t_end = end.r;
   float t0 = max(tk - 0.5 * dt, 0.0);
   float t1 = min(tk + 0.5 * dt, t_end);
   if (!(t1 > t0)) discard;
@@ -136,5 +137,16 @@ void main() {
   if (!any(greaterThan(shield, vec3(0.0)))) discard;
   vec3 radiance = shield * slice_inscatter(ndc, dir, t);
 #endif
-  out_color = vec4(radiance * ((t1 - t0) * frame.pre_exposure), 0.0);
+  vec3 shielded = radiance * ((t1 - t0) * frame.pre_exposure);
+  float far_part = 0.0;
+#if !SHAFTS_FULLVOLUME
+  // At a reduced shaft scale (passes/shafts_reduced.h) the ray ends are the
+  // farthest (r) and nearest (g) of the pixels a texel covers; alpha sums
+  // the green of what lies beyond the nearest, for the upsample to take off
+  // in proportion for pixels whose ray ends sooner (shafts_upsample.comp).
+  // At full scale, and in the full-volume baseline, alpha stays 0.
+  if (any(notEqual(target_size, frame.output_size)))
+    far_part = shielded.g * clamp((t1 - max(t0, end.g)) / (t1 - t0), 0.0, 1.0);
+#endif
+  out_color = vec4(shielded, far_part);
 }

@@ -6,9 +6,13 @@
 // in fp32, clamped and counted as shafts_resolve.comp does.
 //
 // Each pixel takes the 2 x 2 reduced texels around its centre, weighted by
-// the bilinear weight times exp(-(d / kSigma)^2), where d is the relative
-// difference between the texel's ray end (the farthest of the pixels it
-// covers, shafts_ray_end_reduce.comp) and the pixel's own. Where no texel's
+// the bilinear weight times exp(-(d / kSigma)^2), where d is how far, relative
+// to the pixel's own ray end, that end lies outside the texel's range of ends
+// (the nearest and farthest of the pixels it covers,
+// shafts_ray_end_reduce.comp; 0 inside it). A texel's sum runs to its
+// farthest end; for a pixel ending sooner the part beyond is taken off in
+// proportion (without it, terrain pixels beside valley's silhouettes came out
+// 28% too dark in shadow: the pixels of a texel differ most in depth there). Where no texel's
 // end is near (every weight below kMinWeight: a pixel on a thin ridge whose
 // texels all reach the sky behind it), it takes the texel whose end is
 // nearest (nearest-depth upsampling). So a terrain pixel next to a
@@ -24,10 +28,13 @@ layout(set = 0, binding = 3, rgba16f) uniform image2D hdr;
 layout(set = 0, binding = 4, r32f) uniform writeonly image2D shaft_stats;
 #include "shafts_stats.glsl"
 
-// The relative ray-end difference at which a texel's weight falls to 1/e.
-// A reduced texel on the same surface differs from its pixels by the depth
-// change across a few pixels (on valley, 640x480, at most a few per cent
-// except on grazing far slopes); across a silhouette by far more than 10%.
+// The relative distance of the pixel's ray end outside a texel's range at
+// which the texel's weight falls to 1/e. Measured on valley, 192x108,
+// subtract n = 54 at scale 0.5 (tests/shafts_test.cpp,
+// ShaftHalfScaleAgainstTheReferenceAndAlongSilhouettes), relative L1 of the
+// missing in-scattering against the converged reference / against the full
+// scale: sigma 0.03: 0.085 / 0.072; 0.1: 0.078 / 0.071; 0.3: 0.080 / 0.075;
+// 1: 0.082 / 0.077 (full scale itself: 0.068 against the reference).
 const float kSigma = 0.1;
 const float kMinWeight = 1e-3;
 
@@ -47,8 +54,16 @@ void main() {
     for (int j = 0; j < 2; ++j)
       for (int i = 0; i < 2; ++i) {
         ivec2 q = clamp(i0 + ivec2(i, j), ivec2(0), rs - 1);
-        vec3 v = texelFetch(accum, q, 0).rgb;
-        float d = abs(texelFetch(ray_end_reduced, q, 0).r - rp) / max(rp, 1e-3);
+        vec4 a = texelFetch(accum, q, 0);
+        vec2 e = texelFetch(ray_end_reduced, q, 0).rg;  // farthest, nearest end
+        // The texel's sum runs to its farthest end; the part beyond its
+        // nearest end (alpha, in green) is taken off in proportion to how much
+        // sooner this pixel's ray ends, assuming the far part's colour is the
+        // whole sum's.
+        float beyond = clamp((e.r - rp) / max(e.r - e.g, 1e-6), 0.0, 1.0);
+        vec3 v = a.rgb * (1.0 - beyond * clamp(a.a / max(a.g, 1e-30), 0.0, 1.0));
+        // How far this pixel's end lies outside the texel's range of ends.
+        float d = max(max(e.g - rp, rp - e.r), 0.0) / max(rp, 1e-3);
         float wb = (i == 0 ? 1.0 - f.x : f.x) * (j == 0 ? 1.0 - f.y : f.y);
         float w = wb * exp(-(d * d) / (kSigma * kSigma));
         sum += w * v;

@@ -13,6 +13,7 @@
 #include <map>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 #include <tuple>
 
 #include "engine/frame/renderer.h"
@@ -576,6 +577,162 @@ TEST_F(GpuTest, ShaftCloudsCumulus320x180AgainstTheReference) {
     EXPECT_LT(res.shaft_clamped_pixels, m == ShaftMethod::FullVolume ? 1 : 600)
         << shaft_method_name(m);
   }
+}
+
+// --- Reduced-resolution shafts (FrameSpec::shaft_scale) ---------------------------
+
+// Only the subtract methods take a scale below 1; the others are refused
+// before anything is drawn (shaft_scale_problem).
+TEST(ShaftScale, BelowOneOnlyForTheSubtractMethods) {
+  FrameSpec s = small(sample_scene("valley"), 32, 18);
+  for (ShaftMethod m : kShaftMethods) {
+    s.shaft_method = m;
+    s.shaft_scale = 0.5;
+    bool takes =
+        m == ShaftMethod::Subtract || m == ShaftMethod::Subtract32 || m == ShaftMethod::None;
+    EXPECT_EQ(frame_spec_problem(s).empty(), takes) << shaft_method_name(m);
+    s.shaft_scale = 1.0;
+    EXPECT_EQ(frame_spec_problem(s), "") << shaft_method_name(m);
+  }
+  s.shaft_method = ShaftMethod::Subtract;
+  for (double bad : {0.0, kMinShaftScale / 2, 1.5, std::nan("")}) {
+    s.shaft_scale = bad;
+    EXPECT_NE(frame_spec_problem(s), "") << bad;
+  }
+}
+
+// The kept image whose stem ends with `image` ("NN_pass_image").
+const IntermediateImage& intermediate(const RenderResult& r, const std::string& image) {
+  for (const IntermediateImage& i : r.intermediates)
+    if (i.file_stem.size() > image.size() &&
+        i.file_stem.compare(i.file_stem.size() - image.size() - 1, std::string::npos,
+                            "_" + image) == 0)
+      return i;
+  throw std::runtime_error("no intermediate image " + image);
+}
+
+// Half-resolution slices on valley (192x108, subtract, n = 54) against the
+// converged reference and against the full-resolution slices, overall and
+// along the mountains' silhouettes. There a reduced texel covers terrain and
+// sky; its slices run to the sky's (farther) end and sum the shadows behind
+// the mountain, which a depth-blind upsample smears onto the terrain beside
+// it. The same reduced sum upsampled bilinearly on the CPU shows how much.
+// Measured (lavapipe, 2026-12-17), relative L1 of the missing in-scattering
+// against the reference: 0.068 at full scale, 0.078 at half (bias -0.002 /
+// +0.009). Along the silhouettes, on the terrain side, against the full
+// scale: relative L1 0.147 depth-aware, 0.159 depth-blind; bias +0.039
+// depth-aware, +0.095 depth-blind (the sky's sums bleeding onto the terrain;
+// +0.275 with the depth weights but without taking off the part of a texel's
+// sum beyond a pixel's end). The bounds leave a little room above those.
+constexpr double kHalfScaleL1Bound = 0.09, kHalfScaleBiasBound = 0.02,
+                 kHalfScaleSilhouetteL1Bound = 0.16, kHalfScaleSilhouetteBiasBound = 0.05;
+
+TEST_F(GpuTest, ShaftHalfScaleAgainstTheReferenceAndAlongSilhouettes) {
+  Renderer r(validated());
+  FrameSpec s = small(sample_scene("valley"), 192, 108);
+  s.shaft_method = ShaftMethod::Subtract;
+  s.shaft_slices = 54;
+  FrameSpec none = s, ref = s;
+  none.shaft_method = ShaftMethod::None;
+  ref.shaft_method = ShaftMethod::RayMarch;
+  RenderResult base = r.render(none), rr = r.render(ref);
+  RecordOptions keep;
+  keep.read_back_intermediates = true;
+  RenderResult full = r.render(s, keep);
+  FrameSpec half_spec = s;
+  half_spec.shaft_scale = 0.5;
+  RenderResult half = r.render(half_spec, keep);
+  auto [bias_full, l1_full] = against_reference(base, rr, full);
+  auto [bias_half, l1_half] = against_reference(base, rr, half);
+  std::cout << "valley 192x108 subtract n = 54 against the reference: relative L1 " << l1_full
+            << " (bias " << bias_full << ") at full scale, " << l1_half << " (bias " << bias_half
+            << ") at half scale; clamped " << full.shaft_clamped_pixels << " / "
+            << half.shaft_clamped_pixels << "\n";
+  EXPECT_LE(l1_half, kHalfScaleL1Bound);
+  EXPECT_LE(std::abs(bias_half), kHalfScaleBiasBound);
+  EXPECT_EQ(half.shaft_clamped_pixels, 0);
+
+  // The silhouette band: pixels within 2 of one whose ray ends elsewhere
+  // (terrain beside sky, g of the full-resolution ray ends).
+  const IntermediateImage& end = intermediate(full, "shafts_ray_end");
+  const IntermediateImage& sum = intermediate(half, "shafts_shielded_reduced");
+  ASSERT_EQ(end.width, s.width);
+  ASSERT_EQ(sum.width, s.width / 2);
+  ASSERT_EQ(sum.height, s.height / 2);
+  const int w = int(s.width), h = int(s.height), rw = int(sum.width), rh = int(sum.height);
+  auto terrain = [&](int x, int y) { return end.rgba[4 * (size_t(y) * w + x) + 1] > 0.5f; };
+  std::vector<bool> band(size_t(w) * h, false);
+  int band_pixels = 0, band_terrain = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          int u = x + dx, v = y + dy;
+          if (u >= 0 && v >= 0 && u < w && v < h && terrain(u, v) != terrain(x, y))
+            band[size_t(y) * w + x] = true;
+        }
+      if (band[size_t(y) * w + x]) {
+        ++band_pixels;
+        band_terrain += terrain(x, y);
+      }
+    }
+  ASSERT_GT(band_terrain, w / 2) << "valley's mountains must meet the sky in the view";
+  // The same reduced sum upsampled bilinearly, blind to depth (the upsample's
+  // taps and weights without the depth term), in hdr's units.
+  const double unexpose = 1.0 / double(make_uniforms(half_spec).pre_exposure);
+  std::vector<double> blind;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double ux = (x + 0.5) * rw / w - 0.5, uy = (y + 0.5) * rh / h - 0.5;
+      int x0 = int(std::floor(ux)), y0 = int(std::floor(uy));
+      double fx = ux - x0, fy = uy - y0;
+      for (int c = 0; c < 3; ++c) {
+        double v = 0;
+        for (int j = 0; j < 2; ++j)
+          for (int i = 0; i < 2; ++i) {
+            int qx = std::clamp(x0 + i, 0, rw - 1), qy = std::clamp(y0 + j, 0, rh - 1);
+            v += (i ? fx : 1 - fx) * (j ? fy : 1 - fy) * sum.rgba[4 * (size_t(qy) * rw + qx) + c];
+          }
+        blind.push_back(v * unexpose);
+      }
+    }
+  // Relative L1 against the full-resolution slices' missing in-scattering,
+  // over the band's terrain pixels (where the sky's sum would bleed) and
+  // over every pixel.
+  std::vector<double> m_full = missing(base, full), m_half = missing(base, half);
+  auto l1_over = [&](const std::vector<double>& a, bool band_only) {
+    std::vector<double> pa, pf;
+    for (int p = 0; p < w * h; ++p)
+      if (!band_only || (band[p] && terrain(p % w, p / w)))
+        for (int c = 0; c < 3; ++c) {
+          pa.push_back(a[3 * p + c]);
+          pf.push_back(m_full[3 * p + c]);
+        }
+    return relative_l1(pa, pf);
+  };
+  const double aware_band = l1_over(m_half, true), blind_band = l1_over(blind, true);
+  // The signed error of the band's terrain pixels: what bleeds from the sky
+  // behind the mountains darkens them.
+  auto band_bias = [&](const std::vector<double>& a) {
+    double sa = 0, sf = 0;
+    for (int p = 0; p < w * h; ++p)
+      if (band[p] && terrain(p % w, p / w))
+        for (int c = 0; c < 3; ++c) {
+          sa += a[3 * p + c];
+          sf += m_full[3 * p + c];
+        }
+    return sa / sf - 1;
+  };
+  const double aware_bias = band_bias(m_half), blind_bias = band_bias(blind);
+  std::cout << "half scale against full scale: relative L1 " << l1_over(m_half, false)
+            << " over every pixel; over the " << band_terrain
+            << " terrain pixels beside the silhouette " << aware_band << " depth-aware, "
+            << blind_band << " depth-blind (bilinear), bias " << aware_bias << " / " << blind_bias
+            << " (" << band_pixels << " pixels in the band)\n";
+  EXPECT_LT(aware_band, blind_band);
+  EXPECT_LT(aware_bias, 0.5 * blind_bias) << "the upsample bleeds across the silhouette";
+  EXPECT_LE(aware_band, kHalfScaleSilhouetteL1Bound);
+  EXPECT_LE(std::abs(aware_bias), kHalfScaleSilhouetteBiasBound);
 }
 
 // --- Degenerate suns, the graph -------------------------------------------------

@@ -174,6 +174,9 @@ struct Measured {
   double peak_mib = 0;
   uint32_t cloud_slices = 0;  // as rendered; 0 without clouds
   Errors err;
+  // At a reduced shaft scale: the errors against the same configuration at
+  // full scale (its image taken as the reference).
+  std::optional<Errors> err_vs_full;
   // Each graphics pass's counts, from one frame (the last warm-up frame; the
   // counted frames are timed without queries). Empty without the queries.
   std::map<std::string, PassCounters> counters;
@@ -478,6 +481,11 @@ int run_bench(const std::vector<std::string>& args) {
       if (configs[k].shadow_n) specs[k].shadow_map_size = configs[k].shadow_n;
       specs[k].shaft_scale = configs[k].scale;
     }
+    // The first counted frame of each subtract configuration, kept while a
+    // reduced scale is measured: the reduced ones are compared with it.
+    const bool reduced_too =
+        std::any_of(shaft_scales.begin(), shaft_scales.end(), [](double x) { return x < 1.0; });
+    std::vector<ImageRGBA32F> first(configs.size());
     // Interleaved: every configuration's frame i before any frame i + 1.
     for (int i = 0; i < warmup + frames; ++i) {
       for (size_t k = 0; k < configs.size(); ++k) {
@@ -494,6 +502,9 @@ int run_bench(const std::vector<std::string>& args) {
         m[k].peak_mib = std::max(m[k].peak_mib, double(d.memory_peak) / (1024.0 * 1024.0));
         if (i == warmup) {
           m[k].err = errors_of(res.hdr, reference, open, base.exposure);
+          if (reduced_too && (configs[k].method == ShaftMethod::Subtract ||
+                              configs[k].method == ShaftMethod::Subtract32))
+            first[k] = res.hdr;
           m[k].coverage = res.shaft_coverage;
           m[k].fill = res.shaft_fill;
           m[k].clamped = res.shaft_clamped_pixels;
@@ -511,6 +522,14 @@ int run_bench(const std::vector<std::string>& args) {
                 << std::flush;
     }
     std::cerr << "\n";
+    for (size_t k = 0; k < configs.size(); ++k)
+      for (size_t j = 0; j < configs.size(); ++j) {
+        const Config &a = configs[k], &b = configs[j];
+        if (a.scale < 1.0 && b.scale == 1.0 && a.method == b.method && a.n == b.n &&
+            a.cloud_n == b.cloud_n && a.shadow_n == b.shadow_n && !first[k].rgba.empty() &&
+            !first[j].rgba.empty())
+          m[k].err_vs_full = errors_of(first[k], first[j], open, base.exposure);
+      }
     results.insert(results.end(), m.begin(), m.end());
   }
 
@@ -647,6 +666,11 @@ int run_bench(const std::vector<std::string>& args) {
                     {"rel_rmse_shafts", x.err.rel_rmse_shafts},
                     {"max_abs", x.err.max_abs},
                     {"psnr_db", x.err.psnr}};
+    if (x.err_vs_full)
+      jc["errors_against_full_scale"] = {{"rel_rmse", x.err_vs_full->rel_rmse},
+                                         {"rel_rmse_shafts", x.err_vs_full->rel_rmse_shafts},
+                                         {"max_abs", x.err_vs_full->max_abs},
+                                         {"psnr_db", x.err_vs_full->psnr}};
     jc["coverage"] = x.coverage;
     jc["slice_fill"] = x.fill;
     jc["clamped_pixels"] = x.clamped;
@@ -669,6 +693,22 @@ int run_bench(const std::vector<std::string>& args) {
                              {"contributing_fraction", sc.fraction()}};
     jc["terrain_fragments_shaded"] = terrain_fragments(x);
     js["configurations"].push_back(jc);
+  }
+
+  // Reduced-resolution shafts against the same configuration at full scale.
+  if (std::any_of(results.begin(), results.end(),
+                  [](const Measured& x) { return x.err_vs_full.has_value(); })) {
+    md << "\n## Reduced-resolution shafts against full resolution\n\nEach `scale=` "
+          "configuration's image against the same configuration's at scale 1 (taken as the "
+          "reference; the shafts region is where the full-scale shadows change the "
+          "radiance by more than 1%).\n\n| scene | configuration | rel. RMSE | rel. RMSE (shafts) "
+          "| max abs | PSNR dB |\n|---|---|---|---|---|---|\n";
+    for (const Measured& x : results)
+      if (x.err_vs_full)
+        md << "| " << x.scene << " | " << x.config.label() << " | " << std::setprecision(3)
+           << x.err_vs_full->rel_rmse << " | " << x.err_vs_full->rel_rmse_shafts << " | "
+           << x.err_vs_full->max_abs << " | " << std::fixed << std::setprecision(1)
+           << x.err_vs_full->psnr << std::defaultfloat << " |\n";
   }
 
   // Where the time goes: every pass of every configuration.

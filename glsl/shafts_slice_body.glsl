@@ -20,7 +20,8 @@
 // density, summed in fp32 (ADD) to replace the buffer's unshadowed
 // in-scattering (shafts_fullvolume_resolve.comp).
 // Pre-exposed like every radiance in the offscreen buffer (pre_exposure); alpha 0
-// leaves the buffer's alpha alone.
+// leaves the buffer's alpha alone (at a reduced shaft scale alpha carries the
+// part beyond the nearest ray end, see main).
 //
 // With clouds, the buffer this step corrects already has the clouds
 // composited over it: the in-scattering at t reached the eye only through the

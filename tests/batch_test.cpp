@@ -354,6 +354,35 @@ TEST(Batch, ShaftDensityAndCloudAmbientAreKeysLikeRendersOptions) {
   }
 }
 
+// shaft_scale: a named part, recorded in the frame, the very image `render
+// --shaft-scale` makes; a method that takes no reduced scale fails that item
+// with the reason, and the others still render.
+TEST(Batch, ShaftScaleIsAKeyLikeRendersOption) {
+  TempDir dir;
+  for (const char* f : {"valley.gltf", "terrain.bin"})
+    fs::copy_file(fs::path(SHAFTS_SOURCE_DIR) / "scenes" / f, dir / f);
+  write(dir / "s.json", R"({"scenes": ["valley.gltf"], "variants": {
+    "method": ["subtract", "raymarch"], "shaft_scale": [1, 0.5], "size": "32x18"}})");
+  ProcessResult r = batch("s.json -o out", dir);
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("3 rendered, 0 up to date, 1 failed"), std::string::npos) << r.out;
+  EXPECT_NE((r.out + r.err).find("subtract and subtract32 methods only, not raymarch"),
+            std::string::npos)
+      << r.out << r.err;
+  auto record = [&](const std::string& name) {
+    return nlohmann::json::parse(slurp(dir / "out" / (name + ".json")));
+  };
+  EXPECT_EQ(record("valley_subtract_ss0.5_32x18")["frame"]["shaft_scale"], 0.5);
+  EXPECT_EQ(record("valley_subtract_ss1_32x18")["frame"]["shaft_scale"], 1.0);
+  std::string cmd = "cd " + q(dir.path) + " && " + q(SHAFTS_BINARY) +
+                    " render valley.gltf --method subtract --shaft-scale 0.5 --width 32 "
+                    "--height 18 -o r.exr >/dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::vector<float> half = read_exr(dir / "r.exr").rgba;
+  EXPECT_EQ(half, read_exr(dir / "out" / "valley_subtract_ss0.5_32x18.exr").rgba);
+  EXPECT_NE(half, read_exr(dir / "out" / "valley_subtract_ss1_32x18.exr").rgba);
+}
+
 // shadow_map_size varies the shadow map between the items one renderer draws
 // in turn: each image is the very image `render --shadow-map-size` makes.
 TEST(Batch, ShadowMapSizeIsAKeyAndEachSizeRendersAsRenderDoes) {

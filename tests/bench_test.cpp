@@ -3,6 +3,8 @@
 // runs and writes well-formed results.
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <utility>
 
 #include "tests/gpu_fixture.h"
 
@@ -95,6 +97,37 @@ TEST(Bench, FpsTableWithoutASliceMethodSaysSo) {
   EXPECT_NE(section.find("(no slice method in this run: `--methods`)"), std::string::npos)
       << section;
   EXPECT_EQ(section.find("| sky |"), std::string::npos) << section;
+}
+
+// --shaft-scale sweeps the subtract methods' slice resolution: each reduced
+// configuration gets its row, its pass and its error against the same
+// configuration at full scale; the ray march stays at full resolution.
+TEST(Bench, ShaftScaleSweepsTheSubtractMethods) {
+  test::TempDir dir;
+  std::string cmd = "'" + std::string(SHAFTS_BINARY) +
+                    "' bench --quick --only --methods subtract,raymarch --slices 16 --steps 16 "
+                    "--frames 1 --shaft-scale 1,0.5 --out '" +
+                    (dir / "out").string() + "' '" + std::string(SHAFTS_SOURCE_DIR) +
+                    "/scenes/valley.gltf' >'" + (dir / "log").string() + "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  nlohmann::json js = nlohmann::json::parse(std::ifstream(dir / "out" / "results.json"));
+  std::multiset<std::pair<std::string, double>> rows;
+  for (const auto& c : js["configurations"]) {
+    double scale = c["shaft_scale"].get<double>();
+    rows.insert({c["method"].get<std::string>(), scale});
+    EXPECT_EQ(c.contains("errors_against_full_scale"), scale < 1.0) << c.dump();
+    if (scale < 1.0) {
+      EXPECT_TRUE(c["passes"].contains("shafts_upsample")) << c.dump();
+      double e = c["errors_against_full_scale"]["rel_rmse"].get<double>();
+      EXPECT_TRUE(e > 0 && e < 0.2) << e;
+    }
+  }
+  EXPECT_EQ(rows, (std::multiset<std::pair<std::string, double>>{
+                      {"none", 1.0}, {"subtract", 1.0}, {"subtract", 0.5}, {"raymarch", 1.0}}));
+  std::ifstream in(dir / "out" / "results.md");
+  std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("| valley | subtract n=16 scale=0.5 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("## Reduced-resolution shafts against full resolution"), std::string::npos);
 }
 
 }  // namespace

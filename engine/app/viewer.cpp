@@ -273,14 +273,15 @@ void shaft_controls(FrameSpec& s) {
     s.shaft_density = local ? ShaftDensity::Local : ShaftDensity::Constant;
 }
 
-// " --method M --slices N [--shaft-density constant]" for the final view
-// (local is the default).
+// " --method M --slices N [--shaft-density constant] [--shaft-scale S]" for
+// the final view (local density and scale 1 are the defaults).
 std::string shaft_args(const FrameSpec& s) {
   return std::string(" --method ") + shaft_method_name(s.shaft_method) + " --slices " +
          std::to_string(s.shaft_slices) +
          (s.shaft_density != ShaftDensity::Local
               ? std::string(" --shaft-density ") + shaft_density_name(s.shaft_density)
-              : "");
+              : "") +
+         (s.shaft_scale != 1.0 ? " --shaft-scale " + num_text(s.shaft_scale) : "");
 }
 
 class Viewer {

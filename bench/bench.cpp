@@ -72,11 +72,18 @@ struct Config {
   uint32_t n = 0;         // slices, or ray-march steps for raymarch
   uint32_t cloud_n = 0;   // cloud slices; 0 = the scene's own count
   uint32_t shadow_n = 0;  // shadow-map size; 0 = the default
+  double scale = 1.0;     // the subtract methods' slice resolution (FrameSpec::shaft_scale)
   std::string label() const {
     return std::string(shaft_method_name(method)) +
            (method == ShaftMethod::None ? "" : " n=" + std::to_string(n)) +
            (cloud_n ? " clouds=" + std::to_string(cloud_n) : "") +
-           (shadow_n ? " shadow=" + std::to_string(shadow_n) : "");
+           (shadow_n ? " shadow=" + std::to_string(shadow_n) : "") +
+           (scale != 1.0 ? " scale=" + scale_text() : "");
+  }
+  std::string scale_text() const {
+    std::ostringstream o;
+    o << scale;
+    return o.str();
   }
 };
 
@@ -167,6 +174,9 @@ struct Measured {
   double peak_mib = 0;
   uint32_t cloud_slices = 0;  // as rendered; 0 without clouds
   Errors err;
+  // At a reduced shaft scale: the errors against the same configuration at
+  // full scale (its image taken as the reference).
+  std::optional<Errors> err_vs_full;
   // Each graphics pass's counts, from one frame (the last warm-up frame; the
   // counted frames are timed without queries). Empty without the queries.
   std::map<std::string, PassCounters> counters;
@@ -275,6 +285,7 @@ int run_bench(const std::vector<std::string>& args) {
   std::vector<uint32_t> march_steps = {16, 32, 64, 128, 256};
   std::vector<uint32_t> cloud_slices;      // empty: each scene's own
   std::vector<uint32_t> shadow_map_sizes;  // empty: the default
+  std::vector<double> shaft_scales = {1.0};
   std::vector<ShaftMethod> methods = {ShaftMethod::Subtract, ShaftMethod::Subtract32,
                                       ShaftMethod::FullVolume, ShaftMethod::RayMarch};
   std::optional<glm::uvec3> volume_dims;
@@ -326,6 +337,19 @@ int run_bench(const std::vector<std::string>& args) {
                        "(the terrain passes' cost against shadow-map size)",
                        "2048", [&](const std::string& v) {
                          shadow_map_sizes = parse_counts("--shadow-map-size", v, 16, 16384);
+                       }});
+  c.options.push_back({"--shaft-scale", "", "S,S,...",
+                       "the subtract methods' slices at each of these fractions of the frame's "
+                       "width and height, depth-aware upsampled (as `render --shaft-scale`; "
+                       "the other methods stay at full resolution)",
+                       "1", [&](const std::string& v) {
+                         shaft_scales.clear();
+                         for (const std::string& item : split_commas(v)) {
+                           double x = cli::parse_double("--shaft-scale", item, kMinShaftScale, 1.0);
+                           if (std::find(shaft_scales.begin(), shaft_scales.end(), x) ==
+                               shaft_scales.end())
+                             shaft_scales.push_back(x);
+                         }
                        }});
   c.options.push_back({"--volume-dims", "", "N|X,Y,Z",
                        "resample each scene's cloud volume to these dims first (cost and "
@@ -430,6 +454,17 @@ int run_bench(const std::vector<std::string>& args) {
     };
     at_each(cloud_slices, &Config::cloud_n, base.has_clouds());
     at_each(shadow_map_sizes, &Config::shadow_n, base.has_terrain());
+    {  // the subtract methods at each --shaft-scale; the others at full resolution
+      std::vector<Config> each;
+      for (const Config& k : configs) {
+        bool scales = k.method == ShaftMethod::Subtract || k.method == ShaftMethod::Subtract32;
+        for (double sc : scales ? shaft_scales : std::vector<double>{1.0}) {
+          each.push_back(k);
+          each.back().scale = sc;
+        }
+      }
+      configs = each;
+    }
     std::vector<Measured> m(configs.size());
     std::vector<FrameSpec> specs(configs.size(), base);
     for (size_t k = 0; k < configs.size(); ++k) {
@@ -444,7 +479,13 @@ int run_bench(const std::vector<std::string>& args) {
         specs[k].shaft_slices = configs[k].n;
       if (configs[k].cloud_n) specs[k].cloud_slices = configs[k].cloud_n;
       if (configs[k].shadow_n) specs[k].shadow_map_size = configs[k].shadow_n;
+      specs[k].shaft_scale = configs[k].scale;
     }
+    // The first counted frame of each subtract configuration, kept while a
+    // reduced scale is measured: the reduced ones are compared with it.
+    const bool reduced_too =
+        std::any_of(shaft_scales.begin(), shaft_scales.end(), [](double x) { return x < 1.0; });
+    std::vector<ImageRGBA32F> first(configs.size());
     // Interleaved: every configuration's frame i before any frame i + 1.
     for (int i = 0; i < warmup + frames; ++i) {
       for (size_t k = 0; k < configs.size(); ++k) {
@@ -461,6 +502,9 @@ int run_bench(const std::vector<std::string>& args) {
         m[k].peak_mib = std::max(m[k].peak_mib, double(d.memory_peak) / (1024.0 * 1024.0));
         if (i == warmup) {
           m[k].err = errors_of(res.hdr, reference, open, base.exposure);
+          if (reduced_too && (configs[k].method == ShaftMethod::Subtract ||
+                              configs[k].method == ShaftMethod::Subtract32))
+            first[k] = res.hdr;
           m[k].coverage = res.shaft_coverage;
           m[k].fill = res.shaft_fill;
           m[k].clamped = res.shaft_clamped_pixels;
@@ -478,13 +522,23 @@ int run_bench(const std::vector<std::string>& args) {
                 << std::flush;
     }
     std::cerr << "\n";
+    for (size_t k = 0; k < configs.size(); ++k)
+      for (size_t j = 0; j < configs.size(); ++j) {
+        const Config &a = configs[k], &b = configs[j];
+        if (a.scale < 1.0 && b.scale == 1.0 && a.method == b.method && a.n == b.n &&
+            a.cloud_n == b.cloud_n && a.shadow_n == b.shadow_n && !first[k].rgba.empty() &&
+            !first[j].rgba.empty())
+          m[k].err_vs_full = errors_of(first[k], first[j], open, base.exposure);
+      }
     results.insert(results.end(), m.begin(), m.end());
   }
 
   // ---- report --------------------------------------------------------------
   auto find = [&](const std::string& scene, ShaftMethod method, uint32_t n) -> const Measured* {
     for (const Measured& x : results)
-      if (x.scene == scene && x.config.method == method && x.config.n == n) return &x;
+      if (x.scene == scene && x.config.method == method && x.config.n == n &&
+          x.config.scale == 1.0)  // the goals are at full resolution
+        return &x;
     return nullptr;
   };
   auto ratio_stats = [](const Measured& a, const Measured& b) {
@@ -580,7 +634,7 @@ int run_bench(const std::vector<std::string>& args) {
          "ms,rel_rmse,"
          "rel_rmse_shafts,max_abs,psnr_db,coverage,clamped_pixels,peak_device_mib,slice_fragments_"
          "shaded,slice_fragments_contributing,slice_contributing_fraction,terrain_fragments_"
-         "shaded\n";
+         "shaded,shaft_scale\n";
   for (const Measured& x : results) {
     Stats w = stats_of(x.wall_ms), g = stats_of(x.gpu_ms);
     Stats sp = stats_of(frame_ms_of_passes(x, "shafts"));
@@ -597,13 +651,14 @@ int run_bench(const std::vector<std::string>& args) {
         << ',' << sp.median << ',' << x.err.rel_rmse << ',' << x.err.rel_rmse_shafts << ','
         << x.err.max_abs << ',' << x.err.psnr << ',' << x.coverage << ',' << x.clamped << ','
         << x.peak_mib << ',' << sc.shaded << ',' << sc.contributing << ',' << sc.fraction() << ','
-        << terrain_fragments(x) << "\n";
+        << terrain_fragments(x) << ',' << x.config.scale << "\n";
     nlohmann::json jc;
     jc["scene"] = x.scene;
     jc["method"] = shaft_method_name(x.config.method);
     jc["n"] = x.config.n;
     jc["cloud_slices"] = x.cloud_slices;
     jc["shadow_map_size"] = x.config.shadow_n;
+    jc["shaft_scale"] = x.config.scale;
     jc["wall_ms"] = to_json(w);
     jc["gpu_ms"] = to_json(g);
     for (const auto& [pass, v] : x.pass_ms) jc["passes"][pass] = to_json(stats_of(v));
@@ -611,6 +666,11 @@ int run_bench(const std::vector<std::string>& args) {
                     {"rel_rmse_shafts", x.err.rel_rmse_shafts},
                     {"max_abs", x.err.max_abs},
                     {"psnr_db", x.err.psnr}};
+    if (x.err_vs_full)
+      jc["errors_against_full_scale"] = {{"rel_rmse", x.err_vs_full->rel_rmse},
+                                         {"rel_rmse_shafts", x.err_vs_full->rel_rmse_shafts},
+                                         {"max_abs", x.err_vs_full->max_abs},
+                                         {"psnr_db", x.err_vs_full->psnr}};
     jc["coverage"] = x.coverage;
     jc["slice_fill"] = x.fill;
     jc["clamped_pixels"] = x.clamped;
@@ -633,6 +693,22 @@ int run_bench(const std::vector<std::string>& args) {
                              {"contributing_fraction", sc.fraction()}};
     jc["terrain_fragments_shaded"] = terrain_fragments(x);
     js["configurations"].push_back(jc);
+  }
+
+  // Reduced-resolution shafts against the same configuration at full scale.
+  if (std::any_of(results.begin(), results.end(),
+                  [](const Measured& x) { return x.err_vs_full.has_value(); })) {
+    md << "\n## Reduced-resolution shafts against full resolution\n\nEach `scale=` "
+          "configuration's image against the same configuration's at scale 1 (taken as the "
+          "reference; the shafts region is where the full-scale shadows change the "
+          "radiance by more than 1%).\n\n| scene | configuration | rel. RMSE | rel. RMSE (shafts) "
+          "| max abs | PSNR dB |\n|---|---|---|---|---|---|\n";
+    for (const Measured& x : results)
+      if (x.err_vs_full)
+        md << "| " << x.scene << " | " << x.config.label() << " | " << std::setprecision(3)
+           << x.err_vs_full->rel_rmse << " | " << x.err_vs_full->rel_rmse_shafts << " | "
+           << x.err_vs_full->max_abs << " | " << std::fixed << std::setprecision(1)
+           << x.err_vs_full->psnr << std::defaultfloat << " |\n";
   }
 
   // Where the time goes: every pass of every configuration.
@@ -805,8 +881,27 @@ int run_bench(const std::vector<std::string>& args) {
       else
         goal(what + ", shafts-region relative RMSE", v->err.rel_rmse_shafts, 0.02, false, "");
     }
-    not_measured("valley, subtract n = 54 at --shaft-scale 0.5",
-                 "the bench has no reduced-resolution shafts configuration");
+    // Beside it, the same at half resolution (--shaft-scale 0.5), against
+    // the same goals: the goals themselves are at full resolution.
+    const std::string half = what + " at --shaft-scale 0.5";
+    const Measured* h = nullptr;
+    for (const Measured& x : results)
+      if (x.scene == "valley" && x.config.method == ShaftMethod::Subtract && x.config.n == 54 &&
+          x.config.scale == 0.5)
+        h = &x;
+    if (!goal_size)
+      not_measured(half, size_note);
+    else if (!h)
+      not_measured(half, "needs valley with subtract at n = 54 and --shaft-scale 0.5");
+    else {
+      goal(half + ", fps", 1000 / stats_of(h->wall_ms).median, 11.4, true, " fps");
+      if (reference_steps != 1024)
+        not_measured(half + ", shafts-region relative RMSE against the 1024-step reference",
+                     "this run's reference has " + std::to_string(reference_steps) +
+                         " steps; its error is " + number(h->err.rel_rmse_shafts));
+      else
+        goal(half + ", shafts-region relative RMSE", h->err.rel_rmse_shafts, 0.02, false, "");
+    }
   }
   // 2. valley without shafts: the frame wall time of the shafts-free
   // configuration, whose counted frames repeat one camera and sun (steady).
@@ -827,7 +922,7 @@ int run_bench(const std::vector<std::string>& args) {
     const Measured* cu = nullptr;
     for (const Measured& x : results)
       if (x.scene == "cumulus" && x.config.method == ShaftMethod::Subtract && x.config.n == 83 &&
-          x.cloud_slices == 83)
+          x.cloud_slices == 83 && x.config.scale == 1.0)
         cu = &x;
     if (!goal_size)
       not_measured(what, size_note);
@@ -874,7 +969,8 @@ int run_bench(const std::vector<std::string>& args) {
       for (const Measured& x : results)
         if (x.scene == name && x.config.method == mth && x.err.rel_rmse_shafts > 0 &&
             (x.config.cloud_n == 0 || x.config.cloud_n == cloud_slices.front()) &&
-            (x.config.shadow_n == 0 || x.config.shadow_n == shadow_map_sizes.front()))
+            (x.config.shadow_n == 0 || x.config.shadow_n == shadow_map_sizes.front()) &&
+            x.config.scale == 1.0)
           pts.push_back({stats_of(x.wall_ms).median, &x});
       std::sort(pts.begin(), pts.end(),
                 [](const auto& a, const auto& b) { return a.first < b.first; });

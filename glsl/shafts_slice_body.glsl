@@ -20,7 +20,8 @@
 // density, summed in fp32 (ADD) to replace the buffer's unshadowed
 // in-scattering (shafts_fullvolume_resolve.comp).
 // Pre-exposed like every radiance in the offscreen buffer (pre_exposure); alpha 0
-// leaves the buffer's alpha alone.
+// leaves the buffer's alpha alone (at a reduced shaft scale alpha carries the
+// part beyond the nearest ray end, see main).
 //
 // With clouds, the buffer this step corrects already has the clouds
 // composited over it: the in-scattering at t reached the eye only through the
@@ -90,13 +91,19 @@ vec3 slice_inscatter(vec2 ndc, vec3 dir, float t) {
 layout(location = 0) out vec4 out_color;
 
 void main() {
-  vec2 ndc = shaft_ndc(gl_FragCoord.xy, frame);
+  // The pixel -> NDC mapping of the target the slices draw into: the ray-end
+  // image is that target's size (the output's, or at a reduced shaft scale the
+  // reduced one, passes/shafts_reduced.h). At full scale this is exactly
+  // shaft_ndc's frame.output_size, so the images do not change.
+  vec2 target_size = vec2(textureSize(ray_end, 0));
+  vec2 ndc = gl_FragCoord.xy / target_size * 2.0 - 1.0;
   vec3 dir = perspective_direction(frame, ndc);  // shafts are drawn in perspective views only
   float c = dot(frame.shaft_normal, dir);
   if (!(c > 1e-4)) discard;  // a ray (nearly) parallel to the slices never meets them
   float dt = pc.thickness / c;
   float tk = pc.plane_distance / c;
-  float t_end = texelFetch(ray_end, ivec2(gl_FragCoord.xy), 0).r;
+  vec2 end = texelFetch(ray_end, ivec2(gl_FragCoord.xy), 0).rg;
+  float t_end = end.r;
   float t0 = max(tk - 0.5 * dt, 0.0);
   float t1 = min(tk + 0.5 * dt, t_end);
   if (!(t1 > t0)) discard;
@@ -107,7 +114,15 @@ void main() {
 #if SHAFTS_CLOUDS
   lit *= cloud_transmittance_to_sun(cloud_attenuation, frame, rel);  // G_p
   view_t = cloud_view_transmittance(
-      frame, texelFetch(cloud_view_moments_image, ivec2(gl_FragCoord.xy), 0).rgb, t);
+      frame,
+      texelFetch(cloud_view_moments_image,
+                 // the full-resolution pixel under this fragment's centre (the
+                 // ratio is exactly 1 at full scale)
+                 ivec2(gl_FragCoord.xy * (vec2(textureSize(cloud_view_moments_image, 0)) /
+                                          target_size)),
+                 0)
+          .rgb,
+      t);
 #endif
 #if SHAFTS_FULLVOLUME
 #if SHAFTS_CLOUDS
@@ -122,5 +137,16 @@ void main() {
   if (!any(greaterThan(shield, vec3(0.0)))) discard;
   vec3 radiance = shield * slice_inscatter(ndc, dir, t);
 #endif
-  out_color = vec4(radiance * ((t1 - t0) * frame.pre_exposure), 0.0);
+  vec3 shielded = radiance * ((t1 - t0) * frame.pre_exposure);
+  float far_part = 0.0;
+#if !SHAFTS_FULLVOLUME
+  // At a reduced shaft scale (passes/shafts_reduced.h) the ray ends are the
+  // farthest (r) and nearest (g) of the pixels a texel covers; alpha sums
+  // the green of what lies beyond the nearest, for the upsample to take off
+  // in proportion for pixels whose ray ends sooner (shafts_upsample.comp).
+  // At full scale, and in the full-volume baseline, alpha stays 0.
+  if (any(notEqual(target_size, frame.output_size)))
+    far_part = shielded.g * clamp((t1 - max(t0, end.g)) / (t1 - t0), 0.0, 1.0);
+#endif
+  out_color = vec4(shielded, far_part);
 }

@@ -14,6 +14,7 @@
 #include "passes/raymarch.h"
 #include "passes/shadow_map.h"
 #include "passes/shafts_fullvolume.h"
+#include "passes/shafts_reduced.h"
 #include "passes/shafts_subtract.h"
 
 namespace shafts {
@@ -58,7 +59,7 @@ void declare_slice_inputs(PassBuilder& b, const SliceInputs& in) {
   if (in.cloud_view_moments)
     b.sampled(*in.cloud_view_moments, Access::SampledFragment, Sampler::Nearest);
   b.sampled(in.scatter_volume.extinction, Access::SampledFragment, Sampler::Linear);
-  b.attach_read(in.depth, Access::DepthAttachmentRead);
+  if (in.depth) b.attach_read(*in.depth, Access::DepthAttachmentRead);
 }
 
 const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const char* fragment,
@@ -68,7 +69,8 @@ const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const
   std::string name = std::string(fragment) + (clouds ? "_clouds" : "") + "|" +
                      std::to_string(int(format)) + "|" + std::to_string(int(blend)) + "|" +
                      shaft_density_name(variant.density) +
-                     (variant.view_attenuation ? "" : "|no_view_attenuation");
+                     (variant.view_attenuation ? "" : "|no_view_attenuation") +
+                     (variant.depth_tested ? "" : "|no_depth_test");
   return ctx.pipeline(name, [&](Device& d) {
     GraphicsPipelineDesc desc;
     desc.name = name;
@@ -82,10 +84,12 @@ const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const
     // Depth-tested against the terrain (shafts_slice.vert puts each slice at
     // its slab's front face), so the rasterizer drops the fragments whose
     // whole slab lies behind the ray's end before they are shaded.
-    desc.depth_format = VK_FORMAT_D32_SFLOAT;
-    desc.depth_test = true;
-    desc.depth_write = false;
-    desc.depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL;  // reverse-Z: greater is nearer
+    if (variant.depth_tested) {
+      desc.depth_format = VK_FORMAT_D32_SFLOAT;
+      desc.depth_test = true;
+      desc.depth_write = false;
+      desc.depth_compare = VK_COMPARE_OP_GREATER_OR_EQUAL;  // reverse-Z: greater is nearer
+    }
     desc.specialization = {
         {SHAFTS_SPEC_SHAFT_DENSITY,
          variant.density == ShaftDensity::Local ? SHAFTS_DENSITY_LOCAL : SHAFTS_DENSITY_CONSTANT},
@@ -178,6 +182,18 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
   out.fill = shaft_fill(*polygons, slicing.count);
   out.slices = slicing.count;
   ShaftResult r;
+  if (std::string problem = shaft_scale_problem(spec); !problem.empty())
+    throw std::invalid_argument("shafts_pass: " + problem);
+  if (spec.shaft_scale < 1.0) {  // subtract or subtract32 (shaft_scale_problem)
+    r = shafts_subtract_reduced_pass(g, si, in.hdr, out.stats,
+                                     spec.shaft_method == ShaftMethod::Subtract32
+                                         ? VK_FORMAT_R32G32B32A32_SFLOAT
+                                         : VK_FORMAT_R16G16B16A16_SFLOAT,
+                                     float(spec.shaft_scale), polygons);
+    out.hdr = r.hdr;
+    out.stats = r.stats;
+    return out;
+  }
   switch (spec.shaft_method) {
     case ShaftMethod::Subtract:
       r = shafts_subtract_pass(g, si, in.hdr, out.stats, VK_FORMAT_R16G16B16A16_SFLOAT, polygons);

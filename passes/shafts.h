@@ -91,6 +91,7 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
 struct SliceVariant {
   ShaftDensity density = ShaftDensity::Constant;
   bool view_attenuation = true;
+  bool depth_tested = true;  // pipeline state: SliceInputs::depth is attached
 };
 
 // The same inputs with ray ends and shadow map always present (a frame
@@ -98,8 +99,9 @@ struct SliceVariant {
 struct SliceInputs {
   ImageHandle gsun_table, ray_end, shadow_map;
   // The slices' depth test (reverse-Z D32): the terrain's depth, or without
-  // terrain a cleared one every slice passes.
-  ImageHandle depth;
+  // terrain a cleared one every slice passes; none where the slices draw into
+  // a target of another size (a reduced shaft scale, passes/shafts_reduced.h).
+  std::optional<ImageHandle> depth;
   std::optional<ImageHandle> cloud_attenuation;   // with clouds
   std::optional<ImageHandle> cloud_view_moments;  // with clouds, for the slice methods
   ScatterVolume scatter_volume;                   // I_v's g_view; fullvolume's resolve
@@ -110,7 +112,7 @@ struct SliceInputs {
 // the clouds' view moments, then the scattering volume's mean extinction
 // (glsl/shafts_slice_body.glsl). Every variant declares them all: a
 // specialization constant folds a branch away, not the binding it reads.
-// Also the depth image, as a read-only depth attachment.
+// Also the depth image, if any, as a read-only depth attachment.
 void declare_slice_inputs(PassBuilder& b, const SliceInputs& in);
 // The slice pipeline (shafts_slice.vert + `fragment`, one colour attachment of
 // `format` blended with `blend`), made on first use, with `variant` as the

@@ -15,7 +15,8 @@ ShaftResult shafts_fullvolume_pass(Graph& g, const SliceInputs& in, SkyDome dome
   const bool clouds = in.cloud_attenuation.has_value();
   // The baseline always takes the real density (its shader has no density
   // constant), whatever FrameSpec::shaft_density says.
-  const SliceVariant variant{ShaftDensity::Local, in.variant.view_attenuation};
+  SliceVariant variant = in.variant;
+  variant.density = ShaftDensity::Local;
   b.record([slices, clouds, variant](PassContext& ctx, const PassBindings& bind) {
     const Pipeline& pipe = slice_pipeline(ctx, bind, "shafts_fullvolume", clouds,
                                           VK_FORMAT_R32G32B32A32_SFLOAT, Blend::Additive, variant);

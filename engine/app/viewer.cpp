@@ -255,6 +255,10 @@ void shaft_controls(FrameSpec& s) {
       if (ImGui::Selectable(shaft_method_label(m), m == s.shaft_method)) s.shaft_method = m;
     ImGui::EndCombo();
   }
+  // A reduced shaft scale (--shaft-scale) is for the subtract methods only
+  // (shaft_scale_problem): another method chosen here renders at full scale.
+  if (s.shaft_method != ShaftMethod::Subtract && s.shaft_method != ShaftMethod::Subtract32)
+    s.shaft_scale = 1.0;
   bool fp32 = s.shaft_method == ShaftMethod::Subtract32;
   if ((s.shaft_method == ShaftMethod::Subtract || s.shaft_method == ShaftMethod::Subtract32) &&
       ImGui::Checkbox("fp32 accumulation", &fp32))
@@ -269,14 +273,15 @@ void shaft_controls(FrameSpec& s) {
     s.shaft_density = local ? ShaftDensity::Local : ShaftDensity::Constant;
 }
 
-// " --method M --slices N [--shaft-density constant]" for the final view
-// (local is the default).
+// " --method M --slices N [--shaft-density constant] [--shaft-scale S]" for
+// the final view (local density and scale 1 are the defaults).
 std::string shaft_args(const FrameSpec& s) {
   return std::string(" --method ") + shaft_method_name(s.shaft_method) + " --slices " +
          std::to_string(s.shaft_slices) +
          (s.shaft_density != ShaftDensity::Local
               ? std::string(" --shaft-density ") + shaft_density_name(s.shaft_density)
-              : "");
+              : "") +
+         (s.shaft_scale != 1.0 ? " --shaft-scale " + num_text(s.shaft_scale) : "");
 }
 
 class Viewer {

@@ -933,33 +933,8 @@ bool Viewer::present_kept(bool capture) {
   if (acquire_image(d, swapchain_, &index) == AcquireResult::OutOfDate) return false;
   VkCommandBuffer cmd = begin_commands(d);
   record_present(cmd, nullptr, index, capture);
-  VK_CHECK(vkEndCommandBuffer(cmd));
-  VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkFence fence = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateFence(d.device, &fence_info, nullptr, &fence));
-  VkCommandBufferSubmitInfo cmd_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
-  cmd_info.commandBuffer = cmd;
-  VkSemaphoreSubmitInfo wait = {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
-  wait.semaphore = swapchain_.acquired;
-  wait.stageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
-  VkSemaphoreSubmitInfo signal = {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
-  signal.semaphore = swapchain_.rendered[index];
-  signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
-  VkSubmitInfo2 submit = {VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
-  submit.waitSemaphoreInfoCount = 1;
-  submit.pWaitSemaphoreInfos = &wait;
-  submit.commandBufferInfoCount = 1;
-  submit.pCommandBufferInfos = &cmd_info;
-  submit.signalSemaphoreInfoCount = 1;
-  submit.pSignalSemaphoreInfos = &signal;
-  VkResult submitted = vkQueueSubmit2(d.queue, 1, &submit, fence);
-  VkResult waited = submitted == VK_SUCCESS
-                        ? vkWaitForFences(d.device, 1, &fence, VK_TRUE, UINT64_MAX)
-                        : submitted;
-  vkDestroyFence(d.device, fence, nullptr);
-  vkFreeCommandBuffers(d.device, d.command_pool, 1, &cmd);
-  vk_check(submitted, "vkQueueSubmit2", __FILE__, __LINE__);
-  vk_check(waited, "vkWaitForFences", __FILE__, __LINE__);
+  submit_and_wait(d, cmd,
+                  {swapchain_.acquired, VK_PIPELINE_STAGE_2_BLIT_BIT, swapchain_.rendered[index]});
   if (!present_image(d, swapchain_, index)) swapchain_stale_ = true;
   return true;
 }

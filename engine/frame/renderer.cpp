@@ -158,39 +158,6 @@ FormatFeatureQuery device_formats(const Device& d) {
   return [&d](VkFormat f) { return format_features(d, f); };
 }
 
-// submit_and_wait with the hook's semaphores (FrameHook): ends, submits,
-// waits on a fence and frees the command buffer.
-void submit_hooked_and_wait(const Device& d, VkCommandBuffer cmd, const FrameHook& hook) {
-  VK_CHECK(vkEndCommandBuffer(cmd));
-  VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkFence fence = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateFence(d.device, &fence_info, nullptr, &fence));
-  set_debug_name(d, fence, "frame fence");
-  VkCommandBufferSubmitInfo cmd_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
-  cmd_info.commandBuffer = cmd;
-  VkSemaphoreSubmitInfo wait = {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
-  wait.semaphore = hook.wait;
-  wait.stageMask = hook.wait_stages;
-  VkSemaphoreSubmitInfo signal = {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
-  signal.semaphore = hook.signal;
-  signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
-  VkSubmitInfo2 submit = {VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
-  submit.waitSemaphoreInfoCount = hook.wait ? 1 : 0;
-  submit.pWaitSemaphoreInfos = &wait;
-  submit.commandBufferInfoCount = 1;
-  submit.pCommandBufferInfos = &cmd_info;
-  submit.signalSemaphoreInfoCount = hook.signal ? 1 : 0;
-  submit.pSignalSemaphoreInfos = &signal;
-  VkResult submitted = vkQueueSubmit2(d.queue, 1, &submit, fence);
-  VkResult waited = submitted == VK_SUCCESS
-                        ? vkWaitForFences(d.device, 1, &fence, VK_TRUE, UINT64_MAX)
-                        : VK_SUCCESS;
-  vkDestroyFence(d.device, fence, nullptr);
-  vkFreeCommandBuffers(d.device, d.command_pool, 1, &cmd);
-  vk_check(submitted, "vkQueueSubmit2", __FILE__, __LINE__);
-  vk_check(waited, "vkWaitForFences", __FILE__, __LINE__);
-}
-
 CompiledGraph compile_or_throw(const FrameGraph& f, const FrameSpec& spec, const Device& d) {
   CompileResult r = f.graph.compile(spec.width, spec.height, device_formats(d));
   if (!r.ok()) throw std::runtime_error(r.error_text());
@@ -238,7 +205,7 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   if (hook && hook->record)
     hook->record(cmd, *pool_.bound.at(f.hdr.id), *pool_.bound.at(f.ldr.id), opts.timer);
   if (hook)
-    submit_hooked_and_wait(*device_, cmd, *hook);
+    submit_and_wait(*device_, cmd, {hook->wait, hook->wait_stages, hook->signal});
   else
     submit_and_wait(*device_, cmd);
 

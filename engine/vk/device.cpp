@@ -579,7 +579,7 @@ VkCommandBuffer begin_commands(const Device& d) {
   return cmd;
 }
 
-void submit_and_wait(const Device& d, VkCommandBuffer cmd) {
+void submit_and_wait(const Device& d, VkCommandBuffer cmd, const SubmitSemaphores& semaphores) {
   VK_CHECK(vkEndCommandBuffer(cmd));
   VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   VkFence fence = VK_NULL_HANDLE;
@@ -587,9 +587,19 @@ void submit_and_wait(const Device& d, VkCommandBuffer cmd) {
   set_debug_name(d, fence, "one-shot fence");
   VkCommandBufferSubmitInfo cmd_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
   cmd_info.commandBuffer = cmd;
+  VkSemaphoreSubmitInfo wait = {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+  wait.semaphore = semaphores.wait;
+  wait.stageMask = semaphores.wait_stages;
+  VkSemaphoreSubmitInfo signal = {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+  signal.semaphore = semaphores.signal;
+  signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
   VkSubmitInfo2 submit = {VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
+  submit.waitSemaphoreInfoCount = semaphores.wait ? 1 : 0;
+  submit.pWaitSemaphoreInfos = &wait;
   submit.commandBufferInfoCount = 1;
   submit.pCommandBufferInfos = &cmd_info;
+  submit.signalSemaphoreInfoCount = semaphores.signal ? 1 : 0;
+  submit.pSignalSemaphoreInfos = &signal;
   // Clean up before reporting a failure, so a lost device leaks nothing more.
   VkResult submitted = vkQueueSubmit2(d.queue, 1, &submit, fence);
   VkResult waited = submitted == VK_SUCCESS

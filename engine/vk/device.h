@@ -145,11 +145,18 @@ void set_debug_name(const Device& device, VkQueue object, const char* name);
 void begin_label(const Device& device, VkCommandBuffer cmd, const char* name);
 void end_label(const Device& device, VkCommandBuffer cmd);
 
-// One-shot command buffers (uploads, readbacks, tests): begin_commands
-// allocates and begins one; submit_and_wait ends, submits, waits on a fence
-// and frees it.
+// One-shot command buffers (uploads, readbacks, frames, tests):
+// begin_commands allocates and begins one; submit_and_wait ends, submits,
+// waits on a fence and frees it. The submit waits for `wait` at `wait_stages`
+// and signals `signal` when they are set (a swapchain image's semaphores).
+struct SubmitSemaphores {
+  VkSemaphore wait = VK_NULL_HANDLE;
+  VkPipelineStageFlags2 wait_stages = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+  VkSemaphore signal = VK_NULL_HANDLE;
+};
 VkCommandBuffer begin_commands(const Device& device);
-void submit_and_wait(const Device& device, VkCommandBuffer cmd);
+void submit_and_wait(const Device& device, VkCommandBuffer cmd,
+                     const SubmitSemaphores& semaphores = {});
 
 // Destroys and forgets every cached framebuffer that uses `view` (destroy_image
 // and the swapchain call it before they destroy a view).

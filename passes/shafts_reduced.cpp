@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "engine/vk/pass_builder.h"
+#include "passes/shafts_subtract.h"
 
 namespace shafts {
 
@@ -40,18 +41,9 @@ ShaftResult shafts_subtract_reduced_pass(Graph& g, const SliceInputs& in, ImageH
   // reduced texel's farthest ray end).
   rin.depth.reset();
   rin.variant.depth_tested = false;
-  ImageHandle accum = g.create_image(
-      {fp32 ? "shafts_accum_reduced" : "shafts_shielded_reduced", accum_format, reduced});
-  PassBuilder b(g, fp32 ? "shafts_subtract32" : "shafts_subtract", PassType::Graphics);
-  declare_slice_inputs(b, rin);
-  accum = b.attach(accum, Access::ColorAttachmentWrite);  // cleared to 0, then summed
-  const bool clouds = in.cloud_attenuation.has_value();
-  const SliceVariant variant = rin.variant;
-  b.record([slices, clouds, accum_format, variant](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = slice_pipeline(ctx, bind, "shafts_subtract", clouds, accum_format,
-                                          Blend::Additive, variant);
-    draw_slices(ctx, pipe, bind, *slices);
-  });
+  ImageHandle accum =
+      shafts_shielded_sum_pass(g, rin, fp32 ? "shafts_accum_reduced" : "shafts_shielded_reduced",
+                               accum_format, reduced, slices);
 
   PassBuilder u(g, "shafts_upsample", PassType::Compute);
   u.sampled(accum, Access::SampledCompute, Sampler::Nearest)

@@ -22,14 +22,13 @@ ImageHandle shafts_subtract_inplace_pass(Graph& g, const SliceInputs& in, ImageH
   return out;
 }
 
-ShaftResult shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
-                                 ImageHandle stats, VkFormat accum_format,
-                                 std::shared_ptr<const std::vector<SlicePolygon>> slices) {
+ImageHandle shafts_shielded_sum_pass(Graph& g, const SliceInputs& in, const char* name,
+                                     VkFormat accum_format, ImageExtent extent,
+                                     std::shared_ptr<const std::vector<SlicePolygon>> slices) {
   const bool fp32 = accum_format == VK_FORMAT_R32G32B32A32_SFLOAT;
   if (!fp32 && accum_format != VK_FORMAT_R16G16B16A16_SFLOAT)
-    throw std::logic_error("shafts_subtract_pass: the shielded sum is RGBA16F or RGBA32F");
-  ImageHandle accum = g.create_image(
-      {fp32 ? "shafts_accum" : "shafts_shielded", accum_format, ImageExtent::relative()});
+    throw std::logic_error("shafts_shielded_sum_pass: the shielded sum is RGBA16F or RGBA32F");
+  ImageHandle accum = g.create_image({name, accum_format, extent});
   PassBuilder b(g, fp32 ? "shafts_subtract32" : "shafts_subtract", PassType::Graphics);
   declare_slice_inputs(b, in);
   accum = b.attach(accum, Access::ColorAttachmentWrite);  // cleared to 0, then summed
@@ -40,6 +39,15 @@ ShaftResult shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hd
                                           Blend::Additive, variant);
     draw_slices(ctx, pipe, bind, *slices);
   });
+  return accum;
+}
+
+ShaftResult shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
+                                 ImageHandle stats, VkFormat accum_format,
+                                 std::shared_ptr<const std::vector<SlicePolygon>> slices) {
+  const bool fp32 = accum_format == VK_FORMAT_R32G32B32A32_SFLOAT;
+  ImageHandle accum = shafts_shielded_sum_pass(g, in, fp32 ? "shafts_accum" : "shafts_shielded",
+                                               accum_format, ImageExtent::relative(), slices);
 
   PassBuilder r(g, "shafts_resolve", PassType::Compute);
   r.sampled(accum, Access::SampledCompute, Sampler::Nearest);

@@ -40,6 +40,14 @@ ShaftResult shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hd
                                  ImageHandle stats, VkFormat accum_format,
                                  std::shared_ptr<const std::vector<SlicePolygon>> slices);
 
+// The subtract methods' slice pass alone: the slices summed from zero (ADD)
+// into a new image `name` of `accum_format` (RGBA16F or RGBA32F) and `extent`,
+// returned; shafts_subtract_pass and the reduced-scale pass
+// (passes/shafts_reduced.h) take it off the buffer each their own way.
+ImageHandle shafts_shielded_sum_pass(Graph& g, const SliceInputs& in, const char* name,
+                                     VkFormat accum_format, ImageExtent extent,
+                                     std::shared_ptr<const std::vector<SlicePolygon>> slices);
+
 // The slices, REVERSE_SUBTRACT into `hdr` (RGBA16F). Clamp afterwards.
 ImageHandle shafts_subtract_inplace_pass(Graph& g, const SliceInputs& in, ImageHandle hdr,
                                          std::shared_ptr<const std::vector<SlicePolygon>> slices);

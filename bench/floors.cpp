@@ -203,6 +203,14 @@ Floors measure_floors(Device& d, uint32_t width, uint32_t height, int warmup, in
   ImagePool pool;
   PipelineCache pipelines;
   Buffer ubo = create_buffer(d, "floor_ubo", 256, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+  auto release = [&] {
+    vkDeviceWaitIdle(d.device);
+    destroy_pool(d, pool);
+    destroy_pipelines(d, pipelines);
+    destroy_buffer(d, ubo);
+    destroy_gpu_timer(d, timer);
+    destroy_image(d, volume);
+  };
   try {
     if (!timer.supported())
       throw std::runtime_error("bench --floors: the device has no timestamps");
@@ -248,20 +256,10 @@ Floors measure_floors(Device& d, uint32_t width, uint32_t height, int warmup, in
         ns = std::max(0.0, ns * double(tri.units) - double(triangle_fragments) * *depth_ns) /
              double(tri.units);
   } catch (...) {
-    vkDeviceWaitIdle(d.device);
-    destroy_pool(d, pool);
-    destroy_pipelines(d, pipelines);
-    destroy_buffer(d, ubo);
-    destroy_gpu_timer(d, timer);
-    destroy_image(d, volume);
+    release();
     throw;
   }
-  vkDeviceWaitIdle(d.device);
-  destroy_pool(d, pool);
-  destroy_pipelines(d, pipelines);
-  destroy_buffer(d, ubo);
-  destroy_gpu_timer(d, timer);
-  destroy_image(d, volume);
+  release();
   return floors;
 }
 

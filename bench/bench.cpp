@@ -73,12 +73,13 @@ struct Config {
   uint32_t cloud_n = 0;   // cloud slices; 0 = the scene's own count
   uint32_t shadow_n = 0;  // shadow-map size; 0 = the default
   double scale = 1.0;     // the subtract methods' slice resolution (FrameSpec::shaft_scale)
+  bool cull = true;       // the subtract methods' cull mask (FrameSpec::shaft_cull)
   std::string label() const {
     return std::string(shaft_method_name(method)) +
            (method == ShaftMethod::None ? "" : " n=" + std::to_string(n)) +
            (cloud_n ? " clouds=" + std::to_string(cloud_n) : "") +
            (shadow_n ? " shadow=" + std::to_string(shadow_n) : "") +
-           (scale != 1.0 ? " scale=" + scale_text() : "");
+           (scale != 1.0 ? " scale=" + scale_text() : "") + (cull ? "" : " unculled");
   }
   std::string scale_text() const {
     std::ostringstream o;
@@ -351,6 +352,20 @@ int run_bench(const std::vector<std::string>& args) {
                              shaft_scales.push_back(x);
                          }
                        }});
+  std::vector<bool> cull_settings = {true};
+  c.options.push_back({"--shaft-culling", "", "on|off|on,off",
+                       "the subtract methods' slices shaded only where shadow may be (on), or "
+                       "every fragment (off, `render --no-shaft-culling`); both: each "
+                       "configuration twice, interleaved, to measure what the mask saves",
+                       "on", [&](const std::string& v) {
+                         cull_settings.clear();
+                         for (const std::string& item : split_commas(v)) {
+                           if (item != "on" && item != "off")
+                             throw cli::UsageError("--shaft-culling: '" + item +
+                                                   "' is not on or off");
+                           cull_settings.push_back(item == "on");
+                         }
+                       }});
   c.options.push_back({"--volume-dims", "", "N|X,Y,Z",
                        "resample each scene's cloud volume to these dims first (cost and "
                        "memory against volume size; adds no detail)",
@@ -465,6 +480,19 @@ int run_bench(const std::vector<std::string>& args) {
       }
       configs = each;
     }
+    {  // the subtract methods at full scale with and without the cull mask, as asked
+      std::vector<Config> each;
+      for (const Config& k : configs) {
+        bool culls = (k.method == ShaftMethod::Subtract || k.method == ShaftMethod::Subtract32 ||
+                      k.method == ShaftMethod::SubtractInPlace) &&
+                     k.scale == 1.0;
+        for (bool on : culls ? cull_settings : std::vector<bool>{true}) {
+          each.push_back(k);
+          each.back().cull = on;
+        }
+      }
+      configs = each;
+    }
     std::vector<Measured> m(configs.size());
     std::vector<FrameSpec> specs(configs.size(), base);
     for (size_t k = 0; k < configs.size(); ++k) {
@@ -480,6 +508,7 @@ int run_bench(const std::vector<std::string>& args) {
       if (configs[k].cloud_n) specs[k].cloud_slices = configs[k].cloud_n;
       if (configs[k].shadow_n) specs[k].shadow_map_size = configs[k].shadow_n;
       specs[k].shaft_scale = configs[k].scale;
+      specs[k].shaft_cull = configs[k].cull;
     }
     // The first counted frame of each subtract configuration, kept while a
     // reduced scale is measured: the reduced ones are compared with it.
@@ -525,7 +554,7 @@ int run_bench(const std::vector<std::string>& args) {
     for (size_t k = 0; k < configs.size(); ++k)
       for (size_t j = 0; j < configs.size(); ++j) {
         const Config &a = configs[k], &b = configs[j];
-        if (a.scale < 1.0 && b.scale == 1.0 && a.method == b.method && a.n == b.n &&
+        if (a.scale < 1.0 && b.scale == 1.0 && b.cull && a.method == b.method && a.n == b.n &&
             a.cloud_n == b.cloud_n && a.shadow_n == b.shadow_n && !first[k].rgba.empty() &&
             !first[j].rgba.empty())
           m[k].err_vs_full = errors_of(first[k], first[j], open, base.exposure);
@@ -537,7 +566,7 @@ int run_bench(const std::vector<std::string>& args) {
   auto find = [&](const std::string& scene, ShaftMethod method, uint32_t n) -> const Measured* {
     for (const Measured& x : results)
       if (x.scene == scene && x.config.method == method && x.config.n == n &&
-          x.config.scale == 1.0)  // the goals are at full resolution
+          x.config.scale == 1.0 && x.config.cull)  // the goals: full resolution, defaults
         return &x;
     return nullptr;
   };
@@ -659,6 +688,7 @@ int run_bench(const std::vector<std::string>& args) {
     jc["cloud_slices"] = x.cloud_slices;
     jc["shadow_map_size"] = x.config.shadow_n;
     jc["shaft_scale"] = x.config.scale;
+    jc["shaft_culling"] = x.config.cull;
     jc["wall_ms"] = to_json(w);
     jc["gpu_ms"] = to_json(g);
     for (const auto& [pass, v] : x.pass_ms) jc["passes"][pass] = to_json(stats_of(v));
@@ -922,7 +952,7 @@ int run_bench(const std::vector<std::string>& args) {
     const Measured* cu = nullptr;
     for (const Measured& x : results)
       if (x.scene == "cumulus" && x.config.method == ShaftMethod::Subtract && x.config.n == 83 &&
-          x.cloud_slices == 83 && x.config.scale == 1.0)
+          x.cloud_slices == 83 && x.config.scale == 1.0 && x.config.cull)
         cu = &x;
     if (!goal_size)
       not_measured(what, size_note);
@@ -970,7 +1000,7 @@ int run_bench(const std::vector<std::string>& args) {
         if (x.scene == name && x.config.method == mth && x.err.rel_rmse_shafts > 0 &&
             (x.config.cloud_n == 0 || x.config.cloud_n == cloud_slices.front()) &&
             (x.config.shadow_n == 0 || x.config.shadow_n == shadow_map_sizes.front()) &&
-            x.config.scale == 1.0)
+            x.config.scale == 1.0 && x.config.cull)
           pts.push_back({stats_of(x.wall_ms).median, &x});
       std::sort(pts.begin(), pts.end(),
                 [](const auto& a, const auto& b) { return a.first < b.first; });

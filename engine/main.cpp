@@ -54,6 +54,7 @@ struct FrameOptions {
   // What the viewer's pass toggles switch off (make_spec applies them, cmd_view
   // hands them to the viewer as its toggles' starting state).
   bool terrain = true, clouds = true, surface_shadows = true;
+  bool shaft_cull = true;  // FrameSpec::shaft_cull
 };
 
 // "X,Y,Z" (what `shafts view` prints as its final view).
@@ -177,6 +178,11 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
   c.options.push_back({"--no-surface-shadows", "", "",
                        "light the terrain as if nothing shadowed it (shafts are kept)", "",
                        [&](const std::string&) { f.surface_shadows = false; }});
+  c.options.push_back({"--no-shaft-culling", "", "",
+                       "shade every fragment of the subtract methods' slices, lit ones too, "
+                       "instead of only where shadow may be (the same image; for measuring "
+                       "what the cull mask saves)",
+                       "", [&](const std::string&) { f.shaft_cull = false; }});
 }
 
 // The scene `render`, `graph` and `view` use without a SCENE argument (issue 3
@@ -248,6 +254,7 @@ FrameSpec make_spec(const FrameOptions& f, const std::optional<std::string>& sce
   if (f.cloud_ambient) s.cloud_ambient = *f.cloud_ambient;
   if (f.shadow_map_size) s.shadow_map_size = *f.shadow_map_size;
   s.surface_shadows = f.surface_shadows;
+  s.shaft_cull = f.shaft_cull;
   if (std::string p = shaft_scale_problem(s); !p.empty())
     throw cli::UsageError("--shaft-scale: " + p);
   return s;

@@ -15,11 +15,18 @@
 #include "view.glsl"
 
 layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
+// SHAFTS_SLICE_DEPTH_INDEX: the slices are tested against the cull mask
+// (passes/shafts_cull.h) instead, at the depth that names their slab.
+layout(constant_id = SHAFTS_SPEC_SLICE_DEPTH) const uint kSliceDepth = SHAFTS_SLICE_DEPTH_NEAR_FACE;
 
 void main() {
   int tri = gl_VertexIndex / 3, corner = gl_VertexIndex % 3;
   int v = corner == 0 ? 0 : tri + corner;
   vec2 ndc = pc.polygon[v];
+  if (kSliceDepth == SHAFTS_SLICE_DEPTH_INDEX) {
+    gl_Position = vec4(ndc, (float(pc.slice_index) + 0.5) / SHAFTS_CULL_DEPTH_SCALE, 1.0);
+    return;
+  }
   vec3 dir = perspective_direction(frame, ndc);
   float front = pc.plane_distance - 0.5 * pc.thickness;
   float c = dot(frame.shaft_normal, dir);

@@ -59,6 +59,13 @@ using uint = uint32_t;
 #define SHAFTS_VIEW_ATTENUATION_OFF 0u
 #define SHAFTS_VIEW_ATTENUATION_ON 1u
 #define SHAFTS_SPEC_VIEW_ATTENUATION 1 // its constant_id
+// What the slices' vertex shader writes as depth (shafts_slice.vert), the
+// value of its specialization constant SHAFTS_SPEC_SLICE_DEPTH: the slab's
+// near face, tested against the terrain's depth, or the slab's index, tested
+// against the cull mask (passes/shafts_cull.h).
+#define SHAFTS_SLICE_DEPTH_NEAR_FACE 0u
+#define SHAFTS_SLICE_DEPTH_INDEX 1u
+#define SHAFTS_SPEC_SLICE_DEPTH 2 // its constant_id
 // FrameUniforms::shaft_occluder: whether the shaft_occluder_min/max box holds a caster.
 #define SHAFTS_OCCLUDER_NONE 0u
 #define SHAFTS_OCCLUDER_TERRAIN 1u
@@ -160,7 +167,25 @@ struct SlicePush {
   float plane_distance;  // D_k = dot(rel, n) of the slice plane (m)
   uint vertex_count;     // 3 .. SHAFTS_MAX_SLICE_VERTICES
   float thickness;       // dD_k, the thickness of the slice's slab along n (m)
-  float pad_slice;
+  uint slice_index;      // k (ShaftSlicing: slab 0 nearest), the cull mask's depth
+};
+
+// The shaft slices' cull mask (passes/shafts_cull.h): per tile of
+// SHAFTS_CULL_TILE^2 pixels the slabs that may hold shadow, then per pixel a
+// depth-stencil mask the slices are tested against. Slab k of the subtract
+// methods lies between D = bound_min + k slab and bound_min + (k + 1) slab.
+#define SHAFTS_CULL_TILE 8
+// Texels of the shadow map reduced into one texel of its first min map (and
+// first-min-map texels into one of the second).
+#define SHAFTS_CULL_MIN_BLOCK 8
+// The slices' depth in the mask: slab k at (k + 0.5) / SHAFTS_CULL_DEPTH_SCALE.
+#define SHAFTS_CULL_DEPTH_SCALE 65536.0
+// std430.
+struct ShaftCullPush {
+  float bound_min;    // D of slab 0's near face (m)
+  float slab;         // every slab's thickness dD (m)
+  uint slice_count;   // n
+  uint stencil_step;  // q: the stencil holds the first slab's k / q (at most 255)
 };
 
 // The push constants of the reference ray march (passes/raymarch.cpp,
@@ -248,6 +273,7 @@ static_assert(sizeof(SlicePush) == 112);  // std430: vec2 stride 8
 static_assert(offsetof(SlicePush, plane_distance) == 96);
 static_assert(offsetof(SlicePush, thickness) == 104);
 static_assert(sizeof(RaymarchPush) == 8);
+static_assert(sizeof(ShaftCullPush) == 16);
 static_assert(sizeof(ShadowMapPush) == 80);
 static_assert(offsetof(ShadowMapPush, anchor) == 64);
 }  // namespace shafts::gpu

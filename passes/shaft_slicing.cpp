@@ -405,7 +405,7 @@ std::vector<SlicePolygon> shaft_slice_polygons(const FrameSpec& spec, const Shaf
       }
       hull = {lo, {hi.x, lo.y}, hi, {lo.x, hi.y}};
     }
-    out.push_back({d_k, s.thickness(k), hull});
+    out.push_back({d_k, s.thickness(k), hull, k});
   }
   return out;
 }

@@ -86,6 +86,7 @@ struct SlicePolygon {
   double d = 0;                 // D_k
   double thickness = 0;         // dD_k
   std::vector<glm::dvec2> ndc;  // convex, 3 to kMaxSliceVertices vertices
+  uint32_t index = 0;           // k, the slab's place in ShaftSlicing (0 nearest)
 };
 constexpr size_t kMaxSliceVertices = 12;  // what the push constants hold
 

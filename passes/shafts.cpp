@@ -13,6 +13,7 @@
 #include "passes/clouds.h"
 #include "passes/raymarch.h"
 #include "passes/shadow_map.h"
+#include "passes/shafts_cull.h"
 #include "passes/shafts_fullvolume.h"
 #include "passes/shafts_reduced.h"
 #include "passes/shafts_subtract.h"
@@ -59,18 +60,21 @@ void declare_slice_inputs(PassBuilder& b, const SliceInputs& in) {
   if (in.cloud_view_moments)
     b.sampled(*in.cloud_view_moments, Access::SampledFragment, Sampler::Nearest);
   b.sampled(in.scatter_volume.extinction, Access::SampledFragment, Sampler::Linear);
-  if (in.depth) b.attach_read(*in.depth, Access::DepthAttachmentRead);
+  if (in.cull_mask)
+    b.attach_read(*in.cull_mask, Access::DepthStencilAttachmentRead);
+  else if (in.depth)
+    b.attach_read(*in.depth, Access::DepthAttachmentRead);
 }
 
 const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const char* fragment,
                                bool clouds, VkFormat format, Blend blend, SliceVariant variant) {
   // The variant is in the name: the context caches pipelines by name, and
   // each variant is its own pipeline.
-  std::string name = std::string(fragment) + (clouds ? "_clouds" : "") + "|" +
-                     std::to_string(int(format)) + "|" + std::to_string(int(blend)) + "|" +
-                     shaft_density_name(variant.density) +
-                     (variant.view_attenuation ? "" : "|no_view_attenuation") +
-                     (variant.depth_tested ? "" : "|no_depth_test");
+  std::string name =
+      std::string(fragment) + (clouds ? "_clouds" : "") + "|" + std::to_string(int(format)) + "|" +
+      std::to_string(int(blend)) + "|" + shaft_density_name(variant.density) +
+      (variant.view_attenuation ? "" : "|no_view_attenuation") +
+      (variant.depth_tested ? "" : "|no_depth_test") + (variant.cull_mask ? "|cull_mask" : "");
   return ctx.pipeline(name, [&](Device& d) {
     GraphicsPipelineDesc desc;
     desc.name = name;
@@ -84,7 +88,18 @@ const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const
     // Depth-tested against the terrain (shafts_slice.vert puts each slice at
     // its slab's front face), so the rasterizer drops the fragments whose
     // whole slab lies behind the ray's end before they are shaded.
-    if (variant.depth_tested) {
+    if (variant.cull_mask) {
+      // Tested against the cull mask (passes/shafts_cull.h): the slice's depth
+      // names its slab (shafts_slice.vert), the mask's depth the last slab
+      // the pixel may shade and its stencil the first.
+      desc.depth_format = VK_FORMAT_D32_SFLOAT_S8_UINT;
+      desc.depth_test = true;
+      desc.depth_write = false;
+      desc.depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
+      desc.stencil_test = d.shader_stencil_export;
+      desc.stencil_compare = VK_COMPARE_OP_GREATER_OR_EQUAL;  // reference k / q >= first / q
+      desc.dynamic_stencil_reference = d.shader_stencil_export;
+    } else if (variant.depth_tested) {
       desc.depth_format = VK_FORMAT_D32_SFLOAT;
       desc.depth_test = true;
       desc.depth_write = false;
@@ -94,14 +109,17 @@ const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const
         {SHAFTS_SPEC_SHAFT_DENSITY,
          variant.density == ShaftDensity::Local ? SHAFTS_DENSITY_LOCAL : SHAFTS_DENSITY_CONSTANT},
         {SHAFTS_SPEC_VIEW_ATTENUATION,
-         variant.view_attenuation ? SHAFTS_VIEW_ATTENUATION_ON : SHAFTS_VIEW_ATTENUATION_OFF}};
+         variant.view_attenuation ? SHAFTS_VIEW_ATTENUATION_ON : SHAFTS_VIEW_ATTENUATION_OFF},
+        {SHAFTS_SPEC_SLICE_DEPTH,
+         variant.cull_mask ? SHAFTS_SLICE_DEPTH_INDEX : SHAFTS_SLICE_DEPTH_NEAR_FACE}};
     return create_graphics_pipeline(d, desc);
   });
 }
 
 void draw_slices(PassContext& ctx, const Pipeline& pipe, const PassBindings& bind,
-                 const std::vector<SlicePolygon>& polygons) {
+                 const std::vector<SlicePolygon>& polygons, const SliceInputs& in) {
   bind.push(ctx, pipe);
+  const bool stencil = in.variant.cull_mask && ctx.device.shader_stencil_export;
   for (const SlicePolygon& p : polygons) {
     SlicePush push{};
     for (size_t i = 0; i < p.ndc.size() && i < kMaxSliceVertices; ++i)
@@ -109,7 +127,10 @@ void draw_slices(PassContext& ctx, const Pipeline& pipe, const PassBindings& bin
     push.plane_distance = float(p.d);
     push.vertex_count = uint32_t(p.ndc.size());
     push.thickness = float(p.thickness);
+    push.slice_index = p.index;
     vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
+    if (stencil)
+      vkCmdSetStencilReference(ctx.cmd, VK_STENCIL_FACE_FRONT_AND_BACK, p.index / in.stencil_step);
     vkCmdDraw(ctx.cmd, uint32_t(3 * (p.ndc.size() - 2)), 1, 0, 0);
   }
 }
@@ -193,6 +214,16 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
     out.hdr = r.hdr;
     out.stats = r.stats;
     return out;
+  }
+  const bool subtract = spec.shaft_method == ShaftMethod::Subtract ||
+                        spec.shaft_method == ShaftMethod::Subtract32 ||
+                        spec.shaft_method == ShaftMethod::SubtractInPlace;
+  if (subtract && spec.shaft_cull && !polygons->empty()) {
+    // Only the fragments that may be shadowed are shaded (passes/shafts_cull.h).
+    si.cull_mask = shafts_cull_pass(g, slicing, si.ray_end, si.shadow_map, si.cloud_attenuation,
+                                    spec.width, spec.height);
+    si.stencil_step = shafts_cull_stencil_step(slicing.count);
+    si.variant.cull_mask = true;
   }
   switch (spec.shaft_method) {
     case ShaftMethod::Subtract:

@@ -92,6 +92,7 @@ struct SliceVariant {
   ShaftDensity density = ShaftDensity::Constant;
   bool view_attenuation = true;
   bool depth_tested = true;  // pipeline state: SliceInputs::depth is attached
+  bool cull_mask = false;    // pipeline state: SliceInputs::cull_mask is attached instead
 };
 
 // The same inputs with ray ends and shadow map always present (a frame
@@ -102,6 +103,10 @@ struct SliceInputs {
   // terrain a cleared one every slice passes; none where the slices draw into
   // a target of another size (a reduced shaft scale, passes/shafts_reduced.h).
   std::optional<ImageHandle> depth;
+  // The subtract methods' cull mask (passes/shafts_cull.h, D32S8), tested
+  // instead of `depth` when present.
+  std::optional<ImageHandle> cull_mask;
+  uint32_t stencil_step = 1;                      // its stencil reference per slab
   std::optional<ImageHandle> cloud_attenuation;   // with clouds
   std::optional<ImageHandle> cloud_view_moments;  // with clouds, for the slice methods
   ScatterVolume scatter_volume;                   // I_v's g_view; fullvolume's resolve
@@ -112,7 +117,8 @@ struct SliceInputs {
 // the clouds' view moments, then the scattering volume's mean extinction
 // (glsl/shafts_slice_body.glsl). Every variant declares them all: a
 // specialization constant folds a branch away, not the binding it reads.
-// Also the depth image, if any, as a read-only depth attachment.
+// Also the cull mask, if any, as a read-only depth-stencil attachment, else
+// the depth image, if any, as a read-only depth attachment.
 void declare_slice_inputs(PassBuilder& b, const SliceInputs& in);
 // The slice pipeline (shafts_slice.vert + `fragment`, one colour attachment of
 // `format` blended with `blend`), made on first use, with `variant` as the
@@ -121,9 +127,10 @@ void declare_slice_inputs(PassBuilder& b, const SliceInputs& in);
 const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const char* fragment,
                                bool clouds, VkFormat format, Blend blend, SliceVariant variant);
 // Binds the inputs and draws every slice (one draw per slice, its polygon and
-// plane in push constants, nearest first).
+// plane in push constants, nearest first). `in.variant.cull_mask`: with the
+// stencil reference of each slice's slab where the device exports stencil.
 void draw_slices(PassContext& ctx, const Pipeline& pipe, const PassBindings& bind,
-                 const std::vector<SlicePolygon>& polygons);
+                 const std::vector<SlicePolygon>& polygons, const SliceInputs& in);
 // Clamps hdr at zero and counts (glsl/shafts_clamp.comp).
 ShaftResult shafts_clamp_pass(Graph& g, ImageHandle hdr, ImageHandle stats);
 

@@ -17,10 +17,10 @@ ShaftResult shafts_fullvolume_pass(Graph& g, const SliceInputs& in, SkyDome dome
   // constant), whatever FrameSpec::shaft_density says.
   SliceVariant variant = in.variant;
   variant.density = ShaftDensity::Local;
-  b.record([slices, clouds, variant](PassContext& ctx, const PassBindings& bind) {
+  b.record([slices, clouds, variant, in](PassContext& ctx, const PassBindings& bind) {
     const Pipeline& pipe = slice_pipeline(ctx, bind, "shafts_fullvolume", clouds,
                                           VK_FORMAT_R32G32B32A32_SFLOAT, Blend::Additive, variant);
-    draw_slices(ctx, pipe, bind, *slices);
+    draw_slices(ctx, pipe, bind, *slices, in);
   });
 
   PassBuilder r(g, "shafts_fullvolume_resolve", PassType::Compute);

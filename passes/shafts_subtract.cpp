@@ -14,10 +14,10 @@ ImageHandle shafts_subtract_inplace_pass(Graph& g, const SliceInputs& in, ImageH
   const bool clouds = in.cloud_attenuation.has_value();
   const VkFormat format = g.image(hdr).desc.format;
   const SliceVariant variant = in.variant;
-  b.record([slices, clouds, format, variant](PassContext& ctx, const PassBindings& bind) {
+  b.record([slices, clouds, format, variant, in](PassContext& ctx, const PassBindings& bind) {
     const Pipeline& pipe = slice_pipeline(ctx, bind, "shafts_subtract", clouds, format,
                                           Blend::ReverseSubtract, variant);
-    draw_slices(ctx, pipe, bind, *slices);
+    draw_slices(ctx, pipe, bind, *slices, in);
   });
   return out;
 }
@@ -34,10 +34,10 @@ ImageHandle shafts_shielded_sum_pass(Graph& g, const SliceInputs& in, const char
   accum = b.attach(accum, Access::ColorAttachmentWrite);  // cleared to 0, then summed
   const bool clouds = in.cloud_attenuation.has_value();
   const SliceVariant variant = in.variant;
-  b.record([slices, clouds, accum_format, variant](PassContext& ctx, const PassBindings& bind) {
+  b.record([slices, clouds, accum_format, variant, in](PassContext& ctx, const PassBindings& bind) {
     const Pipeline& pipe = slice_pipeline(ctx, bind, "shafts_subtract", clouds, accum_format,
                                           Blend::Additive, variant);
-    draw_slices(ctx, pipe, bind, *slices);
+    draw_slices(ctx, pipe, bind, *slices, in);
   });
   return accum;
 }

@@ -789,6 +789,61 @@ TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
   EXPECT_EQ(r.graph_text(valley).find("shafts"), std::string::npos);
 }
 
+// The subtract methods' cull mask (passes/shafts_cull.h) drops only slice
+// fragments that would have discarded (lit, or behind the ray's end): the
+// same bytes with and without it, for each subtract method, on terrain
+// (valley, noon) and with clouds over terrain (cumulus). The mask is in the
+// graph only for those methods at full scale, and on valley it rules out
+// slabs in some tiles and keeps them in others (it is not all or nothing).
+// Measured (lavapipe, 2026-12-17): 0.468 of the (tile, slab) pairs kept.
+constexpr double kCullKeptBound = 0.55;
+TEST_F(GpuTest, ShaftCullMaskLeavesTheImageUnchanged) {
+  Renderer r(validated());
+  for (const char* scene : {"valley", "noon", "cumulus"})
+    for (ShaftMethod m :
+         {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace}) {
+      FrameSpec s = small(sample_scene(scene), 96, 54);
+      s.shaft_method = m;
+      s.shaft_cull = false;
+      RenderResult off = r.render(s);
+      s.shaft_cull = true;
+      RecordOptions keep;
+      keep.read_back_intermediates = true;
+      RenderResult on = r.render(s, keep);
+      const std::string what = std::string(scene) + " " + shaft_method_name(m);
+      EXPECT_EQ(on.hdr.rgba, off.hdr.rgba) << what;
+      EXPECT_EQ(off.graph_text.find("shafts_cull"), std::string::npos) << what;
+      EXPECT_NE(on.graph_text.find("shafts_cull_mask ("), std::string::npos) << what;
+      if (std::string(scene) == "valley" && m == ShaftMethod::Subtract) {
+        // The slabs each tile keeps, against all of them: the mask rules out
+        // most (tile, slab) pairs. Measured: 96x54, n = 83, see the print.
+        const IntermediateImage& ranges = intermediate(on, "shafts_cull_ranges");
+        double kept = 0, empty = 0, tiles = double(ranges.rgba.size() / 4);
+        for (size_t i = 0; i < ranges.rgba.size(); i += 4) {
+          const float first = ranges.rgba[i], last = ranges.rgba[i + 1];
+          if (first > last)
+            ++empty;
+          else
+            kept += last - first + 1;
+        }
+        const double fraction = kept / (tiles * s.shaft_slices);
+        std::cout << "valley 96x54 n = " << s.shaft_slices << ": the cull ranges keep " << fraction
+                  << " of the (tile, slab) pairs; " << empty << " of " << tiles
+                  << " tiles keep none\n";
+        EXPECT_LT(fraction, kCullKeptBound);
+        EXPECT_GT(fraction, 0.0);
+      }
+    }
+  FrameSpec s = small(sample_scene("valley"), 96, 54);
+  for (ShaftMethod m : {ShaftMethod::FullVolume, ShaftMethod::RayMarch}) {
+    s.shaft_method = m;
+    EXPECT_EQ(r.graph_text(s).find("shafts_cull"), std::string::npos) << shaft_method_name(m);
+  }
+  s.shaft_method = ShaftMethod::Subtract;
+  s.shaft_scale = 0.5;
+  EXPECT_EQ(r.graph_text(s).find("shafts_cull"), std::string::npos);
+}
+
 // The baseline where its view volume is deep: the sun behind the camera (the
 // sky beyond the terrain lies past the shadow map's far plane and must read
 // lit), the camera at 8 km (sky rays that meet the ground sphere must end

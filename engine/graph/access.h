@@ -25,8 +25,12 @@ enum class Access : uint8_t {
   ColorAttachmentBlend,     // colour attachment, load op LOAD, blending reads what is there
   DepthAttachmentWrite,     // depth attachment with depth writes, load op CLEAR
   DepthAttachmentRead,      // depth attachment, depth test only, load op LOAD
-  TransferSrc,              // copy source (readback, blit)
-  TransferDst,              // copy destination (upload, full overwrite)
+  // The same for a depth-stencil image (both aspects, DEPTH_STENCIL_* layouts;
+  // the depth-only layouts above must not name a stencil aspect).
+  DepthStencilAttachmentWrite,  // depth and stencil writes, load op CLEAR
+  DepthStencilAttachmentRead,   // depth and stencil tests only, load op LOAD
+  TransferSrc,                  // copy source (readback, blit)
+  TransferDst,                  // copy destination (upload, full overwrite)
   Count
 };
 
@@ -41,6 +45,7 @@ struct AccessInfo {
   bool depth;       // applies to depth-format images
   VkFormatFeatureFlags2 format_feature;  // what the image format must support
   VkImageUsageFlags usage;               // the image usage it requires
+  bool stencil = false;  // applies to depth-stencil images (both aspects), and only to them
 };
 
 // The table. Indexed by Access; constexpr so tests can reason about it.
@@ -57,5 +62,6 @@ std::string_view format_name(VkFormat format);
 // The format named `name`, with or without the VK_FORMAT_ prefix.
 std::optional<VkFormat> parse_format(std::string_view name);
 bool is_depth_format(VkFormat format);
+bool has_stencil_format(VkFormat format);  // a depth format with a stencil aspect
 
 }  // namespace shafts

@@ -197,6 +197,10 @@ void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatur
       if (info.depth != is_depth_format(img.desc.format) && u.access != Access::None)
         err(where + " but its format " + std::string(format_name(img.desc.format)) +
             (info.depth ? " is not a depth format" : " is a depth format"));
+      else if (info.depth && info.stencil != has_stencil_format(img.desc.format))
+        err(where + " but its format " + std::string(format_name(img.desc.format)) +
+            (info.stencil ? " has no stencil aspect"
+                          : " has a stencil aspect (use a DepthStencil access)"));
       if (formats) {
         VkFormatFeatureFlags2 have = formats(img.desc.format);
         if ((have & info.format_feature) != info.format_feature)

@@ -89,6 +89,10 @@ struct FrameSpec {
   // to full resolution by a depth-aware upsample (passes/shafts_reduced.h).
   // Only `subtract` and `subtract32` take a scale below 1 (frame_spec_problem).
   double shaft_scale = 1.0;
+  // The subtract methods' slices tested against a cull mask of where shadow
+  // may be (passes/shafts_cull.h), so lit fragments are not shaded. The same
+  // image either way; off only to measure what it saves.
+  bool shaft_cull = true;
   // The shafts pass is declared only with an occluder, in a perspective view.
   bool has_shafts() const {
     return shaft_method != ShaftMethod::None && (has_terrain() || has_clouds()) &&

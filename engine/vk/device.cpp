@@ -449,6 +449,13 @@ std::unique_ptr<Device> create_device(const DeviceOptions& options) {
 
   std::vector<const char*> extensions = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
   if (options.swapchain) extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  // Optional: the shaft slices' cull mask writes each pixel's first
+  // shadowed slice as its stencil value (passes/shafts_cull.h). Without it
+  // the mask culls by depth only, which keeps the image and drops fewer
+  // fragments.
+  d->shader_stencil_export =
+      has_device_extension(d->physical, VK_EXT_SHADER_STENCIL_EXPORT_EXTENSION_NAME);
+  if (d->shader_stencil_export) extensions.push_back(VK_EXT_SHADER_STENCIL_EXPORT_EXTENSION_NAME);
 
   float priority = 1.f;
   VkDeviceQueueCreateInfo queue = {VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};

@@ -66,7 +66,8 @@ struct Device {
   // map clamps to a white border = depth 1 = lit.
   VkSampler shadow_compare = VK_NULL_HANDLE;
   bool validation = false;
-  bool depth_clamp = false;  // the feature was supported and is enabled
+  bool depth_clamp = false;            // the feature was supported and is enabled
+  bool shader_stencil_export = false;  // VK_EXT_shader_stencil_export is enabled
   // Query features, enabled where supported (GpuTimer's per-pass counters):
   // pipeline-statistics queries, and occlusion queries that count samples
   // exactly (VK_QUERY_CONTROL_PRECISE_BIT) rather than only "any passed".

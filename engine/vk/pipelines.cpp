@@ -199,7 +199,9 @@ Pipeline create_graphics_pipeline(Device& d, const GraphicsPipelineDesc& desc) {
   std::optional<RenderPassAttachment> depth;
   if (desc.depth_format != VK_FORMAT_UNDEFINED)
     depth = RenderPassAttachment{desc.depth_format, VK_ATTACHMENT_LOAD_OP_DONT_CARE,
-                                 VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL};
+                                 has_stencil_format(desc.depth_format)
+                                     ? VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL
+                                     : VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL};
 
   VkShaderModule vs = VK_NULL_HANDLE, fs = VK_NULL_HANDLE;
   try {
@@ -277,6 +279,15 @@ Pipeline create_graphics_pipeline(Device& d, const GraphicsPipelineDesc& desc) {
     depth_state.depthTestEnable = desc.depth_test;
     depth_state.depthWriteEnable = desc.depth_write;
     depth_state.depthCompareOp = desc.depth_compare;
+    depth_state.stencilTestEnable = desc.stencil_test;
+    VkStencilOpState face{};
+    face.failOp = VK_STENCIL_OP_KEEP;
+    face.passOp = desc.stencil_pass;
+    face.depthFailOp = VK_STENCIL_OP_KEEP;
+    face.compareOp = desc.stencil_compare;
+    face.compareMask = 0xff;
+    face.writeMask = desc.stencil_write_mask;
+    depth_state.front = depth_state.back = face;
 
     std::vector<VkPipelineColorBlendAttachmentState> attachments(desc.color_formats.size(),
                                                                  blend_state(desc.blend));
@@ -285,10 +296,11 @@ Pipeline create_graphics_pipeline(Device& d, const GraphicsPipelineDesc& desc) {
     blend.attachmentCount = uint32_t(attachments.size());
     blend.pAttachments = attachments.data();
 
-    VkDynamicState dynamic_states[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkDynamicState dynamic_states[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
+                                       VK_DYNAMIC_STATE_STENCIL_REFERENCE};
     VkPipelineDynamicStateCreateInfo dynamic = {
         VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    dynamic.dynamicStateCount = 2;
+    dynamic.dynamicStateCount = desc.dynamic_stencil_reference ? 3 : 2;
     dynamic.pDynamicStates = dynamic_states;
 
     VkGraphicsPipelineCreateInfo info = {VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
@@ -338,8 +350,11 @@ VkRenderPass get_render_pass(Device& d, const std::vector<RenderPassAttachment>&
     desc.samples = VK_SAMPLE_COUNT_1_BIT;
     desc.loadOp = a.load;
     desc.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    desc.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    desc.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    // A depth-stencil image keeps its stencil like its depth (the shaft
+    // slices' cull mask, passes/shafts_cull.h).
+    const bool stencil = has_stencil_format(a.format);
+    desc.stencilLoadOp = stencil ? a.load : VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    desc.stencilStoreOp = stencil ? VK_ATTACHMENT_STORE_OP_STORE : VK_ATTACHMENT_STORE_OP_DONT_CARE;
     // Same layout in, during and out: no implicit layout transitions.
     desc.initialLayout = a.layout;
     desc.finalLayout = a.layout;

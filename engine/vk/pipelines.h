@@ -91,6 +91,15 @@ struct GraphicsPipelineDesc {
   Blend blend = Blend::None;  // applied to every colour attachment
   bool depth_test = false, depth_write = false;
   VkCompareOp depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
+  // Stencil, for a depth_format with a stencil aspect; one state for both
+  // faces. stencil_pass is taken where both tests pass (the reference, or the
+  // shader's exported value, for REPLACE); a dynamic reference is set per draw
+  // with vkCmdSetStencilReference.
+  bool stencil_test = false;
+  VkCompareOp stencil_compare = VK_COMPARE_OP_ALWAYS;
+  VkStencilOp stencil_pass = VK_STENCIL_OP_KEEP;
+  uint32_t stencil_write_mask = 0;
+  bool dynamic_stencil_reference = false;
   VkCullModeFlags cull = VK_CULL_MODE_NONE;  // front faces are counter-clockwise
   bool depth_clamp = false;  // ignored when the device lacks depthClamp (Device::depth_clamp)
   bool depth_bias = false;

@@ -19,6 +19,7 @@ std::string pool_key(const ImageDesc& d, const PhysicalImage& ph) {
 }
 
 VkImageAspectFlags aspect_of(VkFormat f) {
+  if (has_stencil_format(f)) return VK_IMAGE_ASPECT_DEPTH_BIT | VK_IMAGE_ASPECT_STENCIL_BIT;
   return is_depth_format(f) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
 }
 
@@ -214,7 +215,9 @@ void record_graph(Device& d, PipelineCache& pipelines, const Buffer& uniforms, c
         if (u.access == Access::ColorAttachmentWrite)
           load = u.load == LoadOp::Clear ? VK_ATTACHMENT_LOAD_OP_CLEAR
                                          : VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-        if (u.access == Access::DepthAttachmentWrite) load = VK_ATTACHMENT_LOAD_OP_CLEAR;
+        if (u.access == Access::DepthAttachmentWrite ||
+            u.access == Access::DepthStencilAttachmentWrite)
+          load = VK_ATTACHMENT_LOAD_OP_CLEAR;
         VkImageView view = img.view;
         if (u.layer_count != UINT32_MAX && img.layers > 1) view = img.layer_views.at(u.base_layer);
         ctx.extent = {img.extent.width, img.extent.height};

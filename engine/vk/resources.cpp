@@ -176,9 +176,11 @@ uint32_t format_texel_size(VkFormat format) {
     case VK_FORMAT_R32_UINT:
     case VK_FORMAT_B10G11R11_UFLOAT_PACK32:
     case VK_FORMAT_D32_SFLOAT:
+    case VK_FORMAT_D32_SFLOAT_S8_UINT:  // its depth aspect, which is what copies read
       return 4;
     case VK_FORMAT_R16G16B16A16_SFLOAT:
     case VK_FORMAT_R32G32_SFLOAT:
+    case VK_FORMAT_R32G32_UINT:
       return 8;
     case VK_FORMAT_R32G32B32A32_SFLOAT:
       return 16;
@@ -462,11 +464,19 @@ std::vector<float> to_rgba32f(const std::vector<uint8_t>& texels, VkFormat forma
         o[0] = f32(0);
         o[1] = f32(4);
         break;
+      case VK_FORMAT_R32G32_UINT: {
+        uint32_t v[2];
+        std::memcpy(v, p, 8);
+        o[0] = float(v[0]);
+        o[1] = float(v[1]);
+        break;
+      }
       case VK_FORMAT_R16_SFLOAT:
         o[0] = f16(0);
         break;
       case VK_FORMAT_R32_SFLOAT:
       case VK_FORMAT_D32_SFLOAT:
+      case VK_FORMAT_D32_SFLOAT_S8_UINT:
         o[0] = f32(0);
         break;
       case VK_FORMAT_R8_UNORM:

@@ -1,0 +1,121 @@
+#include "passes/shafts_cull.h"
+
+#include <stdexcept>
+
+#include "engine/vk/pass_builder.h"
+#include "engine/vk/pipelines.h"
+#include "glsl/shared_types.h"
+
+namespace shafts {
+
+ImageDesc shafts_cull_mask_desc() {
+  return {"shafts_cull_mask", VK_FORMAT_D32_SFLOAT_S8_UINT, ImageExtent::relative()};
+}
+
+uint32_t shafts_cull_stencil_step(uint32_t slice_count) {
+  return slice_count <= 256 ? 1u : (slice_count + 255) / 256;
+}
+
+namespace {
+
+uint32_t blocks(uint32_t texels) {
+  return (texels + SHAFTS_CULL_MIN_BLOCK - 1) / SHAFTS_CULL_MIN_BLOCK;
+}
+
+ImageHandle min_map_pass(Graph& g, const char* name, ImageHandle source, Access access,
+                         uint32_t size) {
+  PassBuilder b(g, name, PassType::Compute);
+  b.sampled(source, access, Sampler::Nearest);
+  ImageHandle out =
+      b.storage(g.create_image({name, VK_FORMAT_R32_SFLOAT, ImageExtent::absolute(size, size)}),
+                Access::StorageWriteCompute);
+  b.record([out](PassContext& ctx, const PassBindings& bind) {
+    const Pipeline& pipe = ctx.pipeline("shafts_cull_min", [&](Device& d) {
+      return create_compute_pipeline(d, "shafts_cull_min", "shafts_cull_min.comp", bind.layout(),
+                                     0);
+    });
+    bind.push(ctx, pipe);
+    dispatch_threads(ctx, ctx.image(out).extent);
+  });
+  return out;
+}
+
+}  // namespace
+
+ImageHandle shafts_cull_pass(Graph& g, const ShaftSlicing& slicing, ImageHandle ray_end,
+                             ImageHandle shadow_map, std::optional<ImageHandle> cloud_attenuation,
+                             uint32_t width, uint32_t height) {
+  if (slicing.quadratic || slicing.count == 0)
+    throw std::logic_error("shafts_cull_pass: the cull mask is for the subtract methods' slabs");
+  const uint32_t map = g.image(shadow_map).desc.extent.width;
+  ImageHandle min1 =
+      min_map_pass(g, "shafts_cull_min1", shadow_map, Access::DepthSampledCompute, blocks(map));
+  ImageHandle min2 =
+      min_map_pass(g, "shafts_cull_min2", min1, Access::SampledCompute, blocks(blocks(map)));
+
+  gpu::ShaftCullPush push{};
+  push.bound_min = float(slicing.bound_min);
+  push.slab = float((slicing.bound_max - slicing.bound_min) / slicing.count);
+  push.slice_count = slicing.count;
+  push.stencil_step = shafts_cull_stencil_step(slicing.count);
+
+  PassBuilder r(g, "shafts_cull_ranges", PassType::Compute);
+  r.uniforms()
+      .sampled(ray_end, Access::SampledCompute, Sampler::Nearest)
+      .sampled(shadow_map, Access::DepthSampledCompute, Sampler::Nearest)
+      .sampled(min1, Access::SampledCompute, Sampler::Nearest)
+      .sampled(min2, Access::SampledCompute, Sampler::Nearest);
+  const uint32_t tiles_x = (width + SHAFTS_CULL_TILE - 1) / SHAFTS_CULL_TILE;
+  const uint32_t tiles_y = (height + SHAFTS_CULL_TILE - 1) / SHAFTS_CULL_TILE;
+  ImageHandle ranges = r.storage(g.create_image({"shafts_cull_ranges", VK_FORMAT_R32G32_UINT,
+                                                 ImageExtent::absolute(tiles_x, tiles_y)}),
+                                 Access::StorageWriteCompute);
+  if (cloud_attenuation) r.sampled(*cloud_attenuation, Access::SampledCompute, Sampler::Nearest);
+  const bool clouds = cloud_attenuation.has_value();
+  r.record([ranges, push, clouds](PassContext& ctx, const PassBindings& bind) {
+    const char* name = clouds ? "shafts_cull_ranges_clouds" : "shafts_cull_ranges";
+    const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
+      return create_compute_pipeline(
+          d, name, clouds ? "shafts_cull_ranges_clouds.comp" : "shafts_cull_ranges.comp",
+          bind.layout(), sizeof(gpu::ShaftCullPush));
+    });
+    bind.push(ctx, pipe);
+    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
+    dispatch_threads(ctx, ctx.image(ranges).extent);
+  });
+
+  PassBuilder m(g, "shafts_cull_mask", PassType::Graphics);
+  m.uniforms(VK_SHADER_STAGE_FRAGMENT_BIT)
+      .sampled(ray_end, Access::SampledFragment, Sampler::Nearest)
+      .sampled(ranges, Access::SampledFragment, Sampler::Nearest);
+  ClearValue clear;
+  clear.depth = 0.f;  // overwritten everywhere by the full-screen triangle
+  ImageHandle mask =
+      m.attach(g.create_image(shafts_cull_mask_desc()), Access::DepthStencilAttachmentWrite, clear);
+  m.record([push](PassContext& ctx, const PassBindings& bind) {
+    const bool stencil = ctx.device.shader_stencil_export;
+    const char* name = stencil ? "shafts_cull_mask" : "shafts_cull_mask_depth";
+    const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
+      GraphicsPipelineDesc desc;
+      desc.name = name;
+      desc.vertex_shader = "fullscreen.vert";
+      desc.fragment_shader = stencil ? "shafts_cull_mask.frag" : "shafts_cull_mask_depth.frag";
+      desc.bindings = bind.layout();
+      desc.push_constant_size = sizeof(gpu::ShaftCullPush);
+      desc.depth_format = VK_FORMAT_D32_SFLOAT_S8_UINT;
+      desc.depth_test = desc.depth_write = true;  // writes need the test on
+      desc.depth_compare = VK_COMPARE_OP_ALWAYS;
+      desc.stencil_test = stencil;
+      desc.stencil_compare = VK_COMPARE_OP_ALWAYS;
+      desc.stencil_pass = VK_STENCIL_OP_REPLACE;  // with the shader's exported value
+      desc.stencil_write_mask = 0xff;
+      return create_graphics_pipeline(d, desc);
+    });
+    bind.push(ctx, pipe);
+    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
+    vkCmdDraw(ctx.cmd, 3, 1, 0, 0);
+  });
+  return mask;
+}
+
+}  // namespace shafts

@@ -1,0 +1,47 @@
+// Paper §5, the slices "only in the shielded volume", taken per pixel: the
+// cull mask of the subtract methods' slices. The slices are placed only across
+// the shielded volume's bound (passes/shaft_slicing.h), but inside it most of
+// what they rasterize is lit: at valley, n = 54, 640x480 only 5.5% of the
+// slice fragments had a non-zero shield. A lit fragment adds nothing (it
+// discards), yet costs as much as a shadowed one. The mask lets the depth and
+// stencil tests drop them before they are shaded:
+//   shafts_cull_min     two min maps of the shadow map (1 texel per 8^2 and
+//                       per 64^2 texels), glsl/shafts_cull_min.comp;
+//   shafts_cull_ranges  per 8 x 8-pixel tile, the first and last slab whose
+//                       part in the tile may be shadowed, from the min maps
+//                       (conservative: glsl/shafts_cull_ranges.comp says why);
+//   shafts_cull_mask    per pixel, depth = the last such slab in front of the
+//                       pixel's ray end, stencil = the first
+//                       (glsl/shafts_cull_mask_body.glsl).
+// The slices then draw at the depth of their slab's index and are tested
+// LESS_OR_EQUAL and, by a per-slice stencil reference, GREATER_OR_EQUAL
+// (passes/shafts.cpp, slice_pipeline). Every culled fragment would have
+// discarded, so the image is the same bytes with and without the mask
+// (tests/shafts_test.cpp). Without VK_EXT_shader_stencil_export the mask
+// keeps only its depth bound.
+//
+// Bound: the terrain's shadow map, and with clouds the attenuation buffer's
+// last layer (glsl/shafts_cull_ranges.glsl).
+#pragma once
+#include <optional>
+
+#include "engine/graph/graph.h"
+#include "passes/shaft_slicing.h"
+
+namespace shafts {
+
+// The mask's depth-stencil image (D32_SFLOAT_S8_UINT, the output's size).
+ImageDesc shafts_cull_mask_desc();
+
+// Declares the three passes and returns the mask. `slicing` is the frame's
+// (equal slabs: the subtract methods); `ray_end` shafts_ray_end.comp's image.
+// With clouds, `cloud_attenuation` (G_p) bounds their shadow too.
+ImageHandle shafts_cull_pass(Graph& g, const ShaftSlicing& slicing, ImageHandle ray_end,
+                             ImageHandle shadow_map, std::optional<ImageHandle> cloud_attenuation,
+                             uint32_t width, uint32_t height);
+
+// The stencil reference of slab k, and what the mask stores for its first slab
+// (at most 255: q = ceil(n / 256) slabs share a value).
+uint32_t shafts_cull_stencil_step(uint32_t slice_count);
+
+}  // namespace shafts

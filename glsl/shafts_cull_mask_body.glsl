@@ -8,6 +8,14 @@
 //               (SHAFTS_CULL_STENCIL; without VK_EXT_shader_stencil_export
 //               only the depth bound is kept).
 // A pixel with nothing to shade gets depth 0, below every slice.
+// Without clouds the pixel's own ends of that range are then refined: while
+// the last (or first) slab's sample point is lit for certain, it is dropped
+// (up to kRefine from each end). The tiles' ranges are loose at the ray's
+// end above lit ground (there the 2 x 2 filter's footprint always reaches a
+// terrain texel as near the sun as the point), and along shadow edges
+// across a tile. "For certain" allows for the slice fragment computing the
+// same point in another shader: the depth is compared with a margin, and a
+// point within 1e-3 texel of a texel boundary is kept.
 // The wrappers shafts_cull_mask.frag / shafts_cull_mask_depth.frag define
 // SHAFTS_CULL_STENCIL and include this file.
 #extension GL_GOOGLE_include_directive : require
@@ -17,7 +25,32 @@
 layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
 layout(set = 0, binding = 1) uniform sampler2D ray_end;  // shafts_ray_end.comp
 layout(set = 0, binding = 2) uniform usampler2D ranges;  // shafts_cull_ranges.comp
+layout(set = 0, binding = 3) uniform sampler2D shadow_map;  // its depth (no compare)
 layout(push_constant, std430) uniform CullPushBlock { ShaftCullPush pc; };
+
+const int kRefine = 4;
+
+// Whether slab k's sample on this pixel's ray (shafts_slice_body.glsl: the
+// middle of the slab's part in front of the ray end) is lit by the terrain
+// for certain.
+bool surely_lit(vec3 dir, float c, int k, float t_end) {
+  if (frame.shaft_occluder != SHAFTS_OCCLUDER_TERRAIN) return true;
+  float dt = pc.slab / c;
+  float tk = (pc.bound_min + (float(k) + 0.5) * pc.slab) / c;
+  float t0 = max(tk - 0.5 * dt, 0.0), t1 = min(tk + 0.5 * dt, t_end);
+  if (!(t1 > t0 + 1e-4 * dt)) return false;  // at the ray's end: let the fragment decide
+  vec3 p = (frame.light_view_proj * vec4(dir * (0.5 * (t0 + t1)), 1.0)).xyz;
+  vec2 size = vec2(textureSize(shadow_map, 0));
+  vec2 f = (p.xy * 0.5 + 0.5) * size - 0.5;
+  vec2 i0 = floor(f), w = f - i0;
+  if (any(lessThan(w, vec2(1e-3))) || any(greaterThan(w, vec2(1.0 - 1e-3)))) return false;
+  if (any(lessThan(i0, vec2(0.0))) || any(greaterThan(i0 + 1.0, size - 1.0))) return false;
+  ivec2 i = ivec2(i0);
+  float m = min(min(texelFetch(shadow_map, i, 0).r, texelFetch(shadow_map, i + ivec2(1, 0), 0).r),
+                min(texelFetch(shadow_map, i + ivec2(0, 1), 0).r,
+                    texelFetch(shadow_map, i + ivec2(1, 1), 0).r));
+  return m >= min(p.z, 1.0) + 1e-5;
+}
 
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
@@ -34,9 +67,15 @@ void main() {
   float x = (t_end * c * (1.0 + 1e-4) - pc.bound_min) / pc.slab;
   int k_end = int(floor(min(x, float(pc.slice_count))));
   int last = min(int(range.g), min(k_end, int(pc.slice_count) - 1));
-  bool none = !(c > 1e-4) || t_end <= 0.0 || last < 0 || int(range.r) > last;
+  int first = int(range.r);
+  bool none = !(c > 1e-4) || t_end <= 0.0 || last < 0 || first > last;
+  if (!none && frame.cloud_slice_count == 0u) {
+    for (int i = 0; i < kRefine && last >= first && surely_lit(dir, c, last, t_end); ++i) --last;
+    for (int i = 0; i < kRefine && first <= last && surely_lit(dir, c, first, t_end); ++i) ++first;
+    none = first > last;
+  }
   gl_FragDepth = none ? 0.0 : (float(last) + 0.5) / SHAFTS_CULL_DEPTH_SCALE;
 #if SHAFTS_CULL_STENCIL
-  gl_FragStencilRefARB = none ? 255 : min(int(range.r / pc.stencil_step), 255);
+  gl_FragStencilRefARB = none ? 255 : min(first / int(pc.stencil_step), 255);
 #endif
 }

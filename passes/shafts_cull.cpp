@@ -87,7 +87,8 @@ ImageHandle shafts_cull_pass(Graph& g, const ShaftSlicing& slicing, ImageHandle 
   PassBuilder m(g, "shafts_cull_mask", PassType::Graphics);
   m.uniforms(VK_SHADER_STAGE_FRAGMENT_BIT)
       .sampled(ray_end, Access::SampledFragment, Sampler::Nearest)
-      .sampled(ranges, Access::SampledFragment, Sampler::Nearest);
+      .sampled(ranges, Access::SampledFragment, Sampler::Nearest)
+      .sampled(shadow_map, Access::DepthSampledFragment, Sampler::Nearest);
   ClearValue clear;
   clear.depth = 0.f;  // overwritten everywhere by the full-screen triangle
   ImageHandle mask =

@@ -832,6 +832,20 @@ TEST_F(GpuTest, ShaftCullMaskLeavesTheImageUnchanged) {
                   << " tiles keep none\n";
         EXPECT_LT(fraction, kCullKeptBound);
         EXPECT_GT(fraction, 0.0);
+        // Per pixel, after the mask's own refinement (an upper bound on the
+        // fragments that pass: the polygons taken as covering everything).
+        const IntermediateImage& mask = intermediate(on, "shafts_cull_mask");
+        double through = 0, pixels = 0;
+        for (uint32_t y = 0; y < mask.height; ++y)
+          for (uint32_t x = 0; x < mask.width; ++x) {
+            const float d = mask.rgba[4 * (size_t(y) * mask.width + x)];
+            const size_t t = (y / SHAFTS_CULL_TILE) * ranges.width + x / SHAFTS_CULL_TILE;
+            if (d > 0 && std::floor(d * SHAFTS_CULL_DEPTH_SCALE) >= ranges.rgba[4 * t]) ++pixels;
+            if (d > 0) through += std::floor(d * SHAFTS_CULL_DEPTH_SCALE) + 1 - ranges.rgba[4 * t];
+          }
+        std::cout << "  at most " << through << " slice fragments pass the mask, over " << pixels
+                  << " of " << mask.width * mask.height << " pixels\n";
+        EXPECT_LT(pixels, double(mask.width) * mask.height);
       }
     }
   FrameSpec s = small(sample_scene("valley"), 96, 54);

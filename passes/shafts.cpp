@@ -215,13 +215,19 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
     out.stats = r.stats;
     return out;
   }
-  const bool subtract = spec.shaft_method == ShaftMethod::Subtract ||
-                        spec.shaft_method == ShaftMethod::Subtract32 ||
-                        spec.shaft_method == ShaftMethod::SubtractInPlace;
-  if (subtract && spec.shaft_cull && !polygons->empty()) {
+  if (shafts_cull_applies(spec) && !polygons->empty()) {
     // Only the fragments that may be shadowed are shaded (passes/shafts_cull.h).
-    si.cull_mask = shafts_cull_pass(g, slicing, si.ray_end, si.shadow_map, si.cloud_attenuation,
-                                    spec.width, spec.height);
+    ShadowMinMaps min_maps;
+    if (in.shadow_min1 && in.shadow_min2) {
+      min_maps = {*in.shadow_min1, *in.shadow_min2};
+    } else {
+      const uint32_t size = g.image(si.shadow_map).desc.extent.width;
+      min_maps = shadow_min_maps_pass(g, si.shadow_map,
+                                      {g.create_image(shadow_min_map_desc(1, size)),
+                                       g.create_image(shadow_min_map_desc(2, size))});
+    }
+    si.cull_mask = shafts_cull_pass(g, slicing, si.ray_end, si.shadow_map, min_maps,
+                                    si.cloud_attenuation, spec.width, spec.height);
     si.stencil_step = shafts_cull_stencil_step(slicing.count);
     si.variant.cull_mask = true;
   }

@@ -43,6 +43,9 @@ struct ShaftInputs {
   SkyDome dome;                  // fullvolume takes the sky's in-scattering out with it
   ScatterVolume scatter_volume;  // I_v at the real density (passes/scatter_volume.h)
   std::optional<ImageHandle> ray_end, shadow_map;  // with terrain
+  // With terrain and culled slices (passes/shafts_cull.h): the shadow map's
+  // min maps, kept with it; without terrain they are made from a lit 1x1 map.
+  std::optional<ImageHandle> shadow_min1, shadow_min2;
   // With terrain: its reverse-Z depth, which the slices are depth-tested
   // against (read-only; the version the sky and clouds passes tested against).
   std::optional<ImageHandle> depth;

@@ -23,12 +23,10 @@ uint32_t blocks(uint32_t texels) {
 }
 
 ImageHandle min_map_pass(Graph& g, const char* name, ImageHandle source, Access access,
-                         uint32_t size) {
+                         ImageHandle into) {
   PassBuilder b(g, name, PassType::Compute);
   b.sampled(source, access, Sampler::Nearest);
-  ImageHandle out =
-      b.storage(g.create_image({name, VK_FORMAT_R32_SFLOAT, ImageExtent::absolute(size, size)}),
-                Access::StorageWriteCompute);
+  ImageHandle out = b.storage(into, Access::StorageWriteCompute);
   b.record([out](PassContext& ctx, const PassBindings& bind) {
     const Pipeline& pipe = ctx.pipeline("shafts_cull_min", [&](Device& d) {
       return create_compute_pipeline(d, "shafts_cull_min", "shafts_cull_min.comp", bind.layout(),
@@ -42,16 +40,34 @@ ImageHandle min_map_pass(Graph& g, const char* name, ImageHandle source, Access 
 
 }  // namespace
 
+bool shafts_cull_applies(const FrameSpec& spec) {
+  const bool subtract = spec.shaft_method == ShaftMethod::Subtract ||
+                        spec.shaft_method == ShaftMethod::Subtract32 ||
+                        spec.shaft_method == ShaftMethod::SubtractInPlace;
+  return spec.has_shafts() && subtract && spec.shaft_cull && spec.shaft_scale >= 1.0;
+}
+
+ImageDesc shadow_min_map_desc(int level, uint32_t shadow_map_size) {
+  const uint32_t size = level == 1 ? blocks(shadow_map_size) : blocks(blocks(shadow_map_size));
+  return {level == 1 ? "shafts_cull_min1" : "shafts_cull_min2", VK_FORMAT_R32_SFLOAT,
+          ImageExtent::absolute(size, size)};
+}
+
+ShadowMinMaps shadow_min_maps_pass(Graph& g, ImageHandle shadow_map, ShadowMinMaps into) {
+  ShadowMinMaps out;
+  out.min1 =
+      min_map_pass(g, "shafts_cull_min1", shadow_map, Access::DepthSampledCompute, into.min1);
+  out.min2 = min_map_pass(g, "shafts_cull_min2", out.min1, Access::SampledCompute, into.min2);
+  return out;
+}
+
 ImageHandle shafts_cull_pass(Graph& g, const ShaftSlicing& slicing, ImageHandle ray_end,
-                             ImageHandle shadow_map, std::optional<ImageHandle> cloud_attenuation,
-                             uint32_t width, uint32_t height) {
+                             ImageHandle shadow_map, ShadowMinMaps min_maps,
+                             std::optional<ImageHandle> cloud_attenuation, uint32_t width,
+                             uint32_t height) {
   if (slicing.quadratic || slicing.count == 0)
     throw std::logic_error("shafts_cull_pass: the cull mask is for the subtract methods' slabs");
-  const uint32_t map = g.image(shadow_map).desc.extent.width;
-  ImageHandle min1 =
-      min_map_pass(g, "shafts_cull_min1", shadow_map, Access::DepthSampledCompute, blocks(map));
-  ImageHandle min2 =
-      min_map_pass(g, "shafts_cull_min2", min1, Access::SampledCompute, blocks(blocks(map)));
+  const ImageHandle min1 = min_maps.min1, min2 = min_maps.min2;
 
   gpu::ShaftCullPush push{};
   push.bound_min = float(slicing.bound_min);

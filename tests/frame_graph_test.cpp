@@ -124,22 +124,52 @@ const V kCloudImages = {
 // The clouds' view moments, which only the slice-based shaft methods read.
 const KeptImage kCloudMoments = output_image("cloud_view_moments", kRGBA32F);
 
+// The subtract methods' cull mask (passes/shafts_cull.h): the shadow map's
+// min maps, kept with it (a steady frame imports them with their contents),
+// the tiles' shadowed ranges and the depth-stencil mask.
+KeptImage min_map(const char* name, uint32_t size) {
+  return {.name = name,
+          .format = VK_FORMAT_R32_SFLOAT,
+          .width = size,
+          .height = size,
+          .import = KeptImage::ImportedKept,
+          .exported = Access::SampledCompute};
+}
+const V kCullMinMaps = {min_map("shafts_cull_min1", 256), min_map("shafts_cull_min2", 32)};
+const KeptImage kCullRanges = {
+    .name = "shafts_cull_ranges", .format = VK_FORMAT_R32G32_UINT, .width = 120, .height = 68};
+const KeptImage kCullMask = output_image("shafts_cull_mask", VK_FORMAT_D32_SFLOAT_S8_UINT);
+const P kCullPasses = {"shafts_cull_ranges", "shafts_cull_mask"};
+
 // Each method's passes after the sky (and the clouds), and the images it adds
 // after shafts_ray_end's statistics.
 struct MethodPasses {
   ShaftMethod method;
   P passes;
   V images;
-  bool cloud_moments;  // reads the clouds' view moments
+  bool cloud_moments;   // reads the clouds' view moments
+  bool culled = false;  // the slices are tested against the cull mask
 };
 const MethodPasses kMethods[] = {
-    {ShaftMethod::Subtract, {"shafts_subtract", "shafts_resolve"}, {kShaftShielded}, true},
-    {ShaftMethod::Subtract32, {"shafts_subtract32", "shafts_resolve"}, {kShaftAccum}, true},
+    {ShaftMethod::Subtract,
+     concat_passes({kCullPasses, {"shafts_subtract", "shafts_resolve"}}),
+     {kCullRanges, kCullMask, kShaftShielded},
+     true,
+     true},
+    {ShaftMethod::Subtract32,
+     concat_passes({kCullPasses, {"shafts_subtract32", "shafts_resolve"}}),
+     {kCullRanges, kCullMask, kShaftAccum},
+     true,
+     true},
     {ShaftMethod::FullVolume,
      {"shafts_fullvolume", "shafts_fullvolume_resolve"},
      {kShaftAccum},
      true},
-    {ShaftMethod::SubtractInPlace, {"shafts_subtract_inplace", "shafts_clamp"}, {}, true},
+    {ShaftMethod::SubtractInPlace,
+     concat_passes({kCullPasses, {"shafts_subtract_inplace", "shafts_clamp"}}),
+     {kCullRanges, kCullMask},
+     true,
+     true},
     {ShaftMethod::RayMarch, {"shafts_raymarch"}, {}, false},
 };
 
@@ -190,8 +220,10 @@ TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
 // tables and the shadow map, which it hands on to the next frame.
 TEST(FrameGraph, FirstTerrainFrameDrawsTheShadowMapAndTheSky) {
   Lists l = frame_of("valley.gltf", false);
-  EXPECT_EQ(l.passes, (P{"gsun", "sky_integrate", "shadow_map", "scatter_volume", "terrain",
-                         "shafts_ray_end", "sky", "shafts_subtract", "shafts_resolve", "output"}));
+  EXPECT_EQ(l.passes,
+            (P{"gsun", "sky_integrate", "shadow_map", "scatter_volume", "terrain", "shafts_ray_end",
+               "sky", "shafts_cull_min1", "shafts_cull_min2", "shafts_cull_ranges",
+               "shafts_cull_mask", "shafts_subtract", "shafts_resolve", "output"}));
   KeptImage shadow = kShadowMap;
   shadow.import = KeptImage::Imported;
   ASSERT_GE(l.images.size(), 5u);
@@ -202,8 +234,8 @@ TEST(FrameGraph, FirstTerrainFrameDrawsTheShadowMapAndTheSky) {
 // passes are left out, and what is left is the camera's work.
 TEST(FrameGraph, SteadyTerrainFrameLeavesOutTheShadowMapAndSkyPasses) {
   Lists l = frame_of("valley.gltf", true);
-  EXPECT_EQ(l.passes, (P{"scatter_volume", "terrain", "shafts_ray_end", "sky", "shafts_subtract",
-                         "shafts_resolve", "output"}));
+  EXPECT_EQ(l.passes, (P{"scatter_volume", "terrain", "shafts_ray_end", "sky", "shafts_cull_ranges",
+                         "shafts_cull_mask", "shafts_subtract", "shafts_resolve", "output"}));
   ASSERT_GE(l.images.size(), 5u);
   EXPECT_EQ(l.images[4], kShadowMap);
 }
@@ -238,7 +270,15 @@ TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
 Lists terrain_frame(const MethodPasses& m) {
   return {
       concat_passes({{"scatter_volume", "terrain", "shafts_ray_end", "sky"}, m.passes, {"output"}}),
-      concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, {kRayEnd, kShaftStats}, m.images, {kLdr}})};
+      concat({{kGsun},
+              kDomes,
+              {kHdr},
+              kTerrainImages,
+              {kRayEnd},
+              m.culled ? kCullMinMaps : V{},
+              {kShaftStats},
+              m.images,
+              {kLdr}})};
 }
 
 Lists cumulus_frame(const MethodPasses& m) {
@@ -251,6 +291,7 @@ Lists cumulus_frame(const MethodPasses& m) {
                   {kHdr},
                   kTerrainImages,
                   {kRayEnd},
+                  m.culled ? kCullMinMaps : V{},
                   kCloudImages,
                   m.cloud_moments ? V{kCloudMoments} : V{},
                   {kShaftStats},

@@ -12,6 +12,7 @@
 #include "passes/scatter_volume.h"
 #include "passes/shadow_map.h"
 #include "passes/shafts.h"
+#include "passes/shafts_cull.h"
 #include "passes/sky.h"
 #include "passes/terrain.h"
 
@@ -27,6 +28,10 @@ const char* persistent_name(Persistent p) {
       return "sky_dome_mie";
     case Persistent::ShadowMap:
       return "shadow_map";
+    case Persistent::ShadowMin1:
+      return "shafts_cull_min1";
+    case Persistent::ShadowMin2:
+      return "shafts_cull_min2";
     case Persistent::Count:
       break;
   }
@@ -186,6 +191,20 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     scene_depth = t.depth;
     shaft_in.depth = t.depth;
     shaft_in.shadow_map = shadow;
+    if (shafts_cull_applies(spec)) {
+      // The shadow map's min maps, for the slices' cull mask: kept with it.
+      ShadowMinMaps m{
+          persistent(Persistent::ShadowMin1, shadow_min_map_desc(1, spec.shadow_map_size),
+                     Access::SampledCompute),
+          persistent(Persistent::ShadowMin2, shadow_min_map_desc(2, spec.shadow_map_size),
+                     Access::SampledCompute)};
+      if (!valid[size_t(Persistent::ShadowMin1)] || !valid[size_t(Persistent::ShadowMin2)])
+        m = shadow_min_maps_pass(g, shadow, m);
+      g.export_image(m.min1, Access::SampledCompute);
+      g.export_image(m.min2, Access::SampledCompute);
+      shaft_in.shadow_min1 = m.min1;
+      shaft_in.shadow_min2 = m.min2;
+    }
   } else {
     hdr = sky_pass(g, dome, hdr);
   }

@@ -21,7 +21,17 @@ namespace shafts {
 // the sky dome (depends also on the sun altitude and the viewpoint height)
 // and the terrain's shadow map (depends on the terrain, the sun direction and
 // the map's size, not on the camera: engine/scene/shadow_fit.h).
-enum class Persistent { GsunTable, DomeRayleigh, DomeMie, ShadowMap, Count };
+// ShadowMin1/2: the shadow map's min maps for the shaft slices' cull mask
+// (passes/shafts_cull.h), kept on the shadow map's key.
+enum class Persistent {
+  GsunTable,
+  DomeRayleigh,
+  DomeMie,
+  ShadowMap,
+  ShadowMin1,
+  ShadowMin2,
+  Count
+};
 constexpr size_t kPersistentCount = size_t(Persistent::Count);
 const char* persistent_name(Persistent p);
 

@@ -8,6 +8,7 @@
 #include "passes/clouds.h"
 #include "passes/gsun.h"
 #include "passes/shadow_map.h"
+#include "passes/shafts_cull.h"
 #include "passes/sky.h"
 
 namespace shafts {
@@ -84,6 +85,21 @@ void Renderer::ensure_shadow_map(uint32_t size) {
   // drawing it, and the graph discards the old contents on that write (the
   // barrier's old layout is UNDEFINED).
   persistent_key_[size_t(Persistent::ShadowMap)].clear();
+  // Its min maps (passes/shafts_cull.h) follow its size, and the same rule.
+  for (int level : {1, 2}) {
+    const Persistent p = level == 1 ? Persistent::ShadowMin1 : Persistent::ShadowMin2;
+    Image& m = persistent_[size_t(p)];
+    if (m.image) destroy_image(*device_, m);
+    const ImageDesc md = shadow_min_map_desc(level, size);
+    ImageCreateInfo mi;
+    mi.name = md.name;
+    mi.format = md.format;
+    mi.extent = {md.extent.width, md.extent.height, 1};
+    mi.usage =
+        VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+    m = create_image(*device_, mi);
+    persistent_key_[size_t(p)].clear();
+  }
 }
 
 const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
@@ -114,6 +130,8 @@ const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
   terrain_.index_count = uint32_t(m.indices.size());
   terrain_scene_ = spec.scene;
   persistent_key_[size_t(Persistent::ShadowMap)].clear();  // drawn from the old terrain
+  persistent_key_[size_t(Persistent::ShadowMin1)].clear();
+  persistent_key_[size_t(Persistent::ShadowMin2)].clear();
   return &terrain_;
 }
 
@@ -149,6 +167,10 @@ std::array<bool, kPersistentCount> Renderer::valid_for(const FrameSpec& spec) co
       spec.has_terrain() && terrain_scene_ == spec.scene && shadow.image &&
       shadow.extent.width == spec.shadow_map_size &&
       persistent_key_[size_t(Persistent::ShadowMap)] == shadow_map_key(spec);
+  // Its min maps: made from it, so valid with it and on the same key.
+  for (Persistent p : {Persistent::ShadowMin1, Persistent::ShadowMin2})
+    v[size_t(p)] = v[size_t(Persistent::ShadowMap)] && persistent_[size_t(p)].image &&
+                   persistent_key_[size_t(p)] == shadow_map_key(spec);
   return v;
 }
 
@@ -231,6 +253,9 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   persistent_key_[size_t(Persistent::DomeRayleigh)] = dome_key(spec);
   persistent_key_[size_t(Persistent::DomeMie)] = dome_key(spec);
   if (spec.has_terrain()) persistent_key_[size_t(Persistent::ShadowMap)] = shadow_map_key(spec);
+  for (Persistent p : {Persistent::ShadowMin1, Persistent::ShadowMin2})  // if this frame had them
+    if (f.persistent_ids[size_t(p)] != UINT32_MAX)
+      persistent_key_[size_t(p)] = shadow_map_key(spec);
 
   if (hook && !hook->readback) return result;
   const Image& hdr = *pool_.bound.at(f.hdr.id);

@@ -1,4 +1,5 @@
-// Render graph compile phases: validate, cull, order, plan barriers, allocate.
+// Render graph compile phases: validate, cull, order, lifetimes, allocate,
+// alias, plan barriers.
 // See engine/graph/graph.h for the model. Each phase is a free function over the
 // declared graph, so each can be reasoned about (and tested) on its own.
 #include "engine/graph/graph.h"
@@ -27,12 +28,25 @@ std::string CompileResult::error_text() const {
 // Declaration
 
 ImageHandle Graph::create_image(ImageDesc desc) {
-  images_.push_back({std::move(desc), false, {}, 0, std::nullopt});
+  std::optional<VkFormat> declared;
+  for (const FormatOverride& o : overrides_) {
+    std::optional<VkFormat> f = parse_format(o.format);
+    if (o.image != desc.name || !f || *f == desc.format) continue;  // validate names bad formats
+    declared = desc.format;
+    desc.format = *f;
+  }
+  images_.push_back({std::move(desc), false, {}, 0, std::nullopt, declared});
   return {uint32_t(images_.size() - 1), 0};
 }
 
+void Graph::set_format_overrides(std::vector<FormatOverride> overrides) {
+  overrides_ = std::move(overrides);
+}
+
 ImageHandle Graph::import_image(ImageDesc desc, ImportState state) {
-  images_.push_back({std::move(desc), true, state, 0, std::nullopt});
+  // Imported images belong to the caller, which made them in their format:
+  // an override of one is refused by validate (it names no graph-made image).
+  images_.push_back({std::move(desc), true, state, 0, std::nullopt, std::nullopt});
   return {uint32_t(images_.size() - 1), 0};
 }
 
@@ -170,6 +184,51 @@ void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatur
       err("image '" + img.desc.name + "' has a non-positive relative scale");
     if (img.desc.layers == 0) err("image '" + img.desc.name + "' has zero layers");
   }
+  for (const FormatOverride& o : g.format_overrides()) {
+    const std::string what = "image format override " + o.image + "=" + o.format;
+    if (!parse_format(o.format)) {
+      err(what + ": '" + o.format + "' is not a Vulkan format name");
+      continue;
+    }
+    bool created = false, imported = false;
+    for (const ImageNode& img : g.images()) {
+      if (img.desc.name != o.image) continue;
+      (img.imported ? imported : created) = true;
+    }
+    if (imported && !created)
+      err(what + ": '" + o.image + "' is imported (made outside the graph in its own format)");
+    else if (!created)
+      err(what + ": this frame has no image named '" + o.image + "'");
+  }
+  // An overridden image: one line for the first use its new format cannot
+  // serve, naming the image, the format and the use.
+  std::set<uint32_t> refused;
+  auto override_problem = [&](const ImageNode& img, const Pass& pass,
+                              const AccessInfo& info) -> std::string {
+    const std::string fmt(format_name(img.desc.format));
+    const std::string use = "pass '" + pass.name + "' uses it as " + std::string(info.name);
+    if (info.depth != is_depth_format(img.desc.format))
+      return use + ", which needs a " + (info.depth ? "depth" : "colour") + " format";
+    // A storage image's format is declared in its shader (a layout qualifier
+    // such as rgba16f), which must match the view: the override cannot change it.
+    if (info.usage & VK_IMAGE_USAGE_STORAGE_BIT)
+      return use + ", whose shader declares the storage format " +
+             std::string(format_name(*img.declared_format));
+    // Shaders read and write an image as float or as integer vectors by its
+    // declared format (sampler2D against usampler2D, vec4 against uvec4
+    // outputs); Vulkan needs the format's numeric type to match.
+    auto integer = [](VkFormat f) {
+      std::string_view n = format_name(f);
+      return n.find("UINT") != std::string_view::npos || n.find("SINT") != std::string_view::npos;
+    };
+    if (integer(img.desc.format) != integer(*img.declared_format))
+      return use + ", whose shader takes it as " +
+             (integer(*img.declared_format) ? "integer" : "float") + " like its declared " +
+             std::string(format_name(*img.declared_format));
+    if (formats && (formats(img.desc.format) & info.format_feature) != info.format_feature)
+      return use + ", which the device does not support for " + fmt;
+    return {};
+  };
   for (const Pass& pass : g.passes()) {
     std::set<uint32_t> seen;
     std::optional<std::pair<ImageExtent, uint32_t>> attachment_extent;
@@ -179,6 +238,15 @@ void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatur
       const AccessInfo& info = access_info(u.access);
       const std::string where =
           "pass '" + pass.name + "' uses '" + img.desc.name + "' as " + std::string(info.name);
+      if (img.declared_format && !refused.count(u.image.id))
+        if (std::string why = override_problem(img, pass, info); !why.empty()) {
+          err("image '" + img.desc.name + "' cannot be " +
+              std::string(format_name(img.desc.format)) + ": " + why);
+          refused.insert(u.image.id);
+        }
+      // A refused override is reported once, above, not again by the checks
+      // of the format below.
+      const bool format_refused = refused.count(u.image.id) != 0;
       if (!seen.insert(u.image.id).second)
         err("pass '" + pass.name + "' uses '" + img.desc.name +
             "' twice; declare one access that covers both (e.g. StorageReadWriteCompute)");
@@ -194,10 +262,11 @@ void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatur
         err(where + ", which a graphics pass cannot do");
       if (pass.type == PassType::Transfer && !transfer_access)
         err(where + ", which a transfer pass cannot do");
-      if (info.depth != is_depth_format(img.desc.format) && u.access != Access::None)
+      if (!format_refused && info.depth != is_depth_format(img.desc.format) &&
+          u.access != Access::None)
         err(where + " but its format " + std::string(format_name(img.desc.format)) +
             (info.depth ? " is not a depth format" : " is a depth format"));
-      if (formats) {
+      if (formats && !format_refused) {
         VkFormatFeatureFlags2 have = formats(img.desc.format);
         if ((have & info.format_feature) != info.format_feature)
           err(where + " but the device does not support that for " +
@@ -417,11 +486,125 @@ std::optional<Barrier> plan_use(uint32_t image, ImageState& s, Access access, bo
 
 }  // namespace
 
+uint32_t estimated_texel_bytes(VkFormat format) {
+  switch (format) {
+    case VK_FORMAT_R8_UNORM:
+    case VK_FORMAT_R8_UINT:
+      return 1;
+    case VK_FORMAT_R8G8_UNORM:
+    case VK_FORMAT_R16_SFLOAT:
+    case VK_FORMAT_R16_UNORM:
+    case VK_FORMAT_D16_UNORM:
+      return 2;
+    case VK_FORMAT_R8G8B8A8_UNORM:
+    case VK_FORMAT_R8G8B8A8_SRGB:
+    case VK_FORMAT_B8G8R8A8_UNORM:
+    case VK_FORMAT_B8G8R8A8_SRGB:
+    case VK_FORMAT_R16G16_SFLOAT:
+    case VK_FORMAT_R32_SFLOAT:
+    case VK_FORMAT_R32_UINT:
+    case VK_FORMAT_B10G11R11_UFLOAT_PACK32:
+    case VK_FORMAT_A2B10G10R10_UNORM_PACK32:
+    case VK_FORMAT_D32_SFLOAT:
+    case VK_FORMAT_X8_D24_UNORM_PACK32:
+    case VK_FORMAT_D24_UNORM_S8_UINT:
+      return 4;
+    case VK_FORMAT_R16G16B16A16_SFLOAT:
+    case VK_FORMAT_R16G16B16A16_UNORM:
+    case VK_FORMAT_R32G32_SFLOAT:
+    case VK_FORMAT_D32_SFLOAT_S8_UINT:
+      return 8;
+    default:
+      return 16;
+  }
+}
+
+ImageMemory estimated_image_memory(const ImageDesc& desc, const PhysicalImage& ph) {
+  constexpr uint64_t kAlignment = 4096;  // a page: what desktop drivers commonly ask of images
+  uint64_t bytes =
+      uint64_t(estimated_texel_bytes(desc.format)) * ph.width * ph.height * ph.depth * ph.layers;
+  return {(bytes + kAlignment - 1) / kAlignment * kAlignment, kAlignment, 0};
+}
+
+namespace {
+
+uint64_t align_up(uint64_t v, uint64_t a) { return a <= 1 ? v : (v + a - 1) / a * a; }
+
+bool lifetimes_overlap(const PhysicalImage& a, const PhysicalImage& b) {
+  return !(a.last_use < b.first_use || b.last_use < a.first_use);
+}
+
+bool ranges_overlap(const PhysicalImage& a, const PhysicalImage& b) {
+  return a.offset < b.offset + b.memory.size && b.offset < a.offset + a.memory.size;
+}
+
+// The alias phase's packing: greedy first fit by decreasing size (the
+// "greedy by size" offset planner of TFLite's arena, over lifetimes). Images
+// go in order of decreasing size (ties: image id, so the plan is
+// deterministic); each takes the lowest offset, aligned, at which it overlaps
+// no already placed image of the same memory type whose lifetime overlaps its
+// own. Candidate offsets are 0 and the end of every placed image. One block
+// per memory type, as large as the highest end. Returns the blocks; sets
+// block and offset of every transient image in `images`.
+std::vector<MemoryBlock> pack(std::vector<PhysicalImage>& images) {
+  std::vector<size_t> todo;
+  for (size_t i = 0; i < images.size(); ++i)
+    if (images[i].transient) todo.push_back(i);
+  std::stable_sort(todo.begin(), todo.end(), [&](size_t a, size_t b) {
+    if (images[a].memory.size != images[b].memory.size)
+      return images[a].memory.size > images[b].memory.size;
+    return images[a].image < images[b].image;
+  });
+  std::vector<MemoryBlock> blocks;
+  std::vector<std::vector<size_t>> placed;  // per block: indices into images
+  for (size_t i : todo) {
+    PhysicalImage& ph = images[i];
+    uint32_t b = 0;
+    while (b < blocks.size() && blocks[b].memory_type != ph.memory.memory_type) ++b;
+    if (b == blocks.size()) {
+      blocks.push_back({ph.memory.memory_type, 0, {}});
+      placed.emplace_back();
+    }
+    std::vector<uint64_t> candidates{0};
+    for (size_t j : placed[b])
+      candidates.push_back(align_up(images[j].offset + images[j].memory.size, ph.memory.alignment));
+    std::sort(candidates.begin(), candidates.end());
+    for (uint64_t offset : candidates) {
+      ph.offset = offset;
+      bool fits = true;
+      for (size_t j : placed[b])
+        if (lifetimes_overlap(ph, images[j]) && ranges_overlap(ph, images[j])) {
+          fits = false;
+          break;
+        }
+      if (fits) break;  // the last candidate (past every placed image) always fits
+    }
+    ph.block = b;
+    placed[b].push_back(i);
+    blocks[b].size = std::max(blocks[b].size, ph.offset + ph.memory.size);
+  }
+  for (uint32_t b = 0; b < blocks.size(); ++b) {
+    std::vector<size_t> by_offset = placed[b];
+    std::stable_sort(by_offset.begin(), by_offset.end(),
+                     [&](size_t x, size_t y) { return images[x].offset < images[y].offset; });
+    for (size_t i : by_offset) blocks[b].images.push_back(images[i].image);
+  }
+  return blocks;
+}
+
+}  // namespace
+
 CompileResult Graph::compile(uint32_t out_w, uint32_t out_h,
                              const FormatFeatureQuery& formats) const {
+  CompileOptions options;
+  options.formats = formats;
+  return compile(out_w, out_h, options);
+}
+
+CompileResult Graph::compile(uint32_t out_w, uint32_t out_h, const CompileOptions& options) const {
   CompileResult r;
   r.errors = declare_errors_;
-  validate(*this, out_w, out_h, formats, r.errors);
+  validate(*this, out_w, out_h, options.formats, r.errors);
   if (!r.errors.empty()) return r;
 
   CompiledGraph c;
@@ -431,38 +614,28 @@ CompileResult Graph::compile(uint32_t out_w, uint32_t out_h,
   std::vector<bool> kept = cull(*this, flow, c.culled);
   auto ordered = order(*this, flow, kept, r.errors);
   if (!ordered) return r;
+  const uint32_t end_of_frame = uint32_t(ordered->size());
 
-  // Plan barriers.
-  std::vector<ImageState> state(images_.size());
-  for (uint32_t i = 0; i < images_.size(); ++i) state[i] = initial_state(images_[i]);
+  // Lifetimes: the first and last position in the order at which each image
+  // is used (the export barriers count as a use at the end of the frame).
   std::vector<bool> touched(images_.size(), false);
   std::vector<uint32_t> first_use(images_.size(), UINT32_MAX), last_use(images_.size(), 0);
-  for (uint32_t pos = 0; pos < ordered->size(); ++pos) {
-    uint32_t p = (*ordered)[pos];
-    PlannedPass planned{p, {}};
-    for (const ImageUse& u : passes_[p].uses) {
-      const ImageNode& img = images_[u.image.id];
-      bool whole =
-          u.base_layer == 0 && (u.layer_count == UINT32_MAX || u.layer_count >= img.desc.layers);
-      if (auto b =
-              plan_use(u.image.id, state[u.image.id], u.access, whole, u.base_layer, u.layer_count))
-        planned.barriers.push_back(*b);
+  for (uint32_t pos = 0; pos < ordered->size(); ++pos)
+    for (const ImageUse& u : passes_[(*ordered)[pos]].uses) {
       touched[u.image.id] = true;
       first_use[u.image.id] = std::min(first_use[u.image.id], pos);
       last_use[u.image.id] = pos;
     }
-    c.order.push_back(std::move(planned));
-  }
   for (uint32_t i = 0; i < images_.size(); ++i) {
     if (!images_[i].export_access) continue;
-    if (auto b = plan_use(i, state[i], *images_[i].export_access, true, 0, UINT32_MAX))
-      c.final_barriers.push_back(*b);
     touched[i] = true;
-    if (first_use[i] == UINT32_MAX) first_use[i] = uint32_t(ordered->size());
-    last_use[i] = uint32_t(ordered->size());
+    if (first_use[i] == UINT32_MAX) first_use[i] = end_of_frame;
+    last_use[i] = end_of_frame;
   }
 
-  // Allocate: concrete extents and the union of the usages the kept uses need.
+  // Allocate: concrete extents, the union of the usages the kept uses need,
+  // and the memory each image needs.
+  c.device_memory = bool(options.memory);
   for (uint32_t i = 0; i < images_.size(); ++i) {
     if (!touched[i]) {
       c.culled_images.push_back(i);
@@ -488,7 +661,85 @@ CompileResult Graph::compile(uint32_t out_w, uint32_t out_h,
       ph.usage |= access_info(images_[i].import_state.last_access).usage;
     ph.first_use = first_use[i];
     ph.last_use = last_use[i];
+    // Imported images outlive the frame; exported ones are read after it.
+    ph.transient = !images_[i].imported && !images_[i].export_access;
+    ph.memory = options.memory ? options.memory(d, ph) : estimated_image_memory(d, ph);
+    if (ph.transient) c.transient_bytes += ph.memory.size;
     c.images.push_back(ph);
+  }
+
+  // Alias: the packing is computed either way, so the dump can compare; with
+  // aliasing off every image keeps memory of its own.
+  {
+    std::vector<PhysicalImage> packed = c.images;
+    std::vector<MemoryBlock> blocks = pack(packed);
+    for (const MemoryBlock& b : blocks) c.aliased_transient_bytes += b.size;
+    if (options.aliasing) {
+      c.images = std::move(packed);
+      c.blocks = std::move(blocks);
+      c.aliasing = true;
+    }
+  }
+  // Who hands memory over to whom: an aliased image's predecessors are the
+  // images whose bytes it overlaps in its block and whose lifetime ended
+  // before its own began.
+  std::vector<std::vector<uint32_t>> predecessors(images_.size());
+  for (const PhysicalImage& a : c.images) {
+    if (a.block == UINT32_MAX) continue;
+    for (const PhysicalImage& b : c.images)
+      if (b.block == a.block && b.image != a.image && b.last_use < a.first_use &&
+          ranges_overlap(a, b))
+        predecessors[a.image].push_back(b.image);
+  }
+
+  // Plan barriers.
+  std::vector<ImageState> state(images_.size());
+  for (uint32_t i = 0; i < images_.size(); ++i) state[i] = initial_state(images_[i]);
+  for (uint32_t pos = 0; pos < ordered->size(); ++pos) {
+    uint32_t p = (*ordered)[pos];
+    PlannedPass planned{p, {}};
+    for (const ImageUse& u : passes_[p].uses) {
+      const ImageNode& img = images_[u.image.id];
+      bool whole =
+          u.base_layer == 0 && (u.layer_count == UINT32_MAX || u.layer_count >= img.desc.layers);
+      std::optional<Barrier> b =
+          plan_use(u.image.id, state[u.image.id], u.access, whole, u.base_layer, u.layer_count);
+      if (pos == first_use[u.image.id] && !predecessors[u.image.id].empty()) {
+        // The hand-over: this first use (a write: validate refuses reading a
+        // transient image nobody wrote) starts from UNDEFINED, and its barrier
+        // also waits on every access of the images that held the memory
+        // before, flushing their writes, so nothing of theirs is still in
+        // flight when this image's layout transition reuses the bytes.
+        if (!b) {
+          b = Barrier{};
+          b->image = u.image.id;
+          b->new_layout = access_info(u.access).layout;
+          b->dst_stages = access_info(u.access).stages;
+          b->dst_access = access_info(u.access).access;
+          b->base_layer = u.base_layer;
+          b->layer_count = u.layer_count;
+        }
+        b->old_layout = VK_IMAGE_LAYOUT_UNDEFINED;
+        // Every layer: the whole image takes over the memory at once.
+        b->base_layer = 0;
+        b->layer_count = UINT32_MAX;
+        if (b->src_stages == VK_PIPELINE_STAGE_2_NONE) b->src_stages = 0;
+        for (uint32_t prev : predecessors[u.image.id]) {
+          const ImageState& ps = state[prev];
+          b->src_stages |=
+              (ps.write_available ? ps.visible_stages : ps.write_stages) | ps.read_stages;
+          if (ps.has_write && !ps.write_available) b->src_access |= ps.write_access;
+        }
+        if (b->src_stages == 0) b->src_stages = VK_PIPELINE_STAGE_2_NONE;
+      }
+      if (b) planned.barriers.push_back(*b);
+    }
+    c.order.push_back(std::move(planned));
+  }
+  for (uint32_t i = 0; i < images_.size(); ++i) {
+    if (!images_[i].export_access) continue;
+    if (auto b = plan_use(i, state[i], *images_[i].export_access, true, 0, UINT32_MAX))
+      c.final_barriers.push_back(*b);
   }
   r.graph = std::move(c);
   return r;

@@ -1,5 +1,5 @@
 // The render graph: images and passes are declared each frame, then compiled
-// in named phases (validate, cull, order, plan barriers, allocate) into a plan
+// in named phases (validate, cull, order, lifetimes, allocate, alias, plan barriers) into a plan
 // that engine/vk/record.cpp turns into Vulkan calls. Everything here is plain
 // C++: it includes vulkan_core.h for enum values and links nothing, so every
 // phase is unit-tested on the CPU (engine/graph/graph_test.cpp).
@@ -106,10 +106,38 @@ struct ImageNode {
   ImportState import_state;
   uint32_t latest_version = 0;
   std::optional<Access> export_access;  // exported: must be in this state at the end
+  // The format the code declared, when a format override replaced it in desc.
+  std::optional<VkFormat> declared_format;
+};
+
+// A format override (`--image-format NAME=FORMAT`): the image named `image`
+// is created with `format` (a format name as parse_format reads it).
+struct FormatOverride {
+  std::string image;
+  std::string format;
 };
 
 // What a device can do with a format; the CPU tests pass a fake.
 using FormatFeatureQuery = std::function<VkFormatFeatureFlags2(VkFormat)>;
+
+// What an image needs of memory: its size and alignment, and the memory type
+// it will be allocated from (images share a block only with the same type).
+struct ImageMemory {
+  uint64_t size = 0, alignment = 1;
+  uint32_t memory_type = 0;
+};
+struct PhysicalImage;
+// The device's answer (vkGetDeviceImageMemoryRequirements) for an image as
+// planned; without one, compile estimates (estimated_image_memory).
+using MemoryQuery = std::function<ImageMemory(const ImageDesc&, const PhysicalImage&)>;
+
+struct CompileOptions {
+  FormatFeatureQuery formats;  // null: no device, format support is not checked
+  MemoryQuery memory;          // null: estimated_image_memory
+  // Transient images whose lifetimes do not overlap share memory (the alias
+  // phase); off: each has its own, as a baseline to compare with.
+  bool aliasing = true;
+};
 
 struct Barrier {
   uint32_t image = 0;  // image id
@@ -129,7 +157,24 @@ struct PhysicalImage {
   uint32_t image = 0;  // image id
   uint32_t width = 1, height = 1, depth = 1, layers = 1;
   VkImageUsageFlags usage = 0;
-  uint32_t first_use = 0, last_use = 0;  // positions in CompiledGraph::order
+  // The lifetime: positions in CompiledGraph::order of the first and last pass
+  // that use the image (order.size() for the end-of-frame export barriers).
+  uint32_t first_use = 0, last_use = 0;
+  ImageMemory memory;
+  // Transient: neither imported nor exported, so its memory is free outside
+  // its lifetime. Only transient images alias.
+  bool transient = false;
+  // With aliasing: the block (index into CompiledGraph::blocks) and the byte
+  // offset in it; UINT32_MAX: memory of its own.
+  uint32_t block = UINT32_MAX;
+  uint64_t offset = 0;
+};
+
+// One VkDeviceMemory that transient images share (the alias phase).
+struct MemoryBlock {
+  uint32_t memory_type = 0;
+  uint64_t size = 0;
+  std::vector<uint32_t> images;  // image ids, by offset
 };
 
 struct CulledPass {
@@ -144,6 +189,13 @@ struct CompiledGraph {
   std::vector<CulledPass> culled;
   std::vector<uint32_t> culled_images;  // image ids no kept pass touches
   std::vector<PhysicalImage> images;    // one per kept image
+  std::vector<MemoryBlock> blocks;      // empty with aliasing off
+  bool aliasing = false;
+  bool device_memory = false;  // sizes from the device (CompileOptions::memory), not estimated
+  // The transient images' memory without aliasing (the sum of their sizes)
+  // and with it (the sum of the blocks the packing gives, computed even when
+  // aliasing is off, for comparison).
+  uint64_t transient_bytes = 0, aliased_transient_bytes = 0;
   const PhysicalImage* physical(uint32_t image_id) const;
 };
 
@@ -180,6 +232,15 @@ class Graph {
 
   CompileResult compile(uint32_t output_width, uint32_t output_height,
                         const FormatFeatureQuery& formats) const;
+  CompileResult compile(uint32_t output_width, uint32_t output_height,
+                        const CompileOptions& options) const;
+
+  // Images created from now on whose name an override names get its format
+  // (the validate phase reports unknown formats, names no image has, and
+  // formats the image's accesses do not allow). Set before declaring, so that
+  // passes see the format they will run with (pipelines depend on it).
+  void set_format_overrides(std::vector<FormatOverride> overrides);
+  const std::vector<FormatOverride>& format_overrides() const { return overrides_; }
 
   const std::string& name() const { return name_; }
   const std::vector<Pass>& passes() const { return passes_; }
@@ -191,7 +252,16 @@ class Graph {
   std::vector<ImageNode> images_;
   std::vector<Pass> passes_;
   std::vector<CompileError> declare_errors_;  // misuse found while declaring, reported by compile
+  std::vector<FormatOverride> overrides_;
 };
+
+// The memory an image needs, estimated without a device: texel size x extent
+// x layers, aligned to 4 KiB. A device may need more (padding, compression
+// metadata); the dump says which it shows.
+ImageMemory estimated_image_memory(const ImageDesc& desc, const PhysicalImage& ph);
+// Bytes per texel of the format; 16 (the largest colour format here) for
+// formats this estimate does not know.
+uint32_t estimated_texel_bytes(VkFormat format);
 
 // Printing is a phase of its own: a stable text dump (golden-file material)
 // and Graphviz DOT with culled passes greyed out.

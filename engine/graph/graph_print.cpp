@@ -49,6 +49,36 @@ std::string barrier_text(const Graph& g, const Barrier& b) {
   return o.str();
 }
 
+// A readable size: bytes, KiB or MiB with one decimal.
+std::string size_text(uint64_t bytes) {
+  char text[32];
+  if (bytes >= (1u << 20))
+    std::snprintf(text, sizeof text, "%.1f MiB", double(bytes) / double(1u << 20));
+  else if (bytes >= 1024)
+    std::snprintf(text, sizeof text, "%.1f KiB", double(bytes) / 1024.0);
+  else
+    std::snprintf(text, sizeof text, "%llu B", static_cast<unsigned long long>(bytes));
+  return text;
+}
+
+// A lifetime as the dump numbers passes (from 1); the export barriers after
+// the last pass are "end".
+std::string position_text(const CompiledGraph& c, uint32_t pos) {
+  return pos >= c.order.size() ? std::string("end") : std::to_string(pos + 1);
+}
+std::string lifetime_text(const CompiledGraph& c, const PhysicalImage& ph) {
+  return position_text(c, ph.first_use) + "-" + position_text(c, ph.last_use);
+}
+
+std::string saving_text(const CompiledGraph& c) {
+  if (c.transient_bytes == 0) return "0";
+  char text[32];
+  std::snprintf(
+      text, sizeof text, "%.1f%%",
+      100.0 * double(c.transient_bytes - c.aliased_transient_bytes) / double(c.transient_bytes));
+  return text;
+}
+
 }  // namespace
 
 std::string dump_text(const Graph& g, const CompiledGraph& c) {
@@ -62,6 +92,10 @@ std::string dump_text(const Graph& g, const CompiledGraph& c) {
     if (img.imported)
       o << "  imported" << (img.import_state.contents_valid ? " (contents kept)" : "");
     if (img.export_access) o << "  exported as " << access_name(*img.export_access);
+    if (img.declared_format)
+      o << "  (format overridden, declared " << format_name(*img.declared_format) << ")";
+    o << "  " << size_text(ph.memory.size) << "  life " << lifetime_text(c, ph);
+    if (ph.block != UINT32_MAX) o << "  block " << ph.block << " @ " << size_text(ph.offset);
     o << "\n";
   }
   o << "passes (" << c.order.size() << " of " << g.passes().size() << "):\n";
@@ -87,6 +121,25 @@ std::string dump_text(const Graph& g, const CompiledGraph& c) {
   size_t barrier_count = c.final_barriers.size();
   for (const PlannedPass& pp : c.order) barrier_count += pp.barriers.size();
   o << "barriers: " << barrier_count << "\n";
+  o << "memory ("
+    << (c.device_memory ? "sizes the device asks for"
+                        : "sizes estimated from format x extent; a device may need more")
+    << "):\n";
+  for (size_t b = 0; b < c.blocks.size(); ++b) {
+    const MemoryBlock& blk = c.blocks[b];
+    o << "  block " << b << ": " << size_text(blk.size) << " (memory type " << blk.memory_type
+      << "), holds";
+    for (size_t k = 0; k < blk.images.size(); ++k) {
+      const uint32_t id = blk.images[k];
+      const PhysicalImage* ph = c.physical(id);
+      o << (k ? ", " : " ") << g.images()[id].desc.name << " @ " << size_text(ph->offset) << " ("
+        << lifetime_text(c, *ph) << ")";
+    }
+    o << "\n";
+  }
+  o << "  transient: " << size_text(c.transient_bytes) << " without aliasing, "
+    << size_text(c.aliased_transient_bytes) << " with (saves " << saving_text(c) << ")"
+    << (c.aliasing ? "" : "; aliasing is off") << "\n";
   if (!c.culled.empty()) {
     o << "culled passes:\n";
     for (const CulledPass& cp : c.culled)
@@ -203,9 +256,28 @@ std::string dump_json(const Graph& g, const CompiledGraph& c) {
       << ", \"format\": " << json_string(format_name(img.desc.format)) << ", \"extent\": ["
       << ph.width << ", " << ph.height << ", " << ph.depth << "], \"layers\": " << ph.layers
       << ", \"imported\": " << (img.imported ? "true" : "false") << ", \"exported_as\": "
-      << (img.export_access ? json_string(access_name(*img.export_access)) : "null") << "}";
+      << (img.export_access ? json_string(access_name(*img.export_access)) : "null")
+      << ", \"declared_format\": "
+      << (img.declared_format ? json_string(format_name(*img.declared_format)) : "null")
+      << ", \"bytes\": " << ph.memory.size << ", \"alignment\": " << ph.memory.alignment
+      << ", \"first_pass\": " << ph.first_use << ", \"last_pass\": " << ph.last_use
+      << ", \"transient\": " << (ph.transient ? "true" : "false") << ", \"block\": "
+      << (ph.block == UINT32_MAX ? std::string("null") : std::to_string(ph.block))
+      << ", \"offset\": " << ph.offset << "}";
   }
-  o << "\n  ],\n  \"passes\": [";
+  o << "\n  ],\n  \"memory\": {\"aliasing\": " << (c.aliasing ? "true" : "false")
+    << ", \"device_sizes\": " << (c.device_memory ? "true" : "false")
+    << ", \"transient_bytes\": " << c.transient_bytes
+    << ", \"aliased_transient_bytes\": " << c.aliased_transient_bytes << ", \"blocks\": [";
+  for (size_t b = 0; b < c.blocks.size(); ++b) {
+    o << (b ? ", " : "") << "{\"memory_type\": " << c.blocks[b].memory_type
+      << ", \"bytes\": " << c.blocks[b].size << ", \"images\": [";
+    for (size_t k = 0; k < c.blocks[b].images.size(); ++k)
+      o << (k ? ", " : "") << json_string(g.images()[c.blocks[b].images[k]].desc.name);
+    o << "]}";
+  }
+  o << "]}";
+  o << ",\n  \"passes\": [";
   for (size_t k = 0; k < c.order.size(); ++k) {
     const PlannedPass& pp = c.order[k];
     const Pass& p = g.passes()[pp.pass];

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <memory>
+#include <stdexcept>
+
 #include "engine/graph/graph_verify.h"
 
 namespace shafts {
@@ -426,6 +430,263 @@ TEST(GraphVerify, TooNarrowABarrierIsCaught) {
   EXPECT_NE(problems[0].find("'sky_dome'"), std::string::npos) << problems[0];
 }
 
+// ---- lifetimes and aliasing --------------------------------------------------
+
+// A chain of full-screen compute passes: a -> b -> c -> out, plus `late`,
+// written first and read by the last pass. a lives over passes 0-1, b 1-2,
+// c 2-3, late 0-3.
+struct ChainFrame {
+  Graph g{"chain"};
+  ImageHandle a, b, c, late, out;
+  explicit ChainFrame(bool with_late = false) {
+    a = g.create_image({"a", kHdr});
+    b = g.create_image({"b", kHdr});
+    c = g.create_image({"c", kHdr});
+    late = g.create_image({"late", kHdr});
+    out = g.create_image({"out", kHdr});
+    PassId p0 = g.add_pass("make_a", PassType::Compute);
+    a = g.write(p0, a, Access::StorageWriteCompute);
+    if (with_late) late = g.write(p0, late, Access::StorageWriteCompute);
+    PassId p1 = g.add_pass("a_to_b", PassType::Compute);
+    g.read(p1, a, Access::SampledCompute);
+    b = g.write(p1, b, Access::StorageWriteCompute);
+    PassId p2 = g.add_pass("b_to_c", PassType::Compute);
+    g.read(p2, b, Access::SampledCompute);
+    c = g.write(p2, c, Access::StorageWriteCompute);
+    PassId p3 = g.add_pass("c_to_out", PassType::Compute);
+    g.read(p3, c, Access::SampledCompute);
+    if (with_late) g.read(p3, late, Access::SampledCompute);
+    out = g.write(p3, out, Access::StorageWriteCompute);
+    g.export_image(out, Access::TransferSrc);
+  }
+};
+
+const PhysicalImage& ph_of(const Graph& g, const CompiledGraph& c, const std::string& name) {
+  for (const PhysicalImage& ph : c.images)
+    if (g.images()[ph.image].desc.name == name) return ph;
+  throw std::runtime_error("no image " + name);
+}
+
+bool share_bytes(const PhysicalImage& x, const PhysicalImage& y) {
+  return x.block != UINT32_MAX && x.block == y.block && x.offset < y.offset + y.memory.size &&
+         y.offset < x.offset + x.memory.size;
+}
+
+TEST(GraphAlias, LifetimesArePositionsOfFirstAndLastUse) {
+  ChainFrame f(true);
+  CompiledGraph c = compile_ok(f.g);
+  EXPECT_EQ(ph_of(f.g, c, "a").first_use, 0u);
+  EXPECT_EQ(ph_of(f.g, c, "a").last_use, 1u);
+  EXPECT_EQ(ph_of(f.g, c, "c").first_use, 2u);
+  EXPECT_EQ(ph_of(f.g, c, "c").last_use, 3u);
+  EXPECT_EQ(ph_of(f.g, c, "late").first_use, 0u);
+  EXPECT_EQ(ph_of(f.g, c, "late").last_use, 3u);
+  EXPECT_EQ(ph_of(f.g, c, "out").last_use, 4u);  // the export barrier, after the last pass
+}
+
+TEST(GraphAlias, DisjointLifetimesShareMemoryOverlappingOnesDoNot) {
+  ChainFrame f;
+  CompiledGraph c = compile_ok(f.g);
+  const PhysicalImage &a = ph_of(f.g, c, "a"), &b = ph_of(f.g, c, "b"), &cc = ph_of(f.g, c, "c");
+  EXPECT_TRUE(share_bytes(a, cc)) << "a (0-1) and c (2-3) never live together";
+  EXPECT_FALSE(share_bytes(a, b));
+  EXPECT_FALSE(share_bytes(b, cc));
+  ASSERT_EQ(c.blocks.size(), 1u);
+  EXPECT_EQ(c.blocks[0].size, 2 * a.memory.size);  // two images' worth holds three
+  EXPECT_EQ(c.transient_bytes, 3 * a.memory.size);
+  EXPECT_EQ(c.aliased_transient_bytes, 2 * a.memory.size);
+  EXPECT_TRUE(verify_plan(f.g, c).empty());
+}
+
+TEST(GraphAlias, AnImageReadByALatePassKeepsItsMemory) {
+  ChainFrame f(true);
+  CompiledGraph c = compile_ok(f.g);
+  const PhysicalImage& late = ph_of(f.g, c, "late");
+  for (const char* other : {"a", "b", "c"})
+    EXPECT_FALSE(share_bytes(late, ph_of(f.g, c, other))) << other;
+  EXPECT_TRUE(share_bytes(ph_of(f.g, c, "a"), ph_of(f.g, c, "c")));
+  EXPECT_TRUE(verify_plan(f.g, c).empty());
+}
+
+TEST(GraphAlias, ImportedAndExportedImagesNeverAlias) {
+  Graph g;
+  ImageHandle table = g.import_image({"table", kHdr, ImageExtent::absolute(64, 64)},
+                                     {Access::SampledCompute, true});
+  ImageHandle t = g.create_image({"t", kHdr, ImageExtent::absolute(64, 64)});
+  ImageHandle out = g.create_image({"out", kHdr, ImageExtent::absolute(64, 64)});
+  PassId p0 = g.add_pass("p0", PassType::Compute);
+  g.read(p0, table, Access::SampledCompute);
+  t = g.write(p0, t, Access::StorageWriteCompute);
+  PassId p1 = g.add_pass("p1", PassType::Compute);
+  g.read(p1, t, Access::SampledCompute);
+  out = g.write(p1, out, Access::StorageWriteCompute);
+  g.export_image(out, Access::TransferSrc);
+  CompiledGraph c = compile_ok(g);
+  EXPECT_EQ(ph_of(g, c, "table").block, UINT32_MAX);
+  EXPECT_EQ(ph_of(g, c, "out").block, UINT32_MAX);
+  EXPECT_FALSE(ph_of(g, c, "table").transient);
+  EXPECT_FALSE(ph_of(g, c, "out").transient);
+  EXPECT_TRUE(ph_of(g, c, "t").transient);
+}
+
+TEST(GraphAlias, TheHandOverBarrierWaitsOnTheOldImagesLastAccess) {
+  ChainFrame f;
+  CompiledGraph c = compile_ok(f.g);
+  const Barrier* b = barrier_on(f.g, c, "b_to_c", "c");
+  ASSERT_NE(b, nullptr);
+  EXPECT_EQ(b->old_layout, VK_IMAGE_LAYOUT_UNDEFINED);
+  // a was last read (sampled) by a compute shader in a_to_b.
+  EXPECT_NE(b->src_stages & VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0u);
+  // Without aliasing c's first barrier waits on nothing.
+  CompileOptions off;
+  off.formats = all_features;
+  off.aliasing = false;
+  CompileResult r = f.g.compile(640, 480, off);
+  ASSERT_TRUE(r.ok());
+  const Barrier* alone = barrier_on(f.g, *r.graph, "b_to_c", "c");
+  ASSERT_NE(alone, nullptr);
+  EXPECT_EQ(alone->src_stages, VK_PIPELINE_STAGE_2_NONE);
+  EXPECT_TRUE(r.graph->blocks.empty());
+  EXPECT_FALSE(r.graph->aliasing);
+  EXPECT_EQ(r.graph->aliased_transient_bytes, c.aliased_transient_bytes);  // reported either way
+  EXPECT_TRUE(verify_plan(f.g, *r.graph).empty());
+}
+
+TEST(GraphAlias, DroppingTheHandOverIsCaughtByTheVerifier) {
+  ChainFrame f;
+  CompiledGraph c = compile_ok(f.g);
+  ASSERT_TRUE(verify_plan(f.g, c).empty());
+  for (PlannedPass& pp : c.order)
+    for (Barrier& b : pp.barriers)
+      if (f.g.images()[b.image].desc.name == "c" && b.old_layout == VK_IMAGE_LAYOUT_UNDEFINED) {
+        b.src_stages = VK_PIPELINE_STAGE_2_NONE;  // what c's first barrier is without the hand-over
+        b.src_access = 0;
+      }
+  std::vector<std::string> problems = verify_plan(f.g, c);
+  ASSERT_EQ(problems.size(), 1u) << ::testing::PrintToString(problems);
+  EXPECT_NE(problems[0].find("'c' takes over the memory of 'a'"), std::string::npos) << problems[0];
+}
+
+TEST(GraphAlias, TheVerifierCatchesImagesLiveTogetherInTheSameBytes) {
+  ChainFrame f;
+  CompiledGraph c = compile_ok(f.g);
+  PhysicalImage* b = nullptr;
+  for (PhysicalImage& ph : c.images)
+    if (f.g.images()[ph.image].desc.name == "b") b = &ph;
+  ASSERT_NE(b, nullptr);
+  b->offset = ph_of(f.g, c, "a").offset;  // a and b are both live in pass a_to_b
+  std::vector<std::string> problems = verify_plan(f.g, c);
+  ASSERT_FALSE(problems.empty());
+  EXPECT_NE(problems[0].find("'a' and 'b' share bytes"), std::string::npos) << problems[0];
+}
+
+TEST(GraphAlias, ImagesOfDifferentMemoryTypesGetDifferentBlocks) {
+  ChainFrame f;
+  CompileOptions o;
+  o.formats = all_features;
+  o.memory = [](const ImageDesc& d, const PhysicalImage& ph) {
+    ImageMemory m = estimated_image_memory(d, ph);
+    m.memory_type = d.name == "c" ? 1 : 0;
+    return m;
+  };
+  CompileResult r = f.g.compile(640, 480, o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.graph->blocks.size(), 2u);
+  EXPECT_FALSE(share_bytes(ph_of(f.g, *r.graph, "a"), ph_of(f.g, *r.graph, "c")));
+  EXPECT_TRUE(r.graph->device_memory);
+  EXPECT_TRUE(verify_plan(f.g, *r.graph).empty());
+}
+
+TEST(GraphAlias, OffsetsKeepTheAlignmentTheDeviceAsks) {
+  ChainFrame f;
+  CompileOptions o;
+  o.memory = [](const ImageDesc& d, const PhysicalImage&) {
+    return ImageMemory{d.name == "a" ? 1000u : 3000u, 65536, 0};
+  };
+  CompileResult r = f.g.compile(64, 64, o);
+  ASSERT_TRUE(r.ok());
+  for (const PhysicalImage& ph : r.graph->images)
+    if (ph.block != UINT32_MAX) {
+      EXPECT_EQ(ph.offset % 65536, 0u);
+    }
+  EXPECT_TRUE(verify_plan(f.g, *r.graph).empty());
+}
+
+// ---- format overrides --------------------------------------------------------
+
+TEST(GraphFormatOverride, ReplacesTheFormatOfTheNamedImage) {
+  Graph g;
+  g.set_format_overrides({{"sum", "R32G32B32A32_SFLOAT"}});
+  ImageHandle sum = g.create_image({"sum", kHdr});
+  ImageHandle other = g.create_image({"other", kHdr});
+  EXPECT_EQ(g.image(sum).desc.format, VK_FORMAT_R32G32B32A32_SFLOAT);
+  EXPECT_EQ(g.image(sum).declared_format, kHdr);
+  EXPECT_EQ(g.image(other).desc.format, kHdr);
+  PassId p = g.add_pass("draw", PassType::Graphics);
+  sum = g.write(p, sum, Access::ColorAttachmentWrite);
+  g.export_image(sum, Access::TransferSrc);
+  CompiledGraph c = compile_ok(g);
+  EXPECT_NE(dump_text(g, c).find("(format overridden, declared R16G16B16A16_SFLOAT)"),
+            std::string::npos);
+}
+
+TEST(GraphFormatOverride, ValidateRefusesWhatTheAccessesDoNotAllowInOneLine) {
+  auto frame = [](std::vector<FormatOverride> o) {
+    auto g = std::make_unique<Graph>();
+    g->set_format_overrides(std::move(o));
+    ImageHandle sum = g->create_image({"sum", kHdr});
+    ImageHandle st = g->create_image({"stored", kHdr});
+    PassId p = g->add_pass("draw", PassType::Graphics);
+    sum = g->write(p, sum, Access::ColorAttachmentWrite);
+    PassId q = g->add_pass("resolve", PassType::Compute);
+    g->read(q, sum, Access::SampledCompute);
+    st = g->write(q, st, Access::StorageWriteCompute);
+    g->export_image(st, Access::TransferSrc);
+    return g;
+  };
+  auto one_line = [](const std::string& text) {
+    EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+    return text;
+  };
+  {
+    auto g = frame({{"stored", "R32G32B32A32_SFLOAT"}});
+    std::string e = one_line(errors_of(*g));
+    EXPECT_NE(e.find("image 'stored' cannot be R32G32B32A32_SFLOAT: pass 'resolve' uses it as "
+                     "StorageWriteCompute, whose shader declares the storage format"),
+              std::string::npos)
+        << e;
+  }
+  {
+    auto g = frame({{"nothing", "R32G32B32A32_SFLOAT"}});
+    EXPECT_NE(one_line(errors_of(*g)).find("no image named 'nothing'"), std::string::npos);
+  }
+  {
+    auto g = frame({{"stored", "RGBA32F"}});
+    EXPECT_NE(one_line(errors_of(*g)).find("'RGBA32F' is not a Vulkan format name"),
+              std::string::npos);
+  }
+  {
+    auto no_r8_blend = [](VkFormat f) -> VkFormatFeatureFlags2 {
+      return f == VK_FORMAT_R8_UNORM ? VK_FORMAT_FEATURE_2_SAMPLED_IMAGE_BIT
+                                     : ~VkFormatFeatureFlags2(0);
+    };
+    auto g = frame({{"stored", "R16G16B16A16_SFLOAT"}, {"sum", "R8_UNORM"}});
+    std::string e = errors_of(*g, no_r8_blend);
+    EXPECT_NE(e.find("image 'sum' cannot be R8_UNORM: pass 'draw' uses it as "
+                     "ColorAttachmentWrite, which the device does not support for R8_UNORM"),
+              std::string::npos)
+        << e;
+  }
+  {
+    auto g = frame({{"sum", "R32G32B32A32_UINT"}});
+    EXPECT_NE(one_line(errors_of(*g)).find("whose shader takes it as float"), std::string::npos);
+  }
+  {
+    auto g = frame({{"sum", "D32_SFLOAT"}});
+    EXPECT_NE(one_line(errors_of(*g)).find("which needs a colour format"), std::string::npos);
+  }
+}
+
 // ---- printing ------------------------------------------------------------------
 
 TEST(GraphPrint, GoldenDump) {
@@ -433,10 +694,10 @@ TEST(GraphPrint, GoldenDump) {
   CompiledGraph c = compile_ok(f.g);
   const char* golden = R"(graph 'sky-frame' output 640x480
 images (4 of 5):
-  gsun_table  R16G16B16A16_SFLOAT  256x64
-  sky_dome  R16G16B16A16_SFLOAT  256x128
-  hdr  R16G16B16A16_SFLOAT  640x480 (output x1)  exported as TransferSrc
-  ldr  R8G8B8A8_UNORM  640x480 (output x1)  exported as TransferSrc
+  gsun_table  R16G16B16A16_SFLOAT  256x64  128.0 KiB  life 1-2  block 0 @ 256.0 KiB
+  sky_dome  R16G16B16A16_SFLOAT  256x128  256.0 KiB  life 2-3  block 0 @ 0 B
+  hdr  R16G16B16A16_SFLOAT  640x480 (output x1)  exported as TransferSrc  2.3 MiB  life 3-end
+  ldr  R8G8B8A8_UNORM  640x480 (output x1)  exported as TransferSrc  1.2 MiB  life 4-end
 passes (4 of 5):
   1. gsun (compute)
        barrier 'gsun_table' UNDEFINED -> GENERAL  NONE/NONE -> COMPUTE_SHADER/SHADER_STORAGE_WRITE
@@ -460,6 +721,9 @@ end of frame:
        barrier 'hdr' SHADER_READ_ONLY_OPTIMAL -> TRANSFER_SRC_OPTIMAL  COMPUTE_SHADER/NONE -> TRANSFER/TRANSFER_READ
        barrier 'ldr' GENERAL -> TRANSFER_SRC_OPTIMAL  COMPUTE_SHADER/SHADER_STORAGE_WRITE -> TRANSFER/TRANSFER_READ
 barriers: 9
+memory (sizes estimated from format x extent; a device may need more):
+  block 0: 384.0 KiB (memory type 0), holds sky_dome @ 0 B (2-3), gsun_table @ 256.0 KiB (1-2)
+  transient: 384.0 KiB without aliasing, 384.0 KiB with (saves 0.0%)
 culled passes:
   debug: nothing kept reads or exports what it writes ('debug_view' v1)
 culled images: debug_view
@@ -488,6 +752,19 @@ TEST(GraphPrint, JsonHasPassesBarriersAndCulledPasses) {
             std::string::npos);
   EXPECT_NE(js.find("\"culled_passes\": [{\"name\": \"debug\""), std::string::npos);
   EXPECT_NE(js.find("\"culled_images\": [\"debug_view\"]"), std::string::npos);
+  EXPECT_NE(
+      js.find("{\"name\": \"sky_dome\", \"format\": \"R16G16B16A16_SFLOAT\", \"extent\": [256, "
+              "128, 1], \"layers\": 1, \"imported\": false, \"exported_as\": null, "
+              "\"declared_format\": null, \"bytes\": 262144, \"alignment\": 4096, "
+              "\"first_pass\": 1, \"last_pass\": 2, \"transient\": true, \"block\": 0, "
+              "\"offset\": 0}"),
+      std::string::npos)
+      << js;
+  EXPECT_NE(js.find("\"memory\": {\"aliasing\": true, \"device_sizes\": false, "
+                    "\"transient_bytes\": 393216, \"aliased_transient_bytes\": 393216, "
+                    "\"blocks\": [{\"memory_type\": 0, \"bytes\": 393216, \"images\": "
+                    "[\"sky_dome\", \"gsun_table\"]}]}"),
+            std::string::npos);
   // Balanced brackets: a cheap well-formedness check (the CLI test parses it).
   EXPECT_EQ(std::count(js.begin(), js.end(), '{'), std::count(js.begin(), js.end(), '}'));
   EXPECT_EQ(std::count(js.begin(), js.end(), '['), std::count(js.begin(), js.end(), ']'));

@@ -12,7 +12,11 @@
 namespace shafts {
 
 // Empty when every access is covered; otherwise one line per hazard, naming the
-// pass, the image and what is missing.
+// pass, the image and what is missing. Also proves the memory plan: images
+// that share bytes of a block (CompiledGraph::blocks) are never live at the
+// same pass (lifetimes recomputed from the order), only transient images
+// share, and each image that takes over another's bytes starts with a barrier
+// from UNDEFINED ordered after every access of the image before it.
 std::vector<std::string> verify_plan(const Graph& g, const CompiledGraph& c);
 
 }  // namespace shafts

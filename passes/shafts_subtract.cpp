@@ -29,14 +29,17 @@ ImageHandle shafts_shielded_sum_pass(Graph& g, const SliceInputs& in, const char
   if (!fp32 && accum_format != VK_FORMAT_R16G16B16A16_SFLOAT)
     throw std::logic_error("shafts_shielded_sum_pass: the shielded sum is RGBA16F or RGBA32F");
   ImageHandle accum = g.create_image({name, accum_format, extent});
+  // What the image is made with: a format override (`--image-format`) may
+  // replace accum_format, and the pipeline must match the attachment.
+  const VkFormat format = g.image(accum).desc.format;
   PassBuilder b(g, fp32 ? "shafts_subtract32" : "shafts_subtract", PassType::Graphics);
   declare_slice_inputs(b, in);
   accum = b.attach(accum, Access::ColorAttachmentWrite);  // cleared to 0, then summed
   const bool clouds = in.cloud_attenuation.has_value();
   const SliceVariant variant = in.variant;
-  b.record([slices, clouds, accum_format, variant](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = slice_pipeline(ctx, bind, "shafts_subtract", clouds, accum_format,
-                                          Blend::Additive, variant);
+  b.record([slices, clouds, format, variant](PassContext& ctx, const PassBindings& bind) {
+    const Pipeline& pipe =
+        slice_pipeline(ctx, bind, "shafts_subtract", clouds, format, Blend::Additive, variant);
     draw_slices(ctx, pipe, bind, *slices);
   });
   return accum;

@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "engine/frame/frame.h"
+#include "engine/graph/graph_verify.h"
 #include "tests/gpu_fixture.h"
 #include "tests/graph_testing.h"
 #include "tests/readme_example.h"
@@ -338,6 +339,71 @@ TEST(FrameGraph, ReadmeExampleMakesAFrame) {
                                       "cloud_attenuation", "cloud_slices", "cloud_composite"},
                                      kMethods[1].passes,
                                      {"output"}}));
+}
+
+// Every sample scene with every method, first and steady frame: the aliased
+// plan passes the verifier (no two images sharing bytes are live together,
+// every hand-over has its barrier), and the frames of the default method
+// save memory (its shielded sum is dead once resolved; fullvolume's images
+// all live to its last pass, so it saves nothing on the terrain scenes).
+TEST(FrameGraphMemory, EverySampleFrameAliasesVerifiably) {
+  for (const char* file : {"valley.gltf", "noon.gltf", "sky.gltf", "cumulus.gltf"}) {
+    FrameSpec base = spec_from_scene(std::make_shared<const Scene>(
+        load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/" + file)));
+    for (ShaftMethod m : kShaftMethods)
+      for (bool steady : {false, true}) {
+        FrameSpec spec = base;
+        spec.shaft_method = m;
+        std::array<bool, kPersistentCount> valid{};
+        valid.fill(steady);
+        FrameGraph f = build_frame(spec, valid);
+        CompileResult r = f.graph.compile(spec.width, spec.height,
+                                          [](VkFormat) { return ~VkFormatFeatureFlags2(0); });
+        ASSERT_TRUE(r.ok()) << r.error_text();
+        const std::string what = std::string(file) + " " + shaft_method_name(m);
+        EXPECT_TRUE(r.graph->aliasing) << what;
+        std::vector<std::string> problems = verify_plan(f.graph, *r.graph);
+        EXPECT_TRUE(problems.empty()) << what << ": " << problems.front();
+        EXPECT_LE(r.graph->aliased_transient_bytes, r.graph->transient_bytes) << what;
+        if (spec.has_shafts() && m == ShaftMethod::Subtract) {
+          EXPECT_LT(r.graph->aliased_transient_bytes, r.graph->transient_bytes) << what;
+        }
+      }
+  }
+}
+
+// The shielded sum of method subtract, overridden, is declared in the new
+// format, so its pass (and pipeline) use it; other images keep theirs.
+TEST(FrameGraphMemory, AFormatOverrideReachesThePassesThatDeclareTheImage) {
+  FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(
+      load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf")));
+  spec.shaft_method = ShaftMethod::Subtract;
+  spec.image_formats = {{"shafts_shielded", "R32G32B32A32_SFLOAT"}};
+  std::array<bool, kPersistentCount> valid{};
+  FrameGraph f = build_frame(spec, valid);
+  bool found = false;
+  for (const ImageNode& img : f.graph.images()) {
+    if (img.desc.name == "shafts_shielded") {
+      found = true;
+      EXPECT_EQ(img.desc.format, VK_FORMAT_R32G32B32A32_SFLOAT);
+      EXPECT_EQ(img.declared_format, VK_FORMAT_R16G16B16A16_SFLOAT);
+    } else {
+      EXPECT_FALSE(img.declared_format) << img.desc.name;
+    }
+  }
+  EXPECT_TRUE(found);
+  CompileResult r =
+      f.graph.compile(spec.width, spec.height, [](VkFormat) { return ~VkFormatFeatureFlags2(0); });
+  EXPECT_TRUE(r.ok()) << r.error_text();
+  // hdr is a storage image of the resolve pass, whose shader declares rgba16f.
+  spec.image_formats = {{"hdr", "R32G32B32A32_SFLOAT"}};
+  FrameGraph h = build_frame(spec, valid);
+  CompileResult refused =
+      h.graph.compile(spec.width, spec.height, [](VkFormat) { return ~VkFormatFeatureFlags2(0); });
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error_text().find("image 'hdr' cannot be R32G32B32A32_SFLOAT"),
+            std::string::npos)
+      << refused.error_text();
 }
 
 }  // namespace

@@ -134,6 +134,9 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
                        const TerrainBuffers* terrain) {
   FrameGraph f;
   Graph& g = f.graph;
+  std::vector<FormatOverride> overrides;
+  for (const auto& [image, format] : spec.image_formats) overrides.push_back({image, format});
+  g.set_format_overrides(std::move(overrides));  // before any image is declared
   auto persistent = [&](Persistent p, ImageDesc desc, Access state = Access::SampledFragment) {
     // A persistent image ends every frame sampled by fragment shaders, which is
     // the state the next frame imports it in.

@@ -158,8 +158,16 @@ FormatFeatureQuery device_formats(const Device& d) {
   return [&d](VkFormat f) { return format_features(d, f); };
 }
 
-CompiledGraph compile_or_throw(const FrameGraph& f, const FrameSpec& spec, const Device& d) {
-  CompileResult r = f.graph.compile(spec.width, spec.height, device_formats(d));
+// `aliasing` is the spec's unless the caller needs every image's contents
+// after the frame (RecordOptions::read_back_intermediates), which memory
+// handed on to a later image no longer holds.
+CompiledGraph compile_or_throw(const FrameGraph& f, const FrameSpec& spec, const Device& d,
+                               bool aliasing) {
+  CompileOptions options;
+  options.formats = device_formats(d);
+  options.memory = device_memory_query(d);
+  options.aliasing = aliasing;
+  CompileResult r = f.graph.compile(spec.width, spec.height, options);
   if (!r.ok()) throw std::runtime_error(r.error_text());
   return *r.graph;
 }
@@ -168,7 +176,7 @@ CompiledGraph compile_or_throw(const FrameGraph& f, const FrameSpec& spec, const
 
 std::string Renderer::graph_text(const FrameSpec& spec, GraphFormat format) const {
   FrameGraph f = build_frame(spec, valid_for(spec));
-  CompiledGraph c = compile_or_throw(f, spec, *device_);
+  CompiledGraph c = compile_or_throw(f, spec, *device_, spec.aliasing);
   if (format == GraphFormat::Dot) return dump_dot(f.graph, c);
   if (format == GraphFormat::Json) return dump_json(f.graph, c);
   return dump_text(f.graph, c);
@@ -184,7 +192,8 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   std::array<bool, kPersistentCount> valid = valid_for(spec);
   FrameGraph f = build_frame(spec, valid, upload_scene(spec));
   upload_clouds(spec);
-  CompiledGraph c = compile_or_throw(f, spec, *device_);
+  CompiledGraph c =
+      compile_or_throw(f, spec, *device_, spec.aliasing && !options.read_back_intermediates);
 
   gpu::FrameUniforms u = make_uniforms(spec, f.slicing);
   std::memcpy(uniforms_.mapped, &u, sizeof(u));
@@ -219,6 +228,9 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
       result.pass_ms.push_back({name, ms, counts[i++]});
   }
   result.graph_text = dump_text(f.graph, c);
+  result.transient_bytes = c.transient_bytes;
+  result.aliased_transient_bytes = c.aliased_transient_bytes;
+  result.aliasing = c.aliasing;
   if (opts.read_back_intermediates)
     result.intermediates = read_back_images(*device_, f.graph, c, pool_);
   result.shafts = f.shafts;

@@ -28,7 +28,11 @@ struct RenderResult {
   ImageRGBA32F hdr;  // linear radiance, as stored in the RGBA16F offscreen image
   ImageRGBA8 ldr;    // tonemapped sRGB by the output pass
   std::vector<PassTime> pass_ms;
-  std::string graph_text;                        // the compiled graph of this frame (dump_text)
+  std::string graph_text;  // the compiled graph of this frame (dump_text)
+  // The frame's transient images' memory (CompiledGraph): without aliasing
+  // and with it, in bytes the device asked for, and whether this frame aliased.
+  uint64_t transient_bytes = 0, aliased_transient_bytes = 0;
+  bool aliasing = false;
   std::vector<IntermediateImage> intermediates;  // with RecordOptions::read_back_intermediates
   double wall_ms = 0;                            // record + submit + wait, host clock
   // Shafts (passes/shafts.h), when the frame has the pass: the fraction of

@@ -10,6 +10,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "engine/core/atmosphere.h"
 #include "engine/scene/camera.h"
@@ -90,6 +92,11 @@ struct FrameSpec {
   // Only `subtract` and `subtract32` take a scale below 1 (frame_spec_problem).
   double shaft_scale = 1.0;
   // The shafts pass is declared only with an occluder, in a perspective view.
+  // Render graph experiments (engine/graph/graph.h): format overrides
+  // (image name, format name as `--image-format NAME=FORMAT` gives them) and
+  // whether transient images share memory by lifetime (`--aliasing`).
+  std::vector<std::pair<std::string, std::string>> image_formats;
+  bool aliasing = true;
   bool has_shafts() const {
     return shaft_method != ShaftMethod::None && (has_terrain() || has_clouds()) &&
            projection == Projection::Perspective;

@@ -135,9 +135,59 @@ VkImageUsageFlags planned_usage(const CompiledGraph& c, ImageHandle h) {
   return ph ? ph->usage : 0;
 }
 
+namespace {
+
+ImageCreateInfo transient_info(const ImageDesc& desc, const PhysicalImage& ph) {
+  ImageCreateInfo info;
+  info.name = desc.name;
+  info.format = desc.format;
+  info.type = desc.type;
+  info.extent = {ph.width, ph.height, ph.depth};
+  info.layers = ph.layers;
+  // Every transient image can also be copied out, so any of them can be
+  // read back (`render --dump-intermediates`, tests) without recreating
+  // the pool; on lavapipe and desktop GPUs the extra usage costs nothing
+  // measurable, on tilers it may disable lossless compression.
+  info.usage = ph.usage | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+  return info;
+}
+
+void destroy_aliased(Device& d, ImagePool& pool) {
+  for (auto& [name, image] : pool.aliased) destroy_image(d, image);
+  pool.aliased.clear();
+  for (VkDeviceMemory m : pool.blocks) free_memory(d, m);
+  pool.blocks.clear();
+  pool.aliased_key.clear();
+}
+
+}  // namespace
+
+MemoryQuery device_memory_query(const Device& d) {
+  return [&d](const ImageDesc& desc, const PhysicalImage& ph) {
+    ImageRequirements r = image_requirements(d, transient_info(desc, ph));
+    return ImageMemory{r.size, r.alignment, r.memory_type};
+  };
+}
+
 void prepare_images(Device& d, const Graph& g, const CompiledGraph& c, ImagePool& pool,
                     const std::map<uint32_t, Image*>& imports) {
   pool.bound.clear();
+  // The shared blocks and what they hold: recreated as a whole when the plan
+  // changes (a frame of another size, method or override), kept otherwise.
+  std::ostringstream plan;
+  for (const MemoryBlock& b : c.blocks) plan << "block " << b.memory_type << ':' << b.size << ';';
+  for (const PhysicalImage& ph : c.images)
+    if (ph.block != UINT32_MAX)
+      plan << pool_key(g.images()[ph.image].desc, ph) << '@' << ph.block << ':' << ph.offset << ';';
+  if (plan.str() != pool.aliased_key) {
+    destroy_aliased(d, pool);
+    for (size_t b = 0; b < c.blocks.size(); ++b) {
+      std::string name = "aliased block " + std::to_string(b);
+      pool.blocks.push_back(
+          allocate_block(d, c.blocks[b].size, c.blocks[b].memory_type, name.c_str()));
+    }
+    pool.aliased_key = plan.str();
+  }
   for (const PhysicalImage& ph : c.images) {
     const ImageNode& node = g.images()[ph.image];
     if (node.imported) {
@@ -150,6 +200,25 @@ void prepare_images(Device& d, const Graph& g, const CompiledGraph& c, ImagePool
       pool.bound[ph.image] = it->second;
       continue;
     }
+    if (ph.block != UINT32_MAX) {
+      if (auto own = pool.transient.find(node.desc.name); own != pool.transient.end()) {
+        destroy_image(d, own->second.image);  // from a frame that gave it memory of its own
+        pool.transient.erase(own);
+      }
+      auto it = pool.aliased.find(node.desc.name);
+      if (it == pool.aliased.end()) {
+        SharedMemory at{pool.blocks.at(ph.block), ph.offset, ph.memory.size,
+                        c.blocks[ph.block].memory_type};
+        // An image the block cannot take (the device asks more of the real
+        // image than of its description) gets memory of its own: still
+        // correct, only without the saving.
+        it =
+            pool.aliased.emplace(node.desc.name, create_image(d, transient_info(node.desc, ph), at))
+                .first;
+      }
+      pool.bound[ph.image] = &it->second;
+      continue;
+    }
     std::string key = pool_key(node.desc, ph);
     auto it = pool.transient.find(node.desc.name);
     if (it != pool.transient.end() && it->second.key != key) {
@@ -157,21 +226,11 @@ void prepare_images(Device& d, const Graph& g, const CompiledGraph& c, ImagePool
       pool.transient.erase(it);
       it = pool.transient.end();
     }
-    if (it == pool.transient.end()) {
-      ImageCreateInfo info;
-      info.name = node.desc.name;
-      info.format = node.desc.format;
-      info.type = node.desc.type;
-      info.extent = {ph.width, ph.height, ph.depth};
-      info.layers = ph.layers;
-      // Every transient image can also be copied out, so any of them can be
-      // read back (`render --dump-intermediates`, tests) without recreating
-      // the pool; on lavapipe and desktop GPUs the extra usage costs nothing
-      // measurable, on tilers it may disable lossless compression.
-      info.usage = ph.usage | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-      it = pool.transient.emplace(node.desc.name, ImagePool::Entry{create_image(d, info), key})
+    if (it == pool.transient.end())
+      it = pool.transient
+               .emplace(node.desc.name,
+                        ImagePool::Entry{create_image(d, transient_info(node.desc, ph)), key})
                .first;
-    }
     pool.bound[ph.image] = &it->second.image;
   }
 }
@@ -179,6 +238,7 @@ void prepare_images(Device& d, const Graph& g, const CompiledGraph& c, ImagePool
 void destroy_pool(Device& d, ImagePool& pool) {
   for (auto& [name, e] : pool.transient) destroy_image(d, e.image);
   pool.transient.clear();
+  destroy_aliased(d, pool);
   pool.bound.clear();
 }
 

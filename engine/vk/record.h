@@ -22,15 +22,24 @@ struct GpuTimer;
 
 // The physical images behind a compiled graph. Transient images are created
 // here and kept across frames while their description stays the same;
-// imported images belong to the caller and are bound by id.
+// imported images belong to the caller and are bound by id. Images the plan
+// places in shared blocks (CompiledGraph::blocks) are kept as one set with
+// their blocks, while the whole memory plan stays the same.
 struct ImagePool {
   struct Entry {
     Image image;
     std::string key;  // name, format, extent, layers, usage
   };
-  std::map<std::string, Entry> transient;  // by image name
-  std::map<uint32_t, Image*> bound;        // image id -> physical image for this frame
+  std::map<std::string, Entry> transient;  // by image name, memory of their own
+  std::map<std::string, Image> aliased;    // by image name, bound into `blocks`
+  std::vector<VkDeviceMemory> blocks;
+  std::string aliased_key;  // every aliased image's key, block and offset, every block's size
+  std::map<uint32_t, Image*> bound;  // image id -> physical image for this frame
 };
+
+// The device's memory requirements of a graph image as prepare_images will
+// create it (for CompileOptions::memory).
+MemoryQuery device_memory_query(const Device& d);
 
 // Creates (or reuses) every transient image of `c` and binds the imported
 // ones; `imports` maps image ids of imported images to the caller's images.

@@ -187,7 +187,27 @@ uint32_t format_texel_size(VkFormat format) {
   }
 }
 
-Image create_image(Device& d, const ImageCreateInfo& ci) {
+namespace {
+
+VkImageCreateInfo vk_image_info(const ImageCreateInfo& ci) {
+  VkImageCreateInfo info = {VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+  info.imageType = ci.type;
+  info.format = ci.format;
+  info.extent = ci.extent;
+  if (ci.type != VK_IMAGE_TYPE_3D) info.extent.depth = 1;
+  info.mipLevels = 1;
+  info.arrayLayers = ci.layers;
+  info.samples = VK_SAMPLE_COUNT_1_BIT;
+  info.tiling = VK_IMAGE_TILING_OPTIMAL;
+  info.usage = ci.usage;
+  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  return info;
+}
+
+Image create_image_impl(Device& d, const ImageCreateInfo& ci, const SharedMemory* shared,
+                        bool* bound_shared) {
+  if (bound_shared) *bound_shared = false;
   if (ci.type == VK_IMAGE_TYPE_3D && ci.layers != 1)
     throw std::runtime_error("create_image '" + ci.name + "': a 3D image has one layer");
   Image image;
@@ -214,27 +234,28 @@ Image create_image(Device& d, const ImageCreateInfo& ci) {
       image.extent.depth > limits.maxExtent.depth || ci.layers > limits.maxArrayLayers)
     throw std::runtime_error("create_image '" + ci.name + "': extent or layer count too large");
 
-  VkImageCreateInfo info = {VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
-  info.imageType = ci.type;
-  info.format = ci.format;
-  info.extent = image.extent;
-  info.mipLevels = 1;
-  info.arrayLayers = ci.layers;
-  info.samples = VK_SAMPLE_COUNT_1_BIT;
-  info.tiling = VK_IMAGE_TILING_OPTIMAL;
-  info.usage = ci.usage;
-  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  VkImageCreateInfo info = vk_image_info(ci);
   VK_CHECK(vkCreateImage(d.device, &info, nullptr, &image.image));
   set_debug_name(d, image.image, ci.name.c_str());
 
   try {
     VkMemoryRequirements req;
     vkGetImageMemoryRequirements(d.device, image.image, &req);
-    std::string memory_name = ci.name + " memory";
-    image.memory =
-        allocate_memory(d, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, memory_name.c_str());
-    VK_CHECK(vkBindImageMemory(d.device, image.image, image.memory, 0));
+    // The shared place fits when the real requirements are no more than the
+    // plan reserved: a driver may answer differently for a created image
+    // than for its description; then the image gets memory of its own.
+    const bool fits = shared && shared->memory &&
+                      (req.memoryTypeBits & (1u << shared->memory_type)) &&
+                      req.size <= shared->size && shared->offset % req.alignment == 0;
+    if (fits) {
+      VK_CHECK(vkBindImageMemory(d.device, image.image, shared->memory, shared->offset));
+      if (bound_shared) *bound_shared = true;
+    } else {
+      std::string memory_name = ci.name + " memory";
+      image.memory =
+          allocate_memory(d, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, memory_name.c_str());
+      VK_CHECK(vkBindImageMemory(d.device, image.image, image.memory, 0));
+    }
 
     if (ci.usage & kViewUsage) {
       VkImageViewType type = ci.type == VK_IMAGE_TYPE_3D ? VK_IMAGE_VIEW_TYPE_3D
@@ -251,6 +272,36 @@ Image create_image(Device& d, const ImageCreateInfo& ci) {
     throw;
   }
   return image;
+}
+
+}  // namespace
+
+Image create_image(Device& d, const ImageCreateInfo& ci) {
+  return create_image_impl(d, ci, nullptr, nullptr);
+}
+
+Image create_image(Device& d, const ImageCreateInfo& ci, const SharedMemory& shared,
+                   bool* bound_shared) {
+  return create_image_impl(d, ci, &shared, bound_shared);
+}
+
+ImageRequirements image_requirements(const Device& d, const ImageCreateInfo& ci) {
+  VkImageCreateInfo info = vk_image_info(ci);
+  VkDeviceImageMemoryRequirements query = {VK_STRUCTURE_TYPE_DEVICE_IMAGE_MEMORY_REQUIREMENTS};
+  query.pCreateInfo = &info;
+  VkMemoryRequirements2 req = {VK_STRUCTURE_TYPE_MEMORY_REQUIREMENTS_2};
+  vkGetDeviceImageMemoryRequirements(d.device, &query, &req);
+  uint32_t type = find_memory_type(d, req.memoryRequirements.memoryTypeBits,
+                                   VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  if (type == UINT32_MAX)
+    throw std::runtime_error("image_requirements '" + ci.name + "': no device-local memory type");
+  return {req.memoryRequirements.size, req.memoryRequirements.alignment, type};
+}
+
+VkDeviceMemory allocate_block(Device& d, VkDeviceSize size, uint32_t memory_type,
+                              const char* name) {
+  VkMemoryRequirements req = {size, 1, 1u << memory_type};
+  return allocate_memory(d, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, name);
 }
 
 void destroy_image(Device& d, Image& image) {

@@ -1,5 +1,7 @@
 // Images and buffers: one VkDeviceMemory per resource (counts are small, a
-// frame has a few dozen images), every allocation counted for the bench's
+// frame has a few dozen images), except the render graph's transient images,
+// which it may bind at offsets of shared blocks (the alias phase,
+// engine/graph/graph.h); every allocation counted for the bench's
 // peak-memory report. Uploads and readbacks are one-shot submissions with
 // synchronization2 barriers, for setup, tests and screenshots (not per frame).
 #pragma once
@@ -14,7 +16,7 @@ namespace shafts {
 
 struct Image {
   VkImage image = VK_NULL_HANDLE;
-  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;  // its own memory; null when bound into a shared block
   // The whole image: 2D, 2D_ARRAY when layers > 1, 3D for 3D images. Null
   // when the usage allows no view (transfer-only images).
   VkImageView view = VK_NULL_HANDLE;
@@ -40,6 +42,30 @@ struct ImageCreateInfo {
 // Optimal tiling, one mip level, one sample, device-local memory, layout
 // UNDEFINED. Throws (naming the image) when the format does not support the usage.
 Image create_image(Device& device, const ImageCreateInfo& info);
+
+// A place in a block of memory that images share (the caller owns the block).
+struct SharedMemory {
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VkDeviceSize offset = 0, size = 0;  // the bytes reserved for the image
+  uint32_t memory_type = 0;           // the block's memory type index
+};
+// As create_image, but bound at `shared` when the image's requirements fit it
+// (its size, alignment and memory types); otherwise with memory of its own,
+// and *bound_shared (when given) says which happened.
+Image create_image(Device& device, const ImageCreateInfo& info, const SharedMemory& shared,
+                   bool* bound_shared = nullptr);
+
+// What create_image will ask of memory for `info`, without creating it
+// (vkGetDeviceImageMemoryRequirements): size, alignment and the index of the
+// device-local memory type it would use.
+struct ImageRequirements {
+  VkDeviceSize size = 0, alignment = 1;
+  uint32_t memory_type = 0;
+};
+ImageRequirements image_requirements(const Device& device, const ImageCreateInfo& info);
+// A device-local block for images of `memory_type` to share.
+VkDeviceMemory allocate_block(Device& device, VkDeviceSize size, uint32_t memory_type,
+                              const char* name);
 // Also drops cached framebuffers that use its views (invalidate_framebuffers).
 void destroy_image(Device& device, Image& image);
 

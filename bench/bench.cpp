@@ -172,6 +172,10 @@ struct Measured {
   double coverage = 0, fill = 0;
   int64_t clamped = -1;
   double peak_mib = 0;
+  // The peak with the other aliasing setting: the measured peak moved by
+  // what the plan's packing saves (RenderResult::transient_bytes).
+  double peak_other_mib = 0;
+  bool aliasing = true;
   uint32_t cloud_slices = 0;  // as rendered; 0 without clouds
   Errors err;
   // At a reduced shaft scale: the errors against the same configuration at
@@ -325,6 +329,18 @@ int run_bench(const std::vector<std::string>& args) {
        "each scene's own (83 in cumulus)", [&](const std::string& v) {
          cloud_slices = parse_counts("--cloud-slices", v, 1, int(kMaxSlices));
        }});
+  std::vector<std::pair<std::string, std::string>> image_formats;
+  bool aliasing = true;
+  c.options.push_back(
+      {"--image-format", "", "NAME=FORMAT",
+       "make the render graph's image NAME in FORMAT in every configuration (as `render "
+       "--image-format`); repeatable",
+       "", [&](const std::string& v) {
+         image_formats.push_back(cli::parse_image_format("--image-format", v));
+       }});
+  c.options.push_back(
+      {"--aliasing", "", "on|off", "transient images whose lifetimes do not overlap share memory",
+       "on", [&](const std::string& v) { aliasing = cli::parse_on_off("--aliasing", v); }});
   c.options.push_back({"--shaft-density", "", "constant|local",
                        "I_v of the slice methods: the paper's constant density or the real one "
                        "at each sample (as `render --shaft-density`)",
@@ -426,6 +442,8 @@ int run_bench(const std::vector<std::string>& args) {
   for (const std::string& scene : scenes) {
     FrameSpec base = scene_spec(scene, width, height, volume_dims);
     base.shaft_density = density;
+    base.image_formats = image_formats;
+    base.aliasing = aliasing;
     std::string name = std::filesystem::path(scene).stem().string();
     // The references, rendered once, untimed.
     FrameSpec ref_spec = base;
@@ -500,6 +518,10 @@ int run_bench(const std::vector<std::string>& args) {
           for (const PassTime& p : res.pass_ms)
             if (p.counters.counted()) m[k].counters[p.pass] = p.counters;
         m[k].peak_mib = std::max(m[k].peak_mib, double(d.memory_peak) / (1024.0 * 1024.0));
+        const double saving =
+            double(res.transient_bytes - res.aliased_transient_bytes) / (1024.0 * 1024.0);
+        m[k].aliasing = res.aliasing;
+        m[k].peak_other_mib = res.aliasing ? m[k].peak_mib + saving : m[k].peak_mib - saving;
         if (i == warmup) {
           m[k].err = errors_of(res.hdr, reference, open, base.exposure);
           if (reduced_too && (configs[k].method == ShaftMethod::Subtract ||
@@ -616,8 +638,8 @@ int run_bench(const std::vector<std::string>& args) {
   md << "\n## Error against run time\n\n"
      << "| scene | configuration | frame wall ms | shafts pass GPU ms | rel. RMSE | rel. RMSE "
         "(shafts) | max abs "
-        "| PSNR dB | coverage | clamped px | peak MiB | slice fragments shaded | contributing | "
-        "fraction | terrain fragments "
+        "| PSNR dB | coverage | clamped px | peak MiB (other aliasing) | slice fragments shaded | "
+        "contributing | fraction | terrain fragments "
         "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json js;
   js["device"] = device_description(r.device());
@@ -626,6 +648,8 @@ int run_bench(const std::vector<std::string>& args) {
   js["frames"] = frames;
   js["reference_steps"] = reference_steps;
   js["shaft_density"] = shaft_density_name(density);
+  js["image_formats"] = image_formats;
+  js["aliasing"] = aliasing;
   js["commit"] = SHAFTS_GIT_COMMIT;
   js["date"] = started;
   std::ostringstream csv;
@@ -643,8 +667,9 @@ int run_bench(const std::vector<std::string>& args) {
        << (sp.n ? fmt(sp) : "-") << " | " << std::setprecision(3) << x.err.rel_rmse << " | "
        << x.err.rel_rmse_shafts << " | " << x.err.max_abs << " | " << std::fixed
        << std::setprecision(1) << x.err.psnr << std::defaultfloat << " | " << std::setprecision(3)
-       << x.coverage << " | " << x.clamped << " | " << std::setprecision(4) << x.peak_mib << " | "
-       << count_text(sc.shaded) << " | " << count_text(sc.contributing) << " | "
+       << x.coverage << " | " << x.clamped << " | " << std::setprecision(4) << x.peak_mib << " ("
+       << (x.aliasing ? "" : "aliased ") << x.peak_other_mib << (x.aliasing ? " unaliased" : "")
+       << ") | " << count_text(sc.shaded) << " | " << count_text(sc.contributing) << " | "
        << fraction_text(sc.fraction()) << " | " << count_text(terrain_fragments(x)) << " |\n";
     csv << x.scene << ',' << shaft_method_name(x.config.method) << ',' << x.config.n << ','
         << x.cloud_slices << ',' << w.median << ',' << w.min << ',' << w.max << ',' << g.median
@@ -675,6 +700,9 @@ int run_bench(const std::vector<std::string>& args) {
     jc["slice_fill"] = x.fill;
     jc["clamped_pixels"] = x.clamped;
     jc["peak_device_mib"] = x.peak_mib;
+    jc["aliasing"] = x.aliasing;
+    jc[x.aliasing ? "peak_device_mib_without_aliasing" : "peak_device_mib_with_aliasing"] =
+        x.peak_other_mib;
     // Counts: -1 where not counted (a device without the queries).
     for (const auto& [pass, k] : x.counters) {
       nlohmann::json& jp = jc["counters"][pass];

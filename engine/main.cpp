@@ -54,6 +54,9 @@ struct FrameOptions {
   // What the viewer's pass toggles switch off (make_spec applies them, cmd_view
   // hands them to the viewer as its toggles' starting state).
   bool terrain = true, clouds = true, surface_shadows = true;
+  // Render graph experiments (FrameSpec::image_formats, FrameSpec::aliasing).
+  std::vector<std::pair<std::string, std::string>> image_formats;
+  bool aliasing = true;
 };
 
 // "X,Y,Z" (what `shafts view` prints as its final view).
@@ -177,6 +180,16 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
   c.options.push_back({"--no-surface-shadows", "", "",
                        "light the terrain as if nothing shadowed it (shafts are kept)", "",
                        [&](const std::string&) { f.surface_shadows = false; }});
+  c.options.push_back(
+      {"--image-format", "", "NAME=FORMAT",
+       "make the render graph's image NAME (as `shafts graph` lists them) in FORMAT, e.g. "
+       "shafts_shielded=R32G32B32A32_SFLOAT; repeatable; refused when a pass cannot use it",
+       "", [&](const std::string& v) {
+         f.image_formats.push_back(cli::parse_image_format("--image-format", v));
+       }});
+  c.options.push_back(
+      {"--aliasing", "", "on|off", "transient images whose lifetimes do not overlap share memory",
+       "on", [&](const std::string& v) { f.aliasing = cli::parse_on_off("--aliasing", v); }});
 }
 
 // The scene `render`, `graph` and `view` use without a SCENE argument (issue 3
@@ -248,6 +261,8 @@ FrameSpec make_spec(const FrameOptions& f, const std::optional<std::string>& sce
   if (f.cloud_ambient) s.cloud_ambient = *f.cloud_ambient;
   if (f.shadow_map_size) s.shadow_map_size = *f.shadow_map_size;
   s.surface_shadows = f.surface_shadows;
+  s.image_formats = f.image_formats;
+  s.aliasing = f.aliasing;
   if (std::string p = shaft_scale_problem(s); !p.empty())
     throw cli::UsageError("--shaft-scale: " + p);
   return s;

@@ -383,6 +383,31 @@ TEST(Batch, ShaftScaleIsAKeyLikeRendersOption) {
   EXPECT_NE(half, read_exr(dir / "out" / "valley_subtract_ss1_32x18.exr").rgba);
 }
 
+// image_format is a key like `render --image-format`: each value renders the
+// image render makes with that override; a bad one stops the batch.
+TEST(Batch, ImageFormatIsAKeyLikeRendersOption) {
+  TempDir dir;
+  for (const char* f : {"valley.gltf", "terrain.bin"})
+    fs::copy_file(fs::path(SHAFTS_SOURCE_DIR) / "scenes" / f, dir / f);
+  write(dir / "f.json", R"({"scenes": ["valley.gltf"], "variants": {
+    "image_format": ["shafts_shielded=R16G16B16A16_SFLOAT", "shafts_shielded=R32G32B32A32_SFLOAT"],
+    "size": "32x18"}})");
+  ProcessResult r = batch("f.json -o out", dir);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const std::string f32 = "valley_fmtshafts_shielded-R32G32B32A32_SFLOAT_32x18";
+  nlohmann::json rec = nlohmann::json::parse(slurp(dir / "out" / (f32 + ".json")));
+  EXPECT_EQ(rec["frame"]["image_formats"][0][1], "R32G32B32A32_SFLOAT");
+  std::string cmd = "cd " + q(dir.path) + " && " + q(SHAFTS_BINARY) +
+                    " render valley.gltf --image-format shafts_shielded=R32G32B32A32_SFLOAT "
+                    "--width 32 --height 18 -o r.exr >/dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  EXPECT_EQ(read_exr(dir / "r.exr").rgba, read_exr(dir / "out" / (f32 + ".exr")).rgba);
+  write(dir / "bad.json", R"({"scenes": ["valley.gltf"], "variants": {"image_format": "x=RGBA"}})");
+  ProcessResult bad = batch("bad.json -o out2", dir);
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("'RGBA' is not a Vulkan format name"), std::string::npos) << bad.err;
+}
+
 // shadow_map_size varies the shadow map between the items one renderer draws
 // in turn: each image is the very image `render --shadow-map-size` makes.
 TEST(Batch, ShadowMapSizeIsAKeyAndEachSizeRendersAsRenderDoes) {

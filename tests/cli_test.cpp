@@ -351,6 +351,54 @@ TEST(Cli, GraphJsonAndIntermediatesDump) {
   EXPECT_GT(bottom, 0.f);
 }
 
+// The graph's memory: sizes, lifetimes and blocks in the text and the JSON;
+// --aliasing off keeps the comparison but gives every image its own memory;
+// --image-format overrides a named image, and a bad one is one line.
+TEST(Cli, GraphShowsMemoryAliasingAndFormatOverrides) {
+  TempDir dir;
+  const std::string valley = "'" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf'";
+  ProcessResult on = shafts("graph " + valley, dir);
+  ASSERT_EQ(on.code, 0) << on.err;
+  EXPECT_NE(on.out.find("memory (sizes the device asks for):\n  block 0: "), std::string::npos)
+      << on.out;
+  EXPECT_NE(on.out.find("  transient: "), std::string::npos);
+  EXPECT_NE(on.out.find("shafts_shielded  R16G16B16A16_SFLOAT  960x540 (output x1)  "),
+            std::string::npos);
+  ProcessResult off = shafts("graph " + valley + " --aliasing off", dir);
+  ASSERT_EQ(off.code, 0) << off.err;
+  EXPECT_EQ(off.out.find("block 0"), std::string::npos) << off.out;
+  EXPECT_NE(off.out.find("; aliasing is off\n"), std::string::npos);
+  ProcessResult js =
+      shafts("graph " + valley + " --json --image-format shafts_shielded=R32G32B32A32_SFLOAT", dir);
+  ASSERT_EQ(js.code, 0) << js.err;
+  nlohmann::json j = nlohmann::json::parse(js.out);
+  EXPECT_TRUE(j["memory"]["aliasing"].get<bool>());
+  EXPECT_LT(j["memory"]["aliased_transient_bytes"].get<uint64_t>(),
+            j["memory"]["transient_bytes"].get<uint64_t>());
+  bool found = false;
+  for (const auto& img : j["images"])
+    if (img["name"] == "shafts_shielded") {
+      found = true;
+      EXPECT_EQ(img["format"], "R32G32B32A32_SFLOAT");
+      EXPECT_EQ(img["declared_format"], "R16G16B16A16_SFLOAT");
+      EXPECT_GT(img["bytes"].get<uint64_t>(), 0u);
+    }
+  EXPECT_TRUE(found);
+  for (const std::string& bad :
+       {std::string("--image-format shafts_shielded"),
+        std::string("--image-format shafts_shielded=RGBA32F"), std::string("--aliasing maybe")}) {
+    ProcessResult r = shafts("graph " + valley + " " + bad, dir);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_EQ(lines(r.err), 1u) << bad << ": " << r.err;
+  }
+  ProcessResult refused =
+      shafts("graph " + valley + " --image-format hdr=R32G32B32A32_SFLOAT", dir);
+  EXPECT_NE(refused.code, 0);
+  EXPECT_EQ(lines(refused.err), 1u) << refused.err;
+  EXPECT_NE(refused.err.find("image 'hdr' cannot be R32G32B32A32_SFLOAT"), std::string::npos)
+      << refused.err;
+}
+
 // Issue 3 §6: without a SCENE, render (and graph) use scenes/valley.gltf;
 // from any folder it is found in the source tree of the binary's build
 // (through the build's shafts-source-tree file, wherever the build is).

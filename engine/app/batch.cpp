@@ -142,7 +142,7 @@ bool inputs_complete(const json& inputs) {
 
 // --- Settings: the manifest's keys ------------------------------------------------
 
-enum class KeyType { Int, Number, Choice, Size };
+enum class KeyType { Int, Number, Choice, Size, ImageFormats };
 
 struct Key {
   const char* name;
@@ -176,6 +176,9 @@ const std::vector<Key>& keys() {
       {"size", KeyType::Size, 1, kMaxRenderExtent, {}, ""},
       {"width", KeyType::Int, 1, kMaxRenderExtent, {}, ""},
       {"height", KeyType::Int, 1, kMaxRenderExtent, {}, ""},
+      // Render graph format overrides (as `render --image-format`, repeated):
+      // "NAME=FORMAT", several joined by commas.
+      {"image_format", KeyType::ImageFormats, 0, 0, {}, "fmt"},
   };
   return k;
 }
@@ -236,6 +239,20 @@ json::object_t setting_value(const Key& key, const json& v, const std::string& w
           ph != s.data() + s.size() || w < key.min || w > key.max || h < key.min || h > key.max)
         fail(what);
       return {{"width", w}, {"height", h}};
+    }
+    case KeyType::ImageFormats: {
+      if (!v.is_string() || v.get<std::string>().empty()) fail("\"NAME=FORMAT[,NAME=FORMAT...]\"");
+      const std::string text = v.get<std::string>();
+      for (size_t start = 0; start <= text.size();) {
+        size_t comma = std::min(text.find(',', start), text.size());
+        try {
+          cli::parse_image_format(where, text.substr(start, comma - start));
+        } catch (const cli::UsageError& e) {
+          throw InputError(e.what());
+        }
+        start = comma + 1;
+      }
+      return {{key.name, v}};
     }
   }
   return {};
@@ -308,8 +325,10 @@ std::string image_name(const fs::path& scene, const json& s) {
         std::string(k.name) == "height")
       continue;
     const json& v = s[k.name];
-    name += "_" + std::string(k.token) +
-            (v.is_string() ? v.get<std::string>() : number_text(v.get<double>()));
+    std::string value = v.is_string() ? v.get<std::string>() : number_text(v.get<double>());
+    if (k.type == KeyType::ImageFormats)  // file names without '=' and ','
+      for (char& c : value) c = c == '=' ? '-' : c == ',' ? '+' : c;
+    name += "_" + std::string(k.token) + value;
   }
   if (s.contains("width") && s.contains("height"))
     name += "_" + std::to_string(s["width"].get<int64_t>()) + "x" +
@@ -436,6 +455,15 @@ FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
   if (s.contains("slices")) f.shaft_slices = s["slices"].get<uint32_t>();
   if (s.contains("shaft_scale")) f.shaft_scale = num("shaft_scale");
   if (s.contains("shadow_map_size")) f.shadow_map_size = s["shadow_map_size"].get<uint32_t>();
+  if (s.contains("image_format")) {
+    const std::string text = s["image_format"].get<std::string>();
+    for (size_t start = 0; start <= text.size();) {
+      size_t comma = std::min(text.find(',', start), text.size());
+      f.image_formats.push_back(
+          cli::parse_image_format("image_format", text.substr(start, comma - start)));
+      start = comma + 1;
+    }
+  }
   return f;
 }
 
@@ -469,6 +497,8 @@ json frame_json(const FrameSpec& f) {
       {"shaft_slices", f.shaft_slices},
       {"shaft_density", shaft_density_name(f.shaft_density)},
       {"shaft_scale", f.shaft_scale},
+      {"image_formats", f.image_formats},
+      {"aliasing", f.aliasing},
       {"atmosphere",
        {{"ground_radius", a.ground_radius},
         {"top_radius", a.top_radius},

@@ -6,6 +6,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "engine/graph/access.h"
+
 namespace shafts::cli {
 
 std::string help_text(const Command& cmd) {
@@ -108,6 +110,24 @@ std::string parse_choice(const std::string& option, const std::string& v,
   std::string list;
   for (const auto& c : choices) list += (list.empty() ? "" : "|") + c;
   throw UsageError(option + ": expected one of " + list + ", got '" + v + "'");
+}
+
+std::pair<std::string, std::string> parse_image_format(const std::string& option,
+                                                       const std::string& v) {
+  size_t eq = v.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == v.size())
+    throw UsageError(option +
+                     ": expected NAME=FORMAT (e.g. shafts_shielded=R32G32B32A32_SFLOAT), " +
+                     "got '" + v + "'");
+  std::string name = v.substr(0, eq), format = v.substr(eq + 1);
+  if (!parse_format(format))
+    throw UsageError(option + ": '" + format + "' is not a Vulkan format name (e.g. " +
+                     "R16G16B16A16_SFLOAT)");
+  return {name, format};
+}
+
+bool parse_on_off(const std::string& option, const std::string& v) {
+  return parse_choice(option, v, {"on", "off"}) == "on";
 }
 
 }  // namespace shafts::cli

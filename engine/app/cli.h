@@ -14,6 +14,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace shafts::cli {
@@ -50,5 +51,12 @@ int parse_int(const std::string& option, const std::string& v, int min, int max)
 double parse_double(const std::string& option, const std::string& v, double min, double max);
 std::string parse_choice(const std::string& option, const std::string& v,
                          const std::vector<std::string>& choices);
+// "NAME=FORMAT" (`--image-format`): a graph image's name and a Vulkan format
+// name, with or without VK_FORMAT_ (the graph checks that the image exists
+// and that its passes can use the format).
+std::pair<std::string, std::string> parse_image_format(const std::string& option,
+                                                       const std::string& v);
+// "on" or "off".
+bool parse_on_off(const std::string& option, const std::string& v);
 
 }  // namespace shafts::cli

@@ -173,7 +173,12 @@ void prepare_images(Device& d, const Graph& g, const CompiledGraph& c, ImagePool
                     const std::map<uint32_t, Image*>& imports) {
   pool.bound.clear();
   // The shared blocks and what they hold: recreated as a whole when the plan
-  // changes (a frame of another size, method or override), kept otherwise.
+  // changes (a frame of another size, method or override), kept otherwise;
+  // one set, so the memory held is the current frame's (the bench's peak).
+  // The bench interleaves configurations, so each of its frames recreates the
+  // set: valley 640x480, subtract and subtract32 (n = 16) alternating, 10
+  // frames each way on lavapipe, loaded: wall 570 (483-670) ms a frame with
+  // aliasing, 587 (503-643) without; the recreation is lost in the noise.
   std::ostringstream plan;
   for (const MemoryBlock& b : c.blocks) plan << "block " << b.memory_type << ':' << b.size << ';';
   for (const PhysicalImage& ph : c.images)

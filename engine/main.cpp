@@ -55,6 +55,9 @@ struct FrameOptions {
   // hands them to the viewer as its toggles' starting state).
   bool terrain = true, clouds = true, surface_shadows = true;
   bool shaft_cull = true;  // FrameSpec::shaft_cull
+  // Render graph experiments (FrameSpec::image_formats, FrameSpec::aliasing).
+  std::vector<std::pair<std::string, std::string>> image_formats;
+  bool aliasing = true;
 };
 
 // "X,Y,Z" (what `shafts view` prints as its final view).
@@ -183,6 +186,16 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
                        "instead of only where shadow may be (the same image; for measuring "
                        "what the cull mask saves)",
                        "", [&](const std::string&) { f.shaft_cull = false; }});
+  c.options.push_back(
+      {"--image-format", "", "NAME=FORMAT",
+       "make the render graph's image NAME (as `shafts graph` lists them) in FORMAT, e.g. "
+       "shafts_shielded=R32G32B32A32_SFLOAT; repeatable; refused when a pass cannot use it",
+       "", [&](const std::string& v) {
+         f.image_formats.push_back(cli::parse_image_format("--image-format", v));
+       }});
+  c.options.push_back(
+      {"--aliasing", "", "on|off", "transient images whose lifetimes do not overlap share memory",
+       "on", [&](const std::string& v) { f.aliasing = cli::parse_on_off("--aliasing", v); }});
 }
 
 // The scene `render`, `graph` and `view` use without a SCENE argument (issue 3
@@ -255,6 +268,8 @@ FrameSpec make_spec(const FrameOptions& f, const std::optional<std::string>& sce
   if (f.shadow_map_size) s.shadow_map_size = *f.shadow_map_size;
   s.surface_shadows = f.surface_shadows;
   s.shaft_cull = f.shaft_cull;
+  s.image_formats = f.image_formats;
+  s.aliasing = f.aliasing;
   if (std::string p = shaft_scale_problem(s); !p.empty())
     throw cli::UsageError("--shaft-scale: " + p);
   return s;

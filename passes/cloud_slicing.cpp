@@ -63,7 +63,11 @@ CloudSlicing cloud_slicing(const FrameSpec& spec) {
   CloudSlicing r;
   if (!spec.has_clouds()) return r;
   const glm::dvec3 l = glm::normalize(spec.sun_direction);
-  const glm::dvec3 v = glm::normalize(spec.camera.forward);
+  // A fisheye looks at the upward hemisphere whatever the camera's
+  // orientation: its slicing serves only the attenuation buffer, and the
+  // zenith stands for the view.
+  const glm::dvec3 v = spec.projection == Projection::Fisheye ? glm::dvec3(0.0, 1.0, 0.0)
+                                                              : glm::normalize(spec.camera.forward);
   // Half-angle slicing (passes/clouds.h): with the sun ahead, l + v (back to
   // front); behind, l - v (front to back). |l +- v| >= sqrt(2) in its case.
   r.back_to_front = glm::dot(l, v) >= 0.0;
@@ -112,7 +116,7 @@ CloudSlicing cloud_slicing(const FrameSpec& spec) {
 
 std::array<uint32_t, 4> cloud_screen_rect(const FrameSpec& spec) {
   const std::array<uint32_t, 4> full = {0, 0, spec.width, spec.height};
-  if (!spec.has_clouds()) return full;
+  if (!spec.has_clouds() || spec.projection == Projection::Fisheye) return full;
   const glm::dmat4 vp = view_projection(spec);
   const double n = spec.camera.znear > 0 ? spec.camera.znear : 0.1;
   glm::dvec2 lo(1e300), hi(-1e300);

@@ -178,6 +178,34 @@ ImageHandle cloud_composite_pass(Graph& g, ImageHandle accum, ImageHandle hdr,
   return out;
 }
 
+ImageHandle cloud_march_pass(Graph& g, ImageHandle gsun_table, ImageHandle density,
+                             ImageHandle attenuation, ImageHandle accum,
+                             std::optional<ImageHandle> depth) {
+  PassBuilder b(g, "cloud_march", PassType::Graphics);
+  b.uniforms(VK_SHADER_STAGE_FRAGMENT_BIT)
+      .sampled(gsun_table, Access::SampledFragment, Sampler::Linear)
+      .sampled(density, Access::SampledFragment, Sampler::Linear)
+      .sampled(attenuation, Access::SampledFragment, Sampler::Linear);
+  if (depth) b.sampled(*depth, Access::DepthSampledFragment, Sampler::Nearest);
+  ImageHandle out = b.attach(accum, Access::ColorAttachmentWrite);
+  const bool tested = depth.has_value();
+  b.record([tested](PassContext& ctx, const PassBindings& bind) {
+    const std::string name = tested ? "clouds_march_depth" : "clouds_march";
+    const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
+      GraphicsPipelineDesc desc;
+      desc.name = name;
+      desc.vertex_shader = "fullscreen.vert";
+      desc.fragment_shader = tested ? "clouds_march_depth.frag" : "clouds_march.frag";
+      desc.bindings = bind.layout();
+      desc.color_formats = {VK_FORMAT_R32G32B32A32_SFLOAT};
+      return create_graphics_pipeline(d, desc);
+    });
+    bind.push(ctx, pipe);
+    vkCmdDraw(ctx.cmd, 3, 1, 0, 0);
+  });
+  return out;
+}
+
 CloudOutputs clouds_pass(Graph& g, const FrameSpec& spec, ImageHandle gsun_table,
                          ImageHandle density, ImageHandle hdr, std::optional<ImageHandle> depth,
                          bool view_moments) {
@@ -188,6 +216,13 @@ CloudOutputs clouds_pass(Graph& g, const FrameSpec& spec, ImageHandle gsun_table
   out.attenuation = cloud_attenuation_pass(g, density, attenuation);
   ImageHandle accum =
       g.create_image({"cloud_accum", VK_FORMAT_R32G32B32A32_SFLOAT, ImageExtent::relative()});
+  if (spec.projection == Projection::Fisheye) {
+    // No slicing serves a hemisphere of rays: each pixel marches its own.
+    // (No shafts in a fisheye, so no view moments either.)
+    accum = cloud_march_pass(g, gsun_table, density, out.attenuation, accum, depth);
+    out.hdr = cloud_composite_pass(g, accum, hdr, cloud_screen_rect(spec));
+    return out;
+  }
   std::optional<ImageHandle> moments;
   if (view_moments) moments = g.create_image(cloud_view_moments_desc());
   const CloudSlicesResult slices =

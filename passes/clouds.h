@@ -61,9 +61,15 @@
 // 1 - e^{-x} form (a fifth of the pass). Culling slices to occupied bricks
 // would save at most ~25% here (the cloudy fragments dominate).
 //
-// Not covered: a fisheye view (no single slicing serves a hemisphere of rays;
-// FrameSpec::has_clouds is false there), cloud shadows on the terrain's
-// surface (the terrain pass runs before the attenuation buffer exists).
+// A fisheye view: no single slicing serves a hemisphere of rays (some cross
+// the planes in the opposite order, and the projection bends the slice
+// polygons), so there cloud_march (graphics, full screen) replaces
+// cloud_slices: each pixel marches its ray through the volume with the same
+// light (G_p from the same attenuation buffer) into the same cloud_accum
+// (glsl/clouds_march_body.glsl), which cloud_composite puts over the sky.
+//
+// Not covered: cloud shadows on the terrain's surface (the terrain pass runs
+// before the attenuation buffer exists).
 // The clouds' shadows in the air are the shafts' (step 5).
 //
 // For the shafts (paper §5, eq. 7): CloudOutputs::attenuation holds G_p for
@@ -119,6 +125,11 @@ CloudSlicesResult cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandl
                                     ImageHandle attenuation, ImageHandle accum,
                                     std::optional<ImageHandle> depth, const CloudSlicing& slicing,
                                     std::optional<ImageHandle> view_moments = std::nullopt);
+// The fisheye's per-pixel march (above) into `accum` (every pixel written);
+// `depth`, when set, hides the clouds where the terrain covers the pixel.
+ImageHandle cloud_march_pass(Graph& g, ImageHandle gsun_table, ImageHandle density,
+                             ImageHandle attenuation, ImageHandle accum,
+                             std::optional<ImageHandle> depth);
 // `scissor`: x, y, width, height in pixels (the box's screen rectangle).
 ImageHandle cloud_composite_pass(Graph& g, ImageHandle accum, ImageHandle hdr,
                                  std::array<uint32_t, 4> scissor);

@@ -63,11 +63,9 @@ struct FrameSpec {
   // thick cloud the diffuse light is of the order of the direct sunlight).
   uint32_t cloud_slices = 83;
   double cloud_ambient = 1.0;
-  // Clouds are sliced for a perspective view only (the fisheye's hemisphere
-  // of rays cannot cross one set of planes in one order): none in a fisheye.
-  bool has_clouds() const {
-    return scene && scene->clouds && projection == Projection::Perspective;
-  }
+  // Clouds are sliced in a perspective view and ray-marched per pixel in a
+  // fisheye (passes/clouds.h).
+  bool has_clouds() const { return scene && scene->clouds; }
   // Shafts (paper §5, passes/shafts.h): method and slice count from the
   // scene's `method` / `shaft_slices`, else subtract with the paper's 83;
   // the command line overrides both. The rest are the knobs the issue's

@@ -45,16 +45,16 @@ constexpr uint32_t kTerrainGridVertices = 192;
 constexpr double kTerrainSpacing = 160.0;
 constexpr double kTerrainSize = (kTerrainGridVertices - 1) * kTerrainSpacing;
 
-// The cloud volume: 192 x 96 x 192 uint8 voxels (3.4 MiB) over a
-// 12.8 x 3.2 x 12.8 km box, so voxels are 66.7 m across and 33.3 m tall.
-// Chosen from measurements (README "Clouds"): against the 128 x 64 x 128 of
-// before (100 m voxels, 1 MiB, whose smooth field still showed its voxels at
-// 960 x 540, fov 15), the density texture takes 14.8 MB of device memory
-// instead of 4.5 MB (R32F, one voxel of border) and the cloud passes cost
-// what they did (the slices fetch one texel per fragment whatever the
-// size); 256 x 128 x 256 looked a little smoother still, for 8 MiB in the
-// repository and 34.6 MB on the device.
-constexpr uint32_t kCloudDimX = 192, kCloudDimY = 96, kCloudDimZ = 192;
+// The cloud volume: 144 x 72 x 144 uint8 voxels (1.49 MB) over a
+// 12.8 x 3.2 x 12.8 km box, so voxels are 88.9 m across and 44.4 m tall.
+// The largest that keeps the sample files under their 3 MB (scene_test.cpp:
+// terrain.bin takes 1.32 MB). Looked at, with this field, at 960 x 540,
+// fov 15: 128 x 64 x 128 (1 MiB) of the field before showed stair-stepped
+// silhouettes; this field at 144 shows faint steps on a few silhouettes, at
+// 192 x 96 x 192 (3.5 MB) and 256 x 128 x 256 (8.4 MB) fainter still. The
+// density texture (R32F with a voxel of border) takes 6.3 MB of device
+// memory (4.5 MB at 128, 14.8 MB at 192, 34.6 MB at 256).
+constexpr uint32_t kCloudDimX = 144, kCloudDimY = 72, kCloudDimZ = 144;
 constexpr double kCloudBoxMinX = -6400.0, kCloudBoxMinY = 2600.0, kCloudBoxMinZ = -7600.0;
 constexpr double kCloudBoxSizeX = 12800.0, kCloudBoxSizeY = 3200.0, kCloudBoxSizeZ = 12800.0;
 constexpr double kCondensationLevel = 2800.0;  // m: every cloud's flat base
@@ -401,7 +401,7 @@ std::vector<uint8_t> make_cumulus(uint64_t seed) {
         // kFalloff. Its outer tail is exponential, so the density's relative
         // curvature is 1 / kFalloff^2 everywhere outside: trilinear filtering
         // errs by about h^2 / (8 kFalloff^2) of the local density (h the
-        // voxel), 8.7% at 66.7 m voxels. A ramp that starts at zero (a clamp, a
+        // voxel), 15% at 88.9 m voxels. A ramp that starts at zero (a clamp, a
         // smoothstep) has no such bound near its start, and that is where
         // the silhouette lies: a tangent ray meets a kilometre of fringe,
         // so the visible edge is where the density is a few percent of the

@@ -40,9 +40,9 @@ struct Reference {
   std::vector<CloudRay> rays;  // per pixel
 };
 
-Reference reference_image(const FrameSpec& s, const CloudVolume& v) {
+Reference reference_image(const FrameSpec& s, const CloudVolume& v, double steps_per_voxel = 4.0) {
   Reference r;
-  CloudMedium m = cloud_medium(v, 4.0);
+  CloudMedium m = cloud_medium(v, steps_per_voxel);
   CloudLight light;
   light.atmosphere = s.atmosphere;
   light.sun_direction = glm::normalize(s.sun_direction);
@@ -365,6 +365,184 @@ TEST_F(CloudTest, AttenuationBufferGivesGpAtAnyDepthAlongTheSun) {
   EXPECT_GT(partial, 40);
   EXPECT_LT(rms, 0.02);
   EXPECT_LT(worst, 0.1);
+}
+
+// ---- a cloud's edge, per pixel ----------------------------------------------------
+
+// A round cloud with a cumulus-like edge at 50 m voxels: core extinction
+// 0.01 /m (the sample scene's density scale), falling to 0 over the outer 40%
+// of its 1 km radius by a smoothstep, in a box 2.4 km tall and deep and
+// `width` km wide: 9.6 puts 75 m of the sun's view in an attenuation texel,
+// as the cumulus scene's box puts 100 m.
+CloudVolume edge_volume(double width) {
+  CloudVolume v;
+  v.dims = {uint32_t(width * 20.0 + 0.5), 48, 48};
+  v.density_scale = 0.01;
+  v.density.resize(v.voxel_count());
+  const glm::dvec3 size(width * 1000.0, 2400.0, 2400.0);
+  for (uint32_t z = 0; z < v.dims.z; ++z)
+    for (uint32_t y = 0; y < v.dims.y; ++y)
+      for (uint32_t x = 0; x < v.dims.x; ++x) {
+        glm::dvec3 q = ((glm::dvec3(x, y, z) + 0.5) / glm::dvec3(v.dims) - 0.5) * size;
+        double r = glm::length(q) / 1000.0, t = std::clamp((1.0 - r) / 0.4, 0.0, 1.0);
+        v.density[(size_t(z) * v.dims.y + y) * v.dims.x + x] = float(0.01 * t * t * (3 - 2 * t));
+      }
+  // A small puff at the far end, out of view, so the occupied box (to which
+  // the slicing and the sun's view are fitted, occupied_unit_box) is as wide
+  // as the volume.
+  for (uint32_t x = v.dims.x - 3; x < v.dims.x; ++x)
+    v.density[(size_t(v.dims.z / 2) * v.dims.y + v.dims.y / 2) * v.dims.x + x] = 0.005f;
+  v.unit_cube_to_world = glm::dmat4(1.0);
+  for (int k = 0; k < 3; ++k) v.unit_cube_to_world[k][k] = size[k];
+  v.unit_cube_to_world[3] = glm::dvec4(-0.5 * size.x, 1800, -7200, 1);
+  return v;
+}
+
+// Per band of the reference's opacity 1 - T_c: the GPU's mean radiance over
+// the reference's (what the cloud adds and what it hides, together), and the
+// reference's mean cloud radiance L - T B (what the cloud itself sends).
+struct EdgeBands {
+  static constexpr int kBands = 4;
+  static constexpr double kEdges[kBands + 1] = {0.02, 0.2, 0.5, 0.9, 1.0};
+  double gpu[kBands] = {}, ref[kBands] = {}, cloud[kBands] = {};
+  size_t pixels[kBands] = {};
+  double ratio(int b) const { return gpu[b] / ref[b]; }
+  double cloud_mean(int b) const { return cloud[b] / double(pixels[b]); }
+};
+
+EdgeBands edge_bands(const RenderResult& gpu, const RenderResult& cloud_free,
+                     const Reference& ref) {
+  EdgeBands e;
+  for (size_t p = 0; p < ref.rays.size(); ++p) {
+    const CloudRay& r = ref.rays[p];
+    const double opacity = 1.0 - r.transmittance;
+    for (int b = 0; b < EdgeBands::kBands; ++b) {
+      if (!(opacity > EdgeBands::kEdges[b] && opacity <= EdgeBands::kEdges[b + 1])) continue;
+      ++e.pixels[b];
+      for (int c = 0; c < 3; ++c) {
+        const double bg = cloud_free.hdr.rgba[p * 4 + c];
+        e.gpu[b] += gpu.hdr.rgba[p * 4 + c];
+        e.ref[b] += r.transmittance * bg + r.radiance[c];
+        e.cloud[b] += r.radiance[c] / 3.0;
+      }
+    }
+  }
+  return e;
+}
+
+// The bright rim at a cloud's silhouette, measured: a narrow view of the
+// edge of edge_volume (the cloud 6 km away, 9 degrees tall: 20 m a pixel),
+// the sun behind the cloud 8 degrees above the view's centre (as in the
+// cumulus scene) and beside it (90 degrees), rendered with the scene's 83
+// slices and compared pixel by pixel with the CPU ray march, in bands of the
+// reference's opacity. Measured: the GPU within 1.2% of the reference in the
+// edge's bands (opacity up to 0.9; 0.2% with the sun beside) and 2.4% above
+// it in the opaque core (G_p there is tiny and the 75 m attenuation texels
+// blend in a little of their lit neighbours): the slices add no rim. The
+// reference's rim itself: with the sun behind, the cloud sends 6.7x as much
+// light from its translucent edge (opacity 0.5-0.9) as from its opaque core
+// (forward Mie scattering of sunlight that crossed only the thin fringe, G
+// near 1, against the core's ambient term); with the sun beside it the edge
+// sends 0.76x the core's. So the rim is the model's, not an artifact: kept.
+TEST_F(CloudTest, SilhouetteRimIsTheReferencesForwardScattering) {
+  Renderer r(validated());
+  for (double width : {9.6}) {
+    const CloudVolume volume = edge_volume(width);
+    const glm::dvec3 centre(0, 3000, -6000);
+    for (double sun_angle : {8.0, 90.0}) {
+      FrameSpec s;
+      s.width = 64;
+      s.height = 48;
+      const glm::dvec3 eye(0, 3000, 0), target = centre + glm::dvec3(900, 0, 0);
+      s.camera = camera_looking_at(eye, target, 9.0 * kDeg);
+      s.camera.znear = 1.0;
+      const glm::dvec3 f = glm::normalize(target - eye);
+      const glm::dvec3 side = glm::normalize(glm::cross(f, glm::dvec3(0, 1, 0)));
+      const double a = sun_angle * kDeg;
+      // Rotated about the horizontal axis, so the sun stands above the view.
+      s.sun_direction = glm::normalize(std::cos(a) * f + std::sin(a) * glm::cross(side, f));
+      s.cloud_slices = 83;
+      s.cloud_ambient = 0.8;
+      clouds_only(s);
+      FrameSpec empty = s;
+      s.scene = scene_with(volume);
+      empty.scene = scene_with(std::nullopt);
+      RenderResult gpu = r.render(s), cloud_free = r.render(empty);
+      const Reference ref = reference_image(s, volume, 2.0);
+      const EdgeBands e = edge_bands(gpu, cloud_free, ref);
+      for (int b = 0; b < EdgeBands::kBands; ++b) {
+        std::cout << width << " km box, sun " << sun_angle << " deg from the view, opacity ("
+                  << EdgeBands::kEdges[b] << ", " << EdgeBands::kEdges[b + 1]
+                  << "]: " << e.pixels[b] << " pixels, GPU / reference " << e.ratio(b)
+                  << ", reference cloud radiance " << e.cloud_mean(b) << "\n";
+        ASSERT_GT(e.pixels[b], 20u) << "band " << b;
+        EXPECT_NEAR(e.ratio(b), 1.0, 0.03) << "band " << b;
+      }
+      const double rim = e.cloud_mean(2) / e.cloud_mean(3);  // edge over core
+      if (sun_angle < 45.0)
+        EXPECT_GT(rim, 3.0) << "forward scattering should light the edge";
+      else
+        EXPECT_LT(rim, 1.0) << "no forward peak: the edge is thinner, so darker";
+    }
+  }
+}
+
+// ---- fisheye ---------------------------------------------------------------------
+
+// The direction of pixel (x, y) of the equidistant fisheye (glsl/view.glsl).
+std::optional<glm::dvec3> fisheye_dir(uint32_t x, uint32_t y, uint32_t w, uint32_t h) {
+  const double u = 2.0 * (x + 0.5) / w - 1.0, v = -(2.0 * (y + 0.5) / h - 1.0);
+  const double r = std::sqrt(u * u + v * v);
+  if (r > 1.0) return std::nullopt;
+  if (r == 0.0) return glm::dvec3(0, 1, 0);
+  const double theta = r * std::numbers::pi / 2;
+  return glm::dvec3(std::sin(theta) * u / r, std::cos(theta), -std::sin(theta) * v / r);
+}
+
+// Clouds in a fisheye view (per-pixel march, passes/clouds.h): the blob
+// overhead, against the CPU ray march along the fisheye's rays, the sun at
+// two altitudes; nothing drawn outside the disk. Measured: relative RMSE of
+// the image 0.013 and 0.025, of the cloud's change 0.015 and 0.027 (sun at
+// 35 and 70 degrees); before, no cloud was drawn (the change's error was 1).
+TEST_F(CloudTest, FisheyeShowsTheCloudsAsTheReferenceDoes) {
+  const CloudVolume volume = blob_volume(1.0);
+  Renderer r(validated());
+  for (double sun_alt : {35.0, 70.0}) {
+    FrameSpec s = spec_for(View{"fisheye", {0, 400, -5000}, sun_alt, 30}, scene_with(volume), 83);
+    s.projection = Projection::Fisheye;
+    s.width = s.height = 64;
+    FrameSpec empty = s;
+    empty.scene = scene_with(std::nullopt);
+    RenderResult gpu = r.render(s), cloud_free = r.render(empty);
+    expect_finite_non_negative(gpu, "fisheye");
+    EXPECT_NE(gpu.graph_text.find("cloud_march"), std::string::npos) << gpu.graph_text;
+    Reference ref;
+    CloudMedium m = cloud_medium(volume, 4.0);
+    CloudLight light;
+    light.atmosphere = s.atmosphere;
+    light.sun_direction = glm::normalize(s.sun_direction);
+    light.ambient = s.cloud_ambient;
+    ref.rays.resize(size_t(s.width) * s.height);
+    size_t outside_changed = 0;
+    for (uint32_t y = 0; y < s.height; ++y)
+      for (uint32_t x = 0; x < s.width; ++x) {
+        const size_t p = size_t(y) * s.width + x;
+        auto dir = fisheye_dir(x, y, s.width, s.height);
+        if (dir) {
+          ref.rays[p] = cloud_reference_ray(m, light, s.camera.position, *dir);
+        } else {
+          for (int c = 0; c < 4; ++c) outside_changed += gpu.hdr.rgba[p * 4 + c] != 0.f;
+        }
+      }
+    EXPECT_EQ(outside_changed, 0u) << "outside the fisheye's disk";
+    const Errors e = compare(gpu, cloud_free, ref);
+    std::cout << "fisheye, sun altitude " << sun_alt << ": relative RMSE " << e.image
+              << " of the image, " << e.cloud << " of the cloud's change, over " << e.pixels
+              << " pixels\n";
+    EXPECT_GT(e.pixels, 200u) << "the cloud should fill a good part of the sky overhead";
+    EXPECT_LT(e.image, 0.05);
+    EXPECT_LT(e.cloud, 0.1);
+  }
 }
 
 }  // namespace

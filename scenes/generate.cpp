@@ -53,7 +53,11 @@ constexpr double kTerrainSize = (kTerrainGridVertices - 1) * kTerrainSpacing;
 // silhouettes; this field at 144 shows faint steps on a few silhouettes, at
 // 192 x 96 x 192 (3.5 MB) and 256 x 128 x 256 (8.4 MB) fainter still. The
 // density texture (R32F with a voxel of border) takes 6.3 MB of device
-// memory (4.5 MB at 128, 14.8 MB at 192, 34.6 MB at 256).
+// memory (4.5 MB at 128, 14.8 MB at 192, 34.6 MB at 256). Measured against
+// the 128 field before, cumulus at 640 x 480, 83 cloud slices, no shafts,
+// interleaved in one bench run (lavapipe, 5 frames, median (min-max)): cloud
+// passes 880 (675-911) ms against 877 (660-941), frame wall 1602 (1210-1840)
+// against 1716 (1378-1848), peak device memory 55.9 against 54.0 MiB.
 constexpr uint32_t kCloudDimX = 144, kCloudDimY = 72, kCloudDimZ = 144;
 constexpr double kCloudBoxMinX = -6400.0, kCloudBoxMinY = 2600.0, kCloudBoxMinZ = -7600.0;
 constexpr double kCloudBoxSizeX = 12800.0, kCloudBoxSizeY = 3200.0, kCloudBoxSizeZ = 12800.0;

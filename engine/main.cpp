@@ -50,6 +50,7 @@ struct FrameOptions {
   std::optional<double> shaft_scale;     // the slices' resolution (FrameSpec::shaft_scale)
   std::optional<uint32_t> cloud_slices;  // clouds (passes/clouds.h)
   std::optional<double> cloud_ambient;
+  std::optional<double> terrain_ambient;
   std::optional<uint32_t> shadow_map_size;  // the terrain's shadow map (passes/shadow_map.h)
   // What the viewer's pass toggles switch off (make_spec applies them, cmd_view
   // hands them to the viewer as its toggles' starting state).
@@ -165,6 +166,11 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
                          f.cloud_ambient =
                              parse_double("--cloud-ambient", v, 0.0, kMaxCloudAmbient);
                        }});
+  c.options.push_back(
+      {"--terrain-ambient", "", "A", "the terrain's skylight, a fraction of the sun's irradiance",
+       "0.12 or the scene's", [&](const std::string& v) {
+         f.terrain_ambient = parse_double("--terrain-ambient", v, 0.0, kMaxTerrainAmbient);
+       }});
   c.options.push_back({"--shadow-map-size", "", "N",
                        "the terrain's shadow map is N x N texels over the whole terrain", "2048",
                        [&](const std::string& v) {
@@ -246,6 +252,7 @@ FrameSpec make_spec(const FrameOptions& f, const std::optional<std::string>& sce
   if (f.shaft_scale) s.shaft_scale = *f.shaft_scale;
   if (f.cloud_slices) s.cloud_slices = *f.cloud_slices;
   if (f.cloud_ambient) s.cloud_ambient = *f.cloud_ambient;
+  if (f.terrain_ambient) s.terrain_ambient = *f.terrain_ambient;
   if (f.shadow_map_size) s.shadow_map_size = *f.shadow_map_size;
   s.surface_shadows = f.surface_shadows;
   if (std::string p = shaft_scale_problem(s); !p.empty())

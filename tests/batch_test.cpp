@@ -314,9 +314,9 @@ TEST(Batch, MethodTimesSlicesSweepRendersDistinctNamedImages) {
   EXPECT_NE(r.out.find("valley_fullvolume_n54_32x18\tup to date"), std::string::npos) << r.out;
 }
 
-// shaft_density and cloud_ambient: named parts, recorded in the settings and
+// shaft_density, cloud_ambient and terrain_ambient: named parts, recorded in the settings and
 // the frame, and the very image `render` makes with the same options.
-TEST(Batch, ShaftDensityAndCloudAmbientAreKeysLikeRendersOptions) {
+TEST(Batch, ShaftDensityAndAmbientsAreKeysLikeRendersOptions) {
   TempDir dir;
   for (const char* f : {"valley.gltf", "cumulus.gltf", "terrain.bin", "cumulus.raw"})
     fs::copy_file(fs::path(SHAFTS_SOURCE_DIR) / "scenes" / f, dir / f);
@@ -324,7 +324,9 @@ TEST(Batch, ShaftDensityAndCloudAmbientAreKeysLikeRendersOptions) {
     "method": "subtract32", "shaft_density": ["constant", "local"], "size": "32x18"}})");
   write(dir / "a.json", R"({"scenes": ["cumulus.gltf"], "variants": {
     "method": "none", "cloud_ambient": [0, 0.5], "size": "32x18"}})");
-  for (const char* m : {"d.json", "a.json"}) {
+  write(dir / "t.json", R"({"scenes": ["valley.gltf"], "variants": {
+    "method": "none", "terrain_ambient": [0, 0.4], "size": "32x18"}})");
+  for (const char* m : {"d.json", "a.json", "t.json"}) {
     ProcessResult r = batch(std::string(m) + " -o out", dir);
     ASSERT_EQ(r.code, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("2 rendered, 0 up to date, 0 failed"), std::string::npos) << r.out;
@@ -342,11 +344,15 @@ TEST(Batch, ShaftDensityAndCloudAmbientAreKeysLikeRendersOptions) {
   EXPECT_EQ(record("cumulus_none_amb0_32x18")["frame"]["cloud_ambient"], 0.0);
   EXPECT_NE(pixels("valley_subtract32_local_32x18"), pixels("valley_subtract32_constant_32x18"));
   EXPECT_NE(pixels("cumulus_none_amb0.5_32x18"), pixels("cumulus_none_amb0_32x18"));
+  EXPECT_EQ(record("valley_none_tamb0.4_32x18")["frame"]["terrain_ambient"], 0.4);
+  EXPECT_NE(pixels("valley_none_tamb0.4_32x18"), pixels("valley_none_tamb0_32x18"));
   for (auto [scene, options, name] :
        {std::tuple{"valley.gltf", "--method subtract32 --shaft-density local",
                    "valley_subtract32_local_32x18"},
         std::tuple{"cumulus.gltf", "--method none --cloud-ambient 0.5",
-                   "cumulus_none_amb0.5_32x18"}}) {
+                   "cumulus_none_amb0.5_32x18"},
+        std::tuple{"valley.gltf", "--method none --terrain-ambient 0.4",
+                   "valley_none_tamb0.4_32x18"}}) {
     std::string cmd = "cd " + q(dir.path) + " && " + q(SHAFTS_BINARY) + " render " + scene + " " +
                       options + " --width 32 --height 18 -o r.exr >/dev/null 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;

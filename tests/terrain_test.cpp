@@ -50,7 +50,7 @@ TEST_F(GpuTest, AerialPerspectiveOfTerrainMatchesTheCpuIntegral) {
   s.width = 96;
   s.height = 54;
   s.terrain_albedo = 0;  // the pixel is then the aerial perspective alone
-  s.ambient = 0;
+  s.terrain_ambient = 0;
   s.shaft_method = ShaftMethod::None;  // steps 2-3: the medium without shadows
   RenderResult res = r.render(s);
   const Heightmap& hm = *scene->terrain->heightmap;
@@ -122,7 +122,7 @@ TEST_P(ShadowMapAgreement, VisibilityMatchesExactRayTestAwayFromShadowEdges) {
   s.atmosphere.rayleigh_scattering = glm::dvec3(0);
   s.atmosphere.mie_scattering = s.atmosphere.mie_extinction = 0;
   s.terrain_albedo = 1;
-  s.ambient = 0;
+  s.terrain_ambient = 0;
   s.shaft_method = ShaftMethod::None;
   RenderResult res = r.render(s);
   FrameSpec unshadowed = s;

@@ -166,6 +166,7 @@ const std::vector<Key>& keys() {
       {"shaft_scale", KeyType::Number, kMinShaftScale, 1, {}, "ss"},
       {"cloud_slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "cs"},
       {"cloud_ambient", KeyType::Number, 0, kMaxCloudAmbient, {}, "amb"},
+      {"terrain_ambient", KeyType::Number, 0, kMaxTerrainAmbient, {}, "tamb"},
       // The terrain's shadow map (as `render --shadow-map-size`): one renderer
       // draws the items in turn, recreating the map when the size changes.
       {"shadow_map_size", KeyType::Int, 16, 16384, {}, "sm"},
@@ -430,6 +431,7 @@ FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
   if (s.contains("exposure")) f.exposure = num("exposure");
   if (s.contains("cloud_slices")) f.cloud_slices = s["cloud_slices"].get<uint32_t>();
   if (s.contains("cloud_ambient")) f.cloud_ambient = num("cloud_ambient");
+  if (s.contains("terrain_ambient")) f.terrain_ambient = num("terrain_ambient");
   if (s.contains("method")) f.shaft_method = *parse_shaft_method(s["method"].get<std::string>());
   if (s.contains("shaft_density"))
     f.shaft_density = *parse_shaft_density(s["shaft_density"].get<std::string>());
@@ -457,7 +459,7 @@ json frame_json(const FrameSpec& f) {
       {"sun", {{"altitude_deg", sun.altitude / kDeg}, {"azimuth_deg", sun.azimuth / kDeg}}},
       {"exposure", f.exposure},
       {"terrain_albedo", f.terrain_albedo},
-      {"ambient", f.ambient},
+      {"terrain_ambient", f.terrain_ambient},
       {"shadow_map_size", f.shadow_map_size},
       {"surface_shadows", f.surface_shadows},
       {"terrain", f.has_terrain()},

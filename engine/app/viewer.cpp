@@ -154,6 +154,7 @@ struct Settings {
   bool surface_shadows = true;
   uint32_t cloud_slices = 83;
   double cloud_ambient = 1;
+  double terrain_ambient = 0.12;
   double speed = 50;  // m/s
 };
 
@@ -393,6 +394,7 @@ Viewer::Viewer(FrameSpec spec, DeviceOptions device, const ViewerOptions& option
   settings_.clouds = options_.clouds;
   settings_.cloud_slices = base_.cloud_slices;
   settings_.cloud_ambient = base_.cloud_ambient;
+  settings_.terrain_ambient = base_.terrain_ambient;
   settings_.speed = options_.speed > 0 ? options_.speed : default_speed(base_);
   camera_ = base_.camera;
   fly_ = FlyCamera::from(camera_);
@@ -667,6 +669,7 @@ FrameSpec Viewer::frame_spec() {
   s.surface_shadows = settings_.surface_shadows;
   s.cloud_slices = settings_.cloud_slices;
   s.cloud_ambient = settings_.cloud_ambient;
+  s.terrain_ambient = settings_.terrain_ambient;
   s.width = std::max(1u, uint32_t(std::lround(swapchain_.extent.width * options_.scale)));
   s.height = std::max(1u, uint32_t(std::lround(swapchain_.extent.height * options_.scale)));
   return s;
@@ -776,6 +779,9 @@ void Viewer::build_ui(const RenderResult* last) {
       settings_.cloud_slices = uint32_t(std::max(cloud_slices, 1));
     float ambient = float(settings_.cloud_ambient);
     if (ImGui::SliderFloat("cloud ambient", &ambient, 0.f, 4.f)) settings_.cloud_ambient = ambient;
+    float terrain_ambient = float(settings_.terrain_ambient);
+    if (ImGui::SliderFloat("terrain ambient", &terrain_ambient, 0.f, 1.f))
+      settings_.terrain_ambient = terrain_ambient;
     bool has_terrain = base_.has_terrain(), has_clouds = base_.has_clouds();
     if (!has_terrain) ImGui::BeginDisabled();
     ImGui::Checkbox("terrain + shadow map", &settings_.terrain);
@@ -976,6 +982,7 @@ std::string Viewer::final_view_args(const FrameSpec& s) const {
       << num_text(settings_.sun_azimuth_deg) << " --exposure " << num_text(s.exposure)
       << (s.projection == Projection::Fisheye ? " --projection fisheye" : "") << shaft_args(s)
       << " --cloud-slices " << s.cloud_slices << " --cloud-ambient " << num_text(s.cloud_ambient)
+      << " --terrain-ambient " << num_text(s.terrain_ambient)
       << (!settings_.terrain && base_.has_terrain() ? " --no-terrain" : "")
       << (!settings_.clouds && base_.scene && base_.scene->clouds ? " --no-clouds" : "")
       << (s.surface_shadows ? "" : " --no-surface-shadows");

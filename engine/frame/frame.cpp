@@ -121,7 +121,7 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& s, const ShaftSlicing& slicing
   u.light_view_proj = glm::mat4(shadow_fit(s));
   const double texel = shadow_map_fit(s).texel;
   u.terrain_albedo = float(s.terrain_albedo);
-  u.terrain_ambient = float(s.ambient);
+  u.terrain_ambient = float(s.terrain_ambient);
   u.shadow_texel = float(texel);
   u.surface_shadows = s.surface_shadows ? SHAFTS_SURFACE_SHADOWS_ON : SHAFTS_SURFACE_SHADOWS_OFF;
   u.scatter_volume_far = float(scatter_volume_far(s, slicing));

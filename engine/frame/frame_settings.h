@@ -30,5 +30,7 @@ inline constexpr int kMaxSliceSetting = int(kMaxSlices);
 
 // The clouds' ambient term (FrameSpec::cloud_ambient): >= 0, as in a scene.
 inline constexpr double kMaxCloudAmbient = 1e6;
+// The terrain's ambient term (FrameSpec::terrain_ambient): >= 0, as in a scene.
+inline constexpr double kMaxTerrainAmbient = 1e6;
 
 }  // namespace shafts

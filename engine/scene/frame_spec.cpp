@@ -48,6 +48,8 @@ FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene) {
   // Clouds (passes/clouds.h): slice count and the constant ambient term.
   if (scene->settings.cloud_slices) s.cloud_slices = *scene->settings.cloud_slices;
   if (scene->settings.ambient) s.cloud_ambient = *scene->settings.ambient;
+  if (scene->settings.cloud_ambient) s.cloud_ambient = *scene->settings.cloud_ambient;
+  if (scene->settings.terrain_ambient) s.terrain_ambient = *scene->settings.terrain_ambient;
   // Shafts (passes/shafts.h): the scene's method and slice count.
   if (scene->settings.shaft_slices) s.shaft_slices = *scene->settings.shaft_slices;
   if (scene->settings.method) {

@@ -52,12 +52,15 @@ struct FrameSpec {
   // The scene's geometry and media; none: the sky alone.
   std::shared_ptr<const Scene> scene;
   double terrain_albedo = 0.18;  // Lambertian albedo of the terrain
-  double ambient = 0.12;         // skylight on the terrain, as a fraction of the sun's irradiance
+  // Skylight on the terrain, as a fraction of the sun's irradiance (the
+  // scene's `terrain_ambient`, else this).
+  double terrain_ambient = 0.12;
   uint32_t shadow_map_size = 2048;
   bool surface_shadows = true;  // off: the terrain is lit as if nothing shadowed it (tests)
   bool has_terrain() const { return scene && scene->terrain; }
   // Clouds (paper §4.2, passes/clouds.h). Slices: the scene's cloud_slices,
-  // else the paper's 83. Ambient: the scene's `ambient`, else 1: the paper's
+  // else the paper's 83. Ambient: the scene's `cloud_ambient` (or its older
+  // name `ambient`), else 1: the paper's
   // constant multiple-scattering term (§7) as the fraction of the sunlight
   // reaching a cloud point that it scatters again isotropically (inside a
   // thick cloud the diffuse light is of the order of the direct sunlight).

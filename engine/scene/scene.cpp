@@ -795,7 +795,8 @@ struct Loader {
     RenderSettings s;
     if (!r.is_object()) fail(field, "must be an object");
     check_known_keys(r, field,
-                     {"width", "height", "shaft_slices", "cloud_slices", "method", "ambient"});
+                     {"width", "height", "shaft_slices", "cloud_slices", "method", "ambient",
+                      "terrain_ambient", "cloud_ambient"});
     if (r.contains("width"))
       s.width = count_in_range(r["width"], field + ".width", kMaxRenderExtent);
     if (r.contains("height"))
@@ -809,10 +810,17 @@ struct Loader {
         fail(field + ".method", "must be a non-empty string");
       s.method = r["method"].get<std::string>();
     }
-    if (r.contains("ambient")) {
-      s.ambient = finite_number(r["ambient"], field + ".ambient");
-      if (*s.ambient < 0.0) fail(field + ".ambient", "is negative");
-    }
+    // `ambient`, the older key, is the clouds' term (what it always reached);
+    // `cloud_ambient` says the same and wins when both are given.
+    auto ambient = [&](const char* key) -> std::optional<double> {
+      if (!r.contains(key)) return std::nullopt;
+      const double a = finite_number(r[key], field + "." + key);
+      if (a < 0.0) fail(field + "." + key, "is negative");
+      return a;
+    };
+    s.ambient = ambient("ambient");
+    s.cloud_ambient = ambient("cloud_ambient");
+    s.terrain_ambient = ambient("terrain_ambient");
     return s;
   }
 

@@ -47,7 +47,9 @@ struct RenderSettings {
   std::optional<uint32_t> shaft_slices;   // sampling slices for shafts (paper §5, Fig. 7)
   std::optional<uint32_t> cloud_slices;   // sampling slices for clouds (paper §4.2, 83)
   std::optional<std::string> method;      // shaft method name, as the renderer spells it
-  std::optional<double> ambient;          // constant ambient term (paper §7), >= 0
+  std::optional<double> ambient;          // older name of cloud_ambient (what it sets), >= 0
+  std::optional<double> cloud_ambient;    // the clouds' constant ambient term (paper §7), >= 0
+  std::optional<double> terrain_ambient;  // the terrain's skylight, a fraction of the sun's, >= 0
 };
 
 struct Scene {

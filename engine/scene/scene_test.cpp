@@ -21,6 +21,7 @@
 #include <set>
 
 #include "engine/core/text.h"
+#include "engine/scene/frame_spec.h"
 #include "engine/scene/scene_limits.h"
 #include "tests/readme_example.h"
 
@@ -1035,6 +1036,10 @@ TEST(SceneBadInput, RenderSettingsOutOfRange) {
   expect_scene_error(f.write(), "render.shaft_slices", "outside 1..4096");
   f.scene_shafts() = {{"render", {{"ambient", -0.5}}}};
   expect_scene_error(f.write(), "render.ambient", "is negative");
+  f.scene_shafts() = {{"render", {{"terrain_ambient", -0.5}}}};
+  expect_scene_error(f.write(), "render.terrain_ambient", "is negative");
+  f.scene_shafts() = {{"render", {{"cloud_ambient", -1}}}};
+  expect_scene_error(f.write(), "render.cloud_ambient", "is negative");
   f.scene_shafts() = {{"render", {{"method", ""}}}};
   expect_scene_error(f.write(), "render.method", "non-empty string");
 }
@@ -1640,6 +1645,26 @@ TEST(SceneBadInput, ControlBytesInAUriAreEscaped) {
   f.gltf["buffers"][0]["uri"] = "t\r\n.bin";
   expect_scene_error(f.write(), "buffers[0].uri",
                      "t\\x0d\\x0a.bin does not exist or is not a file");
+}
+
+// The terrain's and the clouds' ambient terms are separate fields; the older
+// `ambient` keeps setting what it always reached (the clouds'), and
+// `cloud_ambient` wins over it when both are given.
+TEST(SceneLoad, TerrainAndCloudAmbientAreSeparateFields) {
+  SceneFiles f;
+  f.scene_shafts() = {{"render", {{"ambient", 0.3}}}};
+  FrameSpec old_name = spec_from_scene(std::make_shared<const Scene>(load_scene(f.write())));
+  EXPECT_EQ(old_name.cloud_ambient, 0.3);
+  EXPECT_EQ(old_name.terrain_ambient, FrameSpec{}.terrain_ambient);
+  f.scene_shafts() = {
+      {"render", {{"ambient", 0.3}, {"cloud_ambient", 0.6}, {"terrain_ambient", 0.05}}}};
+  FrameSpec both = spec_from_scene(std::make_shared<const Scene>(load_scene(f.write())));
+  EXPECT_EQ(both.cloud_ambient, 0.6);
+  EXPECT_EQ(both.terrain_ambient, 0.05);
+  f.scene_shafts() = {{"render", {{"terrain_ambient", 0.0}}}};
+  FrameSpec terrain_only = spec_from_scene(std::make_shared<const Scene>(load_scene(f.write())));
+  EXPECT_EQ(terrain_only.terrain_ambient, 0.0);
+  EXPECT_EQ(terrain_only.cloud_ambient, FrameSpec{}.cloud_ambient);
 }
 
 }  // namespace

@@ -178,14 +178,18 @@ ImageHandle cloud_composite_pass(Graph& g, ImageHandle accum, ImageHandle hdr,
   return out;
 }
 
+ImageHandle cloud_attenuation(Graph& g, const FrameSpec& spec, ImageHandle density) {
+  ImageHandle attenuation = g.create_image(cloud_attenuation_desc(cloud_slicing(spec).count));
+  return cloud_attenuation_pass(g, density, attenuation);
+}
+
 CloudOutputs clouds_pass(Graph& g, const FrameSpec& spec, ImageHandle gsun_table,
                          ImageHandle density, ImageHandle hdr, std::optional<ImageHandle> depth,
-                         bool view_moments) {
+                         bool view_moments, std::optional<ImageHandle> attenuation) {
   if (!spec.has_clouds()) throw std::logic_error("clouds_pass: the frame has no clouds");
   const CloudSlicing slicing = cloud_slicing(spec);
   CloudOutputs out;
-  ImageHandle attenuation = g.create_image(cloud_attenuation_desc(slicing.count));
-  out.attenuation = cloud_attenuation_pass(g, density, attenuation);
+  out.attenuation = attenuation ? *attenuation : cloud_attenuation(g, spec, density);
   ImageHandle accum =
       g.create_image({"cloud_accum", VK_FORMAT_R32G32B32A32_SFLOAT, ImageExtent::relative()});
   std::optional<ImageHandle> moments;

@@ -62,8 +62,8 @@
 // would save at most ~25% here (the cloudy fragments dominate).
 //
 // Not covered: a fisheye view (no single slicing serves a hemisphere of rays;
-// FrameSpec::has_clouds is false there), cloud shadows on the terrain's
-// surface (the terrain pass runs before the attenuation buffer exists).
+// FrameSpec::has_clouds is false there). The terrain's surface reads G_p too
+// (passes/terrain.h): build_frame declares the attenuation pass before it.
 // The clouds' shadows in the air are the shafts' (step 5).
 //
 // For the shafts (paper §5, eq. 7): CloudOutputs::attenuation holds G_p for
@@ -126,8 +126,14 @@ ImageHandle cloud_composite_pass(Graph& g, ImageHandle accum, ImageHandle hdr,
 // Steps 4a/4b for `spec` (which must have clouds): after the sky (and the
 // terrain, whose depth hides the slices behind it), before the shafts.
 // `view_moments`: also make CloudOutputs::view_moments (for the shafts).
+// `attenuation`, when set, is the buffer cloud_attenuation made earlier in
+// the frame (for the terrain, which reads G_p before the slices are drawn).
 CloudOutputs clouds_pass(Graph& g, const FrameSpec& spec, ImageHandle gsun_table,
                          ImageHandle density, ImageHandle hdr, std::optional<ImageHandle> depth,
-                         bool view_moments = false);
+                         bool view_moments = false,
+                         std::optional<ImageHandle> attenuation = std::nullopt);
+// The attenuation buffer of `spec`'s slicing, created and written (the
+// cloud_attenuation pass) from the imported `density`.
+ImageHandle cloud_attenuation(Graph& g, const FrameSpec& spec, ImageHandle density);
 
 }  // namespace shafts

@@ -22,7 +22,8 @@ void draw_terrain(VkCommandBuffer cmd, const TerrainBuffers& t) {
 
 TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow_map,
                             const ScatterVolume& volume, ImageHandle hdr, ImageHandle depth,
-                            const TerrainBuffers* terrain) {
+                            const TerrainBuffers* terrain,
+                            std::optional<ImageHandle> cloud_attenuation) {
   PassBuilder b(g, "terrain", PassType::Graphics);
   b.uniforms(VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT)
       .sampled(gsun_table, Access::SampledFragment, Sampler::Linear)
@@ -30,18 +31,22 @@ TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow
       .sampled(volume.rayleigh, Access::SampledFragment, Sampler::Linear)
       .sampled(volume.mie, Access::SampledFragment, Sampler::Linear)
       .sampled(volume.extinction, Access::SampledFragment, Sampler::Linear);
+  if (cloud_attenuation)  // G_p on the surface
+    b.sampled(*cloud_attenuation, Access::SampledFragment, Sampler::Linear);
+  const bool clouds = cloud_attenuation.has_value();
+  const char* name = clouds ? "terrain_clouds" : "terrain";
   TerrainOutputs out;
   out.hdr = b.attach(hdr, Access::ColorAttachmentWrite);
   ClearValue far;
   far.depth = 0.f;  // reverse-Z
   out.depth = b.attach(depth, Access::DepthAttachmentWrite, far);
   VkFormat depth_format = g.image(depth).desc.format;
-  b.record([terrain, depth_format](PassContext& ctx, const PassBindings& bind) {
+  b.record([terrain, depth_format, clouds, name](PassContext& ctx, const PassBindings& bind) {
     if (!terrain) return;
-    const Pipeline& pipe = ctx.pipeline("terrain", [&](Device& d) {
-      GraphicsPipelineDesc desc = terrain_pipeline_desc("terrain");
+    const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
+      GraphicsPipelineDesc desc = terrain_pipeline_desc(name);
       desc.vertex_shader = "terrain.vert";
-      desc.fragment_shader = "terrain.frag";
+      desc.fragment_shader = clouds ? "terrain_clouds.frag" : "terrain.frag";
       desc.bindings = bind.layout();
       desc.color_formats = {VK_FORMAT_R16G16B16A16_SFLOAT};
       desc.depth_format = depth_format;

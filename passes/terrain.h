@@ -1,8 +1,11 @@
 // Paper Fig. 1 steps 2-3: the heightmap terrain with aerial perspective along
 // the view ray (Rayleigh + Mie in-scattering and extinction, no shadows in the
 // medium at this step) and a sun-lit surface attenuated by g_sun with surface
-// shadows from the shadow map. Shader: glsl/terrain.{vert,frag}.
+// shadows from the shadow map and, with clouds, their attenuation buffer.
+// Shaders: glsl/terrain.{vert,frag}, terrain_clouds.frag, terrain_body.glsl.
 #pragma once
+#include <optional>
+
 #include "engine/graph/graph.h"
 #include "engine/vk/pipelines.h"
 #include "engine/vk/resources.h"
@@ -28,8 +31,12 @@ struct TerrainOutputs {
 
 // Clears `hdr` and `depth` (reverse-Z: 0 is the far plane) and draws the
 // terrain; its aerial perspective comes from the camera's scattering volume.
+// With clouds, `cloud_attenuation` is their attenuation buffer
+// (CloudOutputs::attenuation, passes/clouds.h), already written: the
+// surface's sunlight is multiplied by G_p there (glsl/terrain_clouds.frag).
 TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow_map,
                             const ScatterVolume& volume, ImageHandle hdr, ImageHandle depth,
-                            const TerrainBuffers* terrain);
+                            const TerrainBuffers* terrain,
+                            std::optional<ImageHandle> cloud_attenuation = std::nullopt);
 
 }  // namespace shafts

@@ -119,8 +119,10 @@ const V kCloudImages = {
      .height = 66,
      .depth = 130,
      .import = KeptImage::ImportedKept},
-    {.name = "cloud_attenuation", .format = kRGBA16F, .width = 128, .height = 128, .layers = 83},
-    output_image("cloud_accum", kRGBA32F)};
+    {.name = "cloud_attenuation", .format = kRGBA16F, .width = 128, .height = 128, .layers = 83}};
+// Declared before the terrain (which reads the attenuation) with terrain,
+// the accumulation with the slices.
+const KeptImage kCloudAccum = output_image("cloud_accum", kRGBA32F);
 // The clouds' view moments, which only the slice-based shaft methods read.
 const KeptImage kCloudMoments = output_image("cloud_view_moments", kRGBA32F);
 
@@ -242,16 +244,17 @@ Lists terrain_frame(const MethodPasses& m) {
 }
 
 Lists cumulus_frame(const MethodPasses& m) {
-  return {concat_passes({{"scatter_volume", "terrain", "shafts_ray_end", "sky", "cloud_attenuation",
+  return {concat_passes({{"cloud_attenuation", "scatter_volume", "terrain", "shafts_ray_end", "sky",
                           "cloud_slices", "cloud_composite"},
                          m.passes,
                          {"output"}}),
           concat({{kGsun},
                   kDomes,
                   {kHdr},
+                  kCloudImages,
                   kTerrainImages,
                   {kRayEnd},
-                  kCloudImages,
+                  {kCloudAccum},
                   m.cloud_moments ? V{kCloudMoments} : V{},
                   {kShaftStats},
                   m.images,
@@ -316,9 +319,10 @@ TEST(FrameGraph, CumulusWithEachShaftMethod) {
     expect_lists(frame_of("cumulus.gltf", true, m.method), cumulus_frame(m),
                  shaft_method_name(m.method));
   Lists none = frame_of("cumulus.gltf", true, ShaftMethod::None);
-  EXPECT_EQ(none.passes, (P{"scatter_volume", "terrain", "sky", "cloud_attenuation", "cloud_slices",
+  EXPECT_EQ(none.passes, (P{"cloud_attenuation", "scatter_volume", "terrain", "sky", "cloud_slices",
                             "cloud_composite", "output"}));
-  EXPECT_EQ(none.images, concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, kCloudImages, {kLdr}}));
+  EXPECT_EQ(none.images,
+            concat({{kGsun}, kDomes, {kHdr}, kCloudImages, kTerrainImages, {kCloudAccum}, {kLdr}}));
 }
 
 // scenes/README.md's complete example makes a frame (spec_from_scene refuses
@@ -334,8 +338,8 @@ TEST(FrameGraph, ReadmeExampleMakesAFrame) {
   EXPECT_EQ(spec.shaft_slices, 83u);
   EXPECT_EQ(spec.cloud_ambient, 0.1);
   Lists l = frame_of(spec, true);
-  EXPECT_EQ(l.passes, concat_passes({{"scatter_volume", "terrain", "shafts_ray_end", "sky",
-                                      "cloud_attenuation", "cloud_slices", "cloud_composite"},
+  EXPECT_EQ(l.passes, concat_passes({{"cloud_attenuation", "scatter_volume", "terrain",
+                                      "shafts_ray_end", "sky", "cloud_slices", "cloud_composite"},
                                      kMethods[1].passes,
                                      {"output"}}));
 }

@@ -11,7 +11,9 @@
 #include <numbers>
 
 #include "engine/frame/renderer.h"
+#include "engine/reference/cloud_reference.h"
 #include "engine/reference/shaft_reference.h"
+#include "tests/cloud_scenes.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {
@@ -147,6 +149,87 @@ TEST_F(GpuTest, AThinWallShadowsTheGroundFromItsFootOn) {
   EXPECT_GT(shadow_pixels, 300);
   EXPECT_GT(lit_pixels, 300);
   EXPECT_EQ(wrong, 0) << first_wrong;
+}
+
+// Clouds shadow the ground: under the tests' three-lobed cloud (optical depth
+// up to ~10) the terrain's sunlit radiance, read where nothing but the ground
+// is in the pixel (no air: the pixel is albedo / pi * n.l * the sunlight),
+// follows the CPU reference's sunlight at the ground point,
+// I_s g_sun G (engine/reference/cloud_reference.h). The GPU's G comes from
+// the attenuation buffer (128^2 sun rays over the box, 83 layers, fp16,
+// bilinear across rays), the reference's from a march through the voxels.
+TEST_F(GpuTest, CloudsShadowTheTerrainAsTheReferenceSaysTheSunReachesTheGround) {
+  Scene scene = flat_plane_scene(55.0, 20.0);
+  scene.clouds = test::blob_volume(1.0);
+  scene.atmosphere.rayleigh_scattering = glm::dvec3(0.0);
+  scene.atmosphere.mie_scattering = scene.atmosphere.mie_extinction = 0.0;
+  FrameSpec s = spec_from_scene(std::make_shared<const Scene>(scene));
+  ASSERT_TRUE(s.has_clouds());
+  const glm::dvec3 sun = glm::normalize(s.sun_direction);
+  // Looking down at the cloud's shadow from 400 m, far below the cloud's
+  // base (1.4 km): no view ray meets the cloud.
+  const glm::dvec3 centre(0.0, 2000.0, -5000.0);
+  const glm::dvec3 shadow = centre - sun * (centre.y / sun.y);
+  s.camera = camera_looking_at({shadow.x, 400.0, shadow.z + 2000.0}, shadow, 70.0 * kDeg);
+  s.camera.znear = 1.0;
+  s.width = 96;
+  s.height = 72;
+  s.shaft_method = ShaftMethod::None;
+  s.surface_shadows = false;  // the flat ground shadows nothing; G alone
+  s.terrain_ambient = 0;
+  s.terrain_albedo = 1;
+  Renderer r(validated());
+  const RenderResult res = r.render(s);
+  const CloudMedium medium = cloud_medium(*scene.clouds, 4.0);
+  CloudLight light;
+  light.atmosphere = s.atmosphere;
+  light.sun_direction = sun;
+  const glm::dmat4 inv = glm::inverse(view_projection(s));
+  double sum2 = 0, worst = 0, deepest = 1;
+  int under = 0, beside = 0, beside_wrong = 0;
+  std::string where;
+  for (uint32_t y = 0; y < s.height; ++y)
+    for (uint32_t x = 0; x < s.width; ++x) {
+      glm::dvec4 q = inv * glm::dvec4(2.0 * (x + 0.5) / s.width - 1.0,
+                                      2.0 * (y + 0.5) / s.height - 1.0, 0.5, 1.0);
+      const glm::dvec3 dir = glm::normalize(glm::dvec3(q) / q.w);
+      if (!(dir.y < -0.05)) continue;
+      const glm::dvec3 p = s.camera.position - dir * (s.camera.position.y / dir.y);
+      if (std::abs(p.x) > 9000.0 || std::abs(p.z) > 9000.0) continue;  // off the plane
+      const glm::dvec3 sunlight = cloud_reference_sunlight_at(medium, light, p);
+      for (int c = 0; c < 3; ++c) {
+        const double expected = 1.0 / std::numbers::pi * sun.y * sunlight[c];
+        const double got = res.hdr.rgba[(size_t(y) * s.width + x) * 4 + c];
+        const double unshadowed = 1.0 / std::numbers::pi * sun.y * s.atmosphere.sun_irradiance[c];
+        // G of both, as fractions of the unshadowed ground.
+        const double g_ref = expected / unshadowed, g_gpu = got / unshadowed;
+        if (g_ref > 0.999) {
+          ++beside;
+          if (std::abs(g_gpu - 1.0) > 2e-3) ++beside_wrong;
+          continue;
+        }
+        ++under;
+        deepest = std::min(deepest, g_ref);
+        sum2 += (g_gpu - g_ref) * (g_gpu - g_ref);
+        if (std::abs(g_gpu - g_ref) > worst) {
+          worst = std::abs(g_gpu - g_ref);
+          where = "pixel (" + std::to_string(x) + "," + std::to_string(y) + "): G gpu " +
+                  std::to_string(g_gpu) + ", reference " + std::to_string(g_ref);
+        }
+      }
+    }
+  const double rms = std::sqrt(sum2 / std::max(under, 1));
+  std::cout << "cloud shadow on the ground: " << under << " samples under the cloud (deepest G "
+            << deepest << "), RMS error of G " << rms << ", worst " << worst << " (" << where
+            << "); " << beside << " beside it, " << beside_wrong << " not 1\n";
+  EXPECT_GT(under, 3 * 500);
+  EXPECT_LT(deepest, 0.2) << "the view must hold a dark shadow for the test to mean anything";
+  EXPECT_GT(beside, 3 * 200);
+  EXPECT_EQ(beside_wrong, 0);
+  // Measured: RMS 0.0010, worst 0.0061 (of G, where the reference's G is
+  // 0.976), over 1557 samples down to G = 3.5e-5; about 3x that allowed.
+  EXPECT_LE(rms, 0.003);
+  EXPECT_LE(worst, 0.02) << where;
 }
 
 }  // namespace

@@ -166,6 +166,16 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
   };
   std::optional<ImageHandle> scene_depth;  // the terrain's depth, which hides clouds behind it
   ShaftInputs shaft_in;                    // step 5's inputs (passes/shafts.h)
+  // The clouds' density (uploaded once per scene by the renderer) and their
+  // attenuation buffer, declared before the terrain, whose surface reads G_p
+  // (clouds' shadows on the ground); none of it in a frame without clouds.
+  std::optional<ImageHandle> cloud_density, cloud_attenuation_buffer;
+  if (spec.has_clouds()) {
+    cloud_density =
+        g.import_image(cloud_density_desc(*spec.scene->clouds), {Access::SampledFragment, true});
+    f.cloud_density_id = cloud_density->id;
+    cloud_attenuation_buffer = cloud_attenuation(g, spec, *cloud_density);
+  }
   if (spec.has_terrain()) {
     // Steps 2-3: the shadow map, then the terrain with aerial perspective; the
     // sky then shades only the pixels the terrain left uncovered.
@@ -180,7 +190,8 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     g.export_image(shadow, Access::DepthSampledFragment);
     const ScatterVolume aerial = volume();
     ImageHandle depth = g.create_image({"depth", VK_FORMAT_D32_SFLOAT, ImageExtent::relative()});
-    TerrainOutputs t = terrain_pass(g, gsun, shadow, aerial, hdr, depth, terrain);
+    TerrainOutputs t =
+        terrain_pass(g, gsun, shadow, aerial, hdr, depth, terrain, cloud_attenuation_buffer);
     if (spec.has_shafts()) shaft_in.ray_end = shafts_ray_end_pass(g, t.depth);  // before the sky
     hdr = sky_pass(g, dome, t.hdr, t.depth);
     scene_depth = t.depth;
@@ -191,16 +202,14 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
   }
 
   // Steps 4a-4b: the clouds over the sky and terrain, and the attenuation
-  // buffer (G_p) the shafts read. The density texture is uploaded once per
-  // scene by the renderer and imported here.
+  // buffer (G_p) the shafts read (declared above).
   if (spec.has_clouds()) {
-    ImageHandle density =
-        g.import_image(cloud_density_desc(*spec.scene->clouds), {Access::SampledFragment, true});
-    f.cloud_density_id = density.id;
+    const ImageHandle density = *cloud_density;
     // The slice-based shafts also need the clouds' view transmittance (the
     // ray march integrates it itself).
     const bool view_moments = spec.has_shafts() && spec.shaft_method != ShaftMethod::RayMarch;
-    CloudOutputs clouds = clouds_pass(g, spec, gsun, density, hdr, scene_depth, view_moments);
+    CloudOutputs clouds = clouds_pass(g, spec, gsun, density, hdr, scene_depth, view_moments,
+                                      cloud_attenuation_buffer);
     hdr = clouds.hdr;
     f.cloud_attenuation = clouds.attenuation;
     shaft_in.cloud_attenuation = clouds.attenuation;

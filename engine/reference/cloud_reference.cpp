@@ -84,6 +84,16 @@ double cloud_reference_transmittance_to_sun(const CloudMedium& m, const glm::dve
   return std::exp(-optical_depth(m, glm::inverse(m.unit_cube_to_world), point, l, t0, t1));
 }
 
+glm::dvec3 cloud_reference_sunlight_at(const CloudMedium& m, const CloudLight& light,
+                                       const glm::dvec3& point) {
+  const AtmosphereParams& a = light.atmosphere;
+  const glm::dvec3 l = glm::normalize(light.sun_direction);
+  const double R = a.ground_radius;
+  const glm::dvec3 g_sun =
+      sun_transmittance(a, std::max(altitude(point, R), 0.0), glm::dot(l, zenith(point, R)));
+  return a.sun_irradiance * g_sun * cloud_reference_transmittance_to_sun(m, point, l);
+}
+
 CloudRay cloud_reference_ray(const CloudMedium& m, const CloudLight& light,
                              const glm::dvec3& camera, const glm::dvec3& dir_in,
                              double max_distance) {

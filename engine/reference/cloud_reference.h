@@ -27,8 +27,9 @@
 //            ray's, and the cloud hides what lies behind it; the integral
 //            restores the haze in front of the cloud exactly, since
 //            int (T_c(t) - T_c(D)) dI_air(t) = int T_c sigma I_air(0, t) dt.
-// Shadows of the clouds on the air (shafts) and on the terrain are not part of
-// it (the paper's step 5 subtracts them).
+// Shadows of the clouds on the air (shafts) are not part of it (the paper's
+// step 5 subtracts them); on the terrain, cloud_reference_sunlight_at says how
+// much sun reaches a ground point.
 //
 // Quadrature: midpoint rule on segments of at most `step` metres along the
 // view ray and toward the sun, with each segment's transmittance integrated
@@ -75,6 +76,15 @@ CloudRay cloud_reference_ray(const CloudMedium& medium, const CloudLight& light,
 // the box's shadow).
 double cloud_reference_transmittance_to_sun(const CloudMedium& medium, const glm::dvec3& point,
                                             const glm::dvec3& sun_direction);
+
+// The direct sunlight reaching a ground (or any) world point under the
+// clouds: the irradiance on a plane facing the sun, I_s g_sun(p) G(p), with
+// g_sun the air's transmittance toward the sun (eq. 2, the reference
+// atmosphere) and G(p) the cloud's. A Lambertian surface of albedo rho and
+// normal n there reflects rho / pi max(n.l, 0) times it (the terrain's lit
+// term, glsl/terrain.frag); the ambient skylight is not shadowed by clouds.
+glm::dvec3 cloud_reference_sunlight_at(const CloudMedium& medium, const CloudLight& light,
+                                       const glm::dvec3& point);
 
 // The parameters [t0, t1] where the ray p + t dir lies inside the box,
 // clipped to t >= 0; false if it misses.

@@ -108,6 +108,30 @@ TEST(CloudReference, TransmittanceToTheSunIsTheSlantPathThroughTheBox) {
   EXPECT_EQ(cloud_reference_transmittance_to_sun(m, {-900, 900, 500}, sun), 1.0);
 }
 
+// The sunlight reaching a ground point: I_s g_sun G, with G the slant path
+// through the slab above it and g_sun the reference atmosphere's (here: the
+// vacuum's 1 for a high sun, and the Earth's against sun_transmittance).
+TEST(CloudReference, SunlightAtAGroundPointIsTheSunDimmedByTheCloudAbove) {
+  const double sigma = 0.002;
+  CloudMedium m = homogeneous_box({-2000, 1000, -2000}, {4000, 500, 4000}, sigma, 5.0);
+  CloudLight light;
+  light.atmosphere = vacuum();
+  light.sun_direction = glm::normalize(glm::dvec3(0.6, 0.8, 0.0));
+  const glm::dvec3 under = cloud_reference_sunlight_at(m, light, {0, 0, 0});
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(under[c], light.atmosphere.sun_irradiance[c] * std::exp(-sigma * 500.0 / 0.8),
+                1e-12);
+  // Beside the cloud's shadow the ground gets the whole sun.
+  EXPECT_EQ(cloud_reference_sunlight_at(m, light, {-5000, 0, 0}), light.atmosphere.sun_irradiance);
+  // Through air the sun is dimmed by g_sun as well, G unchanged.
+  light.atmosphere = AtmosphereParams{};
+  const glm::dvec3 g_sun = sun_transmittance(light.atmosphere, 0.0, 0.8);
+  const glm::dvec3 air = cloud_reference_sunlight_at(m, light, {0, 0, 0});
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(air[c], light.atmosphere.sun_irradiance[c] * g_sun[c] * std::exp(-sigma * 625.0),
+                1e-12 * light.atmosphere.sun_irradiance[c]);
+}
+
 TEST(CloudReference, ZeroDensityAddsNothingEvenThroughAir) {
   CloudMedium m = homogeneous_box({-500, 2000, -3000}, {1000, 500, 1000}, 0.0, 10.0);
   CloudLight light;

@@ -174,7 +174,8 @@ TEST(FrameGraph, SkySceneHasNoTerrainShadowMapOrDepth) {
 TEST(FrameGraph, SteadyFrameReusesTheTables) {
   Lists l = frame_of("sky.gltf", true);
   EXPECT_EQ(l.passes, (P{"sky", "output"}));
-  EXPECT_EQ(l.images, concat({kDomes, {kHdr, kLdr}}));
+  // The g_sun table too: the sky pass reads it for the sun's disc.
+  EXPECT_EQ(l.images, concat({{kGsun}, kDomes, {kHdr, kLdr}}));
 }
 
 // No occluder, no shafts: every method gives the same sky frame.
@@ -184,7 +185,7 @@ TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
         ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::None}) {
     Lists l = frame_of("sky.gltf", true, m);
     EXPECT_EQ(l.passes, (P{"sky", "output"})) << shaft_method_name(m);
-    EXPECT_EQ(l.images, concat({kDomes, {kHdr, kLdr}})) << shaft_method_name(m);
+    EXPECT_EQ(l.images, concat({{kGsun}, kDomes, {kHdr, kLdr}})) << shaft_method_name(m);
   }
 }
 

@@ -1,6 +1,9 @@
 // The paper's sky (§4.1, eq. 1-6) on the GPU against the independent
 // double-precision CPU integration (engine/core/atmosphere.cpp), the persistent
-// dome (§3), and the output pass's tonemap against the CPU's.
+// dome (§3), the output pass's tonemap against the CPU's, and the sun's disc
+// (passes/sky.h): unclamped where resolved, its flux the irradiance.
+#include "passes/sky.h"
+
 #include <cmath>
 #include <numbers>
 
@@ -13,6 +16,7 @@ namespace {
 
 using test::GpuTest;
 constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kPi = std::numbers::pi;
 
 FrameSpec fisheye_spec(double sun_altitude_deg, uint32_t size) {
   FrameSpec s;
@@ -47,6 +51,8 @@ SkyErrors compare_sky(const RenderResult& res, const FrameSpec& s, uint32_t stri
     for (uint32_t x = stride / 2; x < s.width; x += stride) {
       auto dir = fisheye_dir(x, y, s.width, s.height);
       if (!dir) continue;
+      // The reference is the sky without the sun's disc (tested below).
+      if (glm::dot(*dir, glm::normalize(s.sun_direction)) > std::cos(3.0 * kPi / s.width)) continue;
       glm::dvec3 ref = sky_radiance(atmo, s.camera.position.y, *dir, s.sun_direction);
       const float* px = &res.hdr.rgba[(size_t(y) * s.width + x) * 4];
       for (int c = 0; c < 3; ++c) {
@@ -167,6 +173,7 @@ TEST_F(GpuTest, PerspectiveViewAgreesWithTheCpuBelowAndAboveTheHorizon) {
       glm::dvec4 p = inv * glm::dvec4(2.0 * (x + 0.5) / s.width - 1.0,
                                       2.0 * (y + 0.5) / s.height - 1.0, 0.5, 1.0);
       glm::dvec3 dir = glm::normalize(glm::dvec3(p) / p.w);
+      if (glm::dot(dir, glm::normalize(s.sun_direction)) > std::cos(3.0 * kDeg)) continue;  // disc
       glm::dvec3 ref = sky_radiance(s.atmosphere, 1.7, dir, s.sun_direction);
       const float* px = &res.hdr.rgba[(size_t(y) * s.width + x) * 4];
       for (int c = 0; c < 3; ++c) {
@@ -180,6 +187,102 @@ TEST_F(GpuTest, PerspectiveViewAgreesWithTheCpuBelowAndAboveTheHorizon) {
       }
     }
   EXPECT_LE(worst, 1e-2) << where;
+}
+
+// The sun's disc (passes/sky.h), seen through no air so that its pixels are
+// the disc alone: where pixels resolve it (a 2-degree view, 0.004 degrees a
+// pixel) those wholly inside hold I_s / Omega as it is, finite and not
+// clamped (and white after the tonemap), and at any resolution the image's
+// flux, sum of radiance x pixel solid angle, is the irradiance: the coverage
+// box-filters the disc over each pixel.
+double perspective_pixel_solid_angle(const FrameSpec& s, uint32_t x, uint32_t y) {
+  const double d = 2.0 * std::tan(0.5 * s.camera.yfov) / s.height;
+  const double u = (x + 0.5 - 0.5 * s.width) * d, v = (y + 0.5 - 0.5 * s.height) * d;
+  return d * d / std::pow(1.0 + u * u + v * v, 1.5);
+}
+
+FrameSpec vacuum_sun_view(double fov_deg, uint32_t size) {
+  FrameSpec s;
+  s.width = s.height = size;
+  s.atmosphere.rayleigh_scattering = glm::dvec3(0.0);
+  s.atmosphere.mie_scattering = s.atmosphere.mie_extinction = 0.0;
+  s.atmosphere.sun_irradiance = {1.0, 0.9, 0.8};
+  s.sun_direction = sun_direction(25 * kDeg, 10 * kDeg);
+  // The camera's axis a little off the sun, so the disc is not centred on
+  // a pixel corner.
+  const glm::dvec3 aim = glm::normalize(s.sun_direction + glm::dvec3(0.0013, -0.0007, 0.0004));
+  s.camera = camera_looking_at({0, 100, 0}, glm::dvec3(0, 100, 0) + aim, fov_deg * kDeg);
+  return s;
+}
+
+TEST_F(GpuTest, SunDiscIsStoredUnclampedAndItsFluxIsTheIrradiance) {
+  Renderer r(validated());
+  for (auto [fov, size] : {std::pair{2.0, 96u}, std::pair{20.0, 64u}, std::pair{60.0, 48u}}) {
+    const FrameSpec s = vacuum_sun_view(fov, size);
+    const RenderResult res = r.render(s);
+    const glm::dvec3 disc = sun_disc_radiance(s.atmosphere);
+    const glm::dvec3 sun = glm::normalize(s.sun_direction);
+    const glm::dmat4 inv(make_uniforms(s).inv_view_proj);
+    glm::dvec3 flux(0.0);
+    int inside = 0, inside_wrong = 0;
+    for (uint32_t y = 0; y < s.height; ++y)
+      for (uint32_t x = 0; x < s.width; ++x) {
+        const float* px = &res.hdr.rgba[(size_t(y) * s.width + x) * 4];
+        const double omega = perspective_pixel_solid_angle(s, x, y);
+        glm::dvec4 q = inv * glm::dvec4(2.0 * (x + 0.5) / s.width - 1.0,
+                                        2.0 * (y + 0.5) / s.height - 1.0, 0.5, 1.0);
+        const glm::dvec3 dir = glm::normalize(glm::dvec3(q) / q.w);
+        // Wholly inside: the pixel's centre deeper than its diagonal.
+        const bool whole = std::acos(std::min(1.0, glm::dot(dir, sun))) <
+                           s.atmosphere.sun_angular_radius - 2.0 * std::sqrt(omega);
+        for (int c = 0; c < 3; ++c) {
+          ASSERT_TRUE(std::isfinite(px[c])) << "fov " << fov;
+          flux[c] += px[c] * omega;
+        }
+        if (whole) {
+          ++inside;
+          for (int c = 0; c < 3; ++c)
+            if (std::abs(px[c] - disc[c]) > 2e-3 * disc[c]) ++inside_wrong;
+          const uint8_t* ldr = &res.ldr.rgba[(size_t(y) * s.width + x) * 4];
+          EXPECT_EQ(ldr[0], 255);
+        }
+      }
+    std::cout << "sun disc, fov " << fov << " deg at " << size << "^2: flux " << flux.x << ", "
+              << flux.y << ", " << flux.z << " (irradiance 1, 0.9, 0.8); " << inside
+              << " pixels wholly inside the disc\n";
+    if (fov == 2.0) {
+      EXPECT_GT(inside, 100);
+    }
+    EXPECT_EQ(inside_wrong, 0) << "fov " << fov;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(flux[c], s.atmosphere.sun_irradiance[c], 0.01 * s.atmosphere.sun_irradiance[c])
+          << "fov " << fov << " channel " << c;
+  }
+}
+
+// Through the Earth's air the disc is dimmed by the transmittance along the
+// sun's ray (g_sun of the camera, without the disk's visible fraction) and
+// stays finite at a low sun.
+TEST_F(GpuTest, SunDiscIsAttenuatedByTheTransmittanceTowardTheSun) {
+  Renderer r(validated());
+  for (double elevation : {30.0, 5.0}) {
+    FrameSpec s = vacuum_sun_view(2.0, 64);
+    s.atmosphere = AtmosphereParams{};
+    s.sun_direction = sun_direction(elevation * kDeg, 10 * kDeg);
+    s.camera = camera_looking_at({0, 100, 0}, glm::dvec3(0, 100, 0) + s.sun_direction, 2.0 * kDeg);
+    const RenderResult res = r.render(s);
+    const glm::dvec3 expected =
+        sun_disc_radiance(s.atmosphere) *
+        glm::exp(-optical_depth_along_ray(s.atmosphere, 100.0, std::sin(elevation * kDeg),
+                                          kInfiniteDistance));
+    const size_t centre = (size_t(s.height / 2) * s.width + s.width / 2) * 4;
+    for (int c = 0; c < 3; ++c) {
+      const double got = res.hdr.rgba[centre + c];
+      ASSERT_TRUE(std::isfinite(got));
+      // The sky in front of the disc adds its in-scattering (< 1e-3 of it).
+      EXPECT_NEAR(got, expected[c], 0.01 * expected[c]) << "sun " << elevation << " channel " << c;
+    }
+  }
 }
 
 }  // namespace

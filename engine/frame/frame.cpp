@@ -91,7 +91,19 @@ double pre_exposure(const FrameSpec& s) {
   // Cornette-Shanks at theta = 0: 3(1-g^2)/(8 pi (2+g^2)) * 2 / (1-g)^3.
   double peak =
       3.0 * (1 - g * g) / (8.0 * std::numbers::pi * (2 + g * g)) * 2.0 / std::pow(1 - g, 3);
-  return 256.0 / (sun * std::max(1.0, peak / 4.0));
+  const double sky = 256.0 / (sun * std::max(1.0, peak / 4.0));
+  // The sun's disc is ~1.5e4 I_s where a pixel resolves it (passes/sky.h):
+  // when it may be in view, the pre-exposure keeps its brightest pixel at
+  // half of fp16's 65504 (the other half for the sky around it), so that it
+  // is stored as it is, neither infinite nor clamped, for the EXR and the
+  // tonemap. Values below fp16's smallest normal then keep fewer digits
+  // (subnormals, steps of 6e-8): in the 96-pixel fisheye of
+  // tests/sky_test.cpp (pre-exposure 251 -> 22) the sky's largest error
+  // against the CPU integral went 0.0024 / 0.0025 / 0.0022 / 0.0056 ->
+  // 0.0025 / 0.0023 / 0.0021 / 0.0057 at sun 80 / 30 / 9 / 1 degrees. A view
+  // facing away from the sun keeps the sky's bound.
+  const double disc = sun_disc_pixel_peak(s);
+  return disc > 0.0 ? std::min(sky, 0.5 * 65504.0 / disc) : sky;
 }
 
 gpu::FrameUniforms make_uniforms(const FrameSpec& s) { return make_uniforms(s, shaft_slicing(s)); }
@@ -193,12 +205,12 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     TerrainOutputs t =
         terrain_pass(g, gsun, shadow, aerial, hdr, depth, terrain, cloud_attenuation_buffer);
     if (spec.has_shafts()) shaft_in.ray_end = shafts_ray_end_pass(g, t.depth);  // before the sky
-    hdr = sky_pass(g, dome, t.hdr, t.depth);
+    hdr = sky_pass(g, dome, gsun, t.hdr, t.depth);
     scene_depth = t.depth;
     shaft_in.depth = t.depth;
     shaft_in.shadow_map = shadow;
   } else {
-    hdr = sky_pass(g, dome, hdr);
+    hdr = sky_pass(g, dome, gsun, hdr);
   }
 
   // Steps 4a-4b: the clouds over the sky and terrain, and the attenuation

@@ -120,7 +120,7 @@ TEST(Viewer, ScriptedRunMatchesRenderOfTheFinalView) {
   // must carry over to render.
   const std::string settings =
       " --method subtract32 --slices 40 --shaft-density constant --cloud-slices 20 "
-      "--cloud-ambient 0.5 --terrain-ambient 0.3 --no-surface-shadows";
+      "--cloud-ambient 0.5 --terrain-ambient 0.25 --no-surface-shadows";
   ProcessResult view =
       run("SHAFTS_VALIDATE=1 xvfb-run -a -s '-screen 0 320x240x24' '" + std::string(SHAFTS_BINARY) +
               "' view '" + scene + "' --width 160 --height 90 --frames 8 --script '" + script +
@@ -136,7 +136,7 @@ TEST(Viewer, ScriptedRunMatchesRenderOfTheFinalView) {
   EXPECT_NE(args.find("--sun-altitude 25 --sun-azimuth 40"), std::string::npos) << args;
   for (const char* want :
        {"--method subtract32 --slices 40 --shaft-density constant", "--cloud-slices 20",
-        "--cloud-ambient 0.5", "--terrain-ambient 0.3", "--no-surface-shadows"})
+        "--cloud-ambient 0.5", "--terrain-ambient 0.25", "--no-surface-shadows"})
     EXPECT_NE(args.find(want), std::string::npos) << want << " in " << args;
   ASSERT_TRUE(fs::exists(fs::path(shot).replace_extension(".exr")));
 

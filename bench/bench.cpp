@@ -242,6 +242,7 @@ FrameSpec scene_spec(const std::string& path, uint32_t w, uint32_t h,
   FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(std::move(scene)));
   spec.width = w;
   spec.height = h;
+  spec.sun_disc = false;  // the errors are the shafts' (FrameSpec::sun_disc)
   return spec;
 }
 

@@ -38,6 +38,12 @@ using uint = uint32_t;
 // FrameUniforms::surface_shadows: the terrain's shadow-map lookup (paper Fig. 1 step 3).
 #define SHAFTS_SURFACE_SHADOWS_OFF 0u
 #define SHAFTS_SURFACE_SHADOWS_ON 1u
+// FrameUniforms::sun_disc (FrameSpec::sun_disc).
+#define SHAFTS_SUN_DISC_OFF 0u
+#define SHAFTS_SUN_DISC_ON 1u
+// The largest pre-exposed value the sun's disc is stored with: half of fp16's
+// 65504, the other half for the sky around it (engine/frame/frame.h, pre_exposure).
+#define SHAFTS_SUN_DISC_STORED_MAX 32752.0
 // FrameUniforms::cloud_order: the order the cloud slices are composited in
 // (passes/clouds.h has the half-angle rule that picks it).
 #define SHAFTS_CLOUDS_FRONT_TO_BACK 0u
@@ -113,7 +119,7 @@ struct FrameUniforms {
   // (glsl/cloud_view_moments.glsl): the camera's distance to the cloud box's
   // centre. 0 without clouds.
   float cloud_moments_reference;
-  float pad_exposure0;
+  uint sun_disc;          // SHAFTS_SUN_DISC_ON: the sky pass draws the sun's disc (passes/sky.h)
   float pad_exposure1;
   // --- Clouds (paper §4.2, Fig. 1 steps 4a/4b; passes/clouds.h) -------------
   // Set by set_cloud_uniforms (passes/clouds.cpp); all zero in a frame without

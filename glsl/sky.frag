@@ -63,7 +63,7 @@ float sun_disc_coverage(vec3 view, vec3 step_x, vec3 step_y, vec3 sun, float rad
 vec3 sun_disc(vec3 view, float elevation, float horizon) {
   Atmosphere a = frame.atmo;
   float r = a.sun_angular_radius;
-  if (!(r > 0.0) || elevation < horizon) return vec3(0.0);
+  if (frame.sun_disc != SHAFTS_SUN_DISC_ON || !(r > 0.0) || elevation < horizon) return vec3(0.0);
   vec3 sun = frame.sun_dir;
   // The steps to the neighbouring pixels' directions (one-sided where a
   // neighbour is outside the fisheye's circle).
@@ -104,6 +104,9 @@ void main() {
   float c = dot(view, sun);
   vec3 radiance = frame.atmo.sun_irradiance *
                   (rayleigh_phase(c) * ray + cornette_shanks_phase(c, frame.atmo.mie_g) * mie);
-  radiance += sun_disc(view, angles.x, horizon);
-  out_color = vec4(radiance * frame.pre_exposure, 1.0);  // pre-exposed (shared_types.h)
+  // The disc is clamped where it is brighter than the pre-exposure stores:
+  // only where the tonemap is already white (engine/frame/frame.cpp).
+  vec3 disc = min(sun_disc(view, angles.x, horizon) * frame.pre_exposure,
+                  vec3(SHAFTS_SUN_DISC_STORED_MAX));
+  out_color = vec4(radiance * frame.pre_exposure + disc, 1.0);  // pre-exposed (shared_types.h)
 }

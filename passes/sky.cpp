@@ -90,7 +90,7 @@ glm::dvec3 sun_disc_radiance(const AtmosphereParams& a) {
 double sun_disc_pixel_peak(const FrameSpec& s) {
   const AtmosphereParams& a = s.atmosphere;
   const double r = a.sun_angular_radius;
-  if (!(r > 0.0)) return 0.0;
+  if (!s.sun_disc || !(r > 0.0)) return 0.0;
   const double irradiance = std::max({a.sun_irradiance.x, a.sun_irradiance.y, a.sun_irradiance.z});
   if (!(irradiance > 0.0)) return 0.0;
   const glm::dvec3 sun = glm::normalize(s.sun_direction);

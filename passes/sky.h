@@ -51,9 +51,10 @@ glm::dvec3 sun_disc_radiance(const AtmosphereParams& atmosphere);
 // The brightest value a pixel of `spec`'s frame can get from the disc (max
 // channel, before the pre-exposure): I_s / max(Omega, the smallest pixel's
 // solid angle), as a pixel larger than the disc averages it; 0 when the disc
-// cannot be in view (a perspective view facing away from it) or has no size.
-// The pre-exposure keeps this below fp16's largest value
-// (engine/frame/frame.h, pre_exposure).
+// cannot be in view (a perspective view facing away from it), has no size, or
+// is off (FrameSpec::sun_disc).
+// The pre-exposure stores it as it is where the exposure can show it
+// (engine/frame/frame.cpp, pre_exposure).
 double sun_disc_pixel_peak(const FrameSpec& spec);
 
 }  // namespace shafts

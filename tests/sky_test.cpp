@@ -190,11 +190,12 @@ TEST_F(GpuTest, PerspectiveViewAgreesWithTheCpuBelowAndAboveTheHorizon) {
 }
 
 // The sun's disc (passes/sky.h), seen through no air so that its pixels are
-// the disc alone: where pixels resolve it (a 2-degree view, 0.004 degrees a
-// pixel) those wholly inside hold I_s / Omega as it is, finite and not
-// clamped (and white after the tonemap), and at any resolution the image's
-// flux, sum of radiance x pixel solid angle, is the irradiance: the coverage
-// box-filters the disc over each pixel.
+// the disc alone, at an exposure that shows its radiance (1e-3: the
+// pre-exposure then stores all of it): where pixels resolve it (a 2-degree
+// view, 0.02 degrees a pixel) those wholly inside hold I_s / Omega as it is,
+// finite and not clamped, and at any resolution the image's flux, sum of
+// radiance x pixel solid angle, is the irradiance: the coverage box-filters
+// the disc over each pixel.
 double perspective_pixel_solid_angle(const FrameSpec& s, uint32_t x, uint32_t y) {
   const double d = 2.0 * std::tan(0.5 * s.camera.yfov) / s.height;
   const double u = (x + 0.5 - 0.5 * s.width) * d, v = (y + 0.5 - 0.5 * s.height) * d;
@@ -208,6 +209,7 @@ FrameSpec vacuum_sun_view(double fov_deg, uint32_t size) {
   s.atmosphere.mie_scattering = s.atmosphere.mie_extinction = 0.0;
   s.atmosphere.sun_irradiance = {1.0, 0.9, 0.8};
   s.sun_direction = sun_direction(25 * kDeg, 10 * kDeg);
+  s.exposure = 1e-3;
   // The camera's axis a little off the sun, so the disc is not centred on
   // a pixel corner.
   const glm::dvec3 aim = glm::normalize(s.sun_direction + glm::dvec3(0.0013, -0.0007, 0.0004));
@@ -243,8 +245,6 @@ TEST_F(GpuTest, SunDiscIsStoredUnclampedAndItsFluxIsTheIrradiance) {
           ++inside;
           for (int c = 0; c < 3; ++c)
             if (std::abs(px[c] - disc[c]) > 2e-3 * disc[c]) ++inside_wrong;
-          const uint8_t* ldr = &res.ldr.rgba[(size_t(y) * s.width + x) * 4];
-          EXPECT_EQ(ldr[0], 255);
         }
       }
     std::cout << "sun disc, fov " << fov << " deg at " << size << "^2: flux " << flux.x << ", "
@@ -258,6 +258,27 @@ TEST_F(GpuTest, SunDiscIsStoredUnclampedAndItsFluxIsTheIrradiance) {
       EXPECT_NEAR(flux[c], s.atmosphere.sun_irradiance[c], 0.01 * s.atmosphere.sun_irradiance[c])
           << "fov " << fov << " channel " << c;
   }
+}
+
+// At the default exposure (8) the pre-exposure is the sky's own, and the
+// disc is stored up to where the tonemap is white (64 / exposure): its pixels
+// are finite, at least that bright, and white in the PNG, as the unclamped
+// disc would be.
+TEST_F(GpuTest, SunDiscAtTheDefaultExposureIsFiniteAndWhite) {
+  Renderer r(validated());
+  FrameSpec s = vacuum_sun_view(2.0, 64);
+  s.exposure = 8;
+  FrameSpec no_disc = s;
+  no_disc.sun_disc = false;
+  ASSERT_EQ(pre_exposure(s), pre_exposure(no_disc));
+  const RenderResult res = r.render(s);
+  const size_t centre = (size_t(s.height / 2) * s.width + s.width / 2) * 4;
+  for (int c = 0; c < 3; ++c) {
+    ASSERT_TRUE(std::isfinite(res.hdr.rgba[centre + c]));
+    EXPECT_GE(res.hdr.rgba[centre + c], 64.0 / s.exposure);
+    EXPECT_EQ(res.ldr.rgba[centre + c], 255);
+  }
+  EXPECT_EQ(r.render(no_disc).hdr.rgba[centre], 0.f);  // no air: nothing but the disc
 }
 
 // Through the Earth's air the disc is dimmed by the transmittance along the

@@ -367,6 +367,7 @@ std::vector<StabilityResult> run_stability_case(Renderer& r, const StabilityCase
     out.push_back(res);
     return out;
   }
+  base.sun_disc = false;  // the errors are the sky's and the shafts' (FrameSpec::sun_disc)
   FrameSpec ref = base;
   ref.shaft_method = ShaftMethod::RayMarch;
   ref.shaft_reference_steps = 512;

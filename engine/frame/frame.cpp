@@ -92,18 +92,19 @@ double pre_exposure(const FrameSpec& s) {
   double peak =
       3.0 * (1 - g * g) / (8.0 * std::numbers::pi * (2 + g * g)) * 2.0 / std::pow(1 - g, 3);
   const double sky = 256.0 / (sun * std::max(1.0, peak / 4.0));
-  // The sun's disc is ~1.5e4 I_s where a pixel resolves it (passes/sky.h):
-  // when it may be in view, the pre-exposure keeps its brightest pixel at
-  // half of fp16's 65504 (the other half for the sky around it), so that it
-  // is stored as it is, neither infinite nor clamped, for the EXR and the
-  // tonemap. Values below fp16's smallest normal then keep fewer digits
-  // (subnormals, steps of 6e-8): in the 96-pixel fisheye of
-  // tests/sky_test.cpp (pre-exposure 251 -> 22) the sky's largest error
-  // against the CPU integral went 0.0024 / 0.0025 / 0.0022 / 0.0056 ->
-  // 0.0025 / 0.0023 / 0.0021 / 0.0057 at sun 80 / 30 / 9 / 1 degrees. A view
-  // facing away from the sun keeps the sky's bound.
-  const double disc = sun_disc_pixel_peak(s);
-  return disc > 0.0 ? std::min(sky, 0.5 * 65504.0 / disc) : sky;
+  // The sun's disc is ~1.5e4 I_s where a pixel resolves it (passes/sky.h),
+  // past the 261 I_s this stores. The display needs less: the tonemap is
+  // white from x = value * exposure = 64 on (glsl/tonemap.glsl), so the disc
+  // is stored up to min(its brightest pixel, 64 / exposure) at least,
+  // clamped beyond (SHAFTS_SUN_DISC_STORED_MAX, half of fp16's 65504): the
+  // PNG is exact, and the EXR holds the disc's true radiance whenever the
+  // exposure is low enough to show it (below ~0.004 for a resolved disc).
+  // Storing 1.5e4 I_s at every exposure instead (pre-exposure 251 -> 2.25)
+  // made dim frames subnormal in fp16: with the camera inside a cloud the
+  // subtract methods lost the shafts (rel. RMSE 3.5e-5 -> 6.3e-4, the
+  // shafts' whole effect).
+  const double disc = std::min(sun_disc_pixel_peak(s), 64.0 / std::max(s.exposure, 1e-30));
+  return disc > 0.0 ? std::min(sky, SHAFTS_SUN_DISC_STORED_MAX / disc) : sky;
 }
 
 gpu::FrameUniforms make_uniforms(const FrameSpec& s) { return make_uniforms(s, shaft_slicing(s)); }
@@ -136,6 +137,7 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& s, const ShaftSlicing& slicing
   u.terrain_ambient = float(s.terrain_ambient);
   u.shadow_texel = float(texel);
   u.surface_shadows = s.surface_shadows ? SHAFTS_SURFACE_SHADOWS_ON : SHAFTS_SURFACE_SHADOWS_OFF;
+  u.sun_disc = s.sun_disc ? SHAFTS_SUN_DISC_ON : SHAFTS_SUN_DISC_OFF;
   u.scatter_volume_far = float(scatter_volume_far(s, slicing));
   set_cloud_uniforms(s, u);           // clouds (passes/clouds.h); zero without
   set_shaft_uniforms(s, slicing, u);  // shafts (passes/shafts.h); zero without

@@ -76,8 +76,8 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& spec, const ShaftSlicing& slic
 // pre_exposure): 256 over a bound on the brightest sky radiance, which is the sun's
 // irradiance times the Mie phase peak over its value at g = 0.8 (~4).
 // Values from 6e-5/256 up to 65504/256 of that bound keep full fp16 precision.
-// When the sun's disc may be in view it is lower, so that the disc's brightest
-// pixel (passes/sky.h, sun_disc_pixel_peak) is stored at half of 65504.
+// When the sun's disc may be in view it is lower where the exposure asks for
+// more than that of the disc (frame.cpp says how much is stored).
 double pre_exposure(const FrameSpec& spec);
 
 }  // namespace shafts

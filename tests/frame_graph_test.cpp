@@ -120,8 +120,10 @@ const V kCloudImages = {
      .height = 74,
      .depth = 146,
      .import = KeptImage::ImportedKept},
-    {.name = "cloud_attenuation", .format = kRGBA16F, .width = 128, .height = 128, .layers = 83},
-    output_image("cloud_accum", kRGBA32F)};
+    {.name = "cloud_attenuation", .format = kRGBA16F, .width = 128, .height = 128, .layers = 83}};
+// Declared before the terrain (which reads the attenuation) with terrain,
+// the accumulation with the slices.
+const KeptImage kCloudAccum = output_image("cloud_accum", kRGBA32F);
 // The clouds' view moments, which only the slice-based shaft methods read.
 const KeptImage kCloudMoments = output_image("cloud_view_moments", kRGBA32F);
 
@@ -203,7 +205,8 @@ TEST(FrameGraph, SkySceneHasNoTerrainShadowMapOrDepth) {
 TEST(FrameGraph, SteadyFrameReusesTheTables) {
   Lists l = frame_of("sky.gltf", true);
   EXPECT_EQ(l.passes, (P{"sky", "output"}));
-  EXPECT_EQ(l.images, concat({kDomes, {kHdr, kLdr}}));
+  // The g_sun table too: the sky pass reads it for the sun's disc.
+  EXPECT_EQ(l.images, concat({{kGsun}, kDomes, {kHdr, kLdr}}));
 }
 
 // No occluder, no shafts: every method gives the same sky frame.
@@ -213,7 +216,7 @@ TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
         ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::None}) {
     Lists l = frame_of("sky.gltf", true, m);
     EXPECT_EQ(l.passes, (P{"sky", "output"})) << shaft_method_name(m);
-    EXPECT_EQ(l.images, concat({kDomes, {kHdr, kLdr}})) << shaft_method_name(m);
+    EXPECT_EQ(l.images, concat({{kGsun}, kDomes, {kHdr, kLdr}})) << shaft_method_name(m);
   }
 }
 
@@ -283,17 +286,18 @@ Lists terrain_frame(const MethodPasses& m) {
 }
 
 Lists cumulus_frame(const MethodPasses& m) {
-  return {concat_passes({{"scatter_volume", "terrain", "shafts_ray_end", "sky", "cloud_attenuation",
+  return {concat_passes({{"cloud_attenuation", "scatter_volume", "terrain", "shafts_ray_end", "sky",
                           "cloud_slices", "cloud_composite"},
                          m.passes,
                          {"output"}}),
           concat({{kGsun},
                   kDomes,
                   {kHdr},
+                  kCloudImages,
                   kTerrainImages,
                   {kRayEnd},
                   m.culled ? kCullMinMaps : V{},
-                  kCloudImages,
+                  {kCloudAccum},
                   m.cloud_moments ? V{kCloudMoments} : V{},
                   {kShaftStats},
                   m.images,
@@ -358,9 +362,10 @@ TEST(FrameGraph, CumulusWithEachShaftMethod) {
     expect_lists(frame_of("cumulus.gltf", true, m.method), cumulus_frame(m),
                  shaft_method_name(m.method));
   Lists none = frame_of("cumulus.gltf", true, ShaftMethod::None);
-  EXPECT_EQ(none.passes, (P{"scatter_volume", "terrain", "sky", "cloud_attenuation", "cloud_slices",
+  EXPECT_EQ(none.passes, (P{"cloud_attenuation", "scatter_volume", "terrain", "sky", "cloud_slices",
                             "cloud_composite", "output"}));
-  EXPECT_EQ(none.images, concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, kCloudImages, {kLdr}}));
+  EXPECT_EQ(none.images,
+            concat({{kGsun}, kDomes, {kHdr}, kCloudImages, kTerrainImages, {kCloudAccum}, {kLdr}}));
 }
 
 // scenes/README.md's complete example makes a frame (spec_from_scene refuses
@@ -376,8 +381,8 @@ TEST(FrameGraph, ReadmeExampleMakesAFrame) {
   EXPECT_EQ(spec.shaft_slices, 83u);
   EXPECT_EQ(spec.cloud_ambient, 0.1);
   Lists l = frame_of(spec, true);
-  EXPECT_EQ(l.passes, concat_passes({{"scatter_volume", "terrain", "shafts_ray_end", "sky",
-                                      "cloud_attenuation", "cloud_slices", "cloud_composite"},
+  EXPECT_EQ(l.passes, concat_passes({{"cloud_attenuation", "scatter_volume", "terrain",
+                                      "shafts_ray_end", "sky", "cloud_slices", "cloud_composite"},
                                      kMethods[1].passes,
                                      {"output"}}));
 }

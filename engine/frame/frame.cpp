@@ -96,7 +96,20 @@ double pre_exposure(const FrameSpec& s) {
   // Cornette-Shanks at theta = 0: 3(1-g^2)/(8 pi (2+g^2)) * 2 / (1-g)^3.
   double peak =
       3.0 * (1 - g * g) / (8.0 * std::numbers::pi * (2 + g * g)) * 2.0 / std::pow(1 - g, 3);
-  return 256.0 / (sun * std::max(1.0, peak / 4.0));
+  const double sky = 256.0 / (sun * std::max(1.0, peak / 4.0));
+  // The sun's disc is ~1.5e4 I_s where a pixel resolves it (passes/sky.h),
+  // past the 261 I_s this stores. The display needs less: the tonemap is
+  // white from x = value * exposure = 64 on (glsl/tonemap.glsl), so the disc
+  // is stored up to min(its brightest pixel, 64 / exposure) at least,
+  // clamped beyond (SHAFTS_SUN_DISC_STORED_MAX, half of fp16's 65504): the
+  // PNG is exact, and the EXR holds the disc's true radiance whenever the
+  // exposure is low enough to show it (below ~0.004 for a resolved disc).
+  // Storing 1.5e4 I_s at every exposure instead (pre-exposure 251 -> 2.25)
+  // made dim frames subnormal in fp16: with the camera inside a cloud the
+  // subtract methods lost the shafts (rel. RMSE 3.5e-5 -> 6.3e-4, the
+  // shafts' whole effect).
+  const double disc = std::min(sun_disc_pixel_peak(s), 64.0 / std::max(s.exposure, 1e-30));
+  return disc > 0.0 ? std::min(sky, SHAFTS_SUN_DISC_STORED_MAX / disc) : sky;
 }
 
 gpu::FrameUniforms make_uniforms(const FrameSpec& s) { return make_uniforms(s, shaft_slicing(s)); }
@@ -126,9 +139,10 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& s, const ShaftSlicing& slicing
   u.light_view_proj = glm::mat4(shadow_fit(s));
   const double texel = shadow_map_fit(s).texel;
   u.terrain_albedo = float(s.terrain_albedo);
-  u.terrain_ambient = float(s.ambient);
+  u.terrain_ambient = float(s.terrain_ambient);
   u.shadow_texel = float(texel);
   u.surface_shadows = s.surface_shadows ? SHAFTS_SURFACE_SHADOWS_ON : SHAFTS_SURFACE_SHADOWS_OFF;
+  u.sun_disc = s.sun_disc ? SHAFTS_SUN_DISC_ON : SHAFTS_SUN_DISC_OFF;
   u.scatter_volume_far = float(scatter_volume_far(s, slicing));
   set_cloud_uniforms(s, u);           // clouds (passes/clouds.h); zero without
   set_shaft_uniforms(s, slicing, u);  // shafts (passes/shafts.h); zero without
@@ -174,6 +188,16 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
   };
   std::optional<ImageHandle> scene_depth;  // the terrain's depth, which hides clouds behind it
   ShaftInputs shaft_in;                    // step 5's inputs (passes/shafts.h)
+  // The clouds' density (uploaded once per scene by the renderer) and their
+  // attenuation buffer, declared before the terrain, whose surface reads G_p
+  // (clouds' shadows on the ground); none of it in a frame without clouds.
+  std::optional<ImageHandle> cloud_density, cloud_attenuation_buffer;
+  if (spec.has_clouds()) {
+    cloud_density =
+        g.import_image(cloud_density_desc(*spec.scene->clouds), {Access::SampledFragment, true});
+    f.cloud_density_id = cloud_density->id;
+    cloud_attenuation_buffer = cloud_attenuation(g, spec, *cloud_density);
+  }
   if (spec.has_terrain()) {
     // Steps 2-3: the shadow map, then the terrain with aerial perspective; the
     // sky then shades only the pixels the terrain left uncovered.
@@ -188,9 +212,10 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     g.export_image(shadow, Access::DepthSampledFragment);
     const ScatterVolume aerial = volume();
     ImageHandle depth = g.create_image({"depth", VK_FORMAT_D32_SFLOAT, ImageExtent::relative()});
-    TerrainOutputs t = terrain_pass(g, gsun, shadow, aerial, hdr, depth, terrain);
+    TerrainOutputs t =
+        terrain_pass(g, gsun, shadow, aerial, hdr, depth, terrain, cloud_attenuation_buffer);
     if (spec.has_shafts()) shaft_in.ray_end = shafts_ray_end_pass(g, t.depth);  // before the sky
-    hdr = sky_pass(g, dome, t.hdr, t.depth);
+    hdr = sky_pass(g, dome, gsun, t.hdr, t.depth);
     scene_depth = t.depth;
     shaft_in.depth = t.depth;
     shaft_in.shadow_map = shadow;
@@ -209,20 +234,18 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
       shaft_in.shadow_min2 = m.min2;
     }
   } else {
-    hdr = sky_pass(g, dome, hdr);
+    hdr = sky_pass(g, dome, gsun, hdr);
   }
 
   // Steps 4a-4b: the clouds over the sky and terrain, and the attenuation
-  // buffer (G_p) the shafts read. The density texture is uploaded once per
-  // scene by the renderer and imported here.
+  // buffer (G_p) the shafts read (declared above).
   if (spec.has_clouds()) {
-    ImageHandle density =
-        g.import_image(cloud_density_desc(*spec.scene->clouds), {Access::SampledFragment, true});
-    f.cloud_density_id = density.id;
+    const ImageHandle density = *cloud_density;
     // The slice-based shafts also need the clouds' view transmittance (the
     // ray march integrates it itself).
     const bool view_moments = spec.has_shafts() && spec.shaft_method != ShaftMethod::RayMarch;
-    CloudOutputs clouds = clouds_pass(g, spec, gsun, density, hdr, scene_depth, view_moments);
+    CloudOutputs clouds = clouds_pass(g, spec, gsun, density, hdr, scene_depth, view_moments,
+                                      cloud_attenuation_buffer);
     hdr = clouds.hdr;
     f.cloud_attenuation = clouds.attenuation;
     shaft_in.cloud_attenuation = clouds.attenuation;

@@ -170,6 +170,16 @@ struct RaymarchPush {
   uint sun_steps;  // steps toward the sun through the cloud box (clouds only)
 };
 
+// The push constants of the froxel method's passes (passes/froxel.h,
+// glsl/froxel.glsl): the grid's nodes across the screen and its cells in
+// depth, the distance of its last node, and the samples per cell. std430.
+struct FroxelPush {
+  uint width, height;  // nodes across x and y (the screen's edges are nodes)
+  uint depth;          // cells along each ray (depth + 1 nodes)
+  uint samples;        // midpoint samples per cell
+  float far;           // distance of the last node (m)
+};
+
 // The push constants of the shadow-map pass (passes/shadow_map.cpp,
 // glsl/shadow_map.vert): its fit, anchored to the scene rather than to the
 // camera (engine/scene/shadow_fit.h), so the map is kept across camera moves. std430.
@@ -248,6 +258,7 @@ static_assert(sizeof(SlicePush) == 112);  // std430: vec2 stride 8
 static_assert(offsetof(SlicePush, plane_distance) == 96);
 static_assert(offsetof(SlicePush, thickness) == 104);
 static_assert(sizeof(RaymarchPush) == 8);
+static_assert(sizeof(FroxelPush) == 20);
 static_assert(sizeof(ShadowMapPush) == 80);
 static_assert(offsetof(ShadowMapPush, anchor) == 64);
 }  // namespace shafts::gpu

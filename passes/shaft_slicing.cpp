@@ -276,7 +276,8 @@ ShaftSlicing shaft_slicing(const FrameSpec& s) {
   }
 
   std::tie(r.rho_r, r.rho_m) = shaft_constant_density(s, r);
-  if (s.shaft_method == ShaftMethod::RayMarch) return r;  // no slices
+  if (s.shaft_method == ShaftMethod::RayMarch || s.shaft_method == ShaftMethod::Froxel)
+    return r;  // no slices
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   if (s.shaft_method == ShaftMethod::FullVolume) {
     lo = r.view_min;

@@ -198,8 +198,9 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
         g.import_image(cloud_density_desc(*spec.scene->clouds), {Access::SampledFragment, true});
     f.cloud_density_id = density.id;
     // The slice-based shafts also need the clouds' view transmittance (the
-    // ray march integrates it itself).
-    const bool view_moments = spec.has_shafts() && spec.shaft_method != ShaftMethod::RayMarch;
+    // ray march and the froxels integrate it themselves).
+    const bool view_moments = spec.has_shafts() && spec.shaft_method != ShaftMethod::RayMarch &&
+                              spec.shaft_method != ShaftMethod::Froxel;
     CloudOutputs clouds = clouds_pass(g, spec, gsun, density, hdr, scene_depth, view_moments);
     hdr = clouds.hdr;
     f.cloud_attenuation = clouds.attenuation;

@@ -18,6 +18,8 @@ const char* shaft_method_name(ShaftMethod m) {
       return "fullvolume";
     case ShaftMethod::RayMarch:
       return "raymarch";
+    case ShaftMethod::Froxel:
+      return "froxel";
   }
   return "?";
 }
@@ -104,6 +106,9 @@ std::string frame_spec_problem(const FrameSpec& s) {
       return "the terrain mesh's bounds are not set (bounds_of its positions)";
   }
   if (std::string p = shaft_scale_problem(s); !p.empty()) return p;
+  if (s.froxel_depth < 1 || s.froxel_depth > kMaxFroxelDepth)
+    return "the froxel depth " + std::to_string(s.froxel_depth) + " is outside [1, " +
+           std::to_string(kMaxFroxelDepth) + "]";
   if (s.has_terrain() && s.scene->terrain->heightmap) {
     if (auto h = s.scene->terrain->heightmap->height_at(p.x, p.z); h && p.y < *h)
       return "the camera (y = " + std::to_string(p.y) +

@@ -24,12 +24,22 @@ enum class Projection { Perspective, Fisheye };
 // the shielded sum accumulated in fp32, `subtract_inplace` the paper's fp16
 // blending straight into the buffer (a precision study:
 // passes/shafts_subtract.h), `fullvolume` the Dobashi et al. 2002 baseline,
-// `raymarch` the per-pixel fp32 reference, `none` no shafts pass.
-enum class ShaftMethod { None, Subtract, Subtract32, SubtractInPlace, FullVolume, RayMarch };
+// `raymarch` the per-pixel fp32 reference, `froxel` the volumetric fog of
+// current engines (a frustum-aligned grid, passes/froxel.h), `none` no shafts pass.
+enum class ShaftMethod {
+  None,
+  Subtract,
+  Subtract32,
+  SubtractInPlace,
+  FullVolume,
+  RayMarch,
+  Froxel
+};
 // Every method, in the order help texts and messages list them.
-inline constexpr std::array<ShaftMethod, 6> kShaftMethods = {
+inline constexpr std::array<ShaftMethod, 7> kShaftMethods = {
     ShaftMethod::Subtract,   ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
-    ShaftMethod::FullVolume, ShaftMethod::RayMarch,   ShaftMethod::None};
+    ShaftMethod::FullVolume, ShaftMethod::RayMarch,   ShaftMethod::Froxel,
+    ShaftMethod::None};
 const char* shaft_method_name(ShaftMethod m);
 std::optional<ShaftMethod> parse_shaft_method(std::string_view name);
 // I_v of eq. 7: at a constant density (the paper) or at the sample's altitude.
@@ -41,6 +51,9 @@ std::optional<ShaftDensity> parse_shaft_density(std::string_view name);
 // The smallest FrameSpec::shaft_scale: below it a reduced texel covers more
 // than 8 x 8 pixels, past what the upsample's 2 x 2 taps can follow.
 inline constexpr double kMinShaftScale = 0.125;
+// The largest FrameSpec::froxel_depth (five 3D images of the grid's size,
+// 16 bytes a texel: at 640 x 480 and 512 cells, 200 MB).
+inline constexpr uint32_t kMaxFroxelDepth = 512;
 
 struct FrameSpec {
   uint32_t width = 640, height = 480;
@@ -84,6 +97,9 @@ struct FrameSpec {
   ShaftDensity shaft_density = ShaftDensity::Local;
   std::optional<double> shaft_density_altitude;  // m above the ground sphere
   uint32_t shaft_reference_steps = 512;
+  // The froxel method's cells along each view ray (passes/froxel.h; the
+  // default from the measured error and cost at passes/froxel.cpp).
+  uint32_t froxel_depth = 64;
   // The subtract methods' slices at this fraction of the output's width and
   // height (1: full resolution; 0.5: a quarter of the fragments), brought back
   // to full resolution by a depth-aware upsample (passes/shafts_reduced.h).

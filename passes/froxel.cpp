@@ -1,0 +1,115 @@
+#include "passes/froxel.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "engine/vk/pass_builder.h"
+
+namespace shafts {
+
+FroxelGrid froxel_grid(const FrameSpec& spec, const ShaftSlicing& s) {
+  FroxelGrid grid;
+  grid.width = (spec.width + kFroxelTile - 1) / kFroxelTile + 1;
+  grid.height = (spec.height + kFroxelTile - 1) / kFroxelTile + 1;
+  grid.depth = std::max(spec.froxel_depth, 1u);
+  double far = 0;
+  for (const Polytope& b : s.bounds) {
+    Polytope p = b;
+    p.insert(p.end(), s.view.begin(), s.view.end());
+    far = std::max(far, polytope_farthest(p));
+  }
+  // A little beyond, so rounding never puts a shadowed point past the last node.
+  grid.far = std::max(far * 1.001, 1.0);
+  return grid;
+}
+
+ShaftResult shafts_froxel_pass(Graph& g, const SliceInputs& in,
+                               std::optional<ImageHandle> cloud_density, const FroxelGrid& grid,
+                               ImageHandle hdr, ImageHandle stats) {
+  if (in.cloud_attenuation.has_value() != cloud_density.has_value())
+    throw std::logic_error("froxel: clouds need both their attenuation buffer and density");
+  if (grid.width < 2 || grid.height < 2 || grid.depth < 1)
+    throw std::invalid_argument("froxel: the grid needs 2 x 2 nodes and one cell");
+  // RGBA32F: the means per metre span ~1e-9 .. 1e-1 /m over the media the
+  // stability suite renders (as the scattering volume's, passes/scatter_volume.cpp).
+  auto desc = [](const char* name, uint32_t w, uint32_t h, uint32_t d) {
+    ImageDesc x;
+    x.name = name;
+    x.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    x.extent = ImageExtent::absolute(w, h, d);
+    x.type = VK_IMAGE_TYPE_3D;
+    return x;
+  };
+  using Push = gpu::FroxelPush;  // glsl/shared_types.h, as the shaders read it
+  const Push push{grid.width, grid.height, grid.depth, grid.samples, float(grid.far)};
+  auto pipeline = [push](PassContext& ctx, const PassBindings& bind, const char* name,
+                         const char* shader) -> const Pipeline& {
+    const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
+      return create_compute_pipeline(d, name, shader, bind.layout(), sizeof(Push));
+    });
+    bind.push(ctx, pipe);
+    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
+    return pipe;
+  };
+
+  // The cells.
+  ImageHandle cell_r, cell_m, cell_x;
+  {
+    PassBuilder b(g, "shafts_froxel_scatter", PassType::Compute);
+    b.uniforms()
+        .sampled(in.gsun_table, Access::SampledCompute, Sampler::Linear)
+        .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare);
+    cell_r =
+        b.storage(g.create_image(desc("froxel_cell_rayleigh", grid.width, grid.height, grid.depth)),
+                  Access::StorageWriteCompute);
+    cell_m = b.storage(g.create_image(desc("froxel_cell_mie", grid.width, grid.height, grid.depth)),
+                       Access::StorageWriteCompute);
+    cell_x = b.storage(
+        g.create_image(desc("froxel_cell_extinction", grid.width, grid.height, grid.depth)),
+        Access::StorageWriteCompute);
+    const bool clouds = cloud_density.has_value();
+    if (clouds) {
+      b.sampled(*in.cloud_attenuation, Access::SampledCompute, Sampler::Linear)
+          .sampled(*cloud_density, Access::SampledCompute, Sampler::Linear);
+    }
+    b.record([clouds, grid, pipeline](PassContext& ctx, const PassBindings& bind) {
+      if (clouds)
+        pipeline(ctx, bind, "froxel_scatter_clouds", "froxel_scatter_clouds.comp");
+      else
+        pipeline(ctx, bind, "froxel_scatter", "froxel_scatter.comp");
+      dispatch_threads(ctx, grid.width, grid.height, grid.depth);
+    });
+  }
+  // Front to back.
+  ImageHandle sum_r, sum_m;
+  {
+    PassBuilder b(g, "shafts_froxel_integrate", PassType::Compute);
+    b.sampled(cell_r, Access::SampledCompute, Sampler::Nearest)
+        .sampled(cell_m, Access::SampledCompute, Sampler::Nearest)
+        .sampled(cell_x, Access::SampledCompute, Sampler::Nearest);
+    sum_r =
+        b.storage(g.create_image(desc("froxel_rayleigh", grid.width, grid.height, grid.depth + 1)),
+                  Access::StorageWriteCompute);
+    sum_m = b.storage(g.create_image(desc("froxel_mie", grid.width, grid.height, grid.depth + 1)),
+                      Access::StorageWriteCompute);
+    b.record([grid, pipeline](PassContext& ctx, const PassBindings& bind) {
+      pipeline(ctx, bind, "froxel_integrate", "froxel_integrate.comp");
+      dispatch_threads(ctx, grid.width, grid.height);
+    });
+  }
+  // Per pixel.
+  PassBuilder b(g, "shafts_froxel_apply", PassType::Compute);
+  b.uniforms()
+      .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest)
+      .sampled(sum_r, Access::SampledCompute, Sampler::Linear)
+      .sampled(sum_m, Access::SampledCompute, Sampler::Linear);
+  ImageHandle out = b.storage(hdr, Access::StorageReadWriteCompute);
+  ImageHandle st = b.storage(stats, Access::StorageWriteCompute);
+  b.record([out, pipeline](PassContext& ctx, const PassBindings& bind) {
+    pipeline(ctx, bind, "froxel_apply", "froxel_apply.comp");
+    dispatch_threads(ctx, ctx.image(out).extent);
+  });
+  return {out, st};
+}
+
+}  // namespace shafts

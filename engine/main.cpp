@@ -48,6 +48,7 @@ struct FrameOptions {
   std::optional<ShaftDensity> shaft_density;  // I_v's density (issue 5, decision 2)
   std::optional<uint32_t> shaft_slices;
   std::optional<double> shaft_scale;     // the slices' resolution (FrameSpec::shaft_scale)
+  std::optional<uint32_t> froxel_depth;  // the froxel grid's cells along a ray
   std::optional<uint32_t> cloud_slices;  // clouds (passes/clouds.h)
   std::optional<double> cloud_ambient;
   std::optional<uint32_t> shadow_map_size;  // the terrain's shadow map (passes/shadow_map.h)
@@ -154,6 +155,12 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
        "1", [&](const std::string& v) {
          f.shaft_scale = parse_double("--shaft-scale", v, kMinShaftScale, 1.0);
        }});
+  c.options.push_back({"--froxel-depth", "", "N",
+                       "method froxel: cells of its frustum-aligned grid along each view ray",
+                       std::to_string(FrameSpec{}.froxel_depth), [&](const std::string& v) {
+                         f.froxel_depth =
+                             uint32_t(parse_int("--froxel-depth", v, 1, int(kMaxFroxelDepth)));
+                       }});
   c.options.push_back({"--cloud-slices", "", "N", "sampling slices of the clouds (paper §4.2)",
                        "83 or the scene's", [&](const std::string& v) {
                          f.cloud_slices =
@@ -244,6 +251,7 @@ FrameSpec make_spec(const FrameOptions& f, const std::optional<std::string>& sce
   if (f.shaft_slices) s.shaft_slices = *f.shaft_slices;
   if (f.shaft_density) s.shaft_density = *f.shaft_density;
   if (f.shaft_scale) s.shaft_scale = *f.shaft_scale;
+  if (f.froxel_depth) s.froxel_depth = *f.froxel_depth;
   if (f.cloud_slices) s.cloud_slices = *f.cloud_slices;
   if (f.cloud_ambient) s.cloud_ambient = *f.cloud_ambient;
   if (f.shadow_map_size) s.shadow_map_size = *f.shadow_map_size;

@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "engine/frame/frame.h"
+#include "passes/froxel.h"
 #include "tests/gpu_fixture.h"
 #include "tests/graph_testing.h"
 #include "tests/readme_example.h"
@@ -124,6 +125,22 @@ const V kCloudImages = {
 // The clouds' view moments, which only the slice-based shaft methods read.
 const KeptImage kCloudMoments = output_image("cloud_view_moments", kRGBA32F);
 
+// The froxel grid at the default depth (passes/froxel.h): nodes every
+// kFroxelTile pixels of the 960 x 540 output, edges included.
+KeptImage froxel_image(const char* name, uint32_t depth) {
+  return {.name = name,
+          .format = kRGBA32F,
+          .width = 960 / kFroxelTile + 1,
+          .height = (540 + kFroxelTile - 1) / kFroxelTile + 1,
+          .depth = depth};
+}
+const uint32_t kFroxelDepth = FrameSpec{}.froxel_depth;
+const V kFroxelImages = {froxel_image("froxel_cell_rayleigh", kFroxelDepth),
+                         froxel_image("froxel_cell_mie", kFroxelDepth),
+                         froxel_image("froxel_cell_extinction", kFroxelDepth),
+                         froxel_image("froxel_rayleigh", kFroxelDepth + 1),
+                         froxel_image("froxel_mie", kFroxelDepth + 1)};
+
 // Each method's passes after the sky (and the clouds), and the images it adds
 // after shafts_ray_end's statistics.
 struct MethodPasses {
@@ -141,6 +158,10 @@ const MethodPasses kMethods[] = {
      true},
     {ShaftMethod::SubtractInPlace, {"shafts_subtract_inplace", "shafts_clamp"}, {}, true},
     {ShaftMethod::RayMarch, {"shafts_raymarch"}, {}, false},
+    {ShaftMethod::Froxel,
+     {"shafts_froxel_scatter", "shafts_froxel_integrate", "shafts_froxel_apply"},
+     kFroxelImages,
+     false},
 };
 
 TEST(FrameGraph, SkySceneHasNoTerrainShadowMapOrDepth) {
@@ -179,7 +200,7 @@ TEST(FrameGraph, SteadyFrameReusesTheTables) {
 TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
   for (ShaftMethod m :
        {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
-        ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::None}) {
+        ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::Froxel, ShaftMethod::None}) {
     Lists l = frame_of("sky.gltf", true, m);
     EXPECT_EQ(l.passes, (P{"sky", "output"})) << shaft_method_name(m);
     EXPECT_EQ(l.images, concat({kDomes, {kHdr, kLdr}})) << shaft_method_name(m);

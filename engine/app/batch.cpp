@@ -164,6 +164,8 @@ const std::vector<Key>& keys() {
       {"slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "n"},
       // The slices' resolution (as `render --shaft-scale`; subtract methods only).
       {"shaft_scale", KeyType::Number, kMinShaftScale, 1, {}, "ss"},
+      // The froxel grid's cells along a ray (as `render --froxel-depth`; method froxel).
+      {"froxel_depth", KeyType::Int, 1, double(kMaxFroxelDepth), {}, "fd"},
       {"cloud_slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "cs"},
       {"cloud_ambient", KeyType::Number, 0, kMaxCloudAmbient, {}, "amb"},
       // The terrain's shadow map (as `render --shadow-map-size`): one renderer
@@ -435,6 +437,7 @@ FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
     f.shaft_density = *parse_shaft_density(s["shaft_density"].get<std::string>());
   if (s.contains("slices")) f.shaft_slices = s["slices"].get<uint32_t>();
   if (s.contains("shaft_scale")) f.shaft_scale = num("shaft_scale");
+  if (s.contains("froxel_depth")) f.froxel_depth = s["froxel_depth"].get<uint32_t>();
   if (s.contains("shadow_map_size")) f.shadow_map_size = s["shadow_map_size"].get<uint32_t>();
   return f;
 }
@@ -469,6 +472,7 @@ json frame_json(const FrameSpec& f) {
       {"shaft_slices", f.shaft_slices},
       {"shaft_density", shaft_density_name(f.shaft_density)},
       {"shaft_scale", f.shaft_scale},
+      {"froxel_depth", f.froxel_depth},
       {"atmosphere",
        {{"ground_radius", a.ground_radius},
         {"top_radius", a.top_radius},

@@ -241,6 +241,8 @@ const char* shaft_method_label(ShaftMethod m) {
       return "full volume (Dobashi 2002)";
     case ShaftMethod::RayMarch:
       return "ray march (reference)";
+    case ShaftMethod::Froxel:
+      return "froxels (volumetric fog)";
     case ShaftMethod::None:
       break;
   }
@@ -268,20 +270,29 @@ void shaft_controls(FrameSpec& s) {
     s.shaft_slices = uint32_t(std::max(slices, 1));
   // I_v of the slice methods (issue 5, decision 2): the paper's constant
   // density, or beyond the paper each sample's own.
+  // The froxel grid's depth (--froxel-depth).
+  int froxel_depth = int(s.froxel_depth);
+  if (s.shaft_method == ShaftMethod::Froxel &&
+      ImGui::SliderInt("froxel depth", &froxel_depth, 1, int(kMaxFroxelDepth)))
+    s.froxel_depth = uint32_t(std::clamp(froxel_depth, 1, int(kMaxFroxelDepth)));
   bool local = s.shaft_density == ShaftDensity::Local;
   if (ImGui::Checkbox("I_v at the local density", &local))
     s.shaft_density = local ? ShaftDensity::Local : ShaftDensity::Constant;
 }
 
-// " --method M --slices N [--shaft-density constant] [--shaft-scale S]" for
-// the final view (local density and scale 1 are the defaults).
+// " --method M --slices N [--shaft-density constant] [--shaft-scale S]
+// [--froxel-depth N]" for the final view (local density, scale 1 and the
+// default froxel depth are left out).
 std::string shaft_args(const FrameSpec& s) {
   return std::string(" --method ") + shaft_method_name(s.shaft_method) + " --slices " +
          std::to_string(s.shaft_slices) +
          (s.shaft_density != ShaftDensity::Local
               ? std::string(" --shaft-density ") + shaft_density_name(s.shaft_density)
               : "") +
-         (s.shaft_scale != 1.0 ? " --shaft-scale " + num_text(s.shaft_scale) : "");
+         (s.shaft_scale != 1.0 ? " --shaft-scale " + num_text(s.shaft_scale) : "") +
+         (s.froxel_depth != FrameSpec{}.froxel_depth
+              ? " --froxel-depth " + std::to_string(s.froxel_depth)
+              : "");
 }
 
 class Viewer {

@@ -7,6 +7,33 @@
 
 namespace shafts {
 
+// Grid depth (FrameSpec::froxel_depth), measured with `shafts bench --methods
+// froxel,raymarch --steps 8,16 --froxel-depths 8,16,32,64,128,256 --frames 3`
+// at 640 x 480 on lavapipe, the machine loaded (builds beside it), against the
+// 1024-step ray march: shafts-region relative RMSE, frame wall ms median
+// (the frame without shafts: valley 574, cumulus 1093):
+//   depth     8       16      32      64      128     256
+//   valley    0.0482  0.0254  0.0163  0.0145  0.0144  0.0143
+//             933     852     996     1380    1954    3554
+//   cumulus   0.0198  0.00807 0.00538 0.00480 0.00462 0.00461
+//             1182    1199    1228    1614    2226    3975
+// (the ray march at 8 / 16 steps: valley 0.0451 / 0.0201 in 2773 / 3604 ms,
+// cumulus 0.0239 / 0.0143 in 5718 / 8609 ms). Past 32 the error stops
+// falling (11% less at 64 for 1.4-1.9x the shafts' wall time over the frame
+// without them): what is left is the grid's resolution across the screen
+// (kFroxelTile), not its depth, so the default is 32. The wall time grows
+// with depth far beyond the passes' GPU times (lavapipe's timestamps miss
+// most of a compute pass; README, Performance): compare by wall time.
+//
+// Across the screen, kFroxelTile = 8 pixels (Wronski's 160 x 90 grid for
+// 1920 x 1080 is 12): not swept. Its measured cost on the analytic wall
+// (tests/shafts_test.cpp, 96 x 72, depth 64): relative L1 0.042, bias of the
+// total +0.039, against 0.028 / +0.025 with one node per pixel. The bias is a
+// leak: a pixel reads its nodes at its own ray end, and a node a few pixels
+// lower has gone under a grazing floor before that distance, where every
+// point reads shadowed (the surface above casts it). Ending each node's ray
+// at its own pixels' depth removes it at one node per pixel (0.011 / -0.002)
+// but at 8 pixels takes out real shadow instead (0.109 / -0.101): not done.
 FroxelGrid froxel_grid(const FrameSpec& spec, const ShaftSlicing& s) {
   FroxelGrid grid;
   grid.width = (spec.width + kFroxelTile - 1) / kFroxelTile + 1;

@@ -121,6 +121,11 @@ WallComparison compare_wall(const WallSceneParams& w, const FrameSpec& s, const 
   return e;
 }
 
+// The froxel grid at its default depth (32): measured relative L1 0.0547,
+// bias of the total +0.037, mostly the leak under the floor of its 8-pixel
+// cells (passes/froxel.cpp has the numbers); the bound leaves room above it.
+constexpr double kFroxelWallL1 = 0.07;
+
 class ShaftAnalytic : public GpuTest, public ::testing::WithParamInterface<ShaftMethod> {};
 
 // The paper's fp16 blending in place (subtract_inplace) is left out: its
@@ -140,17 +145,20 @@ TEST_P(ShaftAnalytic, WallShadowMatchesTheClosedFormAt256Slices) {
   std::cout << shaft_method_name(s.shaft_method)
             << (s.shaft_method == ShaftMethod::RayMarch
                     ? " (" + std::to_string(s.shaft_reference_steps) + " steps)"
+                : s.shaft_method == ShaftMethod::Froxel
+                    ? " (depth " + std::to_string(s.froxel_depth) + ")"
                     : " n = 256")
             << ": relative L1 error " << e.l1 << ", bias of the total " << e.bias << " over "
             << e.shadowed_pixels << " pixels crossing the shadow\n";
   EXPECT_GT(e.shadowed_pixels, int(s.width * s.height / 4));
-  EXPECT_LE(e.l1, 0.02);
+  EXPECT_LE(e.l1, s.shaft_method == ShaftMethod::Froxel ? kFroxelWallL1 : 0.02);
   EXPECT_EQ(res.shaft_clamped_pixels, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, ShaftAnalytic,
                          ::testing::Values(ShaftMethod::Subtract, ShaftMethod::Subtract32,
-                                           ShaftMethod::FullVolume, ShaftMethod::RayMarch),
+                                           ShaftMethod::FullVolume, ShaftMethod::RayMarch,
+                                           ShaftMethod::Froxel),
                          [](const auto& info) {
                            return std::string(shaft_method_name(info.param));
                          });
@@ -527,7 +535,8 @@ TEST_F(GpuTest, ShaftOpaqueCloudHidesTheShadowsBehindIt) {
   const size_t n_hidden = size_t(std::count(hidden.begin(), hidden.end(), true));
   ASSERT_GT(n_hidden, size_t(s.width) * s.height / 50) << "the cloud must cover the view";
   const std::vector<double> mr = missing(base, rr);
-  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume}) {
+  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
+                        ShaftMethod::Froxel}) {
     s.shaft_method = m;
     RenderResult res = r.render(s);
     const std::vector<double> mm = missing(base, res);
@@ -545,6 +554,7 @@ TEST_F(GpuTest, ShaftOpaqueCloudHidesTheShadowsBehindIt) {
     // Measured 0.0096 / 0.0104 / 0.0105 (subtract / subtract32 / fullvolume);
     // without the clouds' view transmittance fullvolume was 0.020 and the
     // subtract methods (constant density) 0.14 with 131-132 pixels clamped.
+    // The froxels, which take the cloud's extinction into their cells: 0.0122.
     EXPECT_LT(err / total, 0.015) << shaft_method_name(m);
     EXPECT_EQ(res.shaft_clamped_pixels, 0) << shaft_method_name(m);
   }
@@ -564,7 +574,8 @@ TEST_F(GpuTest, ShaftCloudsCumulus320x180AgainstTheReference) {
   none.shaft_method = ShaftMethod::None;
   ref.shaft_method = ShaftMethod::RayMarch;
   RenderResult base = r.render(none), rr = r.render(ref);
-  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume}) {
+  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
+                        ShaftMethod::Froxel}) {
     s.shaft_method = m;
     RenderResult res = r.render(s);
     auto [bias, l1] = against_reference(base, rr, res);
@@ -573,9 +584,10 @@ TEST_F(GpuTest, ShaftCloudsCumulus320x180AgainstTheReference) {
               << relative_rmse(res.hdr.rgba, rr.hdr.rgba) << ", missing in-scattering: relative L1 "
               << l1 << ", bias " << bias << "\n";
     const double rmse = relative_rmse(res.hdr.rgba, rr.hdr.rgba);
-    EXPECT_LT(rmse, m == ShaftMethod::FullVolume ? 0.018 : 0.14) << shaft_method_name(m);
-    EXPECT_LT(res.shaft_clamped_pixels, m == ShaftMethod::FullVolume ? 1 : 600)
-        << shaft_method_name(m);
+    // The froxels at their default depth (32): 0.0133, clamped 0.
+    const bool tight = m == ShaftMethod::FullVolume || m == ShaftMethod::Froxel;
+    EXPECT_LT(rmse, tight ? 0.018 : 0.14) << shaft_method_name(m);
+    EXPECT_LT(res.shaft_clamped_pixels, tight ? 1 : 600) << shaft_method_name(m);
   }
 }
 
@@ -744,7 +756,7 @@ TEST_F(GpuTest, ShaftSunExactlyBehindAndInFrontOfTheCamera) {
   for (glm::dvec3 sun : {f, -f})
     for (ShaftMethod m :
          {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
-          ShaftMethod::FullVolume, ShaftMethod::RayMarch}) {
+          ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::Froxel}) {
       FrameSpec q = s;
       q.sun_direction = sun;
       q.shaft_method = m;
@@ -764,7 +776,7 @@ TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
   RenderResult without = r.render(sky);
   for (ShaftMethod m :
        {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
-        ShaftMethod::FullVolume, ShaftMethod::RayMarch}) {
+        ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::Froxel}) {
     sky.shaft_method = m;
     RenderResult with = r.render(sky);
     EXPECT_FALSE(with.shafts);
@@ -778,7 +790,10 @@ TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
       {ShaftMethod::SubtractInPlace, {"shafts_ray_end", "shafts_subtract_inplace", "shafts_clamp"}},
       {ShaftMethod::FullVolume,
        {"shafts_ray_end", "shafts_fullvolume", "shafts_fullvolume_resolve"}},
-      {ShaftMethod::RayMarch, {"shafts_ray_end", "shafts_raymarch"}}};
+      {ShaftMethod::RayMarch, {"shafts_ray_end", "shafts_raymarch"}},
+      {ShaftMethod::Froxel,
+       {"shafts_ray_end", "shafts_froxel_scatter", "shafts_froxel_integrate",
+        "shafts_froxel_apply"}}};
   for (const auto& [m, names] : passes) {
     valley.shaft_method = m;
     std::string text = r.graph_text(valley);

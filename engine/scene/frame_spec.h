@@ -99,7 +99,7 @@ struct FrameSpec {
   uint32_t shaft_reference_steps = 512;
   // The froxel method's cells along each view ray (passes/froxel.h; the
   // default from the measured error and cost at passes/froxel.cpp).
-  uint32_t froxel_depth = 64;
+  uint32_t froxel_depth = 32;
   // The subtract methods' slices at this fraction of the output's width and
   // height (1: full resolution; 0.5: a quarter of the fragments), brought back
   // to full resolution by a depth-aware upsample (passes/shafts_reduced.h).

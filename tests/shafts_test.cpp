@@ -121,9 +121,10 @@ WallComparison compare_wall(const WallSceneParams& w, const FrameSpec& s, const 
   return e;
 }
 
-// The froxel grid at its default depth (32): measured relative L1 0.0547,
-// bias of the total +0.037, mostly the leak under the floor of its 8-pixel
-// cells (passes/froxel.cpp has the numbers); the bound leaves room above it.
+// The froxel grid at its default depth (32): measured relative L1 0.0598,
+// bias of the total -0.055: its 8-pixel cells across the wall's shadow edge
+// and the depth-aware read along the floor (passes/froxel.cpp has the
+// numbers); the bound leaves room above it.
 constexpr double kFroxelWallL1 = 0.07;
 
 class ShaftAnalytic : public GpuTest, public ::testing::WithParamInterface<ShaftMethod> {};

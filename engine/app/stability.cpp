@@ -56,6 +56,7 @@ double StabilityBounds::of(const std::string& method) const {
   if (method == "subtract32") return std::isnan(subtract32) ? subtract : subtract32;
   if (method == "fullvolume") return fullvolume;
   if (method == "raymarch") return raymarch;
+  if (method == "froxel") return froxel;
   return NAN;
 }
 
@@ -330,6 +331,58 @@ std::vector<StabilityCase> stability_cases() {
         "measured 0.00131 / 0.00131 against a shafts' effect of 0.00132 (bound 0.00066); "
         "subtract differs from the frame without shafts by only 1.5e-5 (coverage 0.025, 83 "
         "slices)");
+  // The froxel grid's bounds (StabilityBounds::froxel, its default depth 32):
+  // measured by `shafts stability` at 64x36 on lavapipe, 2026-12-17, times
+  // 1.5 rounded up. At 64x36 the grid is 9 x 6 nodes across the screen (one
+  // per 8 pixels, passes/froxel.h), each 7 deg of the view: in the low-sun
+  // valley cases it takes out well under the shafts' whole effect (sun 9 deg:
+  // 0.129 against an effect of 0.136; its frame without shafts is 0.058 off),
+  // so these bounds record what it does here rather than vouch for it; at
+  // 640x480 its error is the bench's (passes/froxel.cpp). Output 1x1: the
+  // single pixel is wrong (relative RMSE 1). The 4096x4096 case is not
+  // measured: the 64x36 bound of the same frame (sun 9.0 deg).
+  const std::pair<const char*, double> froxel_bounds[] = {
+      {"sun altitude -5.0 deg", 1e-06},                                        // measured 0
+      {"sun altitude -0.5 deg", 0.091},                                        // measured 0.0602
+      {"sun altitude 0.0 deg", 0.2},                                           // measured 0.127
+      {"sun altitude 0.5 deg", 0.3},                                           // measured 0.197
+      {"sun altitude 2.0 deg", 0.56},                                          // measured 0.372
+      {"sun altitude 9.0 deg", 0.2},                                           // measured 0.129
+      {"sun altitude 45.0 deg", 0.0002},                                       // measured 0.000132
+      {"sun altitude 90.0 deg", 0.00053},                                      // measured 0.000348
+      {"sun exactly behind the camera", 0.013},                                // measured 0.00833
+      {"sun exactly in front of the camera", 0.65},                            // measured 0.433
+      {"camera at 1 m", 0.21},                                                 // measured 0.138
+      {"camera at 8 km", 0.0085},                                              // measured 0.00566
+      {"camera at 60 km (top of the atmosphere)", 1e-06},                      // measured 0
+      {"camera at 200 km looking at the terrain and the limb", 0.0031},        // measured 0.00201
+      {"camera inside a cloud", 0.0003},                                       // measured 0.000195
+      {"cloud density x0", 0.034},                                             // measured 0.0223
+      {"cloud density x1e-6", 0.034},                                          // measured 0.0222
+      {"cloud density x1e4", 0.16},                                            // measured 0.102
+      {"heavy haze (Mie x50)", 0.043},                                         // measured 0.0285
+      {"nearly clear air (x1e-3)", 0.0024},                                    // measured 0.00156
+      {"Mie g = 0.000", 0.066},                                                // measured 0.0438
+      {"Mie g = 0.760", 0.19},                                                 // measured 0.124
+      {"Mie g = 0.990", 0.0029},                                               // measured 0.00189
+      {"Mie g = 0.999", 0.00018},                                              // measured 0.000118
+      {"sun irradiance 1e6 (fp16 overflow unless pre-exposed)", 0.2},          // measured 0.129
+      {"slices 1", 0.2},                                                       // measured 0.129
+      {"slices 2", 0.2},                                                       // measured 0.129
+      {"slices 1024", 0.2},                                                    // measured 0.129
+      {"shielded volume of zero size (looking up above the terrain)", 1e-06},  // measured 0
+      {"terrain entirely in shadow (sun below the horizon)", 1e-06},           // measured 0
+      {"scene 100 km from the origin (planet-scale coordinates)", 0.17},       // measured 0.108
+      {"flat earth, homogeneous atmosphere (R = H = 1e9 m)", 0.0023},          // measured 0.00148
+      {"output 1x1", 1.5},                                                     // measured 1
+      {"output 4096x4096", 0.2},
+  };
+  for (const auto& [name, bound] : froxel_bounds) {
+    auto k =
+        std::find_if(c.begin(), c.end(), [&](const StabilityCase& x) { return x.name == name; });
+    if (k == c.end()) throw std::logic_error(std::string("no stability case named ") + name);
+    k->bounds.froxel = bound;
+  }
   // (Fixed: "cloud density x1e-6" was a known defect of subtract, 0.0224 against
   // subtract32's 0.00664, while subtract blended every slice into the RGBA16F
   // buffer; with the shielded sum in its own image it measures 0.00666.)
@@ -395,7 +448,7 @@ std::vector<StabilityResult> run_stability_case(Renderer& r, const StabilityCase
   for (size_t i = 0; i < reference.rgba.size(); ++i)
     if (i % 4 != 3) max_ref = std::max(max_ref, double(reference.rgba[i]));
   for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
-                        ShaftMethod::RayMarch}) {
+                        ShaftMethod::RayMarch, ShaftMethod::Froxel}) {
     FrameSpec s = base;
     s.shaft_method = m;
     if (m == ShaftMethod::RayMarch) s.shaft_reference_steps = 128;
@@ -478,7 +531,8 @@ int run_stability_command(const std::vector<std::string>& args) {
         "bound the case states for the method's family; max error: the largest |method - "
         "reference| of any pixel and channel over the reference's largest value. Coverage and "
         "slices: the slices' share "
-        "of the view volume and the slices drawn (0 for raymarch). `vs no shafts`: relative "
+        "of the view volume and the slices drawn (0 for raymarch and froxel). `vs no shafts`: "
+        "relative "
         "RMSE against the same frame without the shafts pass; on the reference's row it is the "
         "shafts' whole effect on the image (an error near it: the method does little better "
         "than no shafts; 0: nothing is shadowed in view). `ok` without a known defect fails "

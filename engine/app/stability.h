@@ -20,13 +20,16 @@ class Renderer;
 // ray-marched reference of the same case (512 steps) that a method may show,
 // per method family: the paper's slices (subtract; subtract32 is the same
 // slices summed in fp32, and has its own bound only where stated), the
-// full-volume baseline, and the 128-step ray march. NaN: not stated (the test
+// full-volume baseline, the 128-step ray march, and the froxel grid. NaN: not stated (the test
 // requires every case to state every family).
 struct StabilityBounds {
   double subtract = NAN;
   double fullvolume = NAN;
   double raymarch = NAN;
   double subtract32 = NAN;  // NaN: the subtract bound
+  // The froxel grid at its default depth (passes/froxel.h); stated per case
+  // in one table at the end of stability_cases.
+  double froxel = NAN;
   double of(const std::string& method) const;
 };
 

@@ -69,7 +69,7 @@ std::string device_description(const Device& d) {
 // One configuration of a scene: a method with its slice (or step) count.
 struct Config {
   ShaftMethod method = ShaftMethod::None;
-  uint32_t n = 0;         // slices, or ray-march steps for raymarch
+  uint32_t n = 0;         // slices, ray-march steps for raymarch, grid depth for froxel
   uint32_t cloud_n = 0;   // cloud slices; 0 = the scene's own count
   uint32_t shadow_n = 0;  // shadow-map size; 0 = the default
   double scale = 1.0;     // the subtract methods' slice resolution (FrameSpec::shaft_scale)
@@ -287,10 +287,12 @@ int run_bench(const std::vector<std::string>& args) {
   std::vector<uint32_t> shadow_map_sizes;  // empty: the default
   std::vector<double> shaft_scales = {1.0};
   std::vector<ShaftMethod> methods = {ShaftMethod::Subtract, ShaftMethod::Subtract32,
-                                      ShaftMethod::FullVolume, ShaftMethod::RayMarch};
+                                      ShaftMethod::FullVolume, ShaftMethod::RayMarch,
+                                      ShaftMethod::Froxel};
+  std::vector<uint32_t> froxel_depths = {16, 32, 64, 128};
   std::optional<glm::uvec3> volume_dims;
   ShaftDensity density = ShaftDensity::Constant;
-  bool slices_given = false, steps_given = false;
+  bool slices_given = false, steps_given = false, froxel_depths_given = false;
   c.options.push_back({"--slices", "", "N,N,...", "shaft slice counts", "8,16,32,54,83,128,256",
                        [&](const std::string& v) {
                          slices = parse_counts("--slices", v, 1, int(kMaxSlices));
@@ -301,12 +303,18 @@ int run_bench(const std::vector<std::string>& args) {
                          march_steps = parse_counts("--steps", v, 1, 1 << 16);
                          steps_given = true;
                        }});
+  c.options.push_back(
+      {"--froxel-depths", "", "N,N,...", "froxel grid depths, cells along each ray (method froxel)",
+       "16,32,64,128", [&](const std::string& v) {
+         froxel_depths = parse_counts("--froxel-depths", v, 1, int(kMaxFroxelDepth));
+         froxel_depths_given = true;
+       }});
   c.options.push_back({"--methods", "", "M,M,...",
-                       "shaft methods: subtract, subtract32, fullvolume, raymarch, and "
+                       "shaft methods: subtract, subtract32, fullvolume, raymarch, froxel, and "
                        "subtract_inplace (the paper's fp16 blending in place, a precision "
                        "study; not in the default set). The frame without shafts, none, is "
                        "always measured; `none` alone: only it",
-                       "all four", [&](const std::string& v) {
+                       "all five", [&](const std::string& v) {
                          methods.clear();
                          if (v == "none") return;  // the frame without shafts only
                          std::vector<std::string> choices = shaft_method_names();
@@ -405,6 +413,7 @@ int run_bench(const std::vector<std::string>& args) {
     height = std::min(height, 120u);
     if (!slices_given) slices = {16, 54};
     if (!steps_given) march_steps = {32};
+    if (!froxel_depths_given) froxel_depths = {32};
     reference_steps = std::min(reference_steps, 256u);
   }
 
@@ -438,7 +447,9 @@ int run_bench(const std::vector<std::string>& args) {
 
     std::vector<Config> configs = {{ShaftMethod::None, 0}};
     for (ShaftMethod m : methods)
-      for (uint32_t n : m == ShaftMethod::RayMarch ? march_steps : slices)
+      for (uint32_t n : m == ShaftMethod::RayMarch ? march_steps
+                        : m == ShaftMethod::Froxel ? froxel_depths
+                                                   : slices)
         configs.push_back({m, n});
     // Every configuration at each of `values` of one field (cloud slices,
     // shadow-map size), when the scene has what the field is about.
@@ -475,6 +486,8 @@ int run_bench(const std::vector<std::string>& args) {
       specs[k].shaft_method = configs[k].method;
       if (configs[k].method == ShaftMethod::RayMarch)
         specs[k].shaft_reference_steps = configs[k].n;
+      else if (configs[k].method == ShaftMethod::Froxel)
+        specs[k].froxel_depth = configs[k].n;
       else if (configs[k].n)
         specs[k].shaft_slices = configs[k].n;
       if (configs[k].cloud_n) specs[k].cloud_slices = configs[k].cloud_n;
@@ -581,7 +594,7 @@ int run_bench(const std::vector<std::string>& args) {
   // ratio only with both subtract and fullvolume.
   std::vector<ShaftMethod> slice_methods;
   for (ShaftMethod mth : methods)
-    if (mth != ShaftMethod::RayMarch) slice_methods.push_back(mth);
+    if (mth != ShaftMethod::RayMarch && mth != ShaftMethod::Froxel) slice_methods.push_back(mth);
   const bool ratio_column = std::count(methods.begin(), methods.end(), ShaftMethod::Subtract) &&
                             std::count(methods.begin(), methods.end(), ShaftMethod::FullVolume);
   if (slice_methods.empty())

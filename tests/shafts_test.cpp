@@ -585,7 +585,7 @@ TEST_F(GpuTest, ShaftCloudsCumulus320x180AgainstTheReference) {
               << relative_rmse(res.hdr.rgba, rr.hdr.rgba) << ", missing in-scattering: relative L1 "
               << l1 << ", bias " << bias << "\n";
     const double rmse = relative_rmse(res.hdr.rgba, rr.hdr.rgba);
-    // The froxels at their default depth (32): 0.0133, clamped 0.
+    // The froxels at their default depth (32): 0.0121, clamped 0.
     const bool tight = m == ShaftMethod::FullVolume || m == ShaftMethod::Froxel;
     EXPECT_LT(rmse, tight ? 0.018 : 0.14) << shaft_method_name(m);
     EXPECT_LT(res.shaft_clamped_pixels, tight ? 1 : 600) << shaft_method_name(m);

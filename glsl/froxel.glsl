@@ -33,17 +33,4 @@ vec3 froxel_coord(vec2 ndc, float t) {
   return (node * (size - 1.0) + 0.5) / size;
 }
 
-// Where node (i, j)'s ray ends: the farthest of the 2 x 2 pixels around the
-// node's corner of the screen (ray_end: shafts_ray_end.comp; output_size:
-// FrameUniforms::output_size). Past it the node's ray is under the terrain,
-// where every point reads shadowed (the surface above casts it).
-float froxel_node_end(sampler2D ray_end, ivec2 ij, vec2 output_size) {
-  vec2 corner = (froxel_ndc(ij) * 0.5 + 0.5) * output_size;
-  ivec2 size = textureSize(ray_end, 0), p0 = ivec2(round(corner)) - 1;
-  float t = 0.0;
-  for (int k = 0; k < 4; ++k)
-    t = max(t, texelFetch(ray_end, clamp(p0 + ivec2(k & 1, k >> 1), ivec2(0), size - 1), 0).r);
-  return t;
-}
-
 #endif

@@ -9,10 +9,6 @@
 // cloud's view transmittance). V is the terrain's shadow map, G_p the clouds'
 // attenuation buffer (paper §4.2), both sampled per sample point, as the
 // slices and the ray march do (shafts_common.glsl, cloud_attenuation.glsl).
-// A node's ray stops at its own end (froxel_node_end): beyond it the ray is
-// under the terrain, where the shadow map reads shadow everywhere, and
-// froxel_apply.comp reads a node only for pixels that end no farther
-// (passes/froxel.cpp has the measured leak this removes).
 // Wrappers: froxel_scatter.comp, froxel_scatter_clouds.comp.
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
@@ -21,13 +17,12 @@ layout(local_size_x = SHAFTS_LOCAL_SIZE, local_size_y = SHAFTS_LOCAL_SIZE) in;
 layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
 layout(set = 0, binding = 1) uniform sampler2D gsun_table;
 layout(set = 0, binding = 2) uniform sampler2DShadow shadow_map;
-layout(set = 0, binding = 3) uniform sampler2D ray_end;  // shafts_ray_end.comp
-layout(set = 0, binding = 4, rgba32f) uniform writeonly image3D cell_rayleigh;
-layout(set = 0, binding = 5, rgba32f) uniform writeonly image3D cell_mie;
-layout(set = 0, binding = 6, rgba32f) uniform writeonly image3D cell_extinction;
+layout(set = 0, binding = 3, rgba32f) uniform writeonly image3D cell_rayleigh;
+layout(set = 0, binding = 4, rgba32f) uniform writeonly image3D cell_mie;
+layout(set = 0, binding = 5, rgba32f) uniform writeonly image3D cell_extinction;
 #if SHAFTS_CLOUDS
-layout(set = 0, binding = 7) uniform sampler2DArray cloud_attenuation;
-layout(set = 0, binding = 8) uniform sampler3D cloud_density;
+layout(set = 0, binding = 6) uniform sampler2DArray cloud_attenuation;
+layout(set = 0, binding = 7) uniform sampler3D cloud_density;
 #include "cloud_attenuation.glsl"
 #endif
 layout(push_constant, std430) uniform FroxelPushBlock { FroxelPush pc; };  // shared_types.h
@@ -41,8 +36,7 @@ void main() {
   view_direction(frame, froxel_ndc(c.xy), dir);
   Atmosphere a = frame.atmo;
   float t0 = froxel_distance(uint(c.z)), t1 = froxel_distance(uint(c.z) + 1u);
-  t1 = min(t1, froxel_node_end(ray_end, c.xy, frame.output_size));
-  float dt = max(t1 - t0, 0.0) / float(pc.samples);
+  float dt = (t1 - t0) / float(pc.samples);
   vec3 tau = vec3(0.0), rayleigh = vec3(0.0), mie = vec3(0.0);
   for (uint s = 0u; s < pc.samples; ++s) {
     float t = t0 + (float(s) + 0.5) * dt;

@@ -25,23 +25,20 @@ namespace shafts {
 // with depth far beyond the passes' GPU times (lavapipe's timestamps miss
 // most of a compute pass; README, Performance): compare by wall time.
 //
-// The table above was measured before the depth-aware read below; not yet
-// rerun with it.
-//
 // Across the screen, kFroxelTile = 8 pixels (Wronski's 160 x 90 grid for
-// 1920 x 1080 is 12): not swept. A pixel reads its nodes at its own ray end,
-// and a node a few pixels lower may have gone under a grazing floor before
-// that distance, where every point reads shadowed (the surface above casts
-// it): that shadow leaked into the pixel. Measured on the analytic wall
-// (tests/shafts_test.cpp, 96 x 72) with a plain trilinear read: relative L1
-// 0.042, bias of the total +0.039 at depth 64 (+0.035 at 512, +0.025 with one
-// node per pixel: neither depth nor tile size removed it). Now each node's ray
-// stops at its own end (froxel_node_end) and a pixel reads only the nodes
-// whose rays reach its distance (froxel_apply.comp). On the wall at depth 32
-// that trades +0.037 for -0.055 (L1 0.055 -> 0.060), but in the stability
-// suite at 64x36 (9 x 6 nodes) it is what makes the method usable: sun at 90
-// deg 0.032 -> 0.00035 (nothing is shadowed there: all of it was the leak),
-// sun at 9 deg 0.211 -> 0.129, camera at 1 m 0.210 -> 0.138.
+// 1920 x 1080 is 12): not swept. Known leak: a pixel reads its nodes at its
+// own ray end, and a node a few pixels lower may have gone under a grazing
+// floor before that distance, where every point reads shadowed (the surface
+// above casts it); that shadow is taken out of the pixel. On the analytic
+// wall (tests/shafts_test.cpp, 96 x 72): relative L1 0.055, bias of the total
+// +0.037 at depth 32 (+0.035 at 512, +0.025 with one node per pixel, so
+// neither depth nor tile size removes it); at 64x36 (stability suite) it
+// dominates. Tried: ending each node's ray at its own pixels' depth and
+// reading only the nodes that reach the pixel's distance. It fixed the
+// 64x36 cases (sun at 90 deg 0.032 -> 0.00035, sun at 9 deg 0.211 -> 0.129)
+// but tripled valley's error at 640x480 (shafts region 0.0163 -> 0.0588 at
+// depth 32; wall bias -0.055): it drops real shadow wherever a pixel's nodes
+// end nearer than it. Not kept.
 FroxelGrid froxel_grid(const FrameSpec& spec, const ShaftSlicing& s) {
   FroxelGrid grid;
   grid.width = (spec.width + kFroxelTile - 1) / kFroxelTile + 1;
@@ -93,8 +90,7 @@ ShaftResult shafts_froxel_pass(Graph& g, const SliceInputs& in,
     PassBuilder b(g, "shafts_froxel_scatter", PassType::Compute);
     b.uniforms()
         .sampled(in.gsun_table, Access::SampledCompute, Sampler::Linear)
-        .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare)
-        .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest);
+        .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare);
     cell_r =
         b.storage(g.create_image(desc("froxel_cell_rayleigh", grid.width, grid.height, grid.depth)),
                   Access::StorageWriteCompute);

@@ -121,10 +121,9 @@ WallComparison compare_wall(const WallSceneParams& w, const FrameSpec& s, const 
   return e;
 }
 
-// The froxel grid at its default depth (32): measured relative L1 0.0598,
-// bias of the total -0.055: its 8-pixel cells across the wall's shadow edge
-// and the depth-aware read along the floor (passes/froxel.cpp has the
-// numbers); the bound leaves room above it.
+// The froxel grid at its default depth (32): measured relative L1 0.0547,
+// bias of the total +0.037, mostly the leak under the floor of its 8-pixel
+// cells (passes/froxel.cpp has the numbers); the bound leaves room above it.
 constexpr double kFroxelWallL1 = 0.07;
 
 class ShaftAnalytic : public GpuTest, public ::testing::WithParamInterface<ShaftMethod> {};
@@ -585,7 +584,7 @@ TEST_F(GpuTest, ShaftCloudsCumulus320x180AgainstTheReference) {
               << relative_rmse(res.hdr.rgba, rr.hdr.rgba) << ", missing in-scattering: relative L1 "
               << l1 << ", bias " << bias << "\n";
     const double rmse = relative_rmse(res.hdr.rgba, rr.hdr.rgba);
-    // The froxels at their default depth (32): 0.0121, clamped 0.
+    // The froxels at their default depth (32): 0.0133, clamped 0.
     const bool tight = m == ShaftMethod::FullVolume || m == ShaftMethod::Froxel;
     EXPECT_LT(rmse, tight ? 0.018 : 0.14) << shaft_method_name(m);
     EXPECT_LT(res.shaft_clamped_pixels, tight ? 1 : 600) << shaft_method_name(m);

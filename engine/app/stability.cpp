@@ -334,48 +334,50 @@ std::vector<StabilityCase> stability_cases() {
   // The froxel grid's bounds (StabilityBounds::froxel, its default depth 32):
   // measured by `shafts stability` at 64x36 on lavapipe, 2026-12-17, times
   // 1.5 rounded up. At 64x36 the grid is 9 x 6 nodes across the screen (one
-  // per 8 pixels, passes/froxel.h), each 7 deg of the view: in the low-sun
-  // valley cases it takes out well under the shafts' whole effect (sun 9 deg:
-  // 0.129 against an effect of 0.136; its frame without shafts is 0.058 off),
-  // so these bounds record what it does here rather than vouch for it; at
-  // 640x480 its error is the bench's (passes/froxel.cpp). Output 1x1: the
-  // single pixel is wrong (relative RMSE 1). The 4096x4096 case is not
-  // measured: the 64x36 bound of the same frame (sun 9.0 deg).
+  // per 8 pixels, passes/froxel.h), each 7 deg of the view, and a pixel's
+  // nodes go under the terrain before its own ray ends, where every point
+  // reads shadowed: in the valley cases it takes out MORE than the shafts
+  // (sun 9 deg: 0.211 against an effect of 0.136; sun 90 deg, nothing
+  // shadowed: 0.032), so these bounds record what it does here rather than
+  // vouch for it (passes/froxel.cpp: the leak, and why it is not removed);
+  // at 640x480 its error is the bench's. Output 1x1: the single pixel is
+  // wrong (relative RMSE 1). The 4096x4096 case is not measured: the 64x36
+  // bound of the same frame (sun 9.0 deg).
   const std::pair<const char*, double> froxel_bounds[] = {
       {"sun altitude -5.0 deg", 1e-06},                                        // measured 0
-      {"sun altitude -0.5 deg", 0.091},                                        // measured 0.0602
-      {"sun altitude 0.0 deg", 0.2},                                           // measured 0.127
-      {"sun altitude 0.5 deg", 0.3},                                           // measured 0.197
-      {"sun altitude 2.0 deg", 0.56},                                          // measured 0.372
-      {"sun altitude 9.0 deg", 0.2},                                           // measured 0.129
-      {"sun altitude 45.0 deg", 0.0002},                                       // measured 0.000132
-      {"sun altitude 90.0 deg", 0.00053},                                      // measured 0.000348
-      {"sun exactly behind the camera", 0.013},                                // measured 0.00833
-      {"sun exactly in front of the camera", 0.65},                            // measured 0.433
-      {"camera at 1 m", 0.21},                                                 // measured 0.138
-      {"camera at 8 km", 0.0085},                                              // measured 0.00566
+      {"sun altitude -0.5 deg", 0.13},                                         // measured 0.0827
+      {"sun altitude 0.0 deg", 0.19},                                          // measured 0.125
+      {"sun altitude 0.5 deg", 0.22},                                          // measured 0.145
+      {"sun altitude 2.0 deg", 0.18},                                          // measured 0.12
+      {"sun altitude 9.0 deg", 0.32},                                          // measured 0.211
+      {"sun altitude 45.0 deg", 0.085},                                        // measured 0.0561
+      {"sun altitude 90.0 deg", 0.048},                                        // measured 0.032
+      {"sun exactly behind the camera", 0.073},                                // measured 0.0482
+      {"sun exactly in front of the camera", 0.22},                            // measured 0.146
+      {"camera at 1 m", 0.32},                                                 // measured 0.21
+      {"camera at 8 km", 0.023},                                               // measured 0.0147
       {"camera at 60 km (top of the atmosphere)", 1e-06},                      // measured 0
-      {"camera at 200 km looking at the terrain and the limb", 0.0031},        // measured 0.00201
-      {"camera inside a cloud", 0.0003},                                       // measured 0.000195
-      {"cloud density x0", 0.034},                                             // measured 0.0223
-      {"cloud density x1e-6", 0.034},                                          // measured 0.0222
-      {"cloud density x1e4", 0.16},                                            // measured 0.102
-      {"heavy haze (Mie x50)", 0.043},                                         // measured 0.0285
-      {"nearly clear air (x1e-3)", 0.0024},                                    // measured 0.00156
-      {"Mie g = 0.000", 0.066},                                                // measured 0.0438
-      {"Mie g = 0.760", 0.19},                                                 // measured 0.124
-      {"Mie g = 0.990", 0.0029},                                               // measured 0.00189
-      {"Mie g = 0.999", 0.00018},                                              // measured 0.000118
-      {"sun irradiance 1e6 (fp16 overflow unless pre-exposed)", 0.2},          // measured 0.129
-      {"slices 1", 0.2},                                                       // measured 0.129
-      {"slices 2", 0.2},                                                       // measured 0.129
-      {"slices 1024", 0.2},                                                    // measured 0.129
+      {"camera at 200 km looking at the terrain and the limb", 0.031},         // measured 0.0206
+      {"camera inside a cloud", 0.00082},                                      // measured 0.000544
+      {"cloud density x0", 0.28},                                              // measured 0.182
+      {"cloud density x1e-6", 0.28},                                           // measured 0.182
+      {"cloud density x1e4", 0.33},                                            // measured 0.218
+      {"heavy haze (Mie x50)", 0.033},                                         // measured 0.022
+      {"nearly clear air (x1e-3)", 0.0047},                                    // measured 0.00307
+      {"Mie g = 0.000", 0.098},                                                // measured 0.0649
+      {"Mie g = 0.760", 0.3},                                                  // measured 0.197
+      {"Mie g = 0.990", 0.012},                                                // measured 0.00748
+      {"Mie g = 0.999", 0.00031},                                              // measured 0.000203
+      {"sun irradiance 1e6 (fp16 overflow unless pre-exposed)", 0.32},         // measured 0.211
+      {"slices 1", 0.32},                                                      // measured 0.211
+      {"slices 2", 0.32},                                                      // measured 0.211
+      {"slices 1024", 0.32},                                                   // measured 0.211
       {"shielded volume of zero size (looking up above the terrain)", 1e-06},  // measured 0
       {"terrain entirely in shadow (sun below the horizon)", 1e-06},           // measured 0
-      {"scene 100 km from the origin (planet-scale coordinates)", 0.17},       // measured 0.108
-      {"flat earth, homogeneous atmosphere (R = H = 1e9 m)", 0.0023},          // measured 0.00148
+      {"scene 100 km from the origin (planet-scale coordinates)", 0.27},       // measured 0.177
+      {"flat earth, homogeneous atmosphere (R = H = 1e9 m)", 0.0023},          // measured 0.00153
       {"output 1x1", 1.5},                                                     // measured 1
-      {"output 4096x4096", 0.2},
+      {"output 4096x4096", 0.32},
   };
   for (const auto& [name, bound] : froxel_bounds) {
     auto k =

@@ -8,6 +8,7 @@
 
 #include "engine/frame/frame.h"
 #include "engine/graph/graph_verify.h"
+#include "passes/froxel.h"
 #include "tests/gpu_fixture.h"
 #include "tests/graph_testing.h"
 #include "tests/readme_example.h"
@@ -143,6 +144,21 @@ const KeptImage kCullRanges = {
     .name = "shafts_cull_ranges", .format = VK_FORMAT_R32G32_UINT, .width = 120, .height = 68};
 const KeptImage kCullMask = output_image("shafts_cull_mask", VK_FORMAT_D32_SFLOAT_S8_UINT);
 const P kCullPasses = {"shafts_cull_ranges", "shafts_cull_mask"};
+// The froxel grid at the default depth (passes/froxel.h): nodes every
+// kFroxelTile pixels of the 960 x 540 output, edges included.
+KeptImage froxel_image(const char* name, uint32_t depth) {
+  return {.name = name,
+          .format = kRGBA32F,
+          .width = 960 / kFroxelTile + 1,
+          .height = (540 + kFroxelTile - 1) / kFroxelTile + 1,
+          .depth = depth};
+}
+const uint32_t kFroxelDepth = FrameSpec{}.froxel_depth;
+const V kFroxelImages = {froxel_image("froxel_cell_rayleigh", kFroxelDepth),
+                         froxel_image("froxel_cell_mie", kFroxelDepth),
+                         froxel_image("froxel_cell_extinction", kFroxelDepth),
+                         froxel_image("froxel_rayleigh", kFroxelDepth + 1),
+                         froxel_image("froxel_mie", kFroxelDepth + 1)};
 
 // Each method's passes after the sky (and the clouds), and the images it adds
 // after shafts_ray_end's statistics.
@@ -174,6 +190,10 @@ const MethodPasses kMethods[] = {
      true,
      true},
     {ShaftMethod::RayMarch, {"shafts_raymarch"}, {}, false},
+    {ShaftMethod::Froxel,
+     {"shafts_froxel_scatter", "shafts_froxel_integrate", "shafts_froxel_apply"},
+     kFroxelImages,
+     false},
 };
 
 TEST(FrameGraph, SkySceneHasNoTerrainShadowMapOrDepth) {
@@ -213,7 +233,7 @@ TEST(FrameGraph, SteadyFrameReusesTheTables) {
 TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
   for (ShaftMethod m :
        {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
-        ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::None}) {
+        ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::Froxel, ShaftMethod::None}) {
     Lists l = frame_of("sky.gltf", true, m);
     EXPECT_EQ(l.passes, (P{"sky", "output"})) << shaft_method_name(m);
     EXPECT_EQ(l.images, concat({{kGsun}, kDomes, {kHdr, kLdr}})) << shaft_method_name(m);

@@ -1,0 +1,147 @@
+#include "passes/froxel.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "engine/vk/pass_builder.h"
+
+namespace shafts {
+
+// Grid depth (FrameSpec::froxel_depth), measured with `shafts bench --methods
+// froxel,raymarch --steps 8,16 --froxel-depths 8,16,32,64,128,256 --frames 3`
+// at 640 x 480 on lavapipe, the machine loaded (builds beside it), against the
+// 1024-step ray march: shafts-region relative RMSE, frame wall ms median
+// (the frame without shafts: valley 574, cumulus 1093):
+//   depth     8       16      32      64      128     256
+//   valley    0.0482  0.0254  0.0163  0.0145  0.0144  0.0143
+//             933     852     996     1380    1954    3554
+//   cumulus   0.0198  0.00807 0.00538 0.00480 0.00462 0.00461
+//             1182    1199    1228    1614    2226    3975
+// (the ray march at 8 / 16 steps: valley 0.0451 / 0.0201 in 2773 / 3604 ms,
+// cumulus 0.0239 / 0.0143 in 5718 / 8609 ms). Past 32 the error stops
+// falling (11% less at 64 for 1.4-1.9x the shafts' wall time over the frame
+// without them): what is left is the grid's resolution across the screen
+// (kFroxelTile), not its depth, so the default is 32. The wall time grows
+// with depth far beyond the passes' GPU times (lavapipe's timestamps miss
+// most of a compute pass; README, Performance): compare by wall time.
+//
+// Across the screen, kFroxelTile = 8 pixels (Wronski's 160 x 90 grid for
+// 1920 x 1080 is 12): not swept. Known leak: a pixel reads its nodes at its
+// own ray end, and a node a few pixels lower may have gone under a grazing
+// floor before that distance, where every point reads shadowed (the surface
+// above casts it); that shadow is taken out of the pixel. On the analytic
+// wall (tests/shafts_test.cpp, 96 x 72): relative L1 0.055, bias of the total
+// +0.037 at depth 32 (+0.035 at 512, +0.025 with one node per pixel, so
+// neither depth nor tile size removes it); at 64x36 (stability suite) it
+// dominates. Tried: ending each node's ray at its own pixels' depth and
+// reading only the nodes that reach the pixel's distance. It fixed the
+// 64x36 cases (sun at 90 deg 0.032 -> 0.00035, sun at 9 deg 0.211 -> 0.129)
+// but tripled valley's error at 640x480 (shafts region 0.0163 -> 0.0588 at
+// depth 32; wall bias -0.055): it drops real shadow wherever a pixel's nodes
+// end nearer than it. Not kept.
+FroxelGrid froxel_grid(const FrameSpec& spec, const ShaftSlicing& s) {
+  FroxelGrid grid;
+  grid.width = (spec.width + kFroxelTile - 1) / kFroxelTile + 1;
+  grid.height = (spec.height + kFroxelTile - 1) / kFroxelTile + 1;
+  grid.depth = std::max(spec.froxel_depth, 1u);
+  double far = 0;
+  for (const Polytope& b : s.bounds) {
+    Polytope p = b;
+    p.insert(p.end(), s.view.begin(), s.view.end());
+    far = std::max(far, polytope_farthest(p));
+  }
+  // A little beyond, so rounding never puts a shadowed point past the last node.
+  grid.far = std::max(far * 1.001, 1.0);
+  return grid;
+}
+
+ShaftResult shafts_froxel_pass(Graph& g, const SliceInputs& in,
+                               std::optional<ImageHandle> cloud_density, const FroxelGrid& grid,
+                               ImageHandle hdr, ImageHandle stats) {
+  if (in.cloud_attenuation.has_value() != cloud_density.has_value())
+    throw std::logic_error("froxel: clouds need both their attenuation buffer and density");
+  if (grid.width < 2 || grid.height < 2 || grid.depth < 1)
+    throw std::invalid_argument("froxel: the grid needs 2 x 2 nodes and one cell");
+  // RGBA32F: the means per metre span ~1e-9 .. 1e-1 /m over the media the
+  // stability suite renders (as the scattering volume's, passes/scatter_volume.cpp).
+  auto desc = [](const char* name, uint32_t w, uint32_t h, uint32_t d) {
+    ImageDesc x;
+    x.name = name;
+    x.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    x.extent = ImageExtent::absolute(w, h, d);
+    x.type = VK_IMAGE_TYPE_3D;
+    return x;
+  };
+  using Push = gpu::FroxelPush;  // glsl/shared_types.h, as the shaders read it
+  const Push push{grid.width, grid.height, grid.depth, grid.samples, float(grid.far)};
+  auto pipeline = [push](PassContext& ctx, const PassBindings& bind, const char* name,
+                         const char* shader) -> const Pipeline& {
+    const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
+      return create_compute_pipeline(d, name, shader, bind.layout(), sizeof(Push));
+    });
+    bind.push(ctx, pipe);
+    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
+    return pipe;
+  };
+
+  // The cells.
+  ImageHandle cell_r, cell_m, cell_x;
+  {
+    PassBuilder b(g, "shafts_froxel_scatter", PassType::Compute);
+    b.uniforms()
+        .sampled(in.gsun_table, Access::SampledCompute, Sampler::Linear)
+        .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare);
+    cell_r =
+        b.storage(g.create_image(desc("froxel_cell_rayleigh", grid.width, grid.height, grid.depth)),
+                  Access::StorageWriteCompute);
+    cell_m = b.storage(g.create_image(desc("froxel_cell_mie", grid.width, grid.height, grid.depth)),
+                       Access::StorageWriteCompute);
+    cell_x = b.storage(
+        g.create_image(desc("froxel_cell_extinction", grid.width, grid.height, grid.depth)),
+        Access::StorageWriteCompute);
+    const bool clouds = cloud_density.has_value();
+    if (clouds) {
+      b.sampled(*in.cloud_attenuation, Access::SampledCompute, Sampler::Linear)
+          .sampled(*cloud_density, Access::SampledCompute, Sampler::Linear);
+    }
+    b.record([clouds, grid, pipeline](PassContext& ctx, const PassBindings& bind) {
+      if (clouds)
+        pipeline(ctx, bind, "froxel_scatter_clouds", "froxel_scatter_clouds.comp");
+      else
+        pipeline(ctx, bind, "froxel_scatter", "froxel_scatter.comp");
+      dispatch_threads(ctx, grid.width, grid.height, grid.depth);
+    });
+  }
+  // Front to back.
+  ImageHandle sum_r, sum_m;
+  {
+    PassBuilder b(g, "shafts_froxel_integrate", PassType::Compute);
+    b.sampled(cell_r, Access::SampledCompute, Sampler::Nearest)
+        .sampled(cell_m, Access::SampledCompute, Sampler::Nearest)
+        .sampled(cell_x, Access::SampledCompute, Sampler::Nearest);
+    sum_r =
+        b.storage(g.create_image(desc("froxel_rayleigh", grid.width, grid.height, grid.depth + 1)),
+                  Access::StorageWriteCompute);
+    sum_m = b.storage(g.create_image(desc("froxel_mie", grid.width, grid.height, grid.depth + 1)),
+                      Access::StorageWriteCompute);
+    b.record([grid, pipeline](PassContext& ctx, const PassBindings& bind) {
+      pipeline(ctx, bind, "froxel_integrate", "froxel_integrate.comp");
+      dispatch_threads(ctx, grid.width, grid.height);
+    });
+  }
+  // Per pixel.
+  PassBuilder b(g, "shafts_froxel_apply", PassType::Compute);
+  b.uniforms()
+      .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest)
+      .sampled(sum_r, Access::SampledCompute, Sampler::Linear)
+      .sampled(sum_m, Access::SampledCompute, Sampler::Linear);
+  ImageHandle out = b.storage(hdr, Access::StorageReadWriteCompute);
+  ImageHandle st = b.storage(stats, Access::StorageWriteCompute);
+  b.record([out, pipeline](PassContext& ctx, const PassBindings& bind) {
+    pipeline(ctx, bind, "froxel_apply", "froxel_apply.comp");
+    dispatch_threads(ctx, ctx.image(out).extent);
+  });
+  return {out, st};
+}
+
+}  // namespace shafts

@@ -151,7 +151,12 @@ void main() {
         ta_min = min(ta_min, max(Da / c[i], 0.0));
         tb_max = max(tb_max, Db / c[i]);
       }
-      if (ta_min >= T) break;  // this slab and all beyond lie behind every ray end
+      // This slab and all beyond lie behind every ray end. Not "the corners'
+      // crossings are beyond T": a ray inside the tile meets a plane sooner
+      // than every corner ray may (its cosine to the normal can exceed theirs
+      // by the factor 1 / cos_spread: at a 1 x 1 output, where the tile is
+      // the whole frustum, by 17%).
+      if (ta_min * cos_spread >= T) break;
       // The region's corner points (camera-relative).
       vec3 q[12];
       int n = 0;

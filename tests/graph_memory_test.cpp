@@ -141,9 +141,9 @@ TEST_F(GpuTest, TheHandOverBarrierIsWhatKeepsAliasedImagesApart) {
 
 // Method subtract with its shielded sum overridden: in RGBA16F (its declared
 // format) it is method subtract exactly; in RGBA32F it is method subtract32,
-// whose only difference is that format, up to fp32 rounding (the two frames
-// run the same shaders on the same inputs, so any difference is rounding;
-// the hdr they are read from is RGBA16F, so the bound is one half-float ulp).
+// whose only difference is that format. The two frames run the same shaders
+// on the same inputs in the same order, so fp32 rounding leaves nothing
+// between them: the same bytes (measured so at 64x36 and 640x360).
 TEST_F(GpuTest, TheShieldedSumOverriddenToRgba32fIsMethodSubtract32) {
   Renderer r(validated());
   FrameSpec spec = test::small(test::sample_scene("valley"), 64, 36);
@@ -157,15 +157,8 @@ TEST_F(GpuTest, TheShieldedSumOverriddenToRgba32fIsMethodSubtract32) {
   EXPECT_NE(r32.graph_text.find("shafts_shielded  R32G32B32A32_SFLOAT"), std::string::npos)
       << r32.graph_text;
   EXPECT_TRUE(r16.hdr.rgba == plain.hdr.rgba);
-  ASSERT_EQ(r32.hdr.rgba.size(), s32.hdr.rgba.size());
-  size_t differ_from_16 = 0;
-  for (size_t i = 0; i < r32.hdr.rgba.size(); ++i) {
-    const double x = r32.hdr.rgba[i], y = s32.hdr.rgba[i];
-    EXPECT_LE(std::abs(x - y), std::ldexp(std::max(std::abs(x), std::abs(y)), -10) + 1e-30)
-        << "texel component " << i;
-    differ_from_16 += r32.hdr.rgba[i] != plain.hdr.rgba[i];
-  }
-  EXPECT_GT(differ_from_16, 0u) << "the override changed nothing";
+  EXPECT_TRUE(r32.hdr.rgba == s32.hdr.rgba);
+  EXPECT_FALSE(r32.hdr.rgba == plain.hdr.rgba) << "the override changed nothing";
 }
 
 TEST_F(GpuTest, AnOverrideTheDeviceCannotUseIsRefusedInOneLine) {

@@ -24,6 +24,7 @@
 #include "bench/floors.h"
 #include "engine/app/cli.h"
 #include "engine/app/source_tree.h"
+#include "engine/frame/frame.h"
 #include "engine/frame/frame_settings.h"
 #include "engine/frame/renderer.h"
 #include "engine/scene/scene_limits.h"
@@ -74,12 +75,16 @@ struct Config {
   uint32_t shadow_n = 0;  // shadow-map size; 0 = the default
   double scale = 1.0;     // the subtract methods' slice resolution (FrameSpec::shaft_scale)
   bool cull = true;       // the subtract methods' cull mask (FrameSpec::shaft_cull)
+  // One swept format override (`--image-format-sweep`), "NAME=FORMAT"; empty:
+  // the declared format (and those of --image-format).
+  std::string format_override;
   std::string label() const {
     return std::string(shaft_method_name(method)) +
            (method == ShaftMethod::None ? "" : " n=" + std::to_string(n)) +
            (cloud_n ? " clouds=" + std::to_string(cloud_n) : "") +
            (shadow_n ? " shadow=" + std::to_string(shadow_n) : "") +
-           (scale != 1.0 ? " scale=" + scale_text() : "") + (cull ? "" : " unculled");
+           (scale != 1.0 ? " scale=" + scale_text() : "") + (cull ? "" : " unculled") +
+           (format_override.empty() ? "" : " " + format_override);
   }
   std::string scale_text() const {
     std::ostringstream o;
@@ -348,6 +353,21 @@ int run_bench(const std::vector<std::string>& args) {
        "", [&](const std::string& v) {
          image_formats.push_back(cli::parse_image_format("--image-format", v));
        }});
+  std::vector<std::string> format_sweep;  // "NAME=FORMAT" each, "" first (as declared)
+  c.options.push_back(
+      {"--image-format-sweep", "", "NAME=FORMAT,FORMAT,...",
+       "every configuration once as declared and once with image NAME in each FORMAT "
+       "(as `render --image-format`), interleaved like the other sweeps",
+       "", [&](const std::string& v) {
+         const size_t eq = v.find('=');
+         if (eq == std::string::npos || eq == 0)
+           throw cli::UsageError("--image-format-sweep: '" + v + "' is not NAME=FORMAT,...");
+         const std::string name = v.substr(0, eq);
+         format_sweep = {""};
+         for (const std::string& f : split_commas(v.substr(eq + 1)))
+           format_sweep.push_back(
+               name + "=" + cli::parse_image_format("--image-format-sweep", name + "=" + f).second);
+       }});
   c.options.push_back(
       {"--aliasing", "", "on|off", "transient images whose lifetimes do not overlap share memory",
        "on", [&](const std::string& v) { aliasing = cli::parse_on_off("--aliasing", v); }});
@@ -510,6 +530,24 @@ int run_bench(const std::vector<std::string>& args) {
       }
       configs = each;
     }
+    if (!format_sweep.empty()) {  // each configuration whose frame has the image, at each format
+      const std::string image = format_sweep.back().substr(0, format_sweep.back().find('='));
+      std::vector<Config> each;
+      for (const Config& k : configs) {
+        FrameSpec probe = base;
+        probe.shaft_method = k.method;
+        if (k.method != ShaftMethod::RayMarch && k.n) probe.shaft_slices = k.n;
+        bool has = false;
+        const FrameGraph frame = build_frame(probe, {});
+        for (const ImageNode& img : frame.graph.images())
+          has = has || (img.desc.name == image && !img.imported);
+        for (const std::string& f : has ? format_sweep : std::vector<std::string>{""}) {
+          each.push_back(k);
+          each.back().format_override = f;
+        }
+      }
+      configs = each;
+    }
     {  // the subtract methods at full scale with and without the cull mask, as asked
       std::vector<Config> each;
       for (const Config& k : configs) {
@@ -541,6 +579,9 @@ int run_bench(const std::vector<std::string>& args) {
       if (configs[k].shadow_n) specs[k].shadow_map_size = configs[k].shadow_n;
       specs[k].shaft_scale = configs[k].scale;
       specs[k].shaft_cull = configs[k].cull;
+      if (!configs[k].format_override.empty())
+        specs[k].image_formats.push_back(
+            cli::parse_image_format("--image-format-sweep", configs[k].format_override));
     }
     // The first counted frame of each subtract configuration, kept while a
     // reduced scale is measured: the reduced ones are compared with it.
@@ -590,9 +631,9 @@ int run_bench(const std::vector<std::string>& args) {
     for (size_t k = 0; k < configs.size(); ++k)
       for (size_t j = 0; j < configs.size(); ++j) {
         const Config &a = configs[k], &b = configs[j];
-        if (a.scale < 1.0 && b.scale == 1.0 && b.cull && a.method == b.method && a.n == b.n &&
-            a.cloud_n == b.cloud_n && a.shadow_n == b.shadow_n && !first[k].rgba.empty() &&
-            !first[j].rgba.empty())
+        if (a.scale < 1.0 && b.scale == 1.0 && b.cull && a.format_override == b.format_override &&
+            a.method == b.method && a.n == b.n && a.cloud_n == b.cloud_n &&
+            a.shadow_n == b.shadow_n && !first[k].rgba.empty() && !first[j].rgba.empty())
           m[k].err_vs_full = errors_of(first[k], first[j], open, base.exposure);
       }
     results.insert(results.end(), m.begin(), m.end());
@@ -602,7 +643,8 @@ int run_bench(const std::vector<std::string>& args) {
   auto find = [&](const std::string& scene, ShaftMethod method, uint32_t n) -> const Measured* {
     for (const Measured& x : results)
       if (x.scene == scene && x.config.method == method && x.config.n == n &&
-          x.config.scale == 1.0 && x.config.cull)  // the goals: full resolution, defaults
+          x.config.scale == 1.0 && x.config.cull &&
+          x.config.format_override.empty())  // the goals: full resolution, defaults
         return &x;
     return nullptr;
   };
@@ -728,6 +770,7 @@ int run_bench(const std::vector<std::string>& args) {
     jc["shadow_map_size"] = x.config.shadow_n;
     jc["shaft_scale"] = x.config.scale;
     jc["shaft_culling"] = x.config.cull;
+    jc["image_format_override"] = x.config.format_override;
     jc["wall_ms"] = to_json(w);
     jc["gpu_ms"] = to_json(g);
     for (const auto& [pass, v] : x.pass_ms) jc["passes"][pass] = to_json(stats_of(v));
@@ -994,7 +1037,8 @@ int run_bench(const std::vector<std::string>& args) {
     const Measured* cu = nullptr;
     for (const Measured& x : results)
       if (x.scene == "cumulus" && x.config.method == ShaftMethod::Subtract && x.config.n == 83 &&
-          x.cloud_slices == 83 && x.config.scale == 1.0 && x.config.cull)
+          x.cloud_slices == 83 && x.config.scale == 1.0 && x.config.cull &&
+          x.config.format_override.empty())
         cu = &x;
     if (!goal_size)
       not_measured(what, size_note);
@@ -1042,7 +1086,7 @@ int run_bench(const std::vector<std::string>& args) {
         if (x.scene == name && x.config.method == mth && x.err.rel_rmse_shafts > 0 &&
             (x.config.cloud_n == 0 || x.config.cloud_n == cloud_slices.front()) &&
             (x.config.shadow_n == 0 || x.config.shadow_n == shadow_map_sizes.front()) &&
-            x.config.scale == 1.0 && x.config.cull)
+            x.config.scale == 1.0 && x.config.cull && x.config.format_override.empty())
           pts.push_back({stats_of(x.wall_ms).median, &x});
       std::sort(pts.begin(), pts.end(),
                 [](const auto& a, const auto& b) { return a.first < b.first; });

@@ -11,6 +11,30 @@
 namespace shafts {
 namespace {
 
+// A format sweep and the cull-mask sweep: each configuration whose frame has
+// the image runs as declared and at each swept format, each subtract
+// configuration culled and unculled; the others once.
+TEST(Bench, SweepsFormatOverridesAndTheCullMask) {
+  test::TempDir dir;
+  std::string cmd = "'" + std::string(SHAFTS_BINARY) +
+                    "' bench --quick --only --frames 1 --methods subtract,raymarch --slices 16 "
+                    "--steps 16 --image-format-sweep shafts_shielded=R32G32B32A32_SFLOAT "
+                    "--shaft-culling on,off --out '" +
+                    (dir / "out").string() + "' '" + std::string(SHAFTS_SOURCE_DIR) +
+                    "/scenes/valley.gltf' >'" + (dir / "log").string() + "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  nlohmann::json js = nlohmann::json::parse(std::ifstream(dir / "out" / "results.json"));
+  std::multiset<std::string> seen;
+  for (const auto& c : js["configurations"])
+    seen.insert(c["method"].get<std::string>() + " " +
+                c["image_format_override"].get<std::string>() + " " +
+                (c["shaft_culling"].get<bool>() ? "culled" : "unculled"));
+  EXPECT_EQ(seen, (std::multiset<std::string>{
+                      "none  culled", "raymarch  culled", "subtract  culled", "subtract  unculled",
+                      "subtract shafts_shielded=R32G32B32A32_SFLOAT culled",
+                      "subtract shafts_shielded=R32G32B32A32_SFLOAT unculled"}));
+}
+
 TEST(Bench, QuickRunWritesTablesAndJson) {
   test::TempDir dir;
   std::string cmd = "'" + std::string(SHAFTS_BINARY) + "' bench --quick --floors --out '" +

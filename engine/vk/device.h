@@ -32,6 +32,13 @@ struct RenderPassAttachment {
   // initialLayout = subpass layout = finalLayout: the render pass does no
   // layout transition; the render graph's barriers do them all.
   VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;
+  // STORE, or NONE for a read-only attachment (an Access that does not
+  // write): a STORE of an attachment the pass only reads still counts as a
+  // write at the end of the pass for synchronization, with no barrier the
+  // graph knows to make. It showed when a transient image took over the
+  // bytes of the shafts' cull mask (passes/shafts_cull.h), read-only in the
+  // slice pass: WRITE_AFTER_WRITE against that store.
+  VkAttachmentStoreOp store = VK_ATTACHMENT_STORE_OP_STORE;
   bool operator==(const RenderPassAttachment&) const = default;
 };
 

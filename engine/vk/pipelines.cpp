@@ -349,12 +349,12 @@ VkRenderPass get_render_pass(Device& d, const std::vector<RenderPassAttachment>&
     desc.format = a.format;
     desc.samples = VK_SAMPLE_COUNT_1_BIT;
     desc.loadOp = a.load;
-    desc.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    desc.storeOp = a.store;
     // A depth-stencil image keeps its stencil like its depth (the shaft
     // slices' cull mask, passes/shafts_cull.h).
     const bool stencil = has_stencil_format(a.format);
     desc.stencilLoadOp = stencil ? a.load : VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    desc.stencilStoreOp = stencil ? VK_ATTACHMENT_STORE_OP_STORE : VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    desc.stencilStoreOp = stencil ? a.store : VK_ATTACHMENT_STORE_OP_DONT_CARE;
     // Same layout in, during and out: no implicit layout transitions.
     desc.initialLayout = a.layout;
     desc.finalLayout = a.layout;

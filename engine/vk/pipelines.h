@@ -117,8 +117,8 @@ struct GraphicsPipelineDesc {
 Pipeline create_graphics_pipeline(Device& device, const GraphicsPipelineDesc& desc);
 void destroy_pipeline(Device& device, Pipeline& pipeline);
 
-// RenderPassAttachment {format, load, layout} is declared in engine/vk/device.h.
-// Store ops are always STORE. Depth formats are depth-only (no stencil).
+// RenderPassAttachment {format, load, layout, store} is declared in
+// engine/vk/device.h. Store ops are STORE, or NONE for read-only attachments.
 // Cached in the Device by value; lives until destroy_device.
 VkRenderPass get_render_pass(Device& device, const std::vector<RenderPassAttachment>& colors,
                              std::optional<RenderPassAttachment> depth);

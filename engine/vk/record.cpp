@@ -287,7 +287,9 @@ void record_graph(Device& d, PipelineCache& pipelines, const Buffer& uniforms, c
         if (u.layer_count != UINT32_MAX && img.layers > 1) view = img.layer_views.at(u.base_layer);
         ctx.extent = {img.extent.width, img.extent.height};
         if (info.depth) {
-          depth = RenderPassAttachment{img.format, load, info.layout};
+          depth = RenderPassAttachment{
+              img.format, load, info.layout,
+              info.writes ? VK_ATTACHMENT_STORE_OP_STORE : VK_ATTACHMENT_STORE_OP_NONE};
           depth_view = view;
           depth_clear.depthStencil = {u.clear.depth, 0};
         } else {

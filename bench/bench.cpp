@@ -75,6 +75,8 @@ struct Config {
   uint32_t shadow_n = 0;  // shadow-map size; 0 = the default
   double scale = 1.0;     // the subtract methods' slice resolution (FrameSpec::shaft_scale)
   bool cull = true;       // the subtract methods' cull mask (FrameSpec::shaft_cull)
+  // Where subtract and subtract32 sample their slabs (FrameSpec::slice_offsets).
+  SliceOffsets offsets = SliceOffsets::Midpoint;
   // One swept format override (`--image-format-sweep`), "NAME=FORMAT"; empty:
   // the declared format (and those of --image-format).
   std::string format_override;
@@ -84,6 +86,7 @@ struct Config {
            (cloud_n ? " clouds=" + std::to_string(cloud_n) : "") +
            (shadow_n ? " shadow=" + std::to_string(shadow_n) : "") +
            (scale != 1.0 ? " scale=" + scale_text() : "") + (cull ? "" : " unculled") +
+           (offsets == SliceOffsets::Interleaved ? " interleaved" : "") +
            (format_override.empty() ? "" : " " + format_override);
   }
   std::string scale_text() const {
@@ -411,6 +414,23 @@ int run_bench(const std::vector<std::string>& args) {
                            cull_settings.push_back(item == "on");
                          }
                        }});
+  // The paper's midpoints unless told: the bench reproduces the paper's method.
+  std::vector<SliceOffsets> offsets_settings = {SliceOffsets::Midpoint};
+  c.options.push_back(
+      {"--slice-offsets", "", "midpoint|interleaved|midpoint,interleaved",
+       "where subtract and subtract32 sample each slab: its middle (the paper's), or interleaved "
+       "per-pixel offsets with the shafts' depth-aware blur (as `render --slice-offsets`); both: "
+       "each such configuration twice, interleaved in time",
+       "midpoint", [&](const std::string& v) {
+         offsets_settings.clear();
+         for (const std::string& item : split_commas(v)) {
+           SliceOffsets o = *parse_slice_offsets(
+               cli::parse_choice("--slice-offsets", item, slice_offsets_names()));
+           if (std::find(offsets_settings.begin(), offsets_settings.end(), o) ==
+               offsets_settings.end())
+             offsets_settings.push_back(o);
+         }
+       }});
   c.options.push_back({"--volume-dims", "", "N|X,Y,Z",
                        "resample each scene's cloud volume to these dims first (cost and "
                        "memory against volume size; adds no detail)",
@@ -561,6 +581,18 @@ int run_bench(const std::vector<std::string>& args) {
       }
       configs = each;
     }
+    {  // subtract and subtract32 at each slab-offset setting
+      std::vector<Config> each;
+      for (const Config& k : configs) {
+        bool offsets = k.method == ShaftMethod::Subtract || k.method == ShaftMethod::Subtract32;
+        for (SliceOffsets o :
+             offsets ? offsets_settings : std::vector<SliceOffsets>{offsets_settings.front()}) {
+          each.push_back(k);
+          each.back().offsets = o;
+        }
+      }
+      configs = each;
+    }
     std::vector<Measured> m(configs.size());
     std::vector<FrameSpec> specs(configs.size(), base);
     for (size_t k = 0; k < configs.size(); ++k) {
@@ -579,6 +611,7 @@ int run_bench(const std::vector<std::string>& args) {
       if (configs[k].shadow_n) specs[k].shadow_map_size = configs[k].shadow_n;
       specs[k].shaft_scale = configs[k].scale;
       specs[k].shaft_cull = configs[k].cull;
+      specs[k].slice_offsets = configs[k].offsets;
       if (!configs[k].format_override.empty())
         specs[k].image_formats.push_back(
             cli::parse_image_format("--image-format-sweep", configs[k].format_override));
@@ -632,8 +665,9 @@ int run_bench(const std::vector<std::string>& args) {
       for (size_t j = 0; j < configs.size(); ++j) {
         const Config &a = configs[k], &b = configs[j];
         if (a.scale < 1.0 && b.scale == 1.0 && b.cull && a.format_override == b.format_override &&
-            a.method == b.method && a.n == b.n && a.cloud_n == b.cloud_n &&
-            a.shadow_n == b.shadow_n && !first[k].rgba.empty() && !first[j].rgba.empty())
+            a.offsets == b.offsets && a.method == b.method && a.n == b.n &&
+            a.cloud_n == b.cloud_n && a.shadow_n == b.shadow_n && !first[k].rgba.empty() &&
+            !first[j].rgba.empty())
           m[k].err_vs_full = errors_of(first[k], first[j], open, base.exposure);
       }
     results.insert(results.end(), m.begin(), m.end());
@@ -643,7 +677,7 @@ int run_bench(const std::vector<std::string>& args) {
   auto find = [&](const std::string& scene, ShaftMethod method, uint32_t n) -> const Measured* {
     for (const Measured& x : results)
       if (x.scene == scene && x.config.method == method && x.config.n == n &&
-          x.config.scale == 1.0 && x.config.cull &&
+          x.config.scale == 1.0 && x.config.cull && x.config.offsets == offsets_settings.front() &&
           x.config.format_override.empty())  // the goals: full resolution, defaults
         return &x;
     return nullptr;
@@ -770,6 +804,7 @@ int run_bench(const std::vector<std::string>& args) {
     jc["shadow_map_size"] = x.config.shadow_n;
     jc["shaft_scale"] = x.config.scale;
     jc["shaft_culling"] = x.config.cull;
+    jc["slice_offsets"] = slice_offsets_name(x.config.offsets);
     jc["image_format_override"] = x.config.format_override;
     jc["wall_ms"] = to_json(w);
     jc["gpu_ms"] = to_json(g);
@@ -1038,7 +1073,7 @@ int run_bench(const std::vector<std::string>& args) {
     for (const Measured& x : results)
       if (x.scene == "cumulus" && x.config.method == ShaftMethod::Subtract && x.config.n == 83 &&
           x.cloud_slices == 83 && x.config.scale == 1.0 && x.config.cull &&
-          x.config.format_override.empty())
+          x.config.offsets == offsets_settings.front() && x.config.format_override.empty())
         cu = &x;
     if (!goal_size)
       not_measured(what, size_note);
@@ -1086,7 +1121,8 @@ int run_bench(const std::vector<std::string>& args) {
         if (x.scene == name && x.config.method == mth && x.err.rel_rmse_shafts > 0 &&
             (x.config.cloud_n == 0 || x.config.cloud_n == cloud_slices.front()) &&
             (x.config.shadow_n == 0 || x.config.shadow_n == shadow_map_sizes.front()) &&
-            x.config.scale == 1.0 && x.config.cull && x.config.format_override.empty())
+            x.config.scale == 1.0 && x.config.cull &&
+            x.config.offsets == offsets_settings.front() && x.config.format_override.empty())
           pts.push_back({stats_of(x.wall_ms).median, &x});
       std::sort(pts.begin(), pts.end(),
                 [](const auto& a, const auto& b) { return a.first < b.first; });

@@ -47,9 +47,10 @@ struct FrameOptions {
   std::optional<std::string> shaft_method;    // shafts (passes/shafts.h)
   std::optional<ShaftDensity> shaft_density;  // I_v's density (issue 5, decision 2)
   std::optional<uint32_t> shaft_slices;
-  std::optional<double> shaft_scale;     // the slices' resolution (FrameSpec::shaft_scale)
-  std::optional<uint32_t> froxel_depth;  // the froxel grid's cells along a ray
-  std::optional<uint32_t> cloud_slices;  // clouds (passes/clouds.h)
+  std::optional<double> shaft_scale;          // the slices' resolution (FrameSpec::shaft_scale)
+  std::optional<SliceOffsets> slice_offsets;  // where they sample their slabs
+  std::optional<uint32_t> froxel_depth;       // the froxel grid's cells along a ray
+  std::optional<uint32_t> cloud_slices;       // clouds (passes/clouds.h)
   std::optional<double> cloud_ambient;
   std::optional<double> terrain_ambient;
   std::optional<uint32_t> shadow_map_size;  // the terrain's shadow map (passes/shadow_map.h)
@@ -159,6 +160,15 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
        "subtract32 only",
        "1", [&](const std::string& v) {
          f.shaft_scale = parse_double("--shaft-scale", v, kMinShaftScale, 1.0);
+       }});
+  c.options.push_back(
+      {"--slice-offsets", "", "interleaved|midpoint",
+       "where methods subtract and subtract32 sample each slice's slab: each pixel at its own "
+       "offset from a fixed 4 x 4 pattern, then a depth-aware blur of the shafts (no slice "
+       "bands), or every pixel at the slab's middle (the paper's)",
+       "interleaved", [&](const std::string& v) {
+         f.slice_offsets =
+             *parse_slice_offsets(cli::parse_choice("--slice-offsets", v, slice_offsets_names()));
        }});
   c.options.push_back({"--froxel-depth", "", "N",
                        "method froxel: cells of its frustum-aligned grid along each view ray",
@@ -276,6 +286,7 @@ FrameSpec make_spec(const FrameOptions& f, const std::optional<std::string>& sce
   if (f.shaft_slices) s.shaft_slices = *f.shaft_slices;
   if (f.shaft_density) s.shaft_density = *f.shaft_density;
   if (f.shaft_scale) s.shaft_scale = *f.shaft_scale;
+  if (f.slice_offsets) s.slice_offsets = *f.slice_offsets;
   if (f.froxel_depth) s.froxel_depth = *f.froxel_depth;
   if (f.cloud_slices) s.cloud_slices = *f.cloud_slices;
   if (f.cloud_ambient) s.cloud_ambient = *f.cloud_ambient;

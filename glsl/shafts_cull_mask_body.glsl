@@ -21,6 +21,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
 #include "view.glsl"
+#include "shafts_interleave.glsl"
 
 layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
 layout(set = 0, binding = 1) uniform sampler2D ray_end;  // shafts_ray_end.comp
@@ -31,15 +32,16 @@ layout(push_constant, std430) uniform CullPushBlock { ShaftCullPush pc; };
 const int kRefine = 4;
 
 // Whether slab k's sample on this pixel's ray (shafts_slice_body.glsl: the
-// middle of the slab's part in front of the ray end) is lit by the terrain
-// for certain.
+// middle of the slab's part in front of the ray end, or the pixel's offset
+// into it, shafts_interleave.glsl) is lit by the terrain for certain.
 bool surely_lit(vec3 dir, float c, int k, float t_end) {
   if (frame.shaft_occluder != SHAFTS_OCCLUDER_TERRAIN) return true;
   float dt = pc.slab / c;
   float tk = (pc.bound_min + (float(k) + 0.5) * pc.slab) / c;
   float t0 = max(tk - 0.5 * dt, 0.0), t1 = min(tk + 0.5 * dt, t_end);
   if (!(t1 > t0 + 1e-4 * dt)) return false;  // at the ray's end: let the fragment decide
-  vec3 p = (frame.light_view_proj * vec4(dir * (0.5 * (t0 + t1)), 1.0)).xyz;
+  float t = shaft_slab_sample(t0, t1, ivec2(gl_FragCoord.xy), pc.slice_offsets);
+  vec3 p = (frame.light_view_proj * vec4(dir * t, 1.0)).xyz;
   vec2 size = vec2(textureSize(shadow_map, 0));
   vec2 f = (p.xy * 0.5 + 0.5) * size - 0.5;
   vec2 i0 = floor(f), w = f - i0;

@@ -9,8 +9,10 @@
 // of the ray: Delta t_k of eq. 7 "follows from the slice spacing and the
 // ray's angle to the slice normal". The slab is cut where the ray ends (the
 // terrain, or for the sky the ground sphere or the top of the atmosphere:
-// shafts_ray_end.comp) and sampled at the middle of what is left, so the last slab in front of a surface counts only
-// the part in front of it and takes V there, not behind the surface.
+// shafts_ray_end.comp) and sampled at the middle of what is left (or, with
+// interleaved offsets, at the pixel's offset into it: shafts_interleave.glsl),
+// so the last slab in front of a surface counts only the part in front of it
+// and takes V there, not behind the surface.
 //
 // Subtract (eq. 7): out = (1 - G_p V) I_v(t) Delta t, summed (ADD into the
 // RGBA16F shafts_shielded for subtract, the RGBA32F shafts_accum for
@@ -53,6 +55,7 @@ layout(set = 0, binding = 6) uniform sampler3D scatter_extinction;  // scatter_v
 layout(set = 0, binding = 4) uniform sampler3D scatter_extinction;
 #endif
 #include "shafts_common.glsl"
+#include "shafts_interleave.glsl"
 #include "shafts_slice.glsl"
 
 #if !SHAFTS_FULLVOLUME
@@ -67,6 +70,10 @@ const bool kLocalDensity = kShaftDensity == SHAFTS_DENSITY_LOCAL;
 #else
 const bool kLocalDensity = true;
 #endif
+// Where the slab is sampled (SHAFTS_SLICE_OFFSETS_*, glsl/shafts_interleave.glsl),
+// likewise fixed per pipeline; the full-volume baseline keeps the midpoint.
+layout(constant_id = SHAFTS_SPEC_SLICE_OFFSETS) const uint kSliceOffsets =
+    SHAFTS_SLICE_OFFSETS_MIDPOINT;
 // Whether I_v includes g_view (SHAFTS_VIEW_ATTENUATION_*), likewise fixed per pipeline.
 layout(constant_id = SHAFTS_SPEC_VIEW_ATTENUATION) const uint kViewAttenuation =
     SHAFTS_VIEW_ATTENUATION_ON;
@@ -107,7 +114,7 @@ void main() {
   float t0 = max(tk - 0.5 * dt, 0.0);
   float t1 = min(tk + 0.5 * dt, t_end);
   if (!(t1 > t0)) discard;
-  float t = 0.5 * (t0 + t1);
+  float t = shaft_slab_sample(t0, t1, ivec2(gl_FragCoord.xy), kSliceOffsets);
   vec3 rel = dir * t;
   vec3 lit = vec3(shaft_visibility(shadow_map, frame, rel));  // V
   float view_t = 1.0;  // T_c(t), the clouds' view transmittance from the camera

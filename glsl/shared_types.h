@@ -72,6 +72,14 @@ using uint = uint32_t;
 #define SHAFTS_SLICE_DEPTH_NEAR_FACE 0u
 #define SHAFTS_SLICE_DEPTH_INDEX 1u
 #define SHAFTS_SPEC_SLICE_DEPTH 2 // its constant_id
+// Where in its slab each pixel samples a slice (FrameSpec::slice_offsets;
+// glsl/shafts_interleave.glsl): the middle of the slab (the paper's), or at a
+// per-pixel offset from a fixed 4 x 4 pattern, blurred afterwards
+// (passes/shafts_blur.h). The value of the subtract slices' specialization
+// constant SHAFTS_SPEC_SLICE_OFFSETS and of ShaftCullPush::slice_offsets.
+#define SHAFTS_SLICE_OFFSETS_MIDPOINT 0u
+#define SHAFTS_SLICE_OFFSETS_INTERLEAVED 1u
+#define SHAFTS_SPEC_SLICE_OFFSETS 3 // its constant_id
 // FrameUniforms::shaft_occluder: whether the shaft_occluder_min/max box holds a caster.
 #define SHAFTS_OCCLUDER_NONE 0u
 #define SHAFTS_OCCLUDER_TERRAIN 1u
@@ -192,6 +200,13 @@ struct ShaftCullPush {
   float slab;         // every slab's thickness dD (m)
   uint slice_count;   // n
   uint stencil_step;  // q: the stencil holds the first slab's k / q (at most 255)
+  uint slice_offsets; // SHAFTS_SLICE_OFFSETS_*: where the slices sample their slab
+};
+
+// The push constants of the shafts' depth-aware blur (passes/shafts_blur.h,
+// glsl/shafts_blur_body.glsl). std430.
+struct ShaftBlurPush {
+  int axis_x, axis_y;  // (1, 0) for the horizontal pass, (0, 1) for the vertical
 };
 
 // The push constants of the reference ray march (passes/raymarch.cpp,
@@ -289,7 +304,8 @@ static_assert(sizeof(SlicePush) == 112);  // std430: vec2 stride 8
 static_assert(offsetof(SlicePush, plane_distance) == 96);
 static_assert(offsetof(SlicePush, thickness) == 104);
 static_assert(sizeof(RaymarchPush) == 8);
-static_assert(sizeof(ShaftCullPush) == 16);
+static_assert(sizeof(ShaftCullPush) == 20);
+static_assert(sizeof(ShaftBlurPush) == 8);
 static_assert(sizeof(FroxelPush) == 20);
 static_assert(sizeof(ShadowMapPush) == 80);
 static_assert(offsetof(ShadowMapPush, anchor) == 64);

@@ -75,7 +75,8 @@ const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const
       std::string(fragment) + (clouds ? "_clouds" : "") + "|" + std::to_string(int(format)) + "|" +
       std::to_string(int(blend)) + "|" + shaft_density_name(variant.density) +
       (variant.view_attenuation ? "" : "|no_view_attenuation") +
-      (variant.depth_tested ? "" : "|no_depth_test") + (variant.cull_mask ? "|cull_mask" : "");
+      (variant.depth_tested ? "" : "|no_depth_test") + (variant.cull_mask ? "|cull_mask" : "") +
+      (variant.interleaved ? "|interleaved" : "");
   return ctx.pipeline(name, [&](Device& d) {
     GraphicsPipelineDesc desc;
     desc.name = name;
@@ -112,7 +113,9 @@ const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const
         {SHAFTS_SPEC_VIEW_ATTENUATION,
          variant.view_attenuation ? SHAFTS_VIEW_ATTENUATION_ON : SHAFTS_VIEW_ATTENUATION_OFF},
         {SHAFTS_SPEC_SLICE_DEPTH,
-         variant.cull_mask ? SHAFTS_SLICE_DEPTH_INDEX : SHAFTS_SLICE_DEPTH_NEAR_FACE}};
+         variant.cull_mask ? SHAFTS_SLICE_DEPTH_INDEX : SHAFTS_SLICE_DEPTH_NEAR_FACE},
+        {SHAFTS_SPEC_SLICE_OFFSETS,
+         variant.interleaved ? SHAFTS_SLICE_OFFSETS_INTERLEAVED : SHAFTS_SLICE_OFFSETS_MIDPOINT}};
     return create_graphics_pipeline(d, desc);
   });
 }
@@ -181,6 +184,16 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
   si.cloud_view_moments = in.cloud_view_moments;
   si.scatter_volume = in.scatter_volume;
   si.variant = {spec.shaft_density, spec.shaft_view_attenuation};
+  // Interleaved offsets only where a shielded sum is blurred before it is
+  // taken off the buffer: subtract_inplace blends each slice straight into
+  // it, and the full-volume baseline stays as published (midpoints). Not at
+  // a reduced shaft scale either: the blur's 5 reduced texels are 10 pixels
+  // there, and valley (192x108, n = 54, half scale) came out further from
+  // the reference with it (relative L1 0.107) than with midpoints (0.078).
+  si.variant.interleaved = spec.slice_offsets == SliceOffsets::Interleaved &&
+                           (spec.shaft_method == ShaftMethod::Subtract ||
+                            spec.shaft_method == ShaftMethod::Subtract32) &&
+                           spec.shaft_scale >= 1.0;
   if (si.cloud_attenuation.has_value() != si.cloud_view_moments.has_value() &&
       spec.shaft_method != ShaftMethod::RayMarch && spec.shaft_method != ShaftMethod::Froxel)
     throw std::logic_error("shafts_pass: clouds without their view moments");
@@ -228,8 +241,9 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
                                       {g.create_image(shadow_min_map_desc(1, size)),
                                        g.create_image(shadow_min_map_desc(2, size))});
     }
-    si.cull_mask = shafts_cull_pass(g, slicing, si.ray_end, si.shadow_map, min_maps,
-                                    si.cloud_attenuation, spec.width, spec.height);
+    si.cull_mask =
+        shafts_cull_pass(g, slicing, si.ray_end, si.shadow_map, min_maps, si.cloud_attenuation,
+                         spec.width, spec.height, si.variant.interleaved);
     si.stencil_step = shafts_cull_stencil_step(slicing.count);
     si.variant.cull_mask = true;
   }

@@ -89,13 +89,18 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
 // The slice shaders' specialization constants (glsl/shafts_slice_body.glsl):
 // I_v's densities in the subtract methods' slices (FrameSpec::shaft_density;
 // the full-volume baseline always takes the real density) and whether I_v
-// includes g_view (FrameSpec::shaft_view_attenuation). Taken when the pass is
+// includes g_view (FrameSpec::shaft_view_attenuation), and where each pixel
+// samples the slabs (FrameSpec::slice_offsets). Taken when the pass is
 // declared: they pick the pipeline (slice_pipeline).
 struct SliceVariant {
   ShaftDensity density = ShaftDensity::Constant;
   bool view_attenuation = true;
   bool depth_tested = true;  // pipeline state: SliceInputs::depth is attached
   bool cull_mask = false;    // pipeline state: SliceInputs::cull_mask is attached instead
+  // Interleaved slab offsets (FrameSpec::slice_offsets; subtract and
+  // subtract32 only, whose shielded sum is blurred afterwards: the methods'
+  // passes declare passes/shafts_blur.h when this is set).
+  bool interleaved = false;
 };
 
 // The same inputs with ray ends and shadow map always present (a frame

@@ -64,7 +64,7 @@ ShadowMinMaps shadow_min_maps_pass(Graph& g, ImageHandle shadow_map, ShadowMinMa
 ImageHandle shafts_cull_pass(Graph& g, const ShaftSlicing& slicing, ImageHandle ray_end,
                              ImageHandle shadow_map, ShadowMinMaps min_maps,
                              std::optional<ImageHandle> cloud_attenuation, uint32_t width,
-                             uint32_t height) {
+                             uint32_t height, bool interleaved) {
   if (slicing.quadratic || slicing.count == 0)
     throw std::logic_error("shafts_cull_pass: the cull mask is for the subtract methods' slabs");
   const ImageHandle min1 = min_maps.min1, min2 = min_maps.min2;
@@ -74,6 +74,8 @@ ImageHandle shafts_cull_pass(Graph& g, const ShaftSlicing& slicing, ImageHandle 
   push.slab = float((slicing.bound_max - slicing.bound_min) / slicing.count);
   push.slice_count = slicing.count;
   push.stencil_step = shafts_cull_stencil_step(slicing.count);
+  push.slice_offsets =
+      interleaved ? SHAFTS_SLICE_OFFSETS_INTERLEAVED : SHAFTS_SLICE_OFFSETS_MIDPOINT;
 
   PassBuilder r(g, "shafts_cull_ranges", PassType::Compute);
   r.uniforms()

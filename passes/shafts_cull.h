@@ -51,10 +51,12 @@ ShadowMinMaps shadow_min_maps_pass(Graph& g, ImageHandle shadow_map, ShadowMinMa
 // Declares the ranges and mask passes and returns the mask. `slicing` is the
 // frame's (equal slabs: the subtract methods); `ray_end` shafts_ray_end.comp's
 // image. With clouds, `cloud_attenuation` (G_p) bounds their shadow too.
+// `interleaved`: the slices sample their slabs at interleaved offsets
+// (glsl/shafts_interleave.glsl), which the mask's refinement must test.
 ImageHandle shafts_cull_pass(Graph& g, const ShaftSlicing& slicing, ImageHandle ray_end,
                              ImageHandle shadow_map, ShadowMinMaps min_maps,
                              std::optional<ImageHandle> cloud_attenuation, uint32_t width,
-                             uint32_t height);
+                             uint32_t height, bool interleaved);
 
 // The stencil reference of slab k, and what the mask stores for its first slab
 // (at most 255: q = ceil(n / 256) slabs share a value).

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "engine/vk/pass_builder.h"
+#include "passes/shafts_blur.h"
 
 namespace shafts {
 
@@ -51,6 +52,9 @@ ShaftResult shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hd
   const bool fp32 = accum_format == VK_FORMAT_R32G32B32A32_SFLOAT;
   ImageHandle accum = shafts_shielded_sum_pass(g, in, fp32 ? "shafts_accum" : "shafts_shielded",
                                                accum_format, ImageExtent::relative(), slices);
+  if (in.variant.interleaved)
+    accum = shafts_blur_pass(g, accum, in.ray_end, in.cloud_view_moments,
+                             fp32 ? "shafts_accum_blurred" : "shafts_shielded_blurred");
 
   PassBuilder r(g, "shafts_resolve", PassType::Compute);
   r.sampled(accum, Access::SampledCompute, Sampler::Nearest);

@@ -114,6 +114,11 @@ const KeptImage kShaftStats = {.name = "shaft_stats",
                                .exported = Access::TransferSrc};
 const KeptImage kShaftAccum = output_image("shafts_accum", kRGBA32F);
 const KeptImage kShaftShielded = output_image("shafts_shielded", kRGBA16F);
+// The blur of the interleaved slices' sum (passes/shafts_blur.h), in the sum's format.
+const V kShaftBlur16 = {output_image("shafts_blur_x", kRGBA16F),
+                        output_image("shafts_shielded_blurred", kRGBA16F)};
+const V kShaftBlur32 = {output_image("shafts_blur_x", kRGBA32F),
+                        output_image("shafts_accum_blurred", kRGBA32F)};
 const V kCloudImages = {
     {.name = "cloud_density",  // cumulus: 128 x 64 x 128 voxels and a border
      .format = VK_FORMAT_R32_SFLOAT,
@@ -171,13 +176,15 @@ struct MethodPasses {
 };
 const MethodPasses kMethods[] = {
     {ShaftMethod::Subtract,
-     concat_passes({kCullPasses, {"shafts_subtract", "shafts_resolve"}}),
-     {kCullRanges, kCullMask, kShaftShielded},
+     concat_passes(
+         {kCullPasses, {"shafts_subtract", "shafts_blur_x", "shafts_blur_y", "shafts_resolve"}}),
+     {kCullRanges, kCullMask, kShaftShielded, kShaftBlur16[0], kShaftBlur16[1]},
      true,
      true},
     {ShaftMethod::Subtract32,
-     concat_passes({kCullPasses, {"shafts_subtract32", "shafts_resolve"}}),
-     {kCullRanges, kCullMask, kShaftAccum},
+     concat_passes(
+         {kCullPasses, {"shafts_subtract32", "shafts_blur_x", "shafts_blur_y", "shafts_resolve"}}),
+     {kCullRanges, kCullMask, kShaftAccum, kShaftBlur32[0], kShaftBlur32[1]},
      true,
      true},
     {ShaftMethod::FullVolume,
@@ -244,10 +251,10 @@ TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
 // tables and the shadow map, which it hands on to the next frame.
 TEST(FrameGraph, FirstTerrainFrameDrawsTheShadowMapAndTheSky) {
   Lists l = frame_of("valley.gltf", false);
-  EXPECT_EQ(l.passes,
-            (P{"gsun", "sky_integrate", "shadow_map", "scatter_volume", "terrain", "shafts_ray_end",
-               "sky", "shafts_cull_min1", "shafts_cull_min2", "shafts_cull_ranges",
-               "shafts_cull_mask", "shafts_subtract", "shafts_resolve", "output"}));
+  EXPECT_EQ(l.passes, (P{"gsun", "sky_integrate", "shadow_map", "scatter_volume", "terrain",
+                         "shafts_ray_end", "sky", "shafts_cull_min1", "shafts_cull_min2",
+                         "shafts_cull_ranges", "shafts_cull_mask", "shafts_subtract",
+                         "shafts_blur_x", "shafts_blur_y", "shafts_resolve", "output"}));
   KeptImage shadow = kShadowMap;
   shadow.import = KeptImage::Imported;
   ASSERT_GE(l.images.size(), 5u);
@@ -259,7 +266,8 @@ TEST(FrameGraph, FirstTerrainFrameDrawsTheShadowMapAndTheSky) {
 TEST(FrameGraph, SteadyTerrainFrameLeavesOutTheShadowMapAndSkyPasses) {
   Lists l = frame_of("valley.gltf", true);
   EXPECT_EQ(l.passes, (P{"scatter_volume", "terrain", "shafts_ray_end", "sky", "shafts_cull_ranges",
-                         "shafts_cull_mask", "shafts_subtract", "shafts_resolve", "output"}));
+                         "shafts_cull_mask", "shafts_subtract", "shafts_blur_x", "shafts_blur_y",
+                         "shafts_resolve", "output"}));
   ASSERT_GE(l.images.size(), 5u);
   EXPECT_EQ(l.images[4], kShadowMap);
 }

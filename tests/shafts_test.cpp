@@ -283,6 +283,9 @@ TEST_F(GpuTest, ShaftPrecisionOfTheFp16PathsOnTheWall) {
     return v > 0 ? std::ldexp(1.0, int(std::floor(std::log2(v))) - 10) / pre : 0.0;
   };
   PixelRays ray(s);
+  // The same samples in all three: subtract_inplace has no sum to blur, so
+  // it samples the slabs' midpoints (passes/shafts.cpp).
+  s.slice_offsets = SliceOffsets::Midpoint;
   for (uint32_t n : {16u, 64u, 256u}) {
     s.shaft_slices = n;
     s.shaft_method = ShaftMethod::Subtract;
@@ -363,6 +366,10 @@ TEST_F(GpuTest, ShaftReferenceConvergence) {
   }
 }
 
+// The paper's sampling (the slabs' midpoints) at both densities, and the
+// default interleaved offsets at the real density. (Interleaved at the
+// constant density reaches the constant density's floor by n = 64: 0.2496
+// there, 0.2499 at n = 256.)
 TEST_F(GpuTest, ShaftSubtractErrorFallsAsSlicesRise) {
   Renderer r(validated());
   FrameSpec s = small(sample_scene("valley"), 96, 54);
@@ -370,18 +377,21 @@ TEST_F(GpuTest, ShaftSubtractErrorFallsAsSlicesRise) {
   none.shaft_method = ShaftMethod::None;
   ref.shaft_method = ShaftMethod::RayMarch;
   RenderResult base = r.render(none), rr = r.render(ref);
-  for (ShaftDensity density : {ShaftDensity::Constant, ShaftDensity::Local}) {
+  for (auto [density, offsets] : {std::pair{ShaftDensity::Constant, SliceOffsets::Midpoint},
+                                  std::pair{ShaftDensity::Local, SliceOffsets::Midpoint},
+                                  std::pair{ShaftDensity::Local, SliceOffsets::Interleaved}}) {
     double last = 1e300;
     for (uint32_t n : {16u, 64u, 256u}) {
       s.shaft_slices = n;
       s.shaft_density = density;
+      s.slice_offsets = offsets;
       RenderResult res = r.render(s);
       auto [bias, l1] = against_reference(base, rr, res);
       std::cout << "valley subtract n = " << n << ", I_v at "
-                << (density == ShaftDensity::Constant ? "constant" : "local")
-                << " density: relative L1 of the missing in-scattering " << l1 << ", bias " << bias
-                << " (coverage " << res.shaft_coverage << ", fill " << res.shaft_fill
-                << ", clamped " << res.shaft_clamped_pixels << ")\n";
+                << (density == ShaftDensity::Constant ? "constant" : "local") << " density, "
+                << slice_offsets_name(offsets) << ": relative L1 of the missing in-scattering "
+                << l1 << ", bias " << bias << " (coverage " << res.shaft_coverage << ", fill "
+                << res.shaft_fill << ", clamped " << res.shaft_clamped_pixels << ")\n";
       EXPECT_LT(l1, last) << "n = " << n;
       last = l1;
     }
@@ -745,6 +755,131 @@ TEST_F(GpuTest, ShaftHalfScaleAgainstTheReferenceAndAlongSilhouettes) {
   EXPECT_LT(aware_bias, 0.5 * blind_bias) << "the upsample bleeds across the silhouette";
   EXPECT_LE(aware_band, kHalfScaleSilhouetteL1Bound);
   EXPECT_LE(std::abs(aware_bias), kHalfScaleSilhouetteBiasBound);
+}
+
+// Measured (lavapipe, 2026-12-17), relative L1 of the missing in-scattering
+// against the reference, midpoints / interleaved: n = 16 0.239 / 0.0371,
+// n = 32 0.116 / 0.0268, n = 83 0.0430 / 0.0206; the interleaved biases
+// within 0.0030 (the midpoints' -0.051 at n = 16). Along the silhouettes,
+// n = 32: 0.088 depth-aware, 0.123 depth-blind, 0.178 unblurred, 0.137 with
+// midpoints; before the blur's linear fit (a weighted mean) it was 0.178
+// with a bias of +0.14, the one-sided mean taking in the shield's steep rise
+// below the ridges. At 192 x 108 the interleaved n = 32 (0.044) does not
+// quite reach the midpoints' n = 83 (0.043): the blur's 5 pixels are a
+// larger part of the shafts' detail there.
+constexpr double kInterleavedBiasBound = 0.005, kInterleaved32L1Bound = 0.03,
+                 kInterleavedSilhouetteL1Bound = 0.1;
+
+// Interleaved slab offsets with the depth-aware blur (passes/shafts_blur.h)
+// against the slab midpoints, on valley (384x216, subtract, I_v at the real
+// density) against the converged reference: at every n the interleaved
+// slices are closer, and at n = 32 closer than the midpoints at the default
+// n = 83 (what lets the bands go without more slices). The same inputs give
+// the same bytes (no per-frame randomness). Along the mountains' silhouettes
+// the blur takes nothing from across the edge: the same raw sum blurred on
+// the CPU without the depth weights (same taps) is further from the
+// reference on the terrain pixels beside the sky.
+// Measured (lavapipe, 2026-12-17): see the constants.
+TEST_F(GpuTest, ShaftInterleavedSlicesAgainstTheReferenceAndAlongSilhouettes) {
+  Renderer r(validated());
+  FrameSpec s = small(sample_scene("valley"), 384, 216);
+  s.shaft_method = ShaftMethod::Subtract;
+  ASSERT_EQ(s.shaft_density, ShaftDensity::Local);
+  ASSERT_EQ(s.slice_offsets, SliceOffsets::Interleaved);
+  FrameSpec none = s, ref = s;
+  none.shaft_method = ShaftMethod::None;
+  ref.shaft_method = ShaftMethod::RayMarch;
+  RenderResult base = r.render(none), rr = r.render(ref);
+  std::map<std::pair<uint32_t, bool>, double> l1;
+  auto at = [&](uint32_t n, bool interleaved) { return l1[std::pair{n, interleaved}]; };
+  for (uint32_t n : {16u, 32u, 83u})
+    for (bool interleaved : {false, true}) {
+      FrameSpec q = s;
+      q.shaft_slices = n;
+      q.slice_offsets = interleaved ? SliceOffsets::Interleaved : SliceOffsets::Midpoint;
+      RenderResult res = r.render(q);
+      auto [bias, e] = against_reference(base, rr, res);
+      l1[std::pair{n, interleaved}] = e;
+      std::cout << "valley 384x216 subtract n = " << n
+                << (interleaved ? " interleaved" : " midpoints") << ": relative L1 " << e
+                << ", bias " << bias << ", clamped " << res.shaft_clamped_pixels << "\n";
+      EXPECT_EQ(res.shaft_clamped_pixels, 0) << n << " " << interleaved;
+      if (interleaved) EXPECT_LE(std::abs(bias), kInterleavedBiasBound) << n;
+    }
+  for (uint32_t n : {16u, 32u, 83u}) EXPECT_LT(at(n, true), at(n, false)) << "n = " << n;
+  EXPECT_LE(at(32, true), at(83, false)) << "n = 32 interleaved against n = 83 midpoints";
+  EXPECT_LE(at(32, true), kInterleaved32L1Bound);
+
+  s.shaft_slices = 32;
+  RecordOptions keep;
+  keep.read_back_intermediates = true;
+  RenderResult a = r.render(s, keep), b = r.render(s);
+  EXPECT_EQ(a.hdr.rgba, b.hdr.rgba) << "the same inputs must give the same bytes";
+
+  const IntermediateImage& end = intermediate(a, "shafts_ray_end");
+  const IntermediateImage& raw = intermediate(a, "shafts_shielded");
+  const int w = int(s.width), h = int(s.height);
+  ASSERT_EQ(int(raw.width), w);
+  auto terrain = [&](int x, int y) { return end.rgba[4 * (size_t(y) * w + x) + 1] > 0.5f; };
+  // The depth-blind blur: the same separable taps (1/2, 1, 1, 1, 1/2), no weights.
+  auto blur = [&](const std::vector<float>& in, int dx, int dy) {
+    std::vector<float> out(in.size());
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (int c = 0; c < 4; ++c) {
+          double sum = 0, wsum = 0;
+          for (int j = -2; j <= 2; ++j) {
+            int u = x + j * dx, v = y + j * dy;
+            if (u < 0 || v < 0 || u >= w || v >= h) continue;
+            double k = std::abs(j) == 2 ? 0.5 : 1.0;
+            sum += k * in[4 * (size_t(v) * w + u) + c];
+            wsum += k;
+          }
+          out[4 * (size_t(y) * w + x) + c] = float(sum / wsum);
+        }
+    return out;
+  };
+  const std::vector<float> blind_sum = blur(blur(raw.rgba, 1, 0), 0, 1);
+  const double unexpose = 1.0 / double(make_uniforms(s).pre_exposure);
+  std::vector<double> m_ref = missing(base, rr), m_aware = missing(base, a), m_blind, m_raw;
+  for (int p = 0; p < w * h; ++p)
+    for (int c = 0; c < 3; ++c) {
+      // hdr less the sum, clamped at zero as the resolve does
+      double hdr = base.hdr.rgba[4 * size_t(p) + c];
+      m_blind.push_back(hdr - std::max(hdr - blind_sum[4 * size_t(p) + c] * unexpose, 0.0));
+      m_raw.push_back(hdr - std::max(hdr - raw.rgba[4 * size_t(p) + c] * unexpose, 0.0));
+    }
+  FrameSpec mid = s;
+  mid.slice_offsets = SliceOffsets::Midpoint;
+  std::vector<double> m_mid = missing(base, r.render(mid));
+  std::vector<double> ra, rb, rf, r_raw, rm;
+  int band_terrain = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (!terrain(x, y)) continue;
+      bool band = false;
+      for (int d = -2; d <= 2; ++d)
+        band = band || (x + d >= 0 && x + d < w && !terrain(x + d, y)) ||
+               (y + d >= 0 && y + d < h && !terrain(x, y + d));
+      if (!band) continue;
+      ++band_terrain;
+      for (int c = 0; c < 3; ++c) {
+        size_t i = 3 * (size_t(y) * w + x) + c;
+        ra.push_back(m_aware[i]);
+        rb.push_back(m_blind[i]);
+        rf.push_back(m_ref[i]);
+        r_raw.push_back(m_raw[i]);
+        rm.push_back(m_mid[i]);
+      }
+    }
+  ASSERT_GT(band_terrain, w / 2) << "valley's mountains must meet the sky in the view";
+  const double aware_band = relative_l1(ra, rf), blind_band = relative_l1(rb, rf);
+  std::cout << "along the silhouettes (" << band_terrain
+            << " terrain pixels beside the sky), relative L1 against the reference: " << aware_band
+            << " depth-aware, " << blind_band << " depth-blind, " << relative_l1(r_raw, rf)
+            << " unblurred, " << relative_l1(rm, rf) << " midpoints\n";
+  EXPECT_LT(aware_band, blind_band) << "the blur bleeds across the silhouette";
+  EXPECT_LE(aware_band, kInterleavedSilhouetteL1Bound);
 }
 
 // --- Degenerate suns, the graph -------------------------------------------------

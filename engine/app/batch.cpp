@@ -159,6 +159,8 @@ const std::vector<Key>& keys() {
       {"method", KeyType::Choice, 0, 0, shaft_method_names(), ""},
       // I_v's density (issue 5, decision 2; as `render --shaft-density`).
       {"shaft_density", KeyType::Choice, 0, 0, shaft_density_names(), ""},
+      // Where the slices sample their slabs (as `render --slice-offsets`).
+      {"slice_offsets", KeyType::Choice, 0, 0, slice_offsets_names(), ""},
       {"sun_altitude", KeyType::Number, -90, 90, {}, "alt"},
       {"sun_azimuth", KeyType::Number, -360, 360, {}, "az"},
       {"slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "n"},
@@ -457,6 +459,8 @@ FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
   if (s.contains("shaft_density"))
     f.shaft_density = *parse_shaft_density(s["shaft_density"].get<std::string>());
   if (s.contains("slices")) f.shaft_slices = s["slices"].get<uint32_t>();
+  if (s.contains("slice_offsets"))
+    f.slice_offsets = *parse_slice_offsets(s["slice_offsets"].get<std::string>());
   if (s.contains("shaft_scale")) f.shaft_scale = num("shaft_scale");
   if (s.contains("froxel_depth")) f.froxel_depth = s["froxel_depth"].get<uint32_t>();
   if (s.contains("shadow_map_size")) f.shadow_map_size = s["shadow_map_size"].get<uint32_t>();
@@ -501,6 +505,7 @@ json frame_json(const FrameSpec& f) {
       {"shaft_method", shaft_method_name(f.shaft_method)},
       {"shaft_slices", f.shaft_slices},
       {"shaft_density", shaft_density_name(f.shaft_density)},
+      {"slice_offsets", slice_offsets_name(f.slice_offsets)},
       {"shaft_scale", f.shaft_scale},
       {"image_formats", f.image_formats},
       {"aliasing", f.aliasing},

@@ -116,8 +116,12 @@ std::vector<StabilityCase> stability_cases() {
         pitch_camera(s, -4.0);
         s.sun_direction = -s.camera.forward;
       },
-      // measured 0.000885 / 0.000883 / 0.00326 / 0.000137; shafts' effect 0.0078
-      {0.0014, 0.0049, 0.00021})
+      // measured 0.00142 / 0.00143 / 0.00319 / 0.00016; shafts' effect 0.0078.
+      // The slice methods' 0.000885 with the slabs' midpoints rose to 0.00142
+      // with interleaved offsets: at 64 x 36 the blur's 5 pixels smooth the
+      // shafts' edges (at 384 x 216 they are closer to the reference; tests/
+      // shafts_test.cpp, ShaftInterleavedSlices*).
+      {0.0022, 0.0049, 0.00021})
       .check = [](const FrameSpec& s) {
     if (!(s.sun_direction.y > 0)) return std::string("the sun is not above the horizon");
     return sun_exactly_along_forward(s, -1.0);
@@ -294,8 +298,10 @@ std::vector<StabilityCase> stability_cases() {
         s.atmosphere.rayleigh_scale_height = 1e9;
         s.atmosphere.mie_scale_height = 1e9;
       },
-      // measured 4.44e-05 / 4.46e-05 / 0.0138 / 5.34e-06; shafts' effect 0.00155
-      {1.1e-04, 0.021, 8.1e-06});
+      // measured 1.62e-04 / 1.60e-04 / 0.0138 / 5.46e-06; shafts' effect 0.00155.
+      // The slice methods' 4.44e-05 with the slabs' midpoints rose to 1.62e-04
+      // with interleaved offsets, as in "sun exactly behind the camera".
+      {2.4e-04, 0.021, 8.1e-06});
   add("output 1x1", "valley.gltf", [](FrameSpec& s) { s.width = s.height = 1; },
       // measured 0.0804 / 0.0766 / 0.041 / 0.00381; shafts' effect 0.571
       {0.12, 0.062, 0.0058});

@@ -279,16 +279,24 @@ void shaft_controls(FrameSpec& s) {
   bool local = s.shaft_density == ShaftDensity::Local;
   if (ImGui::Checkbox("I_v at the local density", &local))
     s.shaft_density = local ? ShaftDensity::Local : ShaftDensity::Constant;
+  // Interleaved slab offsets and the shafts' blur (--slice-offsets).
+  bool interleaved = s.slice_offsets == SliceOffsets::Interleaved;
+  if ((s.shaft_method == ShaftMethod::Subtract || s.shaft_method == ShaftMethod::Subtract32) &&
+      ImGui::Checkbox("interleaved slices", &interleaved))
+    s.slice_offsets = interleaved ? SliceOffsets::Interleaved : SliceOffsets::Midpoint;
 }
 
-// " --method M --slices N [--shaft-density constant] [--shaft-scale S]
-// [--froxel-depth N]" for the final view (local density, scale 1 and the
-// default froxel depth are left out).
+// " --method M --slices N [--shaft-density constant] [--slice-offsets midpoint]
+// [--shaft-scale S] [--froxel-depth N]" for the final view (the defaults are
+// left out).
 std::string shaft_args(const FrameSpec& s) {
   return std::string(" --method ") + shaft_method_name(s.shaft_method) + " --slices " +
          std::to_string(s.shaft_slices) +
          (s.shaft_density != ShaftDensity::Local
               ? std::string(" --shaft-density ") + shaft_density_name(s.shaft_density)
+              : "") +
+         (s.slice_offsets != SliceOffsets::Interleaved
+              ? std::string(" --slice-offsets ") + slice_offsets_name(s.slice_offsets)
               : "") +
          (s.shaft_scale != 1.0 ? " --shaft-scale " + num_text(s.shaft_scale) : "") +
          (s.froxel_depth != FrameSpec{}.froxel_depth

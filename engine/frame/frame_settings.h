@@ -23,6 +23,13 @@ inline std::vector<std::string> shaft_density_names() {
   return {shaft_density_name(ShaftDensity::Constant), shaft_density_name(ShaftDensity::Local)};
 }
 
+// Where the slices sample their slab, as `--slice-offsets` and a manifest's
+// `slice_offsets` spell it.
+inline std::vector<std::string> slice_offsets_names() {
+  return {slice_offsets_name(SliceOffsets::Interleaved),
+          slice_offsets_name(SliceOffsets::Midpoint)};
+}
+
 // Shaft and cloud slice counts: 1 .. kMaxSlices (the limit the scene loader
 // applies to the scene's own shaft_slices and cloud_slices).
 inline constexpr int kMinSlices = 1;

@@ -40,6 +40,16 @@ std::optional<ShaftDensity> parse_shaft_density(std::string_view name) {
   return std::nullopt;
 }
 
+const char* slice_offsets_name(SliceOffsets o) {
+  return o == SliceOffsets::Interleaved ? "interleaved" : "midpoint";
+}
+
+std::optional<SliceOffsets> parse_slice_offsets(std::string_view name) {
+  for (SliceOffsets o : {SliceOffsets::Midpoint, SliceOffsets::Interleaved})
+    if (name == slice_offsets_name(o)) return o;
+  return std::nullopt;
+}
+
 FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene) {
   FrameSpec s;
   if (scene->camera) s.camera = *scene->camera;

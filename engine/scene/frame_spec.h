@@ -50,6 +50,12 @@ enum class ShaftDensity { Constant, Local };
 const char* shaft_density_name(ShaftDensity d);
 std::optional<ShaftDensity> parse_shaft_density(std::string_view name);
 
+// Where each pixel samples a slice's slab (FrameSpec::slice_offsets):
+// "midpoint" / "interleaved", as `--slice-offsets` and a manifest spell them.
+enum class SliceOffsets { Midpoint, Interleaved };
+const char* slice_offsets_name(SliceOffsets o);
+std::optional<SliceOffsets> parse_slice_offsets(std::string_view name);
+
 // The smallest FrameSpec::shaft_scale: below it a reduced texel covers more
 // than 8 x 8 pixels, past what the upsample's 2 x 2 taps can follow.
 inline constexpr double kMinShaftScale = 0.125;
@@ -117,6 +123,11 @@ struct FrameSpec {
   // may be (passes/shafts_cull.h), so lit fragments are not shaded. The same
   // image either way; off only to measure what it saves.
   bool shaft_cull = true;
+  // Where the subtract methods' slices sample their slab: at per-pixel
+  // offsets from a fixed 4 x 4 pattern, then blurred with depth awareness
+  // (passes/shafts_blur.h; the slice bands become a fine noise the blur
+  // removes), or at the slab's middle as the paper does.
+  SliceOffsets slice_offsets = SliceOffsets::Interleaved;
   // The shafts pass is declared only with an occluder, in a perspective view.
   // Render graph experiments (engine/graph/graph.h): format overrides
   // (image name, format name as `--image-format NAME=FORMAT` gives them) and

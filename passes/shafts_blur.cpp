@@ -1,0 +1,50 @@
+#include "passes/shafts_blur.h"
+
+#include <string>
+
+#include "engine/vk/pass_builder.h"
+
+namespace shafts {
+
+namespace {
+
+ImageHandle blur_axis(Graph& g, const char* pass, ImageHandle src, ImageHandle ray_end,
+                      std::optional<ImageHandle> moments, ImageDesc desc, int axis) {
+  // RGBA32F for an RGBA32F sum (subtract32, or the sum overridden to it),
+  // else RGBA16F: a sum overridden to a format the device cannot use is
+  // refused by the graph's validation, in one line, before anything runs.
+  const bool fp32 = g.image(src).desc.format == VK_FORMAT_R32G32B32A32_SFLOAT;
+  desc.format = fp32 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R16G16B16A16_SFLOAT;
+  PassBuilder b(g, pass, PassType::Compute);
+  b.sampled(src, Access::SampledCompute, Sampler::Nearest)
+      .sampled(ray_end, Access::SampledCompute, Sampler::Nearest);
+  ImageHandle out = b.storage(g.create_image(desc), Access::StorageWriteCompute);
+  if (moments) b.sampled(*moments, Access::SampledCompute, Sampler::Nearest);
+  const bool clouds = moments.has_value();
+  gpu::ShaftBlurPush push{axis == 0 ? 1 : 0, axis == 0 ? 0 : 1};
+  b.record([out, push, fp32, clouds](PassContext& ctx, const PassBindings& bind) {
+    const std::string shader =
+        std::string(fp32 ? "shafts_blur32" : "shafts_blur") + (clouds ? "_clouds" : "");
+    const Pipeline& pipe = ctx.pipeline(shader, [&](Device& d) {
+      return create_compute_pipeline(d, shader.c_str(), (shader + ".comp").c_str(), bind.layout(),
+                                     sizeof(gpu::ShaftBlurPush));
+    });
+    bind.push(ctx, pipe);
+    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
+    dispatch_threads(ctx, ctx.image(out).extent);
+  });
+  return out;
+}
+
+}  // namespace
+
+ImageHandle shafts_blur_pass(Graph& g, ImageHandle sum, ImageHandle ray_end,
+                             std::optional<ImageHandle> cloud_view_moments, const char* name) {
+  ImageDesc desc = g.image(sum).desc;
+  desc.name = "shafts_blur_x";
+  ImageHandle x = blur_axis(g, "shafts_blur_x", sum, ray_end, cloud_view_moments, desc, 0);
+  desc.name = name;
+  return blur_axis(g, "shafts_blur_y", x, ray_end, cloud_view_moments, desc, 1);
+}
+
+}  // namespace shafts

@@ -1,0 +1,34 @@
+// Beyond the paper (§5 samples each slab at its middle): the depth-aware
+// blur that goes with interleaved slice offsets (FrameSpec::slice_offsets,
+// glsl/shafts_interleave.glsl). The subtract methods' slices are summed into
+// their shielded sum (passes/shafts_subtract.h) with each pixel sampling its
+// slabs at its own offset from a fixed 4 x 4 pattern; this pass blurs that
+// sum, the shafts only, before it is taken off the buffer:
+//   shafts_blur_x  the sum blurred along x (taps -2 .. 2: 1/2, 1, 1, 1, 1/2,
+//                  so each column of the pattern weighs a quarter);
+//   <name>         then along y: each of the 16 offsets weighs a sixteenth.
+// Taps are weighted down where their ray end leaves the surface the pixel's
+// ray ends on, and with clouds where the clouds' view transmittance differs
+// (glsl/shafts_blur_body.glsl), so the shafts do not bleed across
+// silhouettes. The images are the sum's format (RGBA16F for subtract,
+// RGBA32F for subtract32) and size. Full scale only (passes/shafts.cpp says
+// why a reduced shaft scale keeps the midpoints).
+//
+// Measured (README, "Interleaved slices"; tests/shafts_test.cpp,
+// ShaftInterleavedSlices*): on valley at 384 x 216 and the real density,
+// relative L1 against the converged reference 0.0268 at n = 32 interleaved
+// against 0.0430 at n = 83 with midpoints; the two passes cost ~20 ms at
+// 640 x 480 on lavapipe.
+#pragma once
+#include <optional>
+
+#include "engine/graph/graph.h"
+
+namespace shafts {
+
+// `sum` blurred into a new image `name`; `ray_end` of sum's size (r: each
+// pixel's ray end), `cloud_view_moments` with clouds.
+ImageHandle shafts_blur_pass(Graph& g, ImageHandle sum, ImageHandle ray_end,
+                             std::optional<ImageHandle> cloud_view_moments, const char* name);
+
+}  // namespace shafts

@@ -3,6 +3,7 @@
 // error); 2 bad command line; 3 validation messages were reported.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -392,6 +393,18 @@ int cmd_render(const std::vector<std::string>& args) {
   add_frame_options(c, f);
   if (!cli::parse(c, args)) return 0;
   if (out_exr.empty()) throw cli::UsageError("-o OUT.exr is required");
+  // -o writes EXR whatever the name says: an image viewer opening out.png
+  // would find EXR bytes in it.
+  auto ends_with = [](std::string name, const char* ext) {
+    std::transform(name.begin(), name.end(), name.begin(),
+                   [](unsigned char ch) { return char(std::tolower(ch)); });
+    return name.size() >= 4 && name.compare(name.size() - 4, 4, ext) == 0;
+  };
+  if (ends_with(out_exr, ".png"))
+    throw cli::UsageError("-o " + out_exr + ": -o writes an EXR file; for a PNG give --png " +
+                          out_exr + " (with -o OUT.exr)");
+  if (!out_png.empty() && ends_with(out_png, ".exr"))
+    throw cli::UsageError("--png " + out_png + ": --png writes a PNG file; the EXR is -o");
   // The scene is loaded and checked, and the outputs' folders too, before a
   // device exists: bad input fails fast, and without a device.
   FrameSpec spec = make_spec(f, scene_argument(c.positional, "render"));

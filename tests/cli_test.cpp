@@ -91,6 +91,18 @@ TEST(Cli, BadArgumentsGiveOneLineAndNoOutput) {
   }
   ProcessResult r = shafts(std::string("render -o '") + exr.string() + "' --width abc", dir);
   EXPECT_EQ(r.err, "shafts render: --width: expected an integer in [1, 16384], got 'abc'\n");
+  // -o always writes EXR: a name ending in .png would hold EXR bytes.
+  for (const char* name : {"x.png", "X.PNG"}) {
+    ProcessResult png = shafts("render -o '" + (dir / name).string() + "'", dir);
+    EXPECT_EQ(png.code, 2) << name;
+    EXPECT_EQ(lines(png.err), 1u) << png.err;
+    EXPECT_NE(png.err.find("--png"), std::string::npos) << png.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / name));
+  }
+  ProcessResult swapped =
+      shafts("render -o '" + exr.string() + "' --png '" + (dir / "y.exr").string() + "'", dir);
+  EXPECT_EQ(swapped.code, 2);
+  EXPECT_FALSE(std::filesystem::exists(exr));
 }
 
 TEST(Cli, UnwritableOutputFailsCleanly) {
@@ -526,6 +538,30 @@ TEST(Cli, ShaftDensityOptionSelectsIv) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_EQ(lines(bad.err), 1u) << bad.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "x.exr"));
+}
+
+// Interleaved slab offsets are the default for subtract and subtract32; the
+// midpoints are the paper's. subtract_inplace and fullvolume have no sum to
+// blur and keep the midpoints whatever the option says.
+TEST(Cli, SliceOffsetsOptionSelectsTheSampling) {
+  TempDir dir;
+  const std::string valley = "'" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf'";
+  auto render = [&](const std::string& args, const std::string& out) {
+    ProcessResult r = shafts("render " + valley + " --width 32 --height 18 " + args + " -o '" +
+                                 (dir / out).string() + "'",
+                             dir);
+    EXPECT_EQ(r.code, 0) << args << ": " << r.err;
+    return read_exr(dir / out).rgba;
+  };
+  std::vector<float> interleaved = render("", "i.exr");
+  EXPECT_EQ(interleaved, render("--slice-offsets interleaved", "i2.exr"));
+  EXPECT_NE(interleaved, render("--slice-offsets midpoint", "m.exr"));
+  EXPECT_EQ(render("--method fullvolume", "f.exr"),
+            render("--method fullvolume --slice-offsets midpoint", "f2.exr"));
+  ProcessResult bad = shafts(
+      "render " + valley + " --slice-offsets random -o '" + (dir / "x.exr").string() + "'", dir);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(lines(bad.err), 1u) << bad.err;
 }
 
 TEST(Cli, DevicesListsLavapipeOrAGpu) {

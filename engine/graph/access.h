@@ -64,4 +64,12 @@ std::optional<VkFormat> parse_format(std::string_view name);
 bool is_depth_format(VkFormat format);
 bool has_stencil_format(VkFormat format);  // a depth format with a stencil aspect
 
+// The one table of texel sizes (nullopt for a format it does not list):
+// bytes per texel in memory, every aspect (D32_SFLOAT_S8_UINT: 8, as drivers
+// lay it out), for the graph's device-free memory estimate; and bytes per
+// texel as a copy of the image reads it (a depth-stencil format's depth
+// aspect: D32_SFLOAT_S8_UINT 4), for read-backs and uploads.
+std::optional<uint32_t> format_texel_bytes(VkFormat format);
+std::optional<uint32_t> format_copy_texel_bytes(VkFormat format);
+
 }  // namespace shafts

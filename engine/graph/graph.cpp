@@ -490,38 +490,7 @@ std::optional<Barrier> plan_use(uint32_t image, ImageState& s, Access access, bo
 
 }  // namespace
 
-uint32_t estimated_texel_bytes(VkFormat format) {
-  switch (format) {
-    case VK_FORMAT_R8_UNORM:
-    case VK_FORMAT_R8_UINT:
-      return 1;
-    case VK_FORMAT_R8G8_UNORM:
-    case VK_FORMAT_R16_SFLOAT:
-    case VK_FORMAT_R16_UNORM:
-    case VK_FORMAT_D16_UNORM:
-      return 2;
-    case VK_FORMAT_R8G8B8A8_UNORM:
-    case VK_FORMAT_R8G8B8A8_SRGB:
-    case VK_FORMAT_B8G8R8A8_UNORM:
-    case VK_FORMAT_B8G8R8A8_SRGB:
-    case VK_FORMAT_R16G16_SFLOAT:
-    case VK_FORMAT_R32_SFLOAT:
-    case VK_FORMAT_R32_UINT:
-    case VK_FORMAT_B10G11R11_UFLOAT_PACK32:
-    case VK_FORMAT_A2B10G10R10_UNORM_PACK32:
-    case VK_FORMAT_D32_SFLOAT:
-    case VK_FORMAT_X8_D24_UNORM_PACK32:
-    case VK_FORMAT_D24_UNORM_S8_UINT:
-      return 4;
-    case VK_FORMAT_R16G16B16A16_SFLOAT:
-    case VK_FORMAT_R16G16B16A16_UNORM:
-    case VK_FORMAT_R32G32_SFLOAT:
-    case VK_FORMAT_D32_SFLOAT_S8_UINT:
-      return 8;
-    default:
-      return 16;
-  }
-}
+uint32_t estimated_texel_bytes(VkFormat format) { return format_texel_bytes(format).value_or(16); }
 
 ImageMemory estimated_image_memory(const ImageDesc& desc, const PhysicalImage& ph) {
   constexpr uint64_t kAlignment = 4096;  // a page: what desktop drivers commonly ask of images

@@ -787,6 +787,29 @@ TEST(GraphFormats, EveryFormatHasANameThatParsesBack) {
   EXPECT_EQ(parse_format("RGBA16F"), std::nullopt);
 }
 
+// One table of texel sizes: the memory estimate counts every aspect, a copy
+// reads a depth-stencil format's depth only; both from the format's own
+// component sizes (a 4-component 32-bit float is 16 bytes, and so on).
+TEST(GraphFormats, TexelSizesInMemoryAndAsCopied) {
+  EXPECT_EQ(format_texel_bytes(VK_FORMAT_R8_UNORM), 1u);
+  EXPECT_EQ(format_texel_bytes(VK_FORMAT_R16_SFLOAT), 2u);
+  EXPECT_EQ(format_texel_bytes(VK_FORMAT_R8G8B8A8_SRGB), 4u);
+  EXPECT_EQ(format_texel_bytes(VK_FORMAT_R32G32_UINT), 8u);  // the cull ranges
+  EXPECT_EQ(format_texel_bytes(VK_FORMAT_R16G16B16A16_SFLOAT), 8u);
+  EXPECT_EQ(format_texel_bytes(VK_FORMAT_R32G32B32A32_SFLOAT), 16u);
+  EXPECT_EQ(format_texel_bytes(VK_FORMAT_D32_SFLOAT_S8_UINT), 8u);
+  EXPECT_EQ(format_copy_texel_bytes(VK_FORMAT_D32_SFLOAT_S8_UINT), 4u);
+  EXPECT_EQ(format_texel_bytes(VK_FORMAT_BC1_RGB_UNORM_BLOCK), std::nullopt);
+  EXPECT_EQ(estimated_texel_bytes(VK_FORMAT_BC1_RGB_UNORM_BLOCK), 16u);  // the largest here
+  for (int f = int(VK_FORMAT_R4G4_UNORM_PACK8); f <= int(VK_FORMAT_ASTC_12x12_SRGB_BLOCK); ++f) {
+    const VkFormat format = VkFormat(f);
+    if (!format_texel_bytes(format)) continue;
+    EXPECT_EQ(estimated_texel_bytes(format), *format_texel_bytes(format)) << format_name(format);
+    if (!has_stencil_format(format))
+      EXPECT_EQ(format_copy_texel_bytes(format), format_texel_bytes(format)) << format_name(format);
+  }
+}
+
 // What PassContext::image checks before it hands a record function an image.
 TEST(GraphDeclare, APassDeclaresTheVersionsItReadsWritesAndProducesOnly) {
   Graph g;

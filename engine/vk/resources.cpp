@@ -159,34 +159,8 @@ VkImageAspectFlags format_aspect(VkFormat format) {
 }
 
 uint32_t format_texel_size(VkFormat format) {
-  switch (format) {
-    case VK_FORMAT_R8_UNORM:
-      return 1;
-    case VK_FORMAT_R8G8_UNORM:
-    case VK_FORMAT_R16_SFLOAT:
-    case VK_FORMAT_R16_UNORM:
-    case VK_FORMAT_D16_UNORM:
-      return 2;
-    case VK_FORMAT_R8G8B8A8_UNORM:
-    case VK_FORMAT_R8G8B8A8_SRGB:
-    case VK_FORMAT_B8G8R8A8_UNORM:
-    case VK_FORMAT_B8G8R8A8_SRGB:
-    case VK_FORMAT_R16G16_SFLOAT:
-    case VK_FORMAT_R32_SFLOAT:
-    case VK_FORMAT_R32_UINT:
-    case VK_FORMAT_B10G11R11_UFLOAT_PACK32:
-    case VK_FORMAT_D32_SFLOAT:
-    case VK_FORMAT_D32_SFLOAT_S8_UINT:  // its depth aspect, which is what copies read
-      return 4;
-    case VK_FORMAT_R16G16B16A16_SFLOAT:
-    case VK_FORMAT_R32G32_SFLOAT:
-    case VK_FORMAT_R32G32_UINT:
-      return 8;
-    case VK_FORMAT_R32G32B32A32_SFLOAT:
-      return 16;
-    default:
-      throw std::runtime_error("format_texel_size: " + format_text(format) + " not handled");
-  }
+  if (std::optional<uint32_t> bytes = format_copy_texel_bytes(format)) return *bytes;
+  throw std::runtime_error("format_texel_size: " + format_text(format) + " not handled");
 }
 
 namespace {

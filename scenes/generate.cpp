@@ -45,9 +45,20 @@ constexpr uint32_t kTerrainGridVertices = 192;
 constexpr double kTerrainSpacing = 160.0;
 constexpr double kTerrainSize = (kTerrainGridVertices - 1) * kTerrainSpacing;
 
-// The cloud volume: 128 x 64 x 128 uint8 voxels (1 MiB) over a
-// 12.8 x 3.2 x 12.8 km box, so voxels are 100 m across and 50 m tall.
-constexpr uint32_t kCloudDimX = 128, kCloudDimY = 64, kCloudDimZ = 128;
+// The cloud volume: 144 x 72 x 144 uint8 voxels (1.49 MB) over a
+// 12.8 x 3.2 x 12.8 km box, so voxels are 88.9 m across and 44.4 m tall.
+// The largest that keeps the sample files under their 3 MB (scene_test.cpp:
+// terrain.bin takes 1.32 MB). Looked at, with this field, at 960 x 540,
+// fov 15: 128 x 64 x 128 (1 MiB) of the field before showed stair-stepped
+// silhouettes; this field at 144 shows faint steps on a few silhouettes, at
+// 192 x 96 x 192 (3.5 MB) and 256 x 128 x 256 (8.4 MB) fainter still. The
+// density texture (R32F with a voxel of border) takes 6.3 MB of device
+// memory (4.5 MB at 128, 14.8 MB at 192, 34.6 MB at 256). Measured against
+// the 128 field before, cumulus at 640 x 480, 83 cloud slices, no shafts,
+// interleaved in one bench run (lavapipe, 5 frames, median (min-max)): cloud
+// passes 880 (675-911) ms against 877 (660-941), frame wall 1602 (1210-1840)
+// against 1716 (1378-1848), peak device memory 55.9 against 54.0 MiB.
+constexpr uint32_t kCloudDimX = 144, kCloudDimY = 72, kCloudDimZ = 144;
 constexpr double kCloudBoxMinX = -6400.0, kCloudBoxMinY = 2600.0, kCloudBoxMinZ = -7600.0;
 constexpr double kCloudBoxSizeX = 12800.0, kCloudBoxSizeY = 3200.0, kCloudBoxSizeZ = 12800.0;
 constexpr double kCondensationLevel = 2800.0;  // m: every cloud's flat base
@@ -55,6 +66,17 @@ constexpr double kCondensationLevel = 2800.0;  // m: every cloud's flat base
 // kilometre of cloud core has an optical depth near 10: opaque, with
 // translucent edges a few voxels wide.
 constexpr double kCloudDensityScale = 0.01;
+// The falloff of the metaball field into density (make_cumulus): a logistic
+// of the distance to the field's kFieldThreshold surface (for one ball of
+// radius R at 0.57 R) with width kFalloff metres; that distance is moved by
+// kEdgeNoise times fBm at kEdgeNoiseScale metres and eaten by up to kErosion
+// metres of finer noise; the base ramps up over kBaseRamp metres above the
+// condensation level.
+constexpr double kFieldThreshold = 0.3;
+constexpr double kFalloff = 80.0;
+constexpr double kEdgeNoise = 200.0, kEdgeNoiseScale = 350.0;
+constexpr double kErosion = 120.0;
+constexpr double kBaseRamp = 100.0;
 
 constexpr double kDegree = std::numbers::pi / 180.0;
 
@@ -133,6 +155,22 @@ double clamp01(double v) { return v < 0.0 ? 0.0 : v > 1.0 ? 1.0 : v; }
 double smoothstep(double e0, double e1, double x) {
   double t = clamp01((x - e0) / (e1 - e0));
   return t * t * (3.0 - 2.0 * t);
+}
+
+// e^x from + - * / and an exact power of two (std::ldexp), so every machine
+// gets the same bits: x = k ln 2 + r with |r| <= ln 2 / 2, and e^r by its
+// Taylor series to degree 13 (truncation below 1e-16 relative).
+double exp_exact(double x) {
+  if (x < -700.0) return 0.0;
+  const double ln2 = 0.6931471805599453;
+  const double k = std::floor(x / ln2 + 0.5);
+  const double r = x - k * ln2;
+  double term = 1.0, sum = 1.0;
+  for (int n = 1; n <= 13; ++n) {
+    term *= r / n;
+    sum += term;
+  }
+  return std::ldexp(sum, int(k));
 }
 
 double noise(glm::dvec3 p, uint64_t seed) {
@@ -325,7 +363,8 @@ std::vector<uint8_t> make_cumulus(uint64_t seed) {
   }
 
   const uint64_t warp_seed = splitmix64(seed ^ 0x3a59ull),
-                 erosion_seed = splitmix64(seed ^ 0xe705ull);
+                 erosion_seed = splitmix64(seed ^ 0xe705ull),
+                 edge_seed = splitmix64(seed ^ 0xed9eull);
   const double warp = 160.0;  // m: how far the field is pushed around
   std::vector<uint8_t> raw(size_t(kCloudDimX) * kCloudDimY * kCloudDimZ, 0);
   for (uint32_t k = 0; k < kCloudDimZ; ++k) {
@@ -345,22 +384,44 @@ std::vector<uint8_t> make_cumulus(uint64_t seed) {
         glm::dvec3 q = p / 700.0;
         glm::dvec3 w = p + warp * glm::dvec3(fbm(q, 3, warp_seed), fbm(q, 3, warp_seed + 31),
                                              fbm(q, 3, warp_seed + 67));
+        // The metaball field and its gradient (in the warped space).
         double field = 0.0;
+        glm::dvec3 grad(0.0);
         for (const Cloud& c : clouds) {
           if (!glm::all(glm::greaterThan(w, c.lo)) || !glm::all(glm::lessThan(w, c.hi))) continue;
           for (const Ball& b : c.balls) {
             glm::dvec3 d = w - b.centre;
-            double s = glm::dot(d, d) / (b.radius * b.radius);
-            if (s < 1.0) field += (1.0 - s) * (1.0 - s) * (1.0 - s);  // Wyvill's kernel
+            double r2 = b.radius * b.radius, s = glm::dot(d, d) / r2;
+            if (s < 1.0) {
+              field += (1.0 - s) * (1.0 - s) * (1.0 - s);  // Wyvill's kernel
+              grad -= d * (6.0 * (1.0 - s) * (1.0 - s) / r2);
+            }
           }
         }
-        double density = clamp01((field - 0.12) / 0.4);
-        if (density <= 0.0) continue;
-        // Erosion: fine noise eats into thin edges more than into cores.
-        double e = clamp01(0.5 + fbm(p / 140.0, 3, erosion_seed));
-        density = clamp01((density - 0.45 * e) / (1.0 - 0.45 * e));
-        // The flat base: condensation starts within one voxel.
-        density *= clamp01((p.y - kCondensationLevel) / 50.0);
+        if (!(field > 0.0)) continue;
+        // The falloff: the field's distance to its kFieldThreshold surface
+        // in metres (first order: (field - threshold) / |grad|, positive
+        // inside), moved in and out by noise, through a logistic of width
+        // kFalloff. Its outer tail is exponential, so the density's relative
+        // curvature is 1 / kFalloff^2 everywhere outside: trilinear filtering
+        // errs by about h^2 / (8 kFalloff^2) of the local density (h the
+        // voxel), 15% at 88.9 m voxels. A ramp that starts at zero (a clamp, a
+        // smoothstep) has no such bound near its start, and that is where
+        // the silhouette lies: a tangent ray meets a kilometre of fringe,
+        // so the visible edge is where the density is a few percent of the
+        // core's, and the trilinear reconstruction of a ramp's start traces
+        // the voxel grid there.
+        const double gradient_length = std::sqrt(glm::dot(grad, grad));
+        double distance = (field - kFieldThreshold) / std::max(gradient_length, 1e-5);
+        distance = std::clamp(distance, -kFalloff * 40.0, kFalloff * 40.0);
+        // Noise in the edge (billows at kEdgeNoiseScale) and erosion by
+        // finer noise, which eats into the fringe (the core is saturated).
+        const double edge = fbm(p / kEdgeNoiseScale, 3, edge_seed);
+        const double e = smoothstep(-0.5, 0.5, fbm(p / 140.0, 3, erosion_seed));
+        distance += kEdgeNoise * edge - kErosion * e;
+        double density = 1.0 / (1.0 + exp_exact(-distance / kFalloff));
+        // The flat base: condensation starts over kBaseRamp.
+        density *= smoothstep(kCondensationLevel, kCondensationLevel + kBaseRamp, p.y);
         raw[(size_t(k) * kCloudDimY + j) * kCloudDimX + i] =
             uint8_t(std::floor(density * 255.0 + 0.5));
       }

@@ -115,11 +115,11 @@ const KeptImage kShaftStats = {.name = "shaft_stats",
 const KeptImage kShaftAccum = output_image("shafts_accum", kRGBA32F);
 const KeptImage kShaftShielded = output_image("shafts_shielded", kRGBA16F);
 const V kCloudImages = {
-    {.name = "cloud_density",  // cumulus: 128 x 64 x 128 voxels and a border
+    {.name = "cloud_density",  // cumulus: 144 x 72 x 144 voxels and a border
      .format = VK_FORMAT_R32_SFLOAT,
-     .width = 130,
-     .height = 66,
-     .depth = 130,
+     .width = 146,
+     .height = 74,
+     .depth = 146,
      .import = KeptImage::ImportedKept},
     {.name = "cloud_attenuation", .format = kRGBA16F, .width = 128, .height = 128, .layers = 83}};
 // Declared before the terrain (which reads the attenuation) with terrain,

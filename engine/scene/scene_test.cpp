@@ -1234,7 +1234,7 @@ TEST(SceneSamples, CumulusHasCloudsOverTheTerrain) {
   Scene s = load_scene(kScenesDir / "cumulus.gltf");
   ASSERT_TRUE(s.camera && s.terrain && s.terrain->heightmap && s.clouds);
   const CloudVolume& c = *s.clouds;
-  EXPECT_EQ(c.dims, glm::uvec3(128, 64, 128));
+  EXPECT_EQ(c.dims, glm::uvec3(144, 72, 144));
   EXPECT_EQ(c.voxel_type, VoxelType::kUint8);
   float densest = *std::max_element(c.density.begin(), c.density.end());
   EXPECT_FLOAT_EQ(densest, float(c.density_scale));

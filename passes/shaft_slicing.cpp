@@ -321,18 +321,25 @@ double cross2(glm::dvec2 o, glm::dvec2 a, glm::dvec2 b) {
   return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
 }
 
-Polygon convex_hull(Polygon pts) {  // Andrew's monotone chain, counter-clockwise
+// Andrew's monotone chain, counter-clockwise. A turn is dropped only when it
+// is not strictly left (cross <= 0): with a tolerance (it was 1e-15) a true
+// corner was dropped where two points differed in x by rounding only, since
+// the cross product then scales with that tiny difference (a slice section
+// whose left edge had x = -0.99999999999999967 and -0.99999999999999922 lost
+// its corner (-1, -1): cumulus, 4 of 83 slabs missing for the pixels toward
+// the densest cloud, the subtract methods 12% short of the reference there).
+Polygon convex_hull(Polygon pts) {
   std::sort(pts.begin(), pts.end(),
             [](glm::dvec2 a, glm::dvec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
   if (pts.size() < 3) return pts;
   Polygon h(2 * pts.size());
   size_t k = 0;
   for (size_t i = 0; i < pts.size(); ++i) {
-    while (k >= 2 && cross2(h[k - 2], h[k - 1], pts[i]) <= 1e-15) --k;
+    while (k >= 2 && cross2(h[k - 2], h[k - 1], pts[i]) <= 0.0) --k;
     h[k++] = pts[i];
   }
   for (size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross2(h[k - 2], h[k - 1], pts[i - 1]) <= 1e-15) --k;
+    while (k >= t && cross2(h[k - 2], h[k - 1], pts[i - 1]) <= 0.0) --k;
     h[k++] = pts[i - 1];
   }
   h.resize(k - 1);

@@ -196,5 +196,49 @@ TEST(ShaftSlicing, PolygonsAreTheSliceInsideTheBound) {
   EXPECT_GT(tested, 1000);
 }
 
+// With two bounds (cumulus: the terrain's and the clouds'), every pixel centre
+// whose ray meets a slice plane inside either bound is inside that slice's
+// polygon. The sections' screen-clipped vertices differ from the screen's
+// edges by rounding only (x = -0.99999999999999967 and -0.99999999999999922
+// on one edge); the convex hull once dropped a true corner there (it skipped
+// turns below 1e-15, and the cross product scales with that difference), and
+// 4 of 83 slabs were missing for the pixels toward the densest cloud.
+TEST(ShaftSlicing, PolygonsHoldEveryPixelOfEachBoundsSection) {
+  FrameSpec s = small(sample_scene("cumulus"), 96, 54);
+  s.shaft_slices = 83;
+  ShaftSlicing sl = shaft_slicing(s);
+  ASSERT_EQ(sl.bounds.size(), 2u);
+  std::vector<SlicePolygon> polys = shaft_slice_polygons(s, sl);
+  ASSERT_FALSE(polys.empty());
+  PixelRays pixel_ray(s);
+  int tested = 0, outside = 0;
+  for (const SlicePolygon& p : polys)
+    for (uint32_t y = 0; y < s.height; ++y)
+      for (uint32_t x = 0; x < s.width; ++x) {
+        glm::dvec3 d = pixel_ray(x, y);
+        double c = glm::dot(d, sl.normal);
+        if (c <= 0) continue;
+        glm::dvec3 rel = d * (p.d / c);
+        bool in_bound = false;
+        for (const Polytope& b : sl.bounds) {
+          bool inside = true;
+          for (const HalfSpace& h : joined_for_test(b, sl.view))
+            if (glm::dot(glm::dvec3(h), rel) > h.w) inside = false;
+          in_bound = in_bound || inside;
+        }
+        if (!in_bound) continue;
+        ++tested;
+        glm::dvec2 ndc(2.0 * (x + 0.5) / s.width - 1.0, 2.0 * (y + 0.5) / s.height - 1.0);
+        bool inside = true;
+        for (size_t k = 0; k < p.ndc.size(); ++k) {
+          glm::dvec2 a = p.ndc[k], b = p.ndc[(k + 1) % p.ndc.size()];
+          if ((b.x - a.x) * (ndc.y - a.y) - (b.y - a.y) * (ndc.x - a.x) < -1e-9) inside = false;
+        }
+        outside += !inside;
+      }
+  EXPECT_GT(tested, 10000);
+  EXPECT_EQ(outside, 0) << "of " << tested << " pixel-slice pairs inside a bound";
+}
+
 }  // namespace
 }  // namespace shafts

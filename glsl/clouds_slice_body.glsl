@@ -74,6 +74,6 @@ void main() {
   vec3 haze = frame.atmo.sun_irradiance * (rayleigh_phase(c) * air_rayleigh + mie_phase * air_mie);
   out_color = vec4(alpha * (cloud + haze) * frame.pre_exposure, alpha);  // pre-exposed
 #if CLOUDS_VIEW_MOMENTS
-  out_moments = cloud_view_moments(frame, x, length(rel_position), dt);
+  out_moments = cloud_view_moments(frame, x, alpha, length(rel_position), dt);
 #endif
 }

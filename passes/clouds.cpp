@@ -113,8 +113,8 @@ CloudSlicesResult cloud_slices_pass(Graph& g, ImageHandle gsun_table, ImageHandl
       .sampled(attenuation, Access::SampledFragment, Sampler::Linear);
   if (depth) b.attach_read(*depth, Access::DepthAttachmentRead);
   ImageHandle out = b.attach(accum, Access::ColorAttachmentWrite);  // cleared to 0
-  // Attachment 1: the view moments, cleared to 0 (its alpha must start at 0:
-  // glsl/cloud_view_moments.glsl has why the colour's blend then adds).
+  // Attachment 1: the view moments, cleared to 0 (glsl/cloud_view_moments.glsl
+  // has why the colour's blend then weights each slab by T_c in front of it).
   const bool moments = view_moments.has_value();
   if (moments) view_moments = b.attach(*view_moments, Access::ColorAttachmentWrite);
   const bool tested = depth.has_value();

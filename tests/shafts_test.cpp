@@ -551,10 +551,15 @@ TEST_F(GpuTest, ShaftOpaqueCloudHidesTheShadowsBehindIt) {
     std::cout << "cumulus x20, " << shaft_method_name(m) << " n = 83: " << n_hidden
               << " hidden pixels, their |missing - reference| " << err / total
               << " of the reference's total; clamped " << res.shaft_clamped_pixels << "\n";
-    // Measured 0.0096 / 0.0104 / 0.0105 (subtract / subtract32 / fullvolume);
-    // without the clouds' view transmittance fullvolume was 0.020 and the
-    // subtract methods (constant density) 0.14 with 131-132 pixels clamped.
-    // The froxels, which take the cloud's extinction into their cells: 0.0122.
+    // Measured with the smooth cumulus field (lavapipe): 0.0026 / 0.0010 /
+    // 0.0076 / 0.0121 (subtract / subtract32 / fullvolume / froxel). With
+    // the optical-depth moments and the slice hull that lost corners
+    // (passes/shaft_slicing.cpp, convex_hull) it was 0.0197 / 0.0183 /
+    // 0.0102 / 0.0121; the opacity-weighted moments alone gave 0.0168 /
+    // 0.0150, the hull fix alone 0.0065 / 0.0054. Before, with the
+    // thresholded field: 0.0096 / 0.0104 / 0.0105 / 0.0122. Without the
+    // clouds' view transmittance fullvolume was 0.020 and the subtract
+    // methods (constant density) 0.14 with 131-132 pixels clamped.
     EXPECT_LT(err / total, 0.015) << shaft_method_name(m);
     EXPECT_EQ(res.shaft_clamped_pixels, 0) << shaft_method_name(m);
   }

@@ -349,12 +349,22 @@ VkRenderPass get_render_pass(Device& d, const std::vector<RenderPassAttachment>&
     desc.format = a.format;
     desc.samples = VK_SAMPLE_COUNT_1_BIT;
     desc.loadOp = a.load;
-    desc.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    // A read-only depth attachment stores nothing (STORE_OP_NONE, core in
+    // Vulkan 1.3): STORE_OP_STORE counts as a write at the end of the render
+    // pass, which the graph, taking the access as a read, did not wait on when
+    // a later transient image took over the bytes (synchronization validation:
+    // WRITE_AFTER_WRITE on the epipolar method's images aliased over the
+    // terrain's depth). The contents are the same either way.
+    const bool read_only = a.layout == VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL ||
+                           a.layout == VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+    const VkAttachmentStoreOp store =
+        read_only ? VK_ATTACHMENT_STORE_OP_NONE : VK_ATTACHMENT_STORE_OP_STORE;
+    desc.storeOp = store;
     // A depth-stencil image keeps its stencil like its depth (the shaft
     // slices' cull mask, passes/shafts_cull.h).
     const bool stencil = has_stencil_format(a.format);
     desc.stencilLoadOp = stencil ? a.load : VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    desc.stencilStoreOp = stencil ? VK_ATTACHMENT_STORE_OP_STORE : VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    desc.stencilStoreOp = stencil ? store : VK_ATTACHMENT_STORE_OP_DONT_CARE;
     // Same layout in, during and out: no implicit layout transitions.
     desc.initialLayout = a.layout;
     desc.finalLayout = a.layout;

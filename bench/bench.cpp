@@ -70,7 +70,8 @@ std::string device_description(const Device& d) {
 // One configuration of a scene: a method with its slice (or step) count.
 struct Config {
   ShaftMethod method = ShaftMethod::None;
-  uint32_t n = 0;         // slices, ray-march steps for raymarch, grid depth for froxel
+  uint32_t n = 0;         // slices, ray-march steps for raymarch, grid depth for froxel,
+                          // samples along a line for epipolar
   uint32_t cloud_n = 0;   // cloud slices; 0 = the scene's own count
   uint32_t shadow_n = 0;  // shadow-map size; 0 = the default
   double scale = 1.0;     // the subtract methods' slice resolution (FrameSpec::shaft_scale)
@@ -297,13 +298,15 @@ int run_bench(const std::vector<std::string>& args) {
   std::vector<uint32_t> cloud_slices;      // empty: each scene's own
   std::vector<uint32_t> shadow_map_sizes;  // empty: the default
   std::vector<double> shaft_scales = {1.0};
-  std::vector<ShaftMethod> methods = {ShaftMethod::Subtract, ShaftMethod::Subtract32,
+  std::vector<ShaftMethod> methods = {ShaftMethod::Subtract,   ShaftMethod::Subtract32,
                                       ShaftMethod::FullVolume, ShaftMethod::RayMarch,
-                                      ShaftMethod::Froxel};
+                                      ShaftMethod::Froxel,     ShaftMethod::Epipolar};
   std::vector<uint32_t> froxel_depths = {16, 32, 64, 128};
+  std::vector<uint32_t> epipolar_samples = {64, 128, 256, 512};
   std::optional<glm::uvec3> volume_dims;
   ShaftDensity density = ShaftDensity::Constant;
   bool slices_given = false, steps_given = false, froxel_depths_given = false;
+  bool epipolar_samples_given = false;
   c.options.push_back({"--slices", "", "N,N,...", "shaft slice counts", "8,16,32,54,83,128,256",
                        [&](const std::string& v) {
                          slices = parse_counts("--slices", v, 1, int(kMaxSlices));
@@ -320,12 +323,19 @@ int run_bench(const std::vector<std::string>& args) {
          froxel_depths = parse_counts("--froxel-depths", v, 1, int(kMaxFroxelDepth));
          froxel_depths_given = true;
        }});
+  c.options.push_back(
+      {"--epipolar-samples", "", "N,N,...", "samples along each epipolar line (method epipolar)",
+       "64,128,256,512", [&](const std::string& v) {
+         epipolar_samples = parse_counts("--epipolar-samples", v, 2, int(kMaxEpipolarSamples));
+         epipolar_samples_given = true;
+       }});
   c.options.push_back({"--methods", "", "M,M,...",
-                       "shaft methods: subtract, subtract32, fullvolume, raymarch, froxel, and "
+                       "shaft methods: subtract, subtract32, fullvolume, raymarch, froxel, "
+                       "epipolar, and "
                        "subtract_inplace (the paper's fp16 blending in place, a precision "
                        "study; not in the default set). The frame without shafts, none, is "
                        "always measured; `none` alone: only it",
-                       "all five", [&](const std::string& v) {
+                       "all six", [&](const std::string& v) {
                          methods.clear();
                          if (v == "none") return;  // the frame without shafts only
                          std::vector<std::string> choices = shaft_method_names();
@@ -466,6 +476,7 @@ int run_bench(const std::vector<std::string>& args) {
     if (!slices_given) slices = {16, 54};
     if (!steps_given) march_steps = {32};
     if (!froxel_depths_given) froxel_depths = {32};
+    if (!epipolar_samples_given) epipolar_samples = {256};
     reference_steps = std::min(reference_steps, 256u);
   }
 
@@ -501,9 +512,10 @@ int run_bench(const std::vector<std::string>& args) {
 
     std::vector<Config> configs = {{ShaftMethod::None, 0}};
     for (ShaftMethod m : methods)
-      for (uint32_t n : m == ShaftMethod::RayMarch ? march_steps
-                        : m == ShaftMethod::Froxel ? froxel_depths
-                                                   : slices)
+      for (uint32_t n : m == ShaftMethod::RayMarch   ? march_steps
+                        : m == ShaftMethod::Froxel   ? froxel_depths
+                        : m == ShaftMethod::Epipolar ? epipolar_samples
+                                                     : slices)
         configs.push_back({m, n});
     // Every configuration at each of `values` of one field (cloud slices,
     // shadow-map size), when the scene has what the field is about.
@@ -573,6 +585,8 @@ int run_bench(const std::vector<std::string>& args) {
         specs[k].shaft_reference_steps = configs[k].n;
       else if (configs[k].method == ShaftMethod::Froxel)
         specs[k].froxel_depth = configs[k].n;
+      else if (configs[k].method == ShaftMethod::Epipolar)
+        specs[k].epipolar_samples = configs[k].n;
       else if (configs[k].n)
         specs[k].shaft_slices = configs[k].n;
       if (configs[k].cloud_n) specs[k].cloud_slices = configs[k].cloud_n;
@@ -688,7 +702,8 @@ int run_bench(const std::vector<std::string>& args) {
   // ratio only with both subtract and fullvolume.
   std::vector<ShaftMethod> slice_methods;
   for (ShaftMethod mth : methods)
-    if (mth != ShaftMethod::RayMarch && mth != ShaftMethod::Froxel) slice_methods.push_back(mth);
+    if (mth != ShaftMethod::RayMarch && mth != ShaftMethod::Froxel && mth != ShaftMethod::Epipolar)
+      slice_methods.push_back(mth);
   const bool ratio_column = std::count(methods.begin(), methods.end(), ShaftMethod::Subtract) &&
                             std::count(methods.begin(), methods.end(), ShaftMethod::FullVolume);
   if (slice_methods.empty())

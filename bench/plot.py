@@ -5,7 +5,7 @@ usage: plot.py results.json error_vs_time.png
 
 x: median wall-clock frame time (ms, log); y: relative RMSE over the shafts region
 against the converged ray march (log). Each point is one slice count (or ray-march
-step count, or froxel grid depth), labelled with n. Uses Debian's python3-matplotlib.
+step count, froxel grid depth, or epipolar samples per line), labelled with n. Uses Debian's python3-matplotlib.
 """
 import json
 import sys
@@ -22,7 +22,8 @@ def main(src, dst):
     scenes = sorted({c["scene"] for c in data["configurations"]})
     fig, axes = plt.subplots(1, len(scenes), figsize=(6.5 * len(scenes), 4.8), squeeze=False)
     styles = {"subtract": "o-", "subtract32": "s--", "subtract_inplace": "v:",
-              "fullvolume": "^-", "raymarch": "d-", "froxel": "P-"}
+              "fullvolume": "^-", "raymarch": "d-", "froxel": "P-",
+              "epipolar": "X-"}
     for ax, scene in zip(axes[0], scenes):
         for method, style in styles.items():
             pts = sorted(

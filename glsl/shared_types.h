@@ -211,6 +211,21 @@ struct FroxelPush {
   float far;           // distance of the last node (m)
 };
 
+// The push constants of the epipolar method's passes (passes/epipolar.h,
+// glsl/epipolar.glsl): lines through the sun's screen point and samples along
+// each, every initial_step-th sample ray-marched (and those at depth
+// discontinuities), steps per march, the farthest point a shadow can reach,
+// and the relative depth difference that counts as a discontinuity. std430.
+struct EpipolarPush {
+  uint lines, samples;    // epipolar lines, samples along each
+  uint initial_step;      // samples between two initial ray-marched ones
+  uint steps;             // midpoint steps of each march
+  float far;              // beyond this distance nothing is shadowed (m)
+  float depth_threshold;  // |t_a - t_b| > depth_threshold min(t_a, t_b): a discontinuity
+  float pad_epipolar0;
+  float pad_epipolar1;
+};
+
 // The push constants of the shadow-map pass (passes/shadow_map.cpp,
 // glsl/shadow_map.vert): its fit, anchored to the scene rather than to the
 // camera (engine/scene/shadow_fit.h), so the map is kept across camera moves. std430.
@@ -291,6 +306,7 @@ static_assert(offsetof(SlicePush, thickness) == 104);
 static_assert(sizeof(RaymarchPush) == 8);
 static_assert(sizeof(ShaftCullPush) == 16);
 static_assert(sizeof(FroxelPush) == 20);
+static_assert(sizeof(EpipolarPush) == 32);
 static_assert(sizeof(ShadowMapPush) == 80);
 static_assert(offsetof(ShadowMapPush, anchor) == 64);
 }  // namespace shafts::gpu

@@ -276,7 +276,8 @@ ShaftSlicing shaft_slicing(const FrameSpec& s) {
   }
 
   std::tie(r.rho_r, r.rho_m) = shaft_constant_density(s, r);
-  if (s.shaft_method == ShaftMethod::RayMarch || s.shaft_method == ShaftMethod::Froxel)
+  if (s.shaft_method == ShaftMethod::RayMarch || s.shaft_method == ShaftMethod::Froxel ||
+      s.shaft_method == ShaftMethod::Epipolar)
     return r;  // no slices
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   if (s.shaft_method == ShaftMethod::FullVolume) {

@@ -11,6 +11,7 @@
 #include "engine/scene/shadow_fit.h"
 #include "engine/vk/pass_builder.h"
 #include "passes/clouds.h"
+#include "passes/epipolar.h"
 #include "passes/froxel.h"
 #include "passes/raymarch.h"
 #include "passes/shadow_map.h"
@@ -182,7 +183,8 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
   si.scatter_volume = in.scatter_volume;
   si.variant = {spec.shaft_density, spec.shaft_view_attenuation};
   if (si.cloud_attenuation.has_value() != si.cloud_view_moments.has_value() &&
-      spec.shaft_method != ShaftMethod::RayMarch && spec.shaft_method != ShaftMethod::Froxel)
+      spec.shaft_method != ShaftMethod::RayMarch && spec.shaft_method != ShaftMethod::Froxel &&
+      spec.shaft_method != ShaftMethod::Epipolar)
     throw std::logic_error("shafts_pass: clouds without their view moments");
   if (in.ray_end && in.shadow_map && in.depth) {
     si.ray_end = *in.ray_end;
@@ -198,7 +200,8 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
         clear_depth_pass(g, "shafts_no_terrain_shadow", g.create_image(shadow_map_desc(1)), 1.f);
   }
   auto polygons = std::make_shared<const std::vector<SlicePolygon>>(
-      spec.shaft_method == ShaftMethod::RayMarch || spec.shaft_method == ShaftMethod::Froxel
+      spec.shaft_method == ShaftMethod::RayMarch || spec.shaft_method == ShaftMethod::Froxel ||
+              spec.shaft_method == ShaftMethod::Epipolar
           ? std::vector<SlicePolygon>{}
           : shaft_slice_polygons(spec, slicing));
   out.coverage = slicing.coverage;
@@ -254,6 +257,11 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
     case ShaftMethod::Froxel:
       r = shafts_froxel_pass(g, si, in.cloud_density, froxel_grid(spec, slicing), in.hdr,
                              out.stats);
+      out.coverage = 0;
+      break;
+    case ShaftMethod::Epipolar:
+      r = shafts_epipolar_pass(g, si, in.cloud_density, epipolar_layout(spec, slicing), in.hdr,
+                               out.stats);
       out.coverage = 0;
       break;
     case ShaftMethod::None:

@@ -233,7 +233,7 @@ TEST(Batch, BadManifestsNameTheFileAndKeyAndRenderNothing) {
       {"[1, 2", "m.json: json: not valid JSON"},
       {R"({"scenes": ["sky.gltf"], "variants": {"method": ["subtract", "shielded"]}})",
        "m.json: variants.method[1]: expected one of "
-       "subtract|subtract32|subtract_inplace|fullvolume|raymarch|froxel|none, "
+       "subtract|subtract32|subtract_inplace|fullvolume|raymarch|froxel|epipolar|none, "
        "got \"shielded\"\n"},
       {R"({"scenes": ["sky.gltf"], "variants": {"method": 3}})",
        "m.json: variants.method: expected one of subtract|"},

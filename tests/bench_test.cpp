@@ -53,7 +53,7 @@ TEST(Bench, QuickRunWritesTablesAndJson) {
     EXPECT_TRUE(std::isfinite(err));
   }
   EXPECT_EQ(methods, (std::set<std::string>{"none", "subtract", "subtract32", "fullvolume",
-                                            "raymarch", "froxel"}));
+                                            "raymarch", "froxel", "epipolar"}));
 
   // --floors: every floor measured, per unit, from counted units.
   ASSERT_TRUE(js.contains("floors"));
@@ -78,7 +78,8 @@ TEST(Bench, QuickRunWritesTablesAndJson) {
     EXPECT_GT(c["terrain_fragments_shaded"].get<int64_t>(), 0) << label;
     const int64_t shaded = c["slice_fragments"]["shaded"].get<int64_t>();
     const int64_t contributing = c["slice_fragments"]["contributing"].get<int64_t>();
-    if (c["method"] == "none" || c["method"] == "raymarch" || c["method"] == "froxel") {
+    if (c["method"] == "none" || c["method"] == "raymarch" || c["method"] == "froxel" ||
+        c["method"] == "epipolar") {
       EXPECT_EQ(shaded, -1) << label;
     } else {
       EXPECT_GT(shaded, 0) << label;

@@ -8,6 +8,7 @@
 
 #include "engine/frame/frame.h"
 #include "engine/graph/graph_verify.h"
+#include "passes/epipolar.h"
 #include "passes/froxel.h"
 #include "tests/gpu_fixture.h"
 #include "tests/graph_testing.h"
@@ -159,6 +160,18 @@ const V kFroxelImages = {froxel_image("froxel_cell_rayleigh", kFroxelDepth),
                          froxel_image("froxel_cell_extinction", kFroxelDepth),
                          froxel_image("froxel_rayleigh", kFroxelDepth + 1),
                          froxel_image("froxel_mie", kFroxelDepth + 1)};
+// The epipolar method's samples (passes/epipolar.h): kEpipolarLines lines
+// across, the default samples along each down, whatever the output's size.
+KeptImage epipolar_image(const char* name) {
+  return {.name = name,
+          .format = kRGBA32F,
+          .width = kEpipolarLines,
+          .height = FrameSpec{}.epipolar_samples};
+}
+const V kEpipolarImages = {
+    epipolar_image("epipolar_coords"),         epipolar_image("epipolar_sources"),
+    epipolar_image("epipolar_march_rayleigh"), epipolar_image("epipolar_march_mie"),
+    epipolar_image("epipolar_rayleigh"),       epipolar_image("epipolar_mie")};
 
 // Each method's passes after the sky (and the clouds), and the images it adds
 // after shafts_ray_end's statistics.
@@ -193,6 +206,11 @@ const MethodPasses kMethods[] = {
     {ShaftMethod::Froxel,
      {"shafts_froxel_scatter", "shafts_froxel_integrate", "shafts_froxel_apply"},
      kFroxelImages,
+     false},
+    {ShaftMethod::Epipolar,
+     {"shafts_epipolar_coords", "shafts_epipolar_refine", "shafts_epipolar_march",
+      "shafts_epipolar_interpolate", "shafts_epipolar_apply"},
+     kEpipolarImages,
      false},
 };
 
@@ -233,7 +251,8 @@ TEST(FrameGraph, SteadyFrameReusesTheTables) {
 TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
   for (ShaftMethod m :
        {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
-        ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::Froxel, ShaftMethod::None}) {
+        ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::Froxel, ShaftMethod::Epipolar,
+        ShaftMethod::None}) {
     Lists l = frame_of("sky.gltf", true, m);
     EXPECT_EQ(l.passes, (P{"sky", "output"})) << shaft_method_name(m);
     EXPECT_EQ(l.images, concat({{kGsun}, kDomes, {kHdr, kLdr}})) << shaft_method_name(m);

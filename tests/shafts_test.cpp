@@ -125,6 +125,12 @@ WallComparison compare_wall(const WallSceneParams& w, const FrameSpec& s, const 
 // bias of the total +0.037, mostly the leak under the floor of its 8-pixel
 // cells (passes/froxel.cpp has the numbers); the bound leaves room above it.
 constexpr double kFroxelWallL1 = 0.07;
+// Epipolar sampling at its default 256 samples: measured relative L1 0.0181,
+// bias of the total +0.0109 (the 512-step ray march: 0.0062, +0.0062); most
+// of the rest is its 64-step marches (0.0174 at 256 steps) and the
+// interpolation between marched samples across the wall's shadow edge
+// (passes/epipolar.cpp); the bound leaves room above it.
+constexpr double kEpipolarWallL1 = 0.025;
 
 class ShaftAnalytic : public GpuTest, public ::testing::WithParamInterface<ShaftMethod> {};
 
@@ -147,18 +153,22 @@ TEST_P(ShaftAnalytic, WallShadowMatchesTheClosedFormAt256Slices) {
                     ? " (" + std::to_string(s.shaft_reference_steps) + " steps)"
                 : s.shaft_method == ShaftMethod::Froxel
                     ? " (depth " + std::to_string(s.froxel_depth) + ")"
+                : s.shaft_method == ShaftMethod::Epipolar
+                    ? " (" + std::to_string(s.epipolar_samples) + " samples)"
                     : " n = 256")
             << ": relative L1 error " << e.l1 << ", bias of the total " << e.bias << " over "
             << e.shadowed_pixels << " pixels crossing the shadow\n";
   EXPECT_GT(e.shadowed_pixels, int(s.width * s.height / 4));
-  EXPECT_LE(e.l1, s.shaft_method == ShaftMethod::Froxel ? kFroxelWallL1 : 0.02);
+  EXPECT_LE(e.l1, s.shaft_method == ShaftMethod::Froxel     ? kFroxelWallL1
+                  : s.shaft_method == ShaftMethod::Epipolar ? kEpipolarWallL1
+                                                            : 0.02);
   EXPECT_EQ(res.shaft_clamped_pixels, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, ShaftAnalytic,
                          ::testing::Values(ShaftMethod::Subtract, ShaftMethod::Subtract32,
                                            ShaftMethod::FullVolume, ShaftMethod::RayMarch,
-                                           ShaftMethod::Froxel),
+                                           ShaftMethod::Froxel, ShaftMethod::Epipolar),
                          [](const auto& info) {
                            return std::string(shaft_method_name(info.param));
                          });
@@ -536,7 +546,7 @@ TEST_F(GpuTest, ShaftOpaqueCloudHidesTheShadowsBehindIt) {
   ASSERT_GT(n_hidden, size_t(s.width) * s.height / 50) << "the cloud must cover the view";
   const std::vector<double> mr = missing(base, rr);
   for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
-                        ShaftMethod::Froxel}) {
+                        ShaftMethod::Froxel, ShaftMethod::Epipolar}) {
     s.shaft_method = m;
     RenderResult res = r.render(s);
     const std::vector<double> mm = missing(base, res);
@@ -575,7 +585,7 @@ TEST_F(GpuTest, ShaftCloudsCumulus320x180AgainstTheReference) {
   ref.shaft_method = ShaftMethod::RayMarch;
   RenderResult base = r.render(none), rr = r.render(ref);
   for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
-                        ShaftMethod::Froxel}) {
+                        ShaftMethod::Froxel, ShaftMethod::Epipolar}) {
     s.shaft_method = m;
     RenderResult res = r.render(s);
     auto [bias, l1] = against_reference(base, rr, res);
@@ -754,9 +764,9 @@ TEST_F(GpuTest, ShaftSunExactlyBehindAndInFrontOfTheCamera) {
   FrameSpec s = small(sample_scene("valley"), 64, 36);
   const glm::dvec3 f = s.camera.forward;
   for (glm::dvec3 sun : {f, -f})
-    for (ShaftMethod m :
-         {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
-          ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::Froxel}) {
+    for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32,
+                          ShaftMethod::SubtractInPlace, ShaftMethod::FullVolume,
+                          ShaftMethod::RayMarch, ShaftMethod::Froxel, ShaftMethod::Epipolar}) {
       FrameSpec q = s;
       q.sun_direction = sun;
       q.shaft_method = m;
@@ -774,9 +784,9 @@ TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
   FrameSpec sky = small(sample_scene("sky"), 48, 32);
   sky.shaft_method = ShaftMethod::None;
   RenderResult without = r.render(sky);
-  for (ShaftMethod m :
-       {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
-        ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::Froxel}) {
+  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32,
+                        ShaftMethod::SubtractInPlace, ShaftMethod::FullVolume,
+                        ShaftMethod::RayMarch, ShaftMethod::Froxel, ShaftMethod::Epipolar}) {
     sky.shaft_method = m;
     RenderResult with = r.render(sky);
     EXPECT_FALSE(with.shafts);
@@ -793,7 +803,10 @@ TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
       {ShaftMethod::RayMarch, {"shafts_ray_end", "shafts_raymarch"}},
       {ShaftMethod::Froxel,
        {"shafts_ray_end", "shafts_froxel_scatter", "shafts_froxel_integrate",
-        "shafts_froxel_apply"}}};
+        "shafts_froxel_apply"}},
+      {ShaftMethod::Epipolar,
+       {"shafts_ray_end", "shafts_epipolar_coords", "shafts_epipolar_refine",
+        "shafts_epipolar_march", "shafts_epipolar_interpolate", "shafts_epipolar_apply"}}};
   for (const auto& [m, names] : passes) {
     valley.shaft_method = m;
     std::string text = r.graph_text(valley);

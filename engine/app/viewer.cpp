@@ -244,6 +244,8 @@ const char* shaft_method_label(ShaftMethod m) {
       return "ray march (reference)";
     case ShaftMethod::Froxel:
       return "froxels (volumetric fog)";
+    case ShaftMethod::Epipolar:
+      return "epipolar sampling";
     case ShaftMethod::None:
       break;
   }
@@ -276,14 +278,19 @@ void shaft_controls(FrameSpec& s) {
   if (s.shaft_method == ShaftMethod::Froxel &&
       ImGui::SliderInt("froxel depth", &froxel_depth, 1, int(kMaxFroxelDepth)))
     s.froxel_depth = uint32_t(std::clamp(froxel_depth, 1, int(kMaxFroxelDepth)));
+  // The epipolar method's samples along a line (--epipolar-samples).
+  int epipolar_samples = int(s.epipolar_samples);
+  if (s.shaft_method == ShaftMethod::Epipolar &&
+      ImGui::SliderInt("epipolar samples", &epipolar_samples, 2, int(kMaxEpipolarSamples)))
+    s.epipolar_samples = uint32_t(std::clamp(epipolar_samples, 2, int(kMaxEpipolarSamples)));
   bool local = s.shaft_density == ShaftDensity::Local;
   if (ImGui::Checkbox("I_v at the local density", &local))
     s.shaft_density = local ? ShaftDensity::Local : ShaftDensity::Constant;
 }
 
 // " --method M --slices N [--shaft-density constant] [--shaft-scale S]
-// [--froxel-depth N]" for the final view (local density, scale 1 and the
-// default froxel depth are left out).
+// [--froxel-depth N] [--epipolar-samples N]" for the final view (local
+// density, scale 1 and the default froxel depth and epipolar samples are left out).
 std::string shaft_args(const FrameSpec& s) {
   return std::string(" --method ") + shaft_method_name(s.shaft_method) + " --slices " +
          std::to_string(s.shaft_slices) +
@@ -293,6 +300,9 @@ std::string shaft_args(const FrameSpec& s) {
          (s.shaft_scale != 1.0 ? " --shaft-scale " + num_text(s.shaft_scale) : "") +
          (s.froxel_depth != FrameSpec{}.froxel_depth
               ? " --froxel-depth " + std::to_string(s.froxel_depth)
+              : "") +
+         (s.epipolar_samples != FrameSpec{}.epipolar_samples
+              ? " --epipolar-samples " + std::to_string(s.epipolar_samples)
               : "");
 }
 

@@ -242,9 +242,10 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
   if (spec.has_clouds()) {
     const ImageHandle density = *cloud_density;
     // The slice-based shafts also need the clouds' view transmittance (the
-    // ray march and the froxels integrate it themselves).
+    // ray march, the froxels and the epipolar samples integrate it themselves).
     const bool view_moments = spec.has_shafts() && spec.shaft_method != ShaftMethod::RayMarch &&
-                              spec.shaft_method != ShaftMethod::Froxel;
+                              spec.shaft_method != ShaftMethod::Froxel &&
+                              spec.shaft_method != ShaftMethod::Epipolar;
     CloudOutputs clouds = clouds_pass(g, spec, gsun, density, hdr, scene_depth, view_moments,
                                       cloud_attenuation_buffer);
     hdr = clouds.hdr;

@@ -20,6 +20,8 @@ const char* shaft_method_name(ShaftMethod m) {
       return "raymarch";
     case ShaftMethod::Froxel:
       return "froxel";
+    case ShaftMethod::Epipolar:
+      return "epipolar";
   }
   return "?";
 }
@@ -111,6 +113,9 @@ std::string frame_spec_problem(const FrameSpec& s) {
   if (s.froxel_depth < 1 || s.froxel_depth > kMaxFroxelDepth)
     return "the froxel depth " + std::to_string(s.froxel_depth) + " is outside [1, " +
            std::to_string(kMaxFroxelDepth) + "]";
+  if (s.epipolar_samples < 2 || s.epipolar_samples > kMaxEpipolarSamples)
+    return "the epipolar samples " + std::to_string(s.epipolar_samples) + " are outside [2, " +
+           std::to_string(kMaxEpipolarSamples) + "]";
   if (s.has_terrain() && s.scene->terrain->heightmap) {
     if (auto h = s.scene->terrain->heightmap->height_at(p.x, p.z); h && p.y < *h)
       return "the camera (y = " + std::to_string(p.y) +

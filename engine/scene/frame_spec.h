@@ -27,7 +27,9 @@ enum class Projection { Perspective, Fisheye };
 // blending straight into the buffer (a precision study:
 // passes/shafts_subtract.h), `fullvolume` the Dobashi et al. 2002 baseline,
 // `raymarch` the per-pixel fp32 reference, `froxel` the volumetric fog of
-// current engines (a frustum-aligned grid, passes/froxel.h), `none` no shafts pass.
+// current engines (a frustum-aligned grid, passes/froxel.h), `epipolar`
+// epipolar sampling (ray-marched samples along lines through the sun's screen
+// point, interpolated, passes/epipolar.h), `none` no shafts pass.
 enum class ShaftMethod {
   None,
   Subtract,
@@ -35,13 +37,14 @@ enum class ShaftMethod {
   SubtractInPlace,
   FullVolume,
   RayMarch,
-  Froxel
+  Froxel,
+  Epipolar
 };
 // Every method, in the order help texts and messages list them.
-inline constexpr std::array<ShaftMethod, 7> kShaftMethods = {
+inline constexpr std::array<ShaftMethod, 8> kShaftMethods = {
     ShaftMethod::Subtract,   ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
     ShaftMethod::FullVolume, ShaftMethod::RayMarch,   ShaftMethod::Froxel,
-    ShaftMethod::None};
+    ShaftMethod::Epipolar,   ShaftMethod::None};
 const char* shaft_method_name(ShaftMethod m);
 std::optional<ShaftMethod> parse_shaft_method(std::string_view name);
 // I_v of eq. 7: at a constant density (the paper) or at the sample's altitude.
@@ -56,6 +59,9 @@ inline constexpr double kMinShaftScale = 0.125;
 // The largest FrameSpec::froxel_depth (five 3D images of the grid's size,
 // 16 bytes a texel: at 640 x 480 and 512 cells, 200 MB).
 inline constexpr uint32_t kMaxFroxelDepth = 512;
+// The largest FrameSpec::epipolar_samples (six RGBA32F images of 512 lines
+// of them: at 2048, 100 MB).
+inline constexpr uint32_t kMaxEpipolarSamples = 2048;
 
 struct FrameSpec {
   uint32_t width = 640, height = 480;
@@ -108,6 +114,9 @@ struct FrameSpec {
   // The froxel method's cells along each view ray (passes/froxel.h; the
   // default from the measured error and cost at passes/froxel.cpp).
   uint32_t froxel_depth = 32;
+  // The epipolar method's samples along each line (passes/epipolar.h; the
+  // default from the measured error and cost at passes/epipolar.cpp).
+  uint32_t epipolar_samples = 256;
   // The subtract methods' slices at this fraction of the output's width and
   // height (1: full resolution; 0.5: a quarter of the fragments), brought back
   // to full resolution by a depth-aware upsample (passes/shafts_reduced.h).

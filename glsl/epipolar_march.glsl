@@ -1,0 +1,71 @@
+// The epipolar method's ray march (passes/epipolar.h; its sample march,
+// epipolar_march_body.glsl): the single scattering the shadows remove
+// in front of distance t_end along `dir`,
+//   \int (1 - V G_p) g_sun k rho g_view dt   (Rayleigh and Mie apart, without
+//                                            phase or I_s: those are applied
+//                                            per pixel),
+// with V from the terrain's shadow map and, with clouds, G_p from the clouds'
+// attenuation buffer (paper §4.2) and the cloud density in the extinction, as
+// the froxels take them (froxel_scatter.glsl). Like the reference
+// (shafts_raymarch.glsl) it covers only the part of the ray where a shadow is
+// possible, the hull of the intervals inside the terrain's box and the cloud
+// box swept away from the sun (swept_box.glsl), with g_view up to it by
+// 16-point quadrature (shaft_view_optical_depth) and pc.steps equal midpoint
+// steps across it, each weighted exactly for its constant extinction.
+// The including shader declares `frame`, `pc`, `gsun_table`, `shadow_map`
+// and, with SHAFTS_CLOUDS, `cloud_attenuation` and `cloud_density`.
+#ifndef SHAFTS_EPIPOLAR_MARCH_GLSL
+#define SHAFTS_EPIPOLAR_MARCH_GLSL
+
+#include "swept_box.glsl"
+
+void epipolar_missing(vec3 dir, float t_end, out vec3 rayleigh, out vec3 mie) {
+  rayleigh = vec3(0.0);
+  mie = vec3(0.0);
+  Atmosphere a = frame.atmo;
+  vec3 sun = frame.sun_dir;
+  float t_max = min(t_end, pc.far);
+  if (!(t_max > 0.0)) return;
+  vec2 iv = vec2(1e30, -1e30);
+  vec2 part;
+  if (frame.shaft_occluder == SHAFTS_OCCLUDER_TERRAIN &&
+      swept_box_interval(frame.shaft_occluder_min, frame.shaft_occluder_max, sun, vec3(0.0), dir,
+                         t_max, part))
+    iv = vec2(min(iv.x, part.x), max(iv.y, part.y));
+#if SHAFTS_CLOUDS
+  vec3 o_u = cloud_unit(frame, vec3(0.0));
+  vec3 d_u = (frame.cloud_rel_to_unit * vec4(dir, 0.0)).xyz;
+  vec3 s_u = (frame.cloud_rel_to_unit * vec4(sun, 0.0)).xyz;
+  if (swept_box_interval(vec3(0.0), vec3(1.0), s_u, o_u, d_u, t_max, part))
+    iv = vec2(min(iv.x, part.x), max(iv.y, part.y));
+#endif
+  if (!(iv.y > iv.x)) return;
+  vec3 tau = shaft_view_optical_depth(frame, dir, iv.x);
+  float dt = (iv.y - iv.x) / float(pc.steps);
+  for (uint i = 0u; i < pc.steps; ++i) {
+    float t = iv.x + (float(i) + 0.5) * dt;
+    float h, mu_s;
+    shaft_point(frame, dir, t, h, mu_s);
+    vec3 rel = dir * t;
+    vec3 beta = extinction_coefficient(a, h);
+    vec3 lit = vec3(shaft_visibility(shadow_map, frame, rel));  // V
+#if SHAFTS_CLOUDS
+    vec3 u = cloud_unit(frame, rel);
+    if (cloud_inside(u))
+      beta += vec3(textureLod(cloud_density, cloud_texture_coord(frame, u), 0.0).r);
+    lit *= cloud_transmittance_to_sun(cloud_attenuation, frame, rel);  // G_p
+#endif
+    vec3 x = beta * dt;
+    vec3 seg = exp(-tau) * dt *
+               vec3(one_minus_exp_neg_over_x(x.r), one_minus_exp_neg_over_x(x.g),
+                    one_minus_exp_neg_over_x(x.b));
+    tau += x;
+    vec3 shadow = 1.0 - lit;
+    if (!any(greaterThan(shadow, vec3(0.0)))) continue;
+    vec3 g_sun = gsun_lookup(gsun_table, a, h, mu_s);
+    rayleigh += shadow * g_sun * a.rayleigh_scattering * rayleigh_density(a, h) * seg;
+    mie += shadow * g_sun * (a.mie_scattering * mie_density(a, h)) * seg;
+  }
+}
+
+#endif

@@ -1,0 +1,137 @@
+#include "passes/epipolar.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "engine/vk/pass_builder.h"
+
+namespace shafts {
+
+EpipolarLayout epipolar_layout(const FrameSpec& spec, const ShaftSlicing& s) {
+  EpipolarLayout layout;
+  layout.samples = std::max(spec.epipolar_samples, 2u);
+  double far = 0;
+  for (const Polytope& b : s.bounds) {
+    Polytope p = b;
+    p.insert(p.end(), s.view.begin(), s.view.end());
+    far = std::max(far, polytope_farthest(p));
+  }
+  // A little beyond, so rounding never puts a shadowed point past it.
+  layout.far = std::max(far * 1.001, 1.0);
+  return layout;
+}
+
+ShaftResult shafts_epipolar_pass(Graph& g, const SliceInputs& in,
+                                 std::optional<ImageHandle> cloud_density,
+                                 const EpipolarLayout& layout, ImageHandle hdr, ImageHandle stats) {
+  if (in.cloud_attenuation.has_value() != cloud_density.has_value())
+    throw std::logic_error("epipolar: clouds need both their attenuation buffer and density");
+  if (layout.lines < 1 || layout.samples < 2 || layout.initial_step < 1 || layout.steps < 1)
+    throw std::invalid_argument("epipolar: needs a line, two samples, one step");
+  // RGBA32F: the per-metre values span as many decades as the froxels'
+  // (passes/froxel.cpp), and the sample positions need more than fp16's 11 bits.
+  auto desc = [&layout](const char* name) {
+    ImageDesc x;
+    x.name = name;
+    x.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    // x: the line, y: the sample along it (lavapipe's SIMD lanes run along x:
+    // epipolar_coords.comp says why).
+    x.extent = ImageExtent::absolute(layout.lines, layout.samples);
+    return x;
+  };
+  using Push = gpu::EpipolarPush;  // glsl/shared_types.h, as the shaders read it
+  const Push push{layout.lines,
+                  layout.samples,
+                  layout.initial_step,
+                  layout.steps,
+                  float(layout.far),
+                  float(layout.depth_threshold),
+                  0.f,
+                  0.f};
+  auto pipeline = [push](PassContext& ctx, const PassBindings& bind, const char* name,
+                         const char* shader) {
+    const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
+      return create_compute_pipeline(d, name, shader, bind.layout(), sizeof(Push));
+    });
+    bind.push(ctx, pipe);
+    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
+  };
+  auto over_samples = [layout](PassContext& ctx) {
+    dispatch_threads(ctx, layout.lines, layout.samples);
+  };
+  const bool clouds = cloud_density.has_value();
+  auto declare_clouds = [&](PassBuilder& b) {
+    if (clouds) {
+      b.sampled(*in.cloud_attenuation, Access::SampledCompute, Sampler::Linear)
+          .sampled(*cloud_density, Access::SampledCompute, Sampler::Linear);
+    }
+  };
+
+  ImageHandle coords;
+  {
+    PassBuilder b(g, "shafts_epipolar_coords", PassType::Compute);
+    b.uniforms().sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest);
+    coords = b.storage(g.create_image(desc("epipolar_coords")), Access::StorageWriteCompute);
+    b.record([pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
+      pipeline(ctx, bind, "epipolar_coords", "epipolar_coords.comp");
+      over_samples(ctx);
+    });
+  }
+  ImageHandle sources;
+  {
+    PassBuilder b(g, "shafts_epipolar_refine", PassType::Compute);
+    b.sampled(coords, Access::SampledCompute, Sampler::Nearest);
+    sources = b.storage(g.create_image(desc("epipolar_sources")), Access::StorageWriteCompute);
+    b.record([pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
+      pipeline(ctx, bind, "epipolar_refine", "epipolar_refine.comp");
+      over_samples(ctx);
+    });
+  }
+  ImageHandle march_r, march_m;
+  {
+    PassBuilder b(g, "shafts_epipolar_march", PassType::Compute);
+    b.uniforms()
+        .sampled(in.gsun_table, Access::SampledCompute, Sampler::Linear)
+        .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare)
+        .sampled(coords, Access::SampledCompute, Sampler::Nearest);
+    march_r =
+        b.storage(g.create_image(desc("epipolar_march_rayleigh")), Access::StorageWriteCompute);
+    march_m = b.storage(g.create_image(desc("epipolar_march_mie")), Access::StorageWriteCompute);
+    declare_clouds(b);
+    b.record([clouds, pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
+      if (clouds)
+        pipeline(ctx, bind, "epipolar_march_clouds", "epipolar_march_clouds.comp");
+      else
+        pipeline(ctx, bind, "epipolar_march", "epipolar_march.comp");
+      over_samples(ctx);
+    });
+  }
+  ImageHandle sum_r, sum_m;
+  {
+    PassBuilder b(g, "shafts_epipolar_interpolate", PassType::Compute);
+    b.sampled(sources, Access::SampledCompute, Sampler::Nearest)
+        .sampled(march_r, Access::SampledCompute, Sampler::Nearest)
+        .sampled(march_m, Access::SampledCompute, Sampler::Nearest);
+    sum_r = b.storage(g.create_image(desc("epipolar_rayleigh")), Access::StorageWriteCompute);
+    sum_m = b.storage(g.create_image(desc("epipolar_mie")), Access::StorageWriteCompute);
+    b.record([pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
+      pipeline(ctx, bind, "epipolar_interpolate", "epipolar_interpolate.comp");
+      over_samples(ctx);
+    });
+  }
+  PassBuilder b(g, "shafts_epipolar_apply", PassType::Compute);
+  b.uniforms()
+      .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest)
+      .sampled(coords, Access::SampledCompute, Sampler::Nearest)
+      .sampled(sum_r, Access::SampledCompute, Sampler::Nearest)
+      .sampled(sum_m, Access::SampledCompute, Sampler::Nearest);
+  ImageHandle out = b.storage(hdr, Access::StorageReadWriteCompute);
+  ImageHandle st = b.storage(stats, Access::StorageWriteCompute);
+  b.record([out, pipeline](PassContext& ctx, const PassBindings& bind) {
+    pipeline(ctx, bind, "epipolar_apply", "epipolar_apply.comp");
+    dispatch_threads(ctx, ctx.image(out).extent);
+  });
+  return {out, st};
+}
+
+}  // namespace shafts

@@ -1,0 +1,57 @@
+// Shafts by epipolar sampling (beyond the paper; Engelhardt & Dachsbacher
+// 2010, "Epipolar sampling for shadows and crepuscular rays in participating
+// media with single scattering"; the layout of Yusov 2013, GPU Pro 5): the
+// shafts radiate from the sun's point on the screen, so along a line through
+// it (an epipolar line) what the shadows remove varies smoothly except where
+// the ray end jumps. Samples are placed along lines from that point to the
+// screen's border, only some of them ray-marched (a regular initial set and
+// both ends of every depth discontinuity), the others interpolated along
+// their line, and every pixel interpolated, depth-aware, between the two
+// nearest lines; pixels no sample matches are marched themselves. With the
+// sun behind the camera the lines converge on the anti-sun point (where the
+// same projection puts the epipole); off screen they start where they enter
+// it. Five compute passes and six 2D images, all in the render graph:
+//   shafts_epipolar_coords       samples: screen point, ray end, line valid
+//   shafts_epipolar_refine       samples: the marched neighbours each interpolates
+//   shafts_epipolar_march        marched samples: missing Rayleigh and Mie, per metre
+//   shafts_epipolar_interpolate  every sample, along its line
+//   shafts_epipolar_apply        hdr - missing, clamped, counted
+// What is marched is what the froxels' cells hold (passes/froxel.h): V from
+// the shadow map, G_p from the clouds' attenuation buffer, the cloud density
+// in the extinction; taken out of the unshadowed buffer like every method.
+// Not done: the 1D min/max trees in rectified shadow-map space of Chen et
+// al. 2011 that would let each march skip the lit and shadowed runs; the
+// marches step through the shadow map plainly (see passes/epipolar.cpp).
+// Shaders glsl/epipolar*.
+#pragma once
+#include <cstdint>
+
+#include "passes/shafts.h"
+
+namespace shafts {
+
+// Measured choices at passes/epipolar.cpp.
+constexpr uint32_t kEpipolarLines = 512;
+constexpr uint32_t kEpipolarInitialStep = 8;
+constexpr uint32_t kEpipolarSteps = 64;
+constexpr double kEpipolarDepthThreshold = 0.1;
+
+struct EpipolarLayout {
+  uint32_t lines = kEpipolarLines;
+  uint32_t samples = 0;  // along each line (FrameSpec::epipolar_samples)
+  uint32_t initial_step = kEpipolarInitialStep;
+  uint32_t steps = kEpipolarSteps;
+  double far = 1;  // the farthest point where a shadow is possible (m)
+  double depth_threshold = kEpipolarDepthThreshold;
+};
+
+// The layout for `spec`, with `far` from the frame's `slicing` (the shielded
+// volume's bound inside the view volume, as the froxels' far node).
+EpipolarLayout epipolar_layout(const FrameSpec& spec, const ShaftSlicing& slicing);
+
+// The five passes; `hdr` ends with the shafts, clamped and counted into `stats`.
+ShaftResult shafts_epipolar_pass(Graph& g, const SliceInputs& in,
+                                 std::optional<ImageHandle> cloud_density,
+                                 const EpipolarLayout& layout, ImageHandle hdr, ImageHandle stats);
+
+}  // namespace shafts

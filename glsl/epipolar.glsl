@@ -36,9 +36,11 @@ vec2 epipolar_epipole() {
   return (ndc * 0.5 + 0.5) * frame.output_size;
 }
 
+// At least 1e-6: a 1 x 1 output's rectangle is one point (every line then
+// starts and ends on it).
 float epipolar_perimeter() {
   vec2 e = epipolar_hi() - epipolar_lo();
-  return 2.0 * (e.x + e.y);
+  return max(2.0 * (e.x + e.y), 1e-6);
 }
 
 // The border point at arc length a (in [0, perimeter)) clockwise from the
@@ -92,8 +94,10 @@ bool epipolar_line(uint l, out vec2 start, out vec2 end) {
   if (dot(d, d) < 1e-6) return false;
   vec2 s = epipolar_clip(e, d);
   // The border point must be where the ray from the epipole leaves the
-  // screen (s = 1), not where it enters.
-  if (!(s.y > s.x) || s.y > 1.0 + 1e-4 || s.x > 1.0 - 1e-4) return false;
+  // screen (s = 1), not where it enters (then it leaves at s > 1). Where it
+  // is both (a line grazing a corner, or a screen one pixel wide or high)
+  // the line is that one point.
+  if (!(s.y >= s.x) || s.y > 1.0 + 1e-4) return false;
   start = e + max(s.x, 0.0) * d;
   return true;
 }

@@ -12,10 +12,12 @@
 // four match (a depth edge running along the lines, or the far side of a
 // small occluder) takes the one nearest its depth. Engelhardt & Dachsbacher
 // ray-march those pixels instead; here that march in the same pass cost
-// more than it gained (valley 640x480, 64 samples: frame wall 340 -> 268 ms
-// without it, shafts-region relative RMSE 0.0267 -> 0.0297 with none at
-// all): lavapipe runs a branch's code for every SIMD group of 8 pixels that
-// has one lane in it, and the march's loops besides for all of them.
+// more than it gained (valley 640x480, samples then marched every 16th, one
+// run: frame wall 340 -> 268 ms at 64 samples without it; the nearest-depth
+// sample gives the march's shafts-region error to three digits, 0.0267 at
+// 64 samples, 0.00908 against 0.00906 at 256): lavapipe runs a branch's code
+// for every SIMD group of 8 pixels that has one lane in it, and the march's
+// loops at least once for all of them.
 // Then clamped at zero and counted like every method (shafts_stats.glsl).
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"

@@ -11,7 +11,7 @@
 // sun behind the camera the lines converge on the anti-sun point (where the
 // same projection puts the epipole); off screen they start where they enter
 // it. Five compute passes and six 2D images, all in the render graph:
-//   shafts_epipolar_coords       samples: screen point, ray end, line valid
+//   shafts_epipolar_coords       samples: screen point, ray end, valid, marched
 //   shafts_epipolar_refine       samples: the marched neighbours each interpolates
 //   shafts_epipolar_march        marched samples: missing Rayleigh and Mie, per metre
 //   shafts_epipolar_interpolate  every sample, along its line
@@ -21,7 +21,10 @@
 // in the extinction; taken out of the unshadowed buffer like every method.
 // Not done: the 1D min/max trees in rectified shadow-map space of Chen et
 // al. 2011 that would let each march skip the lit and shadowed runs; the
-// marches step through the shadow map plainly (see passes/epipolar.cpp).
+// marches step through the shadow map plainly (passes/epipolar.cpp). Pixels
+// none of the four samples match take the nearest in depth rather than a
+// march of their own (glsl/epipolar_apply.comp says why).
+// Images: x is the line, y the sample along it (glsl/epipolar_coords.comp).
 // Shaders glsl/epipolar*.
 #pragma once
 #include <cstdint>

@@ -125,12 +125,12 @@ WallComparison compare_wall(const WallSceneParams& w, const FrameSpec& s, const 
 // bias of the total +0.037, mostly the leak under the floor of its 8-pixel
 // cells (passes/froxel.cpp has the numbers); the bound leaves room above it.
 constexpr double kFroxelWallL1 = 0.07;
-// Epipolar sampling at its default 256 samples: measured relative L1 0.0181,
-// bias of the total +0.0109 (the 512-step ray march: 0.0062, +0.0062); most
-// of the rest is its 64-step marches (0.0174 at 256 steps) and the
-// interpolation between marched samples across the wall's shadow edge
-// (passes/epipolar.cpp); the bound leaves room above it.
-constexpr double kEpipolarWallL1 = 0.025;
+// Epipolar sampling at its default 128 samples: measured relative L1 0.0221,
+// bias of the total +0.0160 (at 256 samples 0.0181, +0.0109; the 512-step
+// ray march 0.0062, +0.0062): the interpolation between marched samples
+// across the wall's shadow edge and its 64-step marches (passes/epipolar.cpp);
+// the bound leaves room above it.
+constexpr double kEpipolarWallL1 = 0.03;
 
 class ShaftAnalytic : public GpuTest, public ::testing::WithParamInterface<ShaftMethod> {};
 
@@ -564,7 +564,8 @@ TEST_F(GpuTest, ShaftOpaqueCloudHidesTheShadowsBehindIt) {
     // Measured 0.0096 / 0.0104 / 0.0105 (subtract / subtract32 / fullvolume);
     // without the clouds' view transmittance fullvolume was 0.020 and the
     // subtract methods (constant density) 0.14 with 131-132 pixels clamped.
-    // The froxels, which take the cloud's extinction into their cells: 0.0122.
+    // The froxels, which take the cloud's extinction into their cells: 0.0122;
+    // epipolar sampling (the same in its marches): 0.00386.
     EXPECT_LT(err / total, 0.015) << shaft_method_name(m);
     EXPECT_EQ(res.shaft_clamped_pixels, 0) << shaft_method_name(m);
   }
@@ -594,8 +595,10 @@ TEST_F(GpuTest, ShaftCloudsCumulus320x180AgainstTheReference) {
               << relative_rmse(res.hdr.rgba, rr.hdr.rgba) << ", missing in-scattering: relative L1 "
               << l1 << ", bias " << bias << "\n";
     const double rmse = relative_rmse(res.hdr.rgba, rr.hdr.rgba);
-    // The froxels at their default depth (32): 0.0133, clamped 0.
-    const bool tight = m == ShaftMethod::FullVolume || m == ShaftMethod::Froxel;
+    // The froxels at their default depth (32): 0.0133, clamped 0; epipolar
+    // sampling at its default 128 samples: 0.00617, clamped 0.
+    const bool tight =
+        m == ShaftMethod::FullVolume || m == ShaftMethod::Froxel || m == ShaftMethod::Epipolar;
     EXPECT_LT(rmse, tight ? 0.018 : 0.14) << shaft_method_name(m);
     EXPECT_LT(res.shaft_clamped_pixels, tight ? 1 : 600) << shaft_method_name(m);
   }
@@ -777,6 +780,47 @@ TEST_F(GpuTest, ShaftSunExactlyBehindAndInFrontOfTheCamera) {
       EXPECT_TRUE(res.shafts) << what;
       expect_finite_non_negative(res, what);
     }
+}
+
+// Epipolar sampling's three layouts of lines (glsl/epipolar.glsl): the sun on
+// the screen (the lines radiate from it), off it to the side (they start at
+// the border, half of them invalid) and behind the camera (they converge on
+// the anti-sun point), each against the 512-step ray march of the same frame
+// on valley at 160x90, with the shafts' whole effect (the same frame without
+// them against the reference) to show each frame has shafts to get right.
+TEST_F(GpuTest, ShaftEpipolarMatchesTheReferenceWithTheSunOnOffScreenAndBehind) {
+  Renderer r(validated());
+  FrameSpec s = small(sample_scene("valley"), 160, 90);
+  // The sun turned about the vertical from the scene's (on screen, ahead).
+  auto turned = [&](double deg) {
+    const double a = deg * kDeg;
+    const glm::dvec3 d = s.sun_direction;
+    return glm::dvec3(std::cos(a) * d.x + std::sin(a) * d.z, d.y,
+                      -std::sin(a) * d.x + std::cos(a) * d.z);
+  };
+  // Measured relative RMSE (against the shafts' effect): on screen 8.74e-5
+  // (0.00394), off screen 0.00199 (0.0372), behind 0.00128 (0.00420); the
+  // bounds are 1.5x those. Behind, the interpolation leaves the most: at
+  // 512 / 2048 samples 0.00093 / 0.00064, where the 64-step ray march is
+  // 0.00029 off.
+  const std::tuple<const char*, double, double> cases[] = {
+      {"on screen", 0, 0.00013}, {"off screen", 70, 0.003}, {"behind", 180, 0.0019}};
+  for (const auto& [what, deg, bound] : cases) {
+    FrameSpec q = s;
+    q.sun_direction = turned(deg);
+    FrameSpec ref = q, none = q;
+    ref.shaft_method = ShaftMethod::RayMarch;
+    none.shaft_method = ShaftMethod::None;
+    q.shaft_method = ShaftMethod::Epipolar;
+    RenderResult rr = r.render(ref), res = r.render(q), base = r.render(none);
+    const double err = relative_rmse(res.hdr.rgba, rr.hdr.rgba);
+    const double effect = relative_rmse(base.hdr.rgba, rr.hdr.rgba);
+    std::cout << "epipolar, sun " << what << ": relative RMSE " << err << " (the shafts' effect "
+              << effect << "), clamped " << res.shaft_clamped_pixels << "\n";
+    expect_finite_non_negative(res, what);
+    EXPECT_GT(effect, 3 * err) << what;
+    EXPECT_LE(err, bound) << what;
+  }
 }
 
 TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {

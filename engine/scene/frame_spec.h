@@ -116,7 +116,7 @@ struct FrameSpec {
   uint32_t froxel_depth = 32;
   // The epipolar method's samples along each line (passes/epipolar.h; the
   // default from the measured error and cost at passes/epipolar.cpp).
-  uint32_t epipolar_samples = 256;
+  uint32_t epipolar_samples = 128;
   // The subtract methods' slices at this fraction of the output's width and
   // height (1: full resolution; 0.5: a quarter of the fragments), brought back
   // to full resolution by a depth-aware upsample (passes/shafts_reduced.h).

@@ -57,6 +57,7 @@ double StabilityBounds::of(const std::string& method) const {
   if (method == "fullvolume") return fullvolume;
   if (method == "raymarch") return raymarch;
   if (method == "froxel") return froxel;
+  if (method == "epipolar") return epipolar;
   return NAN;
 }
 
@@ -385,6 +386,57 @@ std::vector<StabilityCase> stability_cases() {
     if (k == c.end()) throw std::logic_error(std::string("no stability case named ") + name);
     k->bounds.froxel = bound;
   }
+  // Epipolar sampling's bounds (StabilityBounds::epipolar, its default 128
+  // samples along each of 512 lines): measured by `shafts stability` at 64x36
+  // on lavapipe, 2026-12-17, times 1.5 rounded up. Its marches are the
+  // froxels' integrand at 64 steps and its per-pixel read is depth-aware, so
+  // it has no leak under the terrain (valley, sun 9 deg: 0.00666 against the
+  // froxels' 0.211); what is left is the interpolation between marched
+  // samples. Output 1x1: every line is the one pixel, which is marched. The
+  // 4096x4096 case is not measured: the 64x36 bound of the same frame (sun
+  // 9.0 deg).
+  const std::pair<const char*, double> epipolar_bounds[] = {
+      {"sun altitude -5.0 deg", 1e-06},                                        // measured 0
+      {"sun altitude -0.5 deg", 0.0033},                                       // measured 0.00219
+      {"sun altitude 0.0 deg", 0.006},                                         // measured 0.00399
+      {"sun altitude 0.5 deg", 0.0074},                                        // measured 0.00492
+      {"sun altitude 2.0 deg", 0.0094},                                        // measured 0.00623
+      {"sun altitude 9.0 deg", 0.01},                                          // measured 0.00666
+      {"sun altitude 45.0 deg", 0.0046},                                       // measured 0.00306
+      {"sun altitude 90.0 deg", 0.0035},                                       // measured 0.00228
+      {"sun exactly behind the camera", 0.0021},                               // measured 0.00138
+      {"sun exactly in front of the camera", 0.017},                           // measured 0.0112
+      {"camera at 1 m", 0.011},                                                // measured 0.00679
+      {"camera at 8 km", 0.003},                                               // measured 0.00195
+      {"camera at 60 km (top of the atmosphere)", 1e-06},                      // measured 0
+      {"camera at 200 km looking at the terrain and the limb", 0.002},         // measured 0.00127
+      {"camera inside a cloud", 0.00011},                                      // measured 6.75e-05
+      {"cloud density x0", 0.013},                                             // measured 0.00807
+      {"cloud density x1e-6", 0.013},                                          // measured 0.00804
+      {"cloud density x1e4", 0.031},                                           // measured 0.0201
+      {"heavy haze (Mie x50)", 0.0029},                                        // measured 0.00193
+      {"nearly clear air (x1e-3)", 0.00078},                                   // measured 0.000514
+      {"Mie g = 0.000", 0.0044},                                               // measured 0.00288
+      {"Mie g = 0.760", 0.0096},                                               // measured 0.00637
+      {"Mie g = 0.990", 0.00054},                                              // measured 0.000354
+      {"Mie g = 0.999", 1.6e-05},                                              // measured 1.06e-05
+      {"sun irradiance 1e6 (fp16 overflow unless pre-exposed)", 0.01},         // measured 0.00666
+      {"slices 1", 0.01},                                                      // measured 0.00666
+      {"slices 2", 0.01},                                                      // measured 0.00666
+      {"slices 1024", 0.01},                                                   // measured 0.00666
+      {"shielded volume of zero size (looking up above the terrain)", 1e-06},  // measured 0
+      {"terrain entirely in shadow (sun below the horizon)", 1e-06},           // measured 0
+      {"scene 100 km from the origin (planet-scale coordinates)", 0.0083},     // measured 0.00553
+      {"flat earth, homogeneous atmosphere (R = H = 1e9 m)", 0.00016},         // measured 0.000102
+      {"output 1x1", 0.013},                                                   // measured 0.00835
+      {"output 4096x4096", 0.01},
+  };
+  for (const auto& [name, bound] : epipolar_bounds) {
+    auto k =
+        std::find_if(c.begin(), c.end(), [&](const StabilityCase& x) { return x.name == name; });
+    if (k == c.end()) throw std::logic_error(std::string("no stability case named ") + name);
+    k->bounds.epipolar = bound;
+  }
   // (Fixed: "cloud density x1e-6" was a known defect of subtract, 0.0224 against
   // subtract32's 0.00664, while subtract blended every slice into the RGBA16F
   // buffer; with the shielded sum in its own image it measures 0.00666.)
@@ -451,7 +503,7 @@ std::vector<StabilityResult> run_stability_case(Renderer& r, const StabilityCase
   for (size_t i = 0; i < reference.rgba.size(); ++i)
     if (i % 4 != 3) max_ref = std::max(max_ref, double(reference.rgba[i]));
   for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
-                        ShaftMethod::RayMarch, ShaftMethod::Froxel}) {
+                        ShaftMethod::RayMarch, ShaftMethod::Froxel, ShaftMethod::Epipolar}) {
     FrameSpec s = base;
     s.shaft_method = m;
     if (m == ShaftMethod::RayMarch) s.shaft_reference_steps = 128;
@@ -534,7 +586,8 @@ int run_stability_command(const std::vector<std::string>& args) {
         "bound the case states for the method's family; max error: the largest |method - "
         "reference| of any pixel and channel over the reference's largest value. Coverage and "
         "slices: the slices' share "
-        "of the view volume and the slices drawn (0 for raymarch and froxel). `vs no shafts`: "
+        "of the view volume and the slices drawn (0 for raymarch, froxel and epipolar). `vs no "
+        "shafts`: "
         "relative "
         "RMSE against the same frame without the shafts pass; on the reference's row it is the "
         "shafts' whole effect on the image (an error near it: the method does little better "

@@ -20,8 +20,8 @@ class Renderer;
 // ray-marched reference of the same case (512 steps) that a method may show,
 // per method family: the paper's slices (subtract; subtract32 is the same
 // slices summed in fp32, and has its own bound only where stated), the
-// full-volume baseline, the 128-step ray march, and the froxel grid. NaN: not stated (the test
-// requires every case to state every family).
+// full-volume baseline, the 128-step ray march, the froxel grid and epipolar sampling. NaN: not
+// stated (the test requires every case to state every family).
 struct StabilityBounds {
   double subtract = NAN;
   double fullvolume = NAN;
@@ -30,6 +30,9 @@ struct StabilityBounds {
   // The froxel grid at its default depth (passes/froxel.h); stated per case
   // in one table at the end of stability_cases.
   double froxel = NAN;
+  // The epipolar method at its default samples (passes/epipolar.h); stated
+  // per case in one table at the end of stability_cases, as the froxels'.
+  double epipolar = NAN;
   double of(const std::string& method) const;
 };
 

@@ -12,17 +12,21 @@ namespace shafts {
 // 16,32,64 --epipolar-samples 32,64,128,256,512 --frames 3
 // --reference-steps 256` at 640 x 480 on lavapipe, the machine loaded
 // (builds beside it), against the 256-step ray march: shafts-region relative
-// RMSE, frame wall ms median (the frame without shafts: valley 145, cumulus 495):
+// RMSE, frame wall ms median (the frame without shafts: valley 134, cumulus
+// 428; bench/results/2026-12-17-epipolar-640x480):
 //   samples   32      64      128     256     512
 //   valley    0.0406  0.0147  0.00836 0.00594 0.00482
-//             172     184     211     327     401
+//             257     270     287     375     522
 //   cumulus   0.0199  0.0110  0.00552 0.00396 0.00315
-//             687     638     705     930     1202
-// (same run: the froxels at depth 32, valley 0.0163 in 173 ms, cumulus
-// 0.00581 in 594 ms; the ray march at 32 steps, valley 0.00874 in 1146 ms,
-// cumulus 0.0109 in 5128 ms). 128 is the knee: 256 takes 28-30% off the
-// error for 2-2.7x the shafts' wall time over the frame without them. At
-// 128, valley is as accurate as the 32-step ray march in a fifth of its time.
+//             556     590     600     812     1092
+// (same run: the froxels at depth 32 / 64, valley 0.0163 / 0.0145 in 266 /
+// 321 ms, cumulus 0.00581 / 0.00531 in 617 / 698 ms; the ray march at 32
+// steps, valley 0.00874 in 1030 ms, cumulus 0.0109 in 4580 ms). 128 is the
+// knee: 256 takes 28-30% off the error for 1.6-2.2x the shafts' wall time
+// over the frame without them. At 128, valley is as accurate as the 32-step
+// ray march in 0.28x its frame time. (An earlier run of the same command, the
+// errors the same to three digits: valley 172 / 184 / 211 / 327 / 401 ms,
+// the frame without shafts 145.)
 //
 // Every kEpipolarInitialStep-th sample marched (valley, the same settings,
 // one run each): 16 gave 0.0267 / 0.00908 at 64 / 256 samples, 8 gives
@@ -37,7 +41,7 @@ namespace shafts {
 // space, which let each march skip the lit and the shadowed runs of its line
 // in log time instead of testing the shadow map at every step (left for
 // lack of time). How much they would save is not known here: the shafts
-// add 27 ms to valley's frame at 32 samples and 256 ms at 512 (16x the
+// add 123 ms to valley's frame at 32 samples and 388 ms at 512 (16x the
 // samples and the marches), but lavapipe's timestamps do not split that
 // between the march and the passes over every sample (a compute pass's work
 // lands in a later interval: README, Performance).

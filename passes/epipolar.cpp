@@ -40,11 +40,12 @@ namespace shafts {
 // Not done: the 1D min/max trees of Chen et al. 2011 in rectified shadow-map
 // space, which let each march skip the lit and the shadowed runs of its line
 // in log time instead of testing the shadow map at every step (left for
-// lack of time). How much they would save is not known here: the shafts
-// add 123 ms to valley's frame at 32 samples and 388 ms at 512 (16x the
-// samples and the marches), but lavapipe's timestamps do not split that
-// between the march and the passes over every sample (a compute pass's work
-// lands in a later interval: README, Performance).
+// lack of time). What they could save at most, measured as the marches at
+// 1 step against 64 (valley 640x480, 5 frames, two interleaved rounds, the
+// same binary): the frame 189 / 198 -> 168 / 184 ms at 128 samples, 353 / 378
+// -> 283 / 282 ms at 512 (the frame without shafts 96-110 ms), i.e. the
+// marches are 16-36% of the shafts' wall time; the rest is the passes over
+// every sample and every pixel, which the trees do not touch.
 EpipolarLayout epipolar_layout(const FrameSpec& spec, const ShaftSlicing& s) {
   EpipolarLayout layout;
   layout.samples = std::max(spec.epipolar_samples, 2u);

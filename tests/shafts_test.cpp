@@ -823,6 +823,21 @@ TEST_F(GpuTest, ShaftEpipolarMatchesTheReferenceWithTheSunOnOffScreenAndBehind) 
   }
 }
 
+// At valley's own 640x480 the epipolar method's images take over the bytes
+// of the terrain's depth, which the sky and cloud passes last used as a
+// read-only depth attachment: that attachment must store nothing, or its
+// store is a write the hand-over does not wait on (synchronization
+// validation: WRITE_AFTER_WRITE; engine/vk/pipelines.cpp). The validated
+// renderer fails the test on any message.
+TEST_F(GpuTest, ShaftEpipolarAtFullSizeIsSynchronizationClean) {
+  Renderer r(validated());
+  FrameSpec s = spec_from_scene(sample_scene("valley"));
+  s.shaft_method = ShaftMethod::Epipolar;
+  RenderResult res = r.render(s);
+  EXPECT_TRUE(res.shafts);
+  expect_finite_non_negative(res, "epipolar at 640x480");
+}
+
 TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
   Renderer r(validated());
   FrameSpec sky = small(sample_scene("sky"), 48, 32);

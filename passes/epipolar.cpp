@@ -34,8 +34,14 @@ namespace shafts {
 // without shafts (1.76 -> 1.74 at 64 samples): the discontinuities already
 // take most marches, and between them the shafts' edges need the finer
 // spacing. kEpipolarSteps = 64: on the analytic wall (tests/shafts_test.cpp)
-// relative L1 0.0202 at 64 steps, 0.0174 at 256 (initial step 16). Not
-// swept: kEpipolarLines = 512 (Yusov's default), the depth threshold 0.1.
+// relative L1 0.0202 at 64 steps, 0.0174 at 256 (initial step 16).
+// kEpipolarLines = 512 (Yusov's default) and the depth threshold 0.1, valley
+// at 128 samples, one run each (shafts-region error; frame ms against the
+// frame without shafts in the same run): threshold 0.1 0.00836 (306 / 147),
+// 0.03 0.00698 (388 / 133: more jumps marched and fewer pixels matched, 17%
+// less error for 1.6x the shafts' time, as 256 samples give 29% less), 0.3
+// 0.0203 (268 / 113); 256 lines 0.0107 (309 / 131), 1024 lines 0.00822
+// (291 / 112): past 512 the lines are not what is left.
 //
 // Not done: the 1D min/max trees of Chen et al. 2011 in rectified shadow-map
 // space, which let each march skip the lit and the shadowed runs of its line

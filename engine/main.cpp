@@ -51,6 +51,7 @@ struct FrameOptions {
   std::optional<double> shaft_scale;          // the slices' resolution (FrameSpec::shaft_scale)
   std::optional<SliceOffsets> slice_offsets;  // where they sample their slabs
   std::optional<uint32_t> froxel_depth;       // the froxel grid's cells along a ray
+  std::optional<uint32_t> epipolar_samples;   // the epipolar method's samples along a line
   std::optional<uint32_t> cloud_slices;       // clouds (passes/clouds.h)
   std::optional<double> cloud_ambient;
   std::optional<double> terrain_ambient;
@@ -177,6 +178,13 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
                          f.froxel_depth =
                              uint32_t(parse_int("--froxel-depth", v, 1, int(kMaxFroxelDepth)));
                        }});
+  c.options.push_back({"--epipolar-samples", "", "N",
+                       "method epipolar: samples along each epipolar line (a few ray-marched, "
+                       "the rest interpolated)",
+                       std::to_string(FrameSpec{}.epipolar_samples), [&](const std::string& v) {
+                         f.epipolar_samples = uint32_t(
+                             parse_int("--epipolar-samples", v, 2, int(kMaxEpipolarSamples)));
+                       }});
   c.options.push_back({"--cloud-slices", "", "N", "sampling slices of the clouds (paper §4.2)",
                        "83 or the scene's", [&](const std::string& v) {
                          f.cloud_slices =
@@ -289,6 +297,7 @@ FrameSpec make_spec(const FrameOptions& f, const std::optional<std::string>& sce
   if (f.shaft_scale) s.shaft_scale = *f.shaft_scale;
   if (f.slice_offsets) s.slice_offsets = *f.slice_offsets;
   if (f.froxel_depth) s.froxel_depth = *f.froxel_depth;
+  if (f.epipolar_samples) s.epipolar_samples = *f.epipolar_samples;
   if (f.cloud_slices) s.cloud_slices = *f.cloud_slices;
   if (f.cloud_ambient) s.cloud_ambient = *f.cloud_ambient;
   if (f.terrain_ambient) s.terrain_ambient = *f.terrain_ambient;

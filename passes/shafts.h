@@ -73,9 +73,10 @@ struct ShaftOutputs {
 // terrain) from the terrain pass's reverse-Z depth (glsl/shafts_ray_end.comp).
 // Declared right after the terrain pass: the shafts read it instead of the
 // depth image, which the sky and cloud passes then use as a read-only depth
-// attachment. (Sampling the depth after those passes is a read-after-write
-// hazard the graph cannot see: a render pass's STORE_OP_STORE on a read-only
-// depth attachment counts as a write, engine/vk/pipelines.cpp.)
+// attachment. (That order was chosen when a render pass's STORE of a
+// read-only depth attachment counted as a write the graph could not see;
+// read-only attachments now store nothing, RenderPassAttachment::store in
+// engine/vk/device.h, and the order is kept.)
 ImageDesc shaft_ray_end_desc();
 ImageHandle shafts_ray_end_pass(Graph& g, ImageHandle depth);
 

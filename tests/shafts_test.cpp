@@ -125,6 +125,12 @@ WallComparison compare_wall(const WallSceneParams& w, const FrameSpec& s, const 
 // bias of the total +0.037, mostly the leak under the floor of its 8-pixel
 // cells (passes/froxel.cpp has the numbers); the bound leaves room above it.
 constexpr double kFroxelWallL1 = 0.07;
+// Epipolar sampling at its default 128 samples: measured relative L1 0.0221,
+// bias of the total +0.0160 (at 256 samples 0.0181, +0.0109; the 512-step
+// ray march 0.0062, +0.0062): the interpolation between marched samples
+// across the wall's shadow edge and its 64-step marches (passes/epipolar.cpp);
+// the bound leaves room above it.
+constexpr double kEpipolarWallL1 = 0.03;
 
 class ShaftAnalytic : public GpuTest, public ::testing::WithParamInterface<ShaftMethod> {};
 
@@ -147,18 +153,22 @@ TEST_P(ShaftAnalytic, WallShadowMatchesTheClosedFormAt256Slices) {
                     ? " (" + std::to_string(s.shaft_reference_steps) + " steps)"
                 : s.shaft_method == ShaftMethod::Froxel
                     ? " (depth " + std::to_string(s.froxel_depth) + ")"
+                : s.shaft_method == ShaftMethod::Epipolar
+                    ? " (" + std::to_string(s.epipolar_samples) + " samples)"
                     : " n = 256")
             << ": relative L1 error " << e.l1 << ", bias of the total " << e.bias << " over "
             << e.shadowed_pixels << " pixels crossing the shadow\n";
   EXPECT_GT(e.shadowed_pixels, int(s.width * s.height / 4));
-  EXPECT_LE(e.l1, s.shaft_method == ShaftMethod::Froxel ? kFroxelWallL1 : 0.02);
+  EXPECT_LE(e.l1, s.shaft_method == ShaftMethod::Froxel     ? kFroxelWallL1
+                  : s.shaft_method == ShaftMethod::Epipolar ? kEpipolarWallL1
+                                                            : 0.02);
   EXPECT_EQ(res.shaft_clamped_pixels, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, ShaftAnalytic,
                          ::testing::Values(ShaftMethod::Subtract, ShaftMethod::Subtract32,
                                            ShaftMethod::FullVolume, ShaftMethod::RayMarch,
-                                           ShaftMethod::Froxel),
+                                           ShaftMethod::Froxel, ShaftMethod::Epipolar),
                          [](const auto& info) {
                            return std::string(shaft_method_name(info.param));
                          });
@@ -546,7 +556,7 @@ TEST_F(GpuTest, ShaftOpaqueCloudHidesTheShadowsBehindIt) {
   ASSERT_GT(n_hidden, size_t(s.width) * s.height / 50) << "the cloud must cover the view";
   const std::vector<double> mr = missing(base, rr);
   for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
-                        ShaftMethod::Froxel}) {
+                        ShaftMethod::Froxel, ShaftMethod::Epipolar}) {
     s.shaft_method = m;
     RenderResult res = r.render(s);
     const std::vector<double> mm = missing(base, res);
@@ -570,6 +580,8 @@ TEST_F(GpuTest, ShaftOpaqueCloudHidesTheShadowsBehindIt) {
     // thresholded field: 0.0096 / 0.0104 / 0.0105 / 0.0122. Without the
     // clouds' view transmittance fullvolume was 0.020 and the subtract
     // methods (constant density) 0.14 with 131-132 pixels clamped.
+    // The froxels, which take the cloud's extinction into their cells: 0.0122;
+    // epipolar sampling (the same in its marches): 0.00386 (thresholded field).
     EXPECT_LT(err / total, 0.015) << shaft_method_name(m);
     EXPECT_EQ(res.shaft_clamped_pixels, 0) << shaft_method_name(m);
   }
@@ -590,7 +602,7 @@ TEST_F(GpuTest, ShaftCloudsCumulus320x180AgainstTheReference) {
   ref.shaft_method = ShaftMethod::RayMarch;
   RenderResult base = r.render(none), rr = r.render(ref);
   for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::FullVolume,
-                        ShaftMethod::Froxel}) {
+                        ShaftMethod::Froxel, ShaftMethod::Epipolar}) {
     s.shaft_method = m;
     RenderResult res = r.render(s);
     auto [bias, l1] = against_reference(base, rr, res);
@@ -599,8 +611,10 @@ TEST_F(GpuTest, ShaftCloudsCumulus320x180AgainstTheReference) {
               << relative_rmse(res.hdr.rgba, rr.hdr.rgba) << ", missing in-scattering: relative L1 "
               << l1 << ", bias " << bias << "\n";
     const double rmse = relative_rmse(res.hdr.rgba, rr.hdr.rgba);
-    // The froxels at their default depth (32): 0.0133, clamped 0.
-    const bool tight = m == ShaftMethod::FullVolume || m == ShaftMethod::Froxel;
+    // The froxels at their default depth (32): 0.0133, clamped 0; epipolar
+    // sampling at its default 128 samples: 0.00617, clamped 0.
+    const bool tight =
+        m == ShaftMethod::FullVolume || m == ShaftMethod::Froxel || m == ShaftMethod::Epipolar;
     EXPECT_LT(rmse, tight ? 0.018 : 0.14) << shaft_method_name(m);
     EXPECT_LT(res.shaft_clamped_pixels, tight ? 1 : 600) << shaft_method_name(m);
   }
@@ -894,9 +908,9 @@ TEST_F(GpuTest, ShaftSunExactlyBehindAndInFrontOfTheCamera) {
   FrameSpec s = small(sample_scene("valley"), 64, 36);
   const glm::dvec3 f = s.camera.forward;
   for (glm::dvec3 sun : {f, -f})
-    for (ShaftMethod m :
-         {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
-          ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::Froxel}) {
+    for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32,
+                          ShaftMethod::SubtractInPlace, ShaftMethod::FullVolume,
+                          ShaftMethod::RayMarch, ShaftMethod::Froxel, ShaftMethod::Epipolar}) {
       FrameSpec q = s;
       q.sun_direction = sun;
       q.shaft_method = m;
@@ -909,14 +923,70 @@ TEST_F(GpuTest, ShaftSunExactlyBehindAndInFrontOfTheCamera) {
     }
 }
 
+// Epipolar sampling's three layouts of lines (glsl/epipolar.glsl): the sun on
+// the screen (the lines radiate from it), off it to the side (they start at
+// the border, half of them invalid) and behind the camera (they converge on
+// the anti-sun point), each against the 512-step ray march of the same frame
+// on valley at 160x90, with the shafts' whole effect (the same frame without
+// them against the reference) to show each frame has shafts to get right.
+TEST_F(GpuTest, ShaftEpipolarMatchesTheReferenceWithTheSunOnOffScreenAndBehind) {
+  Renderer r(validated());
+  FrameSpec s = small(sample_scene("valley"), 160, 90);
+  // The sun turned about the vertical from the scene's (on screen, ahead).
+  auto turned = [&](double deg) {
+    const double a = deg * kDeg;
+    const glm::dvec3 d = s.sun_direction;
+    return glm::dvec3(std::cos(a) * d.x + std::sin(a) * d.z, d.y,
+                      -std::sin(a) * d.x + std::cos(a) * d.z);
+  };
+  // Measured relative RMSE (against the shafts' effect): on screen 8.74e-5
+  // (0.00394), off screen 0.00199 (0.0372), behind 0.00128 (0.00420); the
+  // bounds are 1.5x those. Behind, the interpolation leaves the most: at
+  // 512 / 2048 samples 0.00093 / 0.00064, where the 64-step ray march is
+  // 0.00029 off.
+  const std::tuple<const char*, double, double> cases[] = {
+      {"on screen", 0, 0.00013}, {"off screen", 70, 0.003}, {"behind", 180, 0.0019}};
+  for (const auto& [what, deg, bound] : cases) {
+    FrameSpec q = s;
+    q.sun_direction = turned(deg);
+    FrameSpec ref = q, none = q;
+    ref.shaft_method = ShaftMethod::RayMarch;
+    none.shaft_method = ShaftMethod::None;
+    q.shaft_method = ShaftMethod::Epipolar;
+    RenderResult rr = r.render(ref), res = r.render(q), base = r.render(none);
+    const double err = relative_rmse(res.hdr.rgba, rr.hdr.rgba);
+    const double effect = relative_rmse(base.hdr.rgba, rr.hdr.rgba);
+    std::cout << "epipolar, sun " << what << ": relative RMSE " << err << " (the shafts' effect "
+              << effect << "), clamped " << res.shaft_clamped_pixels << "\n";
+    expect_finite_non_negative(res, what);
+    EXPECT_GT(effect, 3 * err) << what;
+    EXPECT_LE(err, bound) << what;
+  }
+}
+
+// At valley's own 640x480 the epipolar method's images take over the bytes
+// of the terrain's depth, which the sky and cloud passes last used as a
+// read-only depth attachment: that attachment must store nothing, or its
+// store is a write the hand-over does not wait on (synchronization
+// validation: WRITE_AFTER_WRITE; engine/vk/pipelines.cpp). The validated
+// renderer fails the test on any message.
+TEST_F(GpuTest, ShaftEpipolarAtFullSizeIsSynchronizationClean) {
+  Renderer r(validated());
+  FrameSpec s = spec_from_scene(sample_scene("valley"));
+  s.shaft_method = ShaftMethod::Epipolar;
+  RenderResult res = r.render(s);
+  EXPECT_TRUE(res.shafts);
+  expect_finite_non_negative(res, "epipolar at 640x480");
+}
+
 TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
   Renderer r(validated());
   FrameSpec sky = small(sample_scene("sky"), 48, 32);
   sky.shaft_method = ShaftMethod::None;
   RenderResult without = r.render(sky);
-  for (ShaftMethod m :
-       {ShaftMethod::Subtract, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
-        ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::Froxel}) {
+  for (ShaftMethod m : {ShaftMethod::Subtract, ShaftMethod::Subtract32,
+                        ShaftMethod::SubtractInPlace, ShaftMethod::FullVolume,
+                        ShaftMethod::RayMarch, ShaftMethod::Froxel, ShaftMethod::Epipolar}) {
     sky.shaft_method = m;
     RenderResult with = r.render(sky);
     EXPECT_FALSE(with.shafts);
@@ -933,7 +1003,10 @@ TEST_F(GpuTest, ShaftPassOnlyWithAnOccluderAndTheImageIsOtherwiseUnchanged) {
       {ShaftMethod::RayMarch, {"shafts_ray_end", "shafts_raymarch"}},
       {ShaftMethod::Froxel,
        {"shafts_ray_end", "shafts_froxel_scatter", "shafts_froxel_integrate",
-        "shafts_froxel_apply"}}};
+        "shafts_froxel_apply"}},
+      {ShaftMethod::Epipolar,
+       {"shafts_ray_end", "shafts_epipolar_coords", "shafts_epipolar_refine",
+        "shafts_epipolar_march", "shafts_epipolar_interpolate", "shafts_epipolar_apply"}}};
   for (const auto& [m, names] : passes) {
     valley.shaft_method = m;
     std::string text = r.graph_text(valley);

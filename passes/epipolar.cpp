@@ -1,0 +1,182 @@
+#include "passes/epipolar.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "engine/vk/pass_builder.h"
+
+namespace shafts {
+
+// Samples along a line (FrameSpec::epipolar_samples), measured with `shafts
+// bench --methods epipolar,raymarch,froxel --steps 16,32,64 --froxel-depths
+// 16,32,64 --epipolar-samples 32,64,128,256,512 --frames 3
+// --reference-steps 256` at 640 x 480 on lavapipe, the machine loaded
+// (builds beside it), against the 256-step ray march: shafts-region relative
+// RMSE, frame wall ms median (the frame without shafts: valley 134, cumulus
+// 428; bench/results/2026-12-17-epipolar-640x480):
+//   samples   32      64      128     256     512
+//   valley    0.0406  0.0147  0.00836 0.00594 0.00482
+//             257     270     287     375     522
+//   cumulus   0.0199  0.0110  0.00552 0.00396 0.00315
+//             556     590     600     812     1092
+// (same run: the froxels at depth 32 / 64, valley 0.0163 / 0.0145 in 266 /
+// 321 ms, cumulus 0.00581 / 0.00531 in 617 / 698 ms; the ray march at 32
+// steps, valley 0.00874 in 1030 ms, cumulus 0.0109 in 4580 ms). 128 is the
+// knee: 256 takes 28-30% off the error for 1.6-2.2x the shafts' wall time
+// over the frame without them. At 128, valley is as accurate as the 32-step
+// ray march in 0.28x its frame time. (An earlier run of the same command, the
+// errors the same to three digits: valley 172 / 184 / 211 / 327 / 401 ms,
+// the frame without shafts 145.)
+//
+// Every kEpipolarInitialStep-th sample marched (valley, the same settings,
+// one run each): 16 gave 0.0267 / 0.00908 at 64 / 256 samples, 8 gives
+// 0.0147 / 0.00594 for about the same ratio of frame time to the frame
+// without shafts (1.76 -> 1.74 at 64 samples): the discontinuities already
+// take most marches, and between them the shafts' edges need the finer
+// spacing. kEpipolarSteps = 64: on the analytic wall (tests/shafts_test.cpp)
+// relative L1 0.0202 at 64 steps, 0.0174 at 256 (initial step 16).
+// kEpipolarLines = 512 (Yusov's default) and the depth threshold 0.1, valley
+// at 128 samples, one run each (shafts-region error; frame ms against the
+// frame without shafts in the same run): threshold 0.1 0.00836 (306 / 147),
+// 0.03 0.00698 (388 / 133: more jumps marched and fewer pixels matched, 17%
+// less error for 1.6x the shafts' time, as 256 samples give 29% less), 0.3
+// 0.0203 (268 / 113); 256 lines 0.0107 (309 / 131), 1024 lines 0.00822
+// (291 / 112): past 512 the lines are not what is left.
+//
+// Not done: the 1D min/max trees of Chen et al. 2011 in rectified shadow-map
+// space, which let each march skip the lit and the shadowed runs of its line
+// in log time instead of testing the shadow map at every step (left for
+// lack of time). What they could save at most, measured as the marches at
+// 1 step against 64 (valley 640x480, 5 frames, two interleaved rounds, the
+// same binary): the frame 189 / 198 -> 168 / 184 ms at 128 samples, 353 / 378
+// -> 283 / 282 ms at 512 (the frame without shafts 96-110 ms), i.e. the
+// marches are 16-36% of the shafts' wall time; the rest is the passes over
+// every sample and every pixel, which the trees do not touch.
+EpipolarLayout epipolar_layout(const FrameSpec& spec, const ShaftSlicing& s) {
+  EpipolarLayout layout;
+  layout.samples = std::max(spec.epipolar_samples, 2u);
+  double far = 0;
+  for (const Polytope& b : s.bounds) {
+    Polytope p = b;
+    p.insert(p.end(), s.view.begin(), s.view.end());
+    far = std::max(far, polytope_farthest(p));
+  }
+  // A little beyond, so rounding never puts a shadowed point past it.
+  layout.far = std::max(far * 1.001, 1.0);
+  return layout;
+}
+
+ShaftResult shafts_epipolar_pass(Graph& g, const SliceInputs& in,
+                                 std::optional<ImageHandle> cloud_density,
+                                 const EpipolarLayout& layout, ImageHandle hdr, ImageHandle stats) {
+  if (in.cloud_attenuation.has_value() != cloud_density.has_value())
+    throw std::logic_error("epipolar: clouds need both their attenuation buffer and density");
+  if (layout.lines < 1 || layout.samples < 2 || layout.initial_step < 1 || layout.steps < 1)
+    throw std::invalid_argument("epipolar: needs a line, two samples, one step");
+  // RGBA32F: the per-metre values span as many decades as the froxels'
+  // (passes/froxel.cpp), and the sample positions need more than fp16's 11 bits.
+  auto desc = [&layout](const char* name) {
+    ImageDesc x;
+    x.name = name;
+    x.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    // x: the line, y: the sample along it (lavapipe's SIMD lanes run along x:
+    // epipolar_coords.comp says why).
+    x.extent = ImageExtent::absolute(layout.lines, layout.samples);
+    return x;
+  };
+  using Push = gpu::EpipolarPush;  // glsl/shared_types.h, as the shaders read it
+  const Push push{layout.lines,
+                  layout.samples,
+                  layout.initial_step,
+                  layout.steps,
+                  float(layout.far),
+                  float(layout.depth_threshold),
+                  0.f,
+                  0.f};
+  auto pipeline = [push](PassContext& ctx, const PassBindings& bind, const char* name,
+                         const char* shader) {
+    const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
+      return create_compute_pipeline(d, name, shader, bind.layout(), sizeof(Push));
+    });
+    bind.push(ctx, pipe);
+    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
+  };
+  auto over_samples = [layout](PassContext& ctx) {
+    dispatch_threads(ctx, layout.lines, layout.samples);
+  };
+  const bool clouds = cloud_density.has_value();
+  auto declare_clouds = [&](PassBuilder& b) {
+    if (clouds) {
+      b.sampled(*in.cloud_attenuation, Access::SampledCompute, Sampler::Linear)
+          .sampled(*cloud_density, Access::SampledCompute, Sampler::Linear);
+    }
+  };
+
+  ImageHandle coords;
+  {
+    PassBuilder b(g, "shafts_epipolar_coords", PassType::Compute);
+    b.uniforms().sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest);
+    coords = b.storage(g.create_image(desc("epipolar_coords")), Access::StorageWriteCompute);
+    b.record([pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
+      pipeline(ctx, bind, "epipolar_coords", "epipolar_coords.comp");
+      over_samples(ctx);
+    });
+  }
+  ImageHandle sources;
+  {
+    PassBuilder b(g, "shafts_epipolar_refine", PassType::Compute);
+    b.sampled(coords, Access::SampledCompute, Sampler::Nearest);
+    sources = b.storage(g.create_image(desc("epipolar_sources")), Access::StorageWriteCompute);
+    b.record([pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
+      pipeline(ctx, bind, "epipolar_refine", "epipolar_refine.comp");
+      over_samples(ctx);
+    });
+  }
+  ImageHandle march_r, march_m;
+  {
+    PassBuilder b(g, "shafts_epipolar_march", PassType::Compute);
+    b.uniforms()
+        .sampled(in.gsun_table, Access::SampledCompute, Sampler::Linear)
+        .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare)
+        .sampled(coords, Access::SampledCompute, Sampler::Nearest);
+    march_r =
+        b.storage(g.create_image(desc("epipolar_march_rayleigh")), Access::StorageWriteCompute);
+    march_m = b.storage(g.create_image(desc("epipolar_march_mie")), Access::StorageWriteCompute);
+    declare_clouds(b);
+    b.record([clouds, pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
+      if (clouds)
+        pipeline(ctx, bind, "epipolar_march_clouds", "epipolar_march_clouds.comp");
+      else
+        pipeline(ctx, bind, "epipolar_march", "epipolar_march.comp");
+      over_samples(ctx);
+    });
+  }
+  ImageHandle sum_r, sum_m;
+  {
+    PassBuilder b(g, "shafts_epipolar_interpolate", PassType::Compute);
+    b.sampled(sources, Access::SampledCompute, Sampler::Nearest)
+        .sampled(march_r, Access::SampledCompute, Sampler::Nearest)
+        .sampled(march_m, Access::SampledCompute, Sampler::Nearest);
+    sum_r = b.storage(g.create_image(desc("epipolar_rayleigh")), Access::StorageWriteCompute);
+    sum_m = b.storage(g.create_image(desc("epipolar_mie")), Access::StorageWriteCompute);
+    b.record([pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
+      pipeline(ctx, bind, "epipolar_interpolate", "epipolar_interpolate.comp");
+      over_samples(ctx);
+    });
+  }
+  PassBuilder b(g, "shafts_epipolar_apply", PassType::Compute);
+  b.uniforms()
+      .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest)
+      .sampled(coords, Access::SampledCompute, Sampler::Nearest)
+      .sampled(sum_r, Access::SampledCompute, Sampler::Nearest)
+      .sampled(sum_m, Access::SampledCompute, Sampler::Nearest);
+  ImageHandle out = b.storage(hdr, Access::StorageReadWriteCompute);
+  ImageHandle st = b.storage(stats, Access::StorageWriteCompute);
+  b.record([out, pipeline](PassContext& ctx, const PassBindings& bind) {
+    pipeline(ctx, bind, "epipolar_apply", "epipolar_apply.comp");
+    dispatch_threads(ctx, ctx.image(out).extent);
+  });
+  return {out, st};
+}
+
+}  // namespace shafts

@@ -588,11 +588,14 @@ TEST_F(GpuTest, ShaftOpaqueCloudHidesTheShadowsBehindIt) {
 }
 
 // The measurement: cumulus at 320x180, n = 83, against the 512-step
-// ray march (the paper's constant density). Before the clouds' view
-// transmittance (lavapipe): clamped 1009 / 978 / 0, relative RMSE 0.168 /
-// 0.163 / 0.0225 (subtract / subtract32 / fullvolume); after: 451 / 440 / 0,
-// 0.121 / 0.115 / 0.0148. The pixels still clamped are not behind the cloud
-// (ShaftOpaqueCloudHidesTheShadowsBehindIt): the constant density.
+// ray march, at the defaults (I_v at the real density, interleaved slabs).
+// Measured (lavapipe, 2026-12-18, the smooth cumulus): relative RMSE 0.0040
+// / 0.0024 / 0.0094 / 0.0106 / 0.0048 (subtract / subtract32 / fullvolume /
+// froxel / epipolar), none clamped. With the paper's constant density, before
+// the clouds' view transmittance: clamped 1009 / 978 / 0, relative RMSE
+// 0.168 / 0.163 / 0.0225 (subtract / subtract32 / fullvolume); after it: 451 /
+// 440 / 0, 0.121 / 0.115 / 0.0148, the pixels still clamped not behind the
+// cloud (ShaftOpaqueCloudHidesTheShadowsBehindIt) but the constant density's.
 TEST_F(GpuTest, ShaftCloudsCumulus320x180AgainstTheReference) {
   Renderer r(validated());
   FrameSpec s = small(sample_scene("cumulus"), 320, 180);
@@ -611,12 +614,11 @@ TEST_F(GpuTest, ShaftCloudsCumulus320x180AgainstTheReference) {
               << relative_rmse(res.hdr.rgba, rr.hdr.rgba) << ", missing in-scattering: relative L1 "
               << l1 << ", bias " << bias << "\n";
     const double rmse = relative_rmse(res.hdr.rgba, rr.hdr.rgba);
-    // The froxels at their default depth (32): 0.0133, clamped 0; epipolar
-    // sampling at its default 128 samples: 0.00617, clamped 0.
-    const bool tight =
-        m == ShaftMethod::FullVolume || m == ShaftMethod::Froxel || m == ShaftMethod::Epipolar;
-    EXPECT_LT(rmse, tight ? 0.018 : 0.14) << shaft_method_name(m);
-    EXPECT_LT(res.shaft_clamped_pixels, tight ? 1 : 600) << shaft_method_name(m);
+    // Every method within 0.016 (1.5 times the largest, the froxels'), none
+    // clamped: the 0.14 and 600 clamped pixels the subtract methods were
+    // allowed were the constant density's, no longer the default.
+    EXPECT_LT(rmse, 0.016) << shaft_method_name(m);
+    EXPECT_EQ(res.shaft_clamped_pixels, 0) << shaft_method_name(m);
   }
 }
 

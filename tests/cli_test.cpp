@@ -517,15 +517,22 @@ TEST(Cli, SliceAndMethodOptionsOverrideTheScene) {
 // --shaft-density (I_v at the real density, the default, or the paper's
 // constant one; measured in the README) changes the subtract image and
 // nothing else's; a bad value is a usage error.
+// valley at 32 x 18 with `args`, rendered into dir/out; its pixels.
+std::vector<float> render_valley(const TempDir& dir, const std::string& args,
+                                 const std::string& out) {
+  const std::string valley = "'" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf'";
+  ProcessResult r = shafts(
+      "render " + valley + " --width 32 --height 18 " + args + " -o '" + (dir / out).string() + "'",
+      dir);
+  EXPECT_EQ(r.code, 0) << args << ": " << r.err;
+  return read_exr(dir / out).rgba;
+}
+
 TEST(Cli, ShaftDensityOptionSelectsIv) {
   TempDir dir;
   const std::string valley = "'" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf'";
   auto render = [&](const std::string& args, const std::string& out) {
-    ProcessResult r = shafts("render " + valley + " --width 32 --height 18 " + args + " -o '" +
-                                 (dir / out).string() + "'",
-                             dir);
-    EXPECT_EQ(r.code, 0) << args << ": " << r.err;
-    return read_exr(dir / out).rgba;
+    return render_valley(dir, args, out);
   };
   std::vector<float> local = render("--method subtract32", "l.exr");
   EXPECT_EQ(local, render("--method subtract32 --shaft-density local", "l2.exr"));
@@ -547,11 +554,7 @@ TEST(Cli, SliceOffsetsOptionSelectsTheSampling) {
   TempDir dir;
   const std::string valley = "'" + std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf'";
   auto render = [&](const std::string& args, const std::string& out) {
-    ProcessResult r = shafts("render " + valley + " --width 32 --height 18 " + args + " -o '" +
-                                 (dir / out).string() + "'",
-                             dir);
-    EXPECT_EQ(r.code, 0) << args << ": " << r.err;
-    return read_exr(dir / out).rgba;
+    return render_valley(dir, args, out);
   };
   std::vector<float> interleaved = render("", "i.exr");
   EXPECT_EQ(interleaved, render("--slice-offsets interleaved", "i2.exr"));

@@ -55,14 +55,8 @@ namespace shafts {
 EpipolarLayout epipolar_layout(const FrameSpec& spec, const ShaftSlicing& s) {
   EpipolarLayout layout;
   layout.samples = std::max(spec.epipolar_samples, 2u);
-  double far = 0;
-  for (const Polytope& b : s.bounds) {
-    Polytope p = b;
-    p.insert(p.end(), s.view.begin(), s.view.end());
-    far = std::max(far, polytope_farthest(p));
-  }
   // A little beyond, so rounding never puts a shadowed point past it.
-  layout.far = std::max(far * 1.001, 1.0);
+  layout.far = std::max(s.shielded_farthest() * 1.001, 1.0);
   return layout;
 }
 

@@ -44,14 +44,8 @@ FroxelGrid froxel_grid(const FrameSpec& spec, const ShaftSlicing& s) {
   grid.width = (spec.width + kFroxelTile - 1) / kFroxelTile + 1;
   grid.height = (spec.height + kFroxelTile - 1) / kFroxelTile + 1;
   grid.depth = std::max(spec.froxel_depth, 1u);
-  double far = 0;
-  for (const Polytope& b : s.bounds) {
-    Polytope p = b;
-    p.insert(p.end(), s.view.begin(), s.view.end());
-    far = std::max(far, polytope_farthest(p));
-  }
   // A little beyond, so rounding never puts a shadowed point past the last node.
-  grid.far = std::max(far * 1.001, 1.0);
+  grid.far = std::max(s.shielded_farthest() * 1.001, 1.0);
   return grid;
 }
 

@@ -36,11 +36,7 @@ double scatter_volume_far(const FrameSpec& spec, const ShaftSlicing& s) {
   if (spec.has_shafts() &&
       (spec.shaft_method == ShaftMethod::Subtract || spec.shaft_method == ShaftMethod::Subtract32 ||
        spec.shaft_method == ShaftMethod::SubtractInPlace)) {
-    for (const Polytope& b : s.bounds) {
-      Polytope p = b;
-      p.insert(p.end(), s.view.begin(), s.view.end());
-      far = std::max(far, polytope_farthest(p));
-    }
+    far = std::max(far, s.shielded_farthest());
   }
   // A little beyond, so rounding never puts a reader past the last slice.
   return std::max(far * 1.001, 1.0);

@@ -127,6 +127,16 @@ std::optional<std::pair<double, double>> polytope_extent(const Polytope& p, cons
   return std::pair{lo, hi};
 }
 
+double ShaftSlicing::shielded_farthest() const {
+  double far = 0;
+  for (const Polytope& b : bounds) {
+    Polytope p = b;
+    p.insert(p.end(), view.begin(), view.end());
+    far = std::max(far, polytope_farthest(p));
+  }
+  return far;
+}
+
 double polytope_farthest(const Polytope& p) {
   double far = 0;
   for (const glm::dvec3& x : polytope_vertices(p)) far = std::max(far, glm::length(x));

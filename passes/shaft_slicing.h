@@ -62,6 +62,9 @@ struct ShaftSlicing {
   double rho_r = 1, rho_m = 1;          // I_v's constant densities (decision 2)
   std::vector<Polytope> bounds;         // the shielded volume's (terrain, clouds)
   Polytope view;                        // the view volume (bounded)
+  // The farthest distance from the camera of any point of the shielded
+  // bounds inside the view volume (0 without bounds): where shadow can reach.
+  double shielded_farthest() const;
   // Slab k's boundaries along n; its slice is at their mean.
   double boundary(uint32_t k) const {
     const double s = double(k) / double(count);

@@ -5,8 +5,8 @@
 //                                            phase or I_s: those are applied
 //                                            per pixel),
 // with V from the terrain's shadow map and, with clouds, G_p from the clouds'
-// attenuation buffer (paper §4.2) and the cloud density in the extinction, as
-// the froxels take them (froxel_scatter.glsl). Like the reference
+// attenuation buffer (paper §4.2) and the cloud density in the extinction, the
+// same samples as the froxels' (shafts_shadowed_sample.glsl). Like the reference
 // (shafts_raymarch.glsl) it covers only the part of the ray where a shadow is
 // possible, the hull of the intervals inside the terrain's box and the cloud
 // box swept away from the sun (swept_box.glsl), with g_view up to it by
@@ -18,11 +18,11 @@
 #define SHAFTS_EPIPOLAR_MARCH_GLSL
 
 #include "swept_box.glsl"
+#include "shafts_shadowed_sample.glsl"
 
 void epipolar_missing(vec3 dir, float t_end, out vec3 rayleigh, out vec3 mie) {
   rayleigh = vec3(0.0);
   mie = vec3(0.0);
-  Atmosphere a = frame.atmo;
   vec3 sun = frame.sun_dir;
   float t_max = min(t_end, pc.far);
   if (!(t_max > 0.0)) return;
@@ -42,30 +42,8 @@ void epipolar_missing(vec3 dir, float t_end, out vec3 rayleigh, out vec3 mie) {
   if (!(iv.y > iv.x)) return;
   vec3 tau = shaft_view_optical_depth(frame, dir, iv.x);
   float dt = (iv.y - iv.x) / float(pc.steps);
-  for (uint i = 0u; i < pc.steps; ++i) {
-    float t = iv.x + (float(i) + 0.5) * dt;
-    float h, mu_s;
-    shaft_point(frame, dir, t, h, mu_s);
-    vec3 rel = dir * t;
-    vec3 beta = extinction_coefficient(a, h);
-    vec3 lit = vec3(shaft_visibility(shadow_map, frame, rel));  // V
-#if SHAFTS_CLOUDS
-    vec3 u = cloud_unit(frame, rel);
-    if (cloud_inside(u))
-      beta += vec3(textureLod(cloud_density, cloud_texture_coord(frame, u), 0.0).r);
-    lit *= cloud_transmittance_to_sun(cloud_attenuation, frame, rel);  // G_p
-#endif
-    vec3 x = beta * dt;
-    vec3 seg = exp(-tau) * dt *
-               vec3(one_minus_exp_neg_over_x(x.r), one_minus_exp_neg_over_x(x.g),
-                    one_minus_exp_neg_over_x(x.b));
-    tau += x;
-    vec3 shadow = 1.0 - lit;
-    if (!any(greaterThan(shadow, vec3(0.0)))) continue;
-    vec3 g_sun = gsun_lookup(gsun_table, a, h, mu_s);
-    rayleigh += shadow * g_sun * a.rayleigh_scattering * rayleigh_density(a, h) * seg;
-    mie += shadow * g_sun * (a.mie_scattering * mie_density(a, h)) * seg;
-  }
+  for (uint i = 0u; i < pc.steps; ++i)
+    shadowed_scatter_sample(dir, iv.x + (float(i) + 0.5) * dt, dt, tau, rayleigh, mie);
 }
 
 #endif

@@ -7,8 +7,8 @@
 // the cell's near end, and the cell's optical depth (air and, with clouds,
 // the cloud density: the buffer holds the air behind a cloud only through the
 // cloud's view transmittance). V is the terrain's shadow map, G_p the clouds'
-// attenuation buffer (paper §4.2), both sampled per sample point, as the
-// slices and the ray march do (shafts_common.glsl, cloud_attenuation.glsl).
+// attenuation buffer (paper §4.2), both sampled per sample point
+// (shafts_shadowed_sample.glsl, shared with epipolar sampling's marches).
 // Wrappers: froxel_scatter.comp, froxel_scatter_clouds.comp.
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
@@ -28,39 +28,18 @@ layout(set = 0, binding = 7) uniform sampler3D cloud_density;
 layout(push_constant, std430) uniform FroxelPushBlock { FroxelPush pc; };  // shared_types.h
 #include "shafts_common.glsl"
 #include "froxel.glsl"
+#include "shafts_shadowed_sample.glsl"
 
 void main() {
   ivec3 c = ivec3(gl_GlobalInvocationID);
   if (c.x >= int(pc.width) || c.y >= int(pc.height) || c.z >= int(pc.depth)) return;
   vec3 dir;
   view_direction(frame, froxel_ndc(c.xy), dir);
-  Atmosphere a = frame.atmo;
   float t0 = froxel_distance(uint(c.z)), t1 = froxel_distance(uint(c.z) + 1u);
   float dt = (t1 - t0) / float(pc.samples);
   vec3 tau = vec3(0.0), rayleigh = vec3(0.0), mie = vec3(0.0);
-  for (uint s = 0u; s < pc.samples; ++s) {
-    float t = t0 + (float(s) + 0.5) * dt;
-    float h, mu_s;
-    shaft_point(frame, dir, t, h, mu_s);
-    vec3 rel = dir * t;
-    vec3 beta = extinction_coefficient(a, h);
-    vec3 lit = vec3(shaft_visibility(shadow_map, frame, rel));  // V
-#if SHAFTS_CLOUDS
-    vec3 u = cloud_unit(frame, rel);
-    if (cloud_inside(u)) beta += vec3(textureLod(cloud_density, cloud_texture_coord(frame, u), 0.0).r);
-    lit *= cloud_transmittance_to_sun(cloud_attenuation, frame, rel);  // G_p
-#endif
-    vec3 x = beta * dt;
-    vec3 seg = exp(-tau) * dt *
-               vec3(one_minus_exp_neg_over_x(x.r), one_minus_exp_neg_over_x(x.g),
-                    one_minus_exp_neg_over_x(x.b));
-    tau += x;
-    vec3 shadow = 1.0 - lit;
-    if (!any(greaterThan(shadow, vec3(0.0)))) continue;
-    vec3 g_sun = gsun_lookup(gsun_table, a, h, mu_s);
-    rayleigh += shadow * g_sun * a.rayleigh_scattering * rayleigh_density(a, h) * seg;
-    mie += shadow * g_sun * (a.mie_scattering * mie_density(a, h)) * seg;
-  }
+  for (uint s = 0u; s < pc.samples; ++s)
+    shadowed_scatter_sample(dir, t0 + (float(s) + 0.5) * dt, dt, tau, rayleigh, mie);
   imageStore(cell_rayleigh, c, vec4(rayleigh, 0.0));
   imageStore(cell_mie, c, vec4(mie, 0.0));
   imageStore(cell_extinction, c, vec4(tau, 0.0));

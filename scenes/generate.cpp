@@ -48,10 +48,11 @@ constexpr double kTerrainSize = (kTerrainGridVertices - 1) * kTerrainSpacing;
 // The cloud volume: 144 x 72 x 144 uint8 voxels (1.49 MB) over a
 // 12.8 x 3.2 x 12.8 km box, so voxels are 88.9 m across and 44.4 m tall.
 // The largest that keeps the sample files under their 3 MB (scene_test.cpp:
-// terrain.bin takes 1.32 MB). Looked at, with this field, at 960 x 540,
-// fov 15: 128 x 64 x 128 (1 MiB) of the field before showed stair-stepped
-// silhouettes; this field at 144 shows faint steps on a few silhouettes, at
-// 192 x 96 x 192 (3.5 MB) and 256 x 128 x 256 (8.4 MB) fainter still. The
+// terrain.bin takes 1.32 MB). At 960 x 540, fov 15 (3.3 m a pixel at the
+// clouds), the metaball field before showed voxel-sized steps on its
+// silhouettes at every size tried (128 to 256 voxels across); they came from
+// a cut in the falloff, not from the voxels (kBallSurface says why), and
+// with the distance below the silhouettes at 144 are smooth. The
 // density texture (R32F with a voxel of border) takes 6.3 MB of device
 // memory (4.5 MB at 128, 14.8 MB at 192, 34.6 MB at 256). Measured against
 // the 128 field before, cumulus at 640 x 480, 83 cloud slices, no shafts,
@@ -66,16 +67,45 @@ constexpr double kCondensationLevel = 2800.0;  // m: every cloud's flat base
 // kilometre of cloud core has an optical depth near 10: opaque, with
 // translucent edges a few voxels wide.
 constexpr double kCloudDensityScale = 0.01;
-// The falloff of the metaball field into density (make_cumulus): a logistic
-// of the distance to the field's kFieldThreshold surface (for one ball of
-// radius R at 0.57 R) with width kFalloff metres; that distance is moved by
-// kEdgeNoise times fBm at kEdgeNoiseScale metres and eaten by up to kErosion
-// metres of finer noise; the base ramps up over kBaseRamp metres above the
-// condensation level.
-constexpr double kFieldThreshold = 0.3;
-constexpr double kFalloff = 80.0;
+// The density (make_cumulus) is a logistic of a signed distance, in metres,
+// to the clouds' surface: the balls of every cloud at kBallSurface of their
+// radius, joined by a smooth minimum that rounds each crease over kBlend
+// metres (cloud_surface_distance). That distance is moved by kEdgeNoise
+// times fBm at kEdgeNoiseScale metres and eaten by up to kErosion metres of
+// noise at kErosionScale; the logistic's width is kFalloff metres; the base
+// ramps up over kBaseRamp metres above the condensation level.
+// Why a distance and not a metaball field: the field before was Wyvill's
+// compact kernel with its distance taken to first order, (field -
+// threshold) / |grad|. Toward the edge of a ball's support both go to zero
+// and that ratio runs off to minus infinity within a few metres, so the
+// density dropped from a few percent of the core's (where the edge noise had
+// pushed the surface out) to nothing inside one voxel. The visible edge of a
+// cloud lies at a few percent, so the silhouettes traced the voxel grid: of
+// the voxel pairs along x whose larger value is at least 8, 8 600 had a zero
+// beside it (2 284 of them at 32..63, 1 061 at 64..127). A distance to a
+// union of spheres is exact far from them, grows at one metre per metre,
+// and so never cuts the falloff short (the test
+// CumulusDensityHasNoEdgesSharperThanItsFalloff).
+// Looked at in the default cumulus view and at 960 x 540, fov 15 (balls at
+// 0.57 / 0.5 / 0.45 of their radius, width 80 / 50 / 60 m): with 0.57 and
+// 80 m the fringe, now never cut, made the clouds one soft mass with few
+// gaps for the shafts; 0.5 and 50 m give separate puffy clouds about the
+// size the metaball field gave, with soft, unstepped silhouettes.
+constexpr double kBallSurface = 0.5;
+constexpr double kBlend = 160.0;
+constexpr double kFalloff = 50.0;
+// The noises' finest octaves stay at two voxels (178 m) or more: finer
+// noise sampled at 88.9 m aliases into voxel-sized blocks.
 constexpr double kEdgeNoise = 200.0, kEdgeNoiseScale = 350.0;
-constexpr double kErosion = 120.0;
+constexpr int kEdgeNoiseOctaves = 2;
+constexpr double kErosion = 120.0, kErosionScale = 360.0;
+constexpr int kErosionOctaves = 2;
+// Beyond this distance from a cloud's bounding box every voxel rounds to
+// zero whatever the noise does: the edge noise moves the surface out by at
+// most 0.75 kEdgeNoise (two octaves of noise in [-1, 1]), and the logistic
+// is below half a step of 255 at kFalloff ln 509 = 312 m out (the rest to
+// spare for the smooth minimum, which only lowers the distance).
+constexpr double kCloudReach = 0.75 * kEdgeNoise + 600.0;
 constexpr double kBaseRamp = 100.0;
 
 constexpr double kDegree = std::numbers::pi / 180.0;
@@ -291,7 +321,7 @@ struct Cloud {
   glm::dvec3 lo, hi;  // bounds of its balls
 };
 
-// A cumulus as metaballs: a wide ring at the condensation level (its base
+// A cumulus as balls: a wide ring at the condensation level (its base
 // is cut flat later), a tower of shrinking balls above, and small bubbles
 // on the upper side of every ball for the cauliflower top.
 Cloud make_cloud(Rng& rng, glm::dvec2 centre, double radius, double top) {
@@ -335,6 +365,30 @@ Cloud make_cloud(Rng& rng, glm::dvec2 centre, double radius, double top) {
   return c;
 }
 
+// The signed distance (m, negative inside) from `w` to the clouds' surface:
+// every ball at kBallSurface of its radius, folded in order by a quadratic
+// smooth minimum (Quilez's: min(a, b) - h^2 kBlend / 4, h the overlap
+// max(kBlend - |a - b|, 0) / kBlend), which is exact where one ball is
+// nearer than the next by kBlend or more, so far from the clouds it is the
+// true distance. A cloud whose bounding box is farther than the running
+// minimum plus kBlend changes nothing and is skipped, and beyond kCloudReach
+// nothing matters: the result is then only a bound, which the caller tests.
+double cloud_surface_distance(const std::vector<Cloud>& clouds, glm::dvec3 w) {
+  double d = 1e30;
+  for (const Cloud& c : clouds) {
+    const glm::dvec3 gap = glm::max(glm::max(c.lo - w, w - c.hi), glm::dvec3(0.0));
+    const double box = std::sqrt(glm::dot(gap, gap));  // <= every ball's distance
+    if (box >= std::min(d + kBlend, kCloudReach)) continue;
+    for (const Ball& b : c.balls) {
+      const glm::dvec3 r = w - b.centre;
+      const double ball = std::sqrt(glm::dot(r, r)) - kBallSurface * b.radius;
+      const double h = std::max(kBlend - std::abs(d - ball), 0.0) / kBlend;
+      d = std::min(d, ball) - h * h * kBlend * 0.25;
+    }
+  }
+  return d;
+}
+
 std::vector<uint8_t> make_cumulus(uint64_t seed) {
   Rng rng{splitmix64(seed ^ 0xc10d5ull)};
   const glm::dvec3 box_min(kCloudBoxMinX, kCloudBoxMinY, kCloudBoxMinZ);
@@ -373,51 +427,28 @@ std::vector<uint8_t> make_cumulus(uint64_t seed) {
         glm::dvec3 p = box_min + (glm::dvec3(i, j, k) + 0.5) /
                                      glm::dvec3(kCloudDimX, kCloudDimY, kCloudDimZ) * box_size;
         if (p.y < kCondensationLevel) continue;
-        bool near = false;
-        for (const Cloud& c : clouds)
-          if (glm::all(glm::greaterThan(p, c.lo - warp * 1.5)) &&
-              glm::all(glm::lessThan(p, c.hi + warp * 1.5)))
-            near = true;
-        if (!near) continue;
-
         // Domain warp: lumpy, billowing outlines instead of clean spheres.
         glm::dvec3 q = p / 700.0;
         glm::dvec3 w = p + warp * glm::dvec3(fbm(q, 3, warp_seed), fbm(q, 3, warp_seed + 31),
                                              fbm(q, 3, warp_seed + 67));
-        // The metaball field and its gradient (in the warped space).
-        double field = 0.0;
-        glm::dvec3 grad(0.0);
-        for (const Cloud& c : clouds) {
-          if (!glm::all(glm::greaterThan(w, c.lo)) || !glm::all(glm::lessThan(w, c.hi))) continue;
-          for (const Ball& b : c.balls) {
-            glm::dvec3 d = w - b.centre;
-            double r2 = b.radius * b.radius, s = glm::dot(d, d) / r2;
-            if (s < 1.0) {
-              field += (1.0 - s) * (1.0 - s) * (1.0 - s);  // Wyvill's kernel
-              grad -= d * (6.0 * (1.0 - s) * (1.0 - s) / r2);
-            }
-          }
-        }
-        if (!(field > 0.0)) continue;
-        // The falloff: the field's distance to its kFieldThreshold surface
-        // in metres (first order: (field - threshold) / |grad|, positive
-        // inside), moved in and out by noise, through a logistic of width
-        // kFalloff. Its outer tail is exponential, so the density's relative
-        // curvature is 1 / kFalloff^2 everywhere outside: trilinear filtering
-        // errs by about h^2 / (8 kFalloff^2) of the local density (h the
-        // voxel), 15% at 88.9 m voxels. A ramp that starts at zero (a clamp, a
-        // smoothstep) has no such bound near its start, and that is where
-        // the silhouette lies: a tangent ray meets a kilometre of fringe,
-        // so the visible edge is where the density is a few percent of the
-        // core's, and the trilinear reconstruction of a ramp's start traces
-        // the voxel grid there.
-        const double gradient_length = std::sqrt(glm::dot(grad, grad));
-        double distance = (field - kFieldThreshold) / std::max(gradient_length, 1e-5);
-        distance = std::clamp(distance, -kFalloff * 40.0, kFalloff * 40.0);
-        // Noise in the edge (billows at kEdgeNoiseScale) and erosion by
-        // finer noise, which eats into the fringe (the core is saturated).
-        const double edge = fbm(p / kEdgeNoiseScale, 3, edge_seed);
-        const double e = smoothstep(-0.5, 0.5, fbm(p / 140.0, 3, erosion_seed));
+        const double outside = cloud_surface_distance(clouds, w);
+        if (!(outside < kCloudReach)) continue;  // rounds to zero (kCloudReach)
+        // The falloff: the distance (positive inside), moved in and out by
+        // noise, through a logistic of width kFalloff. Its outer tail is
+        // exponential, so the density's relative curvature is 1 / kFalloff^2
+        // everywhere outside: trilinear filtering errs by about
+        // h^2 / (8 kFalloff^2) of the local density (h the voxel), 40% at
+        // 88.9 m voxels: smooth, so no grid shows. A ramp that starts at zero (a clamp, a
+        // smoothstep) has no such bound near its start, and that is where the silhouette lies: a
+        // tangent ray meets a kilometre of fringe, so the visible edge is where the density is a
+        // few percent of the core's, and the trilinear reconstruction of a ramp's start traces the
+        // voxel grid there.
+        double distance = std::min(-outside, kFalloff * 40.0);
+        // Noise in the edge (billows at kEdgeNoiseScale) and erosion, which
+        // eats into the fringe (the core is saturated).
+        const double edge = fbm(p / kEdgeNoiseScale, kEdgeNoiseOctaves, edge_seed);
+        const double e =
+            smoothstep(-0.5, 0.5, fbm(p / kErosionScale, kErosionOctaves, erosion_seed));
         distance += kEdgeNoise * edge - kErosion * e;
         double density = 1.0 / (1.0 + exp_exact(-distance / kFalloff));
         // The flat base: condensation starts over kBaseRamp.

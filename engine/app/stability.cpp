@@ -185,8 +185,16 @@ std::vector<StabilityCase> stability_cases() {
                         (best / (size_t(v.dims.x) * v.dims.y) + 0.5) / v.dims.z);
         s.camera.position = glm::dvec3(v.unit_cube_to_world * glm::dvec4(unit, 1.0));
       },
-      // measured 0.000194 / 0.000194 / 0.000277 / 2.23e-05; shafts' effect 0.000782
-      {0.0003, 0.00042, 3.4e-05});
+      // measured 0.000972 / 0.000979 / 0.000666 / 2.03e-05; shafts' effect 0.00174.
+      // With the metaball field before, the densest voxel was a lone 255
+      // among neighbours of 69..132 (its noise aliased at voxel scale) and
+      // the slice methods measured 0.000111 / 0.000113 / 0.000147 against an
+      // effect of 0.000806; the smooth field's densest voxel lies 350 m deep
+      // in a saturated core, where the clouds' view transmittance from two
+      // moments (glsl/cloud_view_moments.glsl) lets the slices remove 1.5x
+      // what the shadows do (effect 0.00266 against 0.00174): a harder case,
+      // not a looser bound for the same one.
+      {0.0015, 0.001, 3.4e-05});
   // Optical-depth extremes.
   struct Density {
     double k;
@@ -365,7 +373,7 @@ std::vector<StabilityCase> stability_cases() {
       {"camera at 8 km", 0.023},                                               // measured 0.0147
       {"camera at 60 km (top of the atmosphere)", 1e-06},                      // measured 0
       {"camera at 200 km looking at the terrain and the limb", 0.031},         // measured 0.0206
-      {"camera inside a cloud", 0.00082},                                      // measured 0.000544
+      {"camera inside a cloud", 0.00082},                                      // measured 0.000136
       {"cloud density x0", 0.28},                                              // measured 0.182
       {"cloud density x1e-6", 0.28},                                           // measured 0.182
       {"cloud density x1e4", 0.33},                                            // measured 0.218
@@ -416,7 +424,7 @@ std::vector<StabilityCase> stability_cases() {
       {"camera at 8 km", 0.003},                                               // measured 0.00195
       {"camera at 60 km (top of the atmosphere)", 1e-06},                      // measured 0
       {"camera at 200 km looking at the terrain and the limb", 0.002},         // measured 0.00127
-      {"camera inside a cloud", 0.00011},                                      // measured 6.75e-05
+      {"camera inside a cloud", 0.00011},                                      // measured 6.35e-05
       {"cloud density x0", 0.013},                                             // measured 0.00807
       {"cloud density x1e-6", 0.013},                                          // measured 0.00804
       {"cloud density x1e4", 0.031},                                           // measured 0.0201

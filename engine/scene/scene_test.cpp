@@ -1230,6 +1230,37 @@ TEST(SceneSamples, NoonIsTheValleyUnderAHighSun) {
   EXPECT_EQ(noon.camera->position, valley.camera->position);
 }
 
+// A cloud's visible edge lies where its density is a few percent of the
+// core's, so a cut there (a voxel of nothing beside one of 12.5% of the
+// core) is drawn as the voxel grid by trilinear filtering. The falloff is a
+// logistic of width 50 m (scenes/generate.cpp): from 32 of 255 down to half
+// a step it takes 50 ln 64 = 208 m, 2.3 voxels at unit slope, and the edge
+// noise steepens the slope at most about twofold (the largest value beside a
+// zero measured 17 along x and z). The metaball field before had 3 266 such
+// pairs along x and 3 384 along z. Along y only above the base, which is
+// flat by design.
+TEST(SceneSamples, CumulusDensityHasNoEdgesSharperThanItsFalloff) {
+  Scene s = load_scene(kScenesDir / "cumulus.gltf");
+  ASSERT_TRUE(s.clouds);
+  const CloudVolume& c = *s.clouds;
+  const float cut = 32.0f / 255.0f * float(c.density_scale);
+  const uint32_t above_base = 7;  // voxel centres from 2911 m, above the 100 m ramp
+  size_t cuts = 0, pairs = 0;
+  for (uint32_t z = 0; z < c.dims.z; ++z)
+    for (uint32_t y = 0; y < c.dims.y; ++y)
+      for (uint32_t x = 0; x < c.dims.x; ++x) {
+        const float v = c.voxel(x, y, z);
+        auto check = [&](float n) {
+          ++pairs;
+          if (std::min(v, n) == 0.0f && std::max(v, n) >= cut) ++cuts;
+        };
+        if (x + 1 < c.dims.x) check(c.voxel(x + 1, y, z));
+        if (z + 1 < c.dims.z) check(c.voxel(x, y, z + 1));
+        if (y >= above_base && y + 1 < c.dims.y) check(c.voxel(x, y + 1, z));
+      }
+  EXPECT_EQ(cuts, 0u) << "of " << pairs << " neighbouring voxel pairs";
+}
+
 TEST(SceneSamples, CumulusHasCloudsOverTheTerrain) {
   Scene s = load_scene(kScenesDir / "cumulus.gltf");
   ASSERT_TRUE(s.camera && s.terrain && s.terrain->heightmap && s.clouds);

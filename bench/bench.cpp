@@ -1122,7 +1122,10 @@ int run_bench(const std::vector<std::string>& args) {
   // time / subtract time; the goal's value is the largest of them (the
   // paper's method at its best operating point), named with its n and error.
   // With --cloud-slices or --shadow-map-size, the fronts are at the first
-  // value given. This replaces the earlier "ray march at subtract n = 83's
+  // value given. Both slab offsets (--slice-offsets) are points of the
+  // subtract front: each is the paper's method, sampled at the slabs'
+  // middles or at interleaved offsets, and the front keeps whichever is
+  // more accurate by a given time. This replaces the earlier "ray march at subtract n = 83's
   // error" target: it compares whole fronts, not one slice count.
   // Wall time, not GPU time: lavapipe's timestamps under-report the ray
   // march's compute pass.
@@ -1136,8 +1139,7 @@ int run_bench(const std::vector<std::string>& args) {
         if (x.scene == name && x.config.method == mth && x.err.rel_rmse_shafts > 0 &&
             (x.config.cloud_n == 0 || x.config.cloud_n == cloud_slices.front()) &&
             (x.config.shadow_n == 0 || x.config.shadow_n == shadow_map_sizes.front()) &&
-            x.config.scale == 1.0 && x.config.cull &&
-            x.config.offsets == offsets_settings.front() && x.config.format_override.empty())
+            x.config.scale == 1.0 && x.config.cull && x.config.format_override.empty())
           pts.push_back({stats_of(x.wall_ms).median, &x});
       std::sort(pts.begin(), pts.end(),
                 [](const auto& a, const auto& b) { return a.first < b.first; });

@@ -63,6 +63,16 @@ layout(location = 0) out vec4 out_color;
 //     wall's shadow from its foot; slope 1.0 the same, 0.5 99.933% / 99.790%,
 //     0.25 99.866% / 99.580%, 0 acne again (V 0.64 at 2 degrees: the
 //     derivatives' rounding tilts the plane).
+// Each tap sits on a texel centre, so it needs one texel, not a bilinear
+// 2x2: the pass binds the map with a nearest-filtered compare sampler
+// (passes/terrain.cpp). With a power-of-two map a centre's coordinate is
+// exact and the linear sampler's weights were exactly 1 and 0, so the image
+// is the same bit for bit (valley, cumulus, noon renders compared), and the
+// pass went from ~101 to ~73 ms GPU (loaded machine, 3 alternated bench runs
+// of valley none, medians 101.7/106.1/94.5 -> 64.4/73.6/73.1). With a map of
+// another size (e.g. 1000) the linear sampler leaked weights of ~1e-4 into
+// the neighbours; nearest compares just the texel meant (444 of 518k valley
+// pixels change, by at most 0.17%).
 float shadow_visibility(vec3 rel) {
   vec4 c = frame.light_view_proj * vec4(rel, 1.0);
   vec3 p = c.xyz / c.w;

@@ -27,7 +27,7 @@ TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow
   PassBuilder b(g, "terrain", PassType::Graphics);
   b.uniforms(VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT)
       .sampled(gsun_table, Access::SampledFragment, Sampler::Linear)
-      .sampled(shadow_map, Access::DepthSampledFragment, Sampler::ShadowCompare)
+      .sampled(shadow_map, Access::DepthSampledFragment, Sampler::ShadowCompareNearest)
       .sampled(volume.rayleigh, Access::SampledFragment, Sampler::Linear)
       .sampled(volume.mie, Access::SampledFragment, Sampler::Linear)
       .sampled(volume.extinction, Access::SampledFragment, Sampler::Linear);

@@ -488,6 +488,7 @@ std::unique_ptr<Device> create_device(const DeviceOptions& options) {
   d->linear_clamp = create_sampler(*d, VK_FILTER_LINEAR, false, "linear_clamp");
   d->nearest_clamp = create_sampler(*d, VK_FILTER_NEAREST, false, "nearest_clamp");
   d->shadow_compare = create_sampler(*d, VK_FILTER_LINEAR, true, "shadow_compare");
+  d->shadow_compare_nearest = create_sampler(*d, VK_FILTER_NEAREST, true, "shadow_compare_nearest");
   return d;
 }
 
@@ -500,7 +501,8 @@ void destroy_device(Device& d) {
     d.framebuffers.clear();
     for (auto& r : d.render_passes) vkDestroyRenderPass(d.device, r.pass, nullptr);
     d.render_passes.clear();
-    for (VkSampler* s : {&d.linear_clamp, &d.nearest_clamp, &d.shadow_compare}) {
+    for (VkSampler* s :
+         {&d.linear_clamp, &d.nearest_clamp, &d.shadow_compare, &d.shadow_compare_nearest}) {
       vkDestroySampler(d.device, *s, nullptr);
       *s = VK_NULL_HANDLE;
     }

@@ -72,6 +72,10 @@ struct Device {
   // not behind the stored one), linear (2x2 PCF in hardware), and outside the
   // map clamps to a white border = depth 1 = lit.
   VkSampler shadow_compare = VK_NULL_HANDLE;
+  // The same compare with nearest filtering: one texel per lookup, for
+  // filters that compare each texel with its own reference depth (the
+  // terrain's receiver-plane PCF, glsl/terrain_body.glsl).
+  VkSampler shadow_compare_nearest = VK_NULL_HANDLE;
   bool validation = false;
   bool depth_clamp = false;            // the feature was supported and is enabled
   bool shader_stencil_export = false;  // VK_EXT_shader_stencil_export is enabled

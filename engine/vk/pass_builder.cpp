@@ -23,6 +23,8 @@ VkSampler sampler_of(const Device& d, Sampler s) {
       return d.nearest_clamp;
     case Sampler::ShadowCompare:
       return d.shadow_compare;
+    case Sampler::ShadowCompareNearest:
+      return d.shadow_compare_nearest;
   }
   return VK_NULL_HANDLE;
 }

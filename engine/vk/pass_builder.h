@@ -31,8 +31,8 @@
 namespace shafts {
 
 // The samplers a sampled binding can use (Device::linear_clamp, nearest_clamp,
-// shadow_compare).
-enum class Sampler : uint8_t { Linear, Nearest, ShadowCompare };
+// shadow_compare, shadow_compare_nearest).
+enum class Sampler : uint8_t { Linear, Nearest, ShadowCompare, ShadowCompareNearest };
 
 // One set-0 binding, at the position it was declared.
 struct PassBinding {

@@ -15,7 +15,9 @@
 // surface point as the shafts read it in the air.
 //
 // The body of terrain.frag (no clouds) and terrain_clouds.frag: a frame
-// without clouds has no attenuation buffer to bind.
+// without clouds has no attenuation buffer to bind. Both shade a full-screen
+// triangle where the terrain's depth is, from the surface buffers that
+// terrain_gbuffer.frag wrote (passes/terrain.h: one shading per pixel).
 #include "shared_types.h"
 #include "gsun_table.glsl"
 #include "scatter_volume.glsl"
@@ -29,11 +31,12 @@ layout(set = 0, binding = 2) uniform sampler2DShadow shadow_map;
 layout(set = 0, binding = 3) uniform sampler3D scatter_rayleigh;    // scatter_volume.glsl
 layout(set = 0, binding = 4) uniform sampler3D scatter_mie;
 layout(set = 0, binding = 5) uniform sampler3D scatter_extinction;
+layout(location = 0) in vec2 ndc_in;  // fullscreen.vert's output; gl_FragCoord is used
+layout(set = 0, binding = 6) uniform sampler2D terrain_surface;  // terrain_gbuffer.frag
+layout(set = 0, binding = 7) uniform sampler2D terrain_face;
 #if SHAFTS_TERRAIN_CLOUDS
-layout(set = 0, binding = 6) uniform sampler2DArray cloud_attenuation;  // G_p
+layout(set = 0, binding = 8) uniform sampler2DArray cloud_attenuation;  // G_p
 #endif
-layout(location = 0) in vec3 rel_position;
-layout(location = 1) in vec3 world_normal;
 layout(location = 0) out vec4 out_color;
 
 // The aerial perspective comes from the camera's scattering volume
@@ -46,7 +49,8 @@ layout(location = 0) out vec4 out_color;
 // texels) with a receiver-plane depth bias: each texel is compared with the
 // depth the receiver's own plane has at that texel's centre, not with the
 // depth at the lookup point. The plane is the rasterised triangle's (the
-// derivatives of the interpolated position give it exactly), mapped into the
+// derivatives of the interpolated position give it exactly, `face` from
+// terrain_gbuffer.frag), mapped into the
 // sun's clip space. The shadow map's slope-scaled bias (passes/shadow_map.cpp)
 // stays, for the derivatives' rounding at grazing views.
 //
@@ -73,7 +77,7 @@ layout(location = 0) out vec4 out_color;
 // another size (e.g. 1000) the linear sampler leaked weights of ~1e-4 into
 // the neighbours; nearest compares just the texel meant (444 of 518k valley
 // pixels change, by at most 0.17%).
-float shadow_visibility(vec3 rel) {
+float shadow_visibility(vec3 rel, vec3 face) {
   vec4 c = frame.light_view_proj * vec4(rel, 1.0);
   vec3 p = c.xyz / c.w;
   vec2 uv = p.xy * 0.5 + 0.5;
@@ -82,7 +86,6 @@ float shadow_visibility(vec3 rel) {
   // The receiver's plane in the sun's clip space: its normal there is
   // M^-T n for the face normal n (M the light matrix's linear part), and
   // along it dz = -(m.x dX + m.y dY) / m.z with X = 2u - 1, Y = 2v - 1.
-  vec3 face = cross(dFdx(rel), dFdy(rel));
   vec3 m = transpose(inverse(mat3(frame.light_view_proj))) * face;
   // A face seen edge-on from the sun (m.z -> 0) is not lit; keep its slope finite.
   float mz = abs(m.z) > 1e-6 * length(m) ? m.z : (m.z < 0.0 ? -1e-6 : 1e-6) * length(m);
@@ -104,6 +107,10 @@ float shadow_visibility(vec3 rel) {
 }
 
 void main() {
+  ivec2 pixel = ivec2(gl_FragCoord.xy);
+  vec4 surface_texel = texelFetch(terrain_surface, pixel, 0);
+  vec3 rel_position = surface_texel.xyz;
+  float n_dot_l = surface_texel.w;  // max(n.l, 0)
   Atmosphere a = frame.atmo;
   float R = a.ground_radius;
   float h0 = max(frame.camera_altitude, 0.0);
@@ -119,10 +126,10 @@ void main() {
   float h_p = altitude_along_ray(R, h0, mu, dist);
   float mu_s_p = zenith_cosine_along_ray(R + h0, R + h_p, mu_sun, nu, dist);
   vec3 g_sun = gsun_lookup(gsun_table, a, h_p, mu_s_p);
-  vec3 n = normalize(world_normal);
-  float visibility =
-      frame.surface_shadows == SHAFTS_SURFACE_SHADOWS_ON ? shadow_visibility(rel_position) : 1.0;
-  vec3 lit = vec3(max(dot(n, sun), 0.0) * visibility);
+  float visibility = frame.surface_shadows == SHAFTS_SURFACE_SHADOWS_ON
+                         ? shadow_visibility(rel_position, texelFetch(terrain_face, pixel, 0).xyz)
+                         : 1.0;
+  vec3 lit = vec3(n_dot_l * visibility);
 #if SHAFTS_TERRAIN_CLOUDS
   lit *= cloud_transmittance_to_sun(cloud_attenuation, frame, rel_position);
 #endif

@@ -31,6 +31,17 @@ struct TerrainOutputs {
 
 // Clears `hdr` and `depth` (reverse-Z: 0 is the far plane) and draws the
 // terrain; its aerial perspective comes from the camera's scattering volume.
+//
+// Two passes: "terrain" rasterises the mesh into depth and two fp32 surface
+// buffers (glsl/terrain_gbuffer.frag: position, n.l, the receiver plane),
+// then "terrain_shade" shades a full-screen triangle where the depth is not
+// the far plane (terrain.frag / terrain_clouds.frag). Why: lavapipe runs a
+// fragment shader on whole 4 x 4 blocks, once per triangle touching the
+// block, and the terrain's triangles cover ~10 pixels on screen, so the
+// forward shading ran the full shader (PCF, aerial perspective, g_sun) on
+// several times the pixels it kept; the full-screen pass runs it once per
+// block of visible terrain. The image is the same bit for bit (every input
+// of the shading is stored exactly). Measured at the code (passes/terrain.cpp).
 // With clouds, `cloud_attenuation` is their attenuation buffer
 // (CloudOutputs::attenuation, passes/clouds.h), already written: the
 // surface's sunlight is multiplied by G_p there (glsl/terrain_clouds.frag).

@@ -104,9 +104,11 @@ KeptImage scatter_image(const char* name) {
           .height = SHAFTS_SCATTER_VOLUME_HEIGHT,
           .depth = SHAFTS_SCATTER_VOLUME_DEPTH};
 }
-const V kTerrainImages = {kShadowMap, scatter_image("scatter_rayleigh"),
-                          scatter_image("scatter_mie"), scatter_image("scatter_extinction"),
-                          output_image("depth", VK_FORMAT_D32_SFLOAT)};
+const V kTerrainImages = {
+    kShadowMap, scatter_image("scatter_rayleigh"), scatter_image("scatter_mie"),
+    scatter_image("scatter_extinction"), output_image("depth", VK_FORMAT_D32_SFLOAT),
+    // The terrain's surface buffers (passes/terrain.h).
+    output_image("terrain_surface", kRGBA32F), output_image("terrain_face", kRGBA32F)};
 const KeptImage kRayEnd = output_image("shafts_ray_end", VK_FORMAT_R32G32_SFLOAT);
 const KeptImage kShaftStats = {.name = "shaft_stats",
                                .format = VK_FORMAT_R32_SFLOAT,
@@ -270,10 +272,11 @@ TEST(FrameGraph, SkySceneHasNoShaftsWithAnyMethod) {
 // tables and the shadow map, which it hands on to the next frame.
 TEST(FrameGraph, FirstTerrainFrameDrawsTheShadowMapAndTheSky) {
   Lists l = frame_of("valley.gltf", false);
-  EXPECT_EQ(l.passes, (P{"gsun", "sky_integrate", "shadow_map", "scatter_volume", "terrain",
-                         "shafts_ray_end", "sky", "shafts_cull_min1", "shafts_cull_min2",
-                         "shafts_cull_ranges", "shafts_cull_mask", "shafts_subtract",
-                         "shafts_blur_x", "shafts_blur_y", "shafts_resolve", "output"}));
+  EXPECT_EQ(l.passes,
+            (P{"gsun", "sky_integrate", "shadow_map", "scatter_volume", "terrain", "terrain_shade",
+               "shafts_ray_end", "sky", "shafts_cull_min1", "shafts_cull_min2",
+               "shafts_cull_ranges", "shafts_cull_mask", "shafts_subtract", "shafts_blur_x",
+               "shafts_blur_y", "shafts_resolve", "output"}));
   KeptImage shadow = kShadowMap;
   shadow.import = KeptImage::Imported;
   ASSERT_GE(l.images.size(), 5u);
@@ -284,9 +287,9 @@ TEST(FrameGraph, FirstTerrainFrameDrawsTheShadowMapAndTheSky) {
 // passes are left out, and what is left is the camera's work.
 TEST(FrameGraph, SteadyTerrainFrameLeavesOutTheShadowMapAndSkyPasses) {
   Lists l = frame_of("valley.gltf", true);
-  EXPECT_EQ(l.passes, (P{"scatter_volume", "terrain", "shafts_ray_end", "sky", "shafts_cull_ranges",
-                         "shafts_cull_mask", "shafts_subtract", "shafts_blur_x", "shafts_blur_y",
-                         "shafts_resolve", "output"}));
+  EXPECT_EQ(l.passes, (P{"scatter_volume", "terrain", "terrain_shade", "shafts_ray_end", "sky",
+                         "shafts_cull_ranges", "shafts_cull_mask", "shafts_subtract",
+                         "shafts_blur_x", "shafts_blur_y", "shafts_resolve", "output"}));
   ASSERT_GE(l.images.size(), 5u);
   EXPECT_EQ(l.images[4], kShadowMap);
 }
@@ -302,39 +305,41 @@ TEST(FrameGraph, TheShadowMapIsKeptOrDrawnOnItsOwn) {
   valid.fill(true);
   valid[size_t(Persistent::ShadowMap)] = false;
   EXPECT_EQ(frame_of(spec, valid).passes,
-            (P{"shadow_map", "scatter_volume", "terrain", "sky", "output"}));
+            (P{"shadow_map", "scatter_volume", "terrain", "terrain_shade", "sky", "output"}));
   valid.fill(false);
   valid[size_t(Persistent::ShadowMap)] = true;
-  EXPECT_EQ(frame_of(spec, valid).passes,
-            (P{"gsun", "sky_integrate", "scatter_volume", "terrain", "sky", "output"}));
+  EXPECT_EQ(frame_of(spec, valid).passes, (P{"gsun", "sky_integrate", "scatter_volume", "terrain",
+                                             "terrain_shade", "sky", "output"}));
 }
 
 TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
   for (const char* scene : {"valley.gltf", "noon.gltf"}) {
     Lists l = frame_of(scene, true, ShaftMethod::None);
-    EXPECT_EQ(l.passes, (P{"scatter_volume", "terrain", "sky", "output"})) << scene;
+    EXPECT_EQ(l.passes, (P{"scatter_volume", "terrain", "terrain_shade", "sky", "output"}))
+        << scene;
     EXPECT_EQ(l.images, concat({{kGsun}, kDomes, {kHdr}, kTerrainImages, {kLdr}})) << scene;
   }
 }
 
 // The frames a terrain scene (valley, noon) and cumulus make with method m.
 Lists terrain_frame(const MethodPasses& m) {
-  return {
-      concat_passes({{"scatter_volume", "terrain", "shafts_ray_end", "sky"}, m.passes, {"output"}}),
-      concat({{kGsun},
-              kDomes,
-              {kHdr},
-              kTerrainImages,
-              {kRayEnd},
-              m.culled ? kCullMinMaps : V{},
-              {kShaftStats},
-              m.images,
-              {kLdr}})};
+  return {concat_passes({{"scatter_volume", "terrain", "terrain_shade", "shafts_ray_end", "sky"},
+                         m.passes,
+                         {"output"}}),
+          concat({{kGsun},
+                  kDomes,
+                  {kHdr},
+                  kTerrainImages,
+                  {kRayEnd},
+                  m.culled ? kCullMinMaps : V{},
+                  {kShaftStats},
+                  m.images,
+                  {kLdr}})};
 }
 
 Lists cumulus_frame(const MethodPasses& m) {
-  return {concat_passes({{"cloud_attenuation", "scatter_volume", "terrain", "shafts_ray_end", "sky",
-                          "cloud_slices", "cloud_composite"},
+  return {concat_passes({{"cloud_attenuation", "scatter_volume", "terrain", "terrain_shade",
+                          "shafts_ray_end", "sky", "cloud_slices", "cloud_composite"},
                          m.passes,
                          {"output"}}),
           concat({{kGsun},
@@ -409,8 +414,8 @@ TEST(FrameGraph, CumulusWithEachShaftMethod) {
     expect_lists(frame_of("cumulus.gltf", true, m.method), cumulus_frame(m),
                  shaft_method_name(m.method));
   Lists none = frame_of("cumulus.gltf", true, ShaftMethod::None);
-  EXPECT_EQ(none.passes, (P{"cloud_attenuation", "scatter_volume", "terrain", "sky", "cloud_slices",
-                            "cloud_composite", "output"}));
+  EXPECT_EQ(none.passes, (P{"cloud_attenuation", "scatter_volume", "terrain", "terrain_shade",
+                            "sky", "cloud_slices", "cloud_composite", "output"}));
   EXPECT_EQ(none.images,
             concat({{kGsun}, kDomes, {kHdr}, kCloudImages, kTerrainImages, {kCloudAccum}, {kLdr}}));
 }
@@ -428,10 +433,11 @@ TEST(FrameGraph, ReadmeExampleMakesAFrame) {
   EXPECT_EQ(spec.shaft_slices, 83u);
   EXPECT_EQ(spec.cloud_ambient, 0.1);
   Lists l = frame_of(spec, true);
-  EXPECT_EQ(l.passes, concat_passes({{"cloud_attenuation", "scatter_volume", "terrain",
-                                      "shafts_ray_end", "sky", "cloud_slices", "cloud_composite"},
-                                     kMethods[1].passes,
-                                     {"output"}}));
+  EXPECT_EQ(l.passes,
+            concat_passes({{"cloud_attenuation", "scatter_volume", "terrain", "terrain_shade",
+                            "shafts_ray_end", "sky", "cloud_slices", "cloud_composite"},
+                           kMethods[1].passes,
+                           {"output"}}));
 }
 
 // Every sample scene with every method, first and steady frame: the aliased

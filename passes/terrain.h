@@ -5,21 +5,59 @@
 // Shaders: glsl/terrain.{vert,frag}, terrain_clouds.frag, terrain_body.glsl.
 #pragma once
 #include <optional>
+#include <vector>
 
 #include "engine/graph/graph.h"
+#include "engine/scene/frame_spec.h"
+#include "engine/scene/heightmap.h"
 #include "engine/vk/pipelines.h"
 #include "engine/vk/resources.h"
 #include "passes/scatter_volume.h"
 
 namespace shafts {
 
+// A run of the terrain's index buffer whose triangles lie in one cell of a
+// grid over the terrain's x-z bounds, and the box of their vertices.
+struct TerrainChunk {
+  uint32_t first_index = 0, index_count = 0;
+  Box3 bounds;
+};
+
 // The terrain mesh on the device: interleaved position + normal (2 x vec3,
-// world metres), 32-bit indices. Uploaded once per scene by the renderer.
+// world metres), 32-bit indices grouped by chunk (terrain_chunks). Uploaded
+// once per scene by the renderer.
 struct TerrainBuffers {
   Buffer vertices{};
   Buffer indices{};
   uint32_t index_count = 0;
+  std::vector<TerrainChunk> chunks;  // covering [0, index_count) in order
 };
+
+// Chunks of a triangle list: each triangle goes to the cell of a
+// `cells` x `cells` grid over the mesh's x-z bounds that holds its
+// centroid, keeping its order within the cell; `indices` is reordered to
+// match. Once per scene (the chunks' boxes are the scene's, not the frame's).
+std::vector<TerrainChunk> terrain_chunks(const TriangleMesh& mesh, std::vector<uint32_t>& indices,
+                                         uint32_t cells);
+// 16 x 16 cells: the valley's camera draws 34 705 of its 72 962 triangles
+// (nearest first: 0.161 M fragments pass the depth test for 0.159 M visible
+// pixels, 0.192 M before), in at most 256 draws.
+inline constexpr uint32_t kTerrainChunkCells = 16;
+
+// The camera the terrain pass culls and orders its chunks for: a perspective
+// camera's view-projection of camera-relative positions and its position;
+// none for a projection no frustum bounds (the fisheye), which draws them all.
+struct TerrainCamera {
+  glm::dmat4 view_proj{1.0};
+  glm::dvec3 position{0.0};
+};
+std::optional<TerrainCamera> terrain_camera(const FrameSpec& spec);
+// The chunks any part of which may be in the camera's frustum (conservative:
+// a box is left out only when all its corners are beyond one side plane, or
+// behind the camera), nearest box centre first; every chunk, in order,
+// without a camera.
+std::vector<uint32_t> terrain_chunks_to_draw(const std::vector<TerrainChunk>& chunks,
+                                             const std::optional<TerrainCamera>& camera);
 
 // Vertex input shared by the terrain and shadow-map pipelines.
 GraphicsPipelineDesc terrain_pipeline_desc(const char* name);
@@ -48,6 +86,7 @@ struct TerrainOutputs {
 TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow_map,
                             const ScatterVolume& volume, ImageHandle hdr, ImageHandle depth,
                             const TerrainBuffers* terrain,
-                            std::optional<ImageHandle> cloud_attenuation = std::nullopt);
+                            std::optional<ImageHandle> cloud_attenuation = std::nullopt,
+                            const std::optional<TerrainCamera>& camera = std::nullopt);
 
 }  // namespace shafts

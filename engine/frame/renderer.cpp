@@ -122,12 +122,16 @@ const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
   upload_buffer(*device_, terrain_.vertices, interleaved.data(), interleaved.size() * sizeof(float),
                 VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT,
                 VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT);
+  // Grouped by chunk, so that the camera's pass draws only the chunks in
+  // its frustum (passes/terrain.h; the cell count is measured there).
+  std::vector<uint32_t> indices = m.indices;
+  terrain_.chunks = terrain_chunks(m, indices, kTerrainChunkCells);
   terrain_.indices =
-      create_buffer(*device_, "terrain_indices", m.indices.size() * sizeof(uint32_t),
+      create_buffer(*device_, "terrain_indices", indices.size() * sizeof(uint32_t),
                     VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
-  upload_buffer(*device_, terrain_.indices, m.indices.data(), m.indices.size() * sizeof(uint32_t),
+  upload_buffer(*device_, terrain_.indices, indices.data(), indices.size() * sizeof(uint32_t),
                 VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT);
-  terrain_.index_count = uint32_t(m.indices.size());
+  terrain_.index_count = uint32_t(indices.size());
   terrain_scene_ = spec.scene;
   persistent_key_[size_t(Persistent::ShadowMap)].clear();  // drawn from the old terrain
   persistent_key_[size_t(Persistent::ShadowMin1)].clear();

@@ -11,6 +11,7 @@
 // uniform disc of radiance I_s / Omega, attenuated by the transmittance along
 // the pixel's ray, box-filtered over the pixel.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #include "shared_types.h"
 #include "atmosphere.glsl"
 #include "gsun_table.glsl"
@@ -23,6 +24,19 @@ layout(set = 0, binding = 2) uniform sampler2D dome_mie;
 layout(set = 0, binding = 3) uniform sampler2D gsun_table;
 layout(location = 0) in vec2 ndc;
 layout(location = 0) out vec4 out_color;
+
+// 1 in a perspective frame's pipeline (passes/sky.cpp), where the view
+// directions need no test of frame.projection: lavapipe runs both sides of
+// a branch on a uniform, so each of a pixel's five directions paid for the
+// fisheye's too. The same directions, bit for bit.
+layout(constant_id = 0) const uint kPerspectiveOnly = 0u;
+bool sky_view_direction(vec2 p, out vec3 dir) {
+  if (kPerspectiveOnly != 0u) {
+    dir = perspective_direction(frame, p);
+    return true;
+  }
+  return view_direction(frame, p, dir);
+}
 
 // The fraction of the pixel around `view` that the sun's disc covers. In
 // the plane tangent to the sky at the sun (gnomonic: the disc is a circle of
@@ -47,7 +61,10 @@ float sun_disc_coverage(vec3 view, vec3 step_x, vec3 step_y, vec3 sun, float rad
   if (!(t1 > t0)) return 0.0;
   const int n = 32;
   float dt = (t1 - t0) / float(n), area = 0.0;
-  for (int i = 0; i < n; ++i) {
+  // Not unrolled: unrolled, its 32 steps ran (masked) in every pixel, as
+  // lavapipe does not branch around the disc's early returns; a loop ends
+  // once no pixel of the block is in it.
+  [[dont_unroll]] for (int i = 0; i < n; ++i) {
     float t = t0 + (float(i) + 0.5) * dt;
     float s = sqrt(max(R * R - t * t, 0.0));
     area += max(min(c.y + hy, s) - max(c.y - hy, -s), 0.0);
@@ -69,10 +86,10 @@ vec3 sun_disc(vec3 view, float elevation, float horizon) {
   // neighbour is outside the fisheye's circle).
   vec2 px = 2.0 / frame.output_size;
   vec3 xp, xm, yp, ym;
-  bool has_xp = view_direction(frame, ndc + vec2(px.x, 0.0), xp);
-  bool has_xm = view_direction(frame, ndc - vec2(px.x, 0.0), xm);
-  bool has_yp = view_direction(frame, ndc + vec2(0.0, px.y), yp);
-  bool has_ym = view_direction(frame, ndc - vec2(0.0, px.y), ym);
+  bool has_xp = sky_view_direction(ndc + vec2(px.x, 0.0), xp);
+  bool has_xm = sky_view_direction(ndc - vec2(px.x, 0.0), xm);
+  bool has_yp = sky_view_direction(ndc + vec2(0.0, px.y), yp);
+  bool has_ym = sky_view_direction(ndc - vec2(0.0, px.y), ym);
   vec3 step_x = has_xp && has_xm ? 0.5 * (xp - xm) : (has_xp ? xp - view : view - xm);
   vec3 step_y = has_yp && has_ym ? 0.5 * (yp - ym) : (has_yp ? yp - view : view - ym);
   float reach = r + length(step_x) + length(step_y);
@@ -90,7 +107,7 @@ vec3 sun_disc(vec3 view, float elevation, float horizon) {
 
 void main() {
   vec3 view;
-  if (!view_direction(frame, ndc, view)) {
+  if (!sky_view_direction(ndc, view)) {
     out_color = vec4(0.0);  // outside the fisheye circle
     return;
   }

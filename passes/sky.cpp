@@ -38,7 +38,7 @@ SkyDome sky_integrate_pass(Graph& g, ImageHandle gsun_table, SkyDome dome) {
 }
 
 ImageHandle sky_pass(Graph& g, SkyDome dome, ImageHandle gsun_table, ImageHandle hdr,
-                     std::optional<ImageHandle> depth) {
+                     std::optional<ImageHandle> depth, bool perspective) {
   PassBuilder b(g, "sky", PassType::Graphics);
   b.uniforms(VK_SHADER_STAGE_FRAGMENT_BIT)
       .sampled(dome.rayleigh, Access::SampledFragment, Sampler::Linear)
@@ -54,14 +54,21 @@ ImageHandle sky_pass(Graph& g, SkyDome dome, ImageHandle gsun_table, ImageHandle
   }
   bool tested = depth.has_value();
   VkFormat depth_format = depth ? g.image(*depth).desc.format : VK_FORMAT_UNDEFINED;
-  b.record([tested, depth_format](PassContext& ctx, const PassBindings& bind) {
-    const std::string name = tested ? "sky_depth_tested" : "sky";
+  // Measured (valley none, loaded machine, 3 alternated bench runs, the
+  // sky's GPU ms over the same run's terrain_shade ms): 0.63 / 0.78 / 0.68
+  // before; with the perspective pipeline and the disc's loop not unrolled
+  // 0.34 / 0.45 / 0.33 (the sun's disc left out: 0.25 / 0.33 / 0.35).
+  // Images byte-identical (valley with the sun's disc in view, sky, fisheye).
+  b.record([tested, depth_format, perspective](PassContext& ctx, const PassBindings& bind) {
+    const std::string name =
+        std::string(tested ? "sky_depth_tested" : "sky") + (perspective ? "_perspective" : "");
     const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
       GraphicsPipelineDesc desc;
       desc.name = name;
       desc.vertex_shader = "fullscreen.vert";
       desc.fragment_shader = "sky.frag";
       desc.bindings = bind.layout();
+      desc.specialization = {{0, perspective ? 1u : 0u}};  // kPerspectiveOnly
       desc.color_formats = {VK_FORMAT_R16G16B16A16_SFLOAT};
       if (tested) {
         desc.depth_format = depth_format;

@@ -34,9 +34,10 @@ SkyDome sky_integrate_pass(Graph& g, ImageHandle gsun_table, SkyDome dome);
 // no geometry covered are shaded (depth test EQUAL against the cleared far
 // plane), so the sky costs only what is visible.
 // The sun's disc is drawn too (see above); `gsun_table` gives its
-// transmittance along each of its pixels' rays.
+// transmittance along each of its pixels' rays. `perspective`: the frame's
+// projection is a perspective one (a pipeline of its own, glsl/sky.frag).
 ImageHandle sky_pass(Graph& g, SkyDome dome, ImageHandle gsun_table, ImageHandle hdr,
-                     std::optional<ImageHandle> depth = std::nullopt);
+                     std::optional<ImageHandle> depth = std::nullopt, bool perspective = false);
 
 // The sun's disc: a uniform disc (no limb darkening) of the atmosphere's
 // sun_angular_radius r, whose radiance integrated over its solid angle

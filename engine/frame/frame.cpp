@@ -213,9 +213,10 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     const ScatterVolume aerial = volume();
     ImageHandle depth = g.create_image({"depth", VK_FORMAT_D32_SFLOAT, ImageExtent::relative()});
     TerrainOutputs t =
-        terrain_pass(g, gsun, shadow, aerial, hdr, depth, terrain, cloud_attenuation_buffer);
+        terrain_pass(g, gsun, shadow, aerial, hdr, depth, terrain, cloud_attenuation_buffer,
+                     terrain_camera(spec));  // its chunks culled to the camera
     if (spec.has_shafts()) shaft_in.ray_end = shafts_ray_end_pass(g, t.depth);  // before the sky
-    hdr = sky_pass(g, dome, gsun, t.hdr, t.depth);
+    hdr = sky_pass(g, dome, gsun, t.hdr, t.depth, spec.projection == Projection::Perspective);
     scene_depth = t.depth;
     shaft_in.depth = t.depth;
     shaft_in.shadow_map = shadow;
@@ -234,7 +235,7 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
       shaft_in.shadow_min2 = m.min2;
     }
   } else {
-    hdr = sky_pass(g, dome, gsun, hdr);
+    hdr = sky_pass(g, dome, gsun, hdr, std::nullopt, spec.projection == Projection::Perspective);
   }
 
   // Steps 4a-4b: the clouds over the sky and terrain, and the attenuation

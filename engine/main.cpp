@@ -52,6 +52,7 @@ struct FrameOptions {
   std::optional<SliceOffsets> slice_offsets;  // where they sample their slabs
   std::optional<uint32_t> froxel_depth;       // the froxel grid's cells along a ray
   std::optional<uint32_t> epipolar_samples;   // the epipolar method's samples along a line
+  std::optional<bool> epipolar_trees;         // its marches classified by min/max trees
   std::optional<uint32_t> cloud_slices;       // clouds (passes/clouds.h)
   std::optional<double> cloud_ambient;
   std::optional<double> terrain_ambient;
@@ -185,6 +186,12 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
                          f.epipolar_samples = uint32_t(
                              parse_int("--epipolar-samples", v, 2, int(kMaxEpipolarSamples)));
                        }});
+  c.options.push_back(
+      {"--epipolar-trees", "", "on|off",
+       "method epipolar: each march tests the shadow map only where 1D min/max trees of it "
+       "along the line cannot tell lit from shadowed (off: at every step; the same image)",
+       "on",
+       [&](const std::string& v) { f.epipolar_trees = cli::parse_on_off("--epipolar-trees", v); }});
   c.options.push_back({"--cloud-slices", "", "N", "sampling slices of the clouds (paper §4.2)",
                        "83 or the scene's", [&](const std::string& v) {
                          f.cloud_slices =
@@ -298,6 +305,7 @@ FrameSpec make_spec(const FrameOptions& f, const std::optional<std::string>& sce
   if (f.slice_offsets) s.slice_offsets = *f.slice_offsets;
   if (f.froxel_depth) s.froxel_depth = *f.froxel_depth;
   if (f.epipolar_samples) s.epipolar_samples = *f.epipolar_samples;
+  if (f.epipolar_trees) s.epipolar_trees = *f.epipolar_trees;
   if (f.cloud_slices) s.cloud_slices = *f.cloud_slices;
   if (f.cloud_ambient) s.cloud_ambient = *f.cloud_ambient;
   if (f.terrain_ambient) s.terrain_ambient = *f.terrain_ambient;

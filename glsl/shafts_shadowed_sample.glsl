@@ -14,6 +14,22 @@
 #ifndef SHAFTS_SHADOWED_SAMPLE_GLSL
 #define SHAFTS_SHADOWED_SAMPLE_GLSL
 
+// The step once its lit fraction V G_p is known, at altitude h and sun
+// zenith cosine mu_s with extinction beta.
+void shadowed_scatter_add(Atmosphere a, float h, float mu_s, vec3 beta, vec3 lit, float dt,
+                          inout vec3 tau, inout vec3 rayleigh, inout vec3 mie) {
+  vec3 x = beta * dt;
+  vec3 seg = exp(-tau) * dt *
+             vec3(one_minus_exp_neg_over_x(x.r), one_minus_exp_neg_over_x(x.g),
+                  one_minus_exp_neg_over_x(x.b));
+  tau += x;
+  vec3 shadow = 1.0 - lit;
+  if (!any(greaterThan(shadow, vec3(0.0)))) return;
+  vec3 g_sun = gsun_lookup(gsun_table, a, h, mu_s);
+  rayleigh += shadow * g_sun * a.rayleigh_scattering * rayleigh_density(a, h) * seg;
+  mie += shadow * g_sun * (a.mie_scattering * mie_density(a, h)) * seg;
+}
+
 void shadowed_scatter_sample(vec3 dir, float t, float dt, inout vec3 tau, inout vec3 rayleigh,
                              inout vec3 mie) {
   Atmosphere a = frame.atmo;
@@ -27,16 +43,31 @@ void shadowed_scatter_sample(vec3 dir, float t, float dt, inout vec3 tau, inout 
   if (cloud_inside(u)) beta += vec3(textureLod(cloud_density, cloud_texture_coord(frame, u), 0.0).r);
   lit *= cloud_transmittance_to_sun(cloud_attenuation, frame, rel);  // G_p
 #endif
-  vec3 x = beta * dt;
-  vec3 seg = exp(-tau) * dt *
-             vec3(one_minus_exp_neg_over_x(x.r), one_minus_exp_neg_over_x(x.g),
-                  one_minus_exp_neg_over_x(x.b));
-  tau += x;
-  vec3 shadow = 1.0 - lit;
-  if (!any(greaterThan(shadow, vec3(0.0)))) return;
-  vec3 g_sun = gsun_lookup(gsun_table, a, h, mu_s);
-  rayleigh += shadow * g_sun * a.rayleigh_scattering * rayleigh_density(a, h) * seg;
-  mie += shadow * g_sun * (a.mie_scattering * mie_density(a, h)) * seg;
+  shadowed_scatter_add(a, h, mu_s, beta, lit, dt, tau, rayleigh, mie);
+}
+
+// The same sample with V known to be `v`, 1 or 0 (the epipolar method's
+// min/max trees, glsl/epipolar_tree.glsl): no shadow-map test; lit without
+// clouds, only the extinction (nothing is missing there); shadowed, no G_p.
+void shadowed_scatter_sample_known(vec3 dir, float t, float dt, float v, inout vec3 tau,
+                                   inout vec3 rayleigh, inout vec3 mie) {
+  Atmosphere a = frame.atmo;
+  float h, mu_s;
+  shaft_point(frame, dir, t, h, mu_s);
+  vec3 rel = dir * t;
+  vec3 beta = extinction_coefficient(a, h);
+  vec3 lit = vec3(0.0);
+#if SHAFTS_CLOUDS
+  vec3 u = cloud_unit(frame, rel);
+  if (cloud_inside(u)) beta += vec3(textureLod(cloud_density, cloud_texture_coord(frame, u), 0.0).r);
+  if (v > 0.0) lit = cloud_transmittance_to_sun(cloud_attenuation, frame, rel);  // G_p
+#else
+  if (v > 0.0) {
+    tau += beta * dt;
+    return;
+  }
+#endif
+  shadowed_scatter_add(a, h, mu_s, beta, lit, dt, tau, rayleigh, mie);
 }
 
 #endif

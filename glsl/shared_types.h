@@ -237,8 +237,8 @@ struct EpipolarPush {
   uint steps;             // midpoint steps of each march
   float far;              // beyond this distance nothing is shadowed (m)
   float depth_threshold;  // |t_a - t_b| > depth_threshold min(t_a, t_b): a discontinuity
-  float pad_epipolar0;
-  float pad_epipolar1;
+  uint tree_entries;      // entries of each min/max tree's row (a power of 2); 0: no trees
+  float tree_spacing;     // shadow-map texels per entry, the block min/max map's block side
 };
 
 // The push constants of the shadow-map pass (passes/shadow_map.cpp,

@@ -1,8 +1,11 @@
 #include "passes/epipolar.h"
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
 #include <stdexcept>
 
+#include "engine/scene/shadow_fit.h"
 #include "engine/vk/pass_builder.h"
 
 namespace shafts {
@@ -43,30 +46,81 @@ namespace shafts {
 // 0.0203 (268 / 113); 256 lines 0.0107 (309 / 131), 1024 lines 0.00822
 // (291 / 112): past 512 the lines are not what is left.
 //
-// Not done: the 1D min/max trees of Chen et al. 2011 in rectified shadow-map
-// space, which let each march skip the lit and the shadowed runs of its line
-// in log time instead of testing the shadow map at every step (left for
-// lack of time). What they could save at most, measured as the marches at
-// 1 step against 64 (valley 640x480, 5 frames, two interleaved rounds, the
-// same binary): the frame 189 / 198 -> 168 / 184 ms at 128 samples, 353 / 378
-// -> 283 / 282 ms at 512 (the frame without shafts 96-110 ms), i.e. the
-// marches are 16-36% of the shafts' wall time; the rest is the passes over
-// every sample and every pixel, which the trees do not touch.
+// The 1D min/max trees of Chen et al. 2011 in rectified shadow-map space
+// (glsl/epipolar_tree.glsl) let each march skip the shadow test on the lit
+// and the shadowed runs of its line. What they could save at most, measured
+// before them as the marches at 1 step against 64 (valley 640x480, 5
+// frames, two interleaved rounds, the same binary): the frame 189 / 198 ->
+// 168 / 184 ms at 128 samples, 353 / 378 -> 283 / 282 ms at 512 (the frame
+// without shafts 96-110 ms), i.e. the marches are 16-36% of the shafts' wall
+// time; the rest is the passes over every sample and every pixel, which the
+// trees do not touch.
+bool epipolar_trees_apply(const FrameSpec& spec) {
+  return spec.has_shafts() && spec.shaft_method == ShaftMethod::Epipolar && spec.has_terrain() &&
+         spec.epipolar_trees;
+}
+
 EpipolarLayout epipolar_layout(const FrameSpec& spec, const ShaftSlicing& s) {
   EpipolarLayout layout;
   layout.samples = std::max(spec.epipolar_samples, 2u);
   // A little beyond, so rounding never puts a shadowed point past it.
   layout.far = std::max(s.shielded_farthest() * 1.001, 1.0);
+  if (epipolar_trees_apply(spec)) {
+    // A row reaches as far along the shadow map as a ray can before pc.far
+    // (its texels per metre at most the norm of the fit's xy rows) and no
+    // farther than the map's far corner from the camera's point; steps past
+    // the row's end are tested plainly.
+    const glm::dmat4 m = shadow_fit(spec);
+    const double size = spec.shadow_map_size;
+    const glm::dvec4 c0 = m * glm::dvec4(0.0, 0.0, 0.0, 1.0);
+    const glm::dvec2 o = (glm::dvec2(c0) / c0.w * 0.5 + 0.5) * size;
+    double per_metre = 0;
+    for (int row = 0; row < 2; ++row)
+      for (int col = 0; col < 3; ++col) per_metre += m[col][row] * m[col][row];
+    per_metre = std::sqrt(per_metre) / std::abs(c0.w) * 0.5 * size;
+    const double to_corner = glm::length(o - size / 2) + size * std::sqrt(0.5) + 2;
+    const double reach = std::min(layout.far * per_metre, to_corner);
+    const auto entries = uint32_t(std::clamp(std::ceil(reach / layout.tree_spacing) + 1, 2.0,
+                                             double(kEpipolarMaxTreeEntries)));
+    layout.tree_entries = std::bit_ceil(entries);
+  }
   return layout;
+}
+
+ImageDesc epipolar_minmax_desc(uint32_t shadow_map_size) {
+  const uint32_t b = (shadow_map_size + kEpipolarTreeBlock - 1) / kEpipolarTreeBlock;
+  return {"shafts_epipolar_minmax", VK_FORMAT_R32G32_SFLOAT, ImageExtent::absolute(b, b)};
+}
+
+ImageHandle epipolar_minmax_pass(Graph& g, ImageHandle shadow_map, ImageHandle into) {
+  PassBuilder b(g, "shafts_epipolar_minmax", PassType::Compute);
+  b.sampled(shadow_map, Access::DepthSampledCompute, Sampler::Nearest);
+  ImageHandle out = b.storage(into, Access::StorageWriteCompute);
+  b.record([out](PassContext& ctx, const PassBindings& bind) {
+    const Pipeline& pipe = ctx.pipeline("epipolar_minmax", [&](Device& d) {
+      return create_compute_pipeline(d, "epipolar_minmax", "epipolar_minmax.comp", bind.layout(),
+                                     sizeof(int32_t));
+    });
+    bind.push(ctx, pipe);
+    const auto block = int32_t(kEpipolarTreeBlock);
+    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(block), &block);
+    dispatch_threads(ctx, ctx.image(out).extent);
+  });
+  return out;
 }
 
 ShaftResult shafts_epipolar_pass(Graph& g, const SliceInputs& in,
                                  std::optional<ImageHandle> cloud_density,
-                                 const EpipolarLayout& layout, ImageHandle hdr, ImageHandle stats) {
+                                 const EpipolarLayout& layout, ImageHandle hdr, ImageHandle stats,
+                                 std::optional<ImageHandle> shadow_minmax) {
   if (in.cloud_attenuation.has_value() != cloud_density.has_value())
     throw std::logic_error("epipolar: clouds need both their attenuation buffer and density");
   if (layout.lines < 1 || layout.samples < 2 || layout.initial_step < 1 || layout.steps < 1)
     throw std::invalid_argument("epipolar: needs a line, two samples, one step");
+  const bool trees = layout.tree_entries > 0;
+  if (trees && (!std::has_single_bit(layout.tree_entries) ||
+                layout.tree_entries > kEpipolarMaxTreeEntries || !(layout.tree_spacing > 0)))
+    throw std::invalid_argument("epipolar: the trees' entries are a power of 2 up to the most");
   // RGBA32F: the per-metre values span as many decades as the froxels'
   // (passes/froxel.cpp), and the sample positions need more than fp16's 11 bits.
   auto desc = [&layout](const char* name) {
@@ -79,14 +133,10 @@ ShaftResult shafts_epipolar_pass(Graph& g, const SliceInputs& in,
     return x;
   };
   using Push = gpu::EpipolarPush;  // glsl/shared_types.h, as the shaders read it
-  const Push push{layout.lines,
-                  layout.samples,
-                  layout.initial_step,
-                  layout.steps,
-                  float(layout.far),
-                  float(layout.depth_threshold),
-                  0.f,
-                  0.f};
+  const Push push{layout.lines,        layout.samples,
+                  layout.initial_step, layout.steps,
+                  float(layout.far),   float(layout.depth_threshold),
+                  layout.tree_entries, float(layout.tree_spacing)};
   auto pipeline = [push](PassContext& ctx, const PassBindings& bind, const char* name,
                          const char* shader) {
     const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
@@ -126,6 +176,28 @@ ShaftResult shafts_epipolar_pass(Graph& g, const SliceInputs& in,
       over_samples(ctx);
     });
   }
+  std::optional<ImageHandle> tree;
+  if (trees) {
+    if (!shadow_minmax) {
+      const uint32_t size = g.image(in.shadow_map).desc.extent.width;
+      shadow_minmax =
+          epipolar_minmax_pass(g, in.shadow_map, g.create_image(epipolar_minmax_desc(size)));
+    }
+    PassBuilder b(g, "shafts_epipolar_tree", PassType::Compute);
+    b.uniforms()
+        .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare)
+        .sampled(*shadow_minmax, Access::SampledCompute, Sampler::Nearest);
+    ImageDesc d;
+    d.name = "epipolar_tree";
+    d.format = VK_FORMAT_R32G32_SFLOAT;
+    // x: the line, y: the levels' nodes stacked (glsl/epipolar_tree.glsl).
+    d.extent = ImageExtent::absolute(layout.lines, 2 * layout.tree_entries - 1);
+    tree = b.storage(g.create_image(d), Access::StorageWriteCompute);
+    b.record([pipeline, lines = layout.lines](PassContext& ctx, const PassBindings& bind) {
+      pipeline(ctx, bind, "epipolar_tree", "epipolar_tree.comp");
+      vkCmdDispatch(ctx.cmd, (lines + 63) / 64, 1, 1);  // local size 64 x 1
+    });
+  }
   ImageHandle march_r, march_m;
   {
     PassBuilder b(g, "shafts_epipolar_march", PassType::Compute);
@@ -137,9 +209,14 @@ ShaftResult shafts_epipolar_pass(Graph& g, const SliceInputs& in,
         b.storage(g.create_image(desc("epipolar_march_rayleigh")), Access::StorageWriteCompute);
     march_m = b.storage(g.create_image(desc("epipolar_march_mie")), Access::StorageWriteCompute);
     declare_clouds(b);
-    b.record([clouds, pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
-      if (clouds)
+    if (tree) b.sampled(*tree, Access::SampledCompute, Sampler::Nearest);
+    b.record([clouds, trees, pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
+      if (clouds && trees)
+        pipeline(ctx, bind, "epipolar_march_clouds_trees", "epipolar_march_clouds_trees.comp");
+      else if (clouds)
         pipeline(ctx, bind, "epipolar_march_clouds", "epipolar_march_clouds.comp");
+      else if (trees)
+        pipeline(ctx, bind, "epipolar_march_trees", "epipolar_march_trees.comp");
       else
         pipeline(ctx, bind, "epipolar_march", "epipolar_march.comp");
       over_samples(ctx);

@@ -10,7 +10,10 @@
 // nearest lines; pixels no sample matches are marched themselves. With the
 // sun behind the camera the lines converge on the anti-sun point (where the
 // same projection puts the epipole); off screen they start where they enter
-// it. Five compute passes and six 2D images, all in the render graph:
+// it. Compute passes and images, all in the render graph:
+//   shafts_epipolar_minmax       the shadow map's block min/max (kept with it)
+//   shafts_epipolar_tree         per line its 1D min/max tree in rectified
+//                                shadow-map space (glsl/epipolar_tree.glsl)
 //   shafts_epipolar_coords       samples: screen point, ray end, valid, marched
 //   shafts_epipolar_refine       samples: the marched neighbours each interpolates
 //   shafts_epipolar_march        marched samples: missing Rayleigh and Mie, per metre
@@ -19,11 +22,13 @@
 // What is marched is what the froxels' cells hold (passes/froxel.h): V from
 // the shadow map, G_p from the clouds' attenuation buffer, the cloud density
 // in the extinction; taken out of the unshadowed buffer like every method.
-// Not done: the 1D min/max trees in rectified shadow-map space of Chen et
-// al. 2011 that would let each march skip the lit and shadowed runs; the
-// marches step through the shadow map plainly (passes/epipolar.cpp). Pixels
-// none of the four samples match take the nearest in depth rather than a
-// march of their own (glsl/epipolar_apply.comp says why).
+// The marches take the shadow test from the min/max trees of Chen et al.
+// 2011 (with terrain; `--epipolar-trees off` tests every step): the same
+// midpoint steps, the shadow map read only where the tree cannot tell lit
+// from shadowed (passes/epipolar.cpp has what that gains). With clouds G_p
+// is still read at every terrain-lit step. Pixels none of the four samples
+// match take the nearest in depth rather than a march of their own
+// (glsl/epipolar_apply.comp says why).
 // Images: x is the line, y the sample along it (glsl/epipolar_coords.comp).
 // Shaders glsl/epipolar*.
 #pragma once
@@ -38,6 +43,11 @@ constexpr uint32_t kEpipolarLines = 512;
 constexpr uint32_t kEpipolarInitialStep = 8;
 constexpr uint32_t kEpipolarSteps = 64;
 constexpr double kEpipolarDepthThreshold = 0.1;
+// The most entries of a min/max tree's row (glsl/epipolar_tree.comp's stack).
+constexpr uint32_t kEpipolarMaxTreeEntries = 1u << 15;
+// Shadow-map texels per side of the block min/max map's blocks, and per entry
+// of a tree's row.
+constexpr uint32_t kEpipolarTreeBlock = 4;
 
 struct EpipolarLayout {
   uint32_t lines = kEpipolarLines;
@@ -46,15 +56,30 @@ struct EpipolarLayout {
   uint32_t steps = kEpipolarSteps;
   double far = 1;  // the farthest point where a shadow is possible (m)
   double depth_threshold = kEpipolarDepthThreshold;
+  // The min/max trees: entries per row (a power of 2; 0: no trees), each
+  // tree_spacing shadow-map texels long (glsl/epipolar_tree.glsl).
+  uint32_t tree_entries = 0;
+  double tree_spacing = kEpipolarTreeBlock;
 };
+
+// Whether the frame's epipolar marches use the min/max trees: with terrain
+// (its shadow map is what they classify) and FrameSpec::epipolar_trees.
+bool epipolar_trees_apply(const FrameSpec& spec);
+// The shadow map's block min/max map the trees are made from
+// (glsl/epipolar_minmax.comp): made from the shadow map alone, so kept with it.
+ImageDesc epipolar_minmax_desc(uint32_t shadow_map_size);
+ImageHandle epipolar_minmax_pass(Graph& g, ImageHandle shadow_map, ImageHandle into);
 
 // The layout for `spec`, with `far` from the frame's `slicing` (the shielded
 // volume's bound inside the view volume, as the froxels' far node).
 EpipolarLayout epipolar_layout(const FrameSpec& spec, const ShaftSlicing& slicing);
 
-// The five passes; `hdr` ends with the shafts, clamped and counted into `stats`.
+// The passes; `hdr` ends with the shafts, clamped and counted into `stats`.
+// With layout.tree_entries the trees are made from `shadow_minmax`
+// (epipolar_minmax_pass of in.shadow_map), or without it from one made here.
 ShaftResult shafts_epipolar_pass(Graph& g, const SliceInputs& in,
                                  std::optional<ImageHandle> cloud_density,
-                                 const EpipolarLayout& layout, ImageHandle hdr, ImageHandle stats);
+                                 const EpipolarLayout& layout, ImageHandle hdr, ImageHandle stats,
+                                 std::optional<ImageHandle> shadow_minmax = std::nullopt);
 
 }  // namespace shafts

@@ -275,7 +275,7 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
       break;
     case ShaftMethod::Epipolar:
       r = shafts_epipolar_pass(g, si, in.cloud_density, epipolar_layout(spec, slicing), in.hdr,
-                               out.stats);
+                               out.stats, in.shadow_minmax);
       out.coverage = 0;
       break;
     case ShaftMethod::None:

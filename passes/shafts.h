@@ -46,6 +46,9 @@ struct ShaftInputs {
   // With terrain and culled slices (passes/shafts_cull.h): the shadow map's
   // min maps, kept with it; without terrain they are made from a lit 1x1 map.
   std::optional<ImageHandle> shadow_min1, shadow_min2;
+  // With terrain and the epipolar method's min/max trees: the shadow map's
+  // block min/max map, kept with it (passes/epipolar.h).
+  std::optional<ImageHandle> shadow_minmax;
   // With terrain: its reverse-Z depth, which the slices are depth-tested
   // against (read-only; the version the sky and clouds passes tested against).
   std::optional<ImageHandle> depth;

@@ -177,6 +177,26 @@ const V kEpipolarImages = {
     epipolar_image("epipolar_coords"),         epipolar_image("epipolar_sources"),
     epipolar_image("epipolar_march_rayleigh"), epipolar_image("epipolar_march_mie"),
     epipolar_image("epipolar_rayleigh"),       epipolar_image("epipolar_mie")};
+// Its min/max trees (with terrain): the shadow map's block min/max map, kept
+// with it, and the trees, as many rows as the scene's frame needs
+// (epipolar_layout), declared after the samples' coordinates and sources.
+const KeptImage kEpipolarMinMax = {.name = "shafts_epipolar_minmax",
+                                   .format = VK_FORMAT_R32G32_SFLOAT,
+                                   .width = 2048 / kEpipolarTreeBlock,
+                                   .height = 2048 / kEpipolarTreeBlock,
+                                   .import = KeptImage::ImportedKept,
+                                   .exported = Access::SampledCompute};
+V with_epipolar_tree(V images, const std::string& scene_file) {
+  FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(
+      load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/" + scene_file)));
+  spec.shaft_method = ShaftMethod::Epipolar;
+  const EpipolarLayout layout = epipolar_layout(spec, shaft_slicing(spec));
+  images.insert(images.begin() + 2, {.name = "epipolar_tree",
+                                     .format = VK_FORMAT_R32G32_SFLOAT,
+                                     .width = kEpipolarLines,
+                                     .height = 2 * layout.tree_entries - 1});
+  return images;
+}
 
 // Each method's passes after the sky (and the clouds), and the images it adds
 // after shafts_ray_end's statistics.
@@ -186,6 +206,7 @@ struct MethodPasses {
   V images;
   bool cloud_moments;   // reads the clouds' view moments
   bool culled = false;  // the slices are tested against the cull mask
+  bool trees = false;   // the epipolar min/max trees (kEpipolarMinMax, with_epipolar_tree)
 };
 const MethodPasses kMethods[] = {
     {ShaftMethod::Subtract,
@@ -215,10 +236,12 @@ const MethodPasses kMethods[] = {
      kFroxelImages,
      false},
     {ShaftMethod::Epipolar,
-     {"shafts_epipolar_coords", "shafts_epipolar_refine", "shafts_epipolar_march",
-      "shafts_epipolar_interpolate", "shafts_epipolar_apply"},
+     {"shafts_epipolar_coords", "shafts_epipolar_refine", "shafts_epipolar_tree",
+      "shafts_epipolar_march", "shafts_epipolar_interpolate", "shafts_epipolar_apply"},
      kEpipolarImages,
-     false},
+     false,
+     false,
+     true},
 };
 
 TEST(FrameGraph, SkySceneHasNoTerrainShadowMapOrDepth) {
@@ -318,7 +341,7 @@ TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
 }
 
 // The frames a terrain scene (valley, noon) and cumulus make with method m.
-Lists terrain_frame(const MethodPasses& m) {
+Lists terrain_frame(const MethodPasses& m, const std::string& scene = "valley.gltf") {
   return {
       concat_passes({{"scatter_volume", "terrain", "shafts_ray_end", "sky"}, m.passes, {"output"}}),
       concat({{kGsun},
@@ -327,8 +350,9 @@ Lists terrain_frame(const MethodPasses& m) {
               kTerrainImages,
               {kRayEnd},
               m.culled ? kCullMinMaps : V{},
+              m.trees ? V{kEpipolarMinMax} : V{},
               {kShaftStats},
-              m.images,
+              m.trees ? with_epipolar_tree(m.images, scene) : m.images,
               {kLdr}})};
 }
 
@@ -344,10 +368,11 @@ Lists cumulus_frame(const MethodPasses& m) {
                   kTerrainImages,
                   {kRayEnd},
                   m.culled ? kCullMinMaps : V{},
+                  m.trees ? V{kEpipolarMinMax} : V{},
                   {kCloudAccum},
                   m.cloud_moments ? V{kCloudMoments} : V{},
                   {kShaftStats},
-                  m.images,
+                  m.trees ? with_epipolar_tree(m.images, "cumulus.gltf") : m.images,
                   {kLdr}})};
 }
 
@@ -366,7 +391,7 @@ TEST(FrameGraph, TerrainScenesWithShaftsAddTheSubtraction) {
 TEST(FrameGraph, TerrainScenesWithEachShaftMethod) {
   for (const char* scene : {"valley.gltf", "noon.gltf"})
     for (const MethodPasses& m : kMethods)
-      expect_lists(frame_of(scene, true, m.method), terrain_frame(m),
+      expect_lists(frame_of(scene, true, m.method), terrain_frame(m, scene),
                    std::string(scene) + " " + shaft_method_name(m.method));
 }
 

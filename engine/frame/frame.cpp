@@ -7,6 +7,7 @@
 
 #include "engine/scene/shadow_fit.h"
 #include "passes/clouds.h"
+#include "passes/epipolar.h"
 #include "passes/gsun.h"
 #include "passes/output.h"
 #include "passes/scatter_volume.h"
@@ -32,6 +33,8 @@ const char* persistent_name(Persistent p) {
       return "shafts_cull_min1";
     case Persistent::ShadowMin2:
       return "shafts_cull_min2";
+    case Persistent::EpipolarMinMax:
+      return "shafts_epipolar_minmax";
     case Persistent::Count:
       break;
   }
@@ -232,6 +235,15 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
       g.export_image(m.min2, Access::SampledCompute);
       shaft_in.shadow_min1 = m.min1;
       shaft_in.shadow_min2 = m.min2;
+    }
+    if (epipolar_trees_apply(spec)) {
+      // The epipolar trees' block min/max map: kept with the shadow map.
+      ImageHandle m =
+          persistent(Persistent::EpipolarMinMax, epipolar_minmax_desc(spec.shadow_map_size),
+                     Access::SampledCompute);
+      if (!valid[size_t(Persistent::EpipolarMinMax)]) m = epipolar_minmax_pass(g, shadow, m);
+      g.export_image(m, Access::SampledCompute);
+      shaft_in.shadow_minmax = m;
     }
   } else {
     hdr = sky_pass(g, dome, gsun, hdr);

@@ -30,6 +30,7 @@ enum class Persistent {
   ShadowMap,
   ShadowMin1,
   ShadowMin2,
+  EpipolarMinMax,  // the epipolar trees' block min/max map (passes/epipolar.h), the same key
   Count
 };
 constexpr size_t kPersistentCount = size_t(Persistent::Count);

@@ -6,6 +6,7 @@
 
 #include "engine/vk/vk_check.h"
 #include "passes/clouds.h"
+#include "passes/epipolar.h"
 #include "passes/gsun.h"
 #include "passes/shadow_map.h"
 #include "passes/shafts_cull.h"
@@ -100,6 +101,19 @@ void Renderer::ensure_shadow_map(uint32_t size) {
     m = create_image(*device_, mi);
     persistent_key_[size_t(p)].clear();
   }
+  {  // the epipolar trees' block min/max map, the same
+    Image& m = persistent_[size_t(Persistent::EpipolarMinMax)];
+    if (m.image) destroy_image(*device_, m);
+    const ImageDesc md = epipolar_minmax_desc(size);
+    ImageCreateInfo mi;
+    mi.name = md.name;
+    mi.format = md.format;
+    mi.extent = {md.extent.width, md.extent.height, 1};
+    mi.usage =
+        VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+    m = create_image(*device_, mi);
+    persistent_key_[size_t(Persistent::EpipolarMinMax)].clear();
+  }
 }
 
 const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
@@ -168,7 +182,7 @@ std::array<bool, kPersistentCount> Renderer::valid_for(const FrameSpec& spec) co
       shadow.extent.width == spec.shadow_map_size &&
       persistent_key_[size_t(Persistent::ShadowMap)] == shadow_map_key(spec);
   // Its min maps: made from it, so valid with it and on the same key.
-  for (Persistent p : {Persistent::ShadowMin1, Persistent::ShadowMin2})
+  for (Persistent p : {Persistent::ShadowMin1, Persistent::ShadowMin2, Persistent::EpipolarMinMax})
     v[size_t(p)] = v[size_t(Persistent::ShadowMap)] && persistent_[size_t(p)].image &&
                    persistent_key_[size_t(p)] == shadow_map_key(spec);
   return v;
@@ -265,7 +279,8 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   persistent_key_[size_t(Persistent::DomeRayleigh)] = dome_key(spec);
   persistent_key_[size_t(Persistent::DomeMie)] = dome_key(spec);
   if (spec.has_terrain()) persistent_key_[size_t(Persistent::ShadowMap)] = shadow_map_key(spec);
-  for (Persistent p : {Persistent::ShadowMin1, Persistent::ShadowMin2})  // if this frame had them
+  for (Persistent p : {Persistent::ShadowMin1, Persistent::ShadowMin2,
+                       Persistent::EpipolarMinMax})  // if this frame had them
     if (f.persistent_ids[size_t(p)] != UINT32_MAX)
       persistent_key_[size_t(p)] = shadow_map_key(spec);
 

@@ -188,9 +188,9 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
                        }});
   c.options.push_back(
       {"--epipolar-trees", "", "on|off",
-       "method epipolar: each march tests the shadow map only where 1D min/max trees of it "
-       "along the line cannot tell lit from shadowed (off: at every step; the same image)",
-       "on",
+       "method epipolar: on, each march tests the shadow map only where 1D min/max trees of "
+       "it along the line cannot tell lit from shadowed (the same image); off, at every step",
+       "off",
        [&](const std::string& v) { f.epipolar_trees = cli::parse_on_off("--epipolar-trees", v); }});
   c.options.push_back({"--cloud-slices", "", "N", "sampling slices of the clouds (paper §4.2)",
                        "83 or the scene's", [&](const std::string& v) {

@@ -49,7 +49,7 @@ void main() {
   ivec2 size = textureSize(shadow_map, 0);
   vec2 o, a;
   bool row = epipolar_row(l, vec2(size), o, a);
-  vec2 stack[16];  // the last node of each level below the current (at most 2^15 entries)
+  vec2 stack[16];  // the last node of each level below the current (kEpipolarMaxTreeEntries)
   for (uint k = 0u; k < pc.tree_entries; ++k) {
     // An invalid line's entries say nothing (no march reads them).
     vec2 v = row ? row_entry(o, a, k, size) : vec2(0.0, 1.0);

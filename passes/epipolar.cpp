@@ -47,14 +47,44 @@ namespace shafts {
 // (291 / 112): past 512 the lines are not what is left.
 //
 // The 1D min/max trees of Chen et al. 2011 in rectified shadow-map space
-// (glsl/epipolar_tree.glsl) let each march skip the shadow test on the lit
-// and the shadowed runs of its line. What they could save at most, measured
-// before them as the marches at 1 step against 64 (valley 640x480, 5
-// frames, two interleaved rounds, the same binary): the frame 189 / 198 ->
-// 168 / 184 ms at 128 samples, 353 / 378 -> 283 / 282 ms at 512 (the frame
-// without shafts 96-110 ms), i.e. the marches are 16-36% of the shafts' wall
-// time; the rest is the passes over every sample and every pixel, which the
-// trees do not touch.
+// (glsl/epipolar_tree.glsl; FrameSpec::epipolar_trees, `--epipolar-trees`)
+// let each march skip the shadow test on the lit and the shadowed runs of
+// its line. What they could save at most, measured before them as the
+// marches at 1 step against 64 (valley 640x480, 5 frames, two interleaved
+// rounds, the same binary): the frame 189 / 198 -> 168 / 184 ms at 128
+// samples, 353 / 378 -> 283 / 282 ms at 512 (the frame without shafts
+// 96-110 ms), i.e. the marches are 16-36% of the shafts' wall time; the rest
+// is the passes over every sample and every pixel, which the trees do not
+// touch. The steps stay the plain march's (the same quadrature, the same
+// image: tests/epipolar_tree_test.cpp finds no pixel changed); where a node
+// says lit, a step only adds its extinction, where it says shadowed it skips
+// the filter; with clouds G_p is still read at every terrain-lit step.
+// Measured (`shafts bench SCENE --only --methods epipolar --reference-steps
+// 64 --frames 10 --epipolar-samples 128,512`, 640x480, lavapipe on 2 cores
+// beside other builds, main's binary and this one alternated ABBA; the
+// shafts' cost = frame wall ms less the frame without shafts in the same
+// run, median (min-max) over the rounds; errors unchanged to every digit):
+//   block (texels)       main (no trees)  4                16
+//   steps decided        -                0.91 / 0.90      0.80 / 0.70
+//   valley   128         91 (79-103)      109 (106-112)    85 (74-96)
+//            512         252 (225-279)    300 (294-306)    250 (233-266)
+//   cumulus  128         143 (135-150)    136 (100-172)    135 (126-143)
+//            512         341 (292-390)    340 (266-414)    371 (322-419)
+// (steps decided: valley 320x180, sun ahead / behind; block 8 decides 0.86 /
+// 0.83.) A four-round run of main against block 4 agrees (valley 148 -> 178
+// ms at 128 samples, 498 -> 515 at 512; cumulus 229 -> 335, 878 -> 953), and
+// more samples do not turn it (block 16, valley, 5 frames, two rounds: 611 ->
+// 676 ms at 1024, 1204 -> 1315 at 2048). So on lavapipe the trees cost what
+// they save and are off by default: the rows are rebuilt every frame (512
+// lines x up to 2 n entries of block fetches, as many fetches as the marches'
+// own shadow tests at 128 samples with 4-texel blocks), and lavapipe runs
+// both sides of the march's branch for a SIMD batch whose lanes disagree
+// (a tested step beside a decided one), so a batch saves only where all its
+// lanes are decided. Block 16 (one map texel per 16^2, entries of 16 texels)
+// gives rows of 4x fewer entries than block 4, each as few fetches, for
+// 0.1-0.2 fewer steps decided: the better of the two, kEpipolarTreeBlock.
+// The block min/max map (4M shadow-map fetches) is kept with the shadow map,
+// so a steady frame does not pay for it.
 bool epipolar_trees_apply(const FrameSpec& spec) {
   return spec.has_shafts() && spec.shaft_method == ShaftMethod::Epipolar && spec.has_terrain() &&
          spec.epipolar_trees;

@@ -22,11 +22,12 @@
 // What is marched is what the froxels' cells hold (passes/froxel.h): V from
 // the shadow map, G_p from the clouds' attenuation buffer, the cloud density
 // in the extinction; taken out of the unshadowed buffer like every method.
-// The marches take the shadow test from the min/max trees of Chen et al.
-// 2011 (with terrain; `--epipolar-trees off` tests every step): the same
-// midpoint steps, the shadow map read only where the tree cannot tell lit
-// from shadowed (passes/epipolar.cpp has what that gains). With clouds G_p
-// is still read at every terrain-lit step. Pixels none of the four samples
+// With `--epipolar-trees on` (and terrain) the marches take the shadow test
+// from the 1D min/max trees of Chen et al. 2011: the same midpoint steps,
+// the shadow map read only where the tree cannot tell lit from shadowed, so
+// the same image; with clouds G_p is still read at every terrain-lit step.
+// Off by default: on lavapipe building the trees costs what the marches
+// save (passes/epipolar.cpp has the numbers). Pixels none of the four samples
 // match take the nearest in depth rather than a march of their own
 // (glsl/epipolar_apply.comp says why).
 // Images: x is the line, y the sample along it (glsl/epipolar_coords.comp).
@@ -43,11 +44,14 @@ constexpr uint32_t kEpipolarLines = 512;
 constexpr uint32_t kEpipolarInitialStep = 8;
 constexpr uint32_t kEpipolarSteps = 64;
 constexpr double kEpipolarDepthThreshold = 0.1;
-// The most entries of a min/max tree's row (glsl/epipolar_tree.comp's stack).
-constexpr uint32_t kEpipolarMaxTreeEntries = 1u << 15;
+// The most entries of a min/max tree's row: the tree image's 2 n - 1 rows
+// within the 4096 every Vulkan device allows (32768 texels at 16 per entry,
+// beyond the far corner of a 2048^2 map from any camera above it; steps past
+// a row's end are tested plainly).
+constexpr uint32_t kEpipolarMaxTreeEntries = 2048;
 // Shadow-map texels per side of the block min/max map's blocks, and per entry
-// of a tree's row.
-constexpr uint32_t kEpipolarTreeBlock = 4;
+// of a tree's row (measured at passes/epipolar.cpp).
+constexpr uint32_t kEpipolarTreeBlock = 16;
 
 struct EpipolarLayout {
   uint32_t lines = kEpipolarLines;

@@ -45,12 +45,13 @@ double max_relative_difference(const RenderResult& none, const RenderResult& a,
   return diff / std::max(effect, 1e-30);
 }
 
-// Measured (lavapipe, 2026-12-18, valley 320x180, the sun on screen, behind
-// the camera): the trees decide 0.83 / 0.89 of the marches' steps; against
-// the plain march the largest pixel difference is 1.6e-7 / 1.2e-7 of the
-// largest the shafts take out (float rounding: the same steps, the same
-// weights). The bounds: 0.6 of the steps, 1e-4.
-constexpr double kDecidedShareBound = 0.6;
+// Measured (lavapipe, 2026-12-18, valley 320x180, the sun on screen / behind
+// the camera, 16-texel blocks): the trees decide 0.80 / 0.70 of the marches'
+// steps (4-texel blocks 0.91 / 0.90, 8: 0.86 / 0.83); against the plain
+// march no pixel differs (the same steps and weights; only the shadow test
+// is taken from the tree, and where it decides the filter reads all 1 or
+// all 0). The bounds: half the steps, 1e-4 of the largest shaft.
+constexpr double kDecidedShareBound = 0.5;
 constexpr double kTreeAgainstPlainBound = 1e-4;
 
 TEST_F(GpuTest, EpipolarTreesAreConservativeAndMatchThePlainMarch) {
@@ -64,7 +65,7 @@ TEST_F(GpuTest, EpipolarTreesAreConservativeAndMatchThePlainMarch) {
                                    -std::sin(a) * d.x + std::cos(a) * d.z);
     }
     s.shaft_method = ShaftMethod::Epipolar;
-    ASSERT_TRUE(s.epipolar_trees);  // the default
+    s.epipolar_trees = true;
     RecordOptions keep;
     keep.read_back_intermediates = true;
     RenderResult with = r.render(s, keep);
@@ -137,13 +138,28 @@ TEST_F(GpuTest, EpipolarTreesAreConservativeAndMatchThePlainMarch) {
     FrameSpec plain = s, none = s;
     plain.epipolar_trees = false;
     none.shaft_method = ShaftMethod::None;
-    RenderResult without = r.render(plain), base = r.render(none);
+    RenderResult without = r.render(plain, keep), base = r.render(none);
     const double diff = max_relative_difference(base, with, without);
+    // And the marched samples themselves (fp32, before the interpolation and
+    // the fp16 image), relative to the largest.
+    double sample_diff = 0, sample_max = 0;
+    for (const char* name : {"epipolar_march_rayleigh", "epipolar_march_mie"}) {
+      const IntermediateImage &a = kept(with, name), &b = kept(without, name);
+      ASSERT_EQ(a.rgba.size(), b.rgba.size());
+      for (size_t i = 0; i < a.rgba.size(); ++i) {
+        if (i % 4 == 3) continue;  // the decided steps' count
+        sample_diff = std::max(sample_diff, std::abs(double(a.rgba[i]) - b.rgba[i]));
+        sample_max = std::max(sample_max, std::abs(double(b.rgba[i])));
+      }
+    }
+    sample_diff /= std::max(sample_max, 1e-30);
     std::cout << "epipolar trees, valley 320x180, " << where << ": " << entries
               << " entries per row, " << share << " of the steps decided; against the plain "
-              << "march, largest difference " << diff << " of the largest shaft\n";
+              << "march, largest difference " << diff << " of the largest shaft, " << sample_diff
+              << " of the largest marched sample\n";
     EXPECT_GE(share, kDecidedShareBound) << where;
     EXPECT_LE(diff, kTreeAgainstPlainBound) << where;
+    EXPECT_LE(sample_diff, kTreeAgainstPlainBound) << where;
     EXPECT_EQ(without.graph_text.find("shafts_epipolar_tree"), std::string::npos);
   }
 }

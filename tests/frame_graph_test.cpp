@@ -4,6 +4,7 @@
 // supported.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <tuple>
 
 #include "engine/frame/frame.h"
@@ -177,26 +178,6 @@ const V kEpipolarImages = {
     epipolar_image("epipolar_coords"),         epipolar_image("epipolar_sources"),
     epipolar_image("epipolar_march_rayleigh"), epipolar_image("epipolar_march_mie"),
     epipolar_image("epipolar_rayleigh"),       epipolar_image("epipolar_mie")};
-// Its min/max trees (with terrain): the shadow map's block min/max map, kept
-// with it, and the trees, as many rows as the scene's frame needs
-// (epipolar_layout), declared after the samples' coordinates and sources.
-const KeptImage kEpipolarMinMax = {.name = "shafts_epipolar_minmax",
-                                   .format = VK_FORMAT_R32G32_SFLOAT,
-                                   .width = 2048 / kEpipolarTreeBlock,
-                                   .height = 2048 / kEpipolarTreeBlock,
-                                   .import = KeptImage::ImportedKept,
-                                   .exported = Access::SampledCompute};
-V with_epipolar_tree(V images, const std::string& scene_file) {
-  FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(
-      load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/" + scene_file)));
-  spec.shaft_method = ShaftMethod::Epipolar;
-  const EpipolarLayout layout = epipolar_layout(spec, shaft_slicing(spec));
-  images.insert(images.begin() + 2, {.name = "epipolar_tree",
-                                     .format = VK_FORMAT_R32G32_SFLOAT,
-                                     .width = kEpipolarLines,
-                                     .height = 2 * layout.tree_entries - 1});
-  return images;
-}
 
 // Each method's passes after the sky (and the clouds), and the images it adds
 // after shafts_ray_end's statistics.
@@ -206,7 +187,6 @@ struct MethodPasses {
   V images;
   bool cloud_moments;   // reads the clouds' view moments
   bool culled = false;  // the slices are tested against the cull mask
-  bool trees = false;   // the epipolar min/max trees (kEpipolarMinMax, with_epipolar_tree)
 };
 const MethodPasses kMethods[] = {
     {ShaftMethod::Subtract,
@@ -236,12 +216,10 @@ const MethodPasses kMethods[] = {
      kFroxelImages,
      false},
     {ShaftMethod::Epipolar,
-     {"shafts_epipolar_coords", "shafts_epipolar_refine", "shafts_epipolar_tree",
-      "shafts_epipolar_march", "shafts_epipolar_interpolate", "shafts_epipolar_apply"},
+     {"shafts_epipolar_coords", "shafts_epipolar_refine", "shafts_epipolar_march",
+      "shafts_epipolar_interpolate", "shafts_epipolar_apply"},
      kEpipolarImages,
-     false,
-     false,
-     true},
+     false},
 };
 
 TEST(FrameGraph, SkySceneHasNoTerrainShadowMapOrDepth) {
@@ -341,7 +319,7 @@ TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
 }
 
 // The frames a terrain scene (valley, noon) and cumulus make with method m.
-Lists terrain_frame(const MethodPasses& m, const std::string& scene = "valley.gltf") {
+Lists terrain_frame(const MethodPasses& m) {
   return {
       concat_passes({{"scatter_volume", "terrain", "shafts_ray_end", "sky"}, m.passes, {"output"}}),
       concat({{kGsun},
@@ -350,9 +328,8 @@ Lists terrain_frame(const MethodPasses& m, const std::string& scene = "valley.gl
               kTerrainImages,
               {kRayEnd},
               m.culled ? kCullMinMaps : V{},
-              m.trees ? V{kEpipolarMinMax} : V{},
               {kShaftStats},
-              m.trees ? with_epipolar_tree(m.images, scene) : m.images,
+              m.images,
               {kLdr}})};
 }
 
@@ -368,11 +345,10 @@ Lists cumulus_frame(const MethodPasses& m) {
                   kTerrainImages,
                   {kRayEnd},
                   m.culled ? kCullMinMaps : V{},
-                  m.trees ? V{kEpipolarMinMax} : V{},
                   {kCloudAccum},
                   m.cloud_moments ? V{kCloudMoments} : V{},
                   {kShaftStats},
-                  m.trees ? with_epipolar_tree(m.images, "cumulus.gltf") : m.images,
+                  m.images,
                   {kLdr}})};
 }
 
@@ -391,7 +367,7 @@ TEST(FrameGraph, TerrainScenesWithShaftsAddTheSubtraction) {
 TEST(FrameGraph, TerrainScenesWithEachShaftMethod) {
   for (const char* scene : {"valley.gltf", "noon.gltf"})
     for (const MethodPasses& m : kMethods)
-      expect_lists(frame_of(scene, true, m.method), terrain_frame(m, scene),
+      expect_lists(frame_of(scene, true, m.method), terrain_frame(m),
                    std::string(scene) + " " + shaft_method_name(m.method));
 }
 
@@ -421,6 +397,52 @@ TEST(FrameGraph, ReducedShaftScaleDrawsTheSlicesIntoReducedImages) {
         true};
     expect_lists(frame_of(spec, true), terrain_frame(m),
                  std::string("valley at scale 0.5, ") + shaft_method_name(method));
+  }
+}
+
+// With `--epipolar-trees on` (FrameSpec::epipolar_trees) the epipolar method
+// adds its min/max trees: the shadow map's block min/max map, kept with it
+// (a steady frame imports it with its contents; the first writes it), and
+// the trees, as many rows as the frame needs (epipolar_layout), declared
+// after the samples' coordinates and sources and read by the march.
+TEST(FrameGraph, EpipolarTreesAddTheirPassesAndImages) {
+  const MethodPasses& plain = kMethods[std::size(kMethods) - 1];
+  ASSERT_EQ(plain.method, ShaftMethod::Epipolar);
+  for (const char* scene : {"valley.gltf", "cumulus.gltf"}) {
+    FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(
+        load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/" + scene)));
+    spec.shaft_method = ShaftMethod::Epipolar;
+    spec.epipolar_trees = true;
+    const EpipolarLayout layout = epipolar_layout(spec, shaft_slicing(spec));
+    ASSERT_GE(layout.tree_entries, 2u) << scene;
+    MethodPasses m = plain;
+    m.passes.insert(m.passes.begin() + 2, "shafts_epipolar_tree");
+    m.images.insert(m.images.begin() + 2, {.name = "epipolar_tree",
+                                           .format = VK_FORMAT_R32G32_SFLOAT,
+                                           .width = kEpipolarLines,
+                                           .height = 2 * layout.tree_entries - 1});
+    const uint32_t blocks = 2048 / kEpipolarTreeBlock;
+    const KeptImage minmax = {.name = "shafts_epipolar_minmax",
+                              .format = VK_FORMAT_R32G32_SFLOAT,
+                              .width = blocks,
+                              .height = blocks,
+                              .import = KeptImage::ImportedKept,
+                              .exported = Access::SampledCompute};
+    Lists want = std::string(scene) == "valley.gltf" ? terrain_frame(m) : cumulus_frame(m);
+    // After the ray ends (and with clouds the attenuation's images before them).
+    auto at = std::find_if(want.images.begin(), want.images.end(),
+                           [](const KeptImage& i) { return i.name == "shafts_ray_end"; });
+    ASSERT_NE(at, want.images.end());
+    want.images.insert(at + 1, minmax);
+    expect_lists(frame_of(spec, true), want, scene);
+    // The first frame writes the map.
+    std::array<bool, kPersistentCount> valid{};
+    valid.fill(true);
+    valid[size_t(Persistent::EpipolarMinMax)] = false;
+    const Lists first = frame_of(spec, valid);
+    EXPECT_NE(std::find(first.passes.begin(), first.passes.end(), "shafts_epipolar_minmax"),
+              first.passes.end())
+        << scene;
   }
 }
 

@@ -124,8 +124,9 @@ struct FrameSpec {
   // default from the measured error and cost at passes/epipolar.cpp).
   uint32_t epipolar_samples = 128;
   // Its marches classified by 1D min/max trees of the shadow map along each
-  // line (passes/epipolar.h), or the shadow map tested at every step.
-  bool epipolar_trees = true;
+  // line (passes/epipolar.h), or (the default: on lavapipe the trees cost
+  // what they save, measured at passes/epipolar.cpp) tested at every step.
+  bool epipolar_trees = false;
   // The subtract methods' slices at this fraction of the output's width and
   // height (1: full resolution; 0.5: a quarter of the fragments), brought back
   // to full resolution by a depth-aware upsample (passes/shafts_reduced.h).

@@ -10,7 +10,8 @@
 // nearest lines; pixels no sample matches are marched themselves. With the
 // sun behind the camera the lines converge on the anti-sun point (where the
 // same projection puts the epipole); off screen they start where they enter
-// it. Compute passes and images, all in the render graph:
+// it. Compute passes and images, all in the render graph (the first two
+// only with the min/max trees, below):
 //   shafts_epipolar_minmax       the shadow map's block min/max (kept with it)
 //   shafts_epipolar_tree         per line its 1D min/max tree in rectified
 //                                shadow-map space (glsl/epipolar_tree.glsl)

@@ -4,6 +4,7 @@
 // supported.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <tuple>
 
 #include "engine/frame/frame.h"
@@ -401,6 +402,52 @@ TEST(FrameGraph, ReducedShaftScaleDrawsTheSlicesIntoReducedImages) {
         true};
     expect_lists(frame_of(spec, true), terrain_frame(m),
                  std::string("valley at scale 0.5, ") + shaft_method_name(method));
+  }
+}
+
+// With `--epipolar-trees on` (FrameSpec::epipolar_trees) the epipolar method
+// adds its min/max trees: the shadow map's block min/max map, kept with it
+// (a steady frame imports it with its contents; the first writes it), and
+// the trees, as many rows as the frame needs (epipolar_layout), declared
+// after the samples' coordinates and sources and read by the march.
+TEST(FrameGraph, EpipolarTreesAddTheirPassesAndImages) {
+  const MethodPasses& plain = kMethods[std::size(kMethods) - 1];
+  ASSERT_EQ(plain.method, ShaftMethod::Epipolar);
+  for (const char* scene : {"valley.gltf", "cumulus.gltf"}) {
+    FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(
+        load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/" + scene)));
+    spec.shaft_method = ShaftMethod::Epipolar;
+    spec.epipolar_trees = true;
+    const EpipolarLayout layout = epipolar_layout(spec, shaft_slicing(spec));
+    ASSERT_GE(layout.tree_entries, 2u) << scene;
+    MethodPasses m = plain;
+    m.passes.insert(m.passes.begin() + 2, "shafts_epipolar_tree");
+    m.images.insert(m.images.begin() + 2, {.name = "epipolar_tree",
+                                           .format = VK_FORMAT_R32G32_SFLOAT,
+                                           .width = kEpipolarLines,
+                                           .height = 2 * layout.tree_entries - 1});
+    const uint32_t blocks = 2048 / kEpipolarTreeBlock;
+    const KeptImage minmax = {.name = "shafts_epipolar_minmax",
+                              .format = VK_FORMAT_R32G32_SFLOAT,
+                              .width = blocks,
+                              .height = blocks,
+                              .import = KeptImage::ImportedKept,
+                              .exported = Access::SampledCompute};
+    Lists want = std::string(scene) == "valley.gltf" ? terrain_frame(m) : cumulus_frame(m);
+    // After the ray ends (and with clouds the attenuation's images before them).
+    auto at = std::find_if(want.images.begin(), want.images.end(),
+                           [](const KeptImage& i) { return i.name == "shafts_ray_end"; });
+    ASSERT_NE(at, want.images.end());
+    want.images.insert(at + 1, minmax);
+    expect_lists(frame_of(spec, true), want, scene);
+    // The first frame writes the map.
+    std::array<bool, kPersistentCount> valid{};
+    valid.fill(true);
+    valid[size_t(Persistent::EpipolarMinMax)] = false;
+    const Lists first = frame_of(spec, valid);
+    EXPECT_NE(std::find(first.passes.begin(), first.passes.end(), "shafts_epipolar_minmax"),
+              first.passes.end())
+        << scene;
   }
 }
 

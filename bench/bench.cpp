@@ -78,6 +78,8 @@ struct Config {
   bool cull = true;       // the subtract methods' cull mask (FrameSpec::shaft_cull)
   // Where subtract and subtract32 sample their slabs (FrameSpec::slice_offsets).
   SliceOffsets offsets = SliceOffsets::Midpoint;
+  // Whether epipolar sampling's marches use the min/max trees (FrameSpec::epipolar_trees).
+  bool trees = false;
   // One swept format override (`--image-format-sweep`), "NAME=FORMAT"; empty:
   // the declared format (and those of --image-format).
   std::string format_override;
@@ -87,7 +89,7 @@ struct Config {
            (cloud_n ? " clouds=" + std::to_string(cloud_n) : "") +
            (shadow_n ? " shadow=" + std::to_string(shadow_n) : "") +
            (scale != 1.0 ? " scale=" + scale_text() : "") + (cull ? "" : " unculled") +
-           (offsets == SliceOffsets::Interleaved ? " interleaved" : "") +
+           (offsets == SliceOffsets::Interleaved ? " interleaved" : "") + (trees ? " trees" : "") +
            (format_override.empty() ? "" : " " + format_override);
   }
   std::string scale_text() const {
@@ -441,6 +443,21 @@ int run_bench(const std::vector<std::string>& args) {
              offsets_settings.push_back(o);
          }
        }});
+  // Off unless told, as in `render`: on lavapipe the trees cost what they save
+  // (passes/epipolar.cpp); both measure that in one run.
+  std::vector<bool> trees_settings = {false};
+  c.options.push_back(
+      {"--epipolar-trees", "", "off|on|off,on",
+       "whether epipolar sampling's marches take the shadow test from 1D min/max trees (as "
+       "`render --epipolar-trees`); both: each epipolar configuration twice, interleaved in time",
+       "off", [&](const std::string& v) {
+         trees_settings.clear();
+         for (const std::string& item : split_commas(v)) {
+           bool on = cli::parse_on_off("--epipolar-trees", item);
+           if (std::find(trees_settings.begin(), trees_settings.end(), on) == trees_settings.end())
+             trees_settings.push_back(on);
+         }
+       }});
   c.options.push_back({"--volume-dims", "", "N|X,Y,Z",
                        "resample each scene's cloud volume to these dims first (cost and "
                        "memory against volume size; adds no detail)",
@@ -605,6 +622,17 @@ int run_bench(const std::vector<std::string>& args) {
       }
       configs = each;
     }
+    {  // epipolar sampling with and without the min/max trees
+      std::vector<Config> each;
+      for (const Config& k : configs)
+        for (bool on : k.method == ShaftMethod::Epipolar
+                           ? trees_settings
+                           : std::vector<bool>{trees_settings.front()}) {
+          each.push_back(k);
+          each.back().trees = on;
+        }
+      configs = each;
+    }
     std::vector<Measured> m(configs.size());
     std::vector<FrameSpec> specs(configs.size(), base);
     for (size_t k = 0; k < configs.size(); ++k) {
@@ -626,6 +654,7 @@ int run_bench(const std::vector<std::string>& args) {
       specs[k].shaft_scale = configs[k].scale;
       specs[k].shaft_cull = configs[k].cull;
       specs[k].slice_offsets = configs[k].offsets;
+      specs[k].epipolar_trees = configs[k].trees;
       if (!configs[k].format_override.empty())
         specs[k].image_formats.push_back(
             cli::parse_image_format("--image-format-sweep", configs[k].format_override));
@@ -820,6 +849,7 @@ int run_bench(const std::vector<std::string>& args) {
     jc["shaft_scale"] = x.config.scale;
     jc["shaft_culling"] = x.config.cull;
     jc["slice_offsets"] = slice_offsets_name(x.config.offsets);
+    jc["epipolar_trees"] = x.config.trees;
     jc["image_format_override"] = x.config.format_override;
     jc["wall_ms"] = to_json(w);
     jc["gpu_ms"] = to_json(g);

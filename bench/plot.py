@@ -32,6 +32,8 @@ def main(src, dst):
         parts = []
         if c.get("slice_offsets", "midpoint") == "interleaved":
             parts.append("interleaved")
+        if c.get("epipolar_trees", False):
+            parts.append("trees")
         if c.get("shaft_scale", 1) != 1:
             parts.append(f"scale {c['shaft_scale']:g}")
         if not c.get("shaft_culling", True):

@@ -314,8 +314,8 @@ TEST(Batch, MethodTimesSlicesSweepRendersDistinctNamedImages) {
   EXPECT_NE(r.out.find("valley_fullvolume_n54_32x18\tup to date"), std::string::npos) << r.out;
 }
 
-// shaft_density, slice_offsets, cloud_ambient and terrain_ambient: named parts, recorded in the
-// settings and the frame, and the very image `render` makes with the same options.
+// shaft_density, slice_offsets, epipolar_trees, cloud_ambient and terrain_ambient: named parts,
+// recorded in the settings and the frame, and the very image `render` makes with the same options.
 TEST(Batch, ShaftDensityAndAmbientsAreKeysLikeRendersOptions) {
   TempDir dir;
   for (const char* f : {"valley.gltf", "cumulus.gltf", "terrain.bin", "cumulus.raw"})
@@ -328,7 +328,9 @@ TEST(Batch, ShaftDensityAndAmbientsAreKeysLikeRendersOptions) {
     "method": "none", "terrain_ambient": [0, 0.4], "size": "32x18"}})");
   write(dir / "o.json", R"({"scenes": ["valley.gltf"], "variants": {
     "method": "subtract32", "slice_offsets": ["midpoint", "interleaved"], "size": "32x18"}})");
-  for (const char* m : {"d.json", "a.json", "t.json", "o.json"}) {
+  write(dir / "e.json", R"({"scenes": ["valley.gltf"], "variants": {
+    "method": "epipolar", "epipolar_trees": ["off", "on"], "size": "32x18"}})");
+  for (const char* m : {"d.json", "a.json", "t.json", "o.json", "e.json"}) {
     ProcessResult r = batch(std::string(m) + " -o out", dir);
     ASSERT_EQ(r.code, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("2 rendered, 0 up to date, 0 failed"), std::string::npos) << r.out;
@@ -351,6 +353,10 @@ TEST(Batch, ShaftDensityAndAmbientsAreKeysLikeRendersOptions) {
   EXPECT_EQ(record("valley_subtract32_midpoint_32x18")["frame"]["slice_offsets"], "midpoint");
   EXPECT_NE(pixels("valley_subtract32_midpoint_32x18"),
             pixels("valley_subtract32_interleaved_32x18"));
+  EXPECT_EQ(record("valley_epipolar_treeson_32x18")["frame"]["epipolar_trees"], true);
+  EXPECT_EQ(record("valley_epipolar_treesoff_32x18")["frame"]["epipolar_trees"], false);
+  // The trees decide the same steps the plain march tests (passes/epipolar.cpp).
+  EXPECT_EQ(pixels("valley_epipolar_treeson_32x18"), pixels("valley_epipolar_treesoff_32x18"));
   for (auto [scene, options, name] :
        {std::tuple{"valley.gltf", "--method subtract32 --shaft-density local",
                    "valley_subtract32_local_32x18"},
@@ -359,7 +365,9 @@ TEST(Batch, ShaftDensityAndAmbientsAreKeysLikeRendersOptions) {
         std::tuple{"valley.gltf", "--method none --terrain-ambient 0.4",
                    "valley_none_tamb0.4_32x18"},
         std::tuple{"valley.gltf", "--method subtract32 --slice-offsets midpoint",
-                   "valley_subtract32_midpoint_32x18"}}) {
+                   "valley_subtract32_midpoint_32x18"},
+        std::tuple{"valley.gltf", "--method epipolar --epipolar-trees on",
+                   "valley_epipolar_treeson_32x18"}}) {
     std::string cmd = "cd " + q(dir.path) + " && " + q(SHAFTS_BINARY) + " render " + scene + " " +
                       options + " --width 32 --height 18 -o r.exr >/dev/null 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;

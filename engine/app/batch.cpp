@@ -170,6 +170,8 @@ const std::vector<Key>& keys() {
       {"froxel_depth", KeyType::Int, 1, double(kMaxFroxelDepth), {}, "fd"},
       // The epipolar method's samples along a line (as `render --epipolar-samples`).
       {"epipolar_samples", KeyType::Int, 2, double(kMaxEpipolarSamples), {}, "es"},
+      // Its marches' min/max trees (as `render --epipolar-trees`): "trees" + off/on.
+      {"epipolar_trees", KeyType::Choice, 0, 0, {"off", "on"}, "trees"},
       {"cloud_slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "cs"},
       {"cloud_ambient", KeyType::Number, 0, kMaxCloudAmbient, {}, "amb"},
       {"terrain_ambient", KeyType::Number, 0, kMaxTerrainAmbient, {}, "tamb"},
@@ -466,6 +468,8 @@ FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
   if (s.contains("shaft_scale")) f.shaft_scale = num("shaft_scale");
   if (s.contains("froxel_depth")) f.froxel_depth = s["froxel_depth"].get<uint32_t>();
   if (s.contains("epipolar_samples")) f.epipolar_samples = s["epipolar_samples"].get<uint32_t>();
+  if (s.contains("epipolar_trees"))
+    f.epipolar_trees = s["epipolar_trees"].get<std::string>() == "on";
   if (s.contains("shadow_map_size")) f.shadow_map_size = s["shadow_map_size"].get<uint32_t>();
   if (s.contains("image_format")) {
     const std::string text = s["image_format"].get<std::string>();
@@ -514,6 +518,7 @@ json frame_json(const FrameSpec& f) {
       {"aliasing", f.aliasing},
       {"froxel_depth", f.froxel_depth},
       {"epipolar_samples", f.epipolar_samples},
+      {"epipolar_trees", f.epipolar_trees},
       {"atmosphere",
        {{"ground_radius", a.ground_radius},
         {"top_radius", a.top_radius},

@@ -610,10 +610,12 @@ int run_bench(const std::vector<std::string>& args) {
       }
       configs = each;
     }
-    {  // subtract and subtract32 at each slab-offset setting
+    {  // subtract and subtract32 at full scale at each slab-offset setting (a reduced
+       // scale keeps the midpoints: passes/shafts.cpp says why)
       std::vector<Config> each;
       for (const Config& k : configs) {
-        bool offsets = k.method == ShaftMethod::Subtract || k.method == ShaftMethod::Subtract32;
+        bool offsets = (k.method == ShaftMethod::Subtract || k.method == ShaftMethod::Subtract32) &&
+                       k.scale == 1.0;
         for (SliceOffsets o :
              offsets ? offsets_settings : std::vector<SliceOffsets>{offsets_settings.front()}) {
           each.push_back(k);

@@ -43,6 +43,10 @@ def main(src, dst):
         return ", ".join(parts)
 
     for ax, scene in zip(axes[0], scenes):
+        # Twenty distinct colours: with a method's variants there are more
+        # curves than the default cycle's ten, and repeated colours paired
+        # curves of different methods.
+        ax.set_prop_cycle(color=plt.cm.tab20.colors)
         for method, style in styles.items():
             configs = [c for c in data["configurations"] if c["scene"] == scene and c["method"] == method]
             for v in sorted({variant(c) for c in configs}):

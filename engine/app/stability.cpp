@@ -342,10 +342,11 @@ std::vector<StabilityCase> stability_cases() {
         "in-scattering: measured 0.798 against a shafts' effect of 0.136 (bound 0.068); "
         "subtract is 0.0971 off");
   known("camera at 200 km looking at the terrain and the limb", {"subtract", "subtract32"},
-        "from 200 km the subtract methods take out almost none of the terrain's shadows: "
-        "measured 0.00131 / 0.00131 against a shafts' effect of 0.00132 (bound 0.00066); "
-        "subtract differs from the frame without shafts by only 1.5e-5 (coverage 0.025, 83 "
-        "slices)");
+        "from 200 km the subtract methods take out far more than the terrain's shadows do: "
+        "measured 0.0197 / 0.0197 against a shafts' effect of 0.00133 (bound 0.00066), and "
+        "they differ from the frame without shafts by 0.0196 (coverage 0.025, 83 slices); "
+        "the froxels (0.0206) and the full-volume slices (0.0263) err as much there, within "
+        "their looser bounds, while the ray march and epipolar sampling are within 1.3e-3");
   // The froxel grid's bounds (StabilityBounds::froxel, its default depth 32):
   // measured by `shafts stability` at 64x36 on lavapipe, 2026-12-17, times
   // 1.5 rounded up. At 64x36 the grid is 9 x 6 nodes across the screen (one

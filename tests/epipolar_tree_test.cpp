@@ -12,24 +12,16 @@
 #include "engine/vk/record.h"
 #include "passes/epipolar.h"
 #include "tests/gpu_fixture.h"
+#include "tests/intermediates.h"
 #include "tests/sample_scenes.h"
 
 namespace shafts {
 namespace {
 
 using test::GpuTest;
+using test::intermediate;
 using test::sample_scene;
 using test::small;
-
-// The kept image whose stem ends with `image` ("NN_pass_image").
-const IntermediateImage& kept(const RenderResult& r, const std::string& image) {
-  for (const IntermediateImage& i : r.intermediates)
-    if (i.file_stem.size() > image.size() &&
-        i.file_stem.compare(i.file_stem.size() - image.size() - 1, std::string::npos,
-                            "_" + image) == 0)
-      return i;
-  throw std::runtime_error("no intermediate image " + image);
-}
 
 // The largest difference of the shafts' missing light between two renders of
 // the same frame, relative to the largest the shafts take out (the frame
@@ -73,8 +65,8 @@ TEST_F(GpuTest, EpipolarTreesAreConservativeAndMatchThePlainMarch) {
 
     // The block min/max map: exactly the shadow map's min and max over each
     // kEpipolarTreeBlock^2 block.
-    const IntermediateImage& map = kept(with, "shadow_map");
-    const IntermediateImage& mm = kept(with, "shafts_epipolar_minmax");
+    const IntermediateImage& map = intermediate(with, "shadow_map");
+    const IntermediateImage& mm = intermediate(with, "shafts_epipolar_minmax");
     ASSERT_EQ(mm.width, (map.width + kEpipolarTreeBlock - 1) / kEpipolarTreeBlock);
     size_t wrong_blocks = 0;
     for (uint32_t by = 0; by < mm.height; ++by)
@@ -95,7 +87,7 @@ TEST_F(GpuTest, EpipolarTreesAreConservativeAndMatchThePlainMarch) {
 
     // The trees: each node's (min, max) that of its two children; the
     // entries themselves ordered and within the depth range.
-    const IntermediateImage& tree = kept(with, "epipolar_tree");
+    const IntermediateImage& tree = intermediate(with, "epipolar_tree");
     const uint32_t entries = (tree.height + 1) / 2;
     ASSERT_EQ(tree.width, kEpipolarLines);
     ASSERT_TRUE(entries >= 2 && (entries & (entries - 1)) == 0) << entries;
@@ -123,8 +115,8 @@ TEST_F(GpuTest, EpipolarTreesAreConservativeAndMatchThePlainMarch) {
 
     // The share of the marched samples' steps the trees decided (the march
     // writes the count in alpha; glsl/epipolar_march_body.glsl).
-    const IntermediateImage& coords = kept(with, "epipolar_coords");
-    const IntermediateImage& march = kept(with, "epipolar_march_rayleigh");
+    const IntermediateImage& coords = intermediate(with, "epipolar_coords");
+    const IntermediateImage& march = intermediate(with, "epipolar_march_rayleigh");
     double decided = 0, marched = 0;
     for (size_t i = 0; i < coords.rgba.size(); i += 4)
       if (coords.rgba[i + 3] > 1.5) {
@@ -144,7 +136,7 @@ TEST_F(GpuTest, EpipolarTreesAreConservativeAndMatchThePlainMarch) {
     // the fp16 image), relative to the largest.
     double sample_diff = 0, sample_max = 0;
     for (const char* name : {"epipolar_march_rayleigh", "epipolar_march_mie"}) {
-      const IntermediateImage &a = kept(with, name), &b = kept(without, name);
+      const IntermediateImage &a = intermediate(with, name), &b = intermediate(without, name);
       ASSERT_EQ(a.rgba.size(), b.rgba.size());
       for (size_t i = 0; i < a.rgba.size(); ++i) {
         if (i % 4 == 3) continue;  // the decided steps' count

@@ -23,12 +23,14 @@
 #include "engine/scene/shadow_fit.h"
 #include "engine/vk/record.h"
 #include "tests/gpu_fixture.h"
+#include "tests/intermediates.h"
 #include "tests/sample_scenes.h"
 
 namespace shafts {
 namespace {
 
 using test::GpuTest;
+using test::intermediate;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 using test::sample_scene;
@@ -642,16 +644,6 @@ TEST(ShaftScale, BelowOneOnlyForTheSubtractMethods) {
     s.shaft_scale = bad;
     EXPECT_NE(frame_spec_problem(s), "") << bad;
   }
-}
-
-// The kept image whose stem ends with `image` ("NN_pass_image").
-const IntermediateImage& intermediate(const RenderResult& r, const std::string& image) {
-  for (const IntermediateImage& i : r.intermediates)
-    if (i.file_stem.size() > image.size() &&
-        i.file_stem.compare(i.file_stem.size() - image.size() - 1, std::string::npos,
-                            "_" + image) == 0)
-      return i;
-  throw std::runtime_error("no intermediate image " + image);
 }
 
 // Half-resolution slices on valley (192x108, subtract, n = 54) against the

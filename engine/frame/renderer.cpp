@@ -86,12 +86,11 @@ void Renderer::ensure_shadow_map(uint32_t size) {
   // drawing it, and the graph discards the old contents on that write (the
   // barrier's old layout is UNDEFINED).
   persistent_key_[size_t(Persistent::ShadowMap)].clear();
-  // Its min maps (passes/shafts_cull.h) follow its size, and the same rule.
-  for (int level : {1, 2}) {
-    const Persistent p = level == 1 ? Persistent::ShadowMin1 : Persistent::ShadowMin2;
+  // Its min maps (passes/shafts_cull.h) and the epipolar trees' block
+  // min/max map follow its size, and the same rule.
+  auto recreate = [&](Persistent p, const ImageDesc& md) {
     Image& m = persistent_[size_t(p)];
     if (m.image) destroy_image(*device_, m);
-    const ImageDesc md = shadow_min_map_desc(level, size);
     ImageCreateInfo mi;
     mi.name = md.name;
     mi.format = md.format;
@@ -100,20 +99,10 @@ void Renderer::ensure_shadow_map(uint32_t size) {
         VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     m = create_image(*device_, mi);
     persistent_key_[size_t(p)].clear();
-  }
-  {  // the epipolar trees' block min/max map, the same
-    Image& m = persistent_[size_t(Persistent::EpipolarMinMax)];
-    if (m.image) destroy_image(*device_, m);
-    const ImageDesc md = epipolar_minmax_desc(size);
-    ImageCreateInfo mi;
-    mi.name = md.name;
-    mi.format = md.format;
-    mi.extent = {md.extent.width, md.extent.height, 1};
-    mi.usage =
-        VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-    m = create_image(*device_, mi);
-    persistent_key_[size_t(Persistent::EpipolarMinMax)].clear();
-  }
+  };
+  recreate(Persistent::ShadowMin1, shadow_min_map_desc(1, size));
+  recreate(Persistent::ShadowMin2, shadow_min_map_desc(2, size));
+  recreate(Persistent::EpipolarMinMax, epipolar_minmax_desc(size));
 }
 
 const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {

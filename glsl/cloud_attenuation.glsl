@@ -11,8 +11,8 @@
 //   d_k = d_max - (k + 0.5) dd.
 // Boundary j is the plane d = d_max - j dd (j = 0 .. N).
 //
-// The attenuation buffer is a 2D array image (RGBA16F, rgb = a = G, the cloud
-// transmittance; clouds are grey), indexed by the sun's orthographic view
+// The attenuation buffer is a 2D array image (R16F, r = G, the cloud
+// transmittance; clouds are grey, so one channel: passes/clouds.cpp), indexed by the sun's orthographic view
 // (cloud_sun_view: each texel is one sun ray, parallel to -sun_dir) and by
 // boundary: layer j - 1 holds G at boundary j, i.e. after the light has crossed
 // slabs 0 .. j - 1 (at boundary 0, the sun side of the box, G = 1 and nothing
@@ -57,9 +57,9 @@ vec3 cloud_transmittance_to_sun(sampler2DArray attenuation, FrameUniforms f, vec
   x = min(x, n);
   float j0 = min(floor(x), n - 1.0);  // boundaries j0 and j0 + 1 bracket x
   float w = x - j0;
-  vec3 g0 = j0 < 0.5 ? vec3(1.0) : textureLod(attenuation, vec3(uv, j0 - 1.0), 0.0).rgb;
-  vec3 g1 = textureLod(attenuation, vec3(uv, j0), 0.0).rgb;
-  return clamp(mix(g0, g1, w), 0.0, 1.0);
+  float g0 = j0 < 0.5 ? 1.0 : textureLod(attenuation, vec3(uv, j0 - 1.0), 0.0).r;
+  float g1 = textureLod(attenuation, vec3(uv, j0), 0.0).r;
+  return vec3(clamp(mix(g0, g1, w), 0.0, 1.0));
 }
 
 #endif

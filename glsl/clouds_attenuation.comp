@@ -13,7 +13,7 @@
 // indexing: glsl/cloud_attenuation.glsl.
 //
 // Opaque media: exp(-x) of a huge x is exactly 0 in float, and 0 stays 0, so
-// the buffer saturates cleanly (no NaN, no negative); the RGBA16F store of a
+// the buffer saturates cleanly (no NaN, no negative); the R16F store of a
 // value in [0, 1] cannot overflow.
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
@@ -22,7 +22,7 @@
 layout(local_size_x = SHAFTS_LOCAL_SIZE, local_size_y = SHAFTS_LOCAL_SIZE) in;
 layout(set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
 layout(set = 0, binding = 1) uniform sampler3D density;
-layout(set = 0, binding = 2, rgba16f) uniform writeonly image2DArray attenuation;
+layout(set = 0, binding = 2, r16f) uniform writeonly image2DArray attenuation;
 
 void main() {
   ivec3 size = imageSize(attenuation);

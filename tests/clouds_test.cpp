@@ -292,13 +292,13 @@ TEST_F(CloudTest, OpaqueCloudStaysFiniteAndItsAttenuationSaturatesAtZero) {
   for (size_t t = 0; t < texels; ++t) {
     float previous = 1.f;
     for (const auto& layer : run.layers) {
-      for (int c = 0; c < 4; ++c) {
-        const float g = layer[t * 4 + c];
-        ASSERT_TRUE(std::isfinite(g));
-        ASSERT_GE(g, 0.f);
-        ASSERT_LE(g, previous) << "G_p must not grow away from the sun";
-      }
-      previous = layer[t * 4];
+      // The buffer is one channel (R16F: r = G, passes/clouds.cpp); the
+      // readback widens it to RGBA, so only r holds G.
+      const float g = layer[t * 4];
+      ASSERT_TRUE(std::isfinite(g));
+      ASSERT_GE(g, 0.f);
+      ASSERT_LE(g, previous) << "G_p must not grow away from the sun";
+      previous = g;
     }
     // Behind the cloud, against the CPU's optical depth along the texel's
     // sun ray: where that exceeds 69 (G < 1e-30) the buffer holds exactly 0.

@@ -123,14 +123,17 @@ const V kShaftBlur16 = {output_image("shafts_blur_x", kRGBA16F),
                         output_image("shafts_shielded_blurred", kRGBA16F)};
 const V kShaftBlur32 = {output_image("shafts_blur_x", kRGBA32F),
                         output_image("shafts_accum_blurred", kRGBA32F)};
-const V kCloudImages = {
-    {.name = "cloud_density",  // cumulus: 144 x 72 x 144 voxels and a border
-     .format = VK_FORMAT_R32_SFLOAT,
-     .width = 146,
-     .height = 74,
-     .depth = 146,
-     .import = KeptImage::ImportedKept},
-    {.name = "cloud_attenuation", .format = kRGBA16F, .width = 128, .height = 128, .layers = 83}};
+const V kCloudImages = {{.name = "cloud_density",  // cumulus: 144 x 72 x 144 voxels and a border
+                         .format = VK_FORMAT_R32_SFLOAT,
+                         .width = 146,
+                         .height = 74,
+                         .depth = 146,
+                         .import = KeptImage::ImportedKept},
+                        {.name = "cloud_attenuation",
+                         .format = VK_FORMAT_R16_SFLOAT,
+                         .width = 128,
+                         .height = 128,
+                         .layers = 83}};
 // Declared before the terrain (which reads the attenuation) with terrain,
 // the accumulation with the slices.
 const KeptImage kCloudAccum = output_image("cloud_accum", kRGBA32F);

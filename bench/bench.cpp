@@ -24,6 +24,7 @@
 #include "bench/floors.h"
 #include "engine/app/cli.h"
 #include "engine/app/source_tree.h"
+#include "engine/core/host.h"
 #include "engine/frame/frame.h"
 #include "engine/frame/frame_settings.h"
 #include "engine/frame/renderer.h"
@@ -736,6 +737,7 @@ int run_bench(const std::vector<std::string>& args) {
   std::ostringstream md;
   md << "# shafts bench\n\n"
      << "- device: " << device_description(r.device()) << "\n"
+     << "- host: " << host_description(host_info()) << "\n"
      << "- resolution: " << width << "x" << height << "\n"
      << "- frames: " << frames << " counted after " << warmup
      << " warm-up, configurations interleaved\n"
@@ -808,6 +810,7 @@ int run_bench(const std::vector<std::string>& args) {
         "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json js;
   js["device"] = device_description(r.device());
+  js["host"] = host_description(host_info());
   js["width"] = width;
   js["height"] = height;
   js["frames"] = frames;

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "engine/app/cli.h"
+#include "engine/core/host.h"
 #include "engine/frame/renderer.h"
 #include "engine/vk/device.h"
 #include "git_commit.h"
@@ -590,6 +591,7 @@ int run_stability_command(const std::vector<std::string>& args) {
        << "- date: " << date << "\n"
        << "- device: " << p.properties.deviceName << ", " << driver.driverName << " "
        << driver.driverInfo << "\n"
+       << "- host: " << host_description(host_info()) << "\n"
        << "- commit: " << SHAFTS_GIT_COMMIT << "\n"
        << "- cases: " << (all ? "all" : "all but the slow ones (--all adds them)")
        << (only.empty() ? "" : ", only those named with \"" + only + "\"") << "\n\n";

@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <iostream>
 #include <numbers>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 
@@ -47,6 +48,20 @@ std::string sun_exactly_along_forward(const FrameSpec& s, double sign) {
   std::ostringstream o;
   o << std::setprecision(17) << "dot(sun, forward) = " << d << ", not " << sign;
   return o.str();
+}
+
+// A method's bounds, one table of (case name, bound) for every case it is
+// stated for, written into `member` of each named case's bounds. A name that
+// no case has is a mistake in the table (a renamed case), not a case to skip.
+void set_bounds(std::vector<StabilityCase>& cases,
+                std::span<const std::pair<const char*, double>> table,
+                double StabilityBounds::*member) {
+  for (const auto& [name, bound] : table) {
+    auto k = std::find_if(cases.begin(), cases.end(),
+                          [&](const StabilityCase& x) { return x.name == name; });
+    if (k == cases.end()) throw std::logic_error(std::string("no stability case named ") + name);
+    k->bounds.*member = bound;
+  }
 }
 
 }  // namespace
@@ -395,12 +410,7 @@ std::vector<StabilityCase> stability_cases() {
       {"output 1x1", 1.5},                                                     // measured 1
       {"output 4096x4096", 0.32},
   };
-  for (const auto& [name, bound] : froxel_bounds) {
-    auto k =
-        std::find_if(c.begin(), c.end(), [&](const StabilityCase& x) { return x.name == name; });
-    if (k == c.end()) throw std::logic_error(std::string("no stability case named ") + name);
-    k->bounds.froxel = bound;
-  }
+  set_bounds(c, froxel_bounds, &StabilityBounds::froxel);
   // Epipolar sampling's bounds (StabilityBounds::epipolar, its default 128
   // samples along each of 512 lines): measured by `shafts stability` at 64x36
   // on lavapipe, 2026-12-17, times 1.5 rounded up. Its marches are the
@@ -446,12 +456,7 @@ std::vector<StabilityCase> stability_cases() {
       {"output 1x1", 0.013},                                                   // measured 0.00835
       {"output 4096x4096", 0.01},
   };
-  for (const auto& [name, bound] : epipolar_bounds) {
-    auto k =
-        std::find_if(c.begin(), c.end(), [&](const StabilityCase& x) { return x.name == name; });
-    if (k == c.end()) throw std::logic_error(std::string("no stability case named ") + name);
-    k->bounds.epipolar = bound;
-  }
+  set_bounds(c, epipolar_bounds, &StabilityBounds::epipolar);
   // (Fixed: "cloud density x1e-6" was a known defect of subtract, 0.0224 against
   // subtract32's 0.00664, while subtract blended every slice into the RGBA16F
   // buffer; with the shielded sum in its own image it measures 0.00666.)

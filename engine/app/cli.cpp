@@ -130,4 +130,29 @@ bool parse_on_off(const std::string& option, const std::string& v) {
   return parse_choice(option, v, {"on", "off"}) == "on";
 }
 
+std::vector<std::string> split_list(const std::string& option, const std::string& v) {
+  std::vector<std::string> out;
+  for (size_t start = 0;;) {
+    size_t end = std::min(v.find(',', start), v.size());
+    if (end == start) throw UsageError(option + ": an empty item in '" + v + "'");
+    out.push_back(v.substr(start, end - start));
+    if (end == v.size()) return out;
+    start = end + 1;
+  }
+}
+
+void throw_repeated_item(const std::string& option, const std::string& item) {
+  throw UsageError(option + ": '" + item + "' is given twice");
+}
+
+std::vector<std::string> parse_choice_list(const std::string& option, const std::string& v,
+                                           const std::vector<std::string>& choices) {
+  return parse_list(option, v,
+                    [&](const std::string& item) { return parse_choice(option, item, choices); });
+}
+
+std::vector<bool> parse_on_off_list(const std::string& option, const std::string& v) {
+  return parse_list(option, v, [&](const std::string& item) { return parse_on_off(option, item); });
+}
+
 }  // namespace shafts::cli

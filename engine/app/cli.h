@@ -10,10 +10,12 @@
 // Every error is one line (`shafts render: --width: expected a positive
 // integer, got 'abc'`) so scripts and people see exactly what was wrong.
 #pragma once
+#include <algorithm>
 #include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -58,5 +60,35 @@ std::pair<std::string, std::string> parse_image_format(const std::string& option
                                                        const std::string& v);
 // "on" or "off".
 bool parse_on_off(const std::string& option, const std::string& v);
+
+// A comma list ("8,16,32", "on,off"; `bench`'s sweeps): its items in order.
+// An empty item ("a,,b", a comma at either end) is refused here, naming the
+// option, rather than reaching an item parser whose message would quote ''.
+std::vector<std::string> split_list(const std::string& option, const std::string& v);
+[[noreturn]] void throw_repeated_item(const std::string& option, const std::string& item);
+
+// A comma list whose items `item` parses (a parser above, which throws
+// naming the option): the values in the order given. A value given twice
+// is refused (a sweep would measure it twice under one name), whatever its
+// spelling ("0.5,0.50"); allow_repeats keeps it (a vector's components).
+template <class ItemParser>
+auto parse_list(const std::string& option, const std::string& v, ItemParser&& item,
+                bool allow_repeats = false) {
+  using T = std::decay_t<std::invoke_result_t<ItemParser&, const std::string&>>;
+  std::vector<T> out;
+  for (const std::string& text : split_list(option, v)) {
+    T x = item(text);
+    if (!allow_repeats && std::find(out.begin(), out.end(), x) != out.end())
+      throw_repeated_item(option, text);
+    out.push_back(std::move(x));
+  }
+  return out;
+}
+
+// A comma list of `choices` (parse_choice for each item), in the order given.
+std::vector<std::string> parse_choice_list(const std::string& option, const std::string& v,
+                                           const std::vector<std::string>& choices);
+// A comma list of on and off (`on,off`: both, in that order).
+std::vector<bool> parse_on_off_list(const std::string& option, const std::string& v);
 
 }  // namespace shafts::cli

@@ -99,36 +99,14 @@ struct Config {
   }
 };
 
-// "8,16,32": whole numbers in [min, max], at least one.
-// "a,b,,c" -> {"a", "b", "", "c"} (an empty item is kept: its parser names it).
-std::vector<std::string> split_commas(const std::string& v) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (start <= v.size()) {
-    size_t end = v.find(',', start);
-    if (end == std::string::npos) end = v.size();
-    out.push_back(v.substr(start, end - start));
-    start = end + 1;
-  }
-  return out;
-}
-
-std::vector<uint32_t> parse_counts_any(const std::string& option, const std::string& v, int min,
-                                       int max) {
-  std::vector<uint32_t> out;
-  for (const std::string& item : split_commas(v))
-    out.push_back(uint32_t(cli::parse_int(option, item, min, max)));
-  return out;
-}
-
-// The same, none repeated (a repeated count would be measured twice under one name).
+// "8,16,32": whole numbers in [min, max], at least one, none repeated unless
+// allow_repeats (cli::parse_list).
 std::vector<uint32_t> parse_counts(const std::string& option, const std::string& v, int min,
-                                   int max) {
-  std::vector<uint32_t> out = parse_counts_any(option, v, min, max);
-  for (size_t i = 0; i < out.size(); ++i)
-    if (std::find(out.begin(), out.begin() + i, out[i]) != out.begin() + i)
-      throw cli::UsageError(option + ": " + std::to_string(out[i]) + " is given twice");
-  return out;
+                                   int max, bool allow_repeats = false) {
+  return cli::parse_list(
+      option, v,
+      [&](const std::string& item) { return uint32_t(cli::parse_int(option, item, min, max)); },
+      allow_repeats);
 }
 
 struct Errors {
@@ -345,12 +323,9 @@ int run_bench(const std::vector<std::string>& args) {
                          if (v == "none") return;  // the frame without shafts only
                          std::vector<std::string> choices = shaft_method_names();
                          std::erase(choices, shaft_method_name(ShaftMethod::None));
-                         for (const std::string& item : split_commas(v)) {
-                           std::string name = cli::parse_choice("--methods", item, choices);
-                           ShaftMethod m = *parse_shaft_method(name);
-                           if (std::find(methods.begin(), methods.end(), m) == methods.end())
-                             methods.push_back(m);
-                         }
+                         for (const std::string& name :
+                              cli::parse_choice_list("--methods", v, choices))
+                           methods.push_back(*parse_shaft_method(name));
                        }});
   c.options.push_back(
       {"--cloud-slices", "", "N,N,...",
@@ -379,9 +354,12 @@ int run_bench(const std::vector<std::string>& args) {
            throw cli::UsageError("--image-format-sweep: '" + v + "' is not NAME=FORMAT,...");
          const std::string name = v.substr(0, eq);
          format_sweep = {""};
-         for (const std::string& f : split_commas(v.substr(eq + 1)))
-           format_sweep.push_back(
-               name + "=" + cli::parse_image_format("--image-format-sweep", name + "=" + f).second);
+         auto format_of = [&](const std::string& format) {
+           return cli::parse_image_format("--image-format-sweep", name + "=" + format).second;
+         };
+         for (const std::string& f :
+              cli::parse_list("--image-format-sweep", v.substr(eq + 1), format_of))
+           format_sweep.push_back(name + "=" + f);
        }});
   c.options.push_back(
       {"--aliasing", "", "on|off", "transient images whose lifetimes do not overlap share memory",
@@ -404,13 +382,10 @@ int run_bench(const std::vector<std::string>& args) {
                        "width and height, depth-aware upsampled (as `render --shaft-scale`; "
                        "the other methods stay at full resolution)",
                        "1", [&](const std::string& v) {
-                         shaft_scales.clear();
-                         for (const std::string& item : split_commas(v)) {
-                           double x = cli::parse_double("--shaft-scale", item, kMinShaftScale, 1.0);
-                           if (std::find(shaft_scales.begin(), shaft_scales.end(), x) ==
-                               shaft_scales.end())
-                             shaft_scales.push_back(x);
-                         }
+                         shaft_scales =
+                             cli::parse_list("--shaft-scale", v, [](const std::string& item) {
+                               return cli::parse_double("--shaft-scale", item, kMinShaftScale, 1.0);
+                             });
                        }});
   std::vector<bool> cull_settings = {true};
   c.options.push_back({"--shaft-culling", "", "on|off|on,off",
@@ -418,13 +393,7 @@ int run_bench(const std::vector<std::string>& args) {
                        "every fragment (off, `render --no-shaft-culling`); both: each "
                        "configuration twice, interleaved, to measure what the mask saves",
                        "on", [&](const std::string& v) {
-                         cull_settings.clear();
-                         for (const std::string& item : split_commas(v)) {
-                           if (item != "on" && item != "off")
-                             throw cli::UsageError("--shaft-culling: '" + item +
-                                                   "' is not on or off");
-                           cull_settings.push_back(item == "on");
-                         }
+                         cull_settings = cli::parse_on_off_list("--shaft-culling", v);
                        }});
   // The paper's midpoints unless told: the bench reproduces the paper's method.
   std::vector<SliceOffsets> offsets_settings = {SliceOffsets::Midpoint};
@@ -435,13 +404,9 @@ int run_bench(const std::vector<std::string>& args) {
        "each such configuration twice, interleaved in time",
        "midpoint", [&](const std::string& v) {
          offsets_settings.clear();
-         for (const std::string& item : split_commas(v)) {
-           SliceOffsets o = *parse_slice_offsets(
-               cli::parse_choice("--slice-offsets", item, slice_offsets_names()));
-           if (std::find(offsets_settings.begin(), offsets_settings.end(), o) ==
-               offsets_settings.end())
-             offsets_settings.push_back(o);
-         }
+         for (const std::string& name :
+              cli::parse_choice_list("--slice-offsets", v, slice_offsets_names()))
+           offsets_settings.push_back(*parse_slice_offsets(name));
        }});
   // Off unless told, as in `render`: on lavapipe the trees cost what they save
   // (passes/epipolar.cpp); both measure that in one run.
@@ -451,19 +416,14 @@ int run_bench(const std::vector<std::string>& args) {
        "whether epipolar sampling's marches take the shadow test from 1D min/max trees (as "
        "`render --epipolar-trees`); both: each epipolar configuration twice, interleaved in time",
        "off", [&](const std::string& v) {
-         trees_settings.clear();
-         for (const std::string& item : split_commas(v)) {
-           bool on = cli::parse_on_off("--epipolar-trees", item);
-           if (std::find(trees_settings.begin(), trees_settings.end(), on) == trees_settings.end())
-             trees_settings.push_back(on);
-         }
+         trees_settings = cli::parse_on_off_list("--epipolar-trees", v);
        }});
   c.options.push_back({"--volume-dims", "", "N|X,Y,Z",
                        "resample each scene's cloud volume to these dims first (cost and "
                        "memory against volume size; adds no detail)",
                        "as stored", [&](const std::string& v) {
-                         std::vector<uint32_t> d =
-                             parse_counts_any("--volume-dims", v, 1, int(kMaxVolumeVoxelsPerAxis));
+                         std::vector<uint32_t> d = parse_counts("--volume-dims", v, 1,
+                                                                int(kMaxVolumeVoxelsPerAxis), true);
                          if (d.size() == 1) d = {d[0], d[0], d[0]};
                          if (d.size() != 3) throw cli::UsageError("--volume-dims: give N or X,Y,Z");
                          volume_dims = glm::uvec3(d[0], d[1], d[2]);

@@ -567,6 +567,33 @@ TEST(Cli, SliceOffsetsOptionSelectsTheSampling) {
   EXPECT_EQ(lines(bad.err), 1u) << bad.err;
 }
 
+// bench's sweep options take comma lists (engine/app/cli.h, parse_list): an
+// empty item, an item that is not a value of the option and a value given
+// twice are each one line naming the option, exit code 2, before any device.
+TEST(Cli, BenchListOptionsRefuseEmptyUnknownAndRepeatedItems) {
+  TempDir dir;
+  const std::pair<std::string, std::string> cases[] = {
+      {"--slice-offsets midpoint,random",
+       "--slice-offsets: expected one of interleaved|midpoint, got 'random'"},
+      {"--slice-offsets midpoint,,interleaved",
+       "--slice-offsets: an empty item in 'midpoint,,interleaved'"},
+      {"--slice-offsets interleaved,interleaved", "--slice-offsets: 'interleaved' is given twice"},
+      {"--epipolar-trees off,on,", "--epipolar-trees: an empty item in 'off,on,'"},
+      {"--epipolar-trees on,on", "--epipolar-trees: 'on' is given twice"},
+      {"--shaft-culling on,maybe", "--shaft-culling: expected one of on|off, got 'maybe'"},
+      {"--shaft-culling off,off", "--shaft-culling: 'off' is given twice"},
+      {"--shaft-scale 1,0.5,0.50", "--shaft-scale: '0.50' is given twice"},
+      {"--shaft-scale ,1", "--shaft-scale: an empty item in ',1'"},
+      {"--methods subtract,subtract", "--methods: 'subtract' is given twice"},
+      {"--slices 16,,32", "--slices: an empty item in '16,,32'"},
+  };
+  for (const auto& [args, message] : cases) {
+    ProcessResult r = shafts("bench " + args, dir);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, "shafts bench: " + message + "\n") << args;
+  }
+}
+
 TEST(Cli, DevicesListsLavapipeOrAGpu) {
   TempDir dir;
   ProcessResult r = shafts("devices", dir);

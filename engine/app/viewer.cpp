@@ -283,6 +283,10 @@ void shaft_controls(FrameSpec& s) {
   if (s.shaft_method == ShaftMethod::Epipolar &&
       ImGui::SliderInt("epipolar samples", &epipolar_samples, 2, int(kMaxEpipolarSamples)))
     s.epipolar_samples = uint32_t(std::clamp(epipolar_samples, 2, int(kMaxEpipolarSamples)));
+  // Its marches classified by min/max trees of the shadow map
+  // (--epipolar-trees): the same image at another cost, which the pass
+  // timings below show.
+  if (s.shaft_method == ShaftMethod::Epipolar) ImGui::Checkbox("min/max trees", &s.epipolar_trees);
   bool local = s.shaft_density == ShaftDensity::Local;
   if (ImGui::Checkbox("I_v at the local density", &local))
     s.shaft_density = local ? ShaftDensity::Local : ShaftDensity::Constant;
@@ -294,8 +298,8 @@ void shaft_controls(FrameSpec& s) {
 }
 
 // " --method M --slices N [--shaft-density constant] [--slice-offsets midpoint]
-// [--shaft-scale S] [--froxel-depth N] [--epipolar-samples N]" for the final
-// view (the defaults are left out).
+// [--shaft-scale S] [--froxel-depth N] [--epipolar-samples N] [--epipolar-trees on]"
+// for the final view (the defaults are left out).
 std::string shaft_args(const FrameSpec& s) {
   return std::string(" --method ") + shaft_method_name(s.shaft_method) + " --slices " +
          std::to_string(s.shaft_slices) +
@@ -311,7 +315,8 @@ std::string shaft_args(const FrameSpec& s) {
               : "") +
          (s.epipolar_samples != FrameSpec{}.epipolar_samples
               ? " --epipolar-samples " + std::to_string(s.epipolar_samples)
-              : "");
+              : "") +
+         (s.epipolar_trees ? " --epipolar-trees on" : "");
 }
 
 class Viewer {

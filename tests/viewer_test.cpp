@@ -10,6 +10,8 @@
 //   1 ms frame budget: the moving frames are rendered at 1/8 of the size,
 //   the view then stands still and is rendered once at full resolution and
 //   shown again without a render, and that frame equals `render`'s.
+// - Viewer.FinalViewCarriesTheEpipolarTrees: the epipolar method's min/max
+//   trees, on, are in the final view, and it renders the viewer's frame.
 // - ViewerHotReload.* edit a copy of glsl/ and check that the reloader
 //   rebuilds what an edit affects and that the renderer then uses it.
 #include <sys/wait.h>
@@ -138,6 +140,8 @@ TEST(Viewer, ScriptedRunMatchesRenderOfTheFinalView) {
        {"--method subtract32 --slices 40 --shaft-density constant", "--cloud-slices 20",
         "--cloud-ambient 0.5", "--terrain-ambient 0.25", "--no-surface-shadows"})
     EXPECT_NE(args.find(want), std::string::npos) << want << " in " << args;
+  // The epipolar trees are off (the default): left out.
+  EXPECT_EQ(args.find("--epipolar-trees"), std::string::npos) << args;
   ASSERT_TRUE(fs::exists(fs::path(shot).replace_extension(".exr")));
 
   expect_render_matches(scene, args, dir, shot, window, 160, 90);
@@ -174,6 +178,29 @@ TEST(Viewer, MovingFramesAreReducedAndTheStillFrameIsRenderedOnce) {
   EXPECT_NE(args.find("--width 160 --height 90 "), std::string::npos) << args;
   EXPECT_NE(args.find("--sun-altitude 25 --sun-azimuth 40"), std::string::npos) << args;
   expect_render_matches(scene, args, dir, shot, window, 160, 90);
+}
+
+// The epipolar method's min/max trees (the panel's "min/max trees", on from
+// the command line here) are carried over to the final view, which renders
+// the same frame.
+TEST(Viewer, FinalViewCarriesTheEpipolarTrees) {
+  TempDir dir;
+  if (std::string why = viewer_unavailable(dir); !why.empty()) GTEST_SKIP() << why;
+  const std::string scene = std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf";
+  const fs::path shot = dir / "view.png", window = dir / "window.png";
+  ProcessResult view =
+      run("SHAFTS_VALIDATE=1 xvfb-run -a -s '-screen 0 320x240x24' '" + std::string(SHAFTS_BINARY) +
+              "' view '" + scene + "' --width 96 --height 54 --frames 2 --hide-ui " +
+              "--method epipolar --epipolar-samples 64 --epipolar-trees on --screenshot " +
+              quoted(shot) + " --capture-window " + quoted(window),
+          dir, "view");
+  ASSERT_EQ(view.code, 0) << view.out << head(view.err);
+  EXPECT_EQ(view.err, "");
+  std::string args = final_view(view.out);
+  ASSERT_FALSE(args.empty()) << view.out;
+  EXPECT_NE(args.find(" --method epipolar "), std::string::npos) << args;
+  EXPECT_NE(args.find(" --epipolar-samples 64 --epipolar-trees on "), std::string::npos) << args;
+  expect_render_matches(scene, args, dir, shot, window, 96, 54);
 }
 
 // A copy of glsl/ to edit, with SHAFTS_SHADER_DIR pointing at the reloader's

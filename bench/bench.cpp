@@ -680,11 +680,15 @@ int run_bench(const std::vector<std::string>& args) {
   }
 
   // ---- report --------------------------------------------------------------
-  auto find = [&](const std::string& scene, ShaftMethod method, uint32_t n) -> const Measured* {
+  // The goals' configurations: full resolution, the cull mask, no format
+  // override, and the slab offsets given (by default the first measured).
+  auto find = [&](const std::string& scene, ShaftMethod method, uint32_t n,
+                  std::optional<SliceOffsets> offsets = std::nullopt) -> const Measured* {
+    const SliceOffsets o = offsets.value_or(offsets_settings.front());
     for (const Measured& x : results)
       if (x.scene == scene && x.config.method == method && x.config.n == n &&
-          x.config.scale == 1.0 && x.config.cull && x.config.offsets == offsets_settings.front() &&
-          x.config.format_override.empty())  // the goals: full resolution, defaults
+          x.config.scale == 1.0 && x.config.cull && x.config.offsets == o &&
+          x.config.format_override.empty())
         return &x;
     return nullptr;
   };
@@ -1024,10 +1028,18 @@ int run_bench(const std::vector<std::string>& args) {
   };
   const std::string density_note =
       density == ShaftDensity::Local ? "local density" : "the paper's constant density";
+  // Where a run measures both slab offsets (--slice-offsets midpoint,interleaved)
+  // the full-resolution goals are given for each: the paper's midpoints and
+  // render's default, interleaved offsets with the blur.
+  auto offsets_note = [&](SliceOffsets o) {
+    if (offsets_settings.size() < 2) return std::string();
+    return std::string(o == SliceOffsets::Midpoint ? ", the paper's midpoints"
+                                                   : ", interleaved offsets, render's default");
+  };
   // 1. valley, the paper's method at n = 54: fps and error.
-  {
-    const std::string what = "valley, subtract n = 54 (" + density_note + ")";
-    const Measured* v = find("valley", ShaftMethod::Subtract, 54);
+  for (SliceOffsets o : offsets_settings) {
+    const std::string what = "valley, subtract n = 54 (" + density_note + offsets_note(o) + ")";
+    const Measured* v = find("valley", ShaftMethod::Subtract, 54, o);
     if (!goal_size)
       not_measured(what, size_note);
     else if (!v)
@@ -1041,6 +1053,9 @@ int run_bench(const std::vector<std::string>& args) {
       else
         goal(what + ", shafts-region relative RMSE", v->err.rel_rmse_shafts, 0.02, false, "");
     }
+  }
+  {
+    const std::string what = "valley, subtract n = 54 (" + density_note + ")";
     // Beside it, the same at half resolution (--shaft-scale 0.5), against
     // the same goals: the goals themselves are at full resolution.
     const std::string half = what + " at --shaft-scale 0.5";
@@ -1076,14 +1091,14 @@ int run_bench(const std::vector<std::string>& args) {
       goal(what, stats_of(v->wall_ms).median, 40.0, false, " ms");
   }
   // 3. cumulus full frame, 83 cloud slices, subtract n = 83.
-  {
-    const std::string what =
-        "cumulus full frame (83 cloud slices), subtract n = 83 (" + density_note + ")";
+  for (SliceOffsets o : offsets_settings) {
+    const std::string what = "cumulus full frame (83 cloud slices), subtract n = 83 (" +
+                             density_note + offsets_note(o) + ")";
     const Measured* cu = nullptr;
     for (const Measured& x : results)
       if (x.scene == "cumulus" && x.config.method == ShaftMethod::Subtract && x.config.n == 83 &&
-          x.cloud_slices == 83 && x.config.scale == 1.0 && x.config.cull &&
-          x.config.offsets == offsets_settings.front() && x.config.format_override.empty())
+          x.cloud_slices == 83 && x.config.scale == 1.0 && x.config.cull && x.config.offsets == o &&
+          x.config.format_override.empty())
         cu = &x;
     if (!goal_size)
       not_measured(what, size_note);

@@ -127,6 +127,26 @@ TEST(Bench, FpsTableWithoutASliceMethodSaysSo) {
 // --shaft-scale sweeps the subtract methods' slice resolution: each reduced
 // configuration gets its row, its pass and its error against the same
 // configuration at full scale; the ray march stays at full resolution.
+// With both slab offsets measured, the full-resolution goals are stated for
+// each: the paper's midpoints and render's default interleaved offsets.
+TEST(Bench, GoalsForEachSlabOffsetsSetting) {
+  test::TempDir dir;
+  std::string cmd = "'" + std::string(SHAFTS_BINARY) +
+                    "' bench --quick --only --methods subtract --slices 54 --frames 1 "
+                    "--slice-offsets midpoint,interleaved --out '" +
+                    (dir / "out").string() + "' '" + std::string(SHAFTS_SOURCE_DIR) +
+                    "/scenes/valley.gltf' >'" + (dir / "log").string() + "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(dir / "out" / "results.md");
+  std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* offsets : {"the paper's midpoints", "interleaved offsets, render's default"})
+    EXPECT_NE(md.find("- valley, subtract n = 54 (the paper's constant density, " +
+                      std::string(offsets) + "): not measured in this run"),
+              std::string::npos)
+        << offsets << "\n"
+        << md;
+}
+
 TEST(Bench, ShaftScaleSweepsTheSubtractMethods) {
   test::TempDir dir;
   std::string cmd = "'" + std::string(SHAFTS_BINARY) +

@@ -314,7 +314,7 @@ target_compile_options(shafts_scenegen PRIVATE ${SHAFTS_WARNINGS})
 add_dependencies(shafts_cpu_tests shafts_scenegen)
 target_compile_definitions(shafts_cpu_tests PRIVATE SHAFTS_SCENEGEN="$<TARGET_FILE:shafts_scenegen>")
 # The bad-scene tests (SceneBadInput.*) also run each file through `shafts render`
-# (issue 3 §5: message and exit code as a user meets them; the binary needs no device
+# (message and exit code as a user meets them; the binary needs no device
 # for that). Not in the sanitizer build, which builds only the CPU tests and the
 # generator (.ci/run): there they check the loader alone.
 if(NOT SHAFTS_SANITIZE)

@@ -957,7 +957,7 @@ int run_bench(const std::vector<std::string>& args) {
     }
   }
 
-  // The cloud passes (issue 4): their GPU time per cloud slice count, from the
+  // The cloud passes: their GPU time per cloud slice count, from the
   // configurations without shafts (the shafts do not change the cloud passes).
   bool any_clouds = false;
   for (const Measured& x : results) any_clouds |= x.cloud_slices > 0;

@@ -46,7 +46,7 @@ struct FrameOptions {
   std::string device;
   bool validate = false;
   std::optional<std::string> shaft_method;    // shafts (passes/shafts.h)
-  std::optional<ShaftDensity> shaft_density;  // I_v's density (issue 5, decision 2)
+  std::optional<ShaftDensity> shaft_density;  // I_v's density (README)
   std::optional<uint32_t> shaft_slices;
   std::optional<double> shaft_scale;          // the slices' resolution (FrameSpec::shaft_scale)
   std::optional<SliceOffsets> slice_offsets;  // where they sample their slabs
@@ -237,8 +237,8 @@ void add_frame_options(cli::Command& c, FrameOptions& f) {
        "on", [&](const std::string& v) { f.aliasing = cli::parse_on_off("--aliasing", v); }});
 }
 
-// The scene `render`, `graph` and `view` use without a SCENE argument (issue 3
-// §6): scenes/valley.gltf in the working directory, else in the installed data
+// The scene `render`, `graph` and `view` use without a SCENE argument:
+// scenes/valley.gltf in the working directory, else in the installed data
 // (<prefix>/share/shafts), else in the source tree the binary was built from
 // (engine/app/source_tree.h), as the viewer finds glsl/ and the bench
 // bench/plot.py. No machine's path is compiled in.

@@ -1,4 +1,4 @@
-// The reference (issue 5 §5; passes/raymarch.h): per pixel, a ray march in
+// The reference (passes/raymarch.h): per pixel, a ray march in
 // fp32 of the in-scattering the shadows remove,
 //   missing = I_s \int (1 - V(t) G_p(t)) g_sun (F_r k_r rho_r + F_m k_m rho_m)
 //             g_view(t) T_cloud,view(t) dt,

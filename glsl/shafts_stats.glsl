@@ -1,5 +1,5 @@
 // The end of every shafts method (passes/shafts.h): where the result would
-// go below zero (the subtraction overshooting; decision 2 of issue 5) it is
+// go below zero (the subtraction overshooting; README: I_v's density) it is
 // clamped to zero, and each workgroup (SHAFTS_LOCAL_SIZE^2) writes how many of its pixels were
 // clamped to one texel of `shaft_stats` (R32F), which the renderer sums into
 // RenderResult::shaft_clamped_pixels. NaN counts as clamped too.

@@ -1,4 +1,4 @@
-// The reference for every shafts error figure (issue 5 §5): per-pixel ray
+// The reference for every shafts error figure: per-pixel ray
 // marching in a compute pass, fp32, with the real altitude-varying
 // densities, the shadow map for terrain visibility and, for the clouds, a
 // march toward the sun through the density texture (not the attenuation

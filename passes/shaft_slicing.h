@@ -16,7 +16,7 @@
 //   where nearly all the in-scattering and every shadow is, a handful of
 //   slices, so its slab boundaries are D_lo + (D_hi - D_lo) (k / n)^2, the
 //   quadratic spacing of the sky and terrain integrators (scattering.glsl).
-// - Bound (decision 3 of issue 5), conservative, as convex polytopes:
+// - Bound (README: the shielded bound), conservative, as convex polytopes:
 //   terrain: the shadow map's own volume (its light-space x/y square, on the
 //     far side of its near plane: outside it the sampler reads lit, so V = 1
 //     there by construction), under the terrain's highest point (sunlight
@@ -77,7 +77,7 @@ struct ShaftSlicing {
 // How `spec` slices (for its method: the full view volume for fullvolume).
 ShaftSlicing shaft_slicing(const FrameSpec& spec);
 
-// The constant densities of I_v (decision 2 of issue 5): the real densities
+// The constant densities of I_v (README: I_v's density): the real densities
 // at spec.shaft_density_altitude if set; else their mean over the part of the
 // view rays that lies inside the shielded bound (64 rays over the screen, up
 // to where they meet the terrain's heightmap or the ground sphere): the

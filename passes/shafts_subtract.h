@@ -4,7 +4,7 @@
 //   I_sh(t_k) = (1 - G_p(t_k) V(t_k)) I_v(t_k) Delta t_k
 // from it, with I_v at a constant density (glsl/shafts_common.glsl).
 //
-// Precision (issue 5 §3): three ways to take the slices off the buffer.
+// Precision: three ways to take the slices off the buffer.
 // - `subtract` (the default; RGBA16F, the paper's precision): the slices are
 //   summed from zero (ADD) in their own RGBA16F image, `shafts_shielded`,
 //   and the sum is taken off the buffer once, in fp32, by the resolve

@@ -1,5 +1,5 @@
-// `shafts bench --quick` runs in the test suite so the harness keeps working
-// (issue 6). It measures and never fails on speed: this checks only that it
+// `shafts bench --quick` runs in the test suite so the harness keeps working.
+// It measures and never fails on speed: this checks only that it
 // runs and writes well-formed results.
 #include <fstream>
 #include <nlohmann/json.hpp>

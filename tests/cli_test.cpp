@@ -411,7 +411,7 @@ TEST(Cli, GraphShowsMemoryAliasingAndFormatOverrides) {
       << refused.err;
 }
 
-// Issue 3 §6: without a SCENE, render (and graph) use scenes/valley.gltf;
+// Without a SCENE, render (and graph) use scenes/valley.gltf;
 // from any folder it is found in the source tree of the binary's build
 // (through the build's shafts-source-tree file, wherever the build is).
 TEST(Cli, TheDefaultSceneIsTheValley) {
@@ -473,7 +473,7 @@ TEST(Cli, WithoutTheDefaultSceneRenderSaysSoAndRendersTheSky) {
   EXPECT_EQ(g.out.find("shadow_map"), std::string::npos) << g.out;
 }
 
-// Issue 3 §6: --slices, --cloud-slices and --method take precedence over the
+// --slices, --cloud-slices and --method take precedence over the
 // scene's shaft_slices, cloud_slices and method. A copy of cumulus whose
 // settings say 7, 5, fullvolume, rendered with --slices 20 --cloud-slices 9
 // --method subtract, is the image of a copy whose settings say 20, 9, subtract

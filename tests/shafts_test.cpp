@@ -175,7 +175,7 @@ INSTANTIATE_TEST_SUITE_P(Methods, ShaftAnalytic,
                            return std::string(shaft_method_name(info.param));
                          });
 
-// --- Precision (issue 5 §3) -----------------------------------------------------
+// --- Precision (passes/shafts_subtract.h) --------------------------------------
 
 // fp16 rounding of x (normal range), to nearest even or toward zero.
 double round_half(double x, bool toward_zero) {
@@ -410,7 +410,7 @@ TEST_F(GpuTest, ShaftSubtractErrorFallsAsSlicesRise) {
   }
 }
 
-// Decisions 1 and 2 of issue 5, measured against the reference (printed) and
+// The g_view and density decisions (README), measured against the reference (printed) and
 // checked where the physics says which way they must go.
 TEST_F(GpuTest, ShaftDecisionsMeasuredAgainstTheReference) {
   Renderer r(validated());
@@ -547,7 +547,7 @@ TEST_F(GpuTest, ShaftOpaqueCloudHidesTheShadowsBehindIt) {
   s.shaft_slices = 83;
   // The real density in I_v: with the paper's constant density some sky
   // pixels away from the cloud are over-subtracted and clamped on their own
-  // (decision 2 of issue 5; measured: 60 here, none hidden by the cloud).
+  // (README: I_v's density; measured: 60 here, none hidden by the cloud).
   s.shaft_density = ShaftDensity::Local;
   FrameSpec none = s, ref = s;
   none.shaft_method = ShaftMethod::None;

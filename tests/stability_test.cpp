@@ -1,4 +1,4 @@
-// The stability suite (issue 7 §1, engine/app/stability.h): every case, every
+// The stability suite (engine/app/stability.h): every case, every
 // shafts method: finite, non-negative, validation clean, and within the
 // case's stated error bound against the ray-marched reference. The slow cases
 // (4096x4096) run only in `shafts stability --all`.

@@ -157,7 +157,7 @@ struct Key {
 const std::vector<Key>& keys() {
   static const std::vector<Key> k = {
       {"method", KeyType::Choice, 0, 0, shaft_method_names(), ""},
-      // I_v's density (issue 5, decision 2; as `render --shaft-density`).
+      // I_v's density (README: I_v's density; as `render --shaft-density`).
       {"shaft_density", KeyType::Choice, 0, 0, shaft_density_names(), ""},
       // Where the slices sample their slabs (as `render --slice-offsets`).
       {"slice_offsets", KeyType::Choice, 0, 0, slice_offsets_names(), ""},

@@ -1,4 +1,4 @@
-// The stability suite (issue 7 §1): stiff and extreme cases, each rendered by
+// The stability suite: stiff and extreme cases, each rendered by
 // every shafts method and checked: finite everywhere, non-negative radiance,
 // no validation message, and error against the ray-marched reference of the
 // same case within a stated bound. The same list feeds the GPU test

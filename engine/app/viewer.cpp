@@ -271,8 +271,6 @@ void shaft_controls(FrameSpec& s) {
   int slices = int(s.shaft_slices);
   if (ImGui::SliderInt("shaft slices", &slices, 1, 512))
     s.shaft_slices = uint32_t(std::max(slices, 1));
-  // I_v of the slice methods (issue 5, decision 2): the paper's constant
-  // density, or beyond the paper each sample's own.
   // The froxel grid's depth (--froxel-depth).
   int froxel_depth = int(s.froxel_depth);
   if (s.shaft_method == ShaftMethod::Froxel &&
@@ -287,6 +285,8 @@ void shaft_controls(FrameSpec& s) {
   // (--epipolar-trees): the same image at another cost, which the pass
   // timings below show.
   if (s.shaft_method == ShaftMethod::Epipolar) ImGui::Checkbox("min/max trees", &s.epipolar_trees);
+  // I_v of the slice methods (README: I_v's density): the paper's constant
+  // density, or beyond the paper each sample's own.
   bool local = s.shaft_density == ShaftDensity::Local;
   if (ImGui::Checkbox("I_v at the local density", &local))
     s.shaft_density = local ? ShaftDensity::Local : ShaftDensity::Constant;

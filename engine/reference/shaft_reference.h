@@ -5,7 +5,7 @@
 //   swept away from the sun), found by clipping in the (t, s) plane;
 // - the closed form of the in-scattering missing along that part in a
 //   constant-density medium over flat ground, where both transmittances are
-//   exponentials in t (the analytic case of issue 5);
+//   exponentials in t (the analytic case);
 // - the analytic scene itself: flat ground, one tall thin opaque wall, a
 //   constant-density atmosphere (huge scale heights and planet radius).
 //

@@ -195,7 +195,7 @@ std::string shell_quoted(const fs::path& p) {
   return out + "'";
 }
 
-// The same file through the command line, as a user meets it (issue 3 §5):
+// The same file through the command line, as a user meets it:
 // `shafts render FILE -o OUT.exr --png OUT.png` exits 1, its stderr is
 // exactly the loader's line as main prints it, and it leaves no file (no
 // output, no temporary). It runs with no Vulkan driver visible, so a scene

@@ -443,7 +443,7 @@ int run_bench(const std::vector<std::string>& args) {
        "", [&](const std::string&) { measure_floors_too = true; }});
   if (!cli::parse(c, args)) return 0;
 
-  // The scenes, plus any given (--only: just those given). The sample
+  // The bench's scenes (valley and cumulus), plus any given (--only: just those given). The sample
   // scenes are looked up like bench/plot.py: from the working directory (the
   // repository root), else in the installed data or the source tree
   // (engine/app/source_tree.h).

@@ -233,7 +233,7 @@ double blend_slices(Device& d, VkFormat format, float start, float value, int sl
   return px[2];
 }
 
-// The two examples, blended by this device: 99.9% shielded off 100
+// Two worst cases of fp16 summing, blended by this device: 99.9% shielded off 100
 // in 1000 equal slices, and 1024 equal slices summed from 0. The fp16 result
 // must be one of the two IEEE roundings (identified and printed); fp32 must be
 // exact to its own precision.
@@ -589,7 +589,7 @@ TEST_F(GpuTest, ShaftOpaqueCloudHidesTheShadowsBehindIt) {
   }
 }
 
-// The measurement: cumulus at 320x180, n = 83, against the 512-step
+// The measurement that found the halo: cumulus at 320x180, n = 83, against the 512-step
 // ray march, at the defaults (I_v at the real density, interleaved slabs).
 // Measured (lavapipe, 2026-12-18, the smooth cumulus): relative RMSE 0.0040
 // / 0.0024 / 0.0094 / 0.0106 / 0.0048 (subtract / subtract32 / fullvolume /

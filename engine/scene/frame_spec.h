@@ -103,7 +103,7 @@ struct FrameSpec {
   bool has_clouds() const { return scene && scene->clouds; }
   // Shafts (paper §5, passes/shafts.h): method and slice count from the
   // scene's `method` / `shaft_slices`, else subtract with the paper's 83;
-  // the command line overrides both. The rest are the knobs the issue's
+  // the command line overrides both. The rest are the knobs the physics
   // decisions are measured with (tests): whether I_v includes g_view, which
   // density it assumes (unset altitude: the rule in passes/shafts.cpp), and
   // the reference's march steps.

@@ -10,14 +10,32 @@
 // pixel's clamped ray end, times the phase functions of the pixel's own
 // direction, are taken out of the unshadowed buffer. A pixel none of the
 // four match (a depth edge running along the lines, or the far side of a
-// small occluder) takes the one nearest its depth. Engelhardt & Dachsbacher
-// ray-march those pixels instead; here that march in the same pass cost
+// small occluder) takes, of the 4 x 4 samples around it (one more line and
+// one more sample on each side), the matching one nearest on the screen,
+// else the one nearest its depth. With only the four, a pixel of sky on a
+// ridge's silhouette whose four samples all lie on the ridge took a terrain
+// sample's missing in-scattering per metre (of a ray ending at 12.5 km) times
+// its own ray (to pc.far, 35 km), about 3x the missing: valley at 4096x4096 (`shafts stability --all --case 4096`,
+// the stability suite's frame, sun 9 deg), 11 such pixels 0.223 of the
+// reference's peak too dark; with the 16 the largest error is 0.0292
+// (relative RMSE 0.00311 -> 0.00299; 2048x2048 0.222 -> 0.0271; 1024x1024
+// and below no such pixel, unchanged). The pixels that take the wider
+// search grow with the edges' length in pixels: 42 at 640x480, 669 at
+// 2048x2048, 2798 at 4096x4096 (about half of them with a match there),
+// none at 64x36. Engelhardt & Dachsbacher ray-march those pixels instead;
+// here that march in the same pass cost
 // more than it gained (valley 640x480, samples then marched every 16th, one
 // run: frame wall 340 -> 268 ms at 64 samples without it; the nearest-depth
 // sample gives the march's shafts-region error to three digits, 0.0267 at
 // 64 samples, 0.00908 against 0.00906 at 256): lavapipe runs a branch's code
 // for every SIMD group of 8 pixels that has one lane in it, and the march's
-// loops at least once for all of them.
+// loops at least once for all of them. The wider search costs the pass
+// 17.1 -> 19.3 ms of 640x480 (`shafts bench --only scenes/valley.gltf
+// --methods epipolar --epipolar-samples 128 --frames 10 --reference-steps
+// 64`, two rounds each, lavapipe, errors unchanged to three digits) as one
+// loop whose trip count is 0 unless the pixel needs it; written as two nested
+// loops of constant count inside `if (weight <= 1e-3)`, 29.7 ms: their code,
+// unrolled, ran for every pixel.
 // Then clamped at zero and counted like every method (shafts_stats.glsl).
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
@@ -37,6 +55,26 @@ layout(push_constant, std430) uniform EpipolarPushBlock { EpipolarPush pc; };  /
 
 bool depth_match(float a, float b) { return abs(a - b) <= pc.depth_threshold * max(min(a, b), 1e-3); }
 
+// Where pixel position `pos` projects onto line l: the sample i0 at or before
+// it and the weight wi of i0 + 1 (i0 + 1 <= last); false for an invalid line.
+bool line_position(int l, vec2 pos, int last, out int i0, out float wi) {
+  vec4 a = texelFetch(epipolar_coords, ivec2(l, 0), 0);
+  vec4 b = texelFetch(epipolar_coords, ivec2(l, last), 0);
+  i0 = 0;
+  wi = 0.0;
+  if (a.a < 0.5) return false;
+  vec2 d = b.xy - a.xy;
+  float u = clamp(dot(pos - a.xy, d) / max(dot(d, d), 1e-12), 0.0, 1.0) * float(last);
+  i0 = min(int(floor(u)), max(last - 1, 0));
+  wi = u - float(i0);
+  return true;
+}
+
+int wrap_line(int l, int lines) {
+  l %= lines;
+  return l < 0 ? l + lines : l;
+}
+
 void main() {
   shaft_stats_begin();
   ivec2 p = ivec2(gl_GlobalInvocationID.xy);
@@ -50,48 +88,56 @@ void main() {
     int lines = int(pc.lines), last = int(pc.samples) - 1;
     vec3 rayleigh = vec3(0.0), mie = vec3(0.0);
     float weight = 0.0;
-    // The sample of the four nearest the pixel's depth (relative), for a
-    // pixel none of them matches.
-    float nearest_miss = 1e30;
-    vec3 nearest_r = vec3(0.0), nearest_m = vec3(0.0);
     for (int k = 0; k < 2; ++k) {
-      int l = (int(l0) + k) % lines;
-      if (l < 0) l += lines;
+      int l = wrap_line(int(l0) + k, lines);
       float wl = k == 0 ? 1.0 - (f - l0) : f - l0;
-      vec4 a = texelFetch(epipolar_coords, ivec2(l, 0), 0);
-      vec4 b = texelFetch(epipolar_coords, ivec2(l, last), 0);
-      if (a.a < 0.5 || wl <= 0.0) continue;
-      vec2 d = b.xy - a.xy;
-      float u = clamp(dot(pos - a.xy, d) / max(dot(d, d), 1e-12), 0.0, 1.0) * float(last);
-      int i0 = min(int(floor(u)), max(last - 1, 0));
-      float wi = u - float(i0);
+      int i0;
+      float wi;
+      if (!line_position(l, pos, last, i0, wi) || wl <= 0.0) continue;
       for (int j = 0; j < 2; ++j) {
         int i = min(i0 + j, last);
         float w = wl * (j == 0 ? 1.0 - wi : wi);
         if (w <= 0.0) continue;
         float ts = clamp(texelFetch(epipolar_coords, ivec2(l, i), 0).z, 1e-3, pc.far);
-        vec3 r = texelFetch(epipolar_rayleigh, ivec2(l, i), 0).rgb;
-        vec3 m = texelFetch(epipolar_mie, ivec2(l, i), 0).rgb;
-        float miss = abs(ts - t) / max(min(ts, t), 1e-3);
-        if (miss < nearest_miss) {
-          nearest_miss = miss;
-          nearest_r = r;
-          nearest_m = m;
-        }
         if (!depth_match(ts, t)) continue;
-        rayleigh += w * r;
-        mie += w * m;
+        rayleigh += w * texelFetch(epipolar_rayleigh, ivec2(l, i), 0).rgb;
+        mie += w * texelFetch(epipolar_mie, ivec2(l, i), 0).rgb;
         weight += w;
       }
     }
     // Below 1e-3 of the full weight the interpolation rests on a sliver of
-    // one sample: the pixel takes the sample nearest its depth instead.
+    // one sample: the pixel takes, of the 4 x 4 samples around it (one line
+    // and one sample farther out on each side), the nearest on the screen
+    // that matches its depth, else the one nearest its depth.
+    float nearest_miss = 1e30, nearest_d2 = 1e30;
+    ivec2 nearest = ivec2(-1);
+    // One loop over the 16, its trip count 0 unless the pixel needs it, so
+    // that it is not unrolled: unrolled inside a branch it cost the pass as if
+    // every pixel ran it (17.1 -> 29.7 ms, against 19.3 ms so; see above).
+    for (int q = 0, n = weight > 1e-3 ? 0 : 16; q < n; ++q) {
+      int l = wrap_line(int(l0) + q / 4 - 1, lines);
+      int i0;
+      float wi;
+      if (!line_position(l, pos, last, i0, wi)) continue;
+      int i = clamp(i0 + q % 4 - 1, 0, last);
+      vec4 c = texelFetch(epipolar_coords, ivec2(l, i), 0);
+      float ts = clamp(c.z, 1e-3, pc.far);
+      // A matching sample sorts before every other (miss 0), the matching
+      // ones by screen distance, the others by depth.
+      float miss = depth_match(ts, t) ? 0.0 : abs(ts - t) / max(min(ts, t), 1e-3);
+      float d2 = dot(c.xy - pos, c.xy - pos);
+      if (miss < nearest_miss || (miss == nearest_miss && d2 < nearest_d2)) {
+        nearest_miss = miss;
+        nearest_d2 = d2;
+        nearest = ivec2(l, i);
+      }
+    }
     if (weight > 1e-3) {
       rayleigh *= t / weight;
       mie *= t / weight;
-    } else {
-      rayleigh = t * nearest_r;
-      mie = t * nearest_m;
+    } else if (nearest.x >= 0) {
+      rayleigh = t * texelFetch(epipolar_rayleigh, nearest, 0).rgb;
+      mie = t * texelFetch(epipolar_mie, nearest, 0).rgb;
     }
     float nu = dot(dir, frame.sun_dir);
     vec3 missing = frame.atmo.sun_irradiance * (rayleigh_phase(nu) * rayleigh +

@@ -29,8 +29,9 @@
 // the same image; with clouds G_p is still read at every terrain-lit step.
 // Off by default: on lavapipe building the trees costs what the marches
 // save (passes/epipolar.cpp has the numbers). Pixels none of the four samples
-// match take the nearest in depth rather than a march of their own
-// (glsl/epipolar_apply.comp says why).
+// match take the nearest matching one of the 4 x 4 around them, else the
+// nearest in depth, rather than a march of their own (glsl/epipolar_apply.comp
+// says why and what it measured).
 // Images: x is the line, y the sample along it (glsl/epipolar_coords.comp).
 // Shaders glsl/epipolar*.
 #pragma once

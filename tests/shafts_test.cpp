@@ -958,6 +958,46 @@ TEST_F(GpuTest, ShaftEpipolarMatchesTheReferenceWithTheSunOnOffScreenAndBehind) 
   }
 }
 
+// A pixel none of its four samples matches in depth (glsl/epipolar_apply.comp)
+// takes a sample from the 4 x 4 around it that matches, if one does: valley
+// at 256x256 with 32 samples along each line has a pixel of sky on the
+// ridge's silhouette, (130, 117), whose four samples all lie on the terrain
+// about 11.7 km away; taking the one nearest its depth, it scaled that
+// sample's missing in-scattering per metre by its own ray (clamped to the
+// shadows' far end, 35 km, 3x as long) and was 0.398 of the reference's peak
+// too dark, the flaw the 4096x4096 stability case showed at 128 samples
+// (0.223). Measured with the wider search: max error 0.0794 (elsewhere: the
+// interpolation along the lines at 32 samples; relative RMSE 0.00916, 0.0117
+// before); the bound is 1.5x that. Against the 512-step ray march, the sun's
+// disc left out as in the stability suite.
+TEST_F(GpuTest, ShaftEpipolarPixelsNoNearSampleMatchesTakeAMatchingOneFartherOut) {
+  Renderer r(validated());
+  FrameSpec s = small(sample_scene("valley"), 256, 256);
+  s.sun_disc = false;
+  s.epipolar_samples = 32;
+  FrameSpec ref = s;
+  ref.shaft_method = ShaftMethod::RayMarch;
+  s.shaft_method = ShaftMethod::Epipolar;
+  RenderResult rr = r.render(ref), res = r.render(s);
+  expect_finite_non_negative(res, "epipolar at 256x256, 32 samples");
+  double peak = 0, worst = 0;
+  size_t at = 0;
+  for (size_t i = 0; i < rr.hdr.rgba.size(); ++i) {
+    if (i % 4 == 3) continue;
+    peak = std::max(peak, double(rr.hdr.rgba[i]));
+    const double d = std::abs(double(res.hdr.rgba[i]) - rr.hdr.rgba[i]);
+    if (d > worst) {
+      worst = d;
+      at = i / 4;
+    }
+  }
+  ASSERT_GT(peak, 0);
+  std::cout << "epipolar 256x256, 32 samples: max error " << worst / peak << " of the peak at ("
+            << at % s.width << ", " << at / s.width << "), relative RMSE "
+            << relative_rmse(res.hdr.rgba, rr.hdr.rgba) << "\n";
+  EXPECT_LE(worst / peak, 0.12) << "at (" << at % s.width << ", " << at / s.width << ")";
+}
+
 // At valley's own 640x480 the epipolar method's images take over the bytes
 // of the terrain's depth, which the sky and cloud passes last used as a
 // read-only depth attachment: that attachment must store nothing, or its

@@ -418,9 +418,11 @@ std::vector<StabilityCase> stability_cases() {
   // froxels' integrand at 64 steps and its per-pixel read is depth-aware, so
   // it has no leak under the terrain (valley, sun 9 deg: 0.00666 against the
   // froxels' 0.211); what is left is the interpolation between marched
-  // samples. Output 1x1: every line is the one pixel, which is marched. The
-  // 4096x4096 case is not measured: the 64x36 bound of the same frame (sun
-  // 9.0 deg).
+  // samples. Output 1x1: every line is the one pixel, which is marched.
+  // 4096x4096: measured by `shafts stability --all --case 4096`, 2026-12-24,
+  // with the wider search of glsl/epipolar_apply.comp for a pixel none of its
+  // four samples matches (max error 0.0293; 0.223 before it, sky pixels on
+  // the ridge's silhouette, at relative RMSE 0.00311), times 1.5 rounded up.
   const std::pair<const char*, double> epipolar_bounds[] = {
       {"sun altitude -5.0 deg", 1e-06},                                        // measured 0
       {"sun altitude -0.5 deg", 0.0033},                                       // measured 0.00219
@@ -455,7 +457,7 @@ std::vector<StabilityCase> stability_cases() {
       {"scene 100 km from the origin (planet-scale coordinates)", 0.0083},     // measured 0.00553
       {"flat earth, homogeneous atmosphere (R = H = 1e9 m)", 0.00016},         // measured 0.000102
       {"output 1x1", 0.013},                                                   // measured 0.00835
-      {"output 4096x4096", 0.01},
+      {"output 4096x4096", 0.0045},                                            // measured 0.00299
   };
   set_bounds(c, epipolar_bounds, &StabilityBounds::epipolar);
   // (Fixed: "cloud density x1e-6" was a known defect of subtract, 0.0224 against

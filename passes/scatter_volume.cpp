@@ -31,12 +31,33 @@ double scatter_volume_far(const FrameSpec& spec, const ShaftSlicing& s) {
       far = std::max(far, glm::length(glm::dvec3((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y,
                                                  (i & 4) ? hi.z : lo.z)));
   }
-  // The subtract methods' slices read it (the full-volume baseline and the ray
-  // march integrate their own I_v).
-  if (spec.has_shafts() &&
-      (spec.shaft_method == ShaftMethod::Subtract || spec.shaft_method == ShaftMethod::Subtract32 ||
-       spec.shaft_method == ShaftMethod::SubtractInPlace)) {
+  // The subtract methods' slices read it out to the shielded bound's farthest
+  // point (the full-volume baseline and the ray march integrate their own
+  // I_v). That reach is taken for every method, none included, from the
+  // bound the subtract methods would have in this view: the terrain's aerial
+  // perspective comes from the same volume, and with `far` set by the method
+  // the frames that the stability suite and the bench compare had different
+  // terrain under the same shafts. Measured where the bound reaches beyond
+  // the terrain, the stability case "camera at 200 km looking at the terrain
+  // and the limb" (far 456 km for the other methods, 466 km for subtract):
+  // the terrain's pixels differed by up to 25%, and that, not the shafts,
+  // was subtract's relative RMSE against the ray march, 0.0197 (0.00305
+  // with the air below the ground at the ground's density, scatter_volume.comp;
+  // 0.00117 with both, the shafts' whole effect being 0.00133). Its cost: the
+  // other methods' terrain is read from depth slices spread a little farther;
+  // 8 km up looking down at 35 deg the terrain's aerial perspective is within
+  // 0.0096 of the CPU integral instead of 0.0072 (tests/terrain_test.cpp,
+  // AerialPerspectiveOfTerrainFromAbove*; valley's own camera: 8.5e-4 now).
+  // The bound does not depend on the method (shaft_slicing: only the slabs'
+  // range does), so a frame with shafts has it in `slicing`; a frame without
+  // (method none) slices its view once more for it: 0.18 ms on the CPU for
+  // valley, 2.1 ms for cumulus (640x480).
+  if (spec.has_shafts()) {
     far = std::max(far, s.shielded_farthest());
+  } else if (spec.has_terrain() || spec.has_clouds()) {
+    FrameSpec as_subtract = spec;
+    as_subtract.shaft_method = ShaftMethod::Subtract;
+    far = std::max(far, shaft_slicing(as_subtract).shielded_farthest());
   }
   // A little beyond, so rounding never puts a reader past the last slice.
   return std::max(far * 1.001, 1.0);

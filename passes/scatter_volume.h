@@ -29,7 +29,9 @@ struct ScatterVolume {
 // The distance the volume's last depth slice lies at: the farthest point a
 // reader can ask for (the terrain's farthest corner; the farthest point of
 // the subtract slices' shielded bound inside the view volume, from the
-// frame's `slicing`), for FrameUniforms::scatter_volume_far.
+// frame's `slicing` for those methods and from the bound they would have for
+// every other, so that the terrain's aerial perspective does not depend on
+// the shafts method), for FrameUniforms::scatter_volume_far.
 double scatter_volume_far(const FrameSpec& spec, const ShaftSlicing& slicing);
 
 // Declares the pass (it is culled when no pass reads the volume).

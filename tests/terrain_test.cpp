@@ -3,7 +3,9 @@
 // rays (engine/core/atmosphere.cpp), and shadow-map visibility against an exact
 // ray test on the heightmap (engine/scene/heightmap.cpp).
 #include <cmath>
+#include <numbers>
 
+#include "engine/app/stability.h"
 #include "engine/core/atmosphere.h"
 #include "engine/frame/renderer.h"
 #include "engine/scene/scene.h"
@@ -91,6 +93,99 @@ TEST_F(GpuTest, AerialPerspectiveOfTerrainMatchesTheCpuIntegral) {
   EXPECT_LE(worst, 1e-2) << where;
   std::cout << "aerial perspective: max relative error " << worst << " over " << samples
             << " terrain pixels (" << where << ")\n";
+}
+
+// The aerial perspective of terrain seen from far above, against the same
+// CPU integral: the scattering volume's depth slices lie far apart there, and
+// a view ray that meets the terrain goes on steeply into the ground, where
+// the volume's march once took exp(-h / H) at h < 0 (scatter_volume.comp).
+// Measured (relative RMS / max over the terrain's pixels, 192 x 108):
+//   the stability case "camera at 200 km looking at the terrain and the
+//   limb", the volume out to 456 km: 0.41 / 1.8 before, 0.099 / 0.52 with the
+//   air below the ground at the ground's density; out to 466 km, the
+//   subtract methods' reach that every method now takes
+//   (passes/scatter_volume.cpp): 0.069 / 0.40, the bounds being that times
+//   1.5. What is left is the volume's depth resolution (32 quadratic slices,
+//   ~29 km apart at the terrain, where the last ~20 km of each ray hold most
+//   of its in-scattering);
+//   8 km up looking down at 35 deg: max 0.0072 either way out to the
+//   terrain's farthest corner, 0.0096 out to the subtract methods' reach;
+//   bound 0.015 (stopping the integral at the ground instead gave 0.0296).
+struct TerrainAerialError {
+  double rms = 0, max = 0;
+  int pixels = 0;
+};
+TerrainAerialError terrain_aerial_error(Renderer& r, FrameSpec s) {
+  s.terrain_albedo = 0;  // the pixel is then the aerial perspective alone
+  s.terrain_ambient = 0;
+  s.shaft_method = ShaftMethod::None;
+  RenderResult res = r.render(s);
+  const Heightmap& hm = *s.scene->terrain->heightmap;
+  glm::dmat3 local = to_local_frame(s);
+  double altitude = altitude_of(s.camera.position, s.atmosphere.ground_radius);
+  TerrainAerialError e;
+  double sum2 = 0, ref2 = 0;
+  for (uint32_t y = 1; y + 1 < s.height; ++y)
+    for (uint32_t x = 1; x + 1 < s.width; ++x) {
+      glm::dvec3 dir = pixel_ray(s, x, y);
+      auto t = hm.intersect({s.camera.position, dir});
+      if (!t) continue;
+      // Skip silhouettes, as above (from far away every pixel spans a range
+      // of distances, so the neighbours must agree within 1%).
+      bool edge = false;
+      for (auto [dx, dy] : {std::pair{-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
+        auto tn = hm.intersect({s.camera.position, pixel_ray(s, x + dx, y + dy)});
+        if (!tn || std::abs(*tn - *t) > 0.01 * *t) edge = true;
+      }
+      if (edge) continue;
+      SkyRadianceComponents c =
+          inscattering_components(s.atmosphere, altitude, local * dir, local * s.sun_direction, *t);
+      glm::dvec3 ref = apply_phase_functions(s.atmosphere, c, glm::dot(dir, s.sun_direction));
+      const float* px = &res.hdr.rgba[(size_t(y) * s.width + x) * 4];
+      for (int k = 0; k < 3; ++k) {
+        e.max = std::max(e.max, std::abs(px[k] - ref[k]) / ref[k]);
+        sum2 += (px[k] - ref[k]) * (px[k] - ref[k]);
+        ref2 += ref[k] * ref[k];
+      }
+      ++e.pixels;
+    }
+  e.rms = std::sqrt(sum2 / std::max(ref2, 1e-300));
+  return e;
+}
+
+TEST_F(GpuTest, AerialPerspectiveOfTerrainFromSpaceMatchesTheCpuIntegral) {
+  Renderer r(validated());
+  const std::string name = "camera at 200 km looking at the terrain and the limb";
+  FrameSpec s = spec_from_scene(valley());
+  s.width = 192;
+  s.height = 108;
+  bool found = false;
+  for (const StabilityCase& c : stability_cases())
+    if (c.name == name) {
+      c.modify(s);
+      found = true;
+    }
+  ASSERT_TRUE(found) << name;
+  TerrainAerialError e = terrain_aerial_error(r, s);
+  EXPECT_GT(e.pixels, 50);
+  EXPECT_LE(e.rms, 0.11);
+  EXPECT_LE(e.max, 0.6);
+  std::cout << "from 200 km: relative RMS " << e.rms << ", max " << e.max << " over " << e.pixels
+            << " terrain pixels\n";
+}
+
+TEST_F(GpuTest, AerialPerspectiveOfTerrainFromAboveMatchesTheCpuIntegral) {
+  Renderer r(validated());
+  FrameSpec s = spec_from_scene(valley());
+  s.width = 192;
+  s.height = 108;
+  const double h = 8000, pitch = 35 * std::numbers::pi / 180;
+  s.camera = camera_looking_at({0, h, h / std::tan(pitch)}, {0, 0, 0}, 50 * std::numbers::pi / 180);
+  TerrainAerialError e = terrain_aerial_error(r, s);
+  EXPECT_GT(e.pixels, 1000);
+  EXPECT_LE(e.max, 0.015);
+  std::cout << "from 8 km: relative RMS " << e.rms << ", max " << e.max << " over " << e.pixels
+            << " terrain pixels\n";
 }
 
 // Exact visibility of the sun from a surface point: a ray toward the sun

@@ -182,7 +182,11 @@ std::vector<StabilityCase> stability_cases() {
         s.camera =
             camera_looking_at(p, p + 1e5 * glm::normalize(limb + to_terrain), between + 8 * kDeg);
       },
-      // measured 0.00131 / 0.00131 / 0.0204 / 1.94e-05; shafts' effect 0.00132
+      // measured 0.00117 / 0.00117 / 0.0211 / 2.07e-05; shafts' effect 0.00133
+      // (subtract's bound: half that effect, a known defect below). Before the
+      // scattering volume kept the ground's density below the ground and its
+      // reach the same for every method (passes/scatter_volume.cpp), subtract
+      // measured 0.0197: the terrain itself differed between the frames.
       {0.00066, 0.031, 3e-05})
       .check = [](const FrameSpec& s) {
     double a = altitude_of(s.camera.position, s.atmosphere.ground_radius);
@@ -358,11 +362,18 @@ std::vector<StabilityCase> stability_cases() {
         "in-scattering: measured 0.798 against a shafts' effect of 0.136 (bound 0.068); "
         "subtract is 0.0971 off");
   known("camera at 200 km looking at the terrain and the limb", {"subtract", "subtract32"},
-        "from 200 km the subtract methods take out far more than the terrain's shadows do: "
-        "measured 0.0197 / 0.0197 against a shafts' effect of 0.00133 (bound 0.00066), and "
-        "they differ from the frame without shafts by 0.0196 (coverage 0.025, 83 slices); "
-        "the froxels (0.0206) and the full-volume slices (0.0263) err as much there, within "
-        "their looser bounds, while the ray march and epipolar sampling are within 1.3e-3");
+        "from 200 km the terrain is 6 x 3 pixels at 64x36, each ~4 km across, and its "
+        "shadows vary from pixel to pixel; the interleaved offsets' 5-pixel blur spreads "
+        "them over the whole terrain and the sky beside it: measured 0.00117 / 0.00117 "
+        "against a shafts' effect of 0.00133 (bound 0.00066), the same at 83, 256 and 1024 "
+        "slices (0.00117, 0.00117, 0.00117: a bias of the blur, not sampling), while the "
+        "slabs' midpoints (--slice-offsets midpoint) give 0.00024 at 83 and 7.6e-5 at 256; "
+        "a blur that skips taps across the terrain's edge still gives 0.00106. What would "
+        "fix it: no blur where the shafts vary at the pixel's scale (the midpoints are "
+        "that case), or more pixels on the terrain. The "
+        "froxels (0.0206: 99% of it on pixels no shadow reaches, their leak under the "
+        "terrain) and the full-volume slices (0.0211: 97% on unshadowed pixels, their own "
+        "in-scattering through the whole view volume) are within their looser bounds");
   // The froxel grid's bounds (StabilityBounds::froxel, its default depth 32):
   // measured by `shafts stability` at 64x36 on lavapipe, 2026-12-17, times
   // 1.5 rounded up. At 64x36 the grid is 9 x 6 nodes across the screen (one

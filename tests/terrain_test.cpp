@@ -106,8 +106,8 @@ TEST_F(GpuTest, AerialPerspectiveOfTerrainMatchesTheCpuIntegral) {
 //   subtract methods' reach that every method now takes
 //   (passes/scatter_volume.cpp): 0.069 / 0.40, the bounds being that times
 //   1.5. What is left is the volume's depth resolution (32 quadratic slices,
-//   ~29 km apart at the terrain, where the last ~20 km of each ray hold most
-//   of its in-scattering);
+//   ~29 km apart at the terrain, while a ray to the valley's floor crosses
+//   the lowest 8 km of air, one Rayleigh scale height, in its last 19 km);
 //   8 km up looking down at 35 deg: max 0.0072 either way out to the
 //   terrain's farthest corner, 0.0096 out to the subtract methods' reach;
 //   bound 0.015 (stopping the integral at the ground instead gave 0.0296).

@@ -35,10 +35,10 @@ TEST(ScatterVolume, FarIsTheSameForEveryShaftsMethod) {
   const Box3& box = base.scene->terrain->mesh.bounds;
   double corner = 0;
   for (int i = 0; i < 8; ++i)
-    corner = std::max(corner, glm::length(glm::dvec3((i & 1) ? box.hi.x : box.lo.x,
-                                                     (i & 2) ? box.hi.y : box.lo.y,
-                                                     (i & 4) ? box.hi.z : box.lo.z) -
-                                          base.camera.position));
+    corner = std::max(
+        corner, glm::length(glm::dvec3((i & 1) ? box.hi.x : box.lo.x, (i & 2) ? box.hi.y : box.lo.y,
+                                       (i & 4) ? box.hi.z : box.lo.z) -
+                            base.camera.position));
   ASSERT_GT(slicing.shielded_farthest(), 1.01 * corner);
   for (ShaftMethod m : {ShaftMethod::None, ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
                         ShaftMethod::FullVolume, ShaftMethod::RayMarch, ShaftMethod::Froxel,

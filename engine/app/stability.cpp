@@ -336,9 +336,9 @@ std::vector<StabilityCase> stability_cases() {
       {0.12, 0.062, 0.0058});
   add("output 4096x4096", "valley.gltf", [](FrameSpec& s) { s.width = s.height = 4096; },
       // measured 0.0355 / 0.0353 / 0.0195 / 0.000589; shafts' effect 0.144 (max
-      // error 0.072 / 0.072 / 0.065 / 0.0057), 26 min for the whole `stability
-      // --all` here; the 64x36 bounds of the same frame (sun 9.0 deg) hold, at
-      // 1.27-1.44x the measured values
+      // error 0.072 / 0.072 / 0.065 / 0.0057); the whole `stability --all` took 26 min
+      // on the first machine, 4 min on the 2026-12-24 one; the 64x36 bounds of the same frame
+      // (sun 9.0 deg) hold, at 1.27-1.44x the measured values
       {0.051, 0.027, 0.00075})
       .slow = true;
   // Known defects: a method over any sensible bound. The bound there is half
@@ -435,24 +435,24 @@ std::vector<StabilityCase> stability_cases() {
   // four samples matches (max error 0.0293; 0.223 before it, sky pixels on
   // the ridge's silhouette, at relative RMSE 0.00311), times 1.5 rounded up.
   const std::pair<const char*, double> epipolar_bounds[] = {
-      {"sun altitude -5.0 deg", 1e-06},                                        // measured 0
-      {"sun altitude -0.5 deg", 0.0033},                                       // measured 0.00219
-      {"sun altitude 0.0 deg", 0.006},                                         // measured 0.00399
-      {"sun altitude 0.5 deg", 0.0074},                                        // measured 0.00492
-      {"sun altitude 2.0 deg", 0.0094},                                        // measured 0.00623
-      {"sun altitude 9.0 deg", 0.01},                                          // measured 0.00666
-      {"sun altitude 45.0 deg", 0.0046},                                       // measured 0.00306
-      {"sun altitude 90.0 deg", 0.0035},                                       // measured 0.00228
-      {"sun exactly behind the camera", 0.0021},                               // measured 0.00138
-      {"sun exactly in front of the camera", 0.017},                           // measured 0.0112
-      {"camera at 1 m", 0.011},                                                // measured 0.00679
-      {"camera at 8 km", 0.003},                                               // measured 0.00195
-      {"camera at 60 km (top of the atmosphere)", 1e-06},                      // measured 0
-      {"camera at 200 km looking at the terrain and the limb", 0.002},         // measured 0.00127
-      {"camera inside a cloud", 0.00011},                                      // measured 6.35e-05
-      {"cloud density x0", 0.013},                                             // measured 0.00807
-      {"cloud density x1e-6", 0.013},                                          // measured 0.00804
-      {"cloud density x1e4", 0.031},                                           // measured 0.0201
+      {"sun altitude -5.0 deg", 1e-06},                                 // measured 0
+      {"sun altitude -0.5 deg", 0.0033},                                // measured 0.00219
+      {"sun altitude 0.0 deg", 0.006},                                  // measured 0.00399
+      {"sun altitude 0.5 deg", 0.0074},                                 // measured 0.00492
+      {"sun altitude 2.0 deg", 0.0094},                                 // measured 0.00623
+      {"sun altitude 9.0 deg", 0.01},                                   // measured 0.00666
+      {"sun altitude 45.0 deg", 0.0046},                                // measured 0.00306
+      {"sun altitude 90.0 deg", 0.0035},                                // measured 0.00228
+      {"sun exactly behind the camera", 0.0021},                        // measured 0.00138
+      {"sun exactly in front of the camera", 0.017},                    // measured 0.0112
+      {"camera at 1 m", 0.011},                                         // measured 0.00679
+      {"camera at 8 km", 0.003},                                        // measured 0.00195
+      {"camera at 60 km (top of the atmosphere)", 1e-06},               // measured 0
+      {"camera at 200 km looking at the terrain and the limb", 0.002},  // measured 0.00127
+      {"camera inside a cloud", 0.00011},                               // measured 6.35e-05
+      {"cloud density x0", 0.013},     // measured 0.00983 (0.00807 before the smooth cumulus field)
+      {"cloud density x1e-6", 0.013},  // measured 0.00804
+      {"cloud density x1e4", 0.031},   // measured 0.0201
       {"heavy haze (Mie x50)", 0.0029},                                        // measured 0.00193
       {"nearly clear air (x1e-3)", 0.00078},                                   // measured 0.000514
       {"Mie g = 0.000", 0.0044},                                               // measured 0.00288

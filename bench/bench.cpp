@@ -630,8 +630,9 @@ int run_bench(const std::vector<std::string>& args) {
     // Interleaved: every configuration's frame i before any frame i + 1.
     for (int i = 0; i < warmup + frames; ++i) {
       for (size_t k = 0; k < configs.size(); ++k) {
+        // The frame's own peak: prepare_images restarts the device's count
+        // once the previous configuration's blocks are released.
         Device& d = r.device();
-        d.memory_peak = d.memory_current;
         // The last warm-up frame counts fragments; the timed frames run
         // without queries (RecordOptions::counters), as they did before.
         RecordOptions ro;

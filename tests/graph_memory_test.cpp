@@ -46,6 +46,32 @@ TEST_F(GpuTest, EverySampleSceneAndMethodRendersBitIdenticalWithAliasingOnAndOff
   }
 }
 
+// The device's memory peak after a frame is that frame's own: a small frame
+// right after a large one of another configuration peaks where it does after
+// itself (the bench's peak column; before, the count ran on from the large
+// frame, whose blocks were still held when the small one began).
+TEST_F(GpuTest, AFramesMemoryPeakIsItsOwnAfterALargerFrame) {
+  Renderer r(validated());
+  FrameSpec small = test::small(test::sample_scene("valley"), 640, 360);
+  small.shaft_method = ShaftMethod::None;
+  FrameSpec large = small;
+  large.shaft_method = ShaftMethod::Froxel;
+  large.froxel_depth = 128;
+  r.render(small);
+  r.render(small);
+  const VkDeviceSize alone = device_memory_stats(r.device()).peak;
+  r.render(large);
+  const VkDeviceSize large_peak = device_memory_stats(r.device()).peak;
+  ASSERT_GT(large_peak, alone) << "the large frame should need more memory";
+  r.render(small);
+  const VkDeviceSize after = device_memory_stats(r.device()).peak;
+  EXPECT_LT(after, large_peak);
+  // Within what the large frame leaves held by name (images outside the
+  // shared blocks, such as the shafts' per-tile stats: 15 KiB measured).
+  EXPECT_LE(after, alone + 64 * 1024);
+  EXPECT_GE(after, alone);
+}
+
 // A chain a -> b -> c -> out in which c takes over a's memory: clean with the
 // planned hand-over barrier; without its source scope, the synchronization
 // validation sees c's layout transition race a's last read (the CPU verifier

@@ -185,8 +185,14 @@ void prepare_images(Device& d, const Graph& g, const CompiledGraph& c, ImagePool
   for (const PhysicalImage& ph : c.images)
     if (ph.block != UINT32_MAX)
       plan << pool_key(g.images()[ph.image].desc, ph) << '@' << ph.block << ':' << ph.offset << ';';
-  if (plan.str() != pool.aliased_key) {
-    destroy_aliased(d, pool);
+  const bool new_plan = plan.str() != pool.aliased_key;
+  if (new_plan) destroy_aliased(d, pool);
+  // Measured before this was restarted here, the bench's interleaved runs
+  // gave each configuration the peak of the one before it while its blocks
+  // were still held (cumulus 1280x720: epipolar n = 64 254 MiB after froxel
+  // n = 128, 146.5 MiB on its own).
+  d.memory_peak = d.memory_current;
+  if (new_plan) {
     for (size_t b = 0; b < c.blocks.size(); ++b) {
       std::string name = "aliased block " + std::to_string(b);
       pool.blocks.push_back(

@@ -43,6 +43,11 @@ MemoryQuery device_memory_query(const Device& d);
 
 // Creates (or reuses) every transient image of `c` and binds the imported
 // ones; `imports` maps image ids of imported images to the caller's images.
+// The device's memory peak (Device::memory_peak) is restarted once the
+// previous frame's shared blocks that this frame does not reuse are
+// released, before this frame's are allocated: it then counts what this
+// frame holds and allocates, not the memory it takes over from a frame of
+// another configuration (the bench's peak column).
 void prepare_images(Device& d, const Graph& g, const CompiledGraph& c, ImagePool& pool,
                     const std::map<uint32_t, Image*>& imports);
 void destroy_pool(Device& d, ImagePool& pool);

@@ -45,6 +45,19 @@ glm::dmat3 to_local_frame(const FrameSpec& s) {
   return glm::dmat3(1.0) + sin_a * k + (1 - cos_a) * k * k;
 }
 
+// Whether pixel (x, y), whose ray meets the terrain at t, lies on a
+// silhouette: a neighbouring pixel's ray misses the terrain or lands more
+// than `tolerance` t nearer or farther, so the pixel centre may sit on either
+// side of the edge.
+bool on_silhouette(const Heightmap& hm, const FrameSpec& s, uint32_t x, uint32_t y, double t,
+                   double tolerance) {
+  for (auto [dx, dy] : {std::pair{-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
+    auto tn = hm.intersect({s.camera.position, pixel_ray(s, x + dx, y + dy)});
+    if (!tn || std::abs(*tn - t) > tolerance * t) return true;
+  }
+  return false;
+}
+
 TEST_F(GpuTest, AerialPerspectiveOfTerrainMatchesTheCpuIntegral) {
   auto scene = valley();
   Renderer r(validated());
@@ -66,14 +79,7 @@ TEST_F(GpuTest, AerialPerspectiveOfTerrainMatchesTheCpuIntegral) {
       glm::dvec3 dir = pixel_ray(s, x, y);
       auto t = hm.intersect({s.camera.position, dir});
       if (!t) continue;
-      // Skip silhouettes: where a neighbouring pixel's ray lands much farther or
-      // nearer, the pixel centre may sit on either side of the edge.
-      bool edge = false;
-      for (auto [dx, dy] : {std::pair{-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
-        auto tn = hm.intersect({s.camera.position, pixel_ray(s, x + dx, y + dy)});
-        if (!tn || std::abs(*tn - *t) > 0.25 * *t) edge = true;
-      }
-      if (edge) continue;
+      if (on_silhouette(hm, s, x, y, *t, 0.25)) continue;
       SkyRadianceComponents c =
           inscattering_components(s.atmosphere, altitude, local * dir, local * s.sun_direction, *t);
       glm::dvec3 ref = apply_phase_functions(s.atmosphere, c, glm::dot(dir, s.sun_direction));
@@ -130,14 +136,9 @@ TerrainAerialError terrain_aerial_error(Renderer& r, FrameSpec s) {
       glm::dvec3 dir = pixel_ray(s, x, y);
       auto t = hm.intersect({s.camera.position, dir});
       if (!t) continue;
-      // Skip silhouettes, as above (from far away every pixel spans a range
-      // of distances, so the neighbours must agree within 1%).
-      bool edge = false;
-      for (auto [dx, dy] : {std::pair{-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
-        auto tn = hm.intersect({s.camera.position, pixel_ray(s, x + dx, y + dy)});
-        if (!tn || std::abs(*tn - *t) > 0.01 * *t) edge = true;
-      }
-      if (edge) continue;
+      // From far away every pixel spans a range of distances, so the
+      // neighbours must agree within 1%.
+      if (on_silhouette(hm, s, x, y, *t, 0.01)) continue;
       SkyRadianceComponents c =
           inscattering_components(s.atmosphere, altitude, local * dir, local * s.sun_direction, *t);
       glm::dvec3 ref = apply_phase_functions(s.atmosphere, c, glm::dot(dir, s.sun_direction));

@@ -12,6 +12,8 @@
 //   shown again without a render, and that frame equals `render`'s.
 // - Viewer.FinalViewCarriesTheEpipolarTrees: the epipolar method's min/max
 //   trees, on, are in the final view, and it renders the viewer's frame.
+// - Viewer.FinalViewCarriesTheShaftCulling: the subtract methods' cull mask,
+//   off, is in the final view, and it renders the viewer's frame.
 // - ViewerHotReload.* edit a copy of glsl/ and check that the reloader
 //   rebuilds what an edit affects and that the renderer then uses it.
 #include <sys/wait.h>
@@ -140,8 +142,10 @@ TEST(Viewer, ScriptedRunMatchesRenderOfTheFinalView) {
        {"--method subtract32 --slices 40 --shaft-density constant", "--cloud-slices 20",
         "--cloud-ambient 0.5", "--terrain-ambient 0.25", "--no-surface-shadows"})
     EXPECT_NE(args.find(want), std::string::npos) << want << " in " << args;
-  // The epipolar trees are off (the default): left out.
+  // The epipolar trees are off (the default): left out. So is the cull
+  // mask's option: subtract32 at full scale culls, the default.
   EXPECT_EQ(args.find("--epipolar-trees"), std::string::npos) << args;
+  EXPECT_EQ(args.find("--no-shaft-culling"), std::string::npos) << args;
   ASSERT_TRUE(fs::exists(fs::path(shot).replace_extension(".exr")));
 
   expect_render_matches(scene, args, dir, shot, window, 160, 90);
@@ -200,6 +204,30 @@ TEST(Viewer, FinalViewCarriesTheEpipolarTrees) {
   ASSERT_FALSE(args.empty()) << view.out;
   EXPECT_NE(args.find(" --method epipolar "), std::string::npos) << args;
   EXPECT_NE(args.find(" --epipolar-samples 64 --epipolar-trees on "), std::string::npos) << args;
+  expect_render_matches(scene, args, dir, shot, window, 96, 54);
+}
+
+// The subtract methods' cull mask off (the panel's "cull lit slice
+// fragments", off from the command line here) is carried over to the final
+// view, which renders the same frame; on, it is left out
+// (Viewer.ScriptedRunMatchesRenderOfTheFinalView).
+TEST(Viewer, FinalViewCarriesTheShaftCulling) {
+  TempDir dir;
+  if (std::string why = viewer_unavailable(dir); !why.empty()) GTEST_SKIP() << why;
+  const std::string scene = std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf";
+  const fs::path shot = dir / "view.png", window = dir / "window.png";
+  ProcessResult view =
+      run("SHAFTS_VALIDATE=1 xvfb-run -a -s '-screen 0 320x240x24' '" + std::string(SHAFTS_BINARY) +
+              "' view '" + scene + "' --width 96 --height 54 --frames 2 --hide-ui " +
+              "--method subtract --no-shaft-culling --screenshot " + quoted(shot) +
+              " --capture-window " + quoted(window),
+          dir, "view");
+  ASSERT_EQ(view.code, 0) << view.out << head(view.err);
+  EXPECT_EQ(view.err, "");
+  std::string args = final_view(view.out);
+  ASSERT_FALSE(args.empty()) << view.out;
+  EXPECT_NE(args.find(" --method subtract "), std::string::npos) << args;
+  EXPECT_NE(args.find(" --no-shaft-culling"), std::string::npos) << args;
   expect_render_matches(scene, args, dir, shot, window, 96, 54);
 }
 

@@ -30,6 +30,7 @@
 #include "engine/vk/resources.h"
 #include "engine/vk/swapchain.h"
 #include "engine/vk/vk_check.h"
+#include "passes/shafts_cull.h"
 
 // GLFW after Vulkan's header, so that it declares glfwCreateWindowSurface.
 #define GLFW_INCLUDE_NONE
@@ -295,11 +296,19 @@ void shaft_controls(FrameSpec& s) {
   if ((s.shaft_method == ShaftMethod::Subtract || s.shaft_method == ShaftMethod::Subtract32) &&
       ImGui::Checkbox("interleaved slices", &interleaved))
     s.slice_offsets = interleaved ? SliceOffsets::Interleaved : SliceOffsets::Midpoint;
+  // The subtract methods' cull mask (--no-shaft-culling turns it off): the
+  // same image at another cost, which the pass timings below show. Offered
+  // only where the mask would be used (shafts_cull_applies: a subtract
+  // method at full shaft scale, with an occluder), so the box never toggles
+  // something the frame ignores.
+  FrameSpec culled = s;
+  culled.shaft_cull = true;
+  if (shafts_cull_applies(culled)) ImGui::Checkbox("cull lit slice fragments", &s.shaft_cull);
 }
 
 // " --method M --slices N [--shaft-density constant] [--slice-offsets midpoint]
-// [--shaft-scale S] [--froxel-depth N] [--epipolar-samples N] [--epipolar-trees on]"
-// for the final view (the defaults are left out).
+// [--shaft-scale S] [--froxel-depth N] [--epipolar-samples N] [--epipolar-trees on]
+// [--no-shaft-culling]" for the final view (the defaults are left out).
 std::string shaft_args(const FrameSpec& s) {
   return std::string(" --method ") + shaft_method_name(s.shaft_method) + " --slices " +
          std::to_string(s.shaft_slices) +
@@ -316,7 +325,8 @@ std::string shaft_args(const FrameSpec& s) {
          (s.epipolar_samples != FrameSpec{}.epipolar_samples
               ? " --epipolar-samples " + std::to_string(s.epipolar_samples)
               : "") +
-         (s.epipolar_trees ? " --epipolar-trees on" : "");
+         (s.epipolar_trees ? " --epipolar-trees on" : "") +
+         (s.shaft_cull ? "" : " --no-shaft-culling");
 }
 
 class Viewer {

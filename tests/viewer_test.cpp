@@ -14,6 +14,8 @@
 //   trees, on, are in the final view, and it renders the viewer's frame.
 // - Viewer.FinalViewCarriesTheShaftCulling: the subtract methods' cull mask,
 //   off, is in the final view, and it renders the viewer's frame.
+// - Viewer.FinalViewCarriesTheCommandLinesShadowMapAndGraphOptions: so are
+//   the shadow map's size, format overrides and aliasing from its command line.
 // - ViewerHotReload.* edit a copy of glsl/ and check that the reloader
 //   rebuilds what an edit affects and that the renderer then uses it.
 #include <sys/wait.h>
@@ -228,6 +230,30 @@ TEST(Viewer, FinalViewCarriesTheShaftCulling) {
   ASSERT_FALSE(args.empty()) << view.out;
   EXPECT_NE(args.find(" --method subtract "), std::string::npos) << args;
   EXPECT_NE(args.find(" --no-shaft-culling"), std::string::npos) << args;
+  expect_render_matches(scene, args, dir, shot, window, 96, 54);
+}
+
+// The frame options no control changes (the shadow map's size, the graph's
+// format overrides and aliasing) are carried over from the viewer's command
+// line to the final view, which renders the same frame: at the default
+// 2048^2 the shadows differ from this 256^2 map's.
+TEST(Viewer, FinalViewCarriesTheCommandLinesShadowMapAndGraphOptions) {
+  TempDir dir;
+  if (std::string why = viewer_unavailable(dir); !why.empty()) GTEST_SKIP() << why;
+  const std::string scene = std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf";
+  const fs::path shot = dir / "view.png", window = dir / "window.png";
+  const std::string options =
+      " --shadow-map-size 256 --image-format shafts_shielded=R32G32B32A32_SFLOAT --aliasing off";
+  ProcessResult view =
+      run("SHAFTS_VALIDATE=1 xvfb-run -a -s '-screen 0 320x240x24' '" + std::string(SHAFTS_BINARY) +
+              "' view '" + scene + "' --width 96 --height 54 --frames 2 --hide-ui --screenshot " +
+              quoted(shot) + " --capture-window " + quoted(window) + options,
+          dir, "view");
+  ASSERT_EQ(view.code, 0) << view.out << head(view.err);
+  EXPECT_EQ(view.err, "");
+  std::string args = final_view(view.out);
+  ASSERT_FALSE(args.empty()) << view.out;
+  EXPECT_NE(args.find(options), std::string::npos) << args;
   expect_render_matches(scene, args, dir, shot, window, 96, 54);
 }
 

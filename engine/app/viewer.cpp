@@ -1030,6 +1030,14 @@ std::string Viewer::final_view_args(const FrameSpec& s) const {
       << (!settings_.terrain && base_.has_terrain() ? " --no-terrain" : "")
       << (!settings_.clouds && base_.scene && base_.scene->clouds ? " --no-clouds" : "")
       << (s.surface_shadows ? "" : " --no-surface-shadows");
+  // What the command line set and no control changes: the shadow map's size
+  // and the graph's format overrides change the image, aliasing only the
+  // memory (a cost, like the cull mask).
+  if (s.shadow_map_size != FrameSpec{}.shadow_map_size)
+    out << " --shadow-map-size " << s.shadow_map_size;
+  for (const auto& [image, format] : s.image_formats)
+    out << " --image-format " << image << "=" << format;
+  if (!s.aliasing) out << " --aliasing off";
   return out.str();
 }
 

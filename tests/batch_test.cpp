@@ -243,6 +243,16 @@ TEST(Batch, BadManifestsNameTheFileAndKeyAndRenderNothing) {
        "m.json: variants.slices: expected an integer in [1, 4096], got 4097\n"},
       {R"({"scenes": ["sky.gltf"], "variants": {"slices": 8.5}})",
        "m.json: variants.slices: expected an integer in [1, 4096], got 8.5\n"},
+      // image_format's comma list: an empty item is named as such, in a
+      // value or in one of a list's.
+      {R"({"scenes": ["sky.gltf"], "variants": {"image_format": "a=R16_SFLOAT,,b=R16_SFLOAT"}})",
+       "m.json: variants.image_format: an empty item in 'a=R16_SFLOAT,,b=R16_SFLOAT'\n"},
+      {R"({"scenes": ["sky.gltf"], "variants": {"image_format": ["a=R16_SFLOAT", "a=R32_SFLOAT,"]}})",
+       "m.json: variants.image_format[1]: an empty item in 'a=R32_SFLOAT,'\n"},
+      {R"({"scenes": ["sky.gltf"], "variants": {"image_format": ""}})",
+       "m.json: variants.image_format: expected \"NAME=FORMAT[,NAME=FORMAT...]\", got \"\"\n"},
+      {R"({"scenes": ["sky.gltf"], "variants": {"image_format": "a=R16_SFLOAT,b"}})",
+       "m.json: variants.image_format: expected NAME=FORMAT (e.g. "},
   };
   for (const Case& c : cases) {
     write(dir / "m.json", c.manifest);

@@ -209,6 +209,15 @@ std::string number_text(double v) {
   return std::string(buf, end);
 }
 
+// An image_format value, "NAME=FORMAT[,NAME=FORMAT...]", as pairs; throws
+// cli::UsageError naming `field`.
+std::vector<std::pair<std::string, std::string>> image_formats(const std::string& field,
+                                                               const std::string& text) {
+  return cli::parse_list(
+      field, text, [&](const std::string& item) { return cli::parse_image_format(field, item); },
+      /*allow_repeats=*/true);
+}
+
 // One value of `key`, checked; the settings it makes (size makes two).
 json::object_t setting_value(const Key& key, const json& v, const std::string& where) {
   auto fail = [&](const std::string& what) {
@@ -251,15 +260,14 @@ json::object_t setting_value(const Key& key, const json& v, const std::string& w
     }
     case KeyType::ImageFormats: {
       if (!v.is_string() || v.get<std::string>().empty()) fail("\"NAME=FORMAT[,NAME=FORMAT...]\"");
-      const std::string text = v.get<std::string>();
-      for (size_t start = 0; start <= text.size();) {
-        size_t comma = std::min(text.find(',', start), text.size());
-        try {
-          cli::parse_image_format(where, text.substr(start, comma - start));
-        } catch (const cli::UsageError& e) {
-          throw InputError(e.what());
-        }
-        start = comma + 1;
+      // The command line's comma lists, `where` (file and field) as the
+      // option its errors name: an empty item is refused as such rather than
+      // as a NAME=FORMAT of ''. A name given twice is passed on, as a
+      // repeated `render --image-format` is.
+      try {
+        image_formats(where, v.get<std::string>());
+      } catch (const cli::UsageError& e) {
+        throw InputError(e.what());
       }
       return {{key.name, v}};
     }
@@ -471,15 +479,8 @@ FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
   if (s.contains("epipolar_trees"))
     f.epipolar_trees = s["epipolar_trees"].get<std::string>() == "on";
   if (s.contains("shadow_map_size")) f.shadow_map_size = s["shadow_map_size"].get<uint32_t>();
-  if (s.contains("image_format")) {
-    const std::string text = s["image_format"].get<std::string>();
-    for (size_t start = 0; start <= text.size();) {
-      size_t comma = std::min(text.find(',', start), text.size());
-      f.image_formats.push_back(
-          cli::parse_image_format("image_format", text.substr(start, comma - start)));
-      start = comma + 1;
-    }
-  }
+  if (s.contains("image_format"))
+    f.image_formats = image_formats("image_format", s["image_format"].get<std::string>());
   return f;
 }
 

@@ -48,17 +48,12 @@ double scatter_volume_far(const FrameSpec& spec, const ShaftSlicing& s) {
   // 8 km up looking down at 35 deg the terrain's aerial perspective is within
   // 0.0096 of the CPU integral instead of 0.0072 (tests/terrain_test.cpp,
   // AerialPerspectiveOfTerrainFromAbove*; valley's own camera: 8.5e-4 now).
-  // The bound does not depend on the method (shaft_slicing: only the slabs'
-  // range does), so a frame with shafts has it in `slicing`; a frame without
-  // (method none) slices its view once more for it: 0.18 ms on the CPU for
-  // valley, 2.1 ms for cumulus (640x480).
-  if (spec.has_shafts()) {
-    far = std::max(far, s.shielded_farthest());
-  } else if (spec.has_terrain() || spec.has_clouds()) {
-    FrameSpec as_subtract = spec;
-    as_subtract.shaft_method = ShaftMethod::Subtract;
-    far = std::max(far, shaft_slicing(as_subtract).shielded_farthest());
-  }
+  // The bound does not depend on the method (only the slabs' range does), so
+  // a frame with shafts has it in `slicing`; a frame without (method none)
+  // takes the bound alone (shaft_bound), without the slabs and I_v's
+  // constant densities.
+  far = std::max(far,
+                 spec.has_shafts() ? s.shielded_farthest() : shaft_bound(spec).shielded_farthest());
   // A little beyond, so rounding never puts a reader past the last slice.
   return std::max(far * 1.001, 1.0);
 }

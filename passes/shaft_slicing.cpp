@@ -192,9 +192,9 @@ std::pair<double, double> shaft_constant_density(const FrameSpec& spec, const Sh
   return {sum_r / length, sum_m / length};
 }
 
-ShaftSlicing shaft_slicing(const FrameSpec& s) {
+ShaftSlicing shaft_bound(const FrameSpec& s) {
   ShaftSlicing r;
-  if (!s.has_shafts()) return r;
+  if (!(s.has_terrain() || s.has_clouds()) || s.projection != Projection::Perspective) return r;
   r.normal = slice_normal(s);
   const glm::dvec3 n = r.normal;
   const ViewFrame vf = view_frame(s);
@@ -284,7 +284,14 @@ ShaftSlicing shaft_slicing(const FrameSpec& s) {
     }
     r.bounds.push_back(p);
   }
+  return r;
+}
 
+ShaftSlicing shaft_slicing(const FrameSpec& s) {
+  if (!s.has_shafts()) return {};
+  ShaftSlicing r = shaft_bound(s);
+  const glm::dvec3 n = r.normal;
+  const ViewFrame vf = view_frame(s);
   std::tie(r.rho_r, r.rho_m) = shaft_constant_density(s, r);
   if (s.shaft_method == ShaftMethod::RayMarch || s.shaft_method == ShaftMethod::Froxel ||
       s.shaft_method == ShaftMethod::Epipolar)

@@ -76,6 +76,10 @@ struct ShaftSlicing {
 
 // How `spec` slices (for its method: the full view volume for fullvolume).
 ShaftSlicing shaft_slicing(const FrameSpec& spec);
+// Its first part, which no method changes: the slice normal, the view volume
+// and the shielded bounds, for any perspective view with an occluder (method
+// none included; empty otherwise). Slabs, count and densities are left unset.
+ShaftSlicing shaft_bound(const FrameSpec& spec);
 
 // The constant densities of I_v (README: I_v's density): the real densities
 // at spec.shaft_density_altitude if set; else their mean over the part of the

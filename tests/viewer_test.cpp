@@ -186,27 +186,36 @@ TEST(Viewer, MovingFramesAreReducedAndTheStillFrameIsRenderedOnce) {
   expect_render_matches(scene, args, dir, shot, window, 160, 90);
 }
 
+// Two frames of valley at 96x54 in the viewer with `options` and the
+// controls hidden, validated: `args` gets its final view (empty on failure),
+// which must render the frame the viewer showed.
+void view_valley_and_render_its_final_view(const TempDir& dir, const std::string& options,
+                                           std::string& args) {
+  const std::string scene = std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf";
+  const fs::path shot = dir / "view.png", window = dir / "window.png";
+  ProcessResult view =
+      run("SHAFTS_VALIDATE=1 xvfb-run -a -s '-screen 0 320x240x24' '" + std::string(SHAFTS_BINARY) +
+              "' view '" + scene + "' --width 96 --height 54 --frames 2 --hide-ui --screenshot " +
+              quoted(shot) + " --capture-window " + quoted(window) + options,
+          dir, "view");
+  ASSERT_EQ(view.code, 0) << view.out << head(view.err);
+  EXPECT_EQ(view.err, "");
+  args = final_view(view.out);
+  ASSERT_FALSE(args.empty()) << view.out;
+  expect_render_matches(scene, args, dir, shot, window, 96, 54);
+}
+
 // The epipolar method's min/max trees (the panel's "min/max trees", on from
 // the command line here) are carried over to the final view, which renders
 // the same frame.
 TEST(Viewer, FinalViewCarriesTheEpipolarTrees) {
   TempDir dir;
   if (std::string why = viewer_unavailable(dir); !why.empty()) GTEST_SKIP() << why;
-  const std::string scene = std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf";
-  const fs::path shot = dir / "view.png", window = dir / "window.png";
-  ProcessResult view =
-      run("SHAFTS_VALIDATE=1 xvfb-run -a -s '-screen 0 320x240x24' '" + std::string(SHAFTS_BINARY) +
-              "' view '" + scene + "' --width 96 --height 54 --frames 2 --hide-ui " +
-              "--method epipolar --epipolar-samples 64 --epipolar-trees on --screenshot " +
-              quoted(shot) + " --capture-window " + quoted(window),
-          dir, "view");
-  ASSERT_EQ(view.code, 0) << view.out << head(view.err);
-  EXPECT_EQ(view.err, "");
-  std::string args = final_view(view.out);
-  ASSERT_FALSE(args.empty()) << view.out;
+  std::string args;
+  view_valley_and_render_its_final_view(
+      dir, " --method epipolar --epipolar-samples 64 --epipolar-trees on", args);
   EXPECT_NE(args.find(" --method epipolar "), std::string::npos) << args;
   EXPECT_NE(args.find(" --epipolar-samples 64 --epipolar-trees on "), std::string::npos) << args;
-  expect_render_matches(scene, args, dir, shot, window, 96, 54);
 }
 
 // The subtract methods' cull mask off (the panel's "cull lit slice
@@ -216,21 +225,10 @@ TEST(Viewer, FinalViewCarriesTheEpipolarTrees) {
 TEST(Viewer, FinalViewCarriesTheShaftCulling) {
   TempDir dir;
   if (std::string why = viewer_unavailable(dir); !why.empty()) GTEST_SKIP() << why;
-  const std::string scene = std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf";
-  const fs::path shot = dir / "view.png", window = dir / "window.png";
-  ProcessResult view =
-      run("SHAFTS_VALIDATE=1 xvfb-run -a -s '-screen 0 320x240x24' '" + std::string(SHAFTS_BINARY) +
-              "' view '" + scene + "' --width 96 --height 54 --frames 2 --hide-ui " +
-              "--method subtract --no-shaft-culling --screenshot " + quoted(shot) +
-              " --capture-window " + quoted(window),
-          dir, "view");
-  ASSERT_EQ(view.code, 0) << view.out << head(view.err);
-  EXPECT_EQ(view.err, "");
-  std::string args = final_view(view.out);
-  ASSERT_FALSE(args.empty()) << view.out;
+  std::string args;
+  view_valley_and_render_its_final_view(dir, " --method subtract --no-shaft-culling", args);
   EXPECT_NE(args.find(" --method subtract "), std::string::npos) << args;
   EXPECT_NE(args.find(" --no-shaft-culling"), std::string::npos) << args;
-  expect_render_matches(scene, args, dir, shot, window, 96, 54);
 }
 
 // The frame options no control changes (the shadow map's size, the graph's
@@ -240,21 +238,11 @@ TEST(Viewer, FinalViewCarriesTheShaftCulling) {
 TEST(Viewer, FinalViewCarriesTheCommandLinesShadowMapAndGraphOptions) {
   TempDir dir;
   if (std::string why = viewer_unavailable(dir); !why.empty()) GTEST_SKIP() << why;
-  const std::string scene = std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf";
-  const fs::path shot = dir / "view.png", window = dir / "window.png";
   const std::string options =
       " --shadow-map-size 256 --image-format shafts_shielded=R32G32B32A32_SFLOAT --aliasing off";
-  ProcessResult view =
-      run("SHAFTS_VALIDATE=1 xvfb-run -a -s '-screen 0 320x240x24' '" + std::string(SHAFTS_BINARY) +
-              "' view '" + scene + "' --width 96 --height 54 --frames 2 --hide-ui --screenshot " +
-              quoted(shot) + " --capture-window " + quoted(window) + options,
-          dir, "view");
-  ASSERT_EQ(view.code, 0) << view.out << head(view.err);
-  EXPECT_EQ(view.err, "");
-  std::string args = final_view(view.out);
-  ASSERT_FALSE(args.empty()) << view.out;
+  std::string args;
+  view_valley_and_render_its_final_view(dir, options, args);
   EXPECT_NE(args.find(options), std::string::npos) << args;
-  expect_render_matches(scene, args, dir, shot, window, 96, 54);
 }
 
 // A copy of glsl/ to edit, with SHAFTS_SHADER_DIR pointing at the reloader's

@@ -699,10 +699,11 @@ int run_bench(const std::vector<std::string>& args) {
       v.push_back(a.wall_ms[i] / b.wall_ms[i]);
     return stats_of(v);
   };
+  const std::string host = host_description(host_info());  // the markdown's and the JSON's
   std::ostringstream md;
   md << "# shafts bench\n\n"
      << "- device: " << device_description(r.device()) << "\n"
-     << "- host: " << host_description(host_info()) << "\n"
+     << "- host: " << host << "\n"
      << "- resolution: " << width << "x" << height << "\n"
      << "- frames: " << frames << " counted after " << warmup
      << " warm-up, configurations interleaved\n"
@@ -775,7 +776,7 @@ int run_bench(const std::vector<std::string>& args) {
         "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json js;
   js["device"] = device_description(r.device());
-  js["host"] = host_description(host_info());
+  js["host"] = host;
   js["width"] = width;
   js["height"] = height;
   js["frames"] = frames;

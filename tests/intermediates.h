@@ -8,8 +8,10 @@
 
 namespace shafts::test {
 
-// The kept image whose stem ends with `image` ("NN_pass_image").
-inline const IntermediateImage& intermediate(const RenderResult& r, const std::string& image) {
+// The kept image whose stem ends with `image` ("NN_pass_image"), as a copy:
+// callers name the image with a temporary string, so a reference returned
+// here would be one the compiler cannot prove outlives it.
+inline IntermediateImage intermediate(const RenderResult& r, const std::string& image) {
   for (const IntermediateImage& i : r.intermediates)
     if (i.file_stem.size() > image.size() &&
         i.file_stem.compare(i.file_stem.size() - image.size() - 1, std::string::npos,

@@ -817,7 +817,9 @@ TEST_F(GpuTest, ShaftInterleavedSlicesAgainstTheReferenceAndAlongSilhouettes) {
                 << (interleaved ? " interleaved" : " midpoints") << ": relative L1 " << e
                 << ", bias " << bias << ", clamped " << res.shaft_clamped_pixels << "\n";
       EXPECT_EQ(res.shaft_clamped_pixels, 0) << n << " " << interleaved;
-      if (interleaved) EXPECT_LE(std::abs(bias), kInterleavedBiasBound) << n;
+      if (interleaved) {
+        EXPECT_LE(std::abs(bias), kInterleavedBiasBound) << n;
+      }
     }
   for (uint32_t n : {16u, 32u, 83u}) EXPECT_LT(at(n, true), at(n, false)) << "n = " << n;
   EXPECT_LE(at(32, true), at(83, false)) << "n = 32 interleaved against n = 83 midpoints";

@@ -20,6 +20,7 @@
 //   rebuilds what an edit affects and that the renderer then uses it.
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -48,9 +49,18 @@ struct ProcessResult {
   std::string out, err;
 };
 
+// Runs `cmd` in a session's runtime directory of its own, as a desktop login
+// gives one: without it GLFW 3.4 (Debian 13) probes Wayland first, whose
+// library prints "XDG_RUNTIME_DIR is invalid or not set" on the stderr these
+// tests require to be empty of anything else.
 ProcessResult run(const std::string& cmd, const TempDir& dir, const std::string& tag) {
   fs::path out = dir / (tag + ".stdout"), err = dir / (tag + ".stderr");
-  int status = std::system((cmd + " >'" + out.string() + "' 2>'" + err.string() + "'").c_str());
+  const fs::path runtime = dir / "xdg-runtime";
+  fs::create_directories(runtime);
+  fs::permissions(runtime, fs::perms::owner_all, fs::perm_options::replace);
+  int status = std::system(("XDG_RUNTIME_DIR='" + runtime.string() + "' " + cmd + " >'" +
+                            out.string() + "' 2>'" + err.string() + "'")
+                               .c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
 }
 

@@ -617,13 +617,26 @@ void Viewer::init_ui() {
   info.ImageCount = uint32_t(swapchain_.images.size());
   info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
   info.CheckVkResultFn = check_imgui_vk;
-  if (!ImGui_ImplVulkan_Init(&info, ui_pass_))
-    throw std::runtime_error("view: Dear ImGui's Vulkan backend failed to start");
+  // The backend's API changed under Debian's packages: 1.90.2 takes the render
+  // pass in the init info; since 1.90 the backend records and submits the font
+  // upload itself (Debian 13 has 1.90.1, Debian 12 1.86).
+#if IMGUI_VERSION_NUM >= 19020
+  info.RenderPass = ui_pass_;
+  const bool started = ImGui_ImplVulkan_Init(&info);
+#else
+  const bool started = ImGui_ImplVulkan_Init(&info, ui_pass_);
+#endif
+  if (!started) throw std::runtime_error("view: Dear ImGui's Vulkan backend failed to start");
   imgui_vulkan_ = true;
+#if IMGUI_VERSION_NUM >= 19000
+  if (!ImGui_ImplVulkan_CreateFontsTexture())
+    throw std::runtime_error("view: Dear ImGui's Vulkan backend could not upload its font");
+#else
   VkCommandBuffer cmd = begin_commands(d);
   ImGui_ImplVulkan_CreateFontsTexture(cmd);
   submit_and_wait(d, cmd);
   ImGui_ImplVulkan_DestroyFontUploadObjects();
+#endif
 }
 
 void Viewer::recreate_swapchain() {

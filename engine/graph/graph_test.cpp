@@ -461,7 +461,8 @@ struct ChainFrame {
   }
 };
 
-const PhysicalImage& ph_of(const Graph& g, const CompiledGraph& c, const std::string& name) {
+// A copy (a few numbers): the name is usually a temporary string.
+PhysicalImage ph_of(const Graph& g, const CompiledGraph& c, const std::string& name) {
   for (const PhysicalImage& ph : c.images)
     if (g.images()[ph.image].desc.name == name) return ph;
   throw std::runtime_error("no image " + name);
@@ -805,8 +806,9 @@ TEST(GraphFormats, TexelSizesInMemoryAndAsCopied) {
     const VkFormat format = VkFormat(f);
     if (!format_texel_bytes(format)) continue;
     EXPECT_EQ(estimated_texel_bytes(format), *format_texel_bytes(format)) << format_name(format);
-    if (!has_stencil_format(format))
+    if (!has_stencil_format(format)) {
       EXPECT_EQ(format_copy_texel_bytes(format), format_texel_bytes(format)) << format_name(format);
+    }
   }
 }
 

@@ -915,6 +915,33 @@ bool refuse_writes(std::string* err, const std::string&, const std::vector<unsig
   return false;
 }
 
+// tinygltf 2.9 asks for a file's size before reading it (and refuses callbacks
+// without this one); the limits are read_file's, as for every other read.
+bool file_size(size_t* size, std::string* err, const std::string& path, void*) {
+  std::error_code ec;
+  const uintmax_t n = fs::file_size(path, ec);
+  if (ec) {
+    if (err) *err = ec.message();
+    return false;
+  }
+  *size = size_t(n);
+  return true;
+}
+
+// The callbacks as the installed tinygltf declares them: 2.9 added
+// GetFileSizeInBytes (Debian 13), which 2.6 (Debian 12) lacks.
+template <class Callbacks>
+Callbacks file_callbacks(Loader& loader) {
+  Callbacks c = {};
+  c.FileExists = &file_exists;
+  c.ExpandFilePath = &expand_nothing;
+  c.ReadWholeFile = &read_whole_file_limited;
+  c.WriteWholeFile = &refuse_writes;
+  if constexpr (requires { c.GetFileSizeInBytes; }) c.GetFileSizeInBytes = &file_size;
+  c.user_data = &loader;
+  return c;
+}
+
 // Scenes carry no textures we use; leaving images undecoded keeps a
 // malicious image from reaching a decoder.
 bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
@@ -992,8 +1019,7 @@ Scene load_scene(const fs::path& path) {
   }
 
   tinygltf::TinyGLTF gltf;
-  gltf.SetFsCallbacks(
-      {&file_exists, &expand_nothing, &read_whole_file_limited, &refuse_writes, &L});
+  gltf.SetFsCallbacks(file_callbacks<tinygltf::FsCallbacks>(L));
   gltf.SetImageLoader(&skip_image, nullptr);
   gltf.SetStoreOriginalJSONForExtrasAndExtensions(true);
   std::string err, warn;

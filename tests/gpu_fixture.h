@@ -8,8 +8,10 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <initializer_list>
 #include <random>
 #include <string>
+#include <string_view>
 
 #include "engine/vk/device.h"
 
@@ -32,6 +34,30 @@ class GpuTest : public ::testing::Test {
   int messages_before_ = 0;
   bool expect_validation_messages_ = false;
 };
+
+// Whether a message since the first `before` (a validation_message_count()
+// taken before the hazard) has an id that starts with `id` and whose text
+// holds every one of `words`: a negative test's proof that the
+// layer saw the hazard it made, not some other one. Layers differ in what
+// they name (an image, its view, the command buffer), so tests pick words
+// that each layer's message for that hazard has.
+inline bool reported(int before, std::string_view id,
+                     std::initializer_list<std::string_view> words) {
+  for (const ValidationMessage& m : validation_messages_since(before)) {
+    if (m.id.rfind(id, 0) != 0) continue;
+    bool every = true;
+    for (std::string_view w : words) every = every && m.text.find(w) != std::string::npos;
+    if (every) return true;
+  }
+  return false;
+}
+// The ids of those messages, for a failure's text.
+inline std::string reported_ids(int before) {
+  std::string ids;
+  for (const ValidationMessage& m : validation_messages_since(before))
+    ids += (ids.empty() ? "" : ", ") + m.id;
+  return ids.empty() ? "no message" : ids;
+}
 
 // A fresh directory under the system temporary directory, removed at scope exit.
 struct TempDir {

@@ -162,7 +162,13 @@ TEST_F(GpuTest, TheHandOverBarrierIsWhatKeepsAliasedImagesApart) {
       }
   EXPECT_FALSE(verify_plan(g, broken).empty());
   expect_validation_messages_ = true;
+  const int before = validation_message_count();
   EXPECT_GT(run(broken), 0) << "synchronization validation missed the hand-over";
+  // c's layout transition (a write) races a_to_b's read of a in the memory
+  // they share: the layer sees it because both are made with
+  // VK_IMAGE_CREATE_ALIAS_BIT and equal create infos (see transient_info).
+  EXPECT_TRUE(test::reported(before, "SYNC-HAZARD-WRITE-AFTER-READ", {"[c]", "vkCmdDispatch"}))
+      << "not c's layout transition after the read of a: " << test::reported_ids(before);
 }
 
 // Method subtract with its shielded sum overridden: in RGBA16F (its declared

@@ -11,6 +11,8 @@ namespace shafts {
 namespace {
 
 using test::GpuTest;
+using test::reported;
+using test::reported_ids;
 constexpr VkFormat kHdr = VK_FORMAT_R16G16B16A16_SFLOAT;
 
 // compute fill X -> compute copy X into Y: one RAW barrier on X in GENERAL.
@@ -111,7 +113,10 @@ TEST_F(GpuTest, DroppedComputeBarrierIsCaughtByVerifierAndSynchronizationValidat
                                            which.second);
   EXPECT_FALSE(verify_plan(f.g, broken).empty());
   set_validation_messages_expected(true);
+  const int before = validation_message_count();
   EXPECT_GT(run_graph(*d, f.g, c, which), 0) << "synchronization validation missed the hazard";
+  EXPECT_TRUE(reported(before, "SYNC-HAZARD-READ-AFTER-WRITE", {"[x view]"}))
+      << "not the copy's read of x after the fill's write: " << reported_ids(before);
   set_validation_messages_expected(false);
 }
 
@@ -178,7 +183,10 @@ TEST_F(GpuTest, DroppedBarrierBeforeARenderPassIsCaughtByValidation) {
                                            which.second);
   EXPECT_FALSE(verify_plan(f.g, broken).empty());
   set_validation_messages_expected(true);
+  const int before = validation_message_count();
   EXPECT_GT(run_graph(*d, f.g, c, which), 0) << "validation missed the missing barrier";
+  EXPECT_TRUE(reported(before, "SYNC-HAZARD-READ-AFTER-WRITE", {"LOAD_OP_LOAD", "vkCmdDispatch"}))
+      << "not the blend's read of x after the fill's write: " << reported_ids(before);
   set_validation_messages_expected(false);
 }
 

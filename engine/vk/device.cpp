@@ -1,12 +1,14 @@
 #include "engine/vk/device.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <initializer_list>
+#include <mutex>
 #include <stdexcept>
 
 #include "engine/vk/vk_check.h"
@@ -18,6 +20,11 @@ constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
 
 std::atomic<int> g_validation_messages{0};
 std::atomic<bool> g_validation_expected{false};
+// Every message's id and text, in order, for the negative tests that assert
+// which hazard was reported (the layer may call from several threads).
+constexpr size_t kValidationLogLimit = 1 << 16;
+std::mutex g_validation_log_mutex;
+std::vector<ValidationMessage> g_validation_log;
 
 VKAPI_ATTR VkBool32 VKAPI_CALL debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                               VkDebugUtilsMessageTypeFlagsEXT,
@@ -26,9 +33,15 @@ VKAPI_ATTR VkBool32 VKAPI_CALL debug_callback(VkDebugUtilsMessageSeverityFlagBit
   // The messenger is created for warnings and errors only; info and verbose
   // are the loader's and layer's chatter, neither shown nor counted.
   if (severity < VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) return VK_FALSE;
-  std::fprintf(stderr, "validation%s: %s: %s\n", g_validation_expected ? " (expected)" : "",
-               data->pMessageIdName ? data->pMessageIdName : "(no id)",
-               data->pMessage ? data->pMessage : "");
+  const char* id = data->pMessageIdName ? data->pMessageIdName : "(no id)";
+  const char* text = data->pMessage ? data->pMessage : "";
+  std::fprintf(stderr, "validation%s: %s: %s\n", g_validation_expected ? " (expected)" : "", id,
+               text);
+  {
+    // Bounded: a run that floods the layer keeps counting without growing.
+    std::lock_guard<std::mutex> lock(g_validation_log_mutex);
+    if (g_validation_log.size() < kValidationLogLimit) g_validation_log.push_back({id, text});
+  }
   g_validation_messages.fetch_add(1, std::memory_order_relaxed);
   return VK_FALSE;  // never abort the call: the application decides from the count
 }
@@ -197,12 +210,17 @@ std::string describe(uint32_t index, VkPhysicalDevice physical) {
          "] Vulkan " + version_string(props.properties.apiVersion) + ", driver " + info;
 }
 
-// Synchronization validation in the 1.3.239 layer checks each command buffer
-// on its own; hazards between command buffers (one frame's passes against the
-// next's, or two command buffers of one submit) are only checked with this
-// extra setting, which VkValidationFeaturesEXT cannot turn on in that
-// version: it is read from VK_LAYER_ENABLES (':'-separated on Linux). Added
-// to what the user has there, before the instance (and so the layer) exists.
+// What synchronization validation must be told to see the hazards the tests
+// make. Each layer version needs something else:
+// - 1.3.239 (Debian 12) checks each command buffer on its own; hazards between
+//   command buffers (one frame's passes against the next's) only with an enable
+//   that VkValidationFeaturesEXT cannot set there: it is read from
+//   VK_LAYER_ENABLES (':'-separated on Linux), added to what the user has
+//   there before the instance (and so the layer) exists.
+// - 1.4.309 (Debian 13) checks at submit time by default, but no longer
+//   tracks what shaders access through descriptors unless its
+//   `syncval_shader_accesses_heuristic` is on; it reads its settings from
+//   VK_EXT_layer_settings, which that layer offers (1.3.239 does not).
 void enable_submit_time_sync_validation() {
   constexpr const char* kSubmit = "VALIDATION_CHECK_ENABLE_SYNCHRONIZATION_VALIDATION_QUEUE_SUBMIT";
   const char* current = std::getenv("VK_LAYER_ENABLES");
@@ -211,6 +229,24 @@ void enable_submit_time_sync_validation() {
   value += (value.empty() ? "" : ":") + std::string(kSubmit);
   setenv("VK_LAYER_ENABLES", value.c_str(), 1);
 }
+
+#ifdef VK_EXT_layer_settings
+// The layer's settings for synchronization validation (VK_EXT_layer_settings).
+struct SyncLayerSettings {
+  VkBool32 on = VK_TRUE;
+  std::array<VkLayerSettingEXT, 3> settings = {{
+      {kValidationLayer, "validate_sync", VK_LAYER_SETTING_TYPE_BOOL32_EXT, 1, &on},
+      {kValidationLayer, "syncval_submit_time_validation", VK_LAYER_SETTING_TYPE_BOOL32_EXT, 1,
+       &on},
+      {kValidationLayer, "syncval_shader_accesses_heuristic", VK_LAYER_SETTING_TYPE_BOOL32_EXT, 1,
+       &on},
+  }};
+  VkLayerSettingsCreateInfoEXT info = {VK_STRUCTURE_TYPE_LAYER_SETTINGS_CREATE_INFO_EXT, nullptr,
+                                       uint32_t(settings.size()), settings.data()};
+  SyncLayerSettings() = default;
+  SyncLayerSettings(const SyncLayerSettings&) = delete;  // info points into this object
+};
+#endif
 
 VkInstance create_instance(bool validate, const std::vector<const char*>& extra_extensions,
                            bool* debug_utils) {
@@ -223,6 +259,7 @@ VkInstance create_instance(bool validate, const std::vector<const char*>& extra_
   std::vector<const char*> layers;
   std::vector<const char*> extensions;
   std::vector<VkExtensionProperties> available = instance_extensions(nullptr);
+  bool layer_settings = false;  // the layer takes VK_EXT_layer_settings
   if (validate) {
     uint32_t count = 0;
     VK_CHECK(vkEnumerateInstanceLayerProperties(&count, nullptr));
@@ -236,8 +273,12 @@ VkInstance create_instance(bool validate, const std::vector<const char*>& extra_
                       "but ") +
           kValidationLayer + " is not installed (Debian: apt install vulkan-validationlayers)");
     layers.push_back(kValidationLayer);
-    enable_submit_time_sync_validation();
     std::vector<VkExtensionProperties> layer_ext = instance_extensions(kValidationLayer);
+#ifdef VK_EXT_layer_settings
+    layer_settings = contains(layer_ext, VK_EXT_LAYER_SETTINGS_EXTENSION_NAME);
+    if (layer_settings) extensions.push_back(VK_EXT_LAYER_SETTINGS_EXTENSION_NAME);
+#endif
+    if (!layer_settings) enable_submit_time_sync_validation();
     if (!contains(layer_ext, VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME))
       throw std::runtime_error(std::string("create_device: ") + kValidationLayer + " lacks " +
                                VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME +
@@ -286,6 +327,13 @@ VkInstance create_instance(bool validate, const std::vector<const char*>& extra_
     chained.pNext = &features;
     info.pNext = &chained;
   }
+#ifdef VK_EXT_layer_settings
+  SyncLayerSettings sync_settings;
+  if (layer_settings) {
+    sync_settings.info.pNext = info.pNext;
+    info.pNext = &sync_settings.info;
+  }
+#endif
   VkInstance instance = VK_NULL_HANDLE;
   VK_CHECK(vkCreateInstance(&info, nullptr, &instance));
   return instance;
@@ -296,6 +344,12 @@ VkInstance create_instance(bool validate, const std::vector<const char*>& extra_
 int validation_message_count() { return g_validation_messages.load(std::memory_order_relaxed); }
 
 void set_validation_messages_expected(bool expected) { g_validation_expected = expected; }
+
+std::vector<ValidationMessage> validation_messages_since(int count) {
+  std::lock_guard<std::mutex> lock(g_validation_log_mutex);
+  const size_t from = std::min(g_validation_log.size(), size_t(std::max(count, 0)));
+  return {g_validation_log.begin() + std::ptrdiff_t(from), g_validation_log.end()};
+}
 
 std::vector<std::string> list_devices() {
   bool debug_utils = false;

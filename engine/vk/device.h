@@ -128,6 +128,15 @@ int validation_message_count();
 // counted but printed as "validation (expected): ...", so a log of a passing
 // run shows no bare "validation:" line.
 void set_validation_messages_expected(bool expected);
+// One validation message: the layer's id ("SYNC-HAZARD-READ-AFTER-WRITE") and
+// its text, which names the objects by their debug names.
+struct ValidationMessage {
+  std::string id;
+  std::string text;
+};
+// The messages after the first `count` (a validation_message_count() taken
+// before): what a negative test checks for the hazard it made.
+std::vector<ValidationMessage> validation_messages_since(int count);
 
 // Optimal-tiling features of a format (VkFormatProperties3, 64-bit flags).
 VkFormatFeatureFlags2 format_features(const Device& device, VkFormat format);

@@ -21,6 +21,7 @@
 #include "engine/vk/pipelines.h"
 #include "engine/vk/resources.h"
 #include "engine/vk/vk_check.h"
+#include "tests/gpu_fixture.h"
 
 namespace shafts {
 namespace {
@@ -49,6 +50,25 @@ void barrier(VkCommandBuffer cmd, const Image& image, VkImageLayout old_layout,
 constexpr VkPipelineStageFlags2 kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
 constexpr VkAccessFlags2 kStorageWrite = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
 constexpr VkPipelineStageFlags2 kColorOut = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+
+// Which lavapipe this is: the driver's id, and the major version of the Mesa
+// its driverInfo names ("Mesa 25.0.7"; 0 where it names none).
+struct MesaDriver {
+  bool lavapipe = false;
+  int major = 0;
+};
+MesaDriver mesa_driver(const Device& d) {
+  VkPhysicalDeviceDriverProperties driver = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+  VkPhysicalDeviceProperties2 props = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+  props.pNext = &driver;
+  vkGetPhysicalDeviceProperties2(d.physical, &props);
+  MesaDriver m;
+  m.lavapipe = driver.driverID == VK_DRIVER_ID_MESA_LLVMPIPE;
+  const std::string info = driver.driverInfo;
+  if (size_t at = info.find("Mesa "); at != std::string::npos)
+    m.major = std::atoi(info.c_str() + at + 5);
+  return m;
+}
 
 class DeviceTest : public ::testing::Test {
  protected:
@@ -193,7 +213,9 @@ TEST(Devices, LeakAtDestroyIsReported) {
     (void)leaked;
   }
   set_validation_messages_expected(false);
-  EXPECT_GT(validation_message_count(), before);
+  EXPECT_TRUE(test::reported(before, "VUID-vkDestroyDevice-device-", {"leaked on purpose"}))
+      << "the leaked buffer was not reported at vkDestroyDevice (" << test::reported_ids(before)
+      << ")";
 }
 
 TEST(Shaders, EmbeddedAndOverride) {
@@ -541,16 +563,23 @@ TEST_F(DeviceTest, GpuTimerGivesFiniteTimes) {
 
 // The per-pass counters against draws of known size, through record_graph
 // (the renderer's path): a full-screen triangle writes every pixel once; the
-// same drawn twice, twice; a shader that discards every other column shades
-// as much and writes half. Without RecordOptions::counters nothing is counted.
+// same drawn twice, twice; a shader that discards every other column writes
+// half. Without RecordOptions::counters nothing is counted.
 //
-// Written (precise occlusion) is exact. Shaded is what the implementation
-// counts: lavapipe runs the fragment shader on 4x4-pixel blocks and counts 16
-// per block a triangle touches, and it clips the full-screen triangle into
-// triangles_clipped = 3 whose shared edges cross the screen, so a block on
-// such an edge is shaded once per triangle (measured: 64x36 shades 2592 for
-// 2304 pixels, 640x480 311040 for 307200, 33x17 848 for 561). The bound
-// below allows that and no more: an edge crosses at most w/4 + h/4 blocks.
+// What the Vulkan spec guarantees is asserted on any driver: written (precise
+// occlusion) is exact; every written fragment was shaded (shaded >= written);
+// shaded grows with coverage (twice the draws, at least as many; half
+// discarded, at most as many). How many more than written an implementation
+// shades is its own affair, so those facts are stated per driver version:
+// - lavapipe runs the fragment shader on 4x4-pixel blocks and counts 16 per
+//   block a triangle touches, and it clips the full-screen triangle into
+//   triangles_clipped = 3 whose shared edges cross the screen, so a block on
+//   such an edge is shaded once per triangle (measured on Mesa 22.3: 64x36
+//   shades 2592 for 2304 pixels, 640x480 311040 for 307200, 33x17 848 for
+//   561); an edge crosses at most w/4 + h/4 blocks.
+// - Mesa 22.3's lavapipe counts a discarded invocation as shaded (the
+//   half-discarded pass shades as much as the full one, 2592); Mesa 25's
+//   counts only those that survive (1152, the written count).
 
 TEST_F(DeviceTest, GpuTimerCountsFragmentsOfGraphicsPasses) {
   Device& d = *device_;
@@ -607,16 +636,27 @@ TEST_F(DeviceTest, GpuTimerCountsFragmentsOfGraphicsPasses) {
   std::vector<PassCounters> n = run(true);
   ASSERT_EQ(n.size(), 3u);
   const int64_t px = int64_t(w) * h;
+  // The spec's guarantees.
   EXPECT_EQ(n[0].triangles, 1);
-  EXPECT_EQ(n[0].fragments_written, px);
-  EXPECT_GE(n[0].fragments_shaded, px);
-  const int64_t shared_edges = std::max<int64_t>(n[0].triangles_clipped - 1, 0);
-  EXPECT_LE(n[0].fragments_shaded, px + shared_edges * 16 * (w / 4 + h / 4));
   EXPECT_EQ(n[1].triangles, 2);
-  EXPECT_EQ(n[1].fragments_shaded, 2 * n[0].fragments_shaded);
+  EXPECT_EQ(n[0].fragments_written, px);
   EXPECT_EQ(n[1].fragments_written, 2 * px);
-  EXPECT_EQ(n[2].fragments_shaded, n[0].fragments_shaded);  // a discard shades all the same
   EXPECT_EQ(n[2].fragments_written, px / 2);
+  for (const PassCounters& k : n) EXPECT_GE(k.fragments_shaded, k.fragments_written);
+  EXPECT_GE(n[1].fragments_shaded, n[0].fragments_shaded);
+  EXPECT_LE(n[2].fragments_shaded, n[0].fragments_shaded);
+  // lavapipe's, by Mesa version (the comment above).
+  const MesaDriver mesa = mesa_driver(d);
+  if (mesa.lavapipe) {
+    const int64_t shared_edges = std::max<int64_t>(n[0].triangles_clipped - 1, 0);
+    EXPECT_LE(n[0].fragments_shaded, px + shared_edges * 16 * (w / 4 + h / 4));
+    EXPECT_EQ(n[1].fragments_shaded, 2 * n[0].fragments_shaded);
+    if (mesa.major == 22) {
+      EXPECT_EQ(n[2].fragments_shaded, n[0].fragments_shaded);
+    } else if (mesa.major == 25) {
+      EXPECT_EQ(n[2].fragments_shaded, n[2].fragments_written);
+    }
+  }
   for (const PassCounters& k : run(false)) EXPECT_FALSE(k.counted());
   destroy_pool(d, pool);
   destroy_pipelines(d, pipelines);
@@ -644,8 +684,10 @@ TEST_F(DeviceTest, MissingBarrierBetweenDispatchesIsReported) {
   dispatch_fill(cmd, fill, a, 1.f, 0.f);
   int before = validation_message_count();
   dispatch_copy(cmd, copy, a, b);  // no barrier: RAW hazard on a
-  EXPECT_GT(validation_message_count(), before)
-      << "synchronization validation missed a compute->compute RAW hazard";
+  EXPECT_TRUE(
+      test::reported(before, "SYNC-HAZARD-READ-AFTER-WRITE", {"raw test src", "vkCmdDispatch"}))
+      << "synchronization validation missed a compute->compute RAW hazard on the source ("
+      << test::reported_ids(before) << ")";
   submit_and_wait(d, cmd);
   destroy_image(d, a);
   destroy_image(d, b);
@@ -692,8 +734,9 @@ TEST_F(DeviceTest, MissingBarrierBetweenSubmitsIsReported) {
     VK_CHECK(vkQueueSubmit2(d.queue, 1, &submit, VK_NULL_HANDLE));
   }
   VK_CHECK(vkQueueWaitIdle(d.queue));
-  EXPECT_GT(validation_message_count(), before)
-      << "submit-time synchronization validation missed a RAW hazard between submits";
+  EXPECT_TRUE(test::reported(before, "SYNC-HAZARD-READ-AFTER-WRITE", {"submit test"}))
+      << "submit-time synchronization validation missed a RAW hazard between submits ("
+      << test::reported_ids(before) << ")";
   vkFreeCommandBuffers(d.device, d.command_pool, 2, cmds);
   destroy_image(d, a);
   destroy_image(d, b);
@@ -741,8 +784,10 @@ TEST_F(DeviceTest, MissingBarrierBeforeRenderPassIsReported) {
   vkCmdPushConstants(cmd, draw.layout, draw.push_constant_stages, 0, 16, color);
   vkCmdDraw(cmd, 3, 1, 0, 0);
   vkCmdEndRenderPass(cmd);
-  EXPECT_GT(validation_message_count(), before_pass)
-      << "no hazard reported for the render pass's load of a compute-written image";
+  EXPECT_TRUE(test::reported(before_pass, "SYNC-HAZARD-READ-AFTER-WRITE",
+                             {"LOAD_OP_LOAD", "vkCmdDispatch"}))
+      << "no RAW hazard reported for the render pass's load of a compute-written image ("
+      << test::reported_ids(before_pass) << ")";
   submit_and_wait(d, cmd);
   destroy_image(d, image);
   destroy_pipeline(d, fill);

@@ -150,6 +150,13 @@ ImageCreateInfo transient_info(const ImageDesc& desc, const PhysicalImage& ph) {
   // the pool; on lavapipe and desktop GPUs the extra usage costs nothing
   // measurable, on tilers it may disable lossless compression.
   info.usage = ph.usage | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+  // Transient images may share memory (aliasing). Synchronization validation
+  // in layer 1.3.239 tracks images by the memory they are bound to, so it sees
+  // hazards between any two aliases; 1.4.309 tracks each optimally tiled image
+  // in an address range of its own, shared by two images only when both carry
+  // this flag, have equal create infos and are bound at one place. With the
+  // flag it sees hazards between such pairs; the CPU verifier covers the rest.
+  info.flags = VK_IMAGE_CREATE_ALIAS_BIT;
   return info;
 }
 

@@ -167,6 +167,7 @@ namespace {
 
 VkImageCreateInfo vk_image_info(const ImageCreateInfo& ci) {
   VkImageCreateInfo info = {VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+  info.flags = ci.flags;
   info.imageType = ci.type;
   info.format = ci.format;
   info.extent = ci.extent;
@@ -200,7 +201,7 @@ Image create_image_impl(Device& d, const ImageCreateInfo& ci, const SharedMemory
   // than a validation message (or a crash without the layer).
   VkImageFormatProperties limits;
   VkResult supported = vkGetPhysicalDeviceImageFormatProperties(
-      d.physical, ci.format, ci.type, VK_IMAGE_TILING_OPTIMAL, ci.usage, 0, &limits);
+      d.physical, ci.format, ci.type, VK_IMAGE_TILING_OPTIMAL, ci.usage, ci.flags, &limits);
   if (supported == VK_ERROR_FORMAT_NOT_SUPPORTED)
     throw std::runtime_error("create_image '" + ci.name + "': " + format_text(ci.format) +
                              " does not support usage " + hex(ci.usage) + " on this device");

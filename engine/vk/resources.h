@@ -37,6 +37,7 @@ struct ImageCreateInfo {
   VkExtent3D extent = {1, 1, 1};  // depth > 1 only for 3D
   uint32_t layers = 1;
   VkImageUsageFlags usage = 0;
+  VkImageCreateFlags flags = 0;
 };
 
 // Optimal tiling, one mip level, one sample, device-local memory, layout

@@ -908,12 +908,13 @@ int run_bench(const std::vector<std::string>& args) {
     for (const FloorMeasure& f : floors->measures) {
       Stats st = stats_of(f.ns);
       md << "| " << f.name << " | " << f.what << " | " << count_text(f.units) << " " << f.unit
-         << "s" << (f.counted ? "" : " (from the geometry: no counters)") << " | " << fmt(st, 3)
-         << " |\n";
+         << "s" << (f.counted ? " (" + f.counted_as + ")" : " (not counted: from the geometry)")
+         << " | " << fmt(st, 3) << " |\n";
       js["floors"][f.name] = {{"what", f.what},
                               {"unit", f.unit},
                               {"units", f.units},
                               {"units_counted", f.counted},
+                              {"counted_as", f.counted_as},
                               {"ns_per_unit", to_json(st)}};
     }
     if (auto tri = floors->median_ns("triangles"))

@@ -176,28 +176,32 @@ Floors measure_floors(Device& d, uint32_t width, uint32_t height, int warmup, in
     const char* what;
     const char* unit;
     int64_t geometric_units;  // without counters
+    bool depth_only;          // no fragment shader: fragments from depth_only_fragments
   };
   const Info infos[] = {
-      {"floor_fill", "fill", "full-screen triangle, constant RGBA16F colour", "fragment", px},
+      {"floor_fill", "fill", "full-screen triangle, constant RGBA16F colour", "fragment", px,
+       false},
       {"floor_blend", "blend",
        "full-screen triangles drawn 8 times, additive RGBA16F blend, constant colour", "fragment",
-       px * kBlendLayers},
+       px * kBlendLayers, false},
       {"floor_shadow_fetch", "shadow fetch",
-       "full-screen triangle, one shadow compare per fragment, RGBA16F written", "fragment", px},
+       "full-screen triangle, one shadow compare per fragment, RGBA16F written", "fragment", px,
+       false},
       {"floor_volume_fetch", "volume fetch",
        "full-screen triangle, one filtered fetch of a 128x128x64 RGBA16F 3D texture per "
        "fragment, written",
-       "fragment", px},
+       "fragment", px, false},
       {"floor_depth_fill", "depth fill",
        "full-screen triangles drawn 8 times, depth only (no fragment shader), test ALWAYS",
-       "fragment", px * kBlendLayers},
+       "fragment", px * kBlendLayers, true},
       {"floor_triangles", "triangles",
        "grid of 4x4-pixel cells, 2 triangles each, 4 layers, depth only; less its fragments "
        "at the depth-fill floor",
-       "triangle", int64_t(cols) * rows * 2 * kTriangleInstances},
+       "triangle", int64_t(cols) * rows * 2 * kTriangleInstances, true},
   };
   for (const Info& i : infos)
-    floors.measures.push_back({i.name, i.what, i.unit, i.geometric_units, false, {}});
+    floors.measures.push_back(
+        {i.name, i.what, i.unit, i.geometric_units, false, "not counted", {}});
 
   GpuTimer timer = create_gpu_timer(d, "floor_timer", 8);
   ImagePool pool;
@@ -233,13 +237,18 @@ Floors measure_floors(Device& d, uint32_t width, uint32_t height, int warmup, in
           for (size_t m = 0; m < std::size(infos); ++m) {
             if (timer.names[k] != infos[m].pass) continue;
             const PassCounters& c = counts[k];
-            int64_t n = floors.measures[m].unit == "triangle" ? c.triangles : c.fragments_shaded;
+            FloorMeasure& fm = floors.measures[m];
+            const int64_t fragments =
+                infos[m].depth_only ? depth_only_fragments(c) : c.fragments_shaded;
+            const int64_t n = fm.unit == "triangle" ? c.triangles : fragments;
             if (n > 0) {
-              floors.measures[m].units = n;
-              floors.measures[m].counted = true;
+              fm.units = n;
+              fm.counted = true;
+              fm.counted_as = fm.unit == "triangle"             ? "triangles"
+                              : fragments == c.fragments_shaded ? "fragments shaded"
+                                                                : "fragments written";
             }
-            if (infos[m].pass == std::string("floor_triangles"))
-              triangle_fragments = c.fragments_shaded;
+            if (infos[m].pass == std::string("floor_triangles")) triangle_fragments = fragments;
           }
       }
       if (f < warmup) continue;
@@ -280,9 +289,14 @@ Floors measure_floors(Device& d, uint32_t width, uint32_t height, int warmup, in
 //  - compute passes: no counters, no floor.
 // Fragments are those the device counts as shaded: lavapipe counts 16 per
 // 4x4-pixel block a triangle touches (the granularity its shaders run at),
-// the floors included, so the model counts in the same unit. The fetch's
+// the floors included, so the model counts in the same unit. Depth-only
+// passes count as depth_only_fragments says, floors and shadow map alike. The fetch's
 // share (volume fetch - fill) is taken as at least 0, so noise cannot make
 // the floor less than the blend alone.
+int64_t depth_only_fragments(const PassCounters& c) {
+  return c.fragments_shaded > 0 ? c.fragments_shaded : c.fragments_written;
+}
+
 std::optional<PassFloor> pass_floor(const Floors& floors, const std::string& pass,
                                     const PassCounters& c) {
   if (c.fragments_shaded < 0 || c.triangles < 0) return std::nullopt;
@@ -295,8 +309,9 @@ std::optional<PassFloor> pass_floor(const Floors& floors, const std::string& pas
     return PassFloor{(fragments * (*blend + std::max(0.0, *fetch - *fill)) + triangles) * 1e-6,
                      "fragments x (blend + volume fetch - fill) + triangles x triangle"};
   if (pass == "shadow_map")
-    return PassFloor{(fragments * *depth + triangles) * 1e-6,
-                     "fragments x depth fill + triangles x triangle"};
+    return PassFloor{
+        (double(std::max<int64_t>(depth_only_fragments(c), 0)) * *depth + triangles) * 1e-6,
+        "fragments x depth fill + triangles x triangle"};
   return PassFloor{(fragments * *fill + triangles) * 1e-6,
                    "fragments x fill + triangles x triangle"};
 }

@@ -27,11 +27,13 @@ struct FloorMeasure {
   std::string name;  // "fill", "blend", "shadow fetch", "volume fetch", "depth fill", "triangles"
   std::string what;  // one line: what the pass does
   std::string unit;  // "fragment" or "triangle"
-  // Per frame: fragments shaded or triangles drawn, from the pass's counters
-  // where the device has them, else from the draw's geometry.
+  // Per frame: fragments or triangles, from the pass's counters where the
+  // device counts them (counted_as says which count), else from the draw's
+  // geometry (counted false, counted_as "not counted").
   int64_t units = 0;
-  bool counted = false;    // units came from the counters
-  std::vector<double> ns;  // per counted frame: the pass's GPU time / units, in ns
+  bool counted = false;
+  std::string counted_as = "not counted";  // "fragments shaded", "fragments written", "triangles"
+  std::vector<double> ns;                  // per counted frame: the pass's GPU time / units, in ns
 };
 
 struct Floors {
@@ -45,6 +47,12 @@ struct Floors {
 // last warm-up frame counts fragments, the counted ones are timed without
 // queries, as the bench's configurations are).
 Floors measure_floors(Device& device, uint32_t width, uint32_t height, int warmup, int frames);
+
+// The fragments of a depth-only pass (no fragment shader): the invocations
+// where the driver counts them (Mesa 22's lavapipe does), else the samples
+// past the depth test (Mesa 25 counts no invocation where no shader runs);
+// -1 where neither was counted.
+int64_t depth_only_fragments(const PassCounters& counters);
 
 // A pass's floor: the least its work can cost on this device, from its
 // counters and the floors (see the model at pass_floor in floors.cpp).

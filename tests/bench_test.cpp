@@ -62,6 +62,16 @@ TEST(Bench, QuickRunWritesTablesAndJson) {
     EXPECT_TRUE(f["units_counted"].get<bool>()) << name;
     EXPECT_GT(f["units"].get<int64_t>(), 0) << name;
     EXPECT_GT(f["ns_per_unit"]["median"].get<double>(), 0.0) << name;
+    // Passes with a fragment shader count its invocations; the depth-only
+    // depth fill counts them where the driver does (Mesa 22), else the
+    // samples it writes (Mesa 25 runs and counts no shader there).
+    const std::string as = f["counted_as"].get<std::string>();
+    if (name == "triangles")
+      EXPECT_EQ(as, "triangles");
+    else if (name == "depth fill")
+      EXPECT_TRUE(as == "fragments shaded" || as == "fragments written") << as;
+    else
+      EXPECT_EQ(as, "fragments shaded") << name;
   }
   // 160x120: a full-screen floor shades every pixel, and on lavapipe the
   // 4x4 blocks on the two edges its clipper makes inside the screen twice
@@ -70,6 +80,11 @@ TEST(Bench, QuickRunWritesTablesAndJson) {
   EXPECT_GE(fill, 160 * 120);
   EXPECT_LE(fill, 160 * 120 + 2 * 16 * (160 / 4 + 120 / 4));
   EXPECT_EQ(js["floors"]["blend"]["units"].get<int64_t>(), 8 * fill);
+  // Depth fill: 8 full-screen layers under the test ALWAYS, so every pixel
+  // of each is written, and at most as many counted as the fill shades.
+  const int64_t depth_fill = js["floors"]["depth fill"]["units"].get<int64_t>();
+  EXPECT_GE(depth_fill, 8 * 160 * 120);
+  EXPECT_LE(depth_fill, 8 * fill);
   // The counters: the terrain shades fragments in every configuration; the
   // slice methods' slices shade some and at most as many contribute; the
   // frame without shafts has no slices; each counted pass has a floor.

@@ -381,13 +381,13 @@ class Viewer {
   VkImageLayout kept_layout_ = VK_IMAGE_LAYOUT_UNDEFINED;
   VkExtent2D kept_extent_{0, 0};
 
-  // Moving and still frames (README, "Viewer"). shown_key_: the final-view
-  // options of the frame on screen ("" before the first); shown_full_: it was
+  // Moving and still frames (README, "Viewer"). shown_spec_: the frame on
+  // screen at full resolution (none before the first); shown_full_: it was
   // rendered at full resolution; still_result_: its readback, when it was a
   // still frame's (screenshots while still need no render).
   RenderScaleController scale_control_;
   double budget_ms_ = 100;  // the panel's slider (kept while "reduce while moving" is off)
-  std::string shown_key_;
+  std::optional<FrameSpec> shown_spec_;
   bool shown_full_ = false, redraw_ = false;
   std::optional<RenderResult> still_result_;
   double shown_scale_ = 1;
@@ -1027,8 +1027,7 @@ void Viewer::save_capture(const fs::path& png) {
 }
 
 // The options that make `shafts render` draw this frame: a complete
-// description of what the controls set, so the viewer also compares them to
-// tell a changed view from a still one.
+// description of what the controls set.
 std::string Viewer::final_view_args(const FrameSpec& s) const {
   std::ostringstream out;
   out << (device_options_.selector.empty() ? "" : "--device '" + device_options_.selector + "' ")
@@ -1131,7 +1130,6 @@ int Viewer::run() {
     poll_hot_reload();
     build_ui(last ? &*last : nullptr);
     const FrameSpec full = frame_spec();
-    const std::string key = final_view_args(full);
 
     bool final_frame = options_.frames > 0 && frame + 1 == options_.frames;
     bool capture = final_frame && !options_.capture_window.empty();
@@ -1142,9 +1140,9 @@ int Viewer::run() {
     // a screenshot's (screenshots are at full resolution); an unchanged view
     // shown at a reduced scale renders once at full resolution (still); an
     // unchanged full-resolution view is shown again without a render (idle).
-    bool changed = key != shown_key_ || redraw_;
+    bool changed = !shown_spec_ || full != *shown_spec_ || redraw_;
     enum class Kind { Moving, Still, Idle } kind;
-    if (changed && !shown_key_.empty() && !final_frame && !screenshot)
+    if (changed && shown_spec_ && !final_frame && !screenshot)
       kind = Kind::Moving;
     else if (changed || !shown_full_ || (screenshot && !still_result_))
       kind = Kind::Still;
@@ -1240,7 +1238,7 @@ int Viewer::run() {
     // The controller learns from every frame after the first, which also
     // makes the pipelines and the persistent tables and only seeds it.
     double fraction = double(spec.width) * spec.height / (double(full.width) * full.height);
-    if (shown_key_.empty()) {
+    if (!shown_spec_) {
       first_ms_ = render_ms;
       scale_control_.seed(render_ms);
     } else {
@@ -1252,7 +1250,7 @@ int Viewer::run() {
         still_ms_.push_back(render_ms);
       }
     }
-    shown_key_ = key;
+    shown_spec_ = full;
     redraw_ = false;
     shown_full_ = spec.width == full.width && spec.height == full.height;
     shown_moving_ = kind == Kind::Moving;

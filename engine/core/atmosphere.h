@@ -28,6 +28,7 @@ struct AtmosphereParams {
   double sun_angular_radius = 0.004675;  // rad (0.2678 deg)
 
   gpu::Atmosphere to_gpu() const;
+  bool operator==(const AtmosphereParams&) const = default;
 };
 
 // --- Medium (eq. 2-4) -------------------------------------------------------

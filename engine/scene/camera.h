@@ -21,6 +21,7 @@ struct Camera {
   double znear = 0.1;                                     // m
   double zfar = std::numeric_limits<double>::infinity();  // m; infinite when glTF gives none
   std::optional<double> aspect_ratio;  // width / height, when the scene fixes one
+  bool operator==(const Camera&) const = default;
 };
 
 // The sun as a scene states it. Its irradiance is the atmosphere's

@@ -151,6 +151,9 @@ struct FrameSpec {
     return shaft_method != ShaftMethod::None && (has_terrain() || has_clouds()) &&
            projection == Projection::Perspective;
   }
+  // Every field alike (the scene by identity): the viewer's test of whether
+  // the view changed, which a new field cannot be left out of.
+  bool operator==(const FrameSpec&) const = default;
 };
 
 // A frame for `scene` as the scene file describes it (camera, sun, medium,

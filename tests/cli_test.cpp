@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "engine/app/settings.h"
 #include "engine/core/image_io.h"
 #include "tests/gpu_fixture.h"
 
@@ -180,6 +181,31 @@ TEST(Cli, HelpListsEveryOptionWithItsDefault) {
     EXPECT_EQ(shafts(std::string(sub) + " --help", dir).code, 0) << sub;
   }
   EXPECT_EQ(shafts("--help", dir).code, 0);
+}
+
+// Every setting of the registry (engine/app/settings.h) is an option of each
+// command that makes a frame, and each sweepable one an option of the bench,
+// with its default.
+TEST(Cli, EveryFrameCommandTakesEverySetting) {
+  TempDir dir;
+  std::vector<std::string> commands = {"render", "graph"};
+  if (shafts("view --help", dir).code == 0) commands.push_back("view");
+  for (const std::string& command : commands) {
+    ProcessResult r = shafts(command + " --help", dir);
+    ASSERT_EQ(r.code, 0) << command;
+    for (const Setting& s : frame_settings())
+      EXPECT_NE(r.out.find(std::string("  ") + s.option + (*s.value_name ? " " : "")),
+                std::string::npos)
+          << command << " " << s.option;
+  }
+  ProcessResult bench = shafts("bench --help", dir);
+  ASSERT_EQ(bench.code, 0);
+  for (const Setting& s : frame_settings()) {
+    if (!*s.sweep.option) continue;
+    EXPECT_NE(bench.out.find(std::string("  ") + s.sweep.option + " " + s.sweep.value_name),
+              std::string::npos)
+        << s.sweep.option;
+  }
 }
 
 // Every subcommand `shafts --help` lists takes --help and --version, wherever

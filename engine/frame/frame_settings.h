@@ -1,6 +1,6 @@
-// The frame settings that both the command line (`render`, `graph`, `view`
-// options, engine/main.cpp) and batch manifests (engine/app/batch.cpp) set, named
-// and bounded in one place so the two accept exactly the same values.
+// The names and bounds of frame settings, for the settings registry
+// (engine/app/settings.cpp) that the command line, the batch manifests and
+// the bench take them from.
 #pragma once
 #include <string>
 #include <vector>

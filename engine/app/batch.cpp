@@ -21,13 +21,13 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <numbers>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include "engine/app/cli.h"
+#include "engine/app/settings.h"
 #include "engine/app/sha256.h"
 #include "engine/frame/frame_settings.h"
 #include "engine/frame/renderer.h"
@@ -41,8 +41,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 // Messages are one line each: "a\n  b" -> "a; b".
 std::string one_line(const std::string& text) {
@@ -150,45 +148,48 @@ struct Key {
   double min = 0, max = 0;
   std::vector<std::string> choices;
   const char* token = "";  // prefix in the image name: "alt" -> valley_alt9
+  int order = 0;           // BatchKey::order
 };
+
+// The registry's batch keys (engine/app/settings.h), and size, the
+// manifest's "WxH" for width and height.
+Key key_of(const Setting& s) {
+  Key k{s.batch.key, KeyType::Int, s.min, s.max, {}, s.batch.name_part, s.batch.order};
+  switch (s.type) {
+    case SettingType::Int:
+      return k;
+    case SettingType::Number:
+      k.type = KeyType::Number;
+      return k;
+    case SettingType::Choice:
+      k.type = KeyType::Choice;
+      k.choices = s.choices;
+      return k;
+    case SettingType::OnOff:
+      k.type = KeyType::Choice;
+      k.choices = {"off", "on"};
+      return k;
+    case SettingType::ImageFormat:
+      k.type = KeyType::ImageFormats;
+      return k;
+    case SettingType::Switch:
+    case SettingType::Vec3:
+      break;
+  }
+  throw std::logic_error(std::string("setting ") + s.name + ": no batch key of its type");
+}
 
 // In the order the image name lists them and the product varies them (the
 // last fastest). width, height and size make the name's WxH.
 const std::vector<Key>& keys() {
-  static const std::vector<Key> k = {
-      {"method", KeyType::Choice, 0, 0, shaft_method_names(), ""},
-      // I_v's density (README: I_v's density; as `render --shaft-density`).
-      {"shaft_density", KeyType::Choice, 0, 0, shaft_density_names(), ""},
-      // Where the slices sample their slabs (as `render --slice-offsets`).
-      {"slice_offsets", KeyType::Choice, 0, 0, slice_offsets_names(), ""},
-      {"sun_altitude", KeyType::Number, -90, 90, {}, "alt"},
-      {"sun_azimuth", KeyType::Number, -360, 360, {}, "az"},
-      {"slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "n"},
-      // The slices' resolution (as `render --shaft-scale`; subtract methods only).
-      {"shaft_scale", KeyType::Number, kMinShaftScale, 1, {}, "ss"},
-      // The froxel grid's cells along a ray (as `render --froxel-depth`; method froxel).
-      {"froxel_depth", KeyType::Int, 1, double(kMaxFroxelDepth), {}, "fd"},
-      // The epipolar method's samples along a line (as `render --epipolar-samples`).
-      {"epipolar_samples", KeyType::Int, 2, double(kMaxEpipolarSamples), {}, "es"},
-      // Its marches' min/max trees (as `render --epipolar-trees`): "trees" + off/on.
-      {"epipolar_trees", KeyType::Choice, 0, 0, {"off", "on"}, "trees"},
-      {"cloud_slices", KeyType::Int, kMinSlices, kMaxSliceSetting, {}, "cs"},
-      {"cloud_ambient", KeyType::Number, 0, kMaxCloudAmbient, {}, "amb"},
-      {"terrain_ambient", KeyType::Number, 0, kMaxTerrainAmbient, {}, "tamb"},
-      // The terrain's shadow map (as `render --shadow-map-size`): one renderer
-      // draws the items in turn, recreating the map when the size changes.
-      {"shadow_map_size", KeyType::Int, 16, 16384, {}, "sm"},
-      {"fov", KeyType::Number, 1, 179, {}, "fov"},
-      {"camera_altitude", KeyType::Number, 0, 1e7, {}, "cam"},
-      {"exposure", KeyType::Number, 0, 1e9, {}, "exp"},
-      {"projection", KeyType::Choice, 0, 0, {"perspective", "fisheye"}, ""},
-      {"size", KeyType::Size, 1, kMaxRenderExtent, {}, ""},
-      {"width", KeyType::Int, 1, kMaxRenderExtent, {}, ""},
-      {"height", KeyType::Int, 1, kMaxRenderExtent, {}, ""},
-      // Render graph format overrides (as `render --image-format`, repeated):
-      // "NAME=FORMAT", several joined by commas.
-      {"image_format", KeyType::ImageFormats, 0, 0, {}, "fmt"},
-  };
+  static const std::vector<Key> k = [] {
+    std::vector<Key> out = {{"size", KeyType::Size, 1, kMaxRenderExtent, {}, "", 200}};
+    for (const Setting& s : frame_settings())
+      if (*s.batch.key) out.push_back(key_of(s));
+    std::stable_sort(out.begin(), out.end(),
+                     [](const Key& a, const Key& b) { return a.order < b.order; });
+    return out;
+  }();
   return k;
 }
 
@@ -450,76 +451,19 @@ bool is_up_to_date(const Item& it, const fs::path& out) {
 
 FrameSpec make_frame(std::shared_ptr<const Scene> scene, const json& s) {
   FrameSpec f = spec_from_scene(std::move(scene));
-  auto num = [&](const char* k) { return s[k].get<double>(); };
-  if (s.contains("width")) f.width = s["width"].get<uint32_t>();
-  if (s.contains("height")) f.height = s["height"].get<uint32_t>();
-  if (s.contains("projection"))
-    f.projection = s["projection"] == "fisheye" ? Projection::Fisheye : Projection::Perspective;
-  if (s.contains("camera_altitude")) f.camera.position.y = num("camera_altitude");
-  if (s.contains("fov")) f.camera.yfov = num("fov") * kDeg;
-  if (s.contains("sun_altitude") || s.contains("sun_azimuth")) {
-    SunAngles a = sun_angles(f.sun_direction);
-    f.sun_direction =
-        sun_direction(s.contains("sun_altitude") ? num("sun_altitude") * kDeg : a.altitude,
-                      s.contains("sun_azimuth") ? num("sun_azimuth") * kDeg : a.azimuth);
-  }
-  if (s.contains("exposure")) f.exposure = num("exposure");
-  if (s.contains("cloud_slices")) f.cloud_slices = s["cloud_slices"].get<uint32_t>();
-  if (s.contains("cloud_ambient")) f.cloud_ambient = num("cloud_ambient");
-  if (s.contains("terrain_ambient")) f.terrain_ambient = num("terrain_ambient");
-  if (s.contains("method")) f.shaft_method = *parse_shaft_method(s["method"].get<std::string>());
-  if (s.contains("shaft_density"))
-    f.shaft_density = *parse_shaft_density(s["shaft_density"].get<std::string>());
-  if (s.contains("slices")) f.shaft_slices = s["slices"].get<uint32_t>();
-  if (s.contains("slice_offsets"))
-    f.slice_offsets = *parse_slice_offsets(s["slice_offsets"].get<std::string>());
-  if (s.contains("shaft_scale")) f.shaft_scale = num("shaft_scale");
-  if (s.contains("froxel_depth")) f.froxel_depth = s["froxel_depth"].get<uint32_t>();
-  if (s.contains("epipolar_samples")) f.epipolar_samples = s["epipolar_samples"].get<uint32_t>();
-  if (s.contains("epipolar_trees"))
-    f.epipolar_trees = s["epipolar_trees"].get<std::string>() == "on";
-  if (s.contains("shadow_map_size")) f.shadow_map_size = s["shadow_map_size"].get<uint32_t>();
-  if (s.contains("image_format"))
-    f.image_formats = image_formats("image_format", s["image_format"].get<std::string>());
+  apply_settings(f, settings_from_batch(s));
   return f;
 }
 
 json vec3(const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); }
 
-// Every value the frame was rendered with, whether set or the scene's.
+// Every value the frame was rendered with, whether set or the scene's: the
+// registry's settings, and what no setting changes.
 json frame_json(const FrameSpec& f) {
-  SunAngles sun = sun_angles(f.sun_direction);
   const AtmosphereParams& a = f.atmosphere;
-  return {
-      {"width", f.width},
-      {"height", f.height},
-      {"projection", f.projection == Projection::Fisheye ? "fisheye" : "perspective"},
-      {"camera",
-       {{"position", vec3(f.camera.position)},
-        {"forward", vec3(f.camera.forward)},
-        {"up", vec3(f.camera.up)},
-        {"fov_deg", f.camera.yfov / kDeg}}},
-      {"sun", {{"altitude_deg", sun.altitude / kDeg}, {"azimuth_deg", sun.azimuth / kDeg}}},
-      {"exposure", f.exposure},
+  json frame = {
       {"terrain_albedo", f.terrain_albedo},
-      {"terrain_ambient", f.terrain_ambient},
-      {"shadow_map_size", f.shadow_map_size},
-      {"surface_shadows", f.surface_shadows},
-      {"terrain", f.has_terrain()},
-      {"clouds", f.has_clouds()},
       {"shafts", f.has_shafts()},
-      {"cloud_slices", f.cloud_slices},
-      {"cloud_ambient", f.cloud_ambient},
-      {"shaft_method", shaft_method_name(f.shaft_method)},
-      {"shaft_slices", f.shaft_slices},
-      {"shaft_density", shaft_density_name(f.shaft_density)},
-      {"slice_offsets", slice_offsets_name(f.slice_offsets)},
-      {"shaft_scale", f.shaft_scale},
-      {"image_formats", f.image_formats},
-      {"aliasing", f.aliasing},
-      {"froxel_depth", f.froxel_depth},
-      {"epipolar_samples", f.epipolar_samples},
-      {"epipolar_trees", f.epipolar_trees},
       {"atmosphere",
        {{"ground_radius", a.ground_radius},
         {"top_radius", a.top_radius},
@@ -532,6 +476,8 @@ json frame_json(const FrameSpec& f) {
         {"sun_irradiance", vec3(a.sun_irradiance)},
         {"sun_angular_radius", a.sun_angular_radius}}},
   };
+  add_settings_to_record(frame, f);
+  return frame;
 }
 
 json device_json(const Device& d) {
@@ -864,14 +810,7 @@ int run_batch(const std::vector<std::string>& args) {
                        "the scene's", [&](const std::string& v) {
                          defaults.height = uint32_t(cli::parse_int("--height", v, 1, 16384));
                        }});
-  c.options.push_back({"--device", "", "N|NAME", "Vulkan device: index or part of its name",
-                       "a GPU if there is one, else the first",
-                       [&](const std::string& v) { dopt.selector = v; }});
-  c.options.push_back({"--validate", "", "",
-                       "Khronos validation + synchronization validation; "
-                       "any message makes the exit code 3",
-                       "off (or env SHAFTS_VALIDATE=1)",
-                       [&](const std::string&) { dopt.validate = true; }});
+  add_device_options(c, dopt);
   if (!cli::parse(c, args)) return 0;
   if (c.positional.empty()) throw cli::UsageError("no scenes given (see shafts batch --help)");
   if (out.empty() && !list) throw cli::UsageError("-o OUTDIR is required");

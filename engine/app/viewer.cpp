@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "engine/app/render_scale.h"
+#include "engine/app/settings.h"
 #include "engine/app/source_tree.h"
 #include "engine/core/image_io.h"
 #include "engine/frame/renderer.h"
@@ -146,16 +147,14 @@ void FlyCamera::apply(Camera& c) const {
 
 namespace {
 
-// What the controls set; turned into a FrameSpec each frame.
+// What the controls set that is not a FrameSpec field (the others edit the
+// viewer's frame itself): the sun's angles and the field of view in degrees,
+// as the sliders hold them, the pass toggles (a scene variant) and the fly
+// speed.
 struct Settings {
   double sun_altitude_deg = 30, sun_azimuth_deg = 0;
   double fov_deg = 60;
-  double exposure = 8;
   bool terrain = true, clouds = true;
-  bool surface_shadows = true;
-  uint32_t cloud_slices = 83;
-  double cloud_ambient = 1;
-  double terrain_ambient = 0.12;
   double speed = 50;  // m/s
 };
 
@@ -179,12 +178,6 @@ void check_imgui_vk(VkResult r) {
   if (r != VK_SUCCESS) vk_fail(r, "Dear ImGui Vulkan backend", __FILE__, __LINE__);
 }
 
-std::string vec3_text(const glm::dvec3& v) {
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g", v.x, v.y, v.z);
-  return buf;
-}
-
 // "median M (min A, max B)" of a non-empty list, with `digits` decimals.
 std::string spread_text(std::vector<double> v, int digits) {
   std::sort(v.begin(), v.end());
@@ -193,12 +186,6 @@ std::string spread_text(std::vector<double> v, int digits) {
   o << std::fixed << std::setprecision(digits) << "median " << median << " (min " << v.front()
     << ", max " << v.back() << ")";
   return o.str();
-}
-
-std::string num_text(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
 }
 
 // A folder of its own under the temporary directory, removed at exit.
@@ -306,29 +293,6 @@ void shaft_controls(FrameSpec& s) {
   if (shafts_cull_applies(culled)) ImGui::Checkbox("cull lit slice fragments", &s.shaft_cull);
 }
 
-// " --method M --slices N [--shaft-density constant] [--slice-offsets midpoint]
-// [--shaft-scale S] [--froxel-depth N] [--epipolar-samples N] [--epipolar-trees on]
-// [--no-shaft-culling]" for the final view (the defaults are left out).
-std::string shaft_args(const FrameSpec& s) {
-  return std::string(" --method ") + shaft_method_name(s.shaft_method) + " --slices " +
-         std::to_string(s.shaft_slices) +
-         (s.shaft_density != ShaftDensity::Local
-              ? std::string(" --shaft-density ") + shaft_density_name(s.shaft_density)
-              : "") +
-         (s.slice_offsets != SliceOffsets::Interleaved
-              ? std::string(" --slice-offsets ") + slice_offsets_name(s.slice_offsets)
-              : "") +
-         (s.shaft_scale != 1.0 ? " --shaft-scale " + num_text(s.shaft_scale) : "") +
-         (s.froxel_depth != FrameSpec{}.froxel_depth
-              ? " --froxel-depth " + std::to_string(s.froxel_depth)
-              : "") +
-         (s.epipolar_samples != FrameSpec{}.epipolar_samples
-              ? " --epipolar-samples " + std::to_string(s.epipolar_samples)
-              : "") +
-         (s.epipolar_trees ? " --epipolar-trees on" : "") +
-         (s.shaft_cull ? "" : " --no-shaft-culling");
-}
-
 class Viewer {
  public:
   Viewer(FrameSpec spec, DeviceOptions device, const ViewerOptions& options);
@@ -432,13 +396,8 @@ Viewer::Viewer(FrameSpec spec, DeviceOptions device, const ViewerOptions& option
   settings_.sun_altitude_deg = sun.altitude / kDeg;
   settings_.sun_azimuth_deg = sun.azimuth / kDeg;
   settings_.fov_deg = base_.camera.yfov / kDeg;
-  settings_.exposure = base_.exposure;
-  settings_.surface_shadows = base_.surface_shadows;
   settings_.terrain = options_.terrain;
   settings_.clouds = options_.clouds;
-  settings_.cloud_slices = base_.cloud_slices;
-  settings_.cloud_ambient = base_.cloud_ambient;
-  settings_.terrain_ambient = base_.terrain_ambient;
   settings_.speed = options_.speed > 0 ? options_.speed : default_speed(base_);
   camera_ = base_.camera;
   fly_ = FlyCamera::from(camera_);
@@ -722,11 +681,6 @@ FrameSpec Viewer::frame_spec() {
   s.camera.yfov = settings_.fov_deg * kDeg;
   s.sun_direction =
       sun_direction(settings_.sun_altitude_deg * kDeg, settings_.sun_azimuth_deg * kDeg);
-  s.exposure = settings_.exposure;
-  s.surface_shadows = settings_.surface_shadows;
-  s.cloud_slices = settings_.cloud_slices;
-  s.cloud_ambient = settings_.cloud_ambient;
-  s.terrain_ambient = settings_.terrain_ambient;
   s.width = std::max(1u, uint32_t(std::lround(swapchain_.extent.width * options_.scale)));
   s.height = std::max(1u, uint32_t(std::lround(swapchain_.extent.height * options_.scale)));
   return s;
@@ -817,10 +771,10 @@ void Viewer::build_ui(const RenderResult* last) {
       settings_.sun_altitude_deg = alt;
     if (ImGui::SliderFloat("sun azimuth", &az, -180.f, 180.f, "%.2f deg"))
       settings_.sun_azimuth_deg = az;
-    float exposure = float(settings_.exposure), fov = float(settings_.fov_deg);
+    float exposure = float(base_.exposure), fov = float(settings_.fov_deg);
     if (ImGui::SliderFloat("exposure", &exposure, 0.01f, 1000.f, "%.3f",
                            ImGuiSliderFlags_Logarithmic))
-      settings_.exposure = exposure;
+      base_.exposure = exposure;
     if (ImGui::SliderFloat("fov", &fov, 5.f, 120.f, "%.1f deg")) settings_.fov_deg = fov;
     float speed = float(settings_.speed);
     if (ImGui::SliderFloat("speed", &speed, 0.1f, 10000.f, "%.1f m/s",
@@ -831,19 +785,19 @@ void Viewer::build_ui(const RenderResult* last) {
   }
   if (ImGui::CollapsingHeader("Method and passes", ImGuiTreeNodeFlags_DefaultOpen)) {
     shaft_controls(base_);
-    int cloud_slices = int(settings_.cloud_slices);
+    int cloud_slices = int(base_.cloud_slices);
     if (ImGui::SliderInt("cloud slices", &cloud_slices, 1, 512))
-      settings_.cloud_slices = uint32_t(std::max(cloud_slices, 1));
-    float ambient = float(settings_.cloud_ambient);
-    if (ImGui::SliderFloat("cloud ambient", &ambient, 0.f, 4.f)) settings_.cloud_ambient = ambient;
-    float terrain_ambient = float(settings_.terrain_ambient);
+      base_.cloud_slices = uint32_t(std::max(cloud_slices, 1));
+    float ambient = float(base_.cloud_ambient);
+    if (ImGui::SliderFloat("cloud ambient", &ambient, 0.f, 4.f)) base_.cloud_ambient = ambient;
+    float terrain_ambient = float(base_.terrain_ambient);
     if (ImGui::SliderFloat("terrain ambient", &terrain_ambient, 0.f, 1.f))
-      settings_.terrain_ambient = terrain_ambient;
+      base_.terrain_ambient = terrain_ambient;
     bool has_terrain = base_.has_terrain(), has_clouds = base_.has_clouds();
     if (!has_terrain) ImGui::BeginDisabled();
     ImGui::Checkbox("terrain + shadow map", &settings_.terrain);
     ImGui::SameLine();
-    ImGui::Checkbox("surface shadows", &settings_.surface_shadows);
+    ImGui::Checkbox("surface shadows", &base_.surface_shadows);
     if (!has_terrain) ImGui::EndDisabled();
     if (!has_clouds) ImGui::BeginDisabled();
     ImGui::Checkbox("clouds", &settings_.clouds);
@@ -1026,31 +980,12 @@ void Viewer::save_capture(const fs::path& png) {
   std::cout << "view: saved the window to " << png.string() << std::endl;
 }
 
-// The options that make `shafts render` draw this frame: a complete
-// description of what the controls set.
+// The options that make `shafts render` draw this frame (settings.h), on
+// the device the viewer used.
 std::string Viewer::final_view_args(const FrameSpec& s) const {
-  std::ostringstream out;
-  out << (device_options_.selector.empty() ? "" : "--device '" + device_options_.selector + "' ")
-      << "--width " << s.width << " --height " << s.height << " --camera-position "
-      << vec3_text(s.camera.position) << " --camera-forward " << vec3_text(s.camera.forward)
-      << " --camera-up " << vec3_text(s.camera.up) << " --fov " << num_text(settings_.fov_deg)
-      << " --sun-altitude " << num_text(settings_.sun_altitude_deg) << " --sun-azimuth "
-      << num_text(settings_.sun_azimuth_deg) << " --exposure " << num_text(s.exposure)
-      << (s.projection == Projection::Fisheye ? " --projection fisheye" : "") << shaft_args(s)
-      << " --cloud-slices " << s.cloud_slices << " --cloud-ambient " << num_text(s.cloud_ambient)
-      << " --terrain-ambient " << num_text(s.terrain_ambient)
-      << (!settings_.terrain && base_.has_terrain() ? " --no-terrain" : "")
-      << (!settings_.clouds && base_.scene && base_.scene->clouds ? " --no-clouds" : "")
-      << (s.surface_shadows ? "" : " --no-surface-shadows");
-  // What the command line set and no control changes: the shadow map's size
-  // and the graph's format overrides change the image, aliasing only the
-  // memory (a cost, like the cull mask).
-  if (s.shadow_map_size != FrameSpec{}.shadow_map_size)
-    out << " --shadow-map-size " << s.shadow_map_size;
-  for (const auto& [image, format] : s.image_formats)
-    out << " --image-format " << image << "=" << format;
-  if (!s.aliasing) out << " --aliasing off";
-  return out.str();
+  const FrameSpec scene_frame = base_.scene ? spec_from_scene(base_.scene) : sky_frame();
+  return (device_options_.selector.empty() ? "" : "--device '" + device_options_.selector + "' ") +
+         shafts::final_view_args(s, scene_frame);
 }
 
 int Viewer::run() {

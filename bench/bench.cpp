@@ -13,6 +13,7 @@
 #include <cmath>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -23,6 +24,7 @@
 
 #include "bench/floors.h"
 #include "engine/app/cli.h"
+#include "engine/app/settings.h"
 #include "engine/app/source_tree.h"
 #include "engine/core/host.h"
 #include "engine/frame/frame.h"
@@ -84,14 +86,25 @@ struct Config {
   // One swept format override (`--image-format-sweep`), "NAME=FORMAT"; empty:
   // the declared format (and those of --image-format).
   std::string format_override;
+  // "subtract n=83 clouds=20 scale=0.5": the method and its count, then the
+  // label word of each swept setting (SettingSweep::label) and the format.
   std::string label() const {
-    return std::string(shaft_method_name(method)) +
-           (method == ShaftMethod::None ? "" : " n=" + std::to_string(n)) +
-           (cloud_n ? " clouds=" + std::to_string(cloud_n) : "") +
-           (shadow_n ? " shadow=" + std::to_string(shadow_n) : "") +
-           (scale != 1.0 ? " scale=" + scale_text() : "") + (cull ? "" : " unculled") +
-           (offsets == SliceOffsets::Interleaved ? " interleaved" : "") + (trees ? " trees" : "") +
-           (format_override.empty() ? "" : " " + format_override);
+    std::string out = std::string(shaft_method_name(method)) +
+                      (method == ShaftMethod::None ? "" : " n=" + std::to_string(n));
+    for (const auto& [setting, value] : swept())
+      if (std::string word = find_setting(setting)->sweep.label(value); !word.empty())
+        out += " " + word;
+    return out + (format_override.empty() ? "" : " " + format_override);
+  }
+  // The swept settings' values as `render` takes them ("": the sweep was not
+  // given), in the order the label lists them.
+  std::vector<std::pair<const char*, std::string>> swept() const {
+    return {{"cloud_slices", cloud_n ? std::to_string(cloud_n) : ""},
+            {"shadow_map_size", shadow_n ? std::to_string(shadow_n) : ""},
+            {"shaft_scale", scale_text()},
+            {"shaft_cull", cull ? "on" : "off"},
+            {"slice_offsets", slice_offsets_name(offsets)},
+            {"epipolar_trees", trees ? "on" : "off"}};
   }
   std::string scale_text() const {
     std::ostringstream o;
@@ -108,6 +121,36 @@ std::vector<uint32_t> parse_counts(const std::string& option, const std::string&
       option, v,
       [&](const std::string& item) { return uint32_t(cli::parse_int(option, item, min, max)); },
       allow_repeats);
+}
+
+// The sweep option of a registry setting (settings.h, SettingSweep): a comma
+// list of its values, each checked as `render` checks it, none repeated.
+cli::Option sweep_option(const char* setting,
+                         std::function<void(const std::vector<std::string>&)> take) {
+  const Setting& s = *find_setting(setting);
+  const char* option = s.sweep.option;
+  return {option,
+          "",
+          s.sweep.value_name,
+          s.sweep.help,
+          s.sweep.default_text,
+          [&s, option, take](const std::string& v) {
+            take(cli::parse_list(option, v, [&](const std::string& item) {
+              return check_setting_value(s, option, item);
+            }));
+          }};
+}
+
+std::vector<uint32_t> counts(const std::vector<std::string>& values) {
+  std::vector<uint32_t> out;
+  for (const std::string& v : values) out.push_back(uint32_t(std::stoul(v)));
+  return out;
+}
+
+std::vector<bool> on_offs(const std::vector<std::string>& values) {
+  std::vector<bool> out;
+  for (const std::string& v : values) out.push_back(v == "on");
+  return out;
 }
 
 struct Errors {
@@ -291,28 +334,23 @@ int run_bench(const std::vector<std::string>& args) {
   ShaftDensity density = ShaftDensity::Constant;
   bool slices_given = false, steps_given = false, froxel_depths_given = false;
   bool epipolar_samples_given = false;
-  c.options.push_back({"--slices", "", "N,N,...", "shaft slice counts", "8,16,32,54,83,128,256",
-                       [&](const std::string& v) {
-                         slices = parse_counts("--slices", v, 1, int(kMaxSlices));
-                         slices_given = true;
-                       }});
+  c.options.push_back(sweep_option("shaft_slices", [&](const std::vector<std::string>& v) {
+    slices = counts(v);
+    slices_given = true;
+  }));
   c.options.push_back({"--steps", "", "N,N,...", "ray-march step counts (method raymarch)",
                        "16,32,64,128,256", [&](const std::string& v) {
                          march_steps = parse_counts("--steps", v, 1, 1 << 16);
                          steps_given = true;
                        }});
-  c.options.push_back(
-      {"--froxel-depths", "", "N,N,...", "froxel grid depths, cells along each ray (method froxel)",
-       "16,32,64,128", [&](const std::string& v) {
-         froxel_depths = parse_counts("--froxel-depths", v, 1, int(kMaxFroxelDepth));
-         froxel_depths_given = true;
-       }});
-  c.options.push_back(
-      {"--epipolar-samples", "", "N,N,...", "samples along each epipolar line (method epipolar)",
-       "64,128,256,512", [&](const std::string& v) {
-         epipolar_samples = parse_counts("--epipolar-samples", v, 2, int(kMaxEpipolarSamples));
-         epipolar_samples_given = true;
-       }});
+  c.options.push_back(sweep_option("froxel_depth", [&](const std::vector<std::string>& v) {
+    froxel_depths = counts(v);
+    froxel_depths_given = true;
+  }));
+  c.options.push_back(sweep_option("epipolar_samples", [&](const std::vector<std::string>& v) {
+    epipolar_samples = counts(v);
+    epipolar_samples_given = true;
+  }));
   c.options.push_back({"--methods", "", "M,M,...",
                        "shaft methods: subtract, subtract32, fullvolume, raymarch, froxel, "
                        "epipolar, and "
@@ -328,13 +366,8 @@ int run_bench(const std::vector<std::string>& args) {
                               cli::parse_choice_list("--methods", v, choices))
                            methods.push_back(*parse_shaft_method(name));
                        }});
-  c.options.push_back(
-      {"--cloud-slices", "", "N,N,...",
-       "cloud slice counts: every configuration of a scene with clouds at each (adds the "
-       "\"Cloud passes\" table)",
-       "each scene's own (83 in cumulus)", [&](const std::string& v) {
-         cloud_slices = parse_counts("--cloud-slices", v, 1, int(kMaxSlices));
-       }});
+  c.options.push_back(sweep_option(
+      "cloud_slices", [&](const std::vector<std::string>& v) { cloud_slices = counts(v); }));
   std::vector<std::pair<std::string, std::string>> image_formats;
   bool aliasing = true;
   c.options.push_back(
@@ -372,53 +405,26 @@ int run_bench(const std::vector<std::string>& args) {
                          density = *parse_shaft_density(
                              cli::parse_choice("--shaft-density", v, shaft_density_names()));
                        }});
-  c.options.push_back({"--shadow-map-size", "", "N,N,...",
-                       "shadow-map sizes: every configuration of a scene with terrain at each "
-                       "(the terrain passes' cost against shadow-map size)",
-                       "2048", [&](const std::string& v) {
-                         shadow_map_sizes = parse_counts("--shadow-map-size", v, 16, 16384);
-                       }});
-  c.options.push_back({"--shaft-scale", "", "S,S,...",
-                       "the subtract methods' slices at each of these fractions of the frame's "
-                       "width and height, depth-aware upsampled (as `render --shaft-scale`; "
-                       "the other methods stay at full resolution)",
-                       "1", [&](const std::string& v) {
-                         shaft_scales =
-                             cli::parse_list("--shaft-scale", v, [](const std::string& item) {
-                               return cli::parse_double("--shaft-scale", item, kMinShaftScale, 1.0);
-                             });
-                       }});
+  c.options.push_back(sweep_option(
+      "shadow_map_size", [&](const std::vector<std::string>& v) { shadow_map_sizes = counts(v); }));
+  c.options.push_back(sweep_option("shaft_scale", [&](const std::vector<std::string>& v) {
+    shaft_scales.clear();
+    for (const std::string& x : v) shaft_scales.push_back(std::strtod(x.c_str(), nullptr));
+  }));
   std::vector<bool> cull_settings = {true};
-  c.options.push_back({"--shaft-culling", "", "on|off|on,off",
-                       "the subtract methods' slices shaded only where shadow may be (on), or "
-                       "every fragment (off, `render --no-shaft-culling`); both: each "
-                       "configuration twice, interleaved, to measure what the mask saves",
-                       "on", [&](const std::string& v) {
-                         cull_settings = cli::parse_on_off_list("--shaft-culling", v);
-                       }});
+  c.options.push_back(sweep_option(
+      "shaft_cull", [&](const std::vector<std::string>& v) { cull_settings = on_offs(v); }));
   // The paper's midpoints unless told: the bench reproduces the paper's method.
   std::vector<SliceOffsets> offsets_settings = {SliceOffsets::Midpoint};
-  c.options.push_back(
-      {"--slice-offsets", "", "midpoint|interleaved|midpoint,interleaved",
-       "where subtract and subtract32 sample each slab: its middle (the paper's), or interleaved "
-       "per-pixel offsets with the shafts' depth-aware blur (as `render --slice-offsets`); both: "
-       "each such configuration twice, interleaved in time",
-       "midpoint", [&](const std::string& v) {
-         offsets_settings.clear();
-         for (const std::string& name :
-              cli::parse_choice_list("--slice-offsets", v, slice_offsets_names()))
-           offsets_settings.push_back(*parse_slice_offsets(name));
-       }});
+  c.options.push_back(sweep_option("slice_offsets", [&](const std::vector<std::string>& v) {
+    offsets_settings.clear();
+    for (const std::string& name : v) offsets_settings.push_back(*parse_slice_offsets(name));
+  }));
   // Off unless told, as in `render`: on lavapipe the trees cost what they save
   // (passes/epipolar.cpp); both measure that in one run.
   std::vector<bool> trees_settings = {false};
-  c.options.push_back(
-      {"--epipolar-trees", "", "off|on|off,on",
-       "whether epipolar sampling's marches take the shadow test from 1D min/max trees (as "
-       "`render --epipolar-trees`); both: each epipolar configuration twice, interleaved in time",
-       "off", [&](const std::string& v) {
-         trees_settings = cli::parse_on_off_list("--epipolar-trees", v);
-       }});
+  c.options.push_back(sweep_option(
+      "epipolar_trees", [&](const std::vector<std::string>& v) { trees_settings = on_offs(v); }));
   c.options.push_back({"--volume-dims", "", "N|X,Y,Z",
                        "resample each scene's cloud volume to these dims first (cost and "
                        "memory against volume size; adds no detail)",

@@ -343,6 +343,18 @@ void add_sun_settings(std::vector<Setting>& t) {
           [](const FrameSpec& s) { return json(sun_angles(s.sun_direction).azimuth / kDeg); }},
   });
   t.push_back({
+      .name = "sun_disc",
+      .option = "--sun-disc",
+      .value_name = "on|off",
+      .help = "the sun's disc in the sky (off: the sky without it, as the bench and the "
+              "stability table render it)",
+      .default_text = "on",
+      .type = SettingType::OnOff,
+      .batch = {.key = "sun_disc", .order = 55, .name_part = "disc"},
+      .record = "/sun_disc",
+      .access = field(&FrameSpec::sun_disc),
+  });
+  t.push_back({
       .name = "exposure",
       .option = "--exposure",
       .value_name = "E",

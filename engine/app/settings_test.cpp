@@ -34,6 +34,7 @@ const std::map<std::string, std::string>& test_values() {
       {"camera_up", "0,0.8,0.6"},
       {"sun_altitude", "25"},
       {"sun_azimuth", "40"},
+      {"sun_disc", "off"},
       {"exposure", "4"},
       {"shaft_method", "epipolar"},
       {"shaft_slices", "40"},

@@ -776,6 +776,7 @@ void Viewer::build_ui(const RenderResult* last) {
                            ImGuiSliderFlags_Logarithmic))
       base_.exposure = exposure;
     if (ImGui::SliderFloat("fov", &fov, 5.f, 120.f, "%.1f deg")) settings_.fov_deg = fov;
+    ImGui::Checkbox("sun disc", &base_.sun_disc);
     float speed = float(settings_.speed);
     if (ImGui::SliderFloat("speed", &speed, 0.1f, 10000.f, "%.1f m/s",
                            ImGuiSliderFlags_Logarithmic))

@@ -84,10 +84,10 @@ struct FrameSpec {
   double terrain_ambient = 0.12;
   uint32_t shadow_map_size = 2048;
   bool surface_shadows = true;  // off: the terrain is lit as if nothing shadowed it (tests)
-  // Off: the sky without the sun's disc (passes/sky.h). The bench and the
-  // stability table turn it off: their image-wide relative errors would be
-  // swamped by the disc's pixels, 1e2-1e4 times the sky's, which every
-  // method draws alike.
+  // Off (`--sun-disc off`): the sky without the sun's disc (passes/sky.h).
+  // The bench and the stability table turn it off: their image-wide relative
+  // errors would be swamped by the disc's pixels, 1e2-1e4 times the sky's,
+  // which every method draws alike.
   bool sun_disc = true;
   bool has_terrain() const { return scene && scene->terrain; }
   // Clouds (paper §4.2, passes/clouds.h). Slices: the scene's cloud_slices,

@@ -915,19 +915,6 @@ bool refuse_writes(std::string* err, const std::string&, const std::vector<unsig
   return false;
 }
 
-// tinygltf 2.9 asks for a file's size before reading it (and refuses callbacks
-// without this one); the limits are read_file's, as for every other read.
-bool file_size(size_t* size, std::string* err, const std::string& path, void*) {
-  std::error_code ec;
-  const uintmax_t n = fs::file_size(path, ec);
-  if (ec) {
-    if (err) *err = ec.message();
-    return false;
-  }
-  *size = size_t(n);
-  return true;
-}
-
 // The callbacks as the installed tinygltf declares them: 2.9 added
 // GetFileSizeInBytes (Debian 13), which 2.6 (Debian 12) lacks.
 template <class Callbacks>
@@ -937,7 +924,20 @@ Callbacks file_callbacks(Loader& loader) {
   c.ExpandFilePath = &expand_nothing;
   c.ReadWholeFile = &read_whole_file_limited;
   c.WriteWholeFile = &refuse_writes;
-  if constexpr (requires { c.GetFileSizeInBytes; }) c.GetFileSizeInBytes = &file_size;
+  // 2.9 asks for a file's size before reading it (and refuses callbacks
+  // without this one); the limits stay read_file's, as for every other read.
+  // A lambda, so that with 2.6 no unused function is left behind.
+  if constexpr (requires { c.GetFileSizeInBytes; })
+    c.GetFileSizeInBytes = [](size_t* size, std::string* err, const std::string& path, void*) {
+      std::error_code ec;
+      const uintmax_t n = fs::file_size(path, ec);
+      if (ec) {
+        if (err) *err = ec.message();
+        return false;
+      }
+      *size = size_t(n);
+      return true;
+    };
   c.user_data = &loader;
   return c;
 }

@@ -189,11 +189,13 @@ struct SceneFiles {
   }
 };
 
+#ifdef SHAFTS_BINARY  // its one user below needs the shafts binary
 std::string shell_quoted(const fs::path& p) {
   std::string out = "'";
   for (char c : p.string()) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return out + "'";
 }
+#endif
 
 // The same file through the command line, as a user meets it:
 // `shafts render FILE -o OUT.exr --png OUT.png` exits 1, its stderr is

@@ -98,36 +98,8 @@ function(shafts_library name folder)
 endfunction()
 
 # ---------------------------------------------------------------------------
-# Shaders: every glsl/*.{vert,frag,comp} is compiled to SPIR-V at build time and
-# embedded in the binary as a uint32_t array (glslangValidator --vn), so the
-# program needs no shader files at run time. No .spv is committed.
-file(GLOB SHAFTS_SHADER_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_SOURCE_DIR}/glsl/*.vert ${CMAKE_SOURCE_DIR}/glsl/*.frag ${CMAKE_SOURCE_DIR}/glsl/*.comp)
-file(GLOB SHAFTS_SHADER_INCLUDES CONFIGURE_DEPENDS
-     ${CMAKE_SOURCE_DIR}/glsl/*.glsl ${CMAKE_SOURCE_DIR}/glsl/*.h)
-set(SHAFTS_SHADER_OUT ${CMAKE_BINARY_DIR}/shaders)
-file(MAKE_DIRECTORY ${SHAFTS_SHADER_OUT})
-set(SHAFTS_SHADER_HEADERS)
-set(SHAFTS_SHADER_REGISTRY_INCLUDES "")
-set(SHAFTS_SHADER_REGISTRY_ENTRIES "")
-foreach(src ${SHAFTS_SHADER_SOURCES})
-  get_filename_component(fname ${src} NAME)           # sky.frag
-  string(REPLACE "." "_" var ${fname})                 # sky_frag
-  set(out ${SHAFTS_SHADER_OUT}/${fname}.h)
-  add_custom_command(
-    OUTPUT ${out}
-    COMMAND ${GLSLANG_VALIDATOR} --quiet --target-env vulkan1.3 -I${CMAKE_SOURCE_DIR}/glsl
-            --vn spv_${var} -o ${out} ${src}
-    DEPENDS ${src} ${SHAFTS_SHADER_INCLUDES}
-    COMMENT "glslang ${fname}" VERBATIM)
-  list(APPEND SHAFTS_SHADER_HEADERS ${out})
-  string(APPEND SHAFTS_SHADER_REGISTRY_INCLUDES "#include \"${fname}.h\"\n")
-  string(APPEND SHAFTS_SHADER_REGISTRY_ENTRIES
-         "    {\"${fname}\", spv_${var}, sizeof(spv_${var}) / sizeof(uint32_t)},\n")
-endforeach()
-configure_file(${CMAKE_SOURCE_DIR}/cmake/shader_registry.cpp.in
-               ${SHAFTS_SHADER_OUT}/shader_registry.cpp @ONLY)
-add_custom_target(shafts_shaders DEPENDS ${SHAFTS_SHADER_HEADERS})
+# Shaders (cmake/shaders.cmake; their variants in cmake/shader_variants.cmake).
+include(${CMAKE_SOURCE_DIR}/cmake/shaders.cmake)
 
 # The commit the build is of, for bench results, render records and the stability table.
 add_custom_target(shafts_git_commit
@@ -156,7 +128,7 @@ shafts_library(shafts_reference engine/reference LAYERS shafts_scene)
 # The Vulkan layer. The swapchain and shader hot reload need no window system
 # library (the viewer brings GLFW), so they are always built.
 shafts_library(shafts_vk engine/vk LAYERS shafts_graph shafts_core LINK Vulkan::Vulkan
-               SOURCES ${SHAFTS_SHADER_OUT}/shader_registry.cpp)
+               SOURCES ${SHAFTS_SHADER_REGISTRY})
 add_dependencies(shafts_vk shafts_shaders)
 
 # The paper's steps, then the frame made of them.
@@ -297,8 +269,9 @@ shafts_test_executable(shafts_frame_tests cpu SOURCES ${SHAFTS_FRAME_TESTS}
 file(GLOB SHAFTS_GPU_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*_test.cpp
      ${CMAKE_SOURCE_DIR}/engine/vk/*_gpu_test.cpp)
 list(REMOVE_ITEM SHAFTS_GPU_TESTS ${CMAKE_SOURCE_DIR}/tests/frame_graph_test.cpp)
-shafts_test_executable(shafts_gpu_tests gpu SOURCES ${SHAFTS_GPU_TESTS}
+shafts_test_executable(shafts_gpu_tests gpu SOURCES ${SHAFTS_GPU_TESTS} ${SHAFTS_TEST_SHADER_REGISTRY}
                        LAYERS shafts_app shafts_reference)
+add_dependencies(shafts_gpu_tests shafts_shaders)
 target_compile_definitions(shafts_gpu_tests PRIVATE SHAFTS_BINARY="$<TARGET_FILE:shafts>")
 # tests/install_test.cpp installs this build into a temporary prefix.
 target_compile_definitions(shafts_gpu_tests PRIVATE SHAFTS_CMAKE="${CMAKE_COMMAND}"

@@ -8,7 +8,7 @@
 
 layout(local_size_x = SHAFTS_LOCAL_SIZE, local_size_y = SHAFTS_LOCAL_SIZE) in;
 layout(set = 0, binding = 0) uniform sampler2D epipolar_sources;  // epipolar_refine.comp
-layout(set = 0, binding = 1) uniform sampler2D march_rayleigh;    // epipolar_march_body.glsl
+layout(set = 0, binding = 1) uniform sampler2D march_rayleigh;    // epipolar_march.comp
 layout(set = 0, binding = 2) uniform sampler2D march_mie;
 layout(set = 0, binding = 3, rgba32f) uniform writeonly image2D epipolar_rayleigh;
 layout(set = 0, binding = 4, rgba32f) uniform writeonly image2D epipolar_mie;

@@ -1,5 +1,5 @@
 // The epipolar method's ray march (passes/epipolar.h; its sample march,
-// epipolar_march_body.glsl): the single scattering the shadows remove
+// epipolar_march.comp): the single scattering the shadows remove
 // in front of distance t_end along `dir`,
 //   \int (1 - V G_p) g_sun k rho g_view dt   (Rayleigh and Mie apart, without
 //                                            phase or I_s: those are applied
@@ -7,7 +7,7 @@
 // with V from the terrain's shadow map and, with clouds, G_p from the clouds'
 // attenuation buffer (paper §4.2) and the cloud density in the extinction, the
 // same samples as the froxels' (shafts_shadowed_sample.glsl). Like the reference
-// (shafts_raymarch.glsl) it covers only the part of the ray where a shadow is
+// (raymarch.comp) it covers only the part of the ray where a shadow is
 // possible, the hull of the intervals inside the terrain's box and the cloud
 // box swept away from the sun (swept_box.glsl), with g_view up to it by
 // 16-point quadrature (shaft_view_optical_depth) and pc.steps equal midpoint

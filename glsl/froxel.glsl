@@ -1,6 +1,6 @@
 // The froxel method's grid (passes/froxel.h; the volumetric fog of Wronski
 // 2014 and Hillaire 2015): frustum-aligned cells of the in-scattering the
-// shadows take out of each view ray, shared by froxel_scatter.glsl (the
+// shadows take out of each view ray, shared by froxel_scatter.comp (the
 // cells), froxel_integrate.comp (front to back) and froxel_apply.comp (one
 // filtered fetch per pixel). The sizes come in FroxelPush (shared_types.h);
 // the including shader declares the push block `pc`.

@@ -3,7 +3,7 @@
 // scattering seen from the camera (paper §4, eq. 1-3 at the real,
 // altitude-varying densities), read by the terrain's aerial perspective
 // (terrain.frag, and shafts_fullvolume_resolve.comp, which takes out what the
-// terrain put in) and by the shaft slices' I_v (shafts_slice_body.glsl).
+// terrain put in) and by the shaft slices' I_v (shafts_slice.frag).
 //
 // Texel (i, j, k) holds the view ray through normalised device coordinates
 //   ndc = -1 + 2 (i, j) / (W - 1, H - 1)   (the screen's edges are texel centres)

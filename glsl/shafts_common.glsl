@@ -73,7 +73,7 @@ vec3 shaft_view_optical_depth(FrameUniforms f, vec3 dir, float t) {
 //   I_s g_sun (F_r k_r rho_r + F_m k_m rho_m) g_view(t).
 // g_sun is the table's (eq. 2, the real medium). The densities and g_view
 // depend on `local` and `view_attenuation` (the slices pass their
-// specialization constants, glsl/shafts_slice_body.glsl; call it with
+// specialization constants, glsl/shafts_slice.frag; call it with
 // compile-time values, see there):
 //   local false (SHAFTS_DENSITY_CONSTANT): the paper's constant density,
 //          rho_r = shaft_rho_r, rho_m = shaft_rho_m, and

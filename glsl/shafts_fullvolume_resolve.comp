@@ -11,7 +11,7 @@
 // shafts_ray_end.comp), sky pixels from the dome table as sky.frag. What is left of the buffer is the terrain's surface term times
 // g_view (0 on the sky). With clouds the buffer holds only the part of that
 // in-scattering the clouds let through along the view ray; the slices gave
-// the rest back into accum (shafts_slice_body.glsl), so subtracting the whole
+// the rest back into accum (shafts_slice.frag), so subtracting the whole
 // of it here is right.
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"

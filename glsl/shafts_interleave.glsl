@@ -22,8 +22,8 @@
 // changes from row to row and showed as thin lines along every horizontal
 // depth edge (valley, fov 12, 960 x 540); with this square the one-sided
 // averages are unbiased too.
-// Shared by the slice fragment shader (shafts_slice_body.glsl) and the cull
-// mask's refinement (shafts_cull_mask_body.glsl), which must test the very
+// Shared by the slice fragment shader (shafts_slice.frag) and the cull
+// mask's refinement (shafts_cull_mask.frag), which must test the very
 // point the slice samples.
 #ifndef SHAFTS_INTERLEAVE_GLSL
 #define SHAFTS_INTERLEAVE_GLSL

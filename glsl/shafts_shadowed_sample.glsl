@@ -1,5 +1,5 @@
 // One midpoint sample of the single scattering the shadows remove, shared by
-// the froxels' cells (froxel_scatter.glsl) and epipolar sampling's marches
+// the froxels' cells (froxel_scatter.comp) and epipolar sampling's marches
 // (epipolar_march.glsl): at distance t along `dir`, over a step dt,
 //   (1 - V G_p) g_sun k rho   (Rayleigh and Mie apart, without phase)
 // weighted dt (1 - e^{-x}) / x e^{-tau} for the step's constant extinction
@@ -7,7 +7,7 @@
 // depth in front of it, which the sample then adds x to. V is the terrain's
 // shadow map, G_p the clouds' attenuation buffer (paper §4.2), as the slices
 // and the ray march take them (shafts_common.glsl, cloud_attenuation.glsl).
-// Not the reference's (shafts_raymarch.glsl), which stays independent.
+// Not the reference's (raymarch.comp), which stays independent.
 // The including shader declares `frame`, `gsun_table`, `shadow_map` and, with
 // SHAFTS_CLOUDS, `cloud_attenuation` and `cloud_density`, and includes
 // shafts_common.glsl first.

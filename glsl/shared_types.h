@@ -51,7 +51,7 @@ using uint = uint32_t;
 // The densities of I_v in the subtract methods' slices (paper §5, eq. 7;
 // glsl/shafts_common.glsl, shaft_inscatter): the value of the subtract
 // fragment shaders' specialization constant SHAFTS_SPEC_SHAFT_DENSITY
-// (glsl/shafts_slice_body.glsl; passes/shafts.cpp, slice_pipeline), not a
+// (glsl/shafts_slice.frag; passes/shafts.cpp, slice_pipeline), not a
 // uniform: lavapipe runs both sides of a branch on a uniform per fragment,
 // the local density's 16-point quadrature included (measured: valley,
 // n = 54, 640x480, constant density, the shafts pass 232 -> 160 ms with the
@@ -204,13 +204,13 @@ struct ShaftCullPush {
 };
 
 // The push constants of the shafts' depth-aware blur (passes/shafts_blur.h,
-// glsl/shafts_blur_body.glsl). std430.
+// glsl/shafts_blur.comp). std430.
 struct ShaftBlurPush {
   int axis_x, axis_y;  // (1, 0) for the horizontal pass, (0, 1) for the vertical
 };
 
 // The push constants of the reference ray march (passes/raymarch.cpp,
-// glsl/shafts_raymarch.glsl). std430.
+// glsl/raymarch.comp). std430.
 struct RaymarchPush {
   uint steps;      // midpoint steps across the interval where shadows are possible
   uint sun_steps;  // steps toward the sun through the cloud box (clouds only)

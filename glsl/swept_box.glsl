@@ -1,5 +1,5 @@
 // Where a ray can be in a shadow cast by a box (shared by the reference ray
-// march, shafts_raymarch.glsl, and the epipolar method's march,
+// march, raymarch.comp, and the epipolar method's march,
 // epipolar_march.glsl): outside the box swept away from the sun, V = 1.
 #ifndef SHAFTS_SWEPT_BOX_GLSL
 #define SHAFTS_SWEPT_BOX_GLSL

@@ -1,7 +1,7 @@
 #version 450
 // Paper Fig. 1 step 2, first half: the terrain rasterised into its surface
 // buffers, shaded afterwards once per pixel by terrain.frag /
-// terrain_clouds.frag (terrain_body.glsl; passes/terrain.h says why).
+// terrain_clouds.frag (terrain.frag; passes/terrain.h says why).
 // Everything the shading needs from the triangle is written here exactly
 // (fp32), so the shaded image is the one a forward pass gives:
 //   terrain_surface: the camera-relative position, and max(n.l, 0) with the

@@ -66,7 +66,7 @@
 // polygons), so there cloud_march (graphics, full screen) replaces
 // cloud_slices: each pixel marches its ray through the volume with the same
 // light (G_p from the same attenuation buffer) into the same cloud_accum
-// (glsl/clouds_march_body.glsl), which cloud_composite puts over the sky.
+// (glsl/clouds_march.frag), which cloud_composite puts over the sky.
 //
 // The terrain's surface reads G_p too (passes/terrain.h): build_frame
 // declares the attenuation pass before it.

@@ -4,7 +4,7 @@
 // march toward the sun through the density texture (not the attenuation
 // buffer). It replaces the subtraction: the buffer ends as hdr - missing,
 // clamped at zero and counted. No slices, no constant density, no CPU bound:
-// glsl/shafts_raymarch.glsl has the method.
+// glsl/raymarch.comp has the method.
 //
 // Convergence: doubling `steps` (and with it the cloud march's) changes the
 // image by less than 0.1% relative RMSE at FrameSpec's default 512 steps

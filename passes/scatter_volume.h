@@ -9,7 +9,7 @@
 //     and the full-volume baseline's resolve, which takes out exactly what
 //     the terrain put in;
 //   - I_v of eq. 7 at the real density with g_view, in the slices of the
-//     subtract and full-volume methods (shafts_slice_body.glsl), at the
+//     subtract and full-volume methods (shafts_slice.frag), at the
 //     density mode `local`.
 // The ray march (passes/raymarch.h) does not read it: it stays an
 // independent reference. Layout and contents: glsl/scatter_volume.glsl;

@@ -9,7 +9,7 @@
 // - Placement: n slabs along n over [D_lo, D_hi], the extent of the shielded
 //   volume's bound inside the view volume (coverage = that extent over the
 //   view volume's), each slice at its slab's centre; Delta t_k =
-//   dD_k / dot(n, dir) per pixel (shafts_slice_body.glsl). The subtract
+//   dD_k / dot(n, dir) per pixel (shafts_slice.frag). The subtract
 //   methods' slabs are equal (the bound is tens of km deep at most). The
 //   full-volume baseline's span the view volume out to the top of the
 //   atmosphere, hundreds of km: equal slabs would leave the first tens of km,

@@ -68,22 +68,22 @@ void declare_slice_inputs(PassBuilder& b, const SliceInputs& in) {
     b.attach_read(*in.depth, Access::DepthAttachmentRead);
 }
 
-const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const char* fragment,
-                               bool clouds, VkFormat format, Blend blend, SliceVariant variant) {
+const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind,
+                               const char* fragment_shader, VkFormat format, Blend blend,
+                               SliceVariant variant) {
   // The variant is in the name: the context caches pipelines by name, and
   // each variant is its own pipeline.
-  std::string name =
-      std::string(fragment) + (clouds ? "_clouds" : "") + "|" + std::to_string(int(format)) + "|" +
-      std::to_string(int(blend)) + "|" + shaft_density_name(variant.density) +
-      (variant.view_attenuation ? "" : "|no_view_attenuation") +
-      (variant.depth_tested ? "" : "|no_depth_test") + (variant.cull_mask ? "|cull_mask" : "") +
-      (variant.interleaved ? "|interleaved" : "");
+  std::string name = std::string(fragment_shader) + "|" + std::to_string(int(format)) + "|" +
+                     std::to_string(int(blend)) + "|" + shaft_density_name(variant.density) +
+                     (variant.view_attenuation ? "" : "|no_view_attenuation") +
+                     (variant.depth_tested ? "" : "|no_depth_test") +
+                     (variant.cull_mask ? "|cull_mask" : "") +
+                     (variant.interleaved ? "|interleaved" : "");
   return ctx.pipeline(name, [&](Device& d) {
     GraphicsPipelineDesc desc;
     desc.name = name;
     desc.vertex_shader = "shafts_slice.vert";
-    std::string frag = std::string(fragment) + (clouds ? "_clouds.frag" : ".frag");
-    desc.fragment_shader = frag.c_str();
+    desc.fragment_shader = fragment_shader;
     desc.bindings = bind.layout();
     desc.push_constant_size = sizeof(SlicePush);
     desc.color_formats = {format};

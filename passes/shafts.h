@@ -90,7 +90,7 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
 
 // --- Shared by the method files ----------------------------------------------
 
-// The slice shaders' specialization constants (glsl/shafts_slice_body.glsl):
+// The slice shaders' specialization constants (glsl/shafts_slice.frag):
 // I_v's densities in the subtract methods' slices (FrameSpec::shaft_density;
 // the full-volume baseline always takes the real density) and whether I_v
 // includes g_view (FrameSpec::shaft_view_attenuation), and where each pixel
@@ -127,17 +127,19 @@ struct SliceInputs {
 // Declares the slice pass's inputs, in the slice shaders' binding order:
 // the uniforms, g_sun, the shadow map, the ray ends, then with clouds G_p and
 // the clouds' view moments, then the scattering volume's mean extinction
-// (glsl/shafts_slice_body.glsl). Every variant declares them all: a
+// (glsl/shafts_slice.frag). Every variant declares them all: a
 // specialization constant folds a branch away, not the binding it reads.
 // Also the cull mask, if any, as a read-only depth-stencil attachment, else
 // the depth image, if any, as a read-only depth attachment.
 void declare_slice_inputs(PassBuilder& b, const SliceInputs& in);
-// The slice pipeline (shafts_slice.vert + `fragment`, one colour attachment of
-// `format` blended with `blend`), made on first use, with `variant` as the
-// fragment shader's specialization constants (one pipeline per variant;
-// glsl/shafts_slice_body.glsl says why not uniforms).
-const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind, const char* fragment,
-                               bool clouds, VkFormat format, Blend blend, SliceVariant variant);
+// The slice pipeline (shafts_slice.vert + `fragment_shader`, a variant of
+// glsl/shafts_slice.frag; one colour attachment of `format` blended with
+// `blend`), made on first use, with `variant` as the shaders' specialization
+// constants (one pipeline per variant; glsl/shafts_slice.frag says why not
+// uniforms).
+const Pipeline& slice_pipeline(PassContext& ctx, const PassBindings& bind,
+                               const char* fragment_shader, VkFormat format, Blend blend,
+                               SliceVariant variant);
 // Binds the inputs and draws every slice (one draw per slice, its polygon and
 // plane in push constants, nearest first). `in.variant.cull_mask`: with the
 // stencil reference of each slice's slab where the device exports stencil.

@@ -23,11 +23,10 @@ ImageHandle blur_axis(Graph& g, const char* pass, ImageHandle src, ImageHandle r
   const bool clouds = moments.has_value();
   gpu::ShaftBlurPush push{axis == 0 ? 1 : 0, axis == 0 ? 0 : 1};
   b.record([out, push, fp32, clouds](PassContext& ctx, const PassBindings& bind) {
-    const std::string shader =
-        std::string(fp32 ? "shafts_blur32" : "shafts_blur") + (clouds ? "_clouds" : "");
+    const char* shader = fp32 ? (clouds ? "shafts_blur32_clouds.comp" : "shafts_blur32.comp")
+                              : (clouds ? "shafts_blur_clouds.comp" : "shafts_blur.comp");
     const Pipeline& pipe = ctx.pipeline(shader, [&](Device& d) {
-      return create_compute_pipeline(d, shader.c_str(), (shader + ".comp").c_str(), bind.layout(),
-                                     sizeof(gpu::ShaftBlurPush));
+      return create_compute_pipeline(d, shader, shader, bind.layout(), sizeof(gpu::ShaftBlurPush));
     });
     bind.push(ctx, pipe);
     vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);

@@ -9,7 +9,7 @@
 //   <name>         then along y: each of the 16 offsets weighs a sixteenth.
 // Taps are weighted down where their ray end leaves the surface the pixel's
 // ray ends on, and with clouds where the clouds' view transmittance differs
-// (glsl/shafts_blur_body.glsl), so the shafts do not bleed across
+// (glsl/shafts_blur.comp), so the shafts do not bleed across
 // silhouettes. The images are the sum's format (RGBA16F for subtract,
 // RGBA32F for subtract32) and size. Full scale only (passes/shafts.cpp says
 // why a reduced shaft scale keeps the midpoints).

@@ -13,7 +13,7 @@
 //                       (conservative: glsl/shafts_cull_ranges.comp says why);
 //   shafts_cull_mask    per pixel, depth = the last such slab in front of the
 //                       pixel's ray end, stencil = the first
-//                       (glsl/shafts_cull_mask_body.glsl).
+//                       (glsl/shafts_cull_mask.frag).
 // The slices then draw at the depth of their slab's index and are tested
 // LESS_OR_EQUAL and, by a per-slice stencil reference, GREATER_OR_EQUAL
 // (passes/shafts.cpp, slice_pipeline). Every culled fragment would have
@@ -22,7 +22,7 @@
 // keeps only its depth bound.
 //
 // Bound: the terrain's shadow map, and with clouds the attenuation buffer's
-// last layer (glsl/shafts_cull_ranges.glsl).
+// last layer (glsl/shafts_cull_ranges.comp).
 #pragma once
 #include <optional>
 

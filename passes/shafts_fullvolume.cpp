@@ -18,8 +18,9 @@ ShaftResult shafts_fullvolume_pass(Graph& g, const SliceInputs& in, SkyDome dome
   SliceVariant variant = in.variant;
   variant.density = ShaftDensity::Local;
   b.record([slices, clouds, variant, in](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = slice_pipeline(ctx, bind, "shafts_fullvolume", clouds,
-                                          VK_FORMAT_R32G32B32A32_SFLOAT, Blend::Additive, variant);
+    const Pipeline& pipe = slice_pipeline(
+        ctx, bind, clouds ? "shafts_fullvolume_clouds.frag" : "shafts_fullvolume.frag",
+        VK_FORMAT_R32G32B32A32_SFLOAT, Blend::Additive, variant);
     draw_slices(ctx, pipe, bind, *slices, in);
   });
 

@@ -16,8 +16,9 @@ ImageHandle shafts_subtract_inplace_pass(Graph& g, const SliceInputs& in, ImageH
   const VkFormat format = g.image(hdr).desc.format;
   const SliceVariant variant = in.variant;
   b.record([slices, clouds, format, variant, in](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = slice_pipeline(ctx, bind, "shafts_subtract", clouds, format,
-                                          Blend::ReverseSubtract, variant);
+    const Pipeline& pipe =
+        slice_pipeline(ctx, bind, clouds ? "shafts_subtract_clouds.frag" : "shafts_subtract.frag",
+                       format, Blend::ReverseSubtract, variant);
     draw_slices(ctx, pipe, bind, *slices, in);
   });
   return out;
@@ -40,7 +41,8 @@ ImageHandle shafts_shielded_sum_pass(Graph& g, const SliceInputs& in, const char
   const SliceVariant variant = in.variant;
   b.record([slices, clouds, format, variant, in](PassContext& ctx, const PassBindings& bind) {
     const Pipeline& pipe =
-        slice_pipeline(ctx, bind, "shafts_subtract", clouds, format, Blend::Additive, variant);
+        slice_pipeline(ctx, bind, clouds ? "shafts_subtract_clouds.frag" : "shafts_subtract.frag",
+                       format, Blend::Additive, variant);
     draw_slices(ctx, pipe, bind, *slices, in);
   });
   return accum;

@@ -2,8 +2,8 @@
 // the view ray (Rayleigh + Mie in-scattering and extinction, no shadows in the
 // medium at this step) and a sun-lit surface attenuated by g_sun with surface
 // shadows from the shadow map and, with clouds, their attenuation buffer.
-// Shaders: glsl/terrain.{vert,frag}, terrain_gbuffer.frag, terrain_clouds.frag,
-// terrain_body.glsl.
+// Shaders: glsl/terrain.vert, terrain_gbuffer.frag, terrain.frag (also built
+// as terrain_clouds.frag, cmake/shader_variants.cmake).
 #pragma once
 #include <optional>
 #include <vector>

@@ -114,7 +114,7 @@ TEST_F(GpuTest, EpipolarTreesAreConservativeAndMatchThePlainMarch) {
     EXPECT_EQ(bad_entries, 0u) << where;
 
     // The share of the marched samples' steps the trees decided (the march
-    // writes the count in alpha; glsl/epipolar_march_body.glsl).
+    // writes the count in alpha; glsl/epipolar_march.comp).
     const IntermediateImage& coords = intermediate(with, "epipolar_coords");
     const IntermediateImage& march = intermediate(with, "epipolar_march_rayleigh");
     double decided = 0, marched = 0;

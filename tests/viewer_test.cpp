@@ -17,17 +17,20 @@
 // - Viewer.FinalViewCarriesTheCommandLinesShadowMapAndGraphOptions: so are
 //   the shadow map's size, format overrides and aliasing from its command line.
 // - ViewerHotReload.* edit a copy of glsl/ and check that the reloader
-//   rebuilds what an edit affects and that the renderer then uses it.
+//   rebuilds what an edit affects and that the renderer then uses it, and
+//   that it compiles every shader variant with its defines as the build did.
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
 #include "engine/core/image_io.h"
 #include "engine/frame/renderer.h"
 #include "engine/vk/hot_reload.h"
+#include "engine/vk/pipelines.h"
 #include "tests/gpu_fixture.h"
 
 namespace shafts {
@@ -353,6 +356,26 @@ TEST_F(ViewerHotReload, EditsAreRebuiltUsedAndRevertedAndErrorsKeepTheOldCode) {
   EXPECT_FALSE(fs::exists(out_ / "output.comp.spv.new"));
   r.reload_shaders();
   EXPECT_TRUE(all_red(r.render(spec).ldr));
+}
+
+// Each shader is rebuilt from its stage file with its own defines
+// (cmake/shader_variants.cmake): the SPIR-V is the build's, word for word,
+// and an edit of a stage file rebuilds each variant made from it.
+TEST_F(ViewerHotReload, RebuildsEveryVariantWithItsDefinesAsTheBuildDid) {
+  ShaderReloadResult res = reloader_->rebuild_all();
+  ASSERT_TRUE(res.ok) << res.log;
+  const std::vector<EmbeddedShader> shaders = embedded_shaders();
+  EXPECT_EQ(res.compiled.size(), shaders.size());
+  for (const EmbeddedShader& s : shaders) {
+    const std::string spv = slurp(out_ / (std::string(s.name) + ".spv"));
+    ASSERT_EQ(spv.size(), s.words * sizeof(uint32_t)) << s.name;
+    EXPECT_EQ(std::memcmp(spv.data(), s.code, spv.size()), 0) << s.name;
+  }
+
+  edit("terrain.frag", slurp(src_ / "terrain.frag") + "\n// edited\n");
+  res = reloader_->poll();
+  ASSERT_TRUE(res.ok) << res.log;
+  EXPECT_EQ(res.compiled, (std::vector<std::string>{"terrain.frag", "terrain_clouds.frag"}));
 }
 
 }  // namespace

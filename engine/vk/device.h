@@ -74,7 +74,7 @@ struct Device {
   VkSampler shadow_compare = VK_NULL_HANDLE;
   // The same compare with nearest filtering: one texel per lookup, for
   // filters that compare each texel with its own reference depth (the
-  // terrain's receiver-plane PCF, glsl/terrain_body.glsl).
+  // terrain's receiver-plane PCF, glsl/terrain.frag).
   VkSampler shadow_compare_nearest = VK_NULL_HANDLE;
   bool validation = false;
   bool depth_clamp = false;            // the feature was supported and is enabled

@@ -5,12 +5,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
+
+#include "engine/vk/pipelines.h"
 
 extern char** environ;
 
@@ -89,6 +93,15 @@ ShaderReloader::ShaderReloader(fs::path source_dir, fs::path out_dir, fs::path c
   if (!fs::is_directory(source_dir_))
     throw std::runtime_error("hot reload: " + source_dir_.string() + " is not a folder");
   fs::create_directories(out_dir_);
+  for (const EmbeddedShader& e : embedded_shaders()) {
+    Shader shader{e.name, e.source, {}};
+    for (std::string_view d = e.defines; !d.empty();) {
+      const size_t end = std::min(d.find(' '), d.size());
+      if (end > 0) shader.defines.push_back("-D" + std::string(d.substr(0, end)));
+      d.remove_prefix(std::min(end + 1, d.size()));
+    }
+    shaders_.push_back(std::move(shader));
+  }
   mtimes_ = scan();
 }
 
@@ -117,7 +130,7 @@ ShaderReloadResult ShaderReloader::poll() {
   // Which stage files see a changed file, through any chain of includes.
   std::map<std::string, std::vector<std::string>> includes;
   for (const auto& [name, t] : mtimes_) includes[name] = includes_of(read_text(source_dir_ / name));
-  std::vector<std::string> stages;
+  std::set<std::string> affected_sources;
   for (const auto& [name, t] : mtimes_) {
     if (!is_shader_stage(name)) continue;
     std::set<std::string> seen{name};
@@ -130,43 +143,47 @@ ShaderReloadResult ShaderReloader::poll() {
       for (const std::string& inc : includes[f])
         if (seen.insert(inc).second) todo.push_back(inc);
     }
-    if (affected) stages.push_back(name);
+    if (affected) affected_sources.insert(name);
   }
-  ShaderReloadResult r = compile(stages);
+  std::vector<const Shader*> shaders;
+  for (const Shader& s : shaders_)
+    if (affected_sources.count(s.source)) shaders.push_back(&s);
+  ShaderReloadResult r = compile(shaders);
   r.changed = true;
   return r;
 }
 
 ShaderReloadResult ShaderReloader::rebuild_all() {
   mtimes_ = scan();
-  std::vector<std::string> stages;
-  for (const auto& [name, t] : mtimes_)
-    if (is_shader_stage(name)) stages.push_back(name);
-  ShaderReloadResult r = compile(stages);
+  std::vector<const Shader*> shaders;
+  for (const Shader& s : shaders_)
+    if (mtimes_.count(s.source)) shaders.push_back(&s);
+  ShaderReloadResult r = compile(shaders);
   r.changed = true;
   return r;
 }
 
-ShaderReloadResult ShaderReloader::compile(const std::vector<std::string>& stages) {
+ShaderReloadResult ShaderReloader::compile(const std::vector<const Shader*>& shaders) {
   ShaderReloadResult r;
-  r.compiled = stages;
-  if (stages.empty()) return r;
+  for (const Shader* s : shaders) r.compiled.push_back(s->name);
+  if (shaders.empty()) return r;
   const fs::path log = out_dir_ / "glslang.log";
   std::vector<std::pair<fs::path, fs::path>> staged;  // temporary -> final
-  for (const std::string& name : stages) {
-    fs::path tmp = out_dir_ / (name + ".spv.new");
-    int status = run_to_file(
-        {compiler_.string(), "--quiet", "--target-env", "vulkan1.3", "-I" + source_dir_.string(),
-         "-o", tmp.string(), (source_dir_ / name).string()},
-        log);
+  for (const Shader* s : shaders) {
+    fs::path tmp = out_dir_ / (s->name + ".spv.new");
+    std::vector<std::string> argv = {compiler_.string(), "--quiet", "--target-env", "vulkan1.3",
+                                     "-I" + source_dir_.string()};
+    argv.insert(argv.end(), s->defines.begin(), s->defines.end());
+    argv.insert(argv.end(), {"-o", tmp.string(), (source_dir_ / s->source).string()});
+    int status = run_to_file(argv, log);
     std::string text = read_text(log);
     if (status != 0) {
       r.ok = false;
-      r.log += name + ": " +
+      r.log += s->name + ": " +
                (status < 0 ? "could not run " + compiler_.string() + "\n"
                            : (text.empty() ? "compile failed\n" : text));
     } else {
-      staged.emplace_back(tmp, out_dir_ / (name + ".spv"));
+      staged.emplace_back(tmp, out_dir_ / (s->name + ".spv"));
     }
   }
   std::error_code ec;

@@ -5,9 +5,12 @@
 // pipeline is next created. The caller then drops the cached pipelines
 // (Renderer::reload_shaders) so the next frame recreates them.
 //
-// An edit of a stage file (.vert/.frag/.comp) recompiles that file; an edit of
-// an include (.glsl/.h) recompiles every stage file that includes it, directly
-// or through other includes. The files of one poll are all compiled first and
+// What it compiles are the embedded shaders (engine/vk/pipelines.h,
+// embedded_shaders): each under its own name from its stage file with its
+// defines, as the build did (cmake/shaders.cmake). An edit of a stage file
+// (.vert/.frag/.comp) recompiles every shader made from it; an edit of an
+// include (.glsl/.h) every shader whose stage file includes it, directly or
+// through other includes. The shaders of one poll are all compiled first and
 // installed only if every one compiled: on an error nothing changes (the old
 // SPIR-V, or the embedded code, stays in use) and the compiler's message is
 // returned for the viewer to show. Changes are found by polling mtimes.
@@ -23,7 +26,7 @@ namespace shafts {
 struct ShaderReloadResult {
   bool changed = false;               // some source changed since the last poll
   bool ok = true;                     // every affected file compiled (and was installed)
-  std::vector<std::string> compiled;  // stage files compiled, e.g. "sky.frag"
+  std::vector<std::string> compiled;  // shaders compiled, e.g. "terrain_clouds.frag"
   std::string log;                    // the compiler's messages on failure
 };
 
@@ -37,7 +40,7 @@ class ShaderReloader {
 
   // Scans the sources; compiles and installs what changed (see above).
   ShaderReloadResult poll();
-  // Recompiles and installs every stage file (e.g. a "reload all" button).
+  // Recompiles and installs every shader (e.g. a "reload all" button).
   ShaderReloadResult rebuild_all();
   // Undoes the last successful install: each SPIR-V file it replaced gets its
   // old contents back (or is removed when there was none), for when the new
@@ -51,10 +54,16 @@ class ShaderReloader {
   static std::optional<std::filesystem::path> find_in_path(const std::string& name);
 
  private:
-  ShaderReloadResult compile(const std::vector<std::string>& stages);
+  // An embedded shader: its name, stage file and -D options.
+  struct Shader {
+    std::string name, source;
+    std::vector<std::string> defines;
+  };
+  ShaderReloadResult compile(const std::vector<const Shader*>& shaders);
   std::map<std::string, std::filesystem::file_time_type> scan() const;
 
   std::filesystem::path source_dir_, out_dir_, compiler_;
+  std::vector<Shader> shaders_;  // in embedded_shaders' order
   std::map<std::string, std::filesystem::file_time_type> mtimes_;
   // The last install: file name -> previous contents (nullopt: there was no file).
   std::map<std::string, std::optional<std::string>> previous_;

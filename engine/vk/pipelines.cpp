@@ -12,15 +12,8 @@
 
 namespace shafts {
 
-// Defined in the generated shader_registry.cpp (cmake/shader_registry.cpp.in);
-// the struct must stay identical to the one there.
-struct EmbeddedShader {
-  const char* name;
-  const uint32_t* code;
-  size_t words;
-};
-extern const EmbeddedShader kEmbeddedShaders[];
-extern const size_t kEmbeddedShaderCount;
+// The program's shaders, in the generated shader_registry.cpp (cmake/shaders.cmake).
+extern const std::span<const EmbeddedShader> kProgramShaders;
 
 namespace {
 
@@ -122,18 +115,29 @@ std::string formats_text(const std::vector<RenderPassAttachment>& colors,
 
 }  // namespace
 
-std::span<const uint32_t> shader_code(const char* name) {
-  for (size_t i = 0; i < kEmbeddedShaderCount; ++i)
-    if (std::strcmp(kEmbeddedShaders[i].name, name) == 0)
-      return {kEmbeddedShaders[i].code, kEmbeddedShaders[i].words};
-  throw std::runtime_error(std::string("shader_code: no embedded shader \"") + name +
-                           "\" (is glsl/" + name + " in the tree at configure time?)");
+namespace {
+std::vector<std::span<const EmbeddedShader>>& added_shaders() {
+  static std::vector<std::span<const EmbeddedShader>> tables;
+  return tables;
+}
+}  // namespace
+
+void add_embedded_shaders(std::span<const EmbeddedShader> shaders) {
+  added_shaders().push_back(shaders);
 }
 
-std::vector<std::string> embedded_shader_names() {
-  std::vector<std::string> out;
-  for (size_t i = 0; i < kEmbeddedShaderCount; ++i) out.push_back(kEmbeddedShaders[i].name);
+std::vector<EmbeddedShader> embedded_shaders() {
+  std::vector<EmbeddedShader> out(kProgramShaders.begin(), kProgramShaders.end());
+  for (std::span<const EmbeddedShader> table : added_shaders())
+    out.insert(out.end(), table.begin(), table.end());
   return out;
+}
+
+std::span<const uint32_t> shader_code(const char* name) {
+  for (const EmbeddedShader& s : embedded_shaders())
+    if (std::strcmp(s.name, name) == 0) return {s.code, s.words};
+  throw std::runtime_error(std::string("shader_code: no embedded shader \"") + name +
+                           "\" (a glsl/ file or a variant in cmake/shader_variants.cmake)");
 }
 
 std::vector<uint32_t> load_shader_code(const char* name) {

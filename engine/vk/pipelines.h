@@ -26,16 +26,30 @@
 
 namespace shafts {
 
-// The SPIR-V embedded at build time (kEmbeddedShaders), e.g. "sky.frag".
-// Throws when there is none by that name.
+// A shader embedded at build time (cmake/shaders.cmake): `name` is what
+// pipelines ask for ("terrain_clouds.frag"), compiled from glsl/`source`
+// ("terrain.frag") with `defines` ("SHAFTS_TERRAIN_CLOUDS=1", NAME=VALUE
+// separated by spaces; the viewer's hot reload compiles with them again).
+struct EmbeddedShader {
+  const char* name;
+  const char* source;
+  const char* defines;
+  const uint32_t* code;
+  size_t words;
+};
+// Every embedded shader: the program's, then those added by
+// add_embedded_shaders.
+std::vector<EmbeddedShader> embedded_shaders();
+// Adds a table that shader_code also searches: the test executables' registry
+// of test_* shaders (which the program does not ship) adds itself when loaded.
+void add_embedded_shaders(std::span<const EmbeddedShader> shaders);
+// The SPIR-V embedded for `name`, e.g. "sky.frag". Throws when there is none.
 std::span<const uint32_t> shader_code(const char* name);
 // What pipeline creation uses: $SHAFTS_SHADER_DIR/NAME.spv when that
 // environment variable is set and the file exists (hot reload: recreate the
 // pipeline to pick up a new file), else the embedded code. Throws on a file
 // that is not SPIR-V.
 std::vector<uint32_t> load_shader_code(const char* name);
-// Names of every embedded shader.
-std::vector<std::string> embedded_shader_names();
 
 struct Binding {
   uint32_t binding = 0;

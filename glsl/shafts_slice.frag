@@ -1,7 +1,8 @@
+#version 450
 // The fragment stage of one sampling slice (paper §5, Fig. 3), shared by the
-// subtract and full-volume methods and their cloud variants; the wrappers
-// (shafts_subtract.frag, shafts_fullvolume.frag, *_clouds.frag) define
-// SHAFTS_FULLVOLUME and SHAFTS_CLOUDS and include this file.
+// subtract and full-volume methods and their cloud variants, compiled as
+// shafts_subtract{,_clouds}.frag and shafts_fullvolume{,_clouds}.frag with
+// SHAFTS_FULLVOLUME and SHAFTS_CLOUDS (cmake/shader_variants.cmake).
 //
 // The pixel's view ray meets slice k at t_k = D_k / dot(n, dir), and the
 // slab of slice k (thickness dD_k along n, the midpoint rule) covers

@@ -1,6 +1,0 @@
-#version 450
-// Paper §4.2's clouds in a fisheye view, per-pixel ray march, hidden where
-// the terrain covers the pixel; the body is clouds_march_body.glsl.
-#define CLOUDS_MARCH_DEPTH 1
-#extension GL_GOOGLE_include_directive : require
-#include "clouds_march_body.glsl"

@@ -1,6 +1,0 @@
-#version 450
-// The epipolar method's sample march (terrain and clouds); the body is epipolar_march_body.glsl.
-#define SHAFTS_CLOUDS 1
-#define SHAFTS_EPIPOLAR_TREES 0
-#extension GL_GOOGLE_include_directive : require
-#include "epipolar_march_body.glsl"

@@ -8,6 +8,7 @@
 
 #include "engine/core/numerics.h"
 #include "engine/scene/shadow_fit.h"
+#include "engine/scene/shaft_methods.h"
 #include "passes/cloud_slicing.h"
 
 namespace shafts {
@@ -293,11 +294,10 @@ ShaftSlicing shaft_slicing(const FrameSpec& s) {
   const glm::dvec3 n = r.normal;
   const ViewFrame vf = view_frame(s);
   std::tie(r.rho_r, r.rho_m) = shaft_constant_density(s, r);
-  if (s.shaft_method == ShaftMethod::RayMarch || s.shaft_method == ShaftMethod::Froxel ||
-      s.shaft_method == ShaftMethod::Epipolar)
-    return r;  // no slices
+  const ShaftMethodTraits& method = shaft_method_traits(s.shaft_method);
+  if (!method.slices) return r;
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  if (s.shaft_method == ShaftMethod::FullVolume) {
+  if (method.whole_view_volume) {
     lo = r.view_min;
     hi = r.view_max;
   } else {
@@ -315,7 +315,7 @@ ShaftSlicing shaft_slicing(const FrameSpec& s) {
   r.bound_max = hi;
   r.count = s.shaft_slices;
   r.spacing = (hi - lo) / double(r.count);
-  r.quadratic = s.shaft_method == ShaftMethod::FullVolume;
+  r.quadratic = method.whole_view_volume;
   r.coverage = (hi - lo) / (r.view_max - r.view_min);
   return r;
 }
@@ -382,7 +382,7 @@ std::vector<SlicePolygon> shaft_slice_polygons(const FrameSpec& spec, const Shaf
   const glm::dvec3 v = glm::cross(n, u);
   // Fullvolume slices the view volume alone; the others plane ∩ each bound.
   std::vector<Polytope> volumes;
-  if (spec.shaft_method == ShaftMethod::FullVolume)
+  if (shaft_method_traits(spec.shaft_method).whole_view_volume)
     volumes.push_back(s.view);
   else
     for (const Polytope& b : s.bounds) volumes.push_back(joined(b, s.view));

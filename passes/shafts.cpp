@@ -9,6 +9,7 @@
 
 #include "engine/core/numerics.h"
 #include "engine/scene/shadow_fit.h"
+#include "engine/scene/shaft_methods.h"
 #include "engine/vk/pass_builder.h"
 #include "passes/clouds.h"
 #include "passes/epipolar.h"
@@ -185,19 +186,14 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
   si.cloud_view_moments = in.cloud_view_moments;
   si.scatter_volume = in.scatter_volume;
   si.variant = {spec.shaft_density, spec.shaft_view_attenuation};
-  // Interleaved offsets only where a shielded sum is blurred before it is
-  // taken off the buffer: subtract_inplace blends each slice straight into
-  // it, and the full-volume baseline stays as published (midpoints). Not at
-  // a reduced shaft scale either: the blur's 5 reduced texels are 10 pixels
-  // there, and valley (192x108, n = 54, half scale) came out further from
-  // the reference with it (relative L1 0.107) than with midpoints (0.078).
-  si.variant.interleaved = spec.slice_offsets == SliceOffsets::Interleaved &&
-                           (spec.shaft_method == ShaftMethod::Subtract ||
-                            spec.shaft_method == ShaftMethod::Subtract32) &&
+  // Interleaved offsets where the method takes them (kShaftMethodTraits),
+  // and not at a reduced shaft scale: the blur's 5 reduced texels are 10
+  // pixels there, and valley (192x108, n = 54, half scale) came out further
+  // from the reference with it (relative L1 0.107) than with midpoints (0.078).
+  const ShaftMethodTraits& method = shaft_method_traits(spec.shaft_method);
+  si.variant.interleaved = spec.slice_offsets == SliceOffsets::Interleaved && method.slab_offsets &&
                            spec.shaft_scale >= 1.0;
-  if (si.cloud_attenuation.has_value() != si.cloud_view_moments.has_value() &&
-      spec.shaft_method != ShaftMethod::RayMarch && spec.shaft_method != ShaftMethod::Froxel &&
-      spec.shaft_method != ShaftMethod::Epipolar)
+  if (si.cloud_attenuation.has_value() != si.cloud_view_moments.has_value() && method.slices)
     throw std::logic_error("shafts_pass: clouds without their view moments");
   if (in.ray_end && in.shadow_map && in.depth) {
     si.ray_end = *in.ray_end;
@@ -213,22 +209,19 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
         clear_depth_pass(g, "shafts_no_terrain_shadow", g.create_image(shadow_map_desc(1)), 1.f);
   }
   auto polygons = std::make_shared<const std::vector<SlicePolygon>>(
-      spec.shaft_method == ShaftMethod::RayMarch || spec.shaft_method == ShaftMethod::Froxel ||
-              spec.shaft_method == ShaftMethod::Epipolar
-          ? std::vector<SlicePolygon>{}
-          : shaft_slice_polygons(spec, slicing));
-  out.coverage = slicing.coverage;
+      method.slices ? shaft_slice_polygons(spec, slicing) : std::vector<SlicePolygon>{});
+  out.coverage = method.slices ? slicing.coverage : 0;
   out.fill = shaft_fill(*polygons, slicing.count);
   out.slices = slicing.count;
   ShaftResult r;
   if (std::string problem = shaft_scale_problem(spec); !problem.empty())
     throw std::invalid_argument("shafts_pass: " + problem);
-  if (spec.shaft_scale < 1.0) {  // subtract or subtract32 (shaft_scale_problem)
-    r = shafts_subtract_reduced_pass(g, si, in.hdr, out.stats,
-                                     spec.shaft_method == ShaftMethod::Subtract32
-                                         ? VK_FORMAT_R32G32B32A32_SFLOAT
-                                         : VK_FORMAT_R16G16B16A16_SFLOAT,
-                                     float(spec.shaft_scale), polygons);
+  // The shielded sum's format, for the methods that have one.
+  const VkFormat sum_format =
+      method.fp32_sum ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R16G16B16A16_SFLOAT;
+  if (spec.shaft_scale < 1.0) {  // a method that takes it (shaft_scale_problem)
+    r = shafts_subtract_reduced_pass(g, si, in.hdr, out.stats, sum_format, float(spec.shaft_scale),
+                                     polygons);
     out.hdr = r.hdr;
     out.stats = r.stats;
     return out;
@@ -250,35 +243,29 @@ ShaftOutputs shafts_pass(Graph& g, const FrameSpec& spec, const ShaftSlicing& sl
     si.stencil_step = shafts_cull_stencil_step(slicing.count);
     si.variant.cull_mask = true;
   }
-  switch (spec.shaft_method) {
-    case ShaftMethod::Subtract:
-      r = shafts_subtract_pass(g, si, in.hdr, out.stats, VK_FORMAT_R16G16B16A16_SFLOAT, polygons);
+  switch (method.passes) {
+    case ShaftPasses::ShieldedSum:
+      r = shafts_subtract_pass(g, si, in.hdr, out.stats, sum_format, polygons);
       break;
-    case ShaftMethod::Subtract32:
-      r = shafts_subtract_pass(g, si, in.hdr, out.stats, VK_FORMAT_R32G32B32A32_SFLOAT, polygons);
-      break;
-    case ShaftMethod::SubtractInPlace:
+    case ShaftPasses::InPlace:
       r = shafts_clamp_pass(g, shafts_subtract_inplace_pass(g, si, in.hdr, polygons), out.stats);
       break;
-    case ShaftMethod::FullVolume:
+    case ShaftPasses::FullVolume:
       r = shafts_fullvolume_pass(g, si, in.dome, in.hdr, out.stats, polygons);
       break;
-    case ShaftMethod::RayMarch:
+    case ShaftPasses::RayMarch:
       r = shafts_raymarch_pass(g, si, in.cloud_density, in.hdr, out.stats,
                                spec.shaft_reference_steps);
-      out.coverage = 0;
       break;
-    case ShaftMethod::Froxel:
+    case ShaftPasses::Froxel:
       r = shafts_froxel_pass(g, si, in.cloud_density, froxel_grid(spec, slicing), in.hdr,
                              out.stats);
-      out.coverage = 0;
       break;
-    case ShaftMethod::Epipolar:
+    case ShaftPasses::Epipolar:
       r = shafts_epipolar_pass(g, si, in.cloud_density, epipolar_layout(spec, slicing), in.hdr,
                                out.stats, in.shadow_minmax);
-      out.coverage = 0;
       break;
-    case ShaftMethod::None:
+    case ShaftPasses::None:
       throw std::logic_error("shafts_pass: method none");
   }
   out.hdr = r.hdr;

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "engine/scene/shaft_methods.h"
 #include "engine/vk/pass_builder.h"
 #include "engine/vk/pipelines.h"
 #include "glsl/shared_types.h"
@@ -41,10 +42,8 @@ ImageHandle min_map_pass(Graph& g, const char* name, ImageHandle source, Access 
 }  // namespace
 
 bool shafts_cull_applies(const FrameSpec& spec) {
-  const bool subtract = spec.shaft_method == ShaftMethod::Subtract ||
-                        spec.shaft_method == ShaftMethod::Subtract32 ||
-                        spec.shaft_method == ShaftMethod::SubtractInPlace;
-  return spec.has_shafts() && subtract && spec.shaft_cull && spec.shaft_scale >= 1.0;
+  return spec.has_shafts() && shaft_method_traits(spec.shaft_method).cull_mask && spec.shaft_cull &&
+         spec.shaft_scale >= 1.0;
 }
 
 ImageDesc shadow_min_map_desc(int level, uint32_t shadow_map_size) {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "engine/scene/shadow_fit.h"
+#include "engine/scene/shaft_methods.h"
 #include "passes/clouds.h"
 #include "passes/epipolar.h"
 #include "passes/gsun.h"
@@ -256,9 +257,7 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     const ImageHandle density = *cloud_density;
     // The slice-based shafts also need the clouds' view transmittance (the
     // ray march, the froxels and the epipolar samples integrate it themselves).
-    const bool view_moments = spec.has_shafts() && spec.shaft_method != ShaftMethod::RayMarch &&
-                              spec.shaft_method != ShaftMethod::Froxel &&
-                              spec.shaft_method != ShaftMethod::Epipolar;
+    const bool view_moments = spec.has_shafts() && shaft_method_traits(spec.shaft_method).slices;
     CloudOutputs clouds = clouds_pass(g, spec, gsun, density, hdr, scene_depth, view_moments,
                                       cloud_attenuation_buffer);
     hdr = clouds.hdr;

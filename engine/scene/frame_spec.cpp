@@ -4,34 +4,6 @@
 
 namespace shafts {
 
-const char* shaft_method_name(ShaftMethod m) {
-  switch (m) {
-    case ShaftMethod::None:
-      return "none";
-    case ShaftMethod::Subtract:
-      return "subtract";
-    case ShaftMethod::Subtract32:
-      return "subtract32";
-    case ShaftMethod::SubtractInPlace:
-      return "subtract_inplace";
-    case ShaftMethod::FullVolume:
-      return "fullvolume";
-    case ShaftMethod::RayMarch:
-      return "raymarch";
-    case ShaftMethod::Froxel:
-      return "froxel";
-    case ShaftMethod::Epipolar:
-      return "epipolar";
-  }
-  return "?";
-}
-
-std::optional<ShaftMethod> parse_shaft_method(std::string_view name) {
-  for (ShaftMethod m : kShaftMethods)
-    if (name == shaft_method_name(m)) return m;
-  return std::nullopt;
-}
-
 const char* shaft_density_name(ShaftDensity d) {
   return d == ShaftDensity::Local ? "local" : "constant";
 }
@@ -90,16 +62,17 @@ std::string shaft_scale_problem(const FrameSpec& s) {
            std::to_string(kMinShaftScale) + ", 1]";
   // Refused rather than ignored: a reduced scale asked of a method that would
   // silently render at full resolution would make a bench row or a render
-  // claim what it did not do. The ray march is the reference, at full
-  // resolution by definition; the in-place and full-volume slices blend
-  // straight into (or replace) the full-resolution buffer and have no
-  // separate sum to upsample.
-  if (s.shaft_scale < 1.0 && s.has_shafts() && s.shaft_method != ShaftMethod::Subtract &&
-      s.shaft_method != ShaftMethod::Subtract32)
-    return std::string(
-               "a shaft scale below 1 is for the subtract and subtract32 methods only, "
-               "not ") +
+  // claim what it did not do (which methods take it: kShaftMethodTraits).
+  if (s.shaft_scale < 1.0 && s.has_shafts() && !shaft_method_traits(s.shaft_method).reduced_scale) {
+    std::vector<std::string> takers;
+    for (const ShaftMethodTraits& t : kShaftMethodTraits)
+      if (t.reduced_scale) takers.push_back(t.name);
+    std::string list;
+    for (size_t i = 0; i < takers.size(); ++i)
+      list += (i == 0 ? "" : i + 1 == takers.size() ? " and " : ", ") + takers[i];
+    return "a shaft scale below 1 is for the " + list + " methods only, not " +
            shaft_method_name(s.shaft_method);
+  }
   return {};
 }
 

@@ -16,37 +16,12 @@
 #include "engine/core/atmosphere.h"
 #include "engine/scene/camera.h"
 #include "engine/scene/scene.h"
+#include "engine/scene/shaft_methods.h"
 
 namespace shafts {
 
 enum class Projection { Perspective, Fisheye };
 
-// Shafts of light (paper §5, step 5; passes/shafts.h). `subtract` is the
-// paper's method (the shielded sum in RGBA16F), `subtract32` the same with
-// the shielded sum accumulated in fp32, `subtract_inplace` the paper's fp16
-// blending straight into the buffer (a precision study:
-// passes/shafts_subtract.h), `fullvolume` the Dobashi et al. 2002 baseline,
-// `raymarch` the per-pixel fp32 reference, `froxel` the volumetric fog of
-// current engines (a frustum-aligned grid, passes/froxel.h), `epipolar`
-// epipolar sampling (ray-marched samples along lines through the sun's screen
-// point, interpolated, passes/epipolar.h), `none` no shafts pass.
-enum class ShaftMethod {
-  None,
-  Subtract,
-  Subtract32,
-  SubtractInPlace,
-  FullVolume,
-  RayMarch,
-  Froxel,
-  Epipolar
-};
-// Every method, in the order help texts and messages list them.
-inline constexpr std::array<ShaftMethod, 8> kShaftMethods = {
-    ShaftMethod::Subtract,   ShaftMethod::Subtract32, ShaftMethod::SubtractInPlace,
-    ShaftMethod::FullVolume, ShaftMethod::RayMarch,   ShaftMethod::Froxel,
-    ShaftMethod::Epipolar,   ShaftMethod::None};
-const char* shaft_method_name(ShaftMethod m);
-std::optional<ShaftMethod> parse_shaft_method(std::string_view name);
 // I_v of eq. 7: at a constant density (the paper) or at the sample's altitude.
 enum class ShaftDensity { Constant, Local };
 // "constant" / "local", as `--shaft-density` and a manifest spell them.

@@ -640,7 +640,8 @@ int run_bench(const std::vector<std::string>& args) {
         // once the previous configuration's blocks are released.
         Device& d = r.device();
         // The last warm-up frame counts fragments; the timed frames run
-        // without queries (RecordOptions::counters), as they did before.
+        // without queries (RecordOptions::counters: while one is active
+        // llvmpipe runs fragment shaders built to count).
         RecordOptions ro;
         ro.counters = i == std::max(warmup - 1, 0);
         RenderResult res = r.render(specs[k], ro);
@@ -1144,8 +1145,7 @@ int run_bench(const std::vector<std::string>& args) {
   // value given. Both slab offsets (--slice-offsets) are points of the
   // subtract front: each is the paper's method, sampled at the slabs'
   // middles or at interleaved offsets, and the front keeps whichever is
-  // more accurate by a given time. This replaces the earlier "ray march at subtract n = 83's
-  // error" target: it compares whole fronts, not one slice count.
+  // more accurate by a given time. Whole fronts, not one slice count.
   // Wall time, not GPU time: lavapipe's timestamps under-report the ray
   // march's compute pass.
   for (const std::string& scene : scenes) {
@@ -1239,8 +1239,8 @@ int run_bench(const std::vector<std::string>& args) {
       goal(what + " (best at " + best_at->config.label() + ", error " + number(best_err) + ")",
            best, 3.0, true, "×");
   }
-  // An earlier target, kept beside the goals: the paper's method against its
-  // baseline (Dobashi 2002) at equal slice count.
+  // Beside the goals: the paper's method against its baseline (Dobashi 2002)
+  // at equal slice count.
   // The shafts step itself: its passes' GPU time, paired frame by frame (the
   // slice passes are graphics passes, whose timestamps lavapipe does report).
   for (uint32_t n : slices)

@@ -38,7 +38,7 @@
 // along the ray, and an opaque cloud's is narrow: its first few mean free
 // paths, where the light really stops.
 //
-// Why not the moments of the optical depth, exp(-tau Phi(t)) (used before):
+// Why not the moments of the optical depth, exp(-tau Phi(t)):
 // for an opaque cloud tau is in the hundreds and its distribution spans the
 // whole crossing, so Phi reaching 1/tau (T_c = 1/e) happened at the start of
 // the support, far in front of the cloud; the smooth cumulus field's

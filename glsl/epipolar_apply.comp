@@ -15,27 +15,19 @@
 // else the one nearest its depth. With only the four, a pixel of sky on a
 // ridge's silhouette whose four samples all lie on the ridge took a terrain
 // sample's missing in-scattering per metre (of a ray ending at 12.5 km) times
-// its own ray (to pc.far, 35 km), about 3x the missing: valley at 4096x4096 (`shafts stability --all --case 4096`,
-// the stability suite's frame, sun 9 deg), 11 such pixels 0.223 of the
-// reference's peak too dark; with the 16 the largest error is 0.0292
-// (relative RMSE 0.00311 -> 0.00299; 2048x2048 0.222 -> 0.0271; 1024x1024
-// and below no such pixel, unchanged). The pixels that take the wider
-// search grow with the edges' length in pixels: 42 at 640x480, 669 at
-// 2048x2048, 2798 at 4096x4096 (about half of them with a match there),
-// none at 64x36. Engelhardt & Dachsbacher ray-march those pixels instead;
-// here that march in the same pass cost
-// more than it gained (valley 640x480, samples then marched every 16th, one
-// run: frame wall 340 -> 268 ms at 64 samples without it; the nearest-depth
-// sample gives the march's shafts-region error to three digits, 0.0267 at
-// 64 samples, 0.00908 against 0.00906 at 256): lavapipe runs a branch's code
-// for every SIMD group of 8 pixels that has one lane in it, and the march's
-// loops at least once for all of them. The wider search costs the pass
-// 17.1 -> 19.3 ms of 640x480 (`shafts bench --only scenes/valley.gltf
-// --methods epipolar --epipolar-samples 128 --frames 10 --reference-steps
-// 64`, two rounds each, lavapipe, errors unchanged to three digits) as one
-// loop whose trip count is 0 unless the pixel needs it; written as two nested
-// loops of constant count inside `if (weight <= 1e-3)`, 29.7 ms: their code,
-// unrolled, ran for every pixel.
+// its own ray (to pc.far, 35 km), about 3x the missing: at 4096x4096 (the
+// stability suite's `--case 4096`) such pixels were a fifth of the
+// reference's peak too dark. The pixels that take the wider search grow with
+// the edges' length in pixels (a few dozen at 640x480, thousands at
+// 4096x4096, none at 64x36). Engelhardt & Dachsbacher ray-march those
+// pixels instead; here that march in the same pass cost more than it gained
+// (the nearest-depth sample gives the march's shafts-region error to three
+// digits): lavapipe runs a branch's code for every SIMD group of 8 pixels
+// that has one lane in it, and the march's loops at least once for all of
+// them. The wider search is one loop whose trip count is 0 unless the pixel
+// needs it (about an eighth more of the pass's time on valley): two nested
+// loops of constant count inside the branch are unrolled, and their code
+// runs for every pixel.
 // Then clamped at zero and counted like every method (shafts_stats.glsl).
 #extension GL_GOOGLE_include_directive : require
 #include "shared_types.h"
@@ -112,8 +104,8 @@ void main() {
     float nearest_miss = 1e30, nearest_d2 = 1e30;
     ivec2 nearest = ivec2(-1);
     // One loop over the 16, its trip count 0 unless the pixel needs it, so
-    // that it is not unrolled: unrolled inside a branch it cost the pass as if
-    // every pixel ran it (17.1 -> 29.7 ms, against 19.3 ms so; see above).
+    // that it is not unrolled (unrolled inside a branch it costs the pass as
+    // if every pixel ran it; see above).
     for (int q = 0, n = weight > 1e-3 ? 0 : 16; q < n; ++q) {
       int l = wrap_line(int(l0) + q / 4 - 1, lines);
       int i0;

@@ -54,17 +54,11 @@ void main() {
       // the slices end at it), but the filter between two depth slices reads
       // the next slice's mean, and with exp(-h / H) at h < 0 a ray that goes
       // steeply into the ground gained e^11 times the ground's Mie density
-      // within one slice. Measured on the stability case "camera at 200 km
-      // looking at the terrain and the limb" (depth slices ~29 km apart at
-      // the terrain, 400-456 km away; tests/terrain_test.cpp,
-      // AerialPerspectiveOfTerrainFromSpace*): the terrain's aerial
-      // perspective against the CPU integral, relative RMS 0.41 -> 0.099 (max
-      // 1.8 -> 0.52) with the volume out to 456 km; cameras 3-20 km up
-      // looking down at 35-60 deg unchanged or better (max 0.0176 -> 0.0133).
-      // Stopping the integral at the ground instead (the next slice's mean
-      // then falls as 1/t) gave 0.16 from space but max 0.0072 -> 0.0296 at
-      // 8 km: the kink it leaves is worse to interpolate across than a
-      // continuation at constant density.
+      // within one slice (from space, where depth slices are ~29 km apart at
+      // the terrain: tests/terrain_test.cpp, AerialPerspectiveOfTerrainFromSpace*).
+      // Stopping the integral at the ground instead leaves a kink in the next
+      // slice's mean that is worse to interpolate across than a continuation
+      // at constant density (cameras a few km up lose most).
       float h = max(altitude_along_ray(R, h0, mu, tm), 0.0);
       float mu_s = zenith_cosine_along_ray(R + h0, R + h, mu_sun, nu, tm);
       vec3 g_sun = gsun_lookup(gsun_table, a, h, mu_s);

@@ -29,12 +29,10 @@ layout(set = 0, binding = 4, r32f) uniform writeonly image2D shaft_stats;
 #include "shafts_stats.glsl"
 
 // The relative distance of the pixel's ray end outside a texel's range at
-// which the texel's weight falls to 1/e. Measured on valley, 192x108,
-// subtract n = 54 at scale 0.5 (tests/shafts_test.cpp,
-// ShaftHalfScaleAgainstTheReferenceAndAlongSilhouettes), relative L1 of the
-// missing in-scattering against the converged reference / against the full
-// scale: sigma 0.03: 0.085 / 0.072; 0.1: 0.078 / 0.071; 0.3: 0.080 / 0.075;
-// 1: 0.082 / 0.077 (full scale itself: 0.068 against the reference).
+// which the texel's weight falls to 1/e: 0.1 is the error's minimum between
+// 0.03 and 1, against the converged reference and against the full scale
+// alike (tests/shafts_test.cpp,
+// ShaftHalfScaleAgainstTheReferenceAndAlongSilhouettes).
 const float kSigma = 0.1;
 const float kMinWeight = 1e-3;
 

@@ -53,9 +53,8 @@ using uint = uint32_t;
 // fragment shaders' specialization constant SHAFTS_SPEC_SHAFT_DENSITY
 // (glsl/shafts_slice.frag; passes/shafts.cpp, slice_pipeline), not a
 // uniform: lavapipe runs both sides of a branch on a uniform per fragment,
-// the local density's 16-point quadrature included (measured: valley,
-// n = 54, 640x480, constant density, the shafts pass 232 -> 160 ms with the
-// mode fixed at compile time, the same image).
+// the local density's 16-point quadrature included (with the mode fixed at
+// compile time valley's shafts pass takes 0.7x the time, the same image).
 #define SHAFTS_DENSITY_CONSTANT 0u  // the paper's constant shaft_rho_r, shaft_rho_m
 #define SHAFTS_DENSITY_LOCAL 1u     // the real (altitude-varying) density at the point
 #define SHAFTS_SPEC_SHAFT_DENSITY 0 // its constant_id

@@ -19,14 +19,10 @@ layout(location = 0) out vec4 out_rayleigh;
 layout(location = 1) out vec4 out_mie;
 
 // Samples along the view ray, spaced quadratically from the camera (density
-// and g_view both change fastest near it). Measured against the converged CPU
-// integral (tests/sky_test.cpp, max relative error at sun 80/30/9/1 degrees)
-// and the pass time at 128x256 texels on lavapipe:
-//    64 steps: 0.24/0.25/0.22/0.56 %,  42 ms
-//   128 steps: 0.16/0.16/0.15/0.45 %, 130 ms
-//   256 steps: 0.16/0.16/0.16/0.45 %, 332 ms  (the rest is table interpolation and fp16)
-// 64 stays 4x inside the tests' 1e-2 (3e-2 at 1 degree) and makes a frame that
-// recomputes the dome 8x cheaper than 256.
+// and g_view both change fastest near it). 64 steps stay 4x inside the
+// tests' bounds against the converged CPU integral (tests/sky_test.cpp: 1e-2,
+// 3e-2 at 1 degree; past 128 steps what is left is the table's interpolation
+// and fp16) and make a frame that recomputes the dome 8x cheaper than 256.
 const int kSteps = 64;
 
 void main() {

@@ -44,9 +44,8 @@ layout(location = 0) out vec4 out_color;
 
 // The aerial perspective comes from the camera's scattering volume
 // (passes/scatter_volume.h): three filtered fetches instead of a 16-step
-// integral per fragment (which was ~87 ms of the pass's ~115 at 640x480 on
-// lavapipe; measured error of both against the CPU integral at
-// tests/terrain_test.cpp).
+// integral per fragment, which was most of the pass's time on lavapipe
+// (tests/terrain_test.cpp measures both against the CPU integral).
 
 // Surface shadows: the 3x3 PCF of 2x2 bilinear compares (a tent over 4 x 4
 // texels) with a receiver-plane depth bias: each texel is compared with the
@@ -57,29 +56,20 @@ layout(location = 0) out vec4 out_color;
 // sun's clip space. The shadow map's slope-scaled bias (passes/shadow_map.cpp)
 // stays, for the derivatives' rounding at grazing views.
 //
-// Chosen by measurement (tests/surface_shadow_test.cpp, terrain_test.cpp;
-// mean V of a flat lit plane with shadows on over off at sun 2/9/30 degrees,
-// agreement with the exact ray test at 2048^2 / 1024^2, a 4 m wall's shadow):
-//   the 9 taps at the lookup's depth, slope bias 1.5 (before): V 0.958 at
-//     every elevation (worst pixel 0.83): acne; 99.933% / 99.860%
-//   the same, slope bias 3: V 1; 99.799% / 99.790%; lit 0.3 m behind the wall
-//   the same, slope bias 5: V 1; 99.665% / 99.720%; lit 1.9 m behind it
-//   normal offset 2 texels x (1 - n.l), slope 1.5: V 1; 97.589% / 95.658%,
-//     and 128 of 7296 wall-shadow pixels wrong
-//   receiver plane, slope 1.5 (this): V 1 (exactly); 99.933% / 99.860%; the
-//     wall's shadow from its foot; slope 1.0 the same, 0.5 99.933% / 99.790%,
-//     0.25 99.866% / 99.580%, 0 acne again (V 0.64 at 2 degrees: the
-//     derivatives' rounding tilts the plane).
+// Why the receiver plane: compared at the lookup's depth, the taps need a
+// slope bias so large to free a lit flat plane of acne that the ground behind
+// a wall is lit again, and a normal offset loses agreement with the exact ray
+// test; the receiver plane has neither (a lit flat plane's V exactly 1 at
+// every sun elevation, a 4 m wall's shadow from its foot:
+// tests/surface_shadow_test.cpp, tests/terrain_test.cpp). Without the slope
+// bias the derivatives' rounding tilts the plane into acne again.
 // Each tap sits on a texel centre, so it needs one texel, not a bilinear
 // 2x2: the pass binds the map with a nearest-filtered compare sampler
-// (passes/terrain.cpp). With a power-of-two map a centre's coordinate is
-// exact and the linear sampler's weights were exactly 1 and 0, so the image
-// is the same bit for bit (valley, cumulus, noon renders compared), and the
-// pass went from ~101 to ~73 ms GPU (loaded machine, 3 alternated bench runs
-// of valley none, medians 101.7/106.1/94.5 -> 64.4/73.6/73.1). With a map of
-// another size (e.g. 1000) the linear sampler leaked weights of ~1e-4 into
-// the neighbours; nearest compares just the texel meant (444 of 518k valley
-// pixels change, by at most 0.17%).
+// (passes/terrain.cpp). With a power-of-two map that is the linear sampler's
+// image bit for bit (a centre's weights are exactly 1 and 0) for less of the
+// pass's time; with a map of another size (e.g. 1000) the linear sampler
+// leaked weights of ~1e-4 into the neighbours, and nearest compares just the
+// texel meant.
 float shadow_visibility(vec3 rel, vec3 face) {
   vec4 c = frame.light_view_proj * vec4(rel, 1.0);
   vec3 p = c.xyz / c.w;

@@ -77,11 +77,9 @@ ImageDesc cloud_attenuation_desc(uint32_t slices) {
   d.name = "cloud_attenuation";
   // One channel: G_p is grey (the clouds' extinction is the same for every
   // wavelength), and every reader takes .r (glsl/cloud_attenuation.glsl).
-  // fp16 as before, so no value changes; against four channels of the same
-  // value the buffer is 4x smaller (cumulus: 2.6 against 10.4 MiB) and
-  // lavapipe filters one channel instead of four: the cumulus frame at
-  // n = 83, 640x480, was 3-5% faster in four of five alternated runs (its
-  // shafts_subtract pass 184 against 192 ms, cloud_slices 40 against 43).
+  // fp16; against four channels of the same value the buffer is 4x smaller
+  // (cumulus: 2.6 against 10.4 MiB) and lavapipe filters one channel instead
+  // of four (the cumulus frame a few per cent faster).
   d.format = VK_FORMAT_R16_SFLOAT;
   d.extent = ImageExtent::absolute(kCloudAttenuationSize, kCloudAttenuationSize);
   d.layers = std::max(2u, slices);

@@ -10,81 +10,24 @@
 
 namespace shafts {
 
-// Samples along a line (FrameSpec::epipolar_samples), measured with `shafts
-// bench --methods epipolar,raymarch,froxel --steps 16,32,64 --froxel-depths
-// 16,32,64 --epipolar-samples 32,64,128,256,512 --frames 3
-// --reference-steps 256` at 640 x 480 on lavapipe, the machine loaded
-// (builds beside it), against the 256-step ray march: shafts-region relative
-// RMSE, frame wall ms median (the frame without shafts: valley 134, cumulus
-// 428; bench/results/2026-12-17-epipolar-640x480):
-//   samples   32      64      128     256     512
-//   valley    0.0406  0.0147  0.00836 0.00594 0.00482
-//             257     270     287     375     522
-//   cumulus   0.0199  0.0110  0.00552 0.00396 0.00315
-//             556     590     600     812     1092
-// (same run: the froxels at depth 32 / 64, valley 0.0163 / 0.0145 in 266 /
-// 321 ms, cumulus 0.00581 / 0.00531 in 617 / 698 ms; the ray march at 32
-// steps, valley 0.00874 in 1030 ms, cumulus 0.0109 in 4580 ms). 128 is the
-// knee: 256 takes 28-30% off the error for 1.6-2.2x the shafts' wall time
-// over the frame without them. At 128, valley is as accurate as the 32-step
-// ray march in 0.28x its frame time. (An earlier run of the same command, the
-// errors the same to three digits: valley 172 / 184 / 211 / 327 / 401 ms,
-// the frame without shafts 145.)
-//
-// Every kEpipolarInitialStep-th sample marched (valley, the same settings,
-// one run each): 16 gave 0.0267 / 0.00908 at 64 / 256 samples, 8 gives
-// 0.0147 / 0.00594 for about the same ratio of frame time to the frame
-// without shafts (1.76 -> 1.74 at 64 samples): the discontinuities already
-// take most marches, and between them the shafts' edges need the finer
-// spacing. kEpipolarSteps = 64: on the analytic wall (tests/shafts_test.cpp)
-// relative L1 0.0202 at 64 steps, 0.0174 at 256 (initial step 16).
-// kEpipolarLines = 512 (Yusov's default) and the depth threshold 0.1, valley
-// at 128 samples, one run each (shafts-region error; frame ms against the
-// frame without shafts in the same run): threshold 0.1 0.00836 (306 / 147),
-// 0.03 0.00698 (388 / 133: more jumps marched and fewer pixels matched, 17%
-// less error for 1.6x the shafts' time, as 256 samples give 29% less), 0.3
-// 0.0203 (268 / 113); 256 lines 0.0107 (309 / 131), 1024 lines 0.00822
-// (291 / 112): past 512 the lines are not what is left.
+// Samples along a line (FrameSpec::epipolar_samples): 128 is the knee of the
+// error against the time (256 takes 28-30% off the error for 1.6-2.2x the
+// shafts' wall time): bench/results/2026-12-17-epipolar-640x480, whose
+// NOTES.md also has the runs that chose the initial step, the steps, the
+// lines and the depth threshold (passes/epipolar.h).
 //
 // The 1D min/max trees of Chen et al. 2011 in rectified shadow-map space
-// (glsl/epipolar_tree.glsl; FrameSpec::epipolar_trees, `--epipolar-trees`)
-// let each march skip the shadow test on the lit and the shadowed runs of
-// its line. What they could save at most, measured before them as the
-// marches at 1 step against 64 (valley 640x480, 5 frames, two interleaved
-// rounds, the same binary): the frame 189 / 198 -> 168 / 184 ms at 128
-// samples, 353 / 378 -> 283 / 282 ms at 512 (the frame without shafts
-// 96-110 ms), i.e. the marches are 16-36% of the shafts' wall time; the rest
-// is the passes over every sample and every pixel, which the trees do not
-// touch. The steps stay the plain march's (the same quadrature, the same
-// image: tests/epipolar_tree_test.cpp finds no pixel changed); where a node
-// says lit, a step only adds its extinction, where it says shadowed it skips
-// the filter; with clouds G_p is still read at every terrain-lit step.
-// Measured (`shafts bench SCENE --only --methods epipolar --reference-steps
-// 64 --frames 10 --epipolar-samples 128,512`, 640x480, lavapipe on 2 cores
-// beside other builds, main's binary and this one alternated ABBA; the
-// shafts' cost = frame wall ms less the frame without shafts in the same
-// run, median (min-max) over the rounds; errors unchanged to every digit):
-//   block (texels)       main (no trees)  4                16
-//   steps decided        -                0.91 / 0.90      0.80 / 0.70
-//   valley   128         91 (79-103)      109 (106-112)    85 (74-96)
-//            512         252 (225-279)    300 (294-306)    250 (233-266)
-//   cumulus  128         143 (135-150)    136 (100-172)    135 (126-143)
-//            512         341 (292-390)    340 (266-414)    371 (322-419)
-// (steps decided: valley 320x180, sun ahead / behind; block 8 decides 0.86 /
-// 0.83.) A four-round run of main against block 4 agrees (valley 148 -> 178
-// ms at 128 samples, 498 -> 515 at 512; cumulus 229 -> 335, 878 -> 953), and
-// more samples do not turn it (block 16, valley, 5 frames, two rounds: 611 ->
-// 676 ms at 1024, 1204 -> 1315 at 2048). So on lavapipe the trees cost what
-// they save and are off by default: the rows are rebuilt every frame (512
-// lines x up to 2 n entries of block fetches, as many fetches as the marches'
-// own shadow tests at 128 samples with 4-texel blocks), and lavapipe runs
-// both sides of the march's branch for a SIMD batch whose lanes disagree
-// (a tested step beside a decided one), so a batch saves only where all its
-// lanes are decided. Block 16 (one map texel per 16^2, entries of 16 texels)
-// gives rows of 4x fewer entries than block 4, each as few fetches, for
-// 0.1-0.2 fewer steps decided: the better of the two, kEpipolarTreeBlock.
-// The block min/max map (4M shadow-map fetches) is kept with the shadow map,
-// so a steady frame does not pay for it.
+// (glsl/epipolar_tree.glsl; FrameSpec::epipolar_trees) let each march skip
+// the shadow test on the lit and the shadowed runs of its line: where a node
+// says lit a step only adds its extinction, where it says shadowed it skips
+// the filter (with clouds G_p is still read at every terrain-lit step), so
+// the image is the plain march's (tests/epipolar_tree_test.cpp). They are off
+// by default because on lavapipe they cost what they save: the rows are
+// rebuilt every frame, and lavapipe runs both sides of the march's branch
+// for a SIMD batch whose lanes disagree. Block 16 (kEpipolarTreeBlock)
+// decides fewer steps than block 4 but builds rows of 4x fewer entries, the
+// better of the two (the same NOTES.md). The block min/max map is kept with
+// the shadow map, so a steady frame does not pay for it.
 bool epipolar_trees_apply(const FrameSpec& spec) {
   return spec.has_shafts() && spec.shaft_method == ShaftMethod::Epipolar && spec.has_terrain() &&
          spec.epipolar_trees;

@@ -7,38 +7,22 @@
 
 namespace shafts {
 
-// Grid depth (FrameSpec::froxel_depth), measured with `shafts bench --methods
-// froxel,raymarch --steps 8,16 --froxel-depths 8,16,32,64,128,256 --frames 3`
-// at 640 x 480 on lavapipe, the machine loaded (builds beside it), against the
-// 1024-step ray march: shafts-region relative RMSE, frame wall ms median
-// (the frame without shafts: valley 574, cumulus 1093):
-//   depth     8       16      32      64      128     256
-//   valley    0.0482  0.0254  0.0163  0.0145  0.0144  0.0143
-//             933     852     996     1380    1954    3554
-//   cumulus   0.0198  0.00807 0.00538 0.00480 0.00462 0.00461
-//             1182    1199    1228    1614    2226    3975
-// (the ray march at 8 / 16 steps: valley 0.0451 / 0.0201 in 2773 / 3604 ms,
-// cumulus 0.0239 / 0.0143 in 5718 / 8609 ms). Past 32 the error stops
-// falling (11% less at 64 for 1.4-1.9x the shafts' wall time over the frame
-// without them): what is left is the grid's resolution across the screen
-// (kFroxelTile), not its depth, so the default is 32. The wall time grows
-// with depth far beyond the passes' GPU times (lavapipe's timestamps miss
-// most of a compute pass; README, Performance): compare by wall time.
+// Grid depth (FrameSpec::froxel_depth): past 32 the error stops falling
+// (11% less at 64 for 1.4-1.9x the shafts' wall time), since what is left is
+// the grid's resolution across the screen (kFroxelTile), not its depth; so
+// the default is 32 (the sweep: bench/results/2026-12-17-epipolar-640x480/
+// NOTES.md). The wall time grows with depth far beyond the passes' GPU times
+// (lavapipe's timestamps miss most of a compute pass; README, Performance):
+// compare by wall time.
 //
 // Across the screen, kFroxelTile = 8 pixels (Wronski's 160 x 90 grid for
 // 1920 x 1080 is 12): not swept. Known leak: a pixel reads its nodes at its
 // own ray end, and a node a few pixels lower may have gone under a grazing
 // floor before that distance, where every point reads shadowed (the surface
-// above casts it); that shadow is taken out of the pixel. On the analytic
-// wall (tests/shafts_test.cpp, 96 x 72): relative L1 0.055, bias of the total
-// +0.037 at depth 32 (+0.035 at 512, +0.025 with one node per pixel, so
-// neither depth nor tile size removes it); at 64x36 (stability suite) it
-// dominates. Tried: ending each node's ray at its own pixels' depth and
-// reading only the nodes that reach the pixel's distance. It fixed the
-// 64x36 cases (sun at 90 deg 0.032 -> 0.00035, sun at 9 deg 0.211 -> 0.129)
-// but tripled valley's error at 640x480 (shafts region 0.0163 -> 0.0588 at
-// depth 32; wall bias -0.055): it drops real shadow wherever a pixel's nodes
-// end nearer than it. Not kept.
+// above casts it); that shadow is taken out of the pixel. Neither depth nor
+// tile size removes it; at 64x36 (stability suite) it dominates. Ending each
+// node's ray at its own pixels' depth instead drops real shadow wherever a
+// pixel's nodes end nearer than it (valley's error tripled: the same NOTES.md).
 FroxelGrid froxel_grid(const FrameSpec& spec, const ShaftSlicing& s) {
   FroxelGrid grid;
   grid.width = (spec.width + kFroxelTile - 1) / kFroxelTile + 1;

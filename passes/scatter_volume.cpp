@@ -7,20 +7,14 @@
 
 namespace shafts {
 
-// Resolution (glsl/shared_types.h, SHAFTS_SCATTER_VOLUME_*), measured on
-// lavapipe: the terrain's aerial perspective against the CPU integral
-// (tests/terrain_test.cpp, max relative error over 269 valley pixels) and the
-// subtract slices' shafts-region error against the ray march (bench, valley
-// and cumulus 320x240, n = 54, 256-step reference):
-//   32 x 32 x 64, 4 steps per depth: 2.7e-3; 0.0205 / 0.0135
-//   32 x 32 x 128 or x 256:          2.7e-3 (the depth count does not matter)
-//   32 x 32 x 32, 2 steps:           2.7e-3; 0.0205 / 0.0135
-//   64 x 64 x 32, 2 steps:           8.0e-4; 0.0205 / 0.0134   <- chosen
-//   128 x 128 x 64:                  8.4e-4
-// The 16-step integral it replaces: 9.0e-4, and the 16-point quadrature of
-// I_v: 0.0205 / 0.0134. The error is the 2D grid's: far along a ray the
-// altitude changes by kilometres per degree of elevation. The pass costs
-// ~15-20 ms at 64 x 64 x 32 x 2 steps (131k samples) on the loaded machine.
+// Resolution (glsl/shared_types.h, SHAFTS_SCATTER_VOLUME_*): 64 x 64 x 32,
+// 2 steps per depth. The error is the 2D grid's (far along a ray the
+// altitude changes by kilometres per degree of elevation), so more depths or
+// steps do not lower it: 64 x 64 takes the terrain's aerial perspective
+// against the CPU integral (tests/terrain_test.cpp) from 2.7e-3 at 32 x 32 to
+// 8.0e-4, below a 16-step integral per fragment (9.0e-4), and 128 x 128 gains
+// nothing; the subtract slices' error against the ray march is that of
+// I_v's 16-point quadrature at every size.
 // Depths are spaced quadratically (scatter_volume.glsl) out to:
 double scatter_volume_far(const FrameSpec& spec, const ShaftSlicing& s) {
   double far = 0;

@@ -32,8 +32,8 @@ ImageHandle shadow_map_pass(Graph& g, ImageHandle shadow_map, const ShadowFit& f
       desc.depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
       // Casters beyond the fitted depth range still write (clamped), and a
       // slope-scaled bias absorbs the rounding of the terrain shader's
-      // receiver plane (glsl/terrain.frag has the measured choice: 1.0
-      // and 1.5 score the same, 0.5 and below lose agreement).
+      // receiver plane (glsl/terrain.frag): 1.0 and 1.5 agree with the exact
+      // ray test alike, 0.5 and below less (tests/surface_shadow_test.cpp).
       desc.depth_clamp = true;
       desc.depth_bias = true;
       desc.depth_bias_constant = 1.0f;

@@ -76,10 +76,7 @@ struct ShaftOutputs {
 // terrain) from the terrain pass's reverse-Z depth (glsl/shafts_ray_end.comp).
 // Declared right after the terrain pass: the shafts read it instead of the
 // depth image, which the sky and cloud passes then use as a read-only depth
-// attachment. (That order was chosen when a render pass's STORE of a
-// read-only depth attachment counted as a write the graph could not see;
-// read-only attachments now store nothing, RenderPassAttachment::store in
-// engine/vk/device.h, and the order is kept.)
+// attachment.
 ImageDesc shaft_ray_end_desc();
 ImageHandle shafts_ray_end_pass(Graph& g, ImageHandle depth);
 

@@ -14,11 +14,9 @@
 // RGBA32F for subtract32) and size. Full scale only (passes/shafts.cpp says
 // why a reduced shaft scale keeps the midpoints).
 //
-// Measured (README, "Interleaved slices"; tests/shafts_test.cpp,
-// ShaftInterleavedSlices*): on valley at 384 x 216 and the real density,
-// relative L1 against the converged reference 0.0268 at n = 32 interleaved
-// against 0.0430 at n = 83 with midpoints; the two passes cost ~20 ms at
-// 640 x 480 on lavapipe.
+// Why (README, "Interleaved slices"; tests/shafts_test.cpp,
+// ShaftInterleavedSlices*): with the blur, 32 interleaved slices are nearer
+// the converged reference than 83 at the slabs' midpoints.
 #pragma once
 #include <optional>
 

@@ -22,8 +22,8 @@
 //   slice smaller than half an ulp of the pixel is lost entirely, and the
 //   losses grow with n. On the wall's closed form (tests/shafts_test.cpp,
 //   96x72) its relative L1 error was 0.097 / 0.038 / 0.137 at n = 16 / 64 /
-//   256 where subtract32 had 0.0047 at n = 256 (lavapipe, 2026-12-16): the
-//   reason `subtract` no longer works this way. Kept to measure the effect.
+//   256 where subtract32 had 0.0047 at n = 256: the reason `subtract` sums
+//   in an image of its own. Kept to measure the effect.
 // All three then clamp at zero and count the clamped pixels.
 #pragma once
 #include <memory>

@@ -54,11 +54,9 @@ ImageHandle sky_pass(Graph& g, SkyDome dome, ImageHandle gsun_table, ImageHandle
   }
   bool tested = depth.has_value();
   VkFormat depth_format = depth ? g.image(*depth).desc.format : VK_FORMAT_UNDEFINED;
-  // Measured (valley none, loaded machine, 3 alternated bench runs, the
-  // sky's GPU ms over the same run's terrain_shade ms): 0.63 / 0.78 / 0.68
-  // before; with the perspective pipeline and the disc's loop not unrolled
-  // 0.34 / 0.45 / 0.33 (the sun's disc left out: 0.25 / 0.33 / 0.35).
-  // Images byte-identical (valley with the sun's disc in view, sky, fisheye).
+  // A pipeline of its own for a perspective view (kPerspectiveOnly, and the
+  // disc's loop not unrolled): it about halves the sky's GPU time on
+  // lavapipe against the one that also serves the fisheye (valley).
   b.record([tested, depth_format, perspective](PassContext& ctx, const PassBindings& bind) {
     const std::string name =
         std::string(tested ? "sky_depth_tested" : "sky") + (perspective ? "_perspective" : "");

@@ -125,16 +125,11 @@ TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow
   // The surface buffers (glsl/terrain_gbuffer.frag): fp32, so that the
   // shading reads exactly what the triangle gave.
   //
-  // Measured (valley none, 640x480, loaded 2-core lavapipe, 3 alternated
-  // bench runs, medians): the forward pass (one shader rasterising and
-  // shading) 70.8 / 71.3 / 76.9 ms GPU, frame wall 115.7 / 116.3 / 122.2;
-  // these two passes 16.2 + 17.7 / 23.5 + 25.7 / 24.5 + 25.6 (the first
-  // also takes the scattering volume's compute work, which lavapipe's
-  // timestamps put into the next interval), frame wall 84.6 / 100.8 / 105.5.
-  // The terrain's ~0.7 M rasterised fragments ran the full shader before;
-  // now its rasteriser writes 32 bytes per fragment and the shading runs on
-  // the ~0.16 M visible pixels' blocks. Images byte-identical (valley,
-  // cumulus, noon; every method; fisheye; 1000^2 and 1024^2 shadow maps).
+  // Two passes rather than one forward pass: valley's ~0.7 M rasterised
+  // fragments (640x480) would each run the full shader, where this way the
+  // rasteriser writes 32 bytes per fragment and the shading runs once on
+  // the ~0.16 M visible pixels' blocks (on lavapipe 0.73-0.87x the frame's
+  // wall time of the forward pass, valley without shafts).
   auto surface_image = [&](const char* name) {
     return g.create_image({name, VK_FORMAT_R32G32B32A32_SFLOAT, ImageExtent::relative()});
   };

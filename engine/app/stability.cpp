@@ -183,10 +183,7 @@ std::vector<StabilityCase> stability_cases() {
             camera_looking_at(p, p + 1e5 * glm::normalize(limb + to_terrain), between + 8 * kDeg);
       },
       // measured 0.00117 / 0.00117 / 0.0211 / 2.07e-05; shafts' effect 0.00133
-      // (subtract's bound: half that effect, a known defect below). Before the
-      // scattering volume kept the ground's density below the ground and its
-      // reach the same for every method (passes/scatter_volume.cpp), subtract
-      // measured 0.0197: the terrain itself differed between the frames.
+      // (subtract's bound: half that effect, a known defect below).
       {0.00066, 0.031, 3e-05})
       .check = [](const FrameSpec& s) {
     double a = altitude_of(s.camera.position, s.atmosphere.ground_radius);
@@ -206,11 +203,8 @@ std::vector<StabilityCase> stability_cases() {
         s.camera.position = glm::dvec3(v.unit_cube_to_world * glm::dvec4(unit, 1.0));
       },
       // measured 0.000972 / 0.000979 / 0.000666 / 2.03e-05; shafts' effect 0.00174.
-      // With the metaball field before, the densest voxel was a lone 255
-      // among neighbours of 69..132 (its noise aliased at voxel scale) and
-      // the slice methods measured 0.000111 / 0.000113 / 0.000147 against an
-      // effect of 0.000806; the smooth field's densest voxel lies 350 m deep
-      // in a saturated core, where the clouds' view transmittance from two
+      // The densest voxel lies 350 m deep in a saturated core, where the
+      // clouds' view transmittance from two
       // moments (glsl/cloud_view_moments.glsl) lets the slices remove 1.5x
       // what the shadows do (effect 0.00266 against 0.00174): a harder case,
       // not a looser bound for the same one.
@@ -432,8 +426,7 @@ std::vector<StabilityCase> stability_cases() {
   // samples. Output 1x1: every line is the one pixel, which is marched.
   // 4096x4096: measured by `shafts stability --all --case 4096`, 2026-12-24,
   // with the wider search of glsl/epipolar_apply.comp for a pixel none of its
-  // four samples matches (max error 0.0293; 0.223 before it, sky pixels on
-  // the ridge's silhouette, at relative RMSE 0.00311), times 1.5 rounded up.
+  // four samples matches (max error 0.0293), times 1.5 rounded up.
   const std::pair<const char*, double> epipolar_bounds[] = {
       {"sun altitude -5.0 deg", 1e-06},                                 // measured 0
       {"sun altitude -0.5 deg", 0.0033},                                // measured 0.00219
@@ -471,9 +464,6 @@ std::vector<StabilityCase> stability_cases() {
       {"output 4096x4096", 0.0045},                                            // measured 0.00299
   };
   set_bounds(c, epipolar_bounds, &StabilityBounds::epipolar);
-  // (Fixed: "cloud density x1e-6" was a known defect of subtract, 0.0224 against
-  // subtract32's 0.00664, while subtract blended every slice into the RGBA16F
-  // buffer; with the shielded sum in its own image it measures 0.00666.)
   return c;
 }
 

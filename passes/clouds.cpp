@@ -91,19 +91,13 @@ ImageDesc cloud_view_moments_desc() {
 }
 
 ImageHandle cloud_attenuation_pass(Graph& g, ImageHandle density, ImageHandle attenuation) {
-  PassBuilder b(g, "cloud_attenuation", PassType::Compute);
-  b.uniforms().sampled(density, Access::SampledCompute, Sampler::Linear);
-  ImageHandle out = b.storage(attenuation, Access::StorageWriteCompute);
-  b.record([out](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = ctx.pipeline("clouds_attenuation", [&](Device& d) {
-      return create_compute_pipeline(d, "clouds_attenuation", "clouds_attenuation.comp",
-                                     bind.layout(), 0);
-    });
-    bind.push(ctx, pipe);
-    // One thread per texel of a layer; each marches every layer (the shader).
-    const VkExtent3D e = ctx.image(out).extent;
-    dispatch_threads(ctx, e.width, e.height);
-  });
+  ImageHandle out = attenuation;
+  // One thread per texel of a layer; each marches every layer (the shader).
+  ComputePass(g, "cloud_attenuation", "clouds_attenuation.comp")
+      .uniforms()
+      .sampled(density, Access::SampledCompute, Sampler::Linear)
+      .storage(out, Access::StorageWriteCompute)
+      .dispatch_over(out);
   return out;
 }
 

@@ -66,19 +66,12 @@ ImageDesc epipolar_minmax_desc(uint32_t shadow_map_size) {
 }
 
 ImageHandle epipolar_minmax_pass(Graph& g, ImageHandle shadow_map, ImageHandle into) {
-  PassBuilder b(g, "shafts_epipolar_minmax", PassType::Compute);
-  b.sampled(shadow_map, Access::DepthSampledCompute, Sampler::Nearest);
-  ImageHandle out = b.storage(into, Access::StorageWriteCompute);
-  b.record([out](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = ctx.pipeline("epipolar_minmax", [&](Device& d) {
-      return create_compute_pipeline(d, "epipolar_minmax", "epipolar_minmax.comp", bind.layout(),
-                                     sizeof(int32_t));
-    });
-    bind.push(ctx, pipe);
-    const auto block = int32_t(kEpipolarTreeBlock);
-    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(block), &block);
-    dispatch_threads(ctx, ctx.image(out).extent);
-  });
+  ImageHandle out = into;
+  ComputePass(g, "shafts_epipolar_minmax", "epipolar_minmax.comp")
+      .sampled(shadow_map, Access::DepthSampledCompute, Sampler::Nearest)
+      .storage(out, Access::StorageWriteCompute)
+      .push(int32_t(kEpipolarTreeBlock))
+      .dispatch_over(out);
   return out;
 }
 
@@ -105,50 +98,26 @@ ShaftResult shafts_epipolar_pass(Graph& g, const SliceInputs& in,
     x.extent = ImageExtent::absolute(layout.lines, layout.samples);
     return x;
   };
-  using Push = gpu::EpipolarPush;  // glsl/shared_types.h, as the shaders read it
-  const Push push{layout.lines,        layout.samples,
-                  layout.initial_step, layout.steps,
-                  float(layout.far),   float(layout.depth_threshold),
-                  layout.tree_entries, float(layout.tree_spacing)};
-  auto pipeline = [push](PassContext& ctx, const PassBindings& bind, const char* name,
-                         const char* shader) {
-    const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
-      return create_compute_pipeline(d, name, shader, bind.layout(), sizeof(Push));
-    });
-    bind.push(ctx, pipe);
-    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
-  };
-  auto over_samples = [layout](PassContext& ctx) {
-    dispatch_threads(ctx, layout.lines, layout.samples);
-  };
+  // glsl/shared_types.h, as the shaders read it
+  const gpu::EpipolarPush push{layout.lines,        layout.samples,
+                               layout.initial_step, layout.steps,
+                               float(layout.far),   float(layout.depth_threshold),
+                               layout.tree_entries, float(layout.tree_spacing)};
   const bool clouds = cloud_density.has_value();
-  auto declare_clouds = [&](PassBuilder& b) {
-    if (clouds) {
-      b.sampled(*in.cloud_attenuation, Access::SampledCompute, Sampler::Linear)
-          .sampled(*cloud_density, Access::SampledCompute, Sampler::Linear);
-    }
-  };
 
-  ImageHandle coords;
-  {
-    PassBuilder b(g, "shafts_epipolar_coords", PassType::Compute);
-    b.uniforms().sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest);
-    coords = b.storage(g.create_image(desc("epipolar_coords")), Access::StorageWriteCompute);
-    b.record([pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
-      pipeline(ctx, bind, "epipolar_coords", "epipolar_coords.comp");
-      over_samples(ctx);
-    });
-  }
-  ImageHandle sources;
-  {
-    PassBuilder b(g, "shafts_epipolar_refine", PassType::Compute);
-    b.sampled(coords, Access::SampledCompute, Sampler::Nearest);
-    sources = b.storage(g.create_image(desc("epipolar_sources")), Access::StorageWriteCompute);
-    b.record([pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
-      pipeline(ctx, bind, "epipolar_refine", "epipolar_refine.comp");
-      over_samples(ctx);
-    });
-  }
+  ImageHandle coords = g.create_image(desc("epipolar_coords"));
+  ComputePass(g, "shafts_epipolar_coords", "epipolar_coords.comp")
+      .uniforms()
+      .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest)
+      .storage(coords, Access::StorageWriteCompute)
+      .push(push)
+      .dispatch(layout.lines, layout.samples);
+  ImageHandle sources = g.create_image(desc("epipolar_sources"));
+  ComputePass(g, "shafts_epipolar_refine", "epipolar_refine.comp")
+      .sampled(coords, Access::SampledCompute, Sampler::Nearest)
+      .storage(sources, Access::StorageWriteCompute)
+      .push(push)
+      .dispatch(layout.lines, layout.samples);
   std::optional<ImageHandle> tree;
   if (trees) {
     if (!shadow_minmax) {
@@ -156,70 +125,62 @@ ShaftResult shafts_epipolar_pass(Graph& g, const SliceInputs& in,
       shadow_minmax =
           epipolar_minmax_pass(g, in.shadow_map, g.create_image(epipolar_minmax_desc(size)));
     }
-    PassBuilder b(g, "shafts_epipolar_tree", PassType::Compute);
-    b.uniforms()
-        .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare)
-        .sampled(*shadow_minmax, Access::SampledCompute, Sampler::Nearest);
     ImageDesc d;
     d.name = "epipolar_tree";
     d.format = VK_FORMAT_R32G32_SFLOAT;
     // x: the line, y: the levels' nodes stacked (glsl/epipolar_tree.glsl).
     d.extent = ImageExtent::absolute(layout.lines, 2 * layout.tree_entries - 1);
-    tree = b.storage(g.create_image(d), Access::StorageWriteCompute);
-    b.record([pipeline, lines = layout.lines](PassContext& ctx, const PassBindings& bind) {
-      pipeline(ctx, bind, "epipolar_tree", "epipolar_tree.comp");
-      vkCmdDispatch(ctx.cmd, (lines + 63) / 64, 1, 1);  // local size 64 x 1
-    });
+    tree = g.create_image(d);
+    ComputePass(g, "shafts_epipolar_tree", "epipolar_tree.comp")
+        .uniforms()
+        .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare)
+        .sampled(*shadow_minmax, Access::SampledCompute, Sampler::Nearest)
+        .storage(*tree, Access::StorageWriteCompute)
+        .push(push)
+        .dispatch_groups((layout.lines + 63) / 64);  // local size 64 x 1
   }
-  ImageHandle march_r, march_m;
+  ImageHandle march_r = g.create_image(desc("epipolar_march_rayleigh")),
+              march_m = g.create_image(desc("epipolar_march_mie"));
   {
-    PassBuilder b(g, "shafts_epipolar_march", PassType::Compute);
+    ComputePass b(g, "shafts_epipolar_march",
+                  clouds && trees ? "epipolar_march_clouds_trees.comp"
+                  : clouds        ? "epipolar_march_clouds.comp"
+                  : trees         ? "epipolar_march_trees.comp"
+                                  : "epipolar_march.comp");
     b.uniforms()
         .sampled(in.gsun_table, Access::SampledCompute, Sampler::Linear)
         .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare)
-        .sampled(coords, Access::SampledCompute, Sampler::Nearest);
-    march_r =
-        b.storage(g.create_image(desc("epipolar_march_rayleigh")), Access::StorageWriteCompute);
-    march_m = b.storage(g.create_image(desc("epipolar_march_mie")), Access::StorageWriteCompute);
-    declare_clouds(b);
+        .sampled(coords, Access::SampledCompute, Sampler::Nearest)
+        .storage(march_r, Access::StorageWriteCompute)
+        .storage(march_m, Access::StorageWriteCompute);
+    if (clouds) {
+      b.sampled(*in.cloud_attenuation, Access::SampledCompute, Sampler::Linear)
+          .sampled(*cloud_density, Access::SampledCompute, Sampler::Linear);
+    }
     if (tree) b.sampled(*tree, Access::SampledCompute, Sampler::Nearest);
-    b.record([clouds, trees, pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
-      if (clouds && trees)
-        pipeline(ctx, bind, "epipolar_march_clouds_trees", "epipolar_march_clouds_trees.comp");
-      else if (clouds)
-        pipeline(ctx, bind, "epipolar_march_clouds", "epipolar_march_clouds.comp");
-      else if (trees)
-        pipeline(ctx, bind, "epipolar_march_trees", "epipolar_march_trees.comp");
-      else
-        pipeline(ctx, bind, "epipolar_march", "epipolar_march.comp");
-      over_samples(ctx);
-    });
+    b.push(push).dispatch(layout.lines, layout.samples);
   }
-  ImageHandle sum_r, sum_m;
-  {
-    PassBuilder b(g, "shafts_epipolar_interpolate", PassType::Compute);
-    b.sampled(sources, Access::SampledCompute, Sampler::Nearest)
-        .sampled(march_r, Access::SampledCompute, Sampler::Nearest)
-        .sampled(march_m, Access::SampledCompute, Sampler::Nearest);
-    sum_r = b.storage(g.create_image(desc("epipolar_rayleigh")), Access::StorageWriteCompute);
-    sum_m = b.storage(g.create_image(desc("epipolar_mie")), Access::StorageWriteCompute);
-    b.record([pipeline, over_samples](PassContext& ctx, const PassBindings& bind) {
-      pipeline(ctx, bind, "epipolar_interpolate", "epipolar_interpolate.comp");
-      over_samples(ctx);
-    });
-  }
-  PassBuilder b(g, "shafts_epipolar_apply", PassType::Compute);
-  b.uniforms()
+  ImageHandle sum_r = g.create_image(desc("epipolar_rayleigh")),
+              sum_m = g.create_image(desc("epipolar_mie"));
+  ComputePass(g, "shafts_epipolar_interpolate", "epipolar_interpolate.comp")
+      .sampled(sources, Access::SampledCompute, Sampler::Nearest)
+      .sampled(march_r, Access::SampledCompute, Sampler::Nearest)
+      .sampled(march_m, Access::SampledCompute, Sampler::Nearest)
+      .storage(sum_r, Access::StorageWriteCompute)
+      .storage(sum_m, Access::StorageWriteCompute)
+      .push(push)
+      .dispatch(layout.lines, layout.samples);
+  ImageHandle out = hdr, st = stats;
+  ComputePass(g, "shafts_epipolar_apply", "epipolar_apply.comp")
+      .uniforms()
       .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest)
       .sampled(coords, Access::SampledCompute, Sampler::Nearest)
       .sampled(sum_r, Access::SampledCompute, Sampler::Nearest)
-      .sampled(sum_m, Access::SampledCompute, Sampler::Nearest);
-  ImageHandle out = b.storage(hdr, Access::StorageReadWriteCompute);
-  ImageHandle st = b.storage(stats, Access::StorageWriteCompute);
-  b.record([out, pipeline](PassContext& ctx, const PassBindings& bind) {
-    pipeline(ctx, bind, "epipolar_apply", "epipolar_apply.comp");
-    dispatch_threads(ctx, ctx.image(out).extent);
-  });
+      .sampled(sum_m, Access::SampledCompute, Sampler::Nearest)
+      .storage(out, Access::StorageReadWriteCompute)
+      .storage(st, Access::StorageWriteCompute)
+      .push(push)
+      .dispatch_over(out);
   return {out, st};
 }
 

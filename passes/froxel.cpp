@@ -50,75 +50,53 @@ ShaftResult shafts_froxel_pass(Graph& g, const SliceInputs& in,
     x.type = VK_IMAGE_TYPE_3D;
     return x;
   };
-  using Push = gpu::FroxelPush;  // glsl/shared_types.h, as the shaders read it
-  const Push push{grid.width, grid.height, grid.depth, grid.samples, float(grid.far)};
-  auto pipeline = [push](PassContext& ctx, const PassBindings& bind, const char* name,
-                         const char* shader) -> const Pipeline& {
-    const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
-      return create_compute_pipeline(d, name, shader, bind.layout(), sizeof(Push));
-    });
-    bind.push(ctx, pipe);
-    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
-    return pipe;
-  };
+  const gpu::FroxelPush push{grid.width, grid.height, grid.depth, grid.samples,
+                             float(grid.far)};  // glsl/shared_types.h, as the shaders read it
 
   // The cells.
-  ImageHandle cell_r, cell_m, cell_x;
+  ImageHandle cell_r =
+                  g.create_image(desc("froxel_cell_rayleigh", grid.width, grid.height, grid.depth)),
+              cell_m = g.create_image(desc("froxel_cell_mie", grid.width, grid.height, grid.depth)),
+              cell_x = g.create_image(
+                  desc("froxel_cell_extinction", grid.width, grid.height, grid.depth));
   {
-    PassBuilder b(g, "shafts_froxel_scatter", PassType::Compute);
+    ComputePass b(g, "shafts_froxel_scatter",
+                  cloud_density ? "froxel_scatter_clouds.comp" : "froxel_scatter.comp");
     b.uniforms()
         .sampled(in.gsun_table, Access::SampledCompute, Sampler::Linear)
-        .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare);
-    cell_r =
-        b.storage(g.create_image(desc("froxel_cell_rayleigh", grid.width, grid.height, grid.depth)),
-                  Access::StorageWriteCompute);
-    cell_m = b.storage(g.create_image(desc("froxel_cell_mie", grid.width, grid.height, grid.depth)),
-                       Access::StorageWriteCompute);
-    cell_x = b.storage(
-        g.create_image(desc("froxel_cell_extinction", grid.width, grid.height, grid.depth)),
-        Access::StorageWriteCompute);
-    const bool clouds = cloud_density.has_value();
-    if (clouds) {
+        .sampled(in.shadow_map, Access::DepthSampledCompute, Sampler::ShadowCompare)
+        .storage(cell_r, Access::StorageWriteCompute)
+        .storage(cell_m, Access::StorageWriteCompute)
+        .storage(cell_x, Access::StorageWriteCompute);
+    if (cloud_density) {
       b.sampled(*in.cloud_attenuation, Access::SampledCompute, Sampler::Linear)
           .sampled(*cloud_density, Access::SampledCompute, Sampler::Linear);
     }
-    b.record([clouds, grid, pipeline](PassContext& ctx, const PassBindings& bind) {
-      if (clouds)
-        pipeline(ctx, bind, "froxel_scatter_clouds", "froxel_scatter_clouds.comp");
-      else
-        pipeline(ctx, bind, "froxel_scatter", "froxel_scatter.comp");
-      dispatch_threads(ctx, grid.width, grid.height, grid.depth);
-    });
+    b.push(push).dispatch(grid.width, grid.height, grid.depth);
   }
   // Front to back.
-  ImageHandle sum_r, sum_m;
-  {
-    PassBuilder b(g, "shafts_froxel_integrate", PassType::Compute);
-    b.sampled(cell_r, Access::SampledCompute, Sampler::Nearest)
-        .sampled(cell_m, Access::SampledCompute, Sampler::Nearest)
-        .sampled(cell_x, Access::SampledCompute, Sampler::Nearest);
-    sum_r =
-        b.storage(g.create_image(desc("froxel_rayleigh", grid.width, grid.height, grid.depth + 1)),
-                  Access::StorageWriteCompute);
-    sum_m = b.storage(g.create_image(desc("froxel_mie", grid.width, grid.height, grid.depth + 1)),
-                      Access::StorageWriteCompute);
-    b.record([grid, pipeline](PassContext& ctx, const PassBindings& bind) {
-      pipeline(ctx, bind, "froxel_integrate", "froxel_integrate.comp");
-      dispatch_threads(ctx, grid.width, grid.height);
-    });
-  }
+  ImageHandle sum_r =
+                  g.create_image(desc("froxel_rayleigh", grid.width, grid.height, grid.depth + 1)),
+              sum_m = g.create_image(desc("froxel_mie", grid.width, grid.height, grid.depth + 1));
+  ComputePass(g, "shafts_froxel_integrate", "froxel_integrate.comp")
+      .sampled(cell_r, Access::SampledCompute, Sampler::Nearest)
+      .sampled(cell_m, Access::SampledCompute, Sampler::Nearest)
+      .sampled(cell_x, Access::SampledCompute, Sampler::Nearest)
+      .storage(sum_r, Access::StorageWriteCompute)
+      .storage(sum_m, Access::StorageWriteCompute)
+      .push(push)
+      .dispatch(grid.width, grid.height);
   // Per pixel.
-  PassBuilder b(g, "shafts_froxel_apply", PassType::Compute);
-  b.uniforms()
+  ImageHandle out = hdr, st = stats;
+  ComputePass(g, "shafts_froxel_apply", "froxel_apply.comp")
+      .uniforms()
       .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest)
       .sampled(sum_r, Access::SampledCompute, Sampler::Linear)
-      .sampled(sum_m, Access::SampledCompute, Sampler::Linear);
-  ImageHandle out = b.storage(hdr, Access::StorageReadWriteCompute);
-  ImageHandle st = b.storage(stats, Access::StorageWriteCompute);
-  b.record([out, pipeline](PassContext& ctx, const PassBindings& bind) {
-    pipeline(ctx, bind, "froxel_apply", "froxel_apply.comp");
-    dispatch_threads(ctx, ctx.image(out).extent);
-  });
+      .sampled(sum_m, Access::SampledCompute, Sampler::Linear)
+      .storage(out, Access::StorageReadWriteCompute)
+      .storage(st, Access::StorageWriteCompute)
+      .push(push)
+      .dispatch_over(out);
   return {out, st};
 }
 

@@ -13,16 +13,11 @@ ImageDesc gsun_table_desc() {
 }
 
 ImageHandle gsun_pass(Graph& g, ImageHandle table) {
-  PassBuilder b(g, "gsun", PassType::Compute);
-  b.uniforms();
-  ImageHandle out = b.storage(table, Access::StorageWriteCompute);
-  b.record([](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = ctx.pipeline("gsun", [&](Device& d) {
-      return create_compute_pipeline(d, "gsun", "gsun.comp", bind.layout(), 0);
-    });
-    bind.push(ctx, pipe);
-    dispatch_threads(ctx, SHAFTS_GSUN_WIDTH, SHAFTS_GSUN_HEIGHT);
-  });
+  ImageHandle out = table;
+  ComputePass(g, "gsun", "gsun.comp")
+      .uniforms()
+      .storage(out, Access::StorageWriteCompute)
+      .dispatch(SHAFTS_GSUN_WIDTH, SHAFTS_GSUN_HEIGHT);
   return out;
 }
 

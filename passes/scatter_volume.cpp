@@ -65,19 +65,16 @@ ScatterVolume scatter_volume_pass(Graph& g, ImageHandle gsun_table) {
     d.type = VK_IMAGE_TYPE_3D;
     return d;
   };
-  PassBuilder b(g, "scatter_volume", PassType::Compute);
-  b.uniforms().sampled(gsun_table, Access::SampledCompute, Sampler::Linear);
-  ScatterVolume v;
-  v.rayleigh = b.storage(g.create_image(desc("scatter_rayleigh")), Access::StorageWriteCompute);
-  v.mie = b.storage(g.create_image(desc("scatter_mie")), Access::StorageWriteCompute);
-  v.extinction = b.storage(g.create_image(desc("scatter_extinction")), Access::StorageWriteCompute);
-  b.record([](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = ctx.pipeline("scatter_volume", [&](Device& d) {
-      return create_compute_pipeline(d, "scatter_volume", "scatter_volume.comp", bind.layout(), 0);
-    });
-    bind.push(ctx, pipe);
-    dispatch_threads(ctx, SHAFTS_SCATTER_VOLUME_WIDTH, SHAFTS_SCATTER_VOLUME_HEIGHT);
-  });
+  ScatterVolume v{g.create_image(desc("scatter_rayleigh")), g.create_image(desc("scatter_mie")),
+                  g.create_image(desc("scatter_extinction"))};
+  // One thread per column of depth slices: each integrates along its ray.
+  ComputePass(g, "scatter_volume", "scatter_volume.comp")
+      .uniforms()
+      .sampled(gsun_table, Access::SampledCompute, Sampler::Linear)
+      .storage(v.rayleigh, Access::StorageWriteCompute)
+      .storage(v.mie, Access::StorageWriteCompute)
+      .storage(v.extinction, Access::StorageWriteCompute)
+      .dispatch(SHAFTS_SCATTER_VOLUME_WIDTH, SHAFTS_SCATTER_VOLUME_HEIGHT);
   return v;
 }
 

@@ -142,16 +142,11 @@ void draw_slices(PassContext& ctx, const Pipeline& pipe, const PassBindings& bin
 }
 
 ShaftResult shafts_clamp_pass(Graph& g, ImageHandle hdr, ImageHandle stats) {
-  PassBuilder b(g, "shafts_clamp", PassType::Compute);
-  ImageHandle out = b.storage(hdr, Access::StorageReadWriteCompute);
-  ImageHandle st = b.storage(stats, Access::StorageWriteCompute);
-  b.record([out](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = ctx.pipeline("shafts_clamp", [&](Device& d) {
-      return create_compute_pipeline(d, "shafts_clamp", "shafts_clamp.comp", bind.layout(), 0);
-    });
-    bind.push(ctx, pipe);
-    dispatch_threads(ctx, ctx.image(out).extent);
-  });
+  ImageHandle out = hdr, st = stats;
+  ComputePass(g, "shafts_clamp", "shafts_clamp.comp")
+      .storage(out, Access::StorageReadWriteCompute)
+      .storage(st, Access::StorageWriteCompute)
+      .dispatch_over(out);
   return {out, st};
 }
 
@@ -160,16 +155,12 @@ ImageDesc shaft_ray_end_desc() {
 }
 
 ImageHandle shafts_ray_end_pass(Graph& g, ImageHandle depth) {
-  PassBuilder b(g, "shafts_ray_end", PassType::Compute);
-  b.uniforms().sampled(depth, Access::DepthSampledCompute, Sampler::Nearest);
-  ImageHandle out = b.storage(g.create_image(shaft_ray_end_desc()), Access::StorageWriteCompute);
-  b.record([out](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = ctx.pipeline("shafts_ray_end", [&](Device& d) {
-      return create_compute_pipeline(d, "shafts_ray_end", "shafts_ray_end.comp", bind.layout(), 0);
-    });
-    bind.push(ctx, pipe);
-    dispatch_threads(ctx, ctx.image(out).extent);
-  });
+  ImageHandle out = g.create_image(shaft_ray_end_desc());
+  ComputePass(g, "shafts_ray_end", "shafts_ray_end.comp")
+      .uniforms()
+      .sampled(depth, Access::DepthSampledCompute, Sampler::Nearest)
+      .storage(out, Access::StorageWriteCompute)
+      .dispatch_over(out);
   return out;
 }
 

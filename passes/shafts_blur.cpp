@@ -15,23 +15,16 @@ ImageHandle blur_axis(Graph& g, const char* pass, ImageHandle src, ImageHandle r
   // refused by the graph's validation, in one line, before anything runs.
   const bool fp32 = g.image(src).desc.format == VK_FORMAT_R32G32B32A32_SFLOAT;
   desc.format = fp32 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R16G16B16A16_SFLOAT;
-  PassBuilder b(g, pass, PassType::Compute);
-  b.sampled(src, Access::SampledCompute, Sampler::Nearest)
-      .sampled(ray_end, Access::SampledCompute, Sampler::Nearest);
-  ImageHandle out = b.storage(g.create_image(desc), Access::StorageWriteCompute);
-  if (moments) b.sampled(*moments, Access::SampledCompute, Sampler::Nearest);
   const bool clouds = moments.has_value();
-  gpu::ShaftBlurPush push{axis == 0 ? 1 : 0, axis == 0 ? 0 : 1};
-  b.record([out, push, fp32, clouds](PassContext& ctx, const PassBindings& bind) {
-    const char* shader = fp32 ? (clouds ? "shafts_blur32_clouds.comp" : "shafts_blur32.comp")
-                              : (clouds ? "shafts_blur_clouds.comp" : "shafts_blur.comp");
-    const Pipeline& pipe = ctx.pipeline(shader, [&](Device& d) {
-      return create_compute_pipeline(d, shader, shader, bind.layout(), sizeof(gpu::ShaftBlurPush));
-    });
-    bind.push(ctx, pipe);
-    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
-    dispatch_threads(ctx, ctx.image(out).extent);
-  });
+  ImageHandle out = g.create_image(desc);
+  ComputePass b(g, pass,
+                fp32 ? (clouds ? "shafts_blur32_clouds.comp" : "shafts_blur32.comp")
+                     : (clouds ? "shafts_blur_clouds.comp" : "shafts_blur.comp"));
+  b.sampled(src, Access::SampledCompute, Sampler::Nearest)
+      .sampled(ray_end, Access::SampledCompute, Sampler::Nearest)
+      .storage(out, Access::StorageWriteCompute);
+  if (moments) b.sampled(*moments, Access::SampledCompute, Sampler::Nearest);
+  b.push(gpu::ShaftBlurPush{axis == 0 ? 1 : 0, axis == 0 ? 0 : 1}).dispatch_over(out);
   return out;
 }
 

@@ -25,17 +25,11 @@ uint32_t blocks(uint32_t texels) {
 
 ImageHandle min_map_pass(Graph& g, const char* name, ImageHandle source, Access access,
                          ImageHandle into) {
-  PassBuilder b(g, name, PassType::Compute);
-  b.sampled(source, access, Sampler::Nearest);
-  ImageHandle out = b.storage(into, Access::StorageWriteCompute);
-  b.record([out](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = ctx.pipeline("shafts_cull_min", [&](Device& d) {
-      return create_compute_pipeline(d, "shafts_cull_min", "shafts_cull_min.comp", bind.layout(),
-                                     0);
-    });
-    bind.push(ctx, pipe);
-    dispatch_threads(ctx, ctx.image(out).extent);
-  });
+  ImageHandle out = into;
+  ComputePass(g, name, "shafts_cull_min.comp")
+      .sampled(source, access, Sampler::Nearest)
+      .storage(out, Access::StorageWriteCompute)
+      .dispatch_over(out);
   return out;
 }
 
@@ -76,30 +70,20 @@ ImageHandle shafts_cull_pass(Graph& g, const ShaftSlicing& slicing, ImageHandle 
   push.slice_offsets =
       interleaved ? SHAFTS_SLICE_OFFSETS_INTERLEAVED : SHAFTS_SLICE_OFFSETS_MIDPOINT;
 
-  PassBuilder r(g, "shafts_cull_ranges", PassType::Compute);
+  const uint32_t tiles_x = (width + SHAFTS_CULL_TILE - 1) / SHAFTS_CULL_TILE;
+  const uint32_t tiles_y = (height + SHAFTS_CULL_TILE - 1) / SHAFTS_CULL_TILE;
+  ImageHandle ranges = g.create_image(
+      {"shafts_cull_ranges", VK_FORMAT_R32G32_UINT, ImageExtent::absolute(tiles_x, tiles_y)});
+  ComputePass r(g, "shafts_cull_ranges",
+                cloud_attenuation ? "shafts_cull_ranges_clouds.comp" : "shafts_cull_ranges.comp");
   r.uniforms()
       .sampled(ray_end, Access::SampledCompute, Sampler::Nearest)
       .sampled(shadow_map, Access::DepthSampledCompute, Sampler::Nearest)
       .sampled(min1, Access::SampledCompute, Sampler::Nearest)
-      .sampled(min2, Access::SampledCompute, Sampler::Nearest);
-  const uint32_t tiles_x = (width + SHAFTS_CULL_TILE - 1) / SHAFTS_CULL_TILE;
-  const uint32_t tiles_y = (height + SHAFTS_CULL_TILE - 1) / SHAFTS_CULL_TILE;
-  ImageHandle ranges = r.storage(g.create_image({"shafts_cull_ranges", VK_FORMAT_R32G32_UINT,
-                                                 ImageExtent::absolute(tiles_x, tiles_y)}),
-                                 Access::StorageWriteCompute);
+      .sampled(min2, Access::SampledCompute, Sampler::Nearest)
+      .storage(ranges, Access::StorageWriteCompute);
   if (cloud_attenuation) r.sampled(*cloud_attenuation, Access::SampledCompute, Sampler::Nearest);
-  const bool clouds = cloud_attenuation.has_value();
-  r.record([ranges, push, clouds](PassContext& ctx, const PassBindings& bind) {
-    const char* name = clouds ? "shafts_cull_ranges_clouds" : "shafts_cull_ranges";
-    const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
-      return create_compute_pipeline(
-          d, name, clouds ? "shafts_cull_ranges_clouds.comp" : "shafts_cull_ranges.comp",
-          bind.layout(), sizeof(gpu::ShaftCullPush));
-    });
-    bind.push(ctx, pipe);
-    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
-    dispatch_threads(ctx, ctx.image(ranges).extent);
-  });
+  r.push(push).dispatch_over(ranges);
 
   PassBuilder m(g, "shafts_cull_mask", PassType::Graphics);
   m.uniforms(VK_SHADER_STAGE_FRAGMENT_BIT)

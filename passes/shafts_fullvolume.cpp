@@ -24,24 +24,18 @@ ShaftResult shafts_fullvolume_pass(Graph& g, const SliceInputs& in, SkyDome dome
     draw_slices(ctx, pipe, bind, *slices, in);
   });
 
-  PassBuilder r(g, "shafts_fullvolume_resolve", PassType::Compute);
-  r.uniforms()
+  ImageHandle out = hdr, st = stats;
+  ComputePass(g, "shafts_fullvolume_resolve", "shafts_fullvolume_resolve.comp")
+      .uniforms()
       .sampled(in.scatter_volume.rayleigh, Access::SampledCompute, Sampler::Linear)
       .sampled(in.scatter_volume.mie, Access::SampledCompute, Sampler::Linear)
       .sampled(dome.rayleigh, Access::SampledCompute, Sampler::Linear)
       .sampled(dome.mie, Access::SampledCompute, Sampler::Linear)
-      .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest);
-  ImageHandle out = r.storage(hdr, Access::StorageReadWriteCompute);
-  r.sampled(accum, Access::SampledCompute, Sampler::Nearest);
-  ImageHandle st = r.storage(stats, Access::StorageWriteCompute);
-  r.record([out](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = ctx.pipeline("shafts_fullvolume_resolve", [&](Device& d) {
-      return create_compute_pipeline(d, "shafts_fullvolume_resolve",
-                                     "shafts_fullvolume_resolve.comp", bind.layout(), 0);
-    });
-    bind.push(ctx, pipe);
-    dispatch_threads(ctx, ctx.image(out).extent);
-  });
+      .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest)
+      .storage(out, Access::StorageReadWriteCompute)
+      .sampled(accum, Access::SampledCompute, Sampler::Nearest)
+      .storage(st, Access::StorageWriteCompute)
+      .dispatch_over(out);
   return {out, st};
 }
 

@@ -17,20 +17,14 @@ ShaftResult shafts_subtract_reduced_pass(Graph& g, const SliceInputs& in, ImageH
     throw std::logic_error("shafts_subtract_reduced_pass: the scale is in (0, 1)");
   const ImageExtent reduced = ImageExtent::relative(scale, scale);
 
-  PassBuilder e(g, "shafts_ray_end_reduce", PassType::Compute);
-  e.sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest);
   ImageDesc end_desc = shaft_ray_end_desc();
   end_desc.name = "shafts_ray_end_reduced";
   end_desc.extent = reduced;
-  ImageHandle end = e.storage(g.create_image(end_desc), Access::StorageWriteCompute);
-  e.record([end](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = ctx.pipeline("shafts_ray_end_reduce", [&](Device& d) {
-      return create_compute_pipeline(d, "shafts_ray_end_reduce", "shafts_ray_end_reduce.comp",
-                                     bind.layout(), 0);
-    });
-    bind.push(ctx, pipe);
-    dispatch_threads(ctx, ctx.image(end).extent);
-  });
+  ImageHandle end = g.create_image(end_desc);
+  ComputePass(g, "shafts_ray_end_reduce", "shafts_ray_end_reduce.comp")
+      .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest)
+      .storage(end, Access::StorageWriteCompute)
+      .dispatch_over(end);
 
   // The slices as at full scale (the same pipeline: the fragment shader maps
   // its pixel to NDC by the ray-end image's size), into the reduced sum.
@@ -45,20 +39,14 @@ ShaftResult shafts_subtract_reduced_pass(Graph& g, const SliceInputs& in, ImageH
       shafts_shielded_sum_pass(g, rin, fp32 ? "shafts_accum_reduced" : "shafts_shielded_reduced",
                                accum_format, reduced, slices);
 
-  PassBuilder u(g, "shafts_upsample", PassType::Compute);
-  u.sampled(accum, Access::SampledCompute, Sampler::Nearest)
+  ImageHandle out = hdr, st = stats;
+  ComputePass(g, "shafts_upsample", "shafts_upsample.comp")
+      .sampled(accum, Access::SampledCompute, Sampler::Nearest)
       .sampled(in.ray_end, Access::SampledCompute, Sampler::Nearest)
-      .sampled(end, Access::SampledCompute, Sampler::Nearest);
-  ImageHandle out = u.storage(hdr, Access::StorageReadWriteCompute);
-  ImageHandle st = u.storage(stats, Access::StorageWriteCompute);
-  u.record([out](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = ctx.pipeline("shafts_upsample", [&](Device& d) {
-      return create_compute_pipeline(d, "shafts_upsample", "shafts_upsample.comp", bind.layout(),
-                                     0);
-    });
-    bind.push(ctx, pipe);
-    dispatch_threads(ctx, ctx.image(out).extent);
-  });
+      .sampled(end, Access::SampledCompute, Sampler::Nearest)
+      .storage(out, Access::StorageReadWriteCompute)
+      .storage(st, Access::StorageWriteCompute)
+      .dispatch_over(out);
   return {out, st};
 }
 

@@ -58,17 +58,12 @@ ShaftResult shafts_subtract_pass(Graph& g, const SliceInputs& in, ImageHandle hd
     accum = shafts_blur_pass(g, accum, in.ray_end, in.cloud_view_moments,
                              fp32 ? "shafts_accum_blurred" : "shafts_shielded_blurred");
 
-  PassBuilder r(g, "shafts_resolve", PassType::Compute);
-  r.sampled(accum, Access::SampledCompute, Sampler::Nearest);
-  ImageHandle out = r.storage(hdr, Access::StorageReadWriteCompute);
-  ImageHandle st = r.storage(stats, Access::StorageWriteCompute);
-  r.record([out](PassContext& ctx, const PassBindings& bind) {
-    const Pipeline& pipe = ctx.pipeline("shafts_resolve", [&](Device& d) {
-      return create_compute_pipeline(d, "shafts_resolve", "shafts_resolve.comp", bind.layout(), 0);
-    });
-    bind.push(ctx, pipe);
-    dispatch_threads(ctx, ctx.image(out).extent);
-  });
+  ImageHandle out = hdr, st = stats;
+  ComputePass(g, "shafts_resolve", "shafts_resolve.comp")
+      .sampled(accum, Access::SampledCompute, Sampler::Nearest)
+      .storage(out, Access::StorageReadWriteCompute)
+      .storage(st, Access::StorageWriteCompute)
+      .dispatch_over(out);
   return {out, st};
 }
 

@@ -107,6 +107,52 @@ void PassBuilder::record(std::function<void(PassContext&, const PassBindings&)> 
       id_, [fn = std::move(fn), bindings = bindings_](PassContext& ctx) { fn(ctx, bindings); });
 }
 
+ComputePass::ComputePass(Graph& g, std::string name, const char* shader)
+    : builder_(g, std::move(name), PassType::Compute), shader_(shader) {}
+
+ComputePass& ComputePass::uniforms() {
+  builder_.uniforms();
+  return *this;
+}
+
+ComputePass& ComputePass::sampled(ImageHandle h, Access access, Sampler sampler) {
+  builder_.sampled(h, access, sampler);
+  return *this;
+}
+
+ComputePass& ComputePass::storage(ImageHandle& h, Access access) {
+  h = builder_.storage(h, access);
+  return *this;
+}
+
+void ComputePass::dispatch_over(ImageHandle image) {
+  record([image](PassContext& ctx) { dispatch_threads(ctx, ctx.image(image).extent); });
+}
+
+void ComputePass::dispatch(uint32_t width, uint32_t height, uint32_t depth) {
+  record([=](PassContext& ctx) { dispatch_threads(ctx, width, height, depth); });
+}
+
+void ComputePass::dispatch_groups(uint32_t x, uint32_t y, uint32_t z) {
+  record([=](PassContext& ctx) { vkCmdDispatch(ctx.cmd, x, y, z); });
+}
+
+void ComputePass::record(std::function<void(PassContext&)> dispatch) {
+  builder_.record([shader = shader_, push = push_, dispatch = std::move(dispatch)](
+                      PassContext& ctx, const PassBindings& bind) {
+    // Cached by the shader's name: its bindings and push constants are the
+    // shader's own, the same in every pass that runs it.
+    const Pipeline& pipe = ctx.pipeline(shader, [&](Device& d) {
+      return create_compute_pipeline(d, shader, shader, bind.layout(), uint32_t(push.size()));
+    });
+    bind.push(ctx, pipe);
+    if (!push.empty())
+      vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, uint32_t(push.size()),
+                         push.data());
+    dispatch(ctx);
+  });
+}
+
 void dispatch_threads(PassContext& ctx, uint32_t width, uint32_t height, uint32_t depth) {
   auto groups = [](uint32_t n) { return (n + kLocalSize - 1) / kLocalSize; };
   // 2D workgroups (kLocalSize^2 threads); the third dimension one thread deep.

@@ -3,22 +3,22 @@
 // the graph its reads and writes, the pipeline its descriptor set layout and
 // the recording its push-descriptor writes, so the three cannot disagree:
 //
-//   PassBuilder b(g, "output", PassType::Compute);
-//   b.uniforms();                                         // binding 0
-//   b.sampled(hdr, Access::SampledCompute, Sampler::Nearest);  // binding 1
-//   ImageHandle out = b.storage(ldr, Access::StorageWriteCompute);  // binding 2
-//   b.record([out](PassContext& ctx, const PassBindings& bind) {
-//     const Pipeline& pipe = ctx.pipeline("output", [&](Device& d) {
-//       return create_compute_pipeline(d, "output", "output.comp", bind.layout(), 0);
-//     });
+//   PassBuilder b(g, "sky", PassType::Graphics);
+//   b.uniforms(VK_SHADER_STAGE_FRAGMENT_BIT)                     // binding 0
+//       .sampled(gsun_table, Access::SampledFragment, Sampler::Linear);  // binding 1
+//   ImageHandle out = b.attach(hdr, Access::ColorAttachmentWrite);
+//   b.record([](PassContext& ctx, const PassBindings& bind) {
+//     const Pipeline& pipe = ctx.pipeline("sky", ...);  // with bind.layout()
 //     bind.push(ctx, pipe);
-//     dispatch_threads(ctx, ctx.image(out).extent);
+//     vkCmdDraw(ctx.cmd, 3, 1, 0, 0);
 //   });
 //
+// A compute pass has the same in one chain: ComputePass, below.
 // Attachments and depth-test reads are declared too (attach, attach_read) but
 // take no binding. Compute shaders use local_size SHAFTS_LOCAL_SIZE^2
 // (glsl/shared_types.h); dispatch_threads divides by it.
 #pragma once
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -79,6 +79,49 @@ class PassBuilder {
   PassId id_;
   PassType type_;
   PassBindings bindings_;
+};
+
+// A compute pass declared, bound and dispatched in one chain (kajiya's
+// SimpleRenderPass): its bindings in the shader's order, its push constants,
+// then what it dispatches over. The pipeline is the shader's, made on first
+// use with the bindings' layout and the push constants' size.
+//
+//   ImageHandle out = ldr;
+//   ComputePass(g, "output", "output.comp")
+//       .uniforms()
+//       .sampled(hdr, Access::SampledCompute, Sampler::Nearest)
+//       .storage(out, Access::StorageWriteCompute)  // `out` is now the version written
+//       .dispatch_over(out);
+class ComputePass {
+ public:
+  ComputePass(Graph& g, std::string name, const char* shader);
+
+  ComputePass& uniforms();
+  ComputePass& sampled(ImageHandle h, Access access, Sampler sampler);
+  // A storage image written (or read and written); `h` becomes the version
+  // the pass writes.
+  ComputePass& storage(ImageHandle& h, Access access);
+  // The push constants, as the shader's push-constant block reads them.
+  template <class Push>
+  ComputePass& push(const Push& p) {
+    const auto* bytes = reinterpret_cast<const uint8_t*>(&p);
+    push_.assign(bytes, bytes + sizeof(Push));
+    return *this;
+  }
+
+  // One thread per texel of `image` (its extent when the pass runs).
+  void dispatch_over(ImageHandle image);
+  // width x height x depth threads.
+  void dispatch(uint32_t width, uint32_t height, uint32_t depth = 1);
+  // Workgroups, for a shader whose local size is not kLocalSize^2.
+  void dispatch_groups(uint32_t x, uint32_t y = 1, uint32_t z = 1);
+
+ private:
+  void record(std::function<void(PassContext&)> dispatch);
+
+  PassBuilder builder_;
+  const char* shader_;
+  std::vector<uint8_t> push_;
 };
 
 // The workgroup size of every compute shader (SHAFTS_LOCAL_SIZE x SHAFTS_LOCAL_SIZE).

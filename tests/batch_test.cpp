@@ -141,6 +141,55 @@ TEST(Batch, BadSceneIsReportedTheRestRenderThenSkipsUpToDateAndForceRedoes) {
   EXPECT_TRUE(fs::exists(dir / "out" / "sky_32x18.png"));
 }
 
+// Uris are decoded as the loader decodes them: a buffer's "ter+rain.bin" is
+// the file "ter rain.bin" (a '+' is a space, as tinygltf reads it), a volume's
+// "cumu%20lus.raw" is that very name. Each scene file also has a decoy: the
+// name another reading of its uri gives. The image is out of date when a file
+// the loader reads changes, and not when a decoy does.
+TEST(Batch, InputsAreTheFilesTheLoaderReadsUrisDecodedAsItDecodesThem) {
+  TempDir dir;
+  const fs::path scenes = fs::path(SHAFTS_SOURCE_DIR) / "scenes";
+  std::string gltf = slurp(scenes / "cumulus.gltf");
+  for (auto [from, to] : {std::pair{"\"terrain.bin\"", "\"ter+rain.bin\""},
+                          std::pair{"\"cumulus.raw\"", "\"cumu%20lus.raw\""}}) {
+    ASSERT_NE(gltf.find(from), std::string::npos) << from;
+    gltf.replace(gltf.find(from), std::string(from).size(), to);
+  }
+  write(dir / "c.gltf", gltf);
+  const std::pair<const char*, const char*> files[] = {{"ter rain.bin", "terrain.bin"},
+                                                       {"ter+rain.bin", "terrain.bin"},
+                                                       {"cumu%20lus.raw", "cumulus.raw"},
+                                                       {"cumu lus.raw", "cumulus.raw"}};
+  for (auto [name, from] : files) fs::copy_file(scenes / from, dir / name);
+  const std::string args = "c.gltf -o out --width 32 --height 18";
+  ProcessResult r = batch(args, dir);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("1 rendered, 0 up to date, 0 failed"), std::string::npos) << r.out;
+  nlohmann::json rec = nlohmann::json::parse(slurp(dir / "out" / "c_32x18.json"));
+  std::set<std::string> inputs;
+  for (const nlohmann::json& i : rec["inputs"]) inputs.insert(i["file"].get<std::string>());
+  EXPECT_EQ(inputs, (std::set<std::string>{"c.gltf", "ter rain.bin", "cumu%20lus.raw"}))
+      << rec["inputs"].dump();
+
+  // One byte changed (the low byte of the first vertex's height, a voxel),
+  // then put back; --list says whether the image would render again.
+  auto state_after_changing = [&](const char* name) {
+    const fs::path p = dir / name;
+    const std::string before = slurp(p);
+    std::string changed = before;
+    changed[4] = char(changed[4] ^ 1);
+    std::ofstream(p, std::ios::binary) << changed;
+    ProcessResult l = batch(args + " --list", dir);
+    std::ofstream(p, std::ios::binary) << before;
+    EXPECT_EQ(l.code, 0) << l.err;
+    return l.out.substr(0, l.out.find('\n'));
+  };
+  EXPECT_EQ(state_after_changing("ter rain.bin"), "c_32x18\tto render\tc.gltf");
+  EXPECT_EQ(state_after_changing("cumu%20lus.raw"), "c_32x18\tto render\tc.gltf");
+  EXPECT_EQ(state_after_changing("ter+rain.bin"), "c_32x18\tup to date\tc.gltf");
+  EXPECT_EQ(state_after_changing("cumu lus.raw"), "c_32x18\tup to date\tc.gltf");
+}
+
 TEST(Batch, ManifestExpandsToTheProductOfItsVariants) {
   TempDir dir;
   copy_sky(dir / "m" / "scenes" / "sky.gltf");

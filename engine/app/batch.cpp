@@ -14,7 +14,6 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <future>
 #include <iomanip>
 #include <iostream>
@@ -29,6 +28,7 @@
 #include "engine/app/cli.h"
 #include "engine/app/settings.h"
 #include "engine/app/sha256.h"
+#include "engine/core/text.h"
 #include "engine/frame/frame_settings.h"
 #include "engine/frame/renderer.h"
 #include "engine/scene/scene.h"
@@ -42,24 +42,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-// Messages are one line each: "a\n  b" -> "a; b".
-std::string one_line(const std::string& text) {
-  std::string out;
-  bool newline = false;
-  for (char c : text) {
-    if (c == '\n' || c == '\r') {
-      newline = true;
-    } else if (newline && (c == ' ' || c == '\t')) {
-      continue;
-    } else {
-      if (newline && !out.empty()) out += out.back() == ':' ? " " : "; ";
-      newline = false;
-      out += c;
-    }
-  }
-  return out;
-}
-
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
@@ -72,62 +54,24 @@ std::optional<std::string> read_text(const fs::path& p) {
   return s.str();
 }
 
-// Percent-escapes in uris, decoded as the scene loader does.
-std::string url_decode(const std::string& uri) {
-  std::string out;
-  for (size_t i = 0; i < uri.size(); ++i) {
-    if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(uint8_t(uri[i + 1])) &&
-        std::isxdigit(uint8_t(uri[i + 2]))) {
-      out += char(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
-      i += 2;
-    } else {
-      out += uri[i];
-    }
-  }
-  return out;
-}
-
-// Every file a scene reads: the scene file, then each "uri" anywhere in its
-// JSON (buffers, images, the cloud volume of the extras) that is not a data:
-// uri, in order of appearance. Each with its SHA-256, null when unreadable
-// (which the render will then report).
+// Every file the scene's image is made of: the files its loader read (the
+// scene file, its buffers, its cloud volume), each with its SHA-256, null when
+// unreadable. Named relative to the scene's directory, so that the record does
+// not depend on where the batch runs. A scene that does not load has its own
+// hash null, so it is never up to date: its render reports the problem.
 json scene_inputs(const fs::path& scene) {
-  json inputs = json::array();
-  inputs.push_back({{"file", scene.filename().string()}, {"sha256", nullptr}});
-  std::optional<std::string> text = read_text(scene);
-  if (!text) return inputs;
-  inputs[0]["sha256"] = sha256_file(scene).value_or("");
-  std::string doc = *text;
-  // A .glb: the JSON chunk follows the 12-byte header and its 8-byte chunk header.
-  if (doc.size() >= 20 && doc.compare(0, 4, "glTF") == 0) {
-    auto u32 = [&](size_t at) {
-      return uint32_t(uint8_t(doc[at])) | uint32_t(uint8_t(doc[at + 1])) << 8 |
-             uint32_t(uint8_t(doc[at + 2])) << 16 | uint32_t(uint8_t(doc[at + 3])) << 24;
-    };
-    uint32_t len = u32(12);
-    doc = len <= doc.size() - 20 ? doc.substr(20, len) : std::string();
+  std::vector<fs::path> files;
+  try {
+    files = load_scene(scene).files;
+  } catch (const std::exception&) {
+    return json::array({{{"file", scene.filename().string()}, {"sha256", nullptr}}});
   }
-  json j = json::parse(doc, nullptr, false);
-  if (j.is_discarded()) return inputs;
-  std::vector<std::string> uris;
-  std::function<void(const json&)> walk = [&](const json& v) {
-    if (v.is_object()) {
-      for (auto it = v.begin(); it != v.end(); ++it) {
-        if (it.key() == "uri" && it->is_string()) {
-          std::string u = it->get<std::string>();
-          if (u.rfind("data:", 0) != 0 && std::find(uris.begin(), uris.end(), u) == uris.end())
-            uris.push_back(u);
-        }
-        walk(*it);
-      }
-    } else if (v.is_array()) {
-      for (const json& e : v) walk(e);
-    }
-  };
-  walk(j);
-  for (const std::string& u : uris) {
-    std::optional<std::string> h = sha256_file(scene.parent_path() / url_decode(u));
-    inputs.push_back({{"file", u}, {"sha256", h ? json(*h) : json(nullptr)}});
+  const fs::path dir = scene.parent_path();
+  json inputs = json::array();
+  for (const fs::path& f : files) {
+    std::optional<std::string> h = sha256_file(f);
+    const fs::path name = dir.empty() ? f : f.lexically_relative(dir);
+    inputs.push_back({{"file", name.string()}, {"sha256", h ? json(*h) : json(nullptr)}});
   }
   return inputs;
 }

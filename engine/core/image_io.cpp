@@ -21,16 +21,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/core/text.h"
+
 namespace shafts {
 
 namespace {
-
-// Library messages may span lines; ours must stay one line so logs stay greppable.
-std::string one_line(std::string text) {
-  std::replace(text.begin(), text.end(), '\n', ' ');
-  std::replace(text.begin(), text.end(), '\r', ' ');
-  return text;
-}
 
 [[noreturn]] void throw_image_error(const char* what, const std::filesystem::path& path,
                                     const std::string& reason) {

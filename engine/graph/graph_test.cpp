@@ -645,13 +645,13 @@ TEST(GraphFormatOverride, ValidateRefusesWhatTheAccessesDoNotAllowInOneLine) {
     g->export_image(st, Access::TransferSrc);
     return g;
   };
-  auto one_line = [](const std::string& text) {
+  auto expect_one_line = [](const std::string& text) {
     EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
     return text;
   };
   {
     auto g = frame({{"stored", "R32G32B32A32_SFLOAT"}});
-    std::string e = one_line(errors_of(*g));
+    std::string e = expect_one_line(errors_of(*g));
     EXPECT_NE(e.find("image 'stored' cannot be R32G32B32A32_SFLOAT: pass 'resolve' uses it as "
                      "StorageWriteCompute, whose shader declares the storage format"),
               std::string::npos)
@@ -659,11 +659,11 @@ TEST(GraphFormatOverride, ValidateRefusesWhatTheAccessesDoNotAllowInOneLine) {
   }
   {
     auto g = frame({{"nothing", "R32G32B32A32_SFLOAT"}});
-    EXPECT_NE(one_line(errors_of(*g)).find("no image named 'nothing'"), std::string::npos);
+    EXPECT_NE(expect_one_line(errors_of(*g)).find("no image named 'nothing'"), std::string::npos);
   }
   {
     auto g = frame({{"stored", "RGBA32F"}});
-    EXPECT_NE(one_line(errors_of(*g)).find("'RGBA32F' is not a Vulkan format name"),
+    EXPECT_NE(expect_one_line(errors_of(*g)).find("'RGBA32F' is not a Vulkan format name"),
               std::string::npos);
   }
   {
@@ -680,11 +680,13 @@ TEST(GraphFormatOverride, ValidateRefusesWhatTheAccessesDoNotAllowInOneLine) {
   }
   {
     auto g = frame({{"sum", "R32G32B32A32_UINT"}});
-    EXPECT_NE(one_line(errors_of(*g)).find("whose shader takes it as float"), std::string::npos);
+    EXPECT_NE(expect_one_line(errors_of(*g)).find("whose shader takes it as float"),
+              std::string::npos);
   }
   {
     auto g = frame({{"sum", "D32_SFLOAT"}});
-    EXPECT_NE(one_line(errors_of(*g)).find("which needs a colour format"), std::string::npos);
+    EXPECT_NE(expect_one_line(errors_of(*g)).find("which needs a colour format"),
+              std::string::npos);
   }
 }
 

@@ -27,25 +27,6 @@ using nlohmann::json;
 
 namespace {
 
-// Messages from libraries may span lines; ours must not. Other control
-// bytes from the file (a NUL would cut what() short, an ESC talks to the
-// terminal) are written as \xHH.
-std::string one_line(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
-  std::string out;
-  for (char c : s) {
-    if (uint8_t(c) < 0x20 || c == 0x7f) {
-      static const char* hex = "0123456789abcdef";
-      out += {'\\', 'x', hex[uint8_t(c) >> 4], hex[uint8_t(c) & 15]};
-    } else if (!(c == ' ' && (out.empty() || out.back() == ' '))) {
-      out += c;
-    }
-  }
-  while (!out.empty() && out.back() == ' ') out.pop_back();
-  return out;
-}
-
 // Why a uri's file (as the loader opens it: `dir / name`) is not one the
 // scene may name, or nothing. Uris name files in the scene's directory or
 // below it: an absolute path, or one whose lexically normalised form starts
@@ -59,31 +40,6 @@ std::optional<std::string> uri_path_problem(const std::string& name) {
   const fs::path normal = p.lexically_normal();
   if (!normal.empty() && *normal.begin() == "..") return "path leaves the scene's directory";
   return std::nullopt;
-}
-
-// Uris decoded exactly as tinygltf decodes them (its dlib::urldecode), so
-// that the checks here name the file tinygltf then reads: '+' is a space,
-// and a '%' takes the next two characters, a non-hex digit counting as 0
-// ("%zz" is a NUL byte).
-std::string url_decode(const std::string& uri) {
-  auto nibble = [](char c) -> uint8_t {
-    if (c >= '0' && c <= '9') return uint8_t(c - '0');
-    if (c >= 'a' && c <= 'f') return uint8_t(c - 'a' + 10);
-    if (c >= 'A' && c <= 'F') return uint8_t(c - 'A' + 10);
-    return 0;
-  };
-  std::string out;
-  for (size_t i = 0; i < uri.size(); ++i) {
-    if (uri[i] == '+') {
-      out += ' ';
-    } else if (uri[i] == '%' && i + 2 < uri.size()) {
-      out += char(nibble(uri[i + 1]) << 4 | nibble(uri[i + 2]));
-      i += 2;
-    } else {
-      out += uri[i];
-    }
-  }
-  return out;
 }
 
 // How deep arrays and objects nest in JSON text and about how many values
@@ -205,6 +161,13 @@ struct Loader {
 
   // ---- files --------------------------------------------------------------
 
+  // Every file read, once each, as opened: what the scene's image depends on.
+  std::vector<fs::path> files_read;
+  void note_read(const fs::path& path) {
+    if (std::find(files_read.begin(), files_read.end(), path) == files_read.end())
+      files_read.push_back(path);
+  }
+
   // Reads a whole file after checking it exists, is a file, and fits the
   // limits; returns the problem in words instead when it does not.
   std::optional<std::string> read_file(const fs::path& path, std::vector<uint8_t>& out) {
@@ -228,6 +191,7 @@ struct Loader {
     if (size && !in.read(reinterpret_cast<char*>(out.data()), std::streamsize(size)))
       return "cannot be read";
     bytes_read += size;
+    note_read(path);
     return std::nullopt;
   }
 
@@ -697,7 +661,7 @@ struct Loader {
     return t;
   }
 
-  CloudVolume clouds(size_t node, const glm::dmat4& world, const json& spec) const {
+  CloudVolume clouds(size_t node, const glm::dmat4& world, const json& spec) {
     const std::string field = index_field("nodes", node) + ".extras.shafts.volume";
     if (!spec.is_object()) fail(field, "must be an object");
     check_known_keys(spec, field, {"uri", "dims", "type", "density_scale"});
@@ -743,6 +707,7 @@ struct Loader {
     } catch (const std::invalid_argument& e) {
       fail(field + ".uri", e.what());
     }
+    note_read(dir / uri);
     v.unit_cube_to_world = world;
     return v;
   }
@@ -1103,6 +1068,7 @@ Scene load_scene(const fs::path& path) {
     }
   }
   scene.atmosphere.sun_irradiance *= scene.sun.color * scene.sun.intensity;
+  scene.files = std::move(L.files_read);
   return scene;
 }
 

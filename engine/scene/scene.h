@@ -15,6 +15,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "engine/core/atmosphere.h"
 #include "engine/scene/camera.h"
@@ -65,6 +66,10 @@ struct Scene {
   // includes the sun light's color x intensity.
   AtmosphereParams atmosphere;
   RenderSettings settings;
+  // Every file load_scene read, the scene file first, each once and with its
+  // path as it was opened (its buffers' uris decoded as tinygltf decodes
+  // them): the files whose contents the scene is made of.
+  std::vector<std::filesystem::path> files;
 };
 
 // Throws SceneError on any problem; never crashes on bad input.

@@ -26,6 +26,7 @@
 #include "engine/app/source_tree.h"
 #include "engine/core/image_io.h"
 #include "engine/frame/renderer.h"
+#include "engine/vk/barrier.h"
 #include "engine/vk/hot_reload.h"
 #include "engine/vk/pipelines.h"
 #include "engine/vk/resources.h"
@@ -819,20 +820,10 @@ void Viewer::build_ui(const RenderResult* last) {
 void image_barrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to,
                    VkPipelineStageFlags2 src_stages, VkAccessFlags2 src_access,
                    VkPipelineStageFlags2 dst_stages, VkAccessFlags2 dst_access) {
-  VkImageMemoryBarrier2 b = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-  b.srcStageMask = src_stages;
-  b.srcAccessMask = src_access;
-  b.dstStageMask = dst_stages;
-  b.dstAccessMask = dst_access;
-  b.oldLayout = from;
-  b.newLayout = to;
-  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.image = image;
-  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-  VkDependencyInfo dep = {VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-  dep.imageMemoryBarrierCount = 1;
-  dep.pImageMemoryBarriers = &b;
-  vkCmdPipelineBarrier2(cmd, &dep);
+  VkImageMemoryBarrier2 b =
+      shafts::image_barrier(image, image_layers(VK_IMAGE_ASPECT_COLOR_BIT, 0, 1), from, to,
+                            src_stages, src_access, dst_stages, dst_access);
+  pipeline_barrier(cmd, {&b, 1});
 }
 
 void Viewer::ensure_kept(uint32_t width, uint32_t height) {
@@ -917,18 +908,10 @@ void Viewer::record_present(VkCommandBuffer cmd, GpuTimer* timer, uint32_t index
     copy.imageExtent = {ext.width, ext.height, 1};
     vkCmdCopyImageToBuffer(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, capture_.buffer, 1,
                            &copy);
-    VkBufferMemoryBarrier2 host = {VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
-    host.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
-    host.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-    host.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
-    host.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-    host.srcQueueFamilyIndex = host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    host.buffer = capture_.buffer;
-    host.size = VK_WHOLE_SIZE;
-    VkDependencyInfo dep = {VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    dep.bufferMemoryBarrierCount = 1;
-    dep.pBufferMemoryBarriers = &host;
-    vkCmdPipelineBarrier2(cmd, &dep);
+    VkBufferMemoryBarrier2 host = buffer_barrier(
+        capture_.buffer, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+        VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+    pipeline_barrier(cmd, {}, {&host, 1});
     image_barrier(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                   VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_2_COPY_BIT, 0,
                   VK_PIPELINE_STAGE_2_NONE, 0);

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "engine/core/image_io.h"  // half_to_float
+#include "engine/vk/barrier.h"
 #include "engine/vk/device.h"
 #include "engine/vk/gpu_timer.h"
 #include "engine/vk/pass_builder.h"
@@ -31,20 +32,10 @@ constexpr VkFormat kRgba16f = VK_FORMAT_R16G16B16A16_SFLOAT;
 void barrier(VkCommandBuffer cmd, const Image& image, VkImageLayout old_layout,
              VkImageLayout new_layout, VkPipelineStageFlags2 src_stages, VkAccessFlags2 src_access,
              VkPipelineStageFlags2 dst_stages, VkAccessFlags2 dst_access) {
-  VkImageMemoryBarrier2 b = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-  b.srcStageMask = src_stages;
-  b.srcAccessMask = src_access;
-  b.dstStageMask = dst_stages;
-  b.dstAccessMask = dst_access;
-  b.oldLayout = old_layout;
-  b.newLayout = new_layout;
-  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.image = image.image;
-  b.subresourceRange = {image.aspect, 0, 1, 0, VK_REMAINING_ARRAY_LAYERS};
-  VkDependencyInfo dep = {VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-  dep.imageMemoryBarrierCount = 1;
-  dep.pImageMemoryBarriers = &b;
-  vkCmdPipelineBarrier2(cmd, &dep);
+  VkImageMemoryBarrier2 b =
+      image_barrier(image.image, image_layers(image.aspect, 0, VK_REMAINING_ARRAY_LAYERS),
+                    old_layout, new_layout, src_stages, src_access, dst_stages, dst_access);
+  pipeline_barrier(cmd, {&b, 1});
 }
 
 constexpr VkPipelineStageFlags2 kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;

@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/vk/barrier.h"
 #include "engine/vk/gpu_timer.h"
 #include "engine/vk/pipelines.h"
 #include "engine/vk/vk_check.h"
@@ -24,22 +25,10 @@ VkImageAspectFlags aspect_of(VkFormat f) {
 }
 
 VkImageMemoryBarrier2 to_vk(const Barrier& b, const Image& img) {
-  VkImageMemoryBarrier2 v{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-  v.srcStageMask = b.src_stages;
-  v.srcAccessMask = b.src_access;
-  v.dstStageMask = b.dst_stages;
-  v.dstAccessMask = b.dst_access;
-  v.oldLayout = b.old_layout;
-  v.newLayout = b.new_layout;
-  v.srcQueueFamilyIndex = v.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  v.image = img.image;
-  v.subresourceRange.aspectMask = aspect_of(img.format);
-  v.subresourceRange.baseMipLevel = 0;
-  v.subresourceRange.levelCount = 1;
-  v.subresourceRange.baseArrayLayer = b.base_layer;
-  v.subresourceRange.layerCount =
-      b.layer_count == UINT32_MAX ? VK_REMAINING_ARRAY_LAYERS : b.layer_count;
-  return v;
+  const uint32_t layers = b.layer_count == UINT32_MAX ? VK_REMAINING_ARRAY_LAYERS : b.layer_count;
+  return image_barrier(img.image, image_layers(aspect_of(img.format), b.base_layer, layers),
+                       b.old_layout, b.new_layout, b.src_stages, b.src_access, b.dst_stages,
+                       b.dst_access);
 }
 
 void emit_barriers(Device& d, VkCommandBuffer cmd, const ImagePool& pool,
@@ -50,11 +39,7 @@ void emit_barriers(Device& d, VkCommandBuffer cmd, const ImagePool& pool,
     if (skip && *skip == i) continue;
     vk.push_back(to_vk(barriers[i], *pool.bound.at(barriers[i].image)));
   }
-  if (vk.empty()) return;
-  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-  dep.imageMemoryBarrierCount = uint32_t(vk.size());
-  dep.pImageMemoryBarriers = vk.data();
-  vkCmdPipelineBarrier2(cmd, &dep);
+  if (!vk.empty()) pipeline_barrier(cmd, vk);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "engine/core/image_io.h"  // half_to_float
 #include "engine/graph/access.h"
+#include "engine/vk/barrier.h"
 #include "engine/vk/vk_check.h"
 
 namespace shafts {
@@ -49,52 +50,6 @@ VkImageSubresourceLayers copy_layers(const Image& image, uint32_t base_layer, ui
                                   ? VkImageAspectFlags(VK_IMAGE_ASPECT_DEPTH_BIT)
                                   : image.aspect;
   return {aspect, 0, base_layer, count};
-}
-
-VkImageMemoryBarrier2 image_barrier(const Image& image, VkImageLayout old_layout,
-                                    VkImageLayout new_layout, VkPipelineStageFlags2 src_stages,
-                                    VkAccessFlags2 src_access, VkPipelineStageFlags2 dst_stages,
-                                    VkAccessFlags2 dst_access, uint32_t base_layer,
-                                    uint32_t layer_count) {
-  VkImageMemoryBarrier2 b = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-  b.srcStageMask = src_stages;
-  b.srcAccessMask = src_access;
-  b.dstStageMask = dst_stages;
-  b.dstAccessMask = dst_access;
-  b.oldLayout = old_layout;
-  b.newLayout = new_layout;
-  b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.image = image.image;
-  b.subresourceRange = {image.aspect, 0, 1, base_layer, layer_count};
-  return b;
-}
-
-void pipeline_barrier(VkCommandBuffer cmd, const VkImageMemoryBarrier2* images,
-                      uint32_t image_count, const VkBufferMemoryBarrier2* buffers = nullptr,
-                      uint32_t buffer_count = 0) {
-  VkDependencyInfo dep = {VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-  dep.imageMemoryBarrierCount = image_count;
-  dep.pImageMemoryBarriers = images;
-  dep.bufferMemoryBarrierCount = buffer_count;
-  dep.pBufferMemoryBarriers = buffers;
-  vkCmdPipelineBarrier2(cmd, &dep);
-}
-
-VkBufferMemoryBarrier2 buffer_barrier(const Buffer& buffer, VkPipelineStageFlags2 src_stages,
-                                      VkAccessFlags2 src_access, VkPipelineStageFlags2 dst_stages,
-                                      VkAccessFlags2 dst_access) {
-  VkBufferMemoryBarrier2 b = {VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
-  b.srcStageMask = src_stages;
-  b.srcAccessMask = src_access;
-  b.dstStageMask = dst_stages;
-  b.dstAccessMask = dst_access;
-  b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.buffer = buffer.buffer;
-  b.offset = 0;
-  b.size = VK_WHOLE_SIZE;
-  return b;
 }
 
 size_t image_bytes(const Image& image, uint32_t layers) {
@@ -341,16 +296,16 @@ void upload_buffer(Device& d, Buffer& buffer, const void* data, size_t bytes,
   std::memcpy(staging.mapped, data, bytes);
   VkCommandBuffer cmd = begin_commands(d);
   // Earlier device use of the buffer (a re-upload) must finish first.
-  VkBufferMemoryBarrier2 before =
-      buffer_barrier(buffer, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_MEMORY_WRITE_BIT,
-                     VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
-  pipeline_barrier(cmd, nullptr, 0, &before, 1);
+  VkBufferMemoryBarrier2 before = buffer_barrier(
+      buffer.buffer, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_MEMORY_WRITE_BIT,
+      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+  pipeline_barrier(cmd, {}, {&before, 1});
   VkBufferCopy region = {0, 0, bytes};
   vkCmdCopyBuffer(cmd, staging.buffer, buffer.buffer, 1, &region);
   VkBufferMemoryBarrier2 after =
-      buffer_barrier(buffer, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+      buffer_barrier(buffer.buffer, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                      final_stages, final_access);
-  pipeline_barrier(cmd, nullptr, 0, &after, 1);
+  pipeline_barrier(cmd, {}, {&after, 1});
   try {
     submit_and_wait(d, cmd);
   } catch (...) {
@@ -376,20 +331,21 @@ void upload_image(Device& d, Image& image, const void* data, size_t bytes,
   VkCommandBuffer cmd = begin_commands(d);
   // UNDEFINED discards the old contents; the source scope still waits for any
   // earlier device work on the image so a re-upload has no WAR/WAW hazard.
-  VkImageMemoryBarrier2 to_dst =
-      image_barrier(image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                    VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_MEMORY_WRITE_BIT,
-                    VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, 0, image.layers);
-  pipeline_barrier(cmd, &to_dst, 1);
+  VkImageMemoryBarrier2 to_dst = image_barrier(
+      image.image, image_layers(image.aspect, 0, image.layers), VK_IMAGE_LAYOUT_UNDEFINED,
+      VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
+      VK_ACCESS_2_MEMORY_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+  pipeline_barrier(cmd, {&to_dst, 1});
   VkBufferImageCopy region = {};
   region.imageSubresource = copy_layers(image, 0, image.layers);
   region.imageExtent = image.extent;
   vkCmdCopyBufferToImage(cmd, staging.buffer, image.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
                          &region);
   VkImageMemoryBarrier2 to_final = image_barrier(
-      image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, final_layout, VK_PIPELINE_STAGE_2_COPY_BIT,
-      VK_ACCESS_2_TRANSFER_WRITE_BIT, final_stages, final_access, 0, image.layers);
-  pipeline_barrier(cmd, &to_final, 1);
+      image.image, image_layers(image.aspect, 0, image.layers),
+      VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, final_layout, VK_PIPELINE_STAGE_2_COPY_BIT,
+      VK_ACCESS_2_TRANSFER_WRITE_BIT, final_stages, final_access);
+  pipeline_barrier(cmd, {&to_final, 1});
   try {
     submit_and_wait(d, cmd);
   } catch (...) {
@@ -415,10 +371,11 @@ std::vector<uint8_t> readback_image(Device& d, const Image& image, VkImageLayout
       create_buffer(d, image.name + " readback", bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
 
   VkCommandBuffer cmd = begin_commands(d);
-  VkImageMemoryBarrier2 to_src = image_barrier(
-      image, current_layout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, last_stages, last_access,
-      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT, layer, 1);
-  pipeline_barrier(cmd, &to_src, 1);
+  VkImageMemoryBarrier2 to_src =
+      image_barrier(image.image, image_layers(image.aspect, layer, 1), current_layout,
+                    VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, last_stages, last_access,
+                    VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+  pipeline_barrier(cmd, {&to_src, 1});
   VkBufferImageCopy region = {};
   region.imageSubresource = copy_layers(image, layer, 1);
   region.imageExtent = image.extent;
@@ -426,15 +383,15 @@ std::vector<uint8_t> readback_image(Device& d, const Image& image, VkImageLayout
                          &region);
   // The copy's writes must be made visible to the host, fence or not.
   VkBufferMemoryBarrier2 to_host =
-      buffer_barrier(staging, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+      buffer_barrier(staging.buffer, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                      VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
   // Back to the caller's layout. The copy only read, so no source access; the
   // destination scope is the caller's last use, which its next barrier names
   // as its source scope: the dependency chain then covers the copy too.
-  VkImageMemoryBarrier2 back = image_barrier(image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                                             current_layout, VK_PIPELINE_STAGE_2_COPY_BIT,
-                                             VK_ACCESS_2_NONE, last_stages, last_access, layer, 1);
-  pipeline_barrier(cmd, &back, 1, &to_host, 1);
+  VkImageMemoryBarrier2 back = image_barrier(
+      image.image, image_layers(image.aspect, layer, 1), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+      current_layout, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE, last_stages, last_access);
+  pipeline_barrier(cmd, {&back, 1}, {&to_host, 1});
   std::vector<uint8_t> out;
   try {
     submit_and_wait(d, cmd);

@@ -171,9 +171,10 @@ Flow build_flow(const Graph& g) {
   return f;
 }
 
-void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatureQuery& formats,
-              std::vector<CompileError>& errors) {
-  auto err = [&](std::string m) { errors.push_back({"validate", std::move(m)}); };
+using ErrorSink = std::function<void(std::string)>;
+
+// Validate, the declared images: names, extents and layers.
+void validate_images(const Graph& g, uint32_t out_w, uint32_t out_h, const ErrorSink& err) {
   if (out_w == 0 || out_h == 0) err("output extent is zero");
   for (const ImageNode& img : g.images()) {
     const auto& e = img.desc.extent;
@@ -184,6 +185,10 @@ void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatur
       err("image '" + img.desc.name + "' has a non-positive relative scale");
     if (img.desc.layers == 0) err("image '" + img.desc.name + "' has zero layers");
   }
+}
+
+// Validate, the format overrides: each names a format, and an image the graph makes.
+void validate_override_names(const Graph& g, const ErrorSink& err) {
   for (const FormatOverride& o : g.format_overrides()) {
     const std::string what = "image format override " + o.image + "=" + o.format;
     if (!parse_format(o.format)) {
@@ -200,35 +205,79 @@ void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatur
     else if (!created)
       err(what + ": this frame has no image named '" + o.image + "'");
   }
-  // An overridden image: one line for the first use its new format cannot
-  // serve, naming the image, the format and the use.
-  std::set<uint32_t> refused;
-  auto override_problem = [&](const ImageNode& img, const Pass& pass,
-                              const AccessInfo& info) -> std::string {
-    const std::string fmt(format_name(img.desc.format));
-    const std::string use = "pass '" + pass.name + "' uses it as " + std::string(info.name);
-    if (info.depth != is_depth_format(img.desc.format))
-      return use + ", which needs a " + (info.depth ? "depth" : "colour") + " format";
-    // A storage image's format is declared in its shader (a layout qualifier
-    // such as rgba16f), which must match the view: the override cannot change it.
-    if (info.usage & VK_IMAGE_USAGE_STORAGE_BIT)
-      return use + ", whose shader declares the storage format " +
-             std::string(format_name(*img.declared_format));
-    // Shaders read and write an image as float or as integer vectors by its
-    // declared format (sampler2D against usampler2D, vec4 against uvec4
-    // outputs); Vulkan needs the format's numeric type to match.
-    auto integer = [](VkFormat f) {
-      std::string_view n = format_name(f);
-      return n.find("UINT") != std::string_view::npos || n.find("SINT") != std::string_view::npos;
-    };
-    if (integer(img.desc.format) != integer(*img.declared_format))
-      return use + ", whose shader takes it as " +
-             (integer(*img.declared_format) ? "integer" : "float") + " like its declared " +
-             std::string(format_name(*img.declared_format));
-    if (formats && (formats(img.desc.format) & info.format_feature) != info.format_feature)
-      return use + ", which the device does not support for " + fmt;
-    return {};
+}
+
+// Why an overridden image's new format cannot serve this use, or "".
+std::string override_problem(const ImageNode& img, const Pass& pass, const AccessInfo& info,
+                             const FormatFeatureQuery& formats) {
+  const std::string fmt(format_name(img.desc.format));
+  const std::string use = "pass '" + pass.name + "' uses it as " + std::string(info.name);
+  if (info.depth != is_depth_format(img.desc.format))
+    return use + ", which needs a " + (info.depth ? "depth" : "colour") + " format";
+  // A storage image's format is declared in its shader (a layout qualifier
+  // such as rgba16f), which must match the view: the override cannot change it.
+  if (info.usage & VK_IMAGE_USAGE_STORAGE_BIT)
+    return use + ", whose shader declares the storage format " +
+           std::string(format_name(*img.declared_format));
+  // Shaders read and write an image as float or as integer vectors by its
+  // declared format (sampler2D against usampler2D, vec4 against uvec4
+  // outputs); Vulkan needs the format's numeric type to match.
+  auto integer = [](VkFormat f) {
+    std::string_view n = format_name(f);
+    return n.find("UINT") != std::string_view::npos || n.find("SINT") != std::string_view::npos;
   };
+  if (integer(img.desc.format) != integer(*img.declared_format))
+    return use + ", whose shader takes it as " +
+           (integer(*img.declared_format) ? "integer" : "float") + " like its declared " +
+           std::string(format_name(*img.declared_format));
+  if (formats && (formats(img.desc.format) & info.format_feature) != info.format_feature)
+    return use + ", which the device does not support for " + fmt;
+  return {};
+}
+
+// Validate, one use's access against its pass's type and its image's format.
+// `format_refused`: the image's override was refused already, so the format
+// checks are not reported again.
+void validate_use(const Pass& pass, const ImageUse& u, const ImageNode& img, bool format_refused,
+                  const FormatFeatureQuery& formats, const ErrorSink& err) {
+  const AccessInfo& info = access_info(u.access);
+  const std::string where =
+      "pass '" + pass.name + "' uses '" + img.desc.name + "' as " + std::string(info.name);
+  if (u.access == Access::None || u.access == Access::Count) err(where + ": not an access");
+  bool compute_access = (info.stages & VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT) != 0;
+  bool graphics_access =
+      info.attachment || (info.stages & (VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT |
+                                         VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT));
+  bool transfer_access = (info.stages & VK_PIPELINE_STAGE_2_TRANSFER_BIT) != 0;
+  if (pass.type == PassType::Compute && !compute_access)
+    err(where + ", which a compute pass cannot do");
+  if (pass.type == PassType::Graphics && !graphics_access)
+    err(where + ", which a graphics pass cannot do");
+  if (pass.type == PassType::Transfer && !transfer_access)
+    err(where + ", which a transfer pass cannot do");
+  if (!format_refused && info.depth != is_depth_format(img.desc.format) && u.access != Access::None)
+    err(where + " but its format " + std::string(format_name(img.desc.format)) +
+        (info.depth ? " is not a depth format" : " is a depth format"));
+  else if (!format_refused && info.depth && info.stencil != has_stencil_format(img.desc.format))
+    err(where + " but its format " + std::string(format_name(img.desc.format)) +
+        (info.stencil ? " has no stencil aspect"
+                      : " has a stencil aspect (use a DepthStencil access)"));
+  if (formats && !format_refused) {
+    VkFormatFeatureFlags2 have = formats(img.desc.format);
+    if ((have & info.format_feature) != info.format_feature)
+      err(where + " but the device does not support that for " +
+          std::string(format_name(img.desc.format)));
+  }
+  if (info.reads && u.image.version == 0 && !(img.imported && img.import_state.contents_valid))
+    err("pass '" + pass.name + "' reads '" + img.desc.name +
+        "', which no pass wrote and which was not imported with contents");
+}
+
+// Validate, each pass's uses: one access per image, each access one its pass
+// and format can do, a refused override reported once (for its first use its
+// new format cannot serve), and a graphics pass's attachments of one extent.
+void validate_passes(const Graph& g, const FormatFeatureQuery& formats, const ErrorSink& err) {
+  std::set<uint32_t> refused;
   for (const Pass& pass : g.passes()) {
     std::set<uint32_t> seen;
     std::optional<std::pair<ImageExtent, uint32_t>> attachment_extent;
@@ -236,52 +285,16 @@ void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatur
       if (u.image.id >= g.images().size()) continue;  // reported at declaration
       const ImageNode& img = g.images()[u.image.id];
       const AccessInfo& info = access_info(u.access);
-      const std::string where =
-          "pass '" + pass.name + "' uses '" + img.desc.name + "' as " + std::string(info.name);
       if (img.declared_format && !refused.count(u.image.id))
-        if (std::string why = override_problem(img, pass, info); !why.empty()) {
+        if (std::string why = override_problem(img, pass, info, formats); !why.empty()) {
           err("image '" + img.desc.name + "' cannot be " +
               std::string(format_name(img.desc.format)) + ": " + why);
           refused.insert(u.image.id);
         }
-      // A refused override is reported once, above, not again by the checks
-      // of the format below.
-      const bool format_refused = refused.count(u.image.id) != 0;
       if (!seen.insert(u.image.id).second)
         err("pass '" + pass.name + "' uses '" + img.desc.name +
             "' twice; declare one access that covers both (e.g. StorageReadWriteCompute)");
-      if (u.access == Access::None || u.access == Access::Count) err(where + ": not an access");
-      bool compute_access = (info.stages & VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT) != 0;
-      bool graphics_access =
-          info.attachment || (info.stages & (VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT |
-                                             VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT));
-      bool transfer_access = (info.stages & VK_PIPELINE_STAGE_2_TRANSFER_BIT) != 0;
-      if (pass.type == PassType::Compute && !compute_access)
-        err(where + ", which a compute pass cannot do");
-      if (pass.type == PassType::Graphics && !graphics_access)
-        err(where + ", which a graphics pass cannot do");
-      if (pass.type == PassType::Transfer && !transfer_access)
-        err(where + ", which a transfer pass cannot do");
-      if (!format_refused && info.depth != is_depth_format(img.desc.format) &&
-          u.access != Access::None)
-        err(where + " but its format " + std::string(format_name(img.desc.format)) +
-            (info.depth ? " is not a depth format" : " is a depth format"));
-      else if (!format_refused && info.depth && info.stencil != has_stencil_format(img.desc.format))
-        err(where + " but its format " + std::string(format_name(img.desc.format)) +
-            (info.stencil ? " has no stencil aspect"
-                          : " has a stencil aspect (use a DepthStencil access)"));
-      if (formats && !format_refused) {
-        VkFormatFeatureFlags2 have = formats(img.desc.format);
-        if ((have & info.format_feature) != info.format_feature)
-          err(where + " but the device does not support that for " +
-              std::string(format_name(img.desc.format)));
-      }
-      if (!info.reads || info.writes) {
-        // fine: writes may target anything declared
-      }
-      if (info.reads && u.image.version == 0 && !(img.imported && img.import_state.contents_valid))
-        err("pass '" + pass.name + "' reads '" + img.desc.name +
-            "', which no pass wrote and which was not imported with contents");
+      validate_use(pass, u, img, refused.count(u.image.id) != 0, formats, err);
       if (info.attachment) {
         std::pair<ImageExtent, uint32_t> ext{img.desc.extent, img.desc.layers};
         auto same = [](const ImageExtent& a, const ImageExtent& b) {
@@ -297,11 +310,24 @@ void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatur
     if (pass.type == PassType::Graphics && !attachment_extent)
       err("graphics pass '" + pass.name + "' has no attachment");
   }
+}
+
+// Validate, the exports: an exported image has contents.
+void validate_exports(const Graph& g, const ErrorSink& err) {
   for (const ImageNode& img : g.images()) {
     if (img.export_access && img.latest_version == 0 &&
         !(img.imported && img.import_state.contents_valid))
       err("image '" + img.desc.name + "' is exported but no pass writes it");
   }
+}
+
+void validate(const Graph& g, uint32_t out_w, uint32_t out_h, const FormatFeatureQuery& formats,
+              std::vector<CompileError>& errors) {
+  const ErrorSink err = [&](std::string m) { errors.push_back({"validate", std::move(m)}); };
+  validate_images(g, out_w, out_h, err);
+  validate_override_names(g, err);
+  validate_passes(g, formats, err);
+  validate_exports(g, err);
 }
 
 // Reference counting from the exports backwards (Filament's culling): a pass
@@ -565,6 +591,159 @@ std::vector<MemoryBlock> pack(std::vector<PhysicalImage>& images) {
   return blocks;
 }
 
+// Lifetimes: the first and last position in the order at which each image
+// is used (the export barriers count as a use at the end of the frame).
+struct Lifetimes {
+  std::vector<bool> touched;  // used by a kept pass, or exported
+  std::vector<uint32_t> first_use, last_use;
+};
+
+Lifetimes lifetimes(const Graph& g, const std::vector<uint32_t>& ordered) {
+  const size_t n = g.images().size();
+  const uint32_t end_of_frame = uint32_t(ordered.size());
+  Lifetimes l{std::vector<bool>(n, false), std::vector<uint32_t>(n, UINT32_MAX),
+              std::vector<uint32_t>(n, 0)};
+  for (uint32_t pos = 0; pos < ordered.size(); ++pos)
+    for (const ImageUse& u : g.passes()[ordered[pos]].uses) {
+      l.touched[u.image.id] = true;
+      l.first_use[u.image.id] = std::min(l.first_use[u.image.id], pos);
+      l.last_use[u.image.id] = pos;
+    }
+  for (uint32_t i = 0; i < n; ++i) {
+    if (!g.images()[i].export_access) continue;
+    l.touched[i] = true;
+    if (l.first_use[i] == UINT32_MAX) l.first_use[i] = end_of_frame;
+    l.last_use[i] = end_of_frame;
+  }
+  return l;
+}
+
+// Allocate: concrete extents, the union of the usages the kept uses need,
+// and the memory each image needs. Images no kept pass touches are culled.
+void allocate(const Graph& g, const std::vector<uint32_t>& ordered, const Lifetimes& life,
+              const CompileOptions& options, CompiledGraph& c) {
+  const auto& images = g.images();
+  c.device_memory = bool(options.memory);
+  for (uint32_t i = 0; i < images.size(); ++i) {
+    if (!life.touched[i]) {
+      c.culled_images.push_back(i);
+      continue;
+    }
+    const ImageDesc& d = images[i].desc;
+    PhysicalImage ph;
+    ph.image = i;
+    if (d.extent.kind == ImageExtent::Kind::Absolute) {
+      ph.width = d.extent.width;
+      ph.height = d.extent.height;
+      ph.depth = d.extent.depth;
+    } else {
+      ph.width = std::max(1u, uint32_t(float(c.output_width) * d.extent.scale_x));
+      ph.height = std::max(1u, uint32_t(float(c.output_height) * d.extent.scale_y));
+    }
+    ph.layers = d.layers;
+    for (uint32_t p : ordered)
+      for (const ImageUse& u : g.passes()[p].uses)
+        if (u.image.id == i) ph.usage |= access_info(u.access).usage;
+    if (images[i].export_access) ph.usage |= access_info(*images[i].export_access).usage;
+    if (images[i].imported && images[i].import_state.last_access != Access::None)
+      ph.usage |= access_info(images[i].import_state.last_access).usage;
+    ph.first_use = life.first_use[i];
+    ph.last_use = life.last_use[i];
+    // Imported images outlive the frame; exported ones are read after it.
+    ph.transient = !images[i].imported && !images[i].export_access;
+    ph.memory = options.memory ? options.memory(d, ph) : estimated_image_memory(d, ph);
+    if (ph.transient) c.transient_bytes += ph.memory.size;
+    c.images.push_back(ph);
+  }
+}
+
+// Alias: the packing is computed either way, so the dump can compare; with
+// aliasing off every image keeps memory of its own.
+void alias(bool aliasing, CompiledGraph& c) {
+  std::vector<PhysicalImage> packed = c.images;
+  std::vector<MemoryBlock> blocks = pack(packed);
+  for (const MemoryBlock& b : blocks) c.aliased_transient_bytes += b.size;
+  if (aliasing) {
+    c.images = std::move(packed);
+    c.blocks = std::move(blocks);
+    c.aliasing = true;
+  }
+}
+
+// Who hands memory over to whom: an aliased image's predecessors are the
+// images whose bytes it overlaps in its block and whose lifetime ended
+// before its own began. Indexed by image id.
+std::vector<std::vector<uint32_t>> memory_predecessors(const CompiledGraph& c, size_t images) {
+  std::vector<std::vector<uint32_t>> predecessors(images);
+  for (const PhysicalImage& a : c.images) {
+    if (a.block == UINT32_MAX) continue;
+    for (const PhysicalImage& b : c.images)
+      if (b.block == a.block && b.image != a.image && b.last_use < a.first_use &&
+          ranges_overlap(a, b))
+        predecessors[a.image].push_back(b.image);
+  }
+  return predecessors;
+}
+
+// The hand-over: an aliased image's first use (a write: validate refuses
+// reading a transient image nobody wrote) starts from UNDEFINED, and its
+// barrier also waits on every access of the images that held the memory
+// before, flushing their writes, so nothing of theirs is still in flight when
+// this image's layout transition reuses the bytes.
+Barrier hand_over(std::optional<Barrier> b, const ImageUse& u,
+                  const std::vector<uint32_t>& predecessors, const std::vector<ImageState>& state) {
+  if (!b) {
+    b = Barrier{};
+    b->image = u.image.id;
+    b->new_layout = access_info(u.access).layout;
+    b->dst_stages = access_info(u.access).stages;
+    b->dst_access = access_info(u.access).access;
+    b->base_layer = u.base_layer;
+    b->layer_count = u.layer_count;
+  }
+  b->old_layout = VK_IMAGE_LAYOUT_UNDEFINED;
+  // Every layer: the whole image takes over the memory at once.
+  b->base_layer = 0;
+  b->layer_count = UINT32_MAX;
+  if (b->src_stages == VK_PIPELINE_STAGE_2_NONE) b->src_stages = 0;
+  for (uint32_t prev : predecessors) {
+    const ImageState& ps = state[prev];
+    b->src_stages |= (ps.write_available ? ps.visible_stages : ps.write_stages) | ps.read_stages;
+    if (ps.has_write && !ps.write_available) b->src_access |= ps.write_access;
+  }
+  if (b->src_stages == 0) b->src_stages = VK_PIPELINE_STAGE_2_NONE;
+  return *b;
+}
+
+// Plan barriers: each kept pass in order with the barriers before it, then
+// the final barriers to the export states.
+void plan_barriers(const Graph& g, const std::vector<uint32_t>& ordered, const Lifetimes& life,
+                   const std::vector<std::vector<uint32_t>>& predecessors, CompiledGraph& c) {
+  const auto& images = g.images();
+  std::vector<ImageState> state(images.size());
+  for (uint32_t i = 0; i < images.size(); ++i) state[i] = initial_state(images[i]);
+  for (uint32_t pos = 0; pos < ordered.size(); ++pos) {
+    uint32_t p = ordered[pos];
+    PlannedPass planned{p, {}};
+    for (const ImageUse& u : g.passes()[p].uses) {
+      const ImageNode& img = images[u.image.id];
+      bool whole =
+          u.base_layer == 0 && (u.layer_count == UINT32_MAX || u.layer_count >= img.desc.layers);
+      std::optional<Barrier> b =
+          plan_use(u.image.id, state[u.image.id], u.access, whole, u.base_layer, u.layer_count);
+      if (pos == life.first_use[u.image.id] && !predecessors[u.image.id].empty())
+        b = hand_over(b, u, predecessors[u.image.id], state);
+      if (b) planned.barriers.push_back(*b);
+    }
+    c.order.push_back(std::move(planned));
+  }
+  for (uint32_t i = 0; i < images.size(); ++i) {
+    if (!images[i].export_access) continue;
+    if (auto b = plan_use(i, state[i], *images[i].export_access, true, 0, UINT32_MAX))
+      c.final_barriers.push_back(*b);
+  }
+}
+
 }  // namespace
 
 CompileResult Graph::compile(uint32_t out_w, uint32_t out_h,
@@ -574,6 +753,7 @@ CompileResult Graph::compile(uint32_t out_w, uint32_t out_h,
   return compile(out_w, out_h, options);
 }
 
+// The phases in turn; validate's and order's errors end the compile.
 CompileResult Graph::compile(uint32_t out_w, uint32_t out_h, const CompileOptions& options) const {
   CompileResult r;
   r.errors = declare_errors_;
@@ -583,137 +763,14 @@ CompileResult Graph::compile(uint32_t out_w, uint32_t out_h, const CompileOption
   CompiledGraph c;
   c.output_width = out_w;
   c.output_height = out_h;
-  Flow flow = build_flow(*this);
-  std::vector<bool> kept = cull(*this, flow, c.culled);
-  auto ordered = order(*this, flow, kept, r.errors);
+  const Flow flow = build_flow(*this);
+  const std::vector<bool> kept = cull(*this, flow, c.culled);
+  const std::optional<std::vector<uint32_t>> ordered = order(*this, flow, kept, r.errors);
   if (!ordered) return r;
-  const uint32_t end_of_frame = uint32_t(ordered->size());
-
-  // Lifetimes: the first and last position in the order at which each image
-  // is used (the export barriers count as a use at the end of the frame).
-  std::vector<bool> touched(images_.size(), false);
-  std::vector<uint32_t> first_use(images_.size(), UINT32_MAX), last_use(images_.size(), 0);
-  for (uint32_t pos = 0; pos < ordered->size(); ++pos)
-    for (const ImageUse& u : passes_[(*ordered)[pos]].uses) {
-      touched[u.image.id] = true;
-      first_use[u.image.id] = std::min(first_use[u.image.id], pos);
-      last_use[u.image.id] = pos;
-    }
-  for (uint32_t i = 0; i < images_.size(); ++i) {
-    if (!images_[i].export_access) continue;
-    touched[i] = true;
-    if (first_use[i] == UINT32_MAX) first_use[i] = end_of_frame;
-    last_use[i] = end_of_frame;
-  }
-
-  // Allocate: concrete extents, the union of the usages the kept uses need,
-  // and the memory each image needs.
-  c.device_memory = bool(options.memory);
-  for (uint32_t i = 0; i < images_.size(); ++i) {
-    if (!touched[i]) {
-      c.culled_images.push_back(i);
-      continue;
-    }
-    const ImageDesc& d = images_[i].desc;
-    PhysicalImage ph;
-    ph.image = i;
-    if (d.extent.kind == ImageExtent::Kind::Absolute) {
-      ph.width = d.extent.width;
-      ph.height = d.extent.height;
-      ph.depth = d.extent.depth;
-    } else {
-      ph.width = std::max(1u, uint32_t(float(out_w) * d.extent.scale_x));
-      ph.height = std::max(1u, uint32_t(float(out_h) * d.extent.scale_y));
-    }
-    ph.layers = d.layers;
-    for (uint32_t p : *ordered)
-      for (const ImageUse& u : passes_[p].uses)
-        if (u.image.id == i) ph.usage |= access_info(u.access).usage;
-    if (images_[i].export_access) ph.usage |= access_info(*images_[i].export_access).usage;
-    if (images_[i].imported && images_[i].import_state.last_access != Access::None)
-      ph.usage |= access_info(images_[i].import_state.last_access).usage;
-    ph.first_use = first_use[i];
-    ph.last_use = last_use[i];
-    // Imported images outlive the frame; exported ones are read after it.
-    ph.transient = !images_[i].imported && !images_[i].export_access;
-    ph.memory = options.memory ? options.memory(d, ph) : estimated_image_memory(d, ph);
-    if (ph.transient) c.transient_bytes += ph.memory.size;
-    c.images.push_back(ph);
-  }
-
-  // Alias: the packing is computed either way, so the dump can compare; with
-  // aliasing off every image keeps memory of its own.
-  {
-    std::vector<PhysicalImage> packed = c.images;
-    std::vector<MemoryBlock> blocks = pack(packed);
-    for (const MemoryBlock& b : blocks) c.aliased_transient_bytes += b.size;
-    if (options.aliasing) {
-      c.images = std::move(packed);
-      c.blocks = std::move(blocks);
-      c.aliasing = true;
-    }
-  }
-  // Who hands memory over to whom: an aliased image's predecessors are the
-  // images whose bytes it overlaps in its block and whose lifetime ended
-  // before its own began.
-  std::vector<std::vector<uint32_t>> predecessors(images_.size());
-  for (const PhysicalImage& a : c.images) {
-    if (a.block == UINT32_MAX) continue;
-    for (const PhysicalImage& b : c.images)
-      if (b.block == a.block && b.image != a.image && b.last_use < a.first_use &&
-          ranges_overlap(a, b))
-        predecessors[a.image].push_back(b.image);
-  }
-
-  // Plan barriers.
-  std::vector<ImageState> state(images_.size());
-  for (uint32_t i = 0; i < images_.size(); ++i) state[i] = initial_state(images_[i]);
-  for (uint32_t pos = 0; pos < ordered->size(); ++pos) {
-    uint32_t p = (*ordered)[pos];
-    PlannedPass planned{p, {}};
-    for (const ImageUse& u : passes_[p].uses) {
-      const ImageNode& img = images_[u.image.id];
-      bool whole =
-          u.base_layer == 0 && (u.layer_count == UINT32_MAX || u.layer_count >= img.desc.layers);
-      std::optional<Barrier> b =
-          plan_use(u.image.id, state[u.image.id], u.access, whole, u.base_layer, u.layer_count);
-      if (pos == first_use[u.image.id] && !predecessors[u.image.id].empty()) {
-        // The hand-over: this first use (a write: validate refuses reading a
-        // transient image nobody wrote) starts from UNDEFINED, and its barrier
-        // also waits on every access of the images that held the memory
-        // before, flushing their writes, so nothing of theirs is still in
-        // flight when this image's layout transition reuses the bytes.
-        if (!b) {
-          b = Barrier{};
-          b->image = u.image.id;
-          b->new_layout = access_info(u.access).layout;
-          b->dst_stages = access_info(u.access).stages;
-          b->dst_access = access_info(u.access).access;
-          b->base_layer = u.base_layer;
-          b->layer_count = u.layer_count;
-        }
-        b->old_layout = VK_IMAGE_LAYOUT_UNDEFINED;
-        // Every layer: the whole image takes over the memory at once.
-        b->base_layer = 0;
-        b->layer_count = UINT32_MAX;
-        if (b->src_stages == VK_PIPELINE_STAGE_2_NONE) b->src_stages = 0;
-        for (uint32_t prev : predecessors[u.image.id]) {
-          const ImageState& ps = state[prev];
-          b->src_stages |=
-              (ps.write_available ? ps.visible_stages : ps.write_stages) | ps.read_stages;
-          if (ps.has_write && !ps.write_available) b->src_access |= ps.write_access;
-        }
-        if (b->src_stages == 0) b->src_stages = VK_PIPELINE_STAGE_2_NONE;
-      }
-      if (b) planned.barriers.push_back(*b);
-    }
-    c.order.push_back(std::move(planned));
-  }
-  for (uint32_t i = 0; i < images_.size(); ++i) {
-    if (!images_[i].export_access) continue;
-    if (auto b = plan_use(i, state[i], *images_[i].export_access, true, 0, UINT32_MAX))
-      c.final_barriers.push_back(*b);
-  }
+  const Lifetimes life = lifetimes(*this, *ordered);
+  allocate(*this, *ordered, life, options, c);
+  alias(options.aliasing, c);
+  plan_barriers(*this, *ordered, life, memory_predecessors(c, images_.size()), c);
   r.graph = std::move(c);
   return r;
 }

@@ -316,6 +316,31 @@ TEST(FrameGraph, TheShadowMapIsKeptOrDrawnOnItsOwn) {
                                              "terrain_shade", "sky", "output"}));
 }
 
+// Each persistent image as declared once (persistent_image): made after what
+// it is made from (the renderer decides validity in that order), and imported
+// by the frame that makes it with its description, then left in its state.
+TEST(FrameGraph, PersistentImagesAreImportedAndLeftAsDeclared) {
+  for (size_t p = 0; p < kPersistentCount; ++p)
+    for (Persistent from : persistent_image(Persistent(p)).made_from)
+      EXPECT_LT(size_t(from), p) << persistent_image(Persistent(p)).desc({}).name;
+  FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(
+      load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/valley.gltf")));
+  spec.shaft_method = ShaftMethod::Epipolar;
+  spec.epipolar_trees = true;
+  std::array<bool, kPersistentCount> stale{};
+  const FrameGraph f = build_frame(spec, stale);
+  for (Persistent p : {Persistent::GsunTable, Persistent::DomeRayleigh, Persistent::DomeMie,
+                       Persistent::ShadowMap, Persistent::EpipolarMinMax}) {
+    const PersistentImage& decl = persistent_image(p);
+    ASSERT_NE(f.persistent_ids[size_t(p)], UINT32_MAX) << decl.desc(spec).name;
+    const ImageNode& img = f.graph.images()[f.persistent_ids[size_t(p)]];
+    EXPECT_EQ(img.desc.name, decl.desc(spec).name);
+    EXPECT_TRUE(img.imported && !img.import_state.contents_valid) << img.desc.name;
+    EXPECT_EQ(img.import_state.last_access, decl.state) << img.desc.name;
+    EXPECT_EQ(img.export_access, std::optional<Access>(decl.state)) << img.desc.name;
+  }
+}
+
 TEST(FrameGraph, TerrainScenesHaveShadowMapTerrainAndDepth) {
   for (const char* scene : {"valley.gltf", "noon.gltf"}) {
     Lists l = frame_of(scene, true, ShaftMethod::None);

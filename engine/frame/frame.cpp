@@ -20,28 +20,6 @@
 
 namespace shafts {
 
-const char* persistent_name(Persistent p) {
-  switch (p) {
-    case Persistent::GsunTable:
-      return "gsun_table";
-    case Persistent::DomeRayleigh:
-      return "sky_dome_rayleigh";
-    case Persistent::DomeMie:
-      return "sky_dome_mie";
-    case Persistent::ShadowMap:
-      return "shadow_map";
-    case Persistent::ShadowMin1:
-      return "shafts_cull_min1";
-    case Persistent::ShadowMin2:
-      return "shafts_cull_min2";
-    case Persistent::EpipolarMinMax:
-      return "shafts_epipolar_minmax";
-    case Persistent::Count:
-      break;
-  }
-  return "?";
-}
-
 std::string gsun_key(const FrameSpec& s) {
   const AtmosphereParams& a = s.atmosphere;
   std::ostringstream o;
@@ -91,6 +69,46 @@ std::string shadow_map_key(const FrameSpec& s) {
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 4; ++r) o << ' ' << f.light_from_anchor[c][r];
   return o.str();
+}
+
+const PersistentImage& persistent_image(Persistent p) {
+  // In the order of the enum. Each is left sampled by the passes that read it
+  // last in a frame.
+  static const std::array<PersistentImage, kPersistentCount> images = {{
+      // Step 1, the g_sun table (passes/gsun.h), read by the sky's fragment shaders.
+      {.desc = [](const FrameSpec&) { return gsun_table_desc(); },
+       .key = gsun_key,
+       .state = Access::SampledFragment},
+      // Step 1, the sky dome (passes/sky.h), integrated from the g_sun table.
+      {.desc = [](const FrameSpec&) { return sky_dome_desc("sky_dome_rayleigh"); },
+       .key = dome_key,
+       .state = Access::SampledFragment,
+       .made_from = {Persistent::GsunTable}},
+      {.desc = [](const FrameSpec&) { return sky_dome_desc("sky_dome_mie"); },
+       .key = dome_key,
+       .state = Access::SampledFragment,
+       .made_from = {Persistent::GsunTable}},
+      // Step 2, the shadow map (passes/shadow_map.h), drawn from the terrain.
+      {.desc = [](const FrameSpec& s) { return shadow_map_desc(s.shadow_map_size); },
+       .key = shadow_map_key,
+       .state = Access::DepthSampledFragment},
+      // Step 5, made from the shadow map for the shafts' compute passes: the
+      // cull mask's min maps (passes/shafts_cull.h) and the epipolar trees'
+      // block min/max map (passes/epipolar.h).
+      {.desc = [](const FrameSpec& s) { return shadow_min_map_desc(1, s.shadow_map_size); },
+       .key = shadow_map_key,
+       .state = Access::SampledCompute,
+       .made_from = {Persistent::ShadowMap}},
+      {.desc = [](const FrameSpec& s) { return shadow_min_map_desc(2, s.shadow_map_size); },
+       .key = shadow_map_key,
+       .state = Access::SampledCompute,
+       .made_from = {Persistent::ShadowMap}},
+      {.desc = [](const FrameSpec& s) { return epipolar_minmax_desc(s.shadow_map_size); },
+       .key = shadow_map_key,
+       .state = Access::SampledCompute,
+       .made_from = {Persistent::ShadowMap}},
+  }};
+  return images[size_t(p)];
 }
 
 double pre_exposure(const FrameSpec& s) {
@@ -160,26 +178,29 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
   std::vector<FormatOverride> overrides;
   for (const auto& [image, format] : spec.image_formats) overrides.push_back({image, format});
   g.set_format_overrides(std::move(overrides));  // before any image is declared
-  auto persistent = [&](Persistent p, ImageDesc desc, Access state = Access::SampledFragment) {
-    // A persistent image ends every frame sampled by fragment shaders, which is
-    // the state the next frame imports it in.
-    ImageHandle h = g.import_image(std::move(desc), {state, valid[size_t(p)]});
+  // A persistent image (persistent_image) is imported with its contents when
+  // they are valid; the step that makes it redraws it otherwise and, as every
+  // step that changes its state, exports it in the state the next frame
+  // imports it in (keep).
+  auto persistent = [&](Persistent p) {
+    const PersistentImage& decl = persistent_image(p);
+    ImageHandle h = g.import_image(decl.desc(spec), {decl.state, valid[size_t(p)]});
     f.persistent_ids[size_t(p)] = h.id;
     return h;
   };
-  ImageHandle gsun = persistent(Persistent::GsunTable, gsun_table_desc());
-  SkyDome dome{persistent(Persistent::DomeRayleigh, sky_dome_desc("sky_dome_rayleigh")),
-               persistent(Persistent::DomeMie, sky_dome_desc("sky_dome_mie"))};
+  auto keep = [&](Persistent p, ImageHandle h) { g.export_image(h, persistent_image(p).state); };
+  ImageHandle gsun = persistent(Persistent::GsunTable);
+  SkyDome dome{persistent(Persistent::DomeRayleigh), persistent(Persistent::DomeMie)};
 
   // Step 1: the sky. The table and the dome are recomputed only when stale.
   if (!valid[size_t(Persistent::GsunTable)]) {
     gsun = gsun_pass(g, gsun);
-    g.export_image(gsun, Access::SampledFragment);
+    keep(Persistent::GsunTable, gsun);
   }
   if (!valid[size_t(Persistent::DomeRayleigh)] || !valid[size_t(Persistent::DomeMie)]) {
     dome = sky_integrate_pass(g, gsun, dome);
-    g.export_image(dome.rayleigh, Access::SampledFragment);
-    g.export_image(dome.mie, Access::SampledFragment);
+    keep(Persistent::DomeRayleigh, dome.rayleigh);
+    keep(Persistent::DomeMie, dome.mie);
   }
   ImageHandle hdr = g.create_image({"hdr", VK_FORMAT_R16G16B16A16_SFLOAT, ImageExtent::relative()});
   // The unshadowed scattering seen from the camera (passes/scatter_volume.h),
@@ -209,11 +230,10 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     // (engine/scene/shadow_fit.h), so it is kept across frames and drawn only
     // when its key changes. It ends every frame in the state it is imported in
     // (exported even when only read: the ray march samples it from compute).
-    ImageHandle shadow = persistent(Persistent::ShadowMap, shadow_map_desc(spec.shadow_map_size),
-                                    Access::DepthSampledFragment);
+    ImageHandle shadow = persistent(Persistent::ShadowMap);
     if (!valid[size_t(Persistent::ShadowMap)])
       shadow = shadow_map_pass(g, shadow, shadow_map_fit(spec), terrain);
-    g.export_image(shadow, Access::DepthSampledFragment);
+    keep(Persistent::ShadowMap, shadow);
     const ScatterVolume aerial = volume();
     ImageHandle depth = g.create_image({"depth", VK_FORMAT_D32_SFLOAT, ImageExtent::relative()});
     TerrainOutputs t =
@@ -226,25 +246,19 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     shaft_in.shadow_map = shadow;
     if (shafts_cull_applies(spec)) {
       // The shadow map's min maps, for the slices' cull mask: kept with it.
-      ShadowMinMaps m{
-          persistent(Persistent::ShadowMin1, shadow_min_map_desc(1, spec.shadow_map_size),
-                     Access::SampledCompute),
-          persistent(Persistent::ShadowMin2, shadow_min_map_desc(2, spec.shadow_map_size),
-                     Access::SampledCompute)};
+      ShadowMinMaps m{persistent(Persistent::ShadowMin1), persistent(Persistent::ShadowMin2)};
       if (!valid[size_t(Persistent::ShadowMin1)] || !valid[size_t(Persistent::ShadowMin2)])
         m = shadow_min_maps_pass(g, shadow, m);
-      g.export_image(m.min1, Access::SampledCompute);
-      g.export_image(m.min2, Access::SampledCompute);
+      keep(Persistent::ShadowMin1, m.min1);
+      keep(Persistent::ShadowMin2, m.min2);
       shaft_in.shadow_min1 = m.min1;
       shaft_in.shadow_min2 = m.min2;
     }
     if (epipolar_trees_apply(spec)) {
       // The epipolar trees' block min/max map: kept with the shadow map.
-      ImageHandle m =
-          persistent(Persistent::EpipolarMinMax, epipolar_minmax_desc(spec.shadow_map_size),
-                     Access::SampledCompute);
+      ImageHandle m = persistent(Persistent::EpipolarMinMax);
       if (!valid[size_t(Persistent::EpipolarMinMax)]) m = epipolar_minmax_pass(g, shadow, m);
-      g.export_image(m, Access::SampledCompute);
+      keep(Persistent::EpipolarMinMax, m);
       shaft_in.shadow_minmax = m;
     }
   } else {

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "engine/graph/graph.h"
 #include "engine/scene/frame_spec.h"
@@ -17,12 +18,11 @@
 
 namespace shafts {
 
-// Images that outlive a frame: the g_sun table (depends on the atmosphere),
-// the sky dome (depends also on the sun altitude and the viewpoint height)
-// and the terrain's shadow map (depends on the terrain, the sun direction and
-// the map's size, not on the camera: engine/scene/shadow_fit.h).
-// ShadowMin1/2: the shadow map's min maps for the shaft slices' cull mask
-// (passes/shafts_cull.h), kept on the shadow map's key.
+// Images that outlive a frame: the g_sun table, the sky dome, the terrain's
+// shadow map, and what is made from the shadow map (the shaft slices' cull
+// min maps, passes/shafts_cull.h, and the epipolar trees' block min/max map,
+// passes/epipolar.h). In the order they are made: an image comes after those
+// it is made from.
 enum class Persistent {
   GsunTable,
   DomeRayleigh,
@@ -30,17 +30,33 @@ enum class Persistent {
   ShadowMap,
   ShadowMin1,
   ShadowMin2,
-  EpipolarMinMax,  // the epipolar trees' block min/max map (passes/epipolar.h), the same key
+  EpipolarMinMax,
   Count
 };
 constexpr size_t kPersistentCount = size_t(Persistent::Count);
-const char* persistent_name(Persistent p);
 
-// Cache keys: a persistent image is reused while its key is unchanged.
+// A persistent image, declared once (frame.cpp), for the step of build_frame
+// that makes it and for the renderer that keeps it: its description at a
+// frame's settings; the key its contents are reused on (kept while the key is
+// unchanged); the state every frame leaves it in, which the next imports it
+// in; and the persistent images it is made from, so that redrawing one of
+// those makes it stale too. Its usage flags are the ones the graph derives
+// from its uses (CompiledGraph), not chosen here.
+struct PersistentImage {
+  ImageDesc (*desc)(const FrameSpec&) = nullptr;
+  std::string (*key)(const FrameSpec&) = nullptr;
+  Access state = Access::None;
+  std::vector<Persistent> made_from;
+};
+const PersistentImage& persistent_image(Persistent p);
+
+// The keys: the g_sun table's depends on the atmosphere; the sky dome's also
+// on the sun altitude and the viewpoint height; the shadow map's on its size
+// and fit (the sun direction and the terrain's bounds, not the camera:
+// engine/scene/shadow_fit.h). Which terrain the map was drawn from the
+// renderer checks itself (by the scene it uploaded).
 std::string gsun_key(const FrameSpec& s);
 std::string dome_key(const FrameSpec& s);
-// The shadow map's key holds its size and fit; which terrain it was drawn from
-// the renderer checks itself (by the scene it uploaded).
 std::string shadow_map_key(const FrameSpec& s);
 
 struct FrameGraph {

@@ -6,11 +6,6 @@
 
 #include "engine/vk/vk_check.h"
 #include "passes/clouds.h"
-#include "passes/epipolar.h"
-#include "passes/gsun.h"
-#include "passes/shadow_map.h"
-#include "passes/shafts_cull.h"
-#include "passes/sky.h"
 
 namespace shafts {
 
@@ -18,7 +13,6 @@ Renderer::Renderer(const DeviceOptions& options) : device_(create_device(options
   uniforms_ = create_buffer(*device_, "frame_uniforms", sizeof(gpu::FrameUniforms),
                             VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
   timer_ = create_gpu_timer(*device_, "pass_timer", 64);
-  ensure_persistent_images();
 }
 
 Renderer::~Renderer() {
@@ -35,74 +29,45 @@ Renderer::~Renderer() {
   destroy_buffer(*device_, uniforms_);
 }
 
-void Renderer::ensure_persistent_images() {
-  auto make = [&](Persistent p, const ImageDesc& desc, VkImageUsageFlags usage) {
-    Image& img = persistent_[size_t(p)];
-    if (img.image) return;
-    ImageCreateInfo info;
-    info.name = desc.name;
-    info.format = desc.format;
-    info.extent = {desc.extent.width, desc.extent.height, 1};
-    info.usage = usage;
+bool Renderer::make_persistent_images(const FrameGraph& f, const CompiledGraph& c) {
+  bool rebuild = false;
+  for (size_t p = 0; p < kPersistentCount; ++p) {
+    const PhysicalImage* ph =
+        f.persistent_ids[p] == UINT32_MAX ? nullptr : c.physical(f.persistent_ids[p]);
+    if (!ph) continue;  // not in this frame, or no kept pass uses it
+    const ImageNode& node = f.graph.images()[ph->image];
+    ImageCreateInfo info = graph_image_info(node.desc, *ph);
+    Image& img = persistent_[p];
+    const bool fits = img.image && img.format == info.format &&
+                      img.extent.width == info.extent.width &&
+                      img.extent.height == info.extent.height &&
+                      img.extent.depth == info.extent.depth && img.layers == info.layers;
+    if (fits && (img.usage & info.usage) == info.usage) continue;
+    if (img.image) {
+      // Keep the usage of the frames before, so that frames that use the
+      // image differently do not make it again and again.
+      if (fits) info.usage |= img.usage;
+      // render() waits for each frame; the wait is for work recorded outside
+      // it (as upload_scene does before freeing the terrain's buffers).
+      VK_CHECK(vkDeviceWaitIdle(device_->device));
+      destroy_image(*device_, img);
+    }
+    // Its layout is UNDEFINED, not the state frames import it in; that is
+    // safe because the frame that finds it invalid (its key dropped here)
+    // starts by drawing all of it, and the graph discards the old contents on
+    // that write (the barrier's old layout is UNDEFINED).
     img = create_image(*device_, info);
-    // Persistent images start every frame in the state a frame leaves them in
-    // (sampled by fragment shaders); put a fresh one there once.
-    std::vector<uint8_t> zeros(size_t(info.extent.width) * info.extent.height *
-                               format_texel_size(info.format));
-    upload_image(*device_, img, zeros.data(), zeros.size(),
-                 VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                 VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
-  };
-  const VkImageUsageFlags sampled = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
-                                    VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-  make(Persistent::GsunTable, gsun_table_desc(), sampled | VK_IMAGE_USAGE_STORAGE_BIT);
-  make(Persistent::DomeRayleigh, sky_dome_desc("sky_dome_rayleigh"),
-       sampled | VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
-  make(Persistent::DomeMie, sky_dome_desc("sky_dome_mie"),
-       sampled | VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
-  // The shadow map's size comes with the frame (ensure_shadow_map).
+    invalidate(Persistent(p));
+    rebuild = rebuild || node.import_state.contents_valid;
+  }
+  return rebuild;
 }
 
-void Renderer::ensure_shadow_map(uint32_t size) {
-  Image& img = persistent_[size_t(Persistent::ShadowMap)];
-  if (img.image && img.extent.width == size && img.extent.height == size) return;
-  if (img.image) {
-    // A size change (`--shadow-map-size` between frames): a new image.
-    // render() waits for each frame; the wait is for work recorded outside
-    // it (as upload_scene does before freeing the terrain's buffers).
-    VK_CHECK(vkDeviceWaitIdle(device_->device));
-    destroy_image(*device_, img);
-  }
-  const ImageDesc desc = shadow_map_desc(size);
-  ImageCreateInfo info;
-  info.name = desc.name;
-  info.format = desc.format;
-  info.extent = {size, size, 1};
-  info.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
-               VK_IMAGE_USAGE_TRANSFER_SRC_BIT;  // read back like any intermediate
-  img = create_image(*device_, info);
-  // Its layout is UNDEFINED, not the state frames import it in; that is safe
-  // because a frame that finds it invalid (its key dropped here) starts by
-  // drawing it, and the graph discards the old contents on that write (the
-  // barrier's old layout is UNDEFINED).
-  persistent_key_[size_t(Persistent::ShadowMap)].clear();
-  // Its min maps (passes/shafts_cull.h) and the epipolar trees' block
-  // min/max map follow its size, and the same rule.
-  auto recreate = [&](Persistent p, const ImageDesc& md) {
-    Image& m = persistent_[size_t(p)];
-    if (m.image) destroy_image(*device_, m);
-    ImageCreateInfo mi;
-    mi.name = md.name;
-    mi.format = md.format;
-    mi.extent = {md.extent.width, md.extent.height, 1};
-    mi.usage =
-        VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-    m = create_image(*device_, mi);
-    persistent_key_[size_t(p)].clear();
-  };
-  recreate(Persistent::ShadowMin1, shadow_min_map_desc(1, size));
-  recreate(Persistent::ShadowMin2, shadow_min_map_desc(2, size));
-  recreate(Persistent::EpipolarMinMax, epipolar_minmax_desc(size));
+void Renderer::invalidate(Persistent p) {
+  persistent_key_[size_t(p)].clear();
+  for (size_t q = 0; q < kPersistentCount; ++q)
+    for (Persistent from : persistent_image(Persistent(q)).made_from)
+      if (from == p) invalidate(Persistent(q));
 }
 
 const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
@@ -136,9 +101,7 @@ const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
                 VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT);
   terrain_.index_count = uint32_t(indices.size());
   terrain_scene_ = spec.scene;
-  persistent_key_[size_t(Persistent::ShadowMap)].clear();  // drawn from the old terrain
-  persistent_key_[size_t(Persistent::ShadowMin1)].clear();
-  persistent_key_[size_t(Persistent::ShadowMin2)].clear();
+  invalidate(Persistent::ShadowMap);  // drawn from the old terrain, and what is made from it
   return &terrain_;
 }
 
@@ -161,23 +124,18 @@ void Renderer::reload_shaders() {
 }
 
 std::array<bool, kPersistentCount> Renderer::valid_for(const FrameSpec& spec) const {
+  // In the order they are made, so that what an image is made from is decided first.
   std::array<bool, kPersistentCount> v{};
-  v[size_t(Persistent::GsunTable)] =
-      persistent_key_[size_t(Persistent::GsunTable)] == gsun_key(spec);
-  std::string dk = dome_key(spec);
-  v[size_t(Persistent::DomeRayleigh)] = persistent_key_[size_t(Persistent::DomeRayleigh)] == dk;
-  v[size_t(Persistent::DomeMie)] = persistent_key_[size_t(Persistent::DomeMie)] == dk;
-  // The shadow map: of this scene's terrain (the one uploaded), at this size
-  // and fit. The camera is not in it (engine/scene/shadow_fit.h).
-  const Image& shadow = persistent_[size_t(Persistent::ShadowMap)];
-  v[size_t(Persistent::ShadowMap)] =
-      spec.has_terrain() && terrain_scene_ == spec.scene && shadow.image &&
-      shadow.extent.width == spec.shadow_map_size &&
-      persistent_key_[size_t(Persistent::ShadowMap)] == shadow_map_key(spec);
-  // Its min maps: made from it, so valid with it and on the same key.
-  for (Persistent p : {Persistent::ShadowMin1, Persistent::ShadowMin2, Persistent::EpipolarMinMax})
-    v[size_t(p)] = v[size_t(Persistent::ShadowMap)] && persistent_[size_t(p)].image &&
-                   persistent_key_[size_t(p)] == shadow_map_key(spec);
+  for (size_t p = 0; p < kPersistentCount; ++p) {
+    const PersistentImage& decl = persistent_image(Persistent(p));
+    v[p] =
+        persistent_[p].image && !persistent_key_[p].empty() && persistent_key_[p] == decl.key(spec);
+    // The shadow map is made from the terrain too: this scene's (the one
+    // uploaded). The camera is not in it (engine/scene/shadow_fit.h).
+    if (Persistent(p) == Persistent::ShadowMap)
+      v[p] = v[p] && spec.has_terrain() && terrain_scene_ == spec.scene;
+    for (Persistent from : decl.made_from) v[p] = v[p] && v[size_t(from)];
+  }
   return v;
 }
 
@@ -217,12 +175,15 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   if (std::string problem = frame_spec_problem(spec); !problem.empty())
     throw std::invalid_argument(problem);
   auto start = std::chrono::steady_clock::now();
-  if (spec.has_terrain()) ensure_shadow_map(spec.shadow_map_size);
-  std::array<bool, kPersistentCount> valid = valid_for(spec);
-  FrameGraph f = build_frame(spec, valid, upload_scene(spec));
+  const TerrainBuffers* terrain = upload_scene(spec);
   upload_clouds(spec);
-  CompiledGraph c =
-      compile_or_throw(f, spec, *device_, spec.aliasing && !options.read_back_intermediates);
+  const bool aliasing = spec.aliasing && !options.read_back_intermediates;
+  FrameGraph f = build_frame(spec, valid_for(spec), terrain);
+  CompiledGraph c = compile_or_throw(f, spec, *device_, aliasing);
+  while (make_persistent_images(f, c)) {
+    f = build_frame(spec, valid_for(spec), terrain);
+    c = compile_or_throw(f, spec, *device_, aliasing);
+  }
 
   gpu::FrameUniforms u = make_uniforms(spec, f.slicing);
   std::memcpy(uniforms_.mapped, &u, sizeof(u));
@@ -267,15 +228,10 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   result.shaft_fill = f.shaft_fill;
   result.shaft_slices = f.shaft_slices;
 
-  // The persistent images now hold this frame's contents.
-  persistent_key_[size_t(Persistent::GsunTable)] = gsun_key(spec);
-  persistent_key_[size_t(Persistent::DomeRayleigh)] = dome_key(spec);
-  persistent_key_[size_t(Persistent::DomeMie)] = dome_key(spec);
-  if (spec.has_terrain()) persistent_key_[size_t(Persistent::ShadowMap)] = shadow_map_key(spec);
-  for (Persistent p : {Persistent::ShadowMin1, Persistent::ShadowMin2,
-                       Persistent::EpipolarMinMax})  // if this frame had them
-    if (f.persistent_ids[size_t(p)] != UINT32_MAX)
-      persistent_key_[size_t(p)] = shadow_map_key(spec);
+  // The persistent images this frame imported now hold its contents.
+  for (size_t p = 0; p < kPersistentCount; ++p)
+    if (f.persistent_ids[p] != UINT32_MAX)
+      persistent_key_[p] = persistent_image(Persistent(p)).key(spec);
 
   if (hook && !hook->readback) return result;
   const Image& hdr = *pool_.bound.at(f.hdr.id);

@@ -84,9 +84,13 @@ class Renderer {
 
  private:
   std::array<bool, kPersistentCount> valid_for(const FrameSpec& spec) const;
-  void ensure_persistent_images();
-  // The shadow map at `size` (recreated, and its key dropped, when the size changes).
-  void ensure_shadow_map(uint32_t size);
+  // Drops the key of `p` and of every persistent image made from it.
+  void invalidate(Persistent p);
+  // Makes each persistent image the compiled frame imports that is missing,
+  // or that lacks the extent, format or usage the plan needs (dropping its
+  // contents). True when one of them was imported as valid: the frame must
+  // then be built again, to redraw it.
+  bool make_persistent_images(const FrameGraph& f, const CompiledGraph& c);
   const TerrainBuffers* upload_scene(const FrameSpec& spec);
   void upload_clouds(const FrameSpec& spec);  // the density texture, once per scene
 

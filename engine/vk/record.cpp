@@ -121,20 +121,25 @@ VkImageUsageFlags planned_usage(const CompiledGraph& c, ImageHandle h) {
   return ph ? ph->usage : 0;
 }
 
-namespace {
-
-ImageCreateInfo transient_info(const ImageDesc& desc, const PhysicalImage& ph) {
+ImageCreateInfo graph_image_info(const ImageDesc& desc, const PhysicalImage& ph) {
   ImageCreateInfo info;
   info.name = desc.name;
   info.format = desc.format;
   info.type = desc.type;
   info.extent = {ph.width, ph.height, ph.depth};
   info.layers = ph.layers;
-  // Every transient image can also be copied out, so any of them can be
+  // Every graph image can also be copied out, so any of them can be
   // read back (`render --dump-intermediates`, tests) without recreating
   // the pool; on lavapipe and desktop GPUs the extra usage costs nothing
   // measurable, on tilers it may disable lossless compression.
   info.usage = ph.usage | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+  return info;
+}
+
+namespace {
+
+ImageCreateInfo transient_info(const ImageDesc& desc, const PhysicalImage& ph) {
+  ImageCreateInfo info = graph_image_info(desc, ph);
   // Transient images may share memory (aliasing). Synchronization validation
   // in layer 1.3.239 tracks images by the memory they are bound to, so it sees
   // hazards between any two aliases; 1.4.309 tracks each optimally tiled image

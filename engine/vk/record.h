@@ -41,6 +41,12 @@ struct ImagePool {
 // create it (for CompileOptions::memory).
 MemoryQuery device_memory_query(const Device& d);
 
+// The image a graph image needs: its description at the plan's extent and
+// layers, with the usage its uses in the plan derive (and a copy out, so that
+// any image can be read back). Transient images and the renderer's
+// persistent ones are made from it.
+ImageCreateInfo graph_image_info(const ImageDesc& desc, const PhysicalImage& ph);
+
 // Creates (or reuses) every transient image of `c` and binds the imported
 // ones; `imports` maps image ids of imported images to the caller's images.
 // The device's memory peak (Device::memory_peak) is restarted once the

@@ -24,6 +24,22 @@ std::optional<SliceOffsets> parse_slice_offsets(std::string_view name) {
   return std::nullopt;
 }
 
+uint32_t* shaft_count(FrameSpec& spec, ShaftMethod method) {
+  switch (shaft_method_traits(method).count) {
+    case ShaftCount::Slices:
+      return &spec.shaft_slices;
+    case ShaftCount::MarchSteps:
+      return &spec.shaft_reference_steps;
+    case ShaftCount::GridDepth:
+      return &spec.froxel_depth;
+    case ShaftCount::LineSamples:
+      return &spec.epipolar_samples;
+    case ShaftCount::None:
+      break;
+  }
+  return nullptr;
+}
+
 FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene) {
   FrameSpec s;
   if (scene->camera) s.camera = *scene->camera;

@@ -131,6 +131,14 @@ struct FrameSpec {
   bool operator==(const FrameSpec&) const = default;
 };
 
+// The field that holds the count `method` is drawn at (ShaftMethodTraits::count);
+// none for the method none.
+uint32_t* shaft_count(FrameSpec& spec, ShaftMethod method);
+inline uint32_t shaft_count(const FrameSpec& spec, ShaftMethod method) {
+  uint32_t* n = shaft_count(const_cast<FrameSpec&>(spec), method);
+  return n ? *n : 0;
+}
+
 // A frame for `scene` as the scene file describes it (camera, sun, medium,
 // output size); command-line overrides are applied by the caller afterwards.
 FrameSpec spec_from_scene(std::shared_ptr<const Scene> scene);

@@ -46,6 +46,16 @@ enum class ShaftPasses {
   Epipolar,     // passes/epipolar.h
 };
 
+// The count a method is drawn at (FrameSpec's field; shaft_count in
+// frame_spec.h): what `render`, the bench's sweeps and the viewer's slider set.
+enum class ShaftCount {
+  None,         // no count: no shafts pass
+  Slices,       // FrameSpec::shaft_slices, sampling slices (paper §5)
+  MarchSteps,   // FrameSpec::shaft_reference_steps, steps along each ray
+  GridDepth,    // FrameSpec::froxel_depth, the grid's cells along each ray
+  LineSamples,  // FrameSpec::epipolar_samples, samples along each epipolar line
+};
+
 struct ShaftMethodTraits {
   ShaftMethod method;
   // As `--method`, a manifest's `method` and the bench's labels spell it.
@@ -71,24 +81,27 @@ struct ShaftMethodTraits {
   // The shielded sum in RGBA32F, else RGBA16F (ShieldedSum, and the sum
   // of a reduced scale).
   bool fp32_sum;
+  ShaftCount count;
+  // What the viewer's method list calls it.
+  const char* label;
 };
 
 // In the order help texts and messages list the methods.
 // clang-format off
 inline constexpr std::array<ShaftMethodTraits, 8> kShaftMethodTraits = {{
-  //  method                        name                slices whole_view reduced offsets cull   passes                    fp32_sum
-    {ShaftMethod::Subtract,         "subtract",         true,  false,     true,   true,   true,  ShaftPasses::ShieldedSum, false},
-    {ShaftMethod::Subtract32,       "subtract32",       true,  false,     true,   true,   true,  ShaftPasses::ShieldedSum, true},
+  //  method                        name                slices whole_view reduced offsets cull   passes                    fp32_sum count                    label
+    {ShaftMethod::Subtract,         "subtract",         true,  false,     true,   true,   true,  ShaftPasses::ShieldedSum, false, ShaftCount::Slices,      "subtract (paper, fp16)"},
+    {ShaftMethod::Subtract32,       "subtract32",       true,  false,     true,   true,   true,  ShaftPasses::ShieldedSum, true,  ShaftCount::Slices,      "subtract (fp32)"},
     // Blends each slice straight into the buffer: no sum to upsample or blur.
-    {ShaftMethod::SubtractInPlace,  "subtract_inplace", true,  false,     false,  false,  true,  ShaftPasses::InPlace,     false},
+    {ShaftMethod::SubtractInPlace,  "subtract_inplace", true,  false,     false,  false,  true,  ShaftPasses::InPlace,     false, ShaftCount::Slices,      "subtract in place (fp16 blending)"},
     // The baseline as published (Dobashi et al. 2002): midpoints, full size,
     // every slab of the view volume.
-    {ShaftMethod::FullVolume,       "fullvolume",       true,  true,      false,  false,  false, ShaftPasses::FullVolume,  false},
+    {ShaftMethod::FullVolume,       "fullvolume",       true,  true,      false,  false,  false, ShaftPasses::FullVolume,  false, ShaftCount::Slices,      "full volume (Dobashi 2002)"},
     // The reference, at full resolution by definition.
-    {ShaftMethod::RayMarch,         "raymarch",         false, false,     false,  false,  false, ShaftPasses::RayMarch,    false},
-    {ShaftMethod::Froxel,           "froxel",           false, false,     false,  false,  false, ShaftPasses::Froxel,      false},
-    {ShaftMethod::Epipolar,         "epipolar",         false, false,     false,  false,  false, ShaftPasses::Epipolar,    false},
-    {ShaftMethod::None,             "none",             false, false,     false,  false,  false, ShaftPasses::None,        false},
+    {ShaftMethod::RayMarch,         "raymarch",         false, false,     false,  false,  false, ShaftPasses::RayMarch,    false, ShaftCount::MarchSteps,  "ray march (reference)"},
+    {ShaftMethod::Froxel,           "froxel",           false, false,     false,  false,  false, ShaftPasses::Froxel,      false, ShaftCount::GridDepth,   "froxels (volumetric fog)"},
+    {ShaftMethod::Epipolar,         "epipolar",         false, false,     false,  false,  false, ShaftPasses::Epipolar,    false, ShaftCount::LineSamples, "epipolar sampling"},
+    {ShaftMethod::None,             "none",             false, false,     false,  false,  false, ShaftPasses::None,        false, ShaftCount::None,        "none"},
 }};
 // clang-format on
 

@@ -44,6 +44,26 @@ TEST(ShaftMethodTraits, ColumnsAgree) {
       EXPECT_EQ(t.passes, ShaftPasses::ShieldedSum) << t.name;
     }
     EXPECT_EQ(t.passes == ShaftPasses::None, t.method == ShaftMethod::None) << t.name;
+    EXPECT_EQ(t.count == ShaftCount::None, t.method == ShaftMethod::None) << t.name;
+    // A slice method is drawn at a slice count, and only a slice method is.
+    EXPECT_EQ(t.count == ShaftCount::Slices, t.slices) << t.name;
+  }
+}
+
+// Each count names its own field of the frame, so setting one method's count
+// leaves the others' as they were.
+TEST(ShaftMethodTraits, EachCountIsItsOwnField) {
+  for (ShaftMethod m : kShaftMethods) {
+    FrameSpec s;
+    const FrameSpec before = s;
+    uint32_t* n = shaft_count(s, m);
+    ASSERT_EQ(n == nullptr, m == ShaftMethod::None) << shaft_method_name(m);
+    if (!n) continue;
+    *n += 7;
+    EXPECT_EQ(shaft_count(s, m), shaft_count(before, m) + 7) << shaft_method_name(m);
+    for (ShaftMethod other : kShaftMethods)
+      if (other != m && shaft_method_traits(other).count != shaft_method_traits(m).count)
+        EXPECT_EQ(shaft_count(s, other), shaft_count(before, other)) << shaft_method_name(m);
   }
 }
 

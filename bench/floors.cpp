@@ -55,130 +55,21 @@ ImageHandle full_screen_pass(Graph& g, const char* name, const char* frag, Image
   return out;
 }
 
-}  // namespace
+// One floor pass: its graph pass, the floor it measures and what it counts.
+struct FloorPass {
+  const char* pass;
+  const char* name;
+  const char* what;
+  const char* unit;
+  int64_t geometric_units;  // without counters
+  bool depth_only;          // no fragment shader: fragments from depth_only_fragments
+};
 
-std::optional<double> Floors::median_ns(const std::string& name) const {
-  for (const FloorMeasure& m : measures)
-    if (m.name == name && !m.ns.empty()) return median_of(m.ns);
-  return std::nullopt;
-}
-
-Floors measure_floors(Device& d, uint32_t width, uint32_t height, int warmup, int frames) {
-  Floors floors;
-  floors.width = width;
-  floors.height = height;
-  const uint32_t cols = (width + kTriangleCell - 1) / kTriangleCell;
-  const uint32_t rows = (height + kTriangleCell - 1) / kTriangleCell;
-
-  // The volume, uploaded once: a pattern of finite halves in [1, 2).
-  ImageCreateInfo vinfo;
-  vinfo.name = "floor_volume";
-  vinfo.format = kRgba16f;
-  vinfo.type = VK_IMAGE_TYPE_3D;
-  vinfo.extent = {kVolumeSize[0], kVolumeSize[1], kVolumeSize[2]};
-  vinfo.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-  Image volume = create_image(d, vinfo);
-  {
-    std::vector<uint16_t> texels(size_t(kVolumeSize[0]) * kVolumeSize[1] * kVolumeSize[2] * 4);
-    for (size_t i = 0; i < texels.size(); ++i) texels[i] = uint16_t(0x3c00 + (i * 7919) % 1024);
-    upload_image(d, volume, texels.data(), texels.size() * sizeof(uint16_t),
-                 VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                 VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
-  }
-
-  Graph g("floors");
-  ImageDesc vdesc{"floor_volume", kRgba16f,
-                  ImageExtent::absolute(kVolumeSize[0], kVolumeSize[1], kVolumeSize[2]), 1,
-                  VK_IMAGE_TYPE_3D};
-  ImageHandle vol = g.import_image(vdesc, {Access::SampledFragment, true});
-  ImageHandle depth = g.create_image({"floor_depth", VK_FORMAT_D32_SFLOAT});
-  ImageHandle depth_layers = g.create_image({"floor_depth_layers", VK_FORMAT_D32_SFLOAT});
-  // One target per floor that writes over its target, and each exported, so
-  // the graph culls none of them as writes nobody reads.
-  ImageHandle color = g.create_image({"floor_color", kRgba16f});
-  ImageHandle shadow_out = g.create_image({"floor_shadow_out", kRgba16f});
-  ImageHandle volume_out = g.create_image({"floor_volume_out", kRgba16f});
-  {
-    PassBuilder b(g, "floor_triangles", PassType::Graphics);
-    ClearValue clear;
-    clear.depth = 1.f;
-    depth = b.attach(depth, Access::DepthAttachmentWrite, clear);
-    b.record([cols, rows](PassContext& ctx, const PassBindings& bind) {
-      const Pipeline& pipe = ctx.pipeline("floor_triangles", [&](Device& dev) {
-        GraphicsPipelineDesc desc;
-        desc.name = "floor_triangles";
-        desc.vertex_shader = "floor_triangles.vert";
-        desc.fragment_shader = nullptr;  // depth only, as the shadow map
-        desc.bindings = bind.layout();
-        desc.push_constant_size = 16;
-        desc.depth_format = VK_FORMAT_D32_SFLOAT;
-        desc.depth_test = desc.depth_write = true;
-        desc.depth_compare = VK_COMPARE_OP_LESS;
-        return create_graphics_pipeline(dev, desc);
-      });
-      bind.push(ctx, pipe);
-      const uint32_t push[4] = {cols, rows, kTriangleInstances, 0};
-      vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof push, push);
-      vkCmdDraw(ctx.cmd, cols * rows * 6, kTriangleInstances, 0, 0);
-    });
-  }
-  {
-    // Depth only, no fragment shader, kBlendLayers full-screen layers with
-    // the test ALWAYS (each layer writes): what a depth-only pass (the shadow
-    // map) costs per fragment, and what the triangle floor's own fragments
-    // cost.
-    PassBuilder b(g, "floor_depth_fill", PassType::Graphics);
-    ClearValue clear;
-    clear.depth = 1.f;
-    depth_layers = b.attach(depth_layers, Access::DepthAttachmentWrite, clear);
-    b.record([](PassContext& ctx, const PassBindings& bind) {
-      const Pipeline& pipe = ctx.pipeline("floor_depth_fill", [&](Device& dev) {
-        GraphicsPipelineDesc desc;
-        desc.name = "floor_depth_fill";
-        desc.vertex_shader = "fullscreen.vert";
-        desc.fragment_shader = nullptr;
-        desc.bindings = bind.layout();
-        desc.depth_format = VK_FORMAT_D32_SFLOAT;
-        desc.depth_test = desc.depth_write = true;
-        desc.depth_compare = VK_COMPARE_OP_ALWAYS;
-        return create_graphics_pipeline(dev, desc);
-      });
-      bind.push(ctx, pipe);
-      for (uint32_t i = 0; i < kBlendLayers; ++i) vkCmdDraw(ctx.cmd, 3, 1, 0, 0);
-    });
-  }
-  color = full_screen_pass(g, "floor_fill", "floor_fill.frag", color, Access::ColorAttachmentWrite,
-                           std::nullopt, Access::None, Sampler::Nearest, 1, Blend::None);
-  color =
-      full_screen_pass(g, "floor_blend", "floor_fill.frag", color, Access::ColorAttachmentBlend,
-                       std::nullopt, Access::None, Sampler::Nearest, kBlendLayers, Blend::Additive);
-  shadow_out = full_screen_pass(g, "floor_shadow_fetch", "floor_shadow_fetch.frag", shadow_out,
-                                Access::ColorAttachmentWrite, depth, Access::DepthSampledFragment,
-                                Sampler::ShadowCompare, 1, Blend::None);
-  volume_out = full_screen_pass(g, "floor_volume_fetch", "floor_volume_fetch.frag", volume_out,
-                                Access::ColorAttachmentWrite, vol, Access::SampledFragment,
-                                Sampler::Linear, 1, Blend::None);
-  g.export_image(color, Access::TransferSrc);
-  g.export_image(depth_layers, Access::TransferSrc);
-  g.export_image(shadow_out, Access::TransferSrc);
-  g.export_image(volume_out, Access::TransferSrc);
-  CompileResult compiled =
-      g.compile(width, height, [&](VkFormat f) { return format_features(d, f); });
-  if (!compiled.ok()) {
-    destroy_image(d, volume);
-    throw std::runtime_error("bench --floors: " + compiled.error_text());
-  }
-
+// The floor passes in the order Floors::measures lists them (the triangles
+// last: their own cost is taken from the depth fill's).
+std::vector<FloorPass> floor_passes(uint32_t width, uint32_t height, uint32_t cols, uint32_t rows) {
   const int64_t px = int64_t(width) * height;
-  struct Info {
-    const char* pass;
-    const char* name;
-    const char* what;
-    const char* unit;
-    int64_t geometric_units;  // without counters
-    bool depth_only;          // no fragment shader: fragments from depth_only_fragments
-  };
-  const Info infos[] = {
+  return {
       {"floor_fill", "fill", "full-screen triangle, constant RGBA16F colour", "fragment", px,
        false},
       {"floor_blend", "blend",
@@ -199,71 +90,223 @@ Floors measure_floors(Device& d, uint32_t width, uint32_t height, int warmup, in
        "at the depth-fill floor",
        "triangle", int64_t(cols) * rows * 2 * kTriangleInstances, true},
   };
-  for (const Info& i : infos)
-    floors.measures.push_back(
-        {i.name, i.what, i.unit, i.geometric_units, false, "not counted", {}});
+}
 
-  GpuTimer timer = create_gpu_timer(d, "floor_timer", 8);
+// The volume the volume fetch samples, uploaded once: a pattern of finite
+// halves in [1, 2).
+Image create_floor_volume(Device& d) {
+  ImageCreateInfo vinfo;
+  vinfo.name = "floor_volume";
+  vinfo.format = kRgba16f;
+  vinfo.type = VK_IMAGE_TYPE_3D;
+  vinfo.extent = {kVolumeSize[0], kVolumeSize[1], kVolumeSize[2]};
+  vinfo.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+  Image volume = create_image(d, vinfo);
+  std::vector<uint16_t> texels(size_t(kVolumeSize[0]) * kVolumeSize[1] * kVolumeSize[2] * 4);
+  for (size_t i = 0; i < texels.size(); ++i) texels[i] = uint16_t(0x3c00 + (i * 7919) % 1024);
+  upload_image(d, volume, texels.data(), texels.size() * sizeof(uint16_t),
+               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+               VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+  return volume;
+}
+
+// The triangle floor: a grid of cols x rows cells, depth only, as the shadow map.
+ImageHandle triangles_pass(Graph& g, ImageHandle depth, uint32_t cols, uint32_t rows) {
+  PassBuilder b(g, "floor_triangles", PassType::Graphics);
+  ClearValue clear;
+  clear.depth = 1.f;
+  depth = b.attach(depth, Access::DepthAttachmentWrite, clear);
+  b.record([cols, rows](PassContext& ctx, const PassBindings& bind) {
+    const Pipeline& pipe = ctx.pipeline("floor_triangles", [&](Device& dev) {
+      GraphicsPipelineDesc desc;
+      desc.name = "floor_triangles";
+      desc.vertex_shader = "floor_triangles.vert";
+      desc.fragment_shader = nullptr;  // depth only, as the shadow map
+      desc.bindings = bind.layout();
+      desc.push_constant_size = 16;
+      desc.depth_format = VK_FORMAT_D32_SFLOAT;
+      desc.depth_test = desc.depth_write = true;
+      desc.depth_compare = VK_COMPARE_OP_LESS;
+      return create_graphics_pipeline(dev, desc);
+    });
+    bind.push(ctx, pipe);
+    const uint32_t push[4] = {cols, rows, kTriangleInstances, 0};
+    vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof push, push);
+    vkCmdDraw(ctx.cmd, cols * rows * 6, kTriangleInstances, 0, 0);
+  });
+  return depth;
+}
+
+// Depth only, no fragment shader, kBlendLayers full-screen layers with the
+// test ALWAYS (each layer writes): what a depth-only pass (the shadow map)
+// costs per fragment, and what the triangle floor's own fragments cost.
+ImageHandle depth_fill_pass(Graph& g, ImageHandle depth_layers) {
+  PassBuilder b(g, "floor_depth_fill", PassType::Graphics);
+  ClearValue clear;
+  clear.depth = 1.f;
+  depth_layers = b.attach(depth_layers, Access::DepthAttachmentWrite, clear);
+  b.record([](PassContext& ctx, const PassBindings& bind) {
+    const Pipeline& pipe = ctx.pipeline("floor_depth_fill", [&](Device& dev) {
+      GraphicsPipelineDesc desc;
+      desc.name = "floor_depth_fill";
+      desc.vertex_shader = "fullscreen.vert";
+      desc.fragment_shader = nullptr;
+      desc.bindings = bind.layout();
+      desc.depth_format = VK_FORMAT_D32_SFLOAT;
+      desc.depth_test = desc.depth_write = true;
+      desc.depth_compare = VK_COMPARE_OP_ALWAYS;
+      return create_graphics_pipeline(dev, desc);
+    });
+    bind.push(ctx, pipe);
+    for (uint32_t i = 0; i < kBlendLayers; ++i) vkCmdDraw(ctx.cmd, 3, 1, 0, 0);
+  });
+  return depth_layers;
+}
+
+// Every floor pass into `g`; returns the imported volume's handle.
+ImageHandle add_floor_passes(Graph& g, uint32_t cols, uint32_t rows) {
+  ImageDesc vdesc{"floor_volume", kRgba16f,
+                  ImageExtent::absolute(kVolumeSize[0], kVolumeSize[1], kVolumeSize[2]), 1,
+                  VK_IMAGE_TYPE_3D};
+  ImageHandle vol = g.import_image(vdesc, {Access::SampledFragment, true});
+  ImageHandle depth = g.create_image({"floor_depth", VK_FORMAT_D32_SFLOAT});
+  ImageHandle depth_layers = g.create_image({"floor_depth_layers", VK_FORMAT_D32_SFLOAT});
+  // One target per floor that writes over its target, and each exported, so
+  // the graph culls none of them as writes nobody reads.
+  ImageHandle color = g.create_image({"floor_color", kRgba16f});
+  ImageHandle shadow_out = g.create_image({"floor_shadow_out", kRgba16f});
+  ImageHandle volume_out = g.create_image({"floor_volume_out", kRgba16f});
+  depth = triangles_pass(g, depth, cols, rows);
+  depth_layers = depth_fill_pass(g, depth_layers);
+  color = full_screen_pass(g, "floor_fill", "floor_fill.frag", color, Access::ColorAttachmentWrite,
+                           std::nullopt, Access::None, Sampler::Nearest, 1, Blend::None);
+  color =
+      full_screen_pass(g, "floor_blend", "floor_fill.frag", color, Access::ColorAttachmentBlend,
+                       std::nullopt, Access::None, Sampler::Nearest, kBlendLayers, Blend::Additive);
+  shadow_out = full_screen_pass(g, "floor_shadow_fetch", "floor_shadow_fetch.frag", shadow_out,
+                                Access::ColorAttachmentWrite, depth, Access::DepthSampledFragment,
+                                Sampler::ShadowCompare, 1, Blend::None);
+  volume_out = full_screen_pass(g, "floor_volume_fetch", "floor_volume_fetch.frag", volume_out,
+                                Access::ColorAttachmentWrite, vol, Access::SampledFragment,
+                                Sampler::Linear, 1, Blend::None);
+  g.export_image(color, Access::TransferSrc);
+  g.export_image(depth_layers, Access::TransferSrc);
+  g.export_image(shadow_out, Access::TransferSrc);
+  g.export_image(volume_out, Access::TransferSrc);
+  return vol;
+}
+
+// The counting frame's counts into each floor's units (where counted);
+// returns the triangle floor's depth fragments (-1: not counted).
+int64_t take_floor_counts(Device& d, GpuTimer& timer, const std::vector<FloorPass>& passes,
+                          Floors& floors) {
+  int64_t triangle_fragments = -1;
+  std::vector<PassCounters> counts = timer.read_counters(d);
+  for (size_t k = 0; k < timer.names.size(); ++k)
+    for (size_t m = 0; m < passes.size(); ++m) {
+      if (timer.names[k] != passes[m].pass) continue;
+      const PassCounters& c = counts[k];
+      FloorMeasure& fm = floors.measures[m];
+      const int64_t fragments = passes[m].depth_only ? depth_only_fragments(c) : c.fragments_shaded;
+      const int64_t n = fm.unit == "triangle" ? c.triangles : fragments;
+      if (n > 0) {
+        fm.units = n;
+        fm.counted = true;
+        fm.counted_as = fm.unit == "triangle"             ? "triangles"
+                        : fragments == c.fragments_shaded ? "fragments shaded"
+                                                          : "fragments written";
+      }
+      if (passes[m].pass == std::string("floor_triangles")) triangle_fragments = fragments;
+    }
+  return triangle_fragments;
+}
+
+// What rendering the floor graph needs beside it, released together.
+struct FloorRendering {
+  GpuTimer timer;
   ImagePool pool;
   PipelineCache pipelines;
-  Buffer ubo = create_buffer(d, "floor_ubo", 256, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+  Buffer ubo;
+};
+
+// Renders warmup + frames frames of the compiled floor graph; the counted
+// ones' GPU time per unit into `floors`, then each triangle's own cost.
+void time_floor_frames(Device& d, const Graph& g, const CompiledGraph& compiled, FloorRendering& fr,
+                       const std::vector<FloorPass>& passes, int warmup, int frames,
+                       Floors& floors) {
+  const int counting_frame = std::max(warmup - 1, 0);
+  int64_t triangle_fragments = -1;  // the triangle floor's depth fragments, counted
+  for (int f = 0; f < warmup + frames; ++f) {
+    VkCommandBuffer cmd = begin_commands(d);
+    fr.timer.reset(cmd);
+    RecordOptions o;
+    o.timer = &fr.timer;
+    o.counters = f == counting_frame;
+    record_graph(d, fr.pipelines, fr.ubo, g, compiled, fr.pool, cmd, o);
+    submit_and_wait(d, cmd);
+    std::map<std::string, double> ms;
+    for (auto& [name, t] : fr.timer.read_ms(d)) ms[name] = t;
+    if (o.counters) triangle_fragments = take_floor_counts(d, fr.timer, passes, floors);
+    if (f < warmup) continue;
+    for (size_t m = 0; m < passes.size(); ++m)
+      floors.measures[m].ns.push_back(ms.at(passes[m].pass) * 1e6 /
+                                      double(std::max<int64_t>(floors.measures[m].units, 1)));
+  }
+  // A triangle's own cost: the triangle pass less its depth fragments at
+  // the depth-fill floor's median (a per-frame value would carry that
+  // frame's noise into the difference), at least 0.
+  FloorMeasure& tri = floors.measures.back();  // triangles: the last
+  if (auto depth_ns = floors.median_ns("depth fill"); depth_ns && triangle_fragments > 0)
+    for (double& ns : tri.ns)
+      ns = std::max(0.0, ns * double(tri.units) - double(triangle_fragments) * *depth_ns) /
+           double(tri.units);
+}
+
+}  // namespace
+
+std::optional<double> Floors::median_ns(const std::string& name) const {
+  for (const FloorMeasure& m : measures)
+    if (m.name == name && !m.ns.empty()) return median_of(m.ns);
+  return std::nullopt;
+}
+
+Floors measure_floors(Device& d, uint32_t width, uint32_t height, int warmup, int frames) {
+  Floors floors;
+  floors.width = width;
+  floors.height = height;
+  const uint32_t cols = (width + kTriangleCell - 1) / kTriangleCell;
+  const uint32_t rows = (height + kTriangleCell - 1) / kTriangleCell;
+  Image volume = create_floor_volume(d);
+  Graph g("floors");
+  const ImageHandle vol = add_floor_passes(g, cols, rows);
+  CompileResult compiled =
+      g.compile(width, height, [&](VkFormat f) { return format_features(d, f); });
+  if (!compiled.ok()) {
+    destroy_image(d, volume);
+    throw std::runtime_error("bench --floors: " + compiled.error_text());
+  }
+  const std::vector<FloorPass> passes = floor_passes(width, height, cols, rows);
+  for (const FloorPass& p : passes)
+    floors.measures.push_back(
+        {p.name, p.what, p.unit, p.geometric_units, false, "not counted", {}});
+
+  FloorRendering fr{create_gpu_timer(d, "floor_timer", 8),
+                    {},
+                    {},
+                    create_buffer(d, "floor_ubo", 256, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true)};
   auto release = [&] {
     vkDeviceWaitIdle(d.device);
-    destroy_pool(d, pool);
-    destroy_pipelines(d, pipelines);
-    destroy_buffer(d, ubo);
-    destroy_gpu_timer(d, timer);
+    destroy_pool(d, fr.pool);
+    destroy_pipelines(d, fr.pipelines);
+    destroy_buffer(d, fr.ubo);
+    destroy_gpu_timer(d, fr.timer);
     destroy_image(d, volume);
   };
   try {
-    if (!timer.supported())
+    if (!fr.timer.supported())
       throw std::runtime_error("bench --floors: the device has no timestamps");
-    prepare_images(d, g, *compiled.graph, pool, {{vol.id, &volume}});
-    const int counting_frame = std::max(warmup - 1, 0);
-    int64_t triangle_fragments = -1;  // the triangle floor's depth fragments, counted
-    for (int f = 0; f < warmup + frames; ++f) {
-      VkCommandBuffer cmd = begin_commands(d);
-      timer.reset(cmd);
-      RecordOptions o;
-      o.timer = &timer;
-      o.counters = f == counting_frame;
-      record_graph(d, pipelines, ubo, g, *compiled.graph, pool, cmd, o);
-      submit_and_wait(d, cmd);
-      std::map<std::string, double> ms;
-      for (auto& [name, t] : timer.read_ms(d)) ms[name] = t;
-      if (o.counters) {
-        std::vector<PassCounters> counts = timer.read_counters(d);
-        for (size_t k = 0; k < timer.names.size(); ++k)
-          for (size_t m = 0; m < std::size(infos); ++m) {
-            if (timer.names[k] != infos[m].pass) continue;
-            const PassCounters& c = counts[k];
-            FloorMeasure& fm = floors.measures[m];
-            const int64_t fragments =
-                infos[m].depth_only ? depth_only_fragments(c) : c.fragments_shaded;
-            const int64_t n = fm.unit == "triangle" ? c.triangles : fragments;
-            if (n > 0) {
-              fm.units = n;
-              fm.counted = true;
-              fm.counted_as = fm.unit == "triangle"             ? "triangles"
-                              : fragments == c.fragments_shaded ? "fragments shaded"
-                                                                : "fragments written";
-            }
-            if (infos[m].pass == std::string("floor_triangles")) triangle_fragments = fragments;
-          }
-      }
-      if (f < warmup) continue;
-      for (size_t m = 0; m < std::size(infos); ++m)
-        floors.measures[m].ns.push_back(ms.at(infos[m].pass) * 1e6 /
-                                        double(std::max<int64_t>(floors.measures[m].units, 1)));
-    }
-    // A triangle's own cost: the triangle pass less its depth fragments at
-    // the depth-fill floor's median (a per-frame value would carry that
-    // frame's noise into the difference), at least 0.
-    FloorMeasure& tri = floors.measures.back();  // triangles: the last
-    if (auto depth_ns = floors.median_ns("depth fill"); depth_ns && triangle_fragments > 0)
-      for (double& ns : tri.ns)
-        ns = std::max(0.0, ns * double(tri.units) - double(triangle_fragments) * *depth_ns) /
-             double(tri.units);
+    prepare_images(d, g, *compiled.graph, fr.pool, {{vol.id, &volume}});
+    time_floor_frames(d, g, *compiled.graph, fr, passes, warmup, frames, floors);
   } catch (...) {
     release();
     throw;

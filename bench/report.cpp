@@ -13,7 +13,7 @@ namespace shafts {
 namespace {
 
 // "12.3 (11.9–13.0)": median (min–max).
-std::string fmt(const Stats& s, int digits = 1) {
+std::string stats_text(const Stats& s, int digits = 1) {
   std::ostringstream o;
   o << std::fixed << std::setprecision(digits) << s.median << " (" << s.min << "–" << s.max << ")";
   return o.str();
@@ -120,7 +120,8 @@ void write_fps_table(std::ostream& md, const BenchRun& run) {
       for (ShaftMethod mth : slice_methods) {
         const Measured* x = find_measured(run.results, name, mth, n, offsets);
         md << " "
-           << (x ? fmt(Stats{1000 / stats_of(x->wall_ms).median, 1000 / stats_of(x->wall_ms).max,
+           << (x ? stats_text(
+                       Stats{1000 / stats_of(x->wall_ms).median, 1000 / stats_of(x->wall_ms).max,
                              1000 / stats_of(x->wall_ms).min, 0},
                        2)
                  : "-")
@@ -128,7 +129,7 @@ void write_fps_table(std::ostream& md, const BenchRun& run) {
       }
       const Measured* a = find_measured(run.results, name, ShaftMethod::Subtract, n, offsets);
       const Measured* b = find_measured(run.results, name, ShaftMethod::FullVolume, n, offsets);
-      if (ratio_column) md << " " << (a && b ? fmt(ratio_stats(*a, *b), 2) : "-") << " |";
+      if (ratio_column) md << " " << (a && b ? stats_text(ratio_stats(*a, *b), 2) : "-") << " |";
       md << "\n";
     }
   }
@@ -145,8 +146,8 @@ void write_error_table(std::ostream& md, const BenchRun& run) {
     Stats w = stats_of(x.wall_ms);
     Stats sp = stats_of(frame_ms_of_passes(x, "shafts"));
     const SliceCounts sc = slice_counts(x);
-    md << "| " << x.scene << " | " << x.config.label() << " | " << fmt(w) << " | "
-       << (sp.n ? fmt(sp) : "-") << " | " << std::setprecision(3) << x.err.rel_rmse << " | "
+    md << "| " << x.scene << " | " << x.config.label() << " | " << stats_text(w) << " | "
+       << (sp.n ? stats_text(sp) : "-") << " | " << std::setprecision(3) << x.err.rel_rmse << " | "
        << x.err.rel_rmse_shafts << " | " << x.err.max_abs << " | " << std::fixed
        << std::setprecision(1) << x.err.psnr << std::defaultfloat << " | " << std::setprecision(3)
        << x.coverage << " | " << x.clamped << " | " << std::setprecision(4) << x.peak_mib << " ("
@@ -190,7 +191,7 @@ void write_pass_table(std::ostream& md, const BenchRun& run) {
     md << "| " << x.scene << " | " << x.config.label() << " |";
     for (const std::string& p : passes) {
       auto it = x.pass_ms.find(p);
-      md << " " << (it == x.pass_ms.end() ? "-" : fmt(stats_of(it->second))) << " |";
+      md << " " << (it == x.pass_ms.end() ? "-" : stats_text(stats_of(it->second))) << " |";
     }
     md << "\n";
   }
@@ -205,7 +206,7 @@ void write_floors_table(std::ostream& md, const Floors& floors) {
   for (const FloorMeasure& f : floors.measures)
     md << "| " << f.name << " | " << f.what << " | " << count_text(f.units) << " " << f.unit << "s"
        << (f.counted ? " (" + f.counted_as + ")" : " (not counted: from the geometry)") << " | "
-       << fmt(stats_of(f.ns), 3) << " |\n";
+       << stats_text(stats_of(f.ns), 3) << " |\n";
   if (auto tri = floors.median_ns("triangles"))
     md << "\nTriangles: " << std::setprecision(4) << 1e6 / *tri << " per ms.\n";
 }
@@ -216,7 +217,7 @@ void write_counted_pass(std::ostream& md, const BenchRun& run, const Measured& x
   auto t = x.pass_ms.find(pass);
   Stats st = t == x.pass_ms.end() ? Stats{} : stats_of(t->second);
   md << "| " << x.scene << " | " << x.config.label() << " | " << pass << " | "
-     << (st.n ? fmt(st) : "-") << " | " << count_text(k.triangles) << " | "
+     << (st.n ? stats_text(st) : "-") << " | " << count_text(k.triangles) << " | "
      << count_text(k.fragments_shaded) << " | " << count_text(k.fragments_written) << " | "
      << fraction_text(k.fragments_shaded > 0 && k.fragments_written >= 0
                           ? double(k.fragments_written) / double(k.fragments_shaded)
@@ -269,8 +270,8 @@ void write_cloud_table(std::ostream& md, const BenchRun& run) {
   for (const Measured& x : run.results) {
     if (!x.cloud_slices || x.config.method != ShaftMethod::None) continue;
     md << "| " << x.scene << " | " << x.cloud_slices << " | "
-       << fmt(stats_of(frame_ms_of_passes(x, "cloud"))) << " | " << fmt(stats_of(x.wall_ms))
-       << " | " << std::setprecision(4) << x.peak_mib << " |\n";
+       << stats_text(stats_of(frame_ms_of_passes(x, "cloud"))) << " | "
+       << stats_text(stats_of(x.wall_ms)) << " | " << std::setprecision(4) << x.peak_mib << " |\n";
   }
 }
 

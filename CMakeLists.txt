@@ -148,7 +148,8 @@ if(SHAFTS_VIEWER)
   pkg_check_modules(SHAFTS_IMGUI REQUIRED IMPORTED_TARGET imgui)
   list(APPEND SHAFTS_APP_LINK glfw PkgConfig::SHAFTS_IMGUI)
 else()
-  list(APPEND SHAFTS_APP_EXCLUDE viewer.cpp)
+  list(APPEND SHAFTS_APP_EXCLUDE viewer.cpp viewer_camera.cpp viewer_panel.cpp viewer_present.cpp
+       viewer_reload.cpp viewer_report.cpp viewer_script.cpp)
 endif()
 file(GLOB SHAFTS_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
 shafts_library(shafts_app engine/app DIRS bench LAYERS shafts_frame LINK ${SHAFTS_APP_LINK}

@@ -3,14 +3,14 @@
 #include <imgui.h>
 
 #include <algorithm>
-#include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <optional>
 #include <stdexcept>
-#include <utility>
 
 #include "engine/app/settings.h"
+#include "engine/scene/frame_spec.h"
 #include "engine/scene/shaft_methods.h"
 #include "passes/shafts_cull.h"
 
@@ -109,17 +109,28 @@ const ShaftMethodTraits* precision_partner(const ShaftMethodTraits& m) {
   return nullptr;
 }
 
-// The slider of a method's own count (ShaftMethodTraits::count), where it is
-// not the slices: the slices' slider is there for every method, and the ray
-// march's steps have none.
-const SettingControl* count_control(ShaftCount count) {
-  static const std::array<std::pair<ShaftCount, SettingControl>, 2> kCountControls = {{
-      {ShaftCount::GridDepth, {"froxel_depth", "froxel depth"}},            // --froxel-depth
-      {ShaftCount::LineSamples, {"epipolar_samples", "epipolar samples"}},  // --epipolar-samples
-  }};
-  for (const auto& [c, control] : kCountControls)
-    if (c == count) return &control;
-  return nullptr;
+// The registry's setting of the field that a method's count goes into
+// (shaft_count): the whole-number setting whose value follows that field,
+// found once per method, so that a method's count slider needs no table of
+// its own. None for a count no setting gives (the ray march's steps).
+const Setting* count_setting(ShaftMethod m) {
+  static std::map<ShaftMethod, const Setting*> found;
+  if (auto it = found.find(m); it != found.end()) return it->second;
+  const Setting*& out = found[m];
+  FrameSpec probe, moved;
+  uint32_t* n = shaft_count(moved, m);
+  if (!n) return out = nullptr;
+  *n += 1;
+  for (const Setting& s : frame_settings())
+    if (s.type == SettingType::Int && s.access.get(probe) != s.access.get(moved)) return out = &s;
+  return out = nullptr;
+}
+
+// The setting's name as the panel labels it: "froxel_depth" -> "froxel depth".
+std::string setting_label(const Setting& s) {
+  std::string label = s.name;
+  std::replace(label.begin(), label.end(), '_', ' ');
+  return label;
 }
 
 // Shaft settings (FrameSpec::shaft_method, shaft_slices, shaft_density;
@@ -138,8 +149,15 @@ void shaft_controls(FrameSpec& s) {
     if (ImGui::Checkbox("fp32 accumulation", &fp32)) s.shaft_method = partner->method;
   }
   const ShaftMethodTraits& method = shaft_method_traits(s.shaft_method);
+  // The slices' slider is there for every method; a method drawn at another
+  // count (the froxels' grid depth, the epipolar line's samples) has its own
+  // below it.
   setting_control(s, {"shaft_slices", "shaft slices", SettingControl::Range{1, 512}});
-  if (const SettingControl* count = count_control(method.count)) setting_control(s, *count);
+  if (const Setting* count = count_setting(method.method);
+      count && count != &registry_setting("shaft_slices")) {
+    const std::string label = setting_label(*count);
+    setting_control(s, {count->name, label.c_str()});
+  }
   // Epipolar sampling's marches classified by min/max trees of the shadow
   // map (--epipolar-trees): the same image at another cost, which the pass
   // timings below show.

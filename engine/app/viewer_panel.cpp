@@ -18,8 +18,8 @@ namespace shafts {
 namespace {
 
 // A control of one of the registry's settings: the widget its type calls
-// for (Int: a slider; Number: a slider; OnOff, Switch: a check box; Choice
-// of two: a check box for `checked`), its value read and written through
+// for (Int, Number: a slider; OnOff, Switch: a check box; Choice of two: a
+// check box for `checked`), its value read and written through
 // the setting's accessors, so that what the panel shows is what the final
 // view prints.
 struct SettingControl {
@@ -31,7 +31,7 @@ struct SettingControl {
     double min, max;
   };
   std::optional<Range> range = std::nullopt;
-  const char* format = nullptr;  // Dear ImGui's default
+  const char* format = nullptr;  // none: Dear ImGui's default (%d, %.3f)
   bool logarithmic = false;
   const char* checked = "on";  // a Choice's value the check box stands for
 };

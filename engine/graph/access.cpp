@@ -76,6 +76,11 @@ constexpr std::array<AccessInfo, size_t(Access::Count)> kTable = {{
     {"TransferDst", kTransfer, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
      false, true, false, false, VK_FORMAT_FEATURE_2_TRANSFER_DST_BIT,
      VK_IMAGE_USAGE_TRANSFER_DST_BIT},
+    {"VertexBufferRead", VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT,
+     VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT, VK_IMAGE_LAYOUT_UNDEFINED, true, false, false, false, 0,
+     0, false, true},
+    {"IndexBufferRead", VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT,
+     VK_IMAGE_LAYOUT_UNDEFINED, true, false, false, false, 0, 0, false, true},
 }};
 
 template <class Flag>

@@ -31,6 +31,9 @@ enum class Access : uint8_t {
   DepthStencilAttachmentRead,   // depth and stencil tests only, load op LOAD
   TransferSrc,                  // copy source (readback, blit)
   TransferDst,                  // copy destination (upload, full overwrite)
+  // Buffer accesses (Graph::read of an imported buffer): no layout, no image usage.
+  VertexBufferRead,  // vertex attributes fetched by a draw
+  IndexBufferRead,   // indices fetched by an indexed draw
   Count
 };
 
@@ -46,6 +49,7 @@ struct AccessInfo {
   VkFormatFeatureFlags2 format_feature;  // what the image format must support
   VkImageUsageFlags usage;               // the image usage it requires
   bool stencil = false;  // applies to depth-stencil images (both aspects), and only to them
+  bool buffer = false;   // applies to buffers, and only to them
 };
 
 // The table. Indexed by Access; constexpr so tests can reason about it.

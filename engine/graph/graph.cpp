@@ -63,6 +63,28 @@ void Graph::export_image(ImageHandle h, Access access) {
   img.export_access = access;
 }
 
+BufferHandle Graph::import_buffer(std::string name, uint64_t size) {
+  buffers_.push_back({std::move(name), size});
+  return {uint32_t(buffers_.size() - 1)};
+}
+
+BufferHandle Graph::read(PassId p, BufferHandle b, Access access) {
+  Pass& pass = passes_.at(p.index);
+  if (b.id >= buffers_.size()) {
+    declare_errors_.push_back(
+        {"validate", "pass '" + pass.name + "' reads an invalid buffer handle"});
+    return b;
+  }
+  const std::string what = "pass '" + pass.name + "' reads buffer '" + buffers_[b.id].name +
+                           "' as " + std::string(access_name(access));
+  if (!access_info(access).buffer)
+    declare_errors_.push_back({"validate", what + ", an image access"});
+  else if (pass.type != PassType::Graphics)
+    declare_errors_.push_back({"validate", what + ", which only a graphics pass's draws do"});
+  pass.buffer_reads.push_back({b, access});
+  return b;
+}
+
 PassId Graph::add_pass(std::string name, PassType type) {
   Pass p;
   p.name = std::move(name);
@@ -86,6 +108,10 @@ ImageHandle Graph::read(PassId p, ImageHandle h, Access access, uint32_t base_la
     return h;
   }
   const ImageNode& img = images_[h.id];
+  if (access_info(access).buffer)
+    declare_errors_.push_back({"validate", "pass '" + pass.name + "' reads " + handle_text(img, h) +
+                                               " as " + std::string(access_name(access)) +
+                                               ", a buffer access"});
   if (access_info(access).writes)
     declare_errors_.push_back({"validate", "pass '" + pass.name + "' declares " +
                                                std::string(access_name(access)) + " of " +

@@ -27,6 +27,15 @@ struct ImageHandle {
   bool operator==(const ImageHandle&) const = default;
 };
 
+// An imported buffer (the terrain's mesh): made and filled by the caller
+// before the frame, only read by its passes, bound by id when the frame is
+// recorded, as imported images are.
+struct BufferHandle {
+  uint32_t id = UINT32_MAX;
+  bool valid() const { return id != UINT32_MAX; }
+  bool operator==(const BufferHandle&) const = default;
+};
+
 // A declared pass: its index into Graph::passes(), as a type of its own so
 // that a pass is never confused with an image id, a count or a plan position.
 struct PassId {
@@ -82,10 +91,16 @@ struct ImageUse {
   uint32_t base_layer = 0, layer_count = UINT32_MAX;  // subresource range (UINT32_MAX: all)
 };
 
+struct BufferUse {
+  BufferHandle buffer;
+  Access access = Access::None;  // a buffer access (AccessInfo::buffer)
+};
+
 struct Pass {
   std::string name;
   PassType type = PassType::Compute;
-  std::vector<ImageUse> uses;        // reads and writes, in declaration order
+  std::vector<ImageUse> uses;  // reads and writes, in declaration order
+  std::vector<BufferUse> buffer_reads;
   std::vector<ImageHandle> outputs;  // versions this pass produced (parallel to its writes)
   std::function<void(PassContext&)> record;
   bool side_effect = false;  // never culled (e.g. writes a host buffer)
@@ -108,6 +123,14 @@ struct ImageNode {
   std::optional<Access> export_access;  // exported: must be in this state at the end
   // The format the code declared, when a format override replaced it in desc.
   std::optional<VkFormat> declared_format;
+};
+
+// An imported buffer. Frames only read it, and the caller's upload made it
+// visible to the reads' stages (engine/vk/resources.h, upload_buffer), so it
+// needs no barriers and has no lifetime in the plan.
+struct BufferNode {
+  std::string name;
+  uint64_t size = 0;  // bytes
 };
 
 // A format override (`--image-format NAME=FORMAT`): the image named `image`
@@ -220,7 +243,11 @@ class Graph {
   // The image (at this version) must be in `access`'s state when the frame ends.
   void export_image(ImageHandle h, Access access);
 
+  [[nodiscard]] BufferHandle import_buffer(std::string name, uint64_t size);
+
   [[nodiscard]] PassId add_pass(std::string name, PassType type);
+  // Reads buffer `b` in pass `p` (a buffer access). Returns b.
+  BufferHandle read(PassId p, BufferHandle b, Access access);
   // Reads `h` in pass `p`. Returns h.
   ImageHandle read(PassId p, ImageHandle h, Access access, uint32_t base_layer = 0,
                    uint32_t layer_count = UINT32_MAX);
@@ -246,11 +273,13 @@ class Graph {
   const std::vector<Pass>& passes() const { return passes_; }
   const std::vector<ImageNode>& images() const { return images_; }
   const ImageNode& image(ImageHandle h) const { return images_.at(h.id); }
+  const std::vector<BufferNode>& buffers() const { return buffers_; }
 
  private:
   std::string name_;
   std::vector<ImageNode> images_;
   std::vector<Pass> passes_;
+  std::vector<BufferNode> buffers_;
   std::vector<CompileError> declare_errors_;  // misuse found while declaring, reported by compile
   std::vector<FormatOverride> overrides_;
 };

@@ -98,6 +98,11 @@ std::string dump_text(const Graph& g, const CompiledGraph& c) {
     if (ph.block != UINT32_MAX) o << "  block " << ph.block << " @ " << size_text(ph.offset);
     o << "\n";
   }
+  if (!g.buffers().empty()) {
+    o << "buffers (" << g.buffers().size() << ", imported, read only):\n";
+    for (const BufferNode& b : g.buffers())
+      o << "  " << b.name << "  " << size_text(b.size) << "\n";
+  }
   o << "passes (" << c.order.size() << " of " << g.passes().size() << "):\n";
   int n = 1;
   for (const PlannedPass& pp : c.order) {
@@ -114,6 +119,9 @@ std::string dump_text(const Graph& g, const CompiledGraph& c) {
       else
         o << "       reads  '" << name << "' v" << u.image.version << " as " << info.name << "\n";
     }
+    for (const BufferUse& u : p.buffer_reads)
+      o << "       reads  buffer '" << g.buffers()[u.buffer.id].name << "' as "
+        << access_name(u.access) << "\n";
   }
   o << "end of frame:\n";
   if (c.final_barriers.empty()) o << "       (no barriers)\n";
@@ -265,7 +273,11 @@ std::string dump_json(const Graph& g, const CompiledGraph& c) {
       << (ph.block == UINT32_MAX ? std::string("null") : std::to_string(ph.block))
       << ", \"offset\": " << ph.offset << "}";
   }
-  o << "\n  ],\n  \"memory\": {\"aliasing\": " << (c.aliasing ? "true" : "false")
+  o << "\n  ],\n  \"buffers\": [";
+  for (size_t i = 0; i < g.buffers().size(); ++i)
+    o << (i ? ", " : "") << "{\"name\": " << json_string(g.buffers()[i].name)
+      << ", \"bytes\": " << g.buffers()[i].size << "}";
+  o << "],\n  \"memory\": {\"aliasing\": " << (c.aliasing ? "true" : "false")
     << ", \"device_sizes\": " << (c.device_memory ? "true" : "false")
     << ", \"transient_bytes\": " << c.transient_bytes
     << ", \"aliased_transient_bytes\": " << c.aliased_transient_bytes << ", \"blocks\": [";
@@ -295,6 +307,11 @@ std::string dump_json(const Graph& g, const CompiledGraph& c) {
       if (info.writes) o << ", \"writes_version\": " << p.outputs[out++].version;
       o << "}";
     }
+    o << "], \"buffer_reads\": [";
+    for (size_t i = 0; i < p.buffer_reads.size(); ++i)
+      o << (i ? ", " : "")
+        << "{\"buffer\": " << json_string(g.buffers()[p.buffer_reads[i].buffer.id].name)
+        << ", \"access\": " << json_string(access_name(p.buffer_reads[i].access)) << "}";
     o << "]}";
   }
   o << "\n  ],\n  \"end_of_frame\": [";

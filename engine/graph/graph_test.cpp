@@ -389,6 +389,54 @@ TEST(GraphValidate, ExportOfAnImageNobodyWritesAndZeroExtent) {
 
 // ---- the verifier ------------------------------------------------------------
 
+// Imported buffers (the terrain's mesh) are read by graphics passes' draws
+// only: an image access on a buffer, a buffer access on an image and a buffer
+// read outside a graphics pass are refused; they keep no pass alive and get
+// no barriers (the caller's upload made them visible), and the dumps list them.
+TEST(GraphValidate, ImportedBuffersAreReadByDrawsOnly) {
+  Graph g;
+  BufferHandle vertices = g.import_buffer("vertices", 4096);
+  BufferHandle indices = g.import_buffer("indices", 1024);
+  ImageHandle hdr = g.create_image({"hdr", kHdr});
+  PassId draw = g.add_pass("draw", PassType::Graphics);
+  EXPECT_EQ(g.read(draw, vertices, Access::VertexBufferRead), vertices);
+  g.read(draw, indices, Access::IndexBufferRead);
+  hdr = g.write(draw, hdr, Access::ColorAttachmentWrite);
+  g.export_image(hdr, Access::TransferSrc);
+  PassId unused = g.add_pass("unused", PassType::Graphics);
+  g.read(unused, vertices, Access::VertexBufferRead);
+  (void)g.write(unused, g.create_image({"debug", kHdr}), Access::ColorAttachmentWrite);
+  CompiledGraph c = compile_ok(g);
+  EXPECT_EQ(pass_names(g, c), std::vector<std::string>{"draw"});
+  for (const PlannedPass& pp : c.order)
+    for (const Barrier& b : pp.barriers) EXPECT_EQ(b.image, hdr.id);
+  const std::string text = dump_text(g, c);
+  EXPECT_NE(text.find("buffers (2, imported, read only):"), std::string::npos) << text;
+  EXPECT_NE(text.find("reads  buffer 'indices' as IndexBufferRead"), std::string::npos) << text;
+  EXPECT_NE(dump_json(g, c).find("\"buffer_reads\": [{\"buffer\": \"vertices\""),
+            std::string::npos);
+
+  Graph bad;
+  BufferHandle b = bad.import_buffer("vertices", 64);
+  ImageHandle img = bad.create_image({"img", kHdr});
+  PassId compute = bad.add_pass("compute", PassType::Compute);
+  bad.read(compute, b, Access::VertexBufferRead);
+  img = bad.write(compute, img, Access::StorageWriteCompute);
+  PassId gfx = bad.add_pass("gfx", PassType::Graphics);
+  bad.read(gfx, b, Access::SampledFragment);
+  bad.read(gfx, img, Access::IndexBufferRead);
+  bad.read(gfx, BufferHandle{7}, Access::IndexBufferRead);
+  const std::string e = errors_of(bad);
+  EXPECT_NE(e.find("'compute' reads buffer 'vertices' as VertexBufferRead, which only a graphics"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("'gfx' reads buffer 'vertices' as SampledFragment, an image access"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("as IndexBufferRead, a buffer access"), std::string::npos) << e;
+  EXPECT_NE(e.find("'gfx' reads an invalid buffer handle"), std::string::npos) << e;
+}
+
 TEST(GraphVerify, DerivedPlansAreCovered) {
   SkyFrame f;
   CompiledGraph c = compile_ok(f.g);

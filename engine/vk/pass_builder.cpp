@@ -102,6 +102,11 @@ PassBuilder& PassBuilder::attach_read(ImageHandle h, Access access) {
   return *this;
 }
 
+PassBuilder& PassBuilder::read(BufferHandle b, Access access) {
+  g_.read(id_, b, access);
+  return *this;
+}
+
 void PassBuilder::record(std::function<void(PassContext&, const PassBindings&)> fn) {
   g_.set_record(
       id_, [fn = std::move(fn), bindings = bindings_](PassContext& ctx) { fn(ctx, bindings); });

@@ -70,6 +70,9 @@ class PassBuilder {
   [[nodiscard]] ImageHandle attach(ImageHandle h, Access access, ClearValue clear = {},
                                    LoadOp load = LoadOp::Clear);
   PassBuilder& attach_read(ImageHandle h, Access access);
+  // An imported buffer the pass reads without a binding (vertex or index
+  // input); PassContext::buffer gives it to the record function.
+  PassBuilder& read(BufferHandle b, Access access);
 
   // The record function gets the bindings declared by then.
   void record(std::function<void(PassContext&, const PassBindings&)> fn);

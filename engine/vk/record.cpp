@@ -57,6 +57,17 @@ const Image& PassContext::image(ImageHandle h) const {
   return *pool.bound.at(h.id);
 }
 
+const Buffer& PassContext::buffer(BufferHandle h) const {
+  const Pass& p = graph.passes()[pass];
+  for (const BufferUse& u : p.buffer_reads)
+    if (u.buffer == h) return *pool.buffers.at(h.id);
+  throw std::logic_error("pass '" + p.name + "' records with " +
+                         (h.id < graph.buffers().size()
+                              ? "buffer '" + graph.buffers()[h.id].name + "'"
+                              : std::string("an invalid buffer handle")) +
+                         ", which it did not declare");
+}
+
 VkImageLayout PassContext::layout(ImageHandle h) const {
   for (const ImageUse& u : graph.passes()[pass].uses)
     if (u.image.id == h.id) return access_info(u.access).layout;
@@ -167,8 +178,46 @@ MemoryQuery device_memory_query(const Device& d) {
   };
 }
 
+namespace {
+
+// The usage a buffer access needs of the buffer.
+VkBufferUsageFlags buffer_usage(Access a) {
+  switch (a) {
+    case Access::VertexBufferRead:
+      return VK_BUFFER_USAGE_VERTEX_BUFFER_BIT;
+    case Access::IndexBufferRead:
+      return VK_BUFFER_USAGE_INDEX_BUFFER_BIT;
+    default:
+      return 0;
+  }
+}
+
+void bind_buffers(const Graph& g, ImagePool& pool,
+                  const std::map<uint32_t, const Buffer*>& buffer_imports) {
+  pool.buffers.clear();
+  for (uint32_t id = 0; id < g.buffers().size(); ++id) {
+    const BufferNode& node = g.buffers()[id];
+    auto it = buffer_imports.find(id);
+    if (it == buffer_imports.end() || !it->second || !it->second->buffer)
+      throw std::logic_error("imported buffer '" + node.name + "' has no buffer");
+    if (it->second->size < node.size)
+      throw std::logic_error("imported buffer '" + node.name + "' is smaller than declared");
+    for (const Pass& p : g.passes())
+      for (const BufferUse& u : p.buffer_reads)
+        if (u.buffer.id == id &&
+            (it->second->usage & buffer_usage(u.access)) != buffer_usage(u.access))
+          throw std::logic_error("imported buffer '" + node.name + "' lacks the usage " +
+                                 std::string(access_name(u.access)) + " needs");
+    pool.buffers[id] = it->second;
+  }
+}
+
+}  // namespace
+
 void prepare_images(Device& d, const Graph& g, const CompiledGraph& c, ImagePool& pool,
-                    const std::map<uint32_t, Image*>& imports) {
+                    const std::map<uint32_t, Image*>& imports,
+                    const std::map<uint32_t, const Buffer*>& buffer_imports) {
+  bind_buffers(g, pool, buffer_imports);
   pool.bound.clear();
   // The shared blocks and what they hold: recreated as a whole when the plan
   // changes (a frame of another size, method or override), kept otherwise;

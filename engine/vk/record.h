@@ -34,7 +34,8 @@ struct ImagePool {
   std::map<std::string, Image> aliased;    // by image name, bound into `blocks`
   std::vector<VkDeviceMemory> blocks;
   std::string aliased_key;  // every aliased image's key, block and offset, every block's size
-  std::map<uint32_t, Image*> bound;  // image id -> physical image for this frame
+  std::map<uint32_t, Image*> bound;           // image id -> physical image for this frame
+  std::map<uint32_t, const Buffer*> buffers;  // imported buffer id -> the caller's buffer
 };
 
 // The device's memory requirements of a graph image as prepare_images will
@@ -48,14 +49,17 @@ MemoryQuery device_memory_query(const Device& d);
 ImageCreateInfo graph_image_info(const ImageDesc& desc, const PhysicalImage& ph);
 
 // Creates (or reuses) every transient image of `c` and binds the imported
-// ones; `imports` maps image ids of imported images to the caller's images.
+// ones; `imports` maps image ids of imported images to the caller's images,
+// `buffer_imports` the ids of imported buffers (Graph::import_buffer) to the
+// caller's buffers, each made with the usage its reads need.
 // The device's memory peak (Device::memory_peak) is restarted once the
 // previous frame's shared blocks that this frame does not reuse are
 // released, before this frame's are allocated: it then counts what this
 // frame holds and allocates, not the memory it takes over from a frame of
 // another configuration (the bench's peak column).
 void prepare_images(Device& d, const Graph& g, const CompiledGraph& c, ImagePool& pool,
-                    const std::map<uint32_t, Image*>& imports);
+                    const std::map<uint32_t, Image*>& imports,
+                    const std::map<uint32_t, const Buffer*>& buffer_imports = {});
 void destroy_pool(Device& d, ImagePool& pool);
 
 // Pipelines are made on first use by the pass that needs them, keyed by name,
@@ -77,7 +81,8 @@ struct PassContext {
   VkExtent2D extent{0, 0};  // attachment extent (graphics) or output extent
   VkRenderPass render_pass = VK_NULL_HANDLE;
   const Image& image(ImageHandle h) const;
-  VkImageLayout layout(ImageHandle h) const;  // the layout the plan put the image in for this pass
+  const Buffer& buffer(BufferHandle h) const;  // an imported buffer the pass reads
+  VkImageLayout layout(ImageHandle h) const;   // the layout the plan put the image in for this pass
   // The cached pipeline `name`, made by `make` the first time.
   const Pipeline& pipeline(const std::string& name, const std::function<Pipeline(Device&)>& make);
 };

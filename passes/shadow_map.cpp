@@ -10,7 +10,7 @@ ImageDesc shadow_map_desc(uint32_t size) {
 }
 
 ImageHandle shadow_map_pass(Graph& g, ImageHandle shadow_map, const ShadowFit& fit,
-                            const TerrainBuffers* terrain) {
+                            const TerrainMesh& terrain) {
   PassBuilder b(g, "shadow_map", PassType::Graphics);
   gpu::ShadowMapPush push{};
   push.light_from_anchor = glm::mat4(fit.light_from_anchor);
@@ -18,8 +18,9 @@ ImageHandle shadow_map_pass(Graph& g, ImageHandle shadow_map, const ShadowFit& f
   ClearValue clear;
   clear.depth = 1.f;  // ordinary depth: 0 nearest the sun, cleared to the far end
   ImageHandle out = b.attach(shadow_map, Access::DepthAttachmentWrite, clear);
-  b.record([terrain, push](PassContext& ctx, const PassBindings& bind) {
-    if (!terrain) return;
+  b.read(terrain.vertices, Access::VertexBufferRead).read(terrain.indices, Access::IndexBufferRead);
+  b.record([mesh = TerrainMesh{terrain.vertices, terrain.indices, terrain.index_count, {}}, push](
+               PassContext& ctx, const PassBindings& bind) {
     const Pipeline& pipe = ctx.pipeline("shadow_map", [&](Device& d) {
       GraphicsPipelineDesc desc = terrain_pipeline_desc("shadow_map");
       desc.vertex_shader = "shadow_map.vert";
@@ -43,7 +44,7 @@ ImageHandle shadow_map_pass(Graph& g, ImageHandle shadow_map, const ShadowFit& f
     });
     bind.push(ctx, pipe);
     vkCmdPushConstants(ctx.cmd, pipe.layout, pipe.push_constant_stages, 0, sizeof(push), &push);
-    draw_terrain(ctx.cmd, *terrain);
+    draw_terrain(ctx, mesh);
   });
   return out;
 }

@@ -10,13 +10,13 @@
 
 namespace shafts {
 
-struct TerrainBuffers;
+struct TerrainMesh;  // passes/terrain.h
 
 ImageDesc shadow_map_desc(uint32_t size);
 // Writes the depth of `terrain` seen from the sun, as `fit` places it, into
 // `shadow_map`. It reads no per-frame uniform: what it draws depends on the
 // terrain and the fit only.
 ImageHandle shadow_map_pass(Graph& g, ImageHandle shadow_map, const ShadowFit& fit,
-                            const TerrainBuffers* terrain);
+                            const TerrainMesh& terrain);
 
 }  // namespace shafts

@@ -16,56 +16,40 @@ GraphicsPipelineDesc terrain_pipeline_desc(const char* name) {
   return desc;
 }
 
-void draw_terrain(VkCommandBuffer cmd, const TerrainBuffers& t) {
-  VkDeviceSize offset = 0;
-  vkCmdBindVertexBuffers(cmd, 0, 1, &t.vertices.buffer, &offset);
-  vkCmdBindIndexBuffer(cmd, t.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-  vkCmdDrawIndexed(cmd, t.index_count, 1, 0, 0, 0);
+TerrainMesh terrain_import(Graph& g, const Terrain& terrain) {
+  const TriangleMesh& m = terrain.mesh;
+  TerrainMesh t;
+  t.vertices = g.import_buffer("terrain_vertices", m.positions.size() * 6 * sizeof(float));
+  t.indices = g.import_buffer("terrain_indices", m.indices.size() * sizeof(uint32_t));
+  t.index_count = uint32_t(m.indices.size());
+  t.chunks = terrain.chunks;
+  return t;
 }
 
-std::vector<TerrainChunk> terrain_chunks(const TriangleMesh& mesh, std::vector<uint32_t>& indices,
-                                         uint32_t cells) {
-  cells = std::max(cells, 1u);
-  const size_t triangles = indices.size() / 3;
-  const Box3& box = mesh.bounds;
-  auto cell_of = [&](double v, double lo, double hi) {
-    if (!(hi > lo)) return 0u;
-    double c = std::floor((v - lo) / (hi - lo) * cells);
-    return uint32_t(std::clamp(c, 0.0, double(cells - 1)));
-  };
-  std::vector<uint32_t> cell(triangles);
-  std::vector<uint32_t> count(size_t(cells) * cells, 0);
-  for (size_t t = 0; t < triangles; ++t) {
-    glm::dvec3 c(0.0);
-    for (int k = 0; k < 3; ++k) c += glm::dvec3(mesh.positions[indices[3 * t + k]]);
-    c /= 3.0;
-    cell[t] = cell_of(c.z, box.lo.z, box.hi.z) * cells + cell_of(c.x, box.lo.x, box.hi.x);
-    ++count[cell[t]];
+std::vector<float> terrain_vertex_data(const TriangleMesh& m) {
+  std::vector<float> interleaved;
+  interleaved.reserve(m.positions.size() * 6);
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    const glm::vec3& p = m.positions[i];
+    const glm::vec3& n = m.normals[i];
+    interleaved.insert(interleaved.end(), {p.x, p.y, p.z, n.x, n.y, n.z});
   }
-  std::vector<TerrainChunk> chunks;
-  std::vector<uint32_t> start(count.size(), 0);
-  uint32_t first = 0;
-  for (size_t i = 0; i < count.size(); ++i) {
-    start[i] = first;
-    if (count[i]) chunks.push_back({3 * first, 3 * count[i], Box3{}});
-    first += count[i];
-  }
-  // Stable: a cell's triangles keep the order they had.
-  std::vector<uint32_t> out(triangles * 3);
-  std::vector<uint32_t> next = start;
-  for (size_t t = 0; t < triangles; ++t) {
-    const uint32_t at = next[cell[t]]++;
-    for (int k = 0; k < 3; ++k) out[3 * size_t(at) + k] = indices[3 * t + k];
-  }
-  out.insert(out.end(), indices.begin() + std::ptrdiff_t(triangles * 3), indices.end());
-  indices = std::move(out);
-  for (TerrainChunk& c : chunks)
-    for (uint32_t i = c.first_index; i < c.first_index + c.index_count; ++i) {
-      const glm::dvec3 p(mesh.positions[indices[i]]);
-      c.bounds.lo = glm::min(c.bounds.lo, p);
-      c.bounds.hi = glm::max(c.bounds.hi, p);
-    }
-  return chunks;
+  return interleaved;
+}
+
+namespace {
+
+void bind_terrain(PassContext& ctx, const TerrainMesh& t) {
+  VkDeviceSize offset = 0;
+  vkCmdBindVertexBuffers(ctx.cmd, 0, 1, &ctx.buffer(t.vertices).buffer, &offset);
+  vkCmdBindIndexBuffer(ctx.cmd, ctx.buffer(t.indices).buffer, 0, VK_INDEX_TYPE_UINT32);
+}
+
+}  // namespace
+
+void draw_terrain(PassContext& ctx, const TerrainMesh& t) {
+  bind_terrain(ctx, t);
+  vkCmdDrawIndexed(ctx.cmd, t.index_count, 1, 0, 0, 0);
 }
 
 std::optional<TerrainCamera> terrain_camera(const FrameSpec& spec) {
@@ -119,7 +103,7 @@ std::vector<uint32_t> terrain_chunks_to_draw(const std::vector<TerrainChunk>& ch
 
 TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow_map,
                             const ScatterVolume& volume, ImageHandle hdr, ImageHandle depth,
-                            const TerrainBuffers* terrain,
+                            const TerrainMesh& terrain,
                             std::optional<ImageHandle> cloud_attenuation,
                             const std::optional<TerrainCamera>& camera) {
   // The surface buffers (glsl/terrain_gbuffer.frag): fp32, so that the
@@ -147,10 +131,14 @@ TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow
     out.depth = b.attach(depth, Access::DepthAttachmentWrite, far);
     // Only the chunks the camera may see, nearest first (this frame's camera;
     // the shadow map draws them all, draw_terrain).
-    std::vector<uint32_t> draw;
-    if (terrain) draw = terrain_chunks_to_draw(terrain->chunks, camera);
-    b.record([terrain, depth_format, draw](PassContext& ctx, const PassBindings& bind) {
-      if (!terrain) return;
+    b.read(terrain.vertices, Access::VertexBufferRead)
+        .read(terrain.indices, Access::IndexBufferRead);
+    std::vector<TerrainChunk> draw;
+    for (uint32_t i : terrain_chunks_to_draw(terrain.chunks, camera))
+      draw.push_back(terrain.chunks[i]);
+    if (terrain.chunks.empty()) draw.push_back({0, terrain.index_count, {}});
+    b.record([mesh = TerrainMesh{terrain.vertices, terrain.indices, terrain.index_count, {}},
+              depth_format, draw](PassContext& ctx, const PassBindings& bind) {
       const Pipeline& pipe = ctx.pipeline("terrain", [&](Device& d) {
         GraphicsPipelineDesc desc = terrain_pipeline_desc("terrain");
         desc.vertex_shader = "terrain.vert";
@@ -164,14 +152,9 @@ TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow
         return create_graphics_pipeline(d, desc);
       });
       bind.push(ctx, pipe);
-      VkDeviceSize offset = 0;
-      vkCmdBindVertexBuffers(ctx.cmd, 0, 1, &terrain->vertices.buffer, &offset);
-      vkCmdBindIndexBuffer(ctx.cmd, terrain->indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-      if (terrain->chunks.empty()) vkCmdDrawIndexed(ctx.cmd, terrain->index_count, 1, 0, 0, 0);
-      for (uint32_t i : draw) {
-        const TerrainChunk& c = terrain->chunks[i];
+      bind_terrain(ctx, mesh);
+      for (const TerrainChunk& c : draw)
         vkCmdDrawIndexed(ctx.cmd, c.index_count, 1, c.first_index, 0, 0);
-      }
     });
   }
 
@@ -193,8 +176,7 @@ TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow
   // the sky's pixels in whole blocks.
   b.attach_read(out.depth, Access::DepthAttachmentRead);
   out.hdr = b.attach(hdr, Access::ColorAttachmentWrite);
-  b.record([terrain, depth_format, clouds, name](PassContext& ctx, const PassBindings& bind) {
-    if (!terrain) return;
+  b.record([depth_format, clouds, name](PassContext& ctx, const PassBindings& bind) {
     const Pipeline& pipe = ctx.pipeline(name, [&](Device& d) {
       GraphicsPipelineDesc desc;
       desc.name = name;

@@ -11,39 +11,25 @@
 #include "engine/graph/graph.h"
 #include "engine/scene/frame_spec.h"
 #include "engine/scene/heightmap.h"
+#include "engine/scene/scene.h"
 #include "engine/vk/pipelines.h"
 #include "engine/vk/resources.h"
 #include "passes/scatter_volume.h"
 
 namespace shafts {
 
-// A run of the terrain's index buffer whose triangles lie in one cell of a
-// grid over the terrain's x-z bounds, and the box of their vertices.
-struct TerrainChunk {
-  uint32_t first_index = 0, index_count = 0;
-  Box3 bounds;
-};
-
-// The terrain mesh on the device: interleaved position + normal (2 x vec3,
-// world metres), 32-bit indices grouped by chunk (terrain_chunks). Uploaded
-// once per scene by the renderer.
-struct TerrainBuffers {
-  Buffer vertices{};
-  Buffer indices{};
+// The terrain mesh as the frame's graph imports it (terrain_import): the
+// buffers the renderer uploaded (interleaved position + normal, 2 x vec3
+// world metres; 32-bit indices grouped by chunk), and the chunks of the
+// scene's terrain (Terrain::chunks; empty: one draw of every index).
+struct TerrainMesh {
+  BufferHandle vertices, indices;
   uint32_t index_count = 0;
-  std::vector<TerrainChunk> chunks;  // covering [0, index_count) in order
+  std::vector<TerrainChunk> chunks;
 };
-
-// Chunks of a triangle list: each triangle goes to the cell of a
-// `cells` x `cells` grid over the mesh's x-z bounds that holds its
-// centroid, keeping its order within the cell; `indices` is reordered to
-// match. Once per scene (the chunks' boxes are the scene's, not the frame's).
-std::vector<TerrainChunk> terrain_chunks(const TriangleMesh& mesh, std::vector<uint32_t>& indices,
-                                         uint32_t cells);
-// 16 x 16 cells: the valley's camera draws 34 705 of its 72 962 triangles
-// (nearest first: 0.161 M fragments pass the depth test for 0.159 M visible
-// pixels, 0.192 M before), in at most 256 draws.
-inline constexpr uint32_t kTerrainChunkCells = 16;
+TerrainMesh terrain_import(Graph& g, const Terrain& terrain);
+// The vertex buffer's contents for the mesh (what terrain_import declares).
+std::vector<float> terrain_vertex_data(const TriangleMesh& mesh);
 
 // The camera the terrain pass culls and orders its chunks for: a perspective
 // camera's view-projection of camera-relative positions and its position;
@@ -62,7 +48,8 @@ std::vector<uint32_t> terrain_chunks_to_draw(const std::vector<TerrainChunk>& ch
 
 // Vertex input shared by the terrain and shadow-map pipelines.
 GraphicsPipelineDesc terrain_pipeline_desc(const char* name);
-void draw_terrain(VkCommandBuffer cmd, const TerrainBuffers& t);
+// Binds the mesh's buffers (declared by the pass, PassBuilder::mesh) and draws every index.
+void draw_terrain(PassContext& ctx, const TerrainMesh& t);
 
 struct TerrainOutputs {
   ImageHandle hdr, depth;
@@ -86,7 +73,7 @@ struct TerrainOutputs {
 // surface's sunlight is multiplied by G_p there (glsl/terrain_clouds.frag).
 TerrainOutputs terrain_pass(Graph& g, ImageHandle gsun_table, ImageHandle shadow_map,
                             const ScatterVolume& volume, ImageHandle hdr, ImageHandle depth,
-                            const TerrainBuffers* terrain,
+                            const TerrainMesh& terrain,
                             std::optional<ImageHandle> cloud_attenuation = std::nullopt,
                             const std::optional<TerrainCamera>& camera = std::nullopt);
 

@@ -1,7 +1,7 @@
-// The terrain's chunks (passes/terrain.h) on the CPU: they partition the
-// mesh's triangles, their boxes hold their vertices, and the camera's cull
-// keeps every chunk a pixel of the frame sees (exact heightmap hits), nearest
-// first; a camera no frustum bounds draws them all.
+// The terrain's chunks (engine/scene/terrain_chunks.h, passes/terrain.h) on the CPU: they partition
+// the mesh's triangles, their boxes hold their vertices, and the camera's cull keeps every chunk a
+// pixel of the frame sees (exact heightmap hits), nearest first; a camera no frustum bounds draws
+// them all.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -109,6 +109,27 @@ TEST(TerrainChunks, AFisheyeDrawsEveryChunkInOrder) {
   std::vector<uint32_t> drawn = terrain_chunks_to_draw(chunks, terrain_camera(s));
   ASSERT_EQ(drawn.size(), chunks.size());
   for (uint32_t i = 0; i < drawn.size(); ++i) EXPECT_EQ(drawn[i], i);
+}
+
+// The loader chunks the terrain (its indices are already grouped, so
+// chunking again changes nothing), and a frame refuses a terrain whose mesh
+// moved without chunk_terrain: the camera's pass would cull by stale boxes.
+TEST(TerrainChunks, TheLoaderMakesThemAndAFrameRefusesStaleOnes) {
+  std::shared_ptr<const Scene> valley = sample_scene("valley");
+  const Terrain& t = *valley->terrain;
+  ASSERT_FALSE(t.chunks.empty());
+  std::vector<uint32_t> again = t.mesh.indices;
+  EXPECT_EQ(terrain_chunks(t.mesh, again, kTerrainChunkCells), t.chunks);
+  EXPECT_EQ(again, t.mesh.indices);
+
+  auto moved = std::make_shared<Scene>(*valley);
+  for (glm::vec3& p : moved->terrain->mesh.positions) p.x += 5000.0f;
+  moved->terrain->mesh.bounds = bounds_of(moved->terrain->mesh.positions);
+  FrameSpec f = spec_from_scene(moved);
+  EXPECT_NE(frame_spec_problem(f).find("chunk_terrain"), std::string::npos)
+      << frame_spec_problem(f);
+  chunk_terrain(*moved->terrain);
+  EXPECT_EQ(frame_spec_problem(f), "");
 }
 
 }  // namespace

@@ -22,6 +22,7 @@ TEST_F(GpuTest, ANewTerrainInvalidatesTheImagesMadeFromItsShadowMap) {
   auto turned = std::make_shared<Scene>(*valley);
   for (glm::vec3& p : turned->terrain->mesh.positions) p = {p.z, p.y, -p.x};
   for (glm::vec3& n : turned->terrain->mesh.normals) n = {n.z, n.y, -n.x};
+  chunk_terrain(*turned->terrain);
   auto frame = [](std::shared_ptr<const Scene> s, ShaftMethod method) {
     FrameSpec f = spec_from_scene(std::move(s));
     f.width = 64;

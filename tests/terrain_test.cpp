@@ -342,6 +342,7 @@ TEST_F(GpuTest, ASceneAtAFreedScenesAddressGetsItsOwnTerrain) {
     if (moved) {
       for (glm::vec3& p : s->terrain->mesh.positions) p.y -= 3000.0f;  // sunk out of view
       s->terrain->mesh.bounds = bounds_of(s->terrain->mesh.positions);
+      chunk_terrain(*s->terrain);
     }
     FrameSpec f = spec_from_scene(std::move(s));
     f.width = 32;

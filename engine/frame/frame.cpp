@@ -171,8 +171,7 @@ gpu::FrameUniforms make_uniforms(const FrameSpec& s, const ShaftSlicing& slicing
   return u;
 }
 
-FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistentCount>& valid,
-                       const TerrainBuffers* terrain) {
+FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistentCount>& valid) {
   FrameGraph f;
   Graph& g = f.graph;
   std::vector<FormatOverride> overrides;
@@ -230,6 +229,10 @@ FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistent
     // (engine/scene/shadow_fit.h), so it is kept across frames and drawn only
     // when its key changes. It ends every frame in the state it is imported in
     // (exported even when only read: the ray march samples it from compute).
+    // The mesh, uploaded once per scene by the renderer.
+    const TerrainMesh terrain = terrain_import(g, *spec.scene->terrain);
+    f.terrain_vertices_id = terrain.vertices.id;
+    f.terrain_indices_id = terrain.indices.id;
     ImageHandle shadow = persistent(Persistent::ShadowMap);
     if (!valid[size_t(Persistent::ShadowMap)])
       shadow = shadow_map_pass(g, shadow, shadow_map_fit(spec), terrain);

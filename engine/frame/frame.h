@@ -73,6 +73,9 @@ struct FrameGraph {
   // (UINT32_MAX without clouds) and the attenuation buffer.
   uint32_t cloud_density_id = UINT32_MAX;
   ImageHandle cloud_attenuation;
+  // The terrain's imported vertex and index buffers' ids (passes/terrain.h,
+  // terrain_import; UINT32_MAX without terrain).
+  uint32_t terrain_vertices_id = UINT32_MAX, terrain_indices_id = UINT32_MAX;
   // Shafts (passes/shafts.h): whether the pass is in the graph, its
   // statistics image (clamped pixels per 8x8 tile, read back by the
   // renderer) and the slices' coverage of the view volume.
@@ -85,15 +88,12 @@ struct FrameGraph {
   ShaftSlicing slicing;
 };
 
-struct TerrainBuffers;
-
 // Declares the paper's passes for `spec`. valid[p] says whether persistent
 // image p already holds this frame's contents; then its pass is left out.
 // Only what the scene needs is declared: no terrain, no shadow map or depth.
-// `terrain` (the uploaded mesh) is used when the passes are recorded; it may be
-// null when the graph is only printed.
-FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistentCount>& valid,
-                       const TerrainBuffers* terrain = nullptr);
+// The scene's terrain mesh and cloud density are imported (uploaded once per
+// scene by the renderer, bound by the ids FrameGraph keeps).
+FrameGraph build_frame(const FrameSpec& spec, const std::array<bool, kPersistentCount>& valid);
 
 gpu::FrameUniforms make_uniforms(const FrameSpec& spec);
 // The same with the frame's slicing (FrameGraph::slicing) instead of computing it again.

@@ -23,8 +23,8 @@ Renderer::~Renderer() {
   for (Image& img : persistent_)
     if (img.image) destroy_image(*device_, img);
   destroy_gpu_timer(*device_, timer_);
-  if (terrain_.vertices.buffer) destroy_buffer(*device_, terrain_.vertices);
-  if (terrain_.indices.buffer) destroy_buffer(*device_, terrain_.indices);
+  if (terrain_vertices_.buffer) destroy_buffer(*device_, terrain_vertices_);
+  if (terrain_indices_.buffer) destroy_buffer(*device_, terrain_indices_);
   if (cloud_density_.image) destroy_image(*device_, cloud_density_);
   destroy_buffer(*device_, uniforms_);
 }
@@ -48,7 +48,7 @@ bool Renderer::make_persistent_images(const FrameGraph& f, const CompiledGraph& 
       // image differently do not make it again and again.
       if (fits) info.usage |= img.usage;
       // render() waits for each frame; the wait is for work recorded outside
-      // it (as upload_scene does before freeing the terrain's buffers).
+      // it (as upload_terrain does before freeing the terrain's buffers).
       VK_CHECK(vkDeviceWaitIdle(device_->device));
       destroy_image(*device_, img);
     }
@@ -70,39 +70,27 @@ void Renderer::invalidate(Persistent p) {
       if (from == p) invalidate(Persistent(q));
 }
 
-const TerrainBuffers* Renderer::upload_scene(const FrameSpec& spec) {
-  if (!spec.has_terrain()) return nullptr;
-  if (terrain_scene_ == spec.scene) return &terrain_;
+void Renderer::upload_terrain(const FrameSpec& spec) {
+  if (!spec.has_terrain() || terrain_scene_ == spec.scene) return;
   vkDeviceWaitIdle(device_->device);
-  if (terrain_.vertices.buffer) destroy_buffer(*device_, terrain_.vertices);
-  if (terrain_.indices.buffer) destroy_buffer(*device_, terrain_.indices);
+  if (terrain_vertices_.buffer) destroy_buffer(*device_, terrain_vertices_);
+  if (terrain_indices_.buffer) destroy_buffer(*device_, terrain_indices_);
   const TriangleMesh& m = spec.scene->terrain->mesh;
-  std::vector<float> interleaved;
-  interleaved.reserve(m.positions.size() * 6);
-  for (size_t i = 0; i < m.positions.size(); ++i) {
-    const glm::vec3& p = m.positions[i];
-    const glm::vec3& n = m.normals[i];
-    interleaved.insert(interleaved.end(), {p.x, p.y, p.z, n.x, n.y, n.z});
-  }
-  terrain_.vertices =
-      create_buffer(*device_, "terrain_vertices", interleaved.size() * sizeof(float),
+  const std::vector<float> vertices = terrain_vertex_data(m);
+  terrain_vertices_ =
+      create_buffer(*device_, "terrain_vertices", vertices.size() * sizeof(float),
                     VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
-  upload_buffer(*device_, terrain_.vertices, interleaved.data(), interleaved.size() * sizeof(float),
+  upload_buffer(*device_, terrain_vertices_, vertices.data(), vertices.size() * sizeof(float),
                 VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT,
                 VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT);
-  // Grouped by chunk, so that the camera's pass draws only the chunks in
-  // its frustum (passes/terrain.h; the cell count is measured there).
-  std::vector<uint32_t> indices = m.indices;
-  terrain_.chunks = terrain_chunks(m, indices, kTerrainChunkCells);
-  terrain_.indices =
-      create_buffer(*device_, "terrain_indices", indices.size() * sizeof(uint32_t),
+  // Already grouped by chunk (Terrain::chunks), as the camera's pass draws them.
+  terrain_indices_ =
+      create_buffer(*device_, "terrain_indices", m.indices.size() * sizeof(uint32_t),
                     VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
-  upload_buffer(*device_, terrain_.indices, indices.data(), indices.size() * sizeof(uint32_t),
+  upload_buffer(*device_, terrain_indices_, m.indices.data(), m.indices.size() * sizeof(uint32_t),
                 VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT);
-  terrain_.index_count = uint32_t(indices.size());
   terrain_scene_ = spec.scene;
   invalidate(Persistent::ShadowMap);  // drawn from the old terrain, and what is made from it
-  return &terrain_;
 }
 
 void Renderer::upload_clouds(const FrameSpec& spec) {
@@ -175,13 +163,13 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   if (std::string problem = frame_spec_problem(spec); !problem.empty())
     throw std::invalid_argument(problem);
   auto start = std::chrono::steady_clock::now();
-  const TerrainBuffers* terrain = upload_scene(spec);
+  upload_terrain(spec);
   upload_clouds(spec);
   const bool aliasing = spec.aliasing && !options.read_back_intermediates;
-  FrameGraph f = build_frame(spec, valid_for(spec), terrain);
+  FrameGraph f = build_frame(spec, valid_for(spec));
   CompiledGraph c = compile_or_throw(f, spec, *device_, aliasing);
   while (make_persistent_images(f, c)) {
-    f = build_frame(spec, valid_for(spec), terrain);
+    f = build_frame(spec, valid_for(spec));
     c = compile_or_throw(f, spec, *device_, aliasing);
   }
 
@@ -192,7 +180,10 @@ RenderResult Renderer::render(const FrameSpec& spec, const RecordOptions& option
   for (size_t p = 0; p < kPersistentCount; ++p)
     if (f.persistent_ids[p] != UINT32_MAX) imports[f.persistent_ids[p]] = &persistent_[p];
   if (f.cloud_density_id != UINT32_MAX) imports[f.cloud_density_id] = &cloud_density_;
-  prepare_images(*device_, f.graph, c, pool_, imports);
+  std::map<uint32_t, const Buffer*> buffers;
+  if (f.terrain_vertices_id != UINT32_MAX) buffers[f.terrain_vertices_id] = &terrain_vertices_;
+  if (f.terrain_indices_id != UINT32_MAX) buffers[f.terrain_indices_id] = &terrain_indices_;
+  prepare_images(*device_, f.graph, c, pool_, imports, buffers);
 
   VkCommandBuffer cmd = begin_commands(*device_);
   RecordOptions opts = options;

@@ -91,8 +91,8 @@ class Renderer {
   // contents). True when one of them was imported as valid: the frame must
   // then be built again, to redraw it.
   bool make_persistent_images(const FrameGraph& f, const CompiledGraph& c);
-  const TerrainBuffers* upload_scene(const FrameSpec& spec);
-  void upload_clouds(const FrameSpec& spec);  // the density texture, once per scene
+  void upload_terrain(const FrameSpec& spec);  // the mesh's buffers, once per scene
+  void upload_clouds(const FrameSpec& spec);   // the density texture, once per scene
 
   std::unique_ptr<Device> device_;
   ImagePool pool_;
@@ -101,8 +101,9 @@ class Renderer {
   GpuTimer timer_{};
   std::array<Image, kPersistentCount> persistent_{};
   std::array<std::string, kPersistentCount> persistent_key_{};
-  TerrainBuffers terrain_{};
-  // Whose terrain terrain_ holds; kept alive (like cloud_scene_) so that a new
+  // The terrain's mesh (passes/terrain.h, terrain_import).
+  Buffer terrain_vertices_{}, terrain_indices_{};
+  // Whose terrain the buffers hold; kept alive (like cloud_scene_) so that a new
   // scene cannot reuse its address and be taken for it (a raw address can be
   // a freed scene's: tests/terrain_test.cpp,
   // ASceneAtAFreedScenesAddressGetsItsOwnTerrain).

@@ -107,6 +107,18 @@ std::string frame_spec_problem(const FrameSpec& s) {
     const TriangleMesh& m = s.scene->terrain->mesh;
     if (!m.positions.empty() && !(m.bounds.lo.x <= m.bounds.hi.x))
       return "the terrain mesh's bounds are not set (bounds_of its positions)";
+    // The camera's pass culls the chunks by their boxes: boxes of a mesh
+    // since moved would drop triangles the camera sees.
+    uint64_t chunked = 0;
+    for (const TerrainChunk& c : s.scene->terrain->chunks) {
+      chunked += c.index_count;
+      if (!(glm::all(glm::greaterThanEqual(c.bounds.lo, m.bounds.lo)) &&
+            glm::all(glm::lessThanEqual(c.bounds.hi, m.bounds.hi))))
+        return "the terrain's chunks are not of its mesh (chunk_terrain after changing the mesh)";
+    }
+    if (chunked && chunked != m.indices.size())
+      return "the terrain's chunks do not cover its indices (chunk_terrain after changing the "
+             "mesh)";
   }
   if (std::string p = shaft_scale_problem(s); !p.empty()) return p;
   if (s.froxel_depth < 1 || s.froxel_depth > kMaxFroxelDepth)

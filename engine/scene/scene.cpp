@@ -658,6 +658,7 @@ struct Loader {
       t.mesh.normals = vertex_normals(t.mesh.positions, t.mesh.indices);
     t.mesh.bounds = bounds_of(t.mesh.positions);
     t.heightmap = recover_heightmap(t.mesh.positions, t.mesh.indices);
+    chunk_terrain(t);
     return t;
   }
 

@@ -20,6 +20,7 @@
 #include "engine/core/atmosphere.h"
 #include "engine/scene/camera.h"
 #include "engine/scene/heightmap.h"
+#include "engine/scene/terrain_chunks.h"
 #include "engine/scene/volume.h"
 
 namespace shafts {
@@ -40,7 +41,14 @@ struct Terrain {
   // scenes always have one.
   std::optional<Heightmap> heightmap;
   uint32_t node = 0;  // glTF node index, for messages
+  // mesh.indices grouped by chunk (chunk_terrain); empty: not chunked (a
+  // terrain made by hand), drawn in one piece.
+  std::vector<TerrainChunk> chunks;
 };
+
+// Groups t.mesh.indices by chunk and sets t.chunks, from the mesh's positions
+// and bounds. The loader calls it; so must code that changes a terrain's mesh.
+void chunk_terrain(Terrain& t);
 
 // Every field unset means "the renderer's default".
 struct RenderSettings {

@@ -308,6 +308,7 @@ std::vector<StabilityCase> stability_cases() {
         const glm::dvec3 offset(100000, 0, 0);
         for (glm::vec3& p : scene->terrain->mesh.positions) p += glm::vec3(offset);
         scene->terrain->mesh.bounds = bounds_of(scene->terrain->mesh.positions);
+        chunk_terrain(*scene->terrain);
         if (scene->terrain->heightmap) scene->terrain->heightmap->origin.x += offset.x;
         s.scene = scene;
         s.camera.position += offset;

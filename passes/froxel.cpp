@@ -12,7 +12,7 @@ namespace shafts {
 // the grid's resolution across the screen (kFroxelTile), not its depth; so
 // the default is 32 (the sweep: bench/results/2026-12-17-epipolar-640x480/
 // NOTES.md). The wall time grows with depth far beyond the passes' GPU times
-// (lavapipe's timestamps miss most of a compute pass; README, Performance):
+// (lavapipe's timestamps miss most of a compute pass; bench/README.md):
 // compare by wall time.
 //
 // Across the screen, kFroxelTile = 8 pixels (Wronski's 160 x 90 grid for

@@ -14,7 +14,7 @@
 // RGBA32F for subtract32) and size. Full scale only (passes/shafts.cpp says
 // why a reduced shaft scale keeps the midpoints).
 //
-// Why (README, "Interleaved slices"; tests/shafts_test.cpp,
+// Why (passes/README.md, "Interleaved slice offsets"; tests/shafts_test.cpp,
 // ShaftInterleavedSlices*): with the blur, 32 interleaved slices are nearer
 // the converged reference than 83 at the slabs' midpoints.
 #pragma once

@@ -18,7 +18,7 @@
 //                          hdr - sum, clamp and count, as shafts_resolve does
 //                          (glsl/shafts_upsample.comp)
 // Only `subtract` and `subtract32` (shaft_scale_problem says why the others
-// refuse a reduced scale). Measured cost and error: README.md, "Shafts at a
+// refuse a reduced scale). Measured cost and error: passes/README.md, "Shafts at a
 // reduced resolution".
 #pragma once
 #include <memory>

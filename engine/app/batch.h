@@ -13,7 +13,7 @@
 // - --shard I/N renders the items k with k mod N == I of the batch's stable
 //   work list, so N machines given the same command cover it exactly once.
 // - --jobs N renders on N threads, each with its own device.
-// README.md, "Batch rendering", has the manifest format and the exit codes.
+// engine/app/README.md, "Batch rendering", has the manifest format and the exit codes.
 #pragma once
 #include <string>
 #include <vector>

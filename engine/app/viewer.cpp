@@ -37,7 +37,7 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kScriptDt = 1.0 / 30.0;  // seconds per frame in scripted runs
 
-// What a frame does (README, "Viewer"): renders at the controller's reduced
+// What a frame does (engine/app/README.md, "The viewer"): renders at the controller's reduced
 // scale while the view changes (moving), once at full resolution when it
 // stops (still), or shows the last frame again without a render (idle).
 enum class FrameKind { Moving, Still, Idle };
@@ -75,7 +75,7 @@ struct Viewer {
   WindowPresenter presenter_;
   std::unique_ptr<Renderer> renderer_;
 
-  // Moving and still frames (README, "Viewer"). shown_spec_: the frame on
+  // Moving and still frames (engine/app/README.md, "The viewer"). shown_spec_: the frame on
   // screen at full resolution (none before the first); shown_full_: it was
   // rendered at full resolution; still_result_: its readback, when it was a
   // still frame's (screenshots while still need no render).

@@ -3,7 +3,7 @@
 // output pass and blitted into the swapchain), with Dear ImGui controls on
 // top: sun altitude and azimuth, shaft method (fp16/fp32) and slices, cloud
 // slices, per-pass toggles, exposure, field of view, the frame budget and
-// the scale in use, and per-pass GPU milliseconds. README.md, "Viewer", lists
+// the scale in use, and per-pass GPU milliseconds. engine/app/README.md, "The viewer", lists
 // the controls.
 //
 // While the view changes (camera, sun, any control), frames are rendered at

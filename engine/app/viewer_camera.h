@@ -1,4 +1,4 @@
-// The viewer's fly camera: WASD/QE moves, the mouse turns (README.md, "Viewer").
+// The viewer's fly camera: WASD/QE moves, the mouse turns (engine/app/README.md, "The viewer").
 #pragma once
 #include "engine/scene/camera.h"
 #include "engine/scene/frame_spec.h"

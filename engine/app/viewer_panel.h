@@ -1,4 +1,4 @@
-// The viewer's Dear ImGui panel (README.md, "Viewer"): the frame and pass
+// The viewer's Dear ImGui panel (engine/app/README.md, "The viewer"): the frame and pass
 // times, the resolution while moving, the sun and the view, the shaft method
 // and the passes, the shaders' hot reload. Its controls of the frame's
 // settings are the registry's (engine/app/settings.h); those of the shaft

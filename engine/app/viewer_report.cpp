@@ -97,7 +97,7 @@ void print_frame_times(const FrameTimes& t, double budget_ms) {
     }
     std::cout << std::defaultfloat << "\n";
   }
-  // Render call times by kind of frame (README, "Viewer").
+  // Render call times by kind of frame (engine/app/README.md, "The viewer").
   std::cout << "frames: first " << std::fixed << std::setprecision(1) << t.first_ms << " ms";
   if (!t.moving_ms.empty()) {
     int changes = 0;  // between consecutive moving frames: the hysteresis at work

@@ -1,6 +1,6 @@
 // The viewer's frame times, kept for the panel and for what a run prints at
 // exit: the final view (as `shafts render` options) and the times by kind
-// of frame (README.md, "Viewer").
+// of frame (engine/app/README.md, "The viewer").
 #pragma once
 #include <map>
 #include <string>
@@ -12,7 +12,7 @@
 
 namespace shafts {
 
-// How a rendered frame was drawn (README, "Viewer"): moving at the reduced
+// How a rendered frame was drawn (engine/app/README.md, "The viewer"): moving at the reduced
 // scale, or still at full resolution.
 enum class RenderedKind { Moving, Still };
 

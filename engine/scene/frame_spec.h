@@ -87,7 +87,7 @@ struct FrameSpec {
   bool shaft_view_attenuation = true;
   // I_v at the real density by default (from the camera's scattering volume,
   // passes/scatter_volume.h, as fast as the constant density and without its
-  // bias; README, "The camera's scattering volume"); the bench measures the
+  // bias; passes/README.md, "The camera's scattering volume"); the bench measures the
   // paper's constant density unless told otherwise.
   ShaftDensity shaft_density = ShaftDensity::Local;
   std::optional<double> shaft_density_altitude;  // m above the ground sphere

@@ -5,6 +5,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <utility>
 
 #include "engine/scene/frame_spec.h"
 
@@ -60,10 +61,13 @@ TEST(ShaftMethodTraits, EachCountIsItsOwnField) {
     ASSERT_EQ(n == nullptr, m == ShaftMethod::None) << shaft_method_name(m);
     if (!n) continue;
     *n += 7;
-    EXPECT_EQ(shaft_count(s, m), shaft_count(before, m) + 7) << shaft_method_name(m);
-    for (ShaftMethod other : kShaftMethods)
-      if (other != m && shaft_method_traits(other).count != shaft_method_traits(m).count)
-        EXPECT_EQ(shaft_count(s, other), shaft_count(before, other)) << shaft_method_name(m);
+    EXPECT_EQ(*n, shaft_count(before, m) + 7) << shaft_method_name(m);
+    for (ShaftMethod other : kShaftMethods) {
+      if (other != m && shaft_method_traits(other).count != shaft_method_traits(m).count) {
+        EXPECT_EQ(shaft_count(std::as_const(s), other), shaft_count(before, other))
+            << shaft_method_name(m);
+      }
+    }
   }
 }
 

@@ -14,6 +14,7 @@
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <string_view>
 #include <system_error>
 #include <vector>
 
@@ -26,6 +27,13 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+// The objects under `extras.shafts` the loader reads (SceneField::object).
+constexpr const char* kNodeShafts = "node.extras.shafts";
+constexpr const char* kVolume = "node.extras.shafts.volume";
+constexpr const char* kSceneShafts = "scene.extras.shafts";
+constexpr const char* kAtmosphere = "scene.extras.shafts.atmosphere";
+constexpr const char* kRender = "scene.extras.shafts.render";
 
 // Why a uri's file (as the loader opens it: `dir / name`) is not one the
 // scene may name, or nothing. Uris name files in the scene's directory or
@@ -234,13 +242,15 @@ struct Loader {
     return field + "[" + json(key).dump(-1, ' ', false, json::error_handler_t::replace) + "]";
   }
 
-  void check_known_keys(const json& object, const std::string& field,
-                        std::initializer_list<const char*> known) const {
+  // Refuses any key of `object` that scene_fields() does not list for `where`.
+  void check_known_keys(const json& object, const std::string& field, const char* where) const {
+    std::vector<std::string> known;
+    for (const SceneField& f : scene_fields())
+      if (std::string_view(f.object) == where) known.push_back(f.name);
     for (auto it = object.begin(); it != object.end(); ++it) {
-      if (std::find_if(known.begin(), known.end(), [&](const char* k) { return it.key() == k; }) ==
-          known.end()) {
+      if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
         std::string list;
-        for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+        for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
         fail(key_field(field, it.key()), "unknown field (known: " + list + ")");
       }
     }
@@ -664,7 +674,7 @@ struct Loader {
   CloudVolume clouds(size_t node, const glm::dmat4& world, const json& spec) {
     const std::string field = index_field("nodes", node) + ".extras.shafts.volume";
     if (!spec.is_object()) fail(field, "must be an object");
-    check_known_keys(spec, field, {"uri", "dims", "type", "density_scale"});
+    check_known_keys(spec, field, kVolume);
     if (!spec.contains("uri") || !spec["uri"].is_string() || spec["uri"].get<std::string>().empty())
       fail(field + ".uri", "is missing or not a file name");
     const std::string uri = spec["uri"].get<std::string>();
@@ -715,10 +725,7 @@ struct Loader {
   AtmosphereParams atmosphere(const json& a, const std::string& field) const {
     AtmosphereParams p;
     if (!a.is_object()) fail(field, "must be an object");
-    check_known_keys(a, field,
-                     {"ground_radius", "top_radius", "rayleigh_scattering", "rayleigh_scale_height",
-                      "mie_scattering", "mie_extinction", "mie_scale_height", "mie_g",
-                      "sun_irradiance", "sun_angular_radius"});
+    check_known_keys(a, field, kAtmosphere);
     auto number = [&](const char* key, double& out) {
       if (a.contains(key)) out = finite_number(a[key], field + "." + key);
     };
@@ -759,9 +766,7 @@ struct Loader {
   RenderSettings render_settings(const json& r, const std::string& field) const {
     RenderSettings s;
     if (!r.is_object()) fail(field, "must be an object");
-    check_known_keys(r, field,
-                     {"width", "height", "shaft_slices", "cloud_slices", "method", "ambient",
-                      "terrain_ambient", "cloud_ambient"});
+    check_known_keys(r, field, kRender);
     if (r.contains("width"))
       s.width = count_in_range(r["width"], field + ".width", kMaxRenderExtent);
     if (r.contains("height"))
@@ -928,6 +933,67 @@ SceneError::SceneError(std::string file_, std::string field_, std::string proble
       field(escape_controls(field_)),
       problem(one_line(std::move(problem_))) {}
 
+namespace {
+
+// A default as the table prints it (number_text: as a scene would write it).
+std::string default_text(double v) { return "default " + number_text(v); }
+std::string default_text(const glm::dvec3& v) {
+  return "default [" + number_text(v.x) + ", " + number_text(v.y) + ", " + number_text(v.z) + "]";
+}
+
+}  // namespace
+
+const std::vector<SceneField>& scene_fields() {
+  static const std::vector<SceneField> fields = [] {
+    const AtmosphereParams a;
+    const std::string slices = "1.." + std::to_string(kMaxSlices);
+    const std::string extent = "1.." + std::to_string(kMaxRenderExtent);
+    return std::vector<SceneField>{
+        {kNodeShafts, "terrain", "true or false",
+         "true: this node's mesh is the terrain (one node)"},
+        {kNodeShafts, "volume", "an object", "this node holds the cloud volume (one node)"},
+        {kVolume, "uri", "a file name",
+         "the raw voxel file, relative to the scene file and inside its directory; required"},
+        {kVolume, "dims", "3 whole numbers",
+         "voxels along x, y, z; required, each 1.." + std::to_string(kMaxVolumeVoxelsPerAxis) +
+             ", at most " + std::to_string(kMaxVolumeVoxels) + " in all"},
+        {kVolume, "type", "uint8, float16 or float32", "the voxels' type; default uint8"},
+        {kVolume, "density_scale", ">= 0", "density = raw value (uint8: / 255) x this; default 1"},
+        {kSceneShafts, "atmosphere", "an object",
+         "the atmosphere; any field left out keeps Earth's"},
+        {kSceneShafts, "render", "an object",
+         "render settings; any field left out is the renderer's default"},
+        {kAtmosphere, "ground_radius", "> 0", "m; " + default_text(a.ground_radius)},
+        {kAtmosphere, "top_radius", "> ground_radius", "m; " + default_text(a.top_radius)},
+        {kAtmosphere, "rayleigh_scattering", "3 numbers >= 0",
+         "1/m at sea level; " + default_text(a.rayleigh_scattering)},
+        {kAtmosphere, "rayleigh_scale_height", "> 0",
+         "m; " + default_text(a.rayleigh_scale_height)},
+        {kAtmosphere, "mie_scattering", ">= 0",
+         "1/m at sea level; " + default_text(a.mie_scattering)},
+        {kAtmosphere, "mie_extinction", ">= mie_scattering",
+         "1/m (scattering + absorption); " + default_text(a.mie_extinction)},
+        {kAtmosphere, "mie_scale_height", "> 0", "m; " + default_text(a.mie_scale_height)},
+        {kAtmosphere, "mie_g", "in (-1, 1)",
+         "the Mie phase function's asymmetry g; " + default_text(a.mie_g)},
+        {kAtmosphere, "sun_irradiance", "3 numbers >= 0",
+         default_text(a.sun_irradiance) + "; the sun light's color x intensity is multiplied in"},
+        {kAtmosphere, "sun_angular_radius", "in [0, pi/2)",
+         "rad; " + default_text(a.sun_angular_radius)},
+        {kRender, "width", extent, "output width in pixels"},
+        {kRender, "height", extent, "output height in pixels"},
+        {kRender, "shaft_slices", slices, "sampling slices for shafts (paper §5, Fig. 7)"},
+        {kRender, "cloud_slices", slices, "sampling slices for clouds (paper §4.2 uses 83)"},
+        {kRender, "method", "a non-empty string", "shaft method, as `render --method` names it"},
+        {kRender, "ambient", ">= 0", "older name of cloud_ambient (cloud_ambient wins)"},
+        {kRender, "terrain_ambient", ">= 0", "the terrain's skylight, a fraction of the sun's"},
+        {kRender, "cloud_ambient", ">= 0",
+         "the clouds' constant ambient term (paper §7), a fraction of the sunlight"},
+    };
+  }();
+  return fields;
+}
+
 Scene load_scene(const fs::path& path) {
   Loader L;
   L.file = path.string();
@@ -1035,7 +1101,7 @@ Scene load_scene(const fs::path& path) {
     const std::string nf = index_field("nodes", i);
     json s = L.shafts_extras(model.nodes[i].extras_json_string, nf);
     if (s.is_null()) continue;
-    L.check_known_keys(s, nf + ".extras.shafts", {"terrain", "volume"});
+    L.check_known_keys(s, nf + ".extras.shafts", kNodeShafts);
     if (s.contains("terrain")) {
       if (!s["terrain"].is_boolean())
         L.fail(nf + ".extras.shafts.terrain", "must be true or false");
@@ -1060,7 +1126,7 @@ Scene load_scene(const fs::path& path) {
     const std::string sf = index_field("scenes", size_t(scene_index));
     json s = L.shafts_extras(model.scenes[size_t(scene_index)].extras_json_string, sf);
     if (!s.is_null()) {
-      L.check_known_keys(s, sf + ".extras.shafts", {"atmosphere", "render"});
+      L.check_known_keys(s, sf + ".extras.shafts", kSceneShafts);
       if (s.contains("atmosphere"))
         scene.atmosphere = L.atmosphere(s["atmosphere"], sf + ".extras.shafts.atmosphere");
       if (s.contains("render"))

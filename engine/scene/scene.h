@@ -75,4 +75,15 @@ struct Scene {
 // Throws SceneError on any problem; never crashes on bad input.
 Scene load_scene(const std::filesystem::path& path);
 
+// A field the loader accepts under an object's `extras.shafts`: the one list
+// its unknown-field check reads, and the one scenes/README.md's table of
+// fields is generated from (.ci/doc-tables).
+struct SceneField {
+  const char* object;   // "scene.extras.shafts.render": where the field sits
+  const char* name;     // "width"
+  std::string value;    // what it must be: "1..16384"
+  std::string meaning;  // what it sets, its unit and default
+};
+const std::vector<SceneField>& scene_fields();
+
 }  // namespace shafts

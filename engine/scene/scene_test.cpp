@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <random>
@@ -772,6 +773,59 @@ TEST(SceneBadInput, UnknownShaftsField) {
   SceneFiles f;
   f.gltf["nodes"][2]["extras"]["shafts"]["terain"] = true;
   expect_scene_error(f.write(), "nodes[2].extras.shafts.terain", "unknown field");
+}
+
+// Where an object of scene_fields() sits in SceneFiles' scene.
+json& object_in(SceneFiles& f, const std::string& object) {
+  if (object == "node.extras.shafts") return f.gltf["nodes"][3]["extras"]["shafts"];
+  if (object == "node.extras.shafts.volume") return f.volume();
+  if (object == "scene.extras.shafts") return f.scene_shafts();
+  if (object == "scene.extras.shafts.atmosphere") return f.scene_shafts()["atmosphere"];
+  if (object == "scene.extras.shafts.render") return f.scene_shafts()["render"];
+  ADD_FAILURE() << "no place in the test scene for " << object;
+  return f.gltf["unused"];
+}
+
+// scene_fields() is the loader's list (its unknown-field checks read it, and
+// scenes/README.md's table is generated from it). Every field in it is read:
+// a value of the wrong type is refused naming that field, not as unknown.
+TEST(SceneFields, EachListedFieldIsRead) {
+  ASSERT_FALSE(scene_fields().empty());
+  for (const SceneField& field : scene_fields()) {
+    SceneFiles f;
+    // Where an object is expected, an object is the right type: a string there.
+    object_in(f, field.object)[field.name] =
+        field.value == "an object" ? json("x") : json{{"x", 1}};
+    const std::string object = field.object;
+    const std::string path = object.substr(object.find('.')) + "." + field.name;
+    try {
+      load_scene(f.write());
+      ADD_FAILURE() << object << "." << field.name << ": a value of the wrong type loaded";
+    } catch (const SceneError& e) {
+      EXPECT_NE(e.field.find(path), std::string::npos) << e.what();
+      EXPECT_EQ(e.problem.find("unknown field"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// A name not in the list is refused in each object, and the message lists
+// exactly the object's fields.
+TEST(SceneFields, AnyOtherNameIsUnknown) {
+  std::map<std::string, std::string> known;  // object -> "a, b, c"
+  for (const SceneField& field : scene_fields())
+    known[field.object] += (known[field.object].empty() ? "" : ", ") + std::string(field.name);
+  EXPECT_EQ(known.size(), 5u);
+  for (const auto& [object, list] : known) {
+    SceneFiles f;
+    object_in(f, object)["not_a_field"] = 1;
+    try {
+      load_scene(f.write());
+      ADD_FAILURE() << object << ": an unknown field loaded";
+    } catch (const SceneError& e) {
+      EXPECT_NE(e.field.find(".not_a_field"), std::string::npos) << e.what();
+      EXPECT_EQ(e.problem, "unknown field (known: " + list + ")") << e.what();
+    }
+  }
 }
 
 TEST(SceneBadInput, RawVolumeShorterThanItsDims) {

@@ -495,6 +495,21 @@ TEST(FrameGraph, CumulusWithEachShaftMethod) {
             concat({{kGsun}, kDomes, {kHdr}, kCloudImages, kTerrainImages, {kCloudAccum}, {kLdr}}));
 }
 
+// The DOT dump (`shafts graph --dot`, engine/graph/frame-graph.svg) of every
+// sample scene's first frame: each node has an edge.
+TEST(FrameGraph, DotDumpHasNoNodeWithoutAnEdge) {
+  for (const char* file : {"sky.gltf", "noon.gltf", "valley.gltf", "cumulus.gltf"}) {
+    FrameSpec spec = spec_from_scene(std::make_shared<const Scene>(
+        load_scene(std::string(SHAFTS_SOURCE_DIR) + "/scenes/" + file)));
+    FrameGraph f = build_frame(spec, {});
+    CompileResult r = f.graph.compile(spec.width, spec.height,
+                                      [](VkFormat) { return ~VkFormatFeatureFlags2(0); });
+    ASSERT_TRUE(r.ok()) << r.error_text();
+    const std::string dot = dump_dot(f.graph, *r.graph);
+    EXPECT_EQ(test::unconnected_dot_nodes(dot), std::vector<std::string>{}) << file;
+  }
+}
+
 // scenes/README.md's complete example makes a frame (spec_from_scene refuses
 // a method the renderer does not have) whose graph compiles: terrain, clouds
 // and the shafts of its method.

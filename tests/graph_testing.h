@@ -7,6 +7,8 @@
 
 #include <optional>
 #include <ostream>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -59,6 +61,29 @@ inline KeptFrame kept_of(const Graph& g, const CompiledGraph& c) {
     k.images.push_back(std::move(i));
   }
   return k;
+}
+
+// The nodes of a DOT dump (dump_dot: one `  ID [...]` or `  A -> B...` per
+// line) that no edge touches, in the order they are declared.
+inline std::vector<std::string> unconnected_dot_nodes(const std::string& dot) {
+  std::vector<std::string> nodes;
+  std::set<std::string> connected;
+  std::istringstream lines(dot);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    std::string first, second, third;
+    words >> first >> second >> third;
+    if (second == "->") {
+      connected.insert(first);
+      connected.insert(third.substr(0, third.find_first_of(";[")));
+    } else if (second.rfind("[", 0) == 0 && first != "node") {
+      nodes.push_back(first);
+    }
+  }
+  std::vector<std::string> out;
+  for (const std::string& n : nodes)
+    if (!connected.count(n)) out.push_back(n);
+  return out;
 }
 
 }  // namespace shafts::test

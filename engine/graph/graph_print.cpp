@@ -171,9 +171,13 @@ std::string dump_dot(const Graph& g, const CompiledGraph& c) {
                     : "\"filled\", fillcolor=\"#ffd9a0\"")
       << ", label=" << quote(pass.name + "\\n" + pass_type_name(pass.type)) << "];\n";
   }
+  // The versions an edge touches: those a pass reads and those it writes. The
+  // version a write-only use replaces (a transient image's v0, which nothing
+  // wrote) has no edge and is left out rather than drawn unconnected.
   std::set<std::pair<uint32_t, uint32_t>> versions;
   for (const Pass& pass : g.passes()) {
-    for (const ImageUse& u : pass.uses) versions.insert({u.image.id, u.image.version});
+    for (const ImageUse& u : pass.uses)
+      if (access_info(u.access).reads) versions.insert({u.image.id, u.image.version});
     for (const ImageHandle& h : pass.outputs) versions.insert({h.id, h.version});
   }
   for (auto [id, v] : versions) {

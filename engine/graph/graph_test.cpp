@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "engine/graph/graph_verify.h"
+#include "tests/graph_testing.h"
 
 namespace shafts {
 namespace {
@@ -742,6 +743,19 @@ TEST(GraphPrint, DotGreysCulledPasses) {
   EXPECT_NE(dot.find("p3 [shape=box, style=\"dashed\", color=gray"), std::string::npos) << dot;
   EXPECT_NE(dot.find("p0 -> i0_1;"), std::string::npos);
   EXPECT_NE(dot.find("i0_1 -> p1;"), std::string::npos);
+}
+
+// A write-only use replaces a version nothing wrote (a transient image's v0):
+// it has no edge, and the dump leaves it out instead of drawing it alone.
+TEST(GraphPrint, DotHasNoNodeWithoutAnEdge) {
+  SkyFrame f;
+  std::string dot = dump_dot(f.g, compile_ok(f.g));
+  EXPECT_EQ(test::unconnected_dot_nodes(dot), std::vector<std::string>{}) << dot;
+  EXPECT_EQ(dot.find("i0_0 "), std::string::npos) << dot;  // gsun_table before its first write
+  EXPECT_NE(dot.find("i0_1 [shape=ellipse"), std::string::npos) << dot;
+  ChainFrame chain;
+  dot = dump_dot(chain.g, compile_ok(chain.g));
+  EXPECT_EQ(test::unconnected_dot_nodes(dot), std::vector<std::string>{}) << dot;
 }
 
 TEST(GraphPrint, JsonHasPassesBarriersAndCulledPasses) {

@@ -40,7 +40,8 @@ const char* kUsage =
     "  stability                   the stiff and extreme cases, every method: the table\n"
     "  batch SCENES... -o OUTDIR   render scenes and manifest variants; skips up-to-date images\n\n"
     "  shafts <command> --help     options of a command\n"
-    "  shafts --version            print the version\n";
+    "  shafts --version            print the version\n\n"
+    "See README.md.\n";
 
 }  // namespace
 }  // namespace shafts

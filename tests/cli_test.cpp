@@ -208,6 +208,34 @@ TEST(Cli, EveryFrameCommandTakesEverySetting) {
   }
 }
 
+// `shafts --help` and each subcommand's help end with "See DOCUMENT.", a file
+// of the source tree: the reference of what the help lists in one line each.
+TEST(Cli, EveryHelpEndsWithItsDocument) {
+  TempDir dir;
+  ProcessResult top = shafts("--help", dir);
+  ASSERT_EQ(top.code, 0);
+  std::vector<std::string> helps = {""};
+  std::istringstream lines_of(top.out.substr(top.out.find("commands:\n") + 10));
+  for (std::string line; std::getline(lines_of, line) && !line.empty();)
+    helps.push_back(line.substr(2, line.find_first_of(" ", 2) - 2));
+  // Written with their own front ends (bench/, engine/app/stability.cpp).
+  const std::set<std::string> pending = {"bench", "stability"};
+  for (const std::string& sub : helps) {
+    if (pending.count(sub)) continue;
+    ProcessResult h = shafts(sub + " --help", dir);
+    ASSERT_EQ(h.code, 0) << sub;
+    const size_t at = h.out.rfind("\nSee ");
+    ASSERT_NE(at, std::string::npos) << sub << ": " << h.out;
+    const std::string last = h.out.substr(at + 1);
+    ASSERT_GT(last.size(), 6u);
+    EXPECT_EQ(last.substr(last.size() - 2), ".\n") << sub << ": " << last;
+    const std::string document = last.substr(4, last.size() - 6);
+    EXPECT_TRUE(
+        std::filesystem::is_regular_file(std::filesystem::path(SHAFTS_SOURCE_DIR) / document))
+        << sub << ": " << document;
+  }
+}
+
 // Every subcommand `shafts --help` lists takes --help and --version, wherever
 // they are on the line (even after a bad option), prints them to stdout
 // without colour (only batch's progress bar has any; see

@@ -773,6 +773,7 @@ int run_batch(const std::vector<std::string>& args) {
       all.insert(all.end(), std::make_move_iterator(items.begin()),
                  std::make_move_iterator(items.end()));
     }
+  c.see_also = "engine/app/README.md";
     all = dedupe(std::move(all));
   } catch (const InputError& e) {
     std::cerr << "shafts batch: " << e.what() << "\n";

@@ -27,6 +27,7 @@ std::string help_text(const Command& cmd) {
   }
   o << "  -h, --help                  print this help and exit\n";
   o << "  --version                   print the version and exit\n";
+  if (!cmd.see_also.empty()) o << "\nSee " << cmd.see_also << ".\n";
   return o.str();
 }
 

@@ -41,6 +41,9 @@ struct Command {
   size_t max_positional = 0;
   std::vector<Option> options;
   std::vector<std::string> positional;  // filled by parse()
+  // The document the help ends with a pointer to ("See engine/app/README.md."):
+  // a file of the source tree, relative to its root; "": none.
+  std::string see_also;
 };
 
 // Parses args (after the subcommand name). Returns false when --help or

@@ -121,6 +121,7 @@ int run_render(const std::vector<std::string>& args) {
        "also write every image of the frame as EXR, named after the pass that wrote it", "",
        [&](const std::string& v) { dump_dir = v; }});
   add_frame_options(c, f, device);
+  c.see_also = "engine/app/README.md";
   if (!cli::parse(c, args)) return 0;
   if (out_exr.empty()) throw cli::UsageError("-o OUT.exr is required");
   // -o writes EXR whatever the name says: an image viewer opening out.png
@@ -179,6 +180,7 @@ int run_graph(const std::vector<std::string>& args) {
        "shadow map) kept from the frame before, so their passes are left out",
        "", [&](const std::string&) { steady = true; }});
   add_frame_options(c, f, device);
+  c.see_also = "engine/app/README.md";
   if (!cli::parse(c, args)) return 0;
   FrameSpec spec = make_frame_spec(f, scene_argument(c.positional, "graph"));
   Renderer r(device);
@@ -192,6 +194,7 @@ int run_graph(const std::vector<std::string>& args) {
 int run_devices(const std::vector<std::string>& args) {
   cli::Command c{"devices", "List the Vulkan devices (index: name [type] API, driver).", "", 0, {},
                  {}};
+  c.see_also = "README.md";
   if (!cli::parse(c, args)) return 0;
   for (const std::string& d : list_devices()) std::cout << d << "\n";
   return 0;
@@ -241,6 +244,7 @@ int run_view(const std::vector<std::string>& args) {
   c.options.push_back({"--hide-ui", "", "", "start with the controls hidden (F1 shows them)", "",
                        [&](const std::string&) { v.show_ui = false; }});
   add_frame_options(c, f, device);
+  c.see_also = "engine/app/README.md";
   if (!cli::parse(c, args)) return 0;
   if ((!v.screenshot.empty() || !v.capture_window.empty()) && v.frames == 0)
     throw cli::UsageError("--screenshot and --capture-window need --frames N");

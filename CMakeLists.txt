@@ -295,6 +295,30 @@ if(NOT SHAFTS_SANITIZE)
   target_compile_definitions(shafts_cpu_tests PRIVATE SHAFTS_BINARY="$<TARGET_FILE:shafts>")
 endif()
 
+# The documents (each README.md): their generated tables, printed by a tool built beside the
+# tests (tests/doc_tables.cpp; .ci/doc-tables splices and checks them), and their ```sh
+# blocks, run by .ci/doc-test on lavapipe (label doc: not in `ctest -L cpu`). The scripts'
+# own tests use scratch documents. Not in the sanitizer build, which builds the CPU tests only.
+if(NOT SHAFTS_SANITIZE)
+  add_executable(shafts_doc_tables tests/doc_tables.cpp)
+  shafts_include_view(shafts_doc_tables ${SHAFTS_APP_DIRS})
+  target_link_libraries(shafts_doc_tables PRIVATE shafts_app)
+  target_compile_options(shafts_doc_tables PRIVATE ${SHAFTS_WARNINGS})
+  add_dependencies(shafts_frame_tests shafts_doc_tables)
+  set(SHAFTS_CI ${CMAKE_SOURCE_DIR}/.ci)
+  add_test(NAME DocTables.AreAsGenerated COMMAND bash ${SHAFTS_CI}/doc-tables ${CMAKE_BINARY_DIR})
+  add_test(NAME DocTables.ScriptOnScratchCopies
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/doc_tables_script_test.sh ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR})
+  add_test(NAME DocTest.RunnerOnAScratchDocument
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/doc_test_runner_test.sh ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR})
+  set_tests_properties(DocTables.AreAsGenerated DocTables.ScriptOnScratchCopies
+                       DocTest.RunnerOnAScratchDocument PROPERTIES LABELS cpu)
+  add_test(NAME DocTest.ReadmeShellBlocks COMMAND bash ${SHAFTS_CI}/doc-test ${CMAKE_BINARY_DIR})
+  set_tests_properties(DocTest.ReadmeShellBlocks PROPERTIES LABELS doc TIMEOUT 600)
+endif()
+
 # ---------------------------------------------------------------------------
 # Fuzzing (clang only): tests/fuzz_scene_loader.cpp is a libFuzzer target for
 # the scene loader. The loader's library is built with coverage, ASan and

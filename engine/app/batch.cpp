@@ -163,48 +163,66 @@ std::vector<std::pair<std::string, std::string>> image_formats(const std::string
       /*allow_repeats=*/true);
 }
 
+// What a value of `key` must be, as its error message and engine/app/README.md's
+// table of keys (batch_key_texts) say it.
+std::string expected_text(const Key& key) {
+  const std::string range = "[" + number_text(key.min) + ", " + number_text(key.max) + "]";
+  switch (key.type) {
+    case KeyType::Int:
+      return "an integer in " + range;
+    case KeyType::Number:
+      return "a number in " + range;
+    case KeyType::Choice: {
+      std::string list;
+      for (const auto& c : key.choices) list += (list.empty() ? "" : "|") + c;
+      return "one of " + list;
+    }
+    case KeyType::Size:
+      return "\"WxH\" with W and H in " + range;
+    case KeyType::ImageFormats:
+      return "\"NAME=FORMAT[,NAME=FORMAT...]\"";
+  }
+  return "";
+}
+
 // One value of `key`, checked; the settings it makes (size makes two).
 json::object_t setting_value(const Key& key, const json& v, const std::string& where) {
-  auto fail = [&](const std::string& what) {
-    throw InputError(where + ": expected " + what + ", got " + v.dump());
+  auto fail = [&] {
+    throw InputError(where + ": expected " + expected_text(key) + ", got " + v.dump());
   };
-  auto range = [&] { return "[" + number_text(key.min) + ", " + number_text(key.max) + "]"; };
   switch (key.type) {
     case KeyType::Int:
       if (!v.is_number() || !std::isfinite(v.get<double>()) ||
           v.get<double>() != std::floor(v.get<double>()) || v.get<double>() < key.min ||
           v.get<double>() > key.max)
-        fail("an integer in " + range());
+        fail();
       return {{key.name, int64_t(v.get<double>())}};
     case KeyType::Number:
       if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < key.min ||
           v.get<double>() > key.max)
-        fail("a number in " + range());
+        fail();
       return {{key.name, v.get<double>()}};
     case KeyType::Choice: {
-      std::string list;
-      for (const auto& c : key.choices) list += (list.empty() ? "" : "|") + c;
       if (!v.is_string() || std::find(key.choices.begin(), key.choices.end(),
                                       v.get<std::string>()) == key.choices.end())
-        fail("one of " + list);
+        fail();
       return {{key.name, v}};
     }
     case KeyType::Size: {
-      const std::string what = "\"WxH\" with W and H in " + range();
-      if (!v.is_string()) fail(what);
+      if (!v.is_string()) fail();
       const std::string s = v.get<std::string>();
       size_t x = s.find('x');
-      if (x == std::string::npos) fail(what);
+      if (x == std::string::npos) fail();
       int w = 0, h = 0;
       auto [pw, ew] = std::from_chars(s.data(), s.data() + x, w);
       auto [ph, eh] = std::from_chars(s.data() + x + 1, s.data() + s.size(), h);
       if (ew != std::errc() || pw != s.data() + x || eh != std::errc() ||
           ph != s.data() + s.size() || w < key.min || w > key.max || h < key.min || h > key.max)
-        fail(what);
+        fail();
       return {{"width", w}, {"height", h}};
     }
     case KeyType::ImageFormats: {
-      if (!v.is_string() || v.get<std::string>().empty()) fail("\"NAME=FORMAT[,NAME=FORMAT...]\"");
+      if (!v.is_string() || v.get<std::string>().empty()) fail();
       // The command line's comma lists, `where` (file and field) as the
       // option its errors name: an empty item is refused as such rather than
       // as a NAME=FORMAT of ''. A name given twice is passed on, as a
@@ -755,6 +773,7 @@ int run_batch(const std::vector<std::string>& args) {
                          defaults.height = uint32_t(cli::parse_int("--height", v, 1, 16384));
                        }});
   add_device_options(c, dopt);
+  c.see_also = "engine/app/README.md";
   if (!cli::parse(c, args)) return 0;
   if (c.positional.empty()) throw cli::UsageError("no scenes given (see shafts batch --help)");
   if (out.empty() && !list) throw cli::UsageError("-o OUTDIR is required");
@@ -773,7 +792,6 @@ int run_batch(const std::vector<std::string>& args) {
       all.insert(all.end(), std::make_move_iterator(items.begin()),
                  std::make_move_iterator(items.end()));
     }
-  c.see_also = "engine/app/README.md";
     all = dedupe(std::move(all));
   } catch (const InputError& e) {
     std::cerr << "shafts batch: " << e.what() << "\n";
@@ -848,6 +866,19 @@ int run_batch(const std::vector<std::string>& args) {
     return 1;
   }
   return 0;
+}
+
+std::vector<BatchKeyText> batch_key_texts() {
+  std::vector<BatchKeyText> out;
+  for (const Key& k : keys()) {
+    std::string option;
+    for (const Setting& s : frame_settings())
+      if (std::string(s.batch.key) == k.name) option = s.option;
+    if (k.type == KeyType::Size)
+      option = std::string(find_setting("width")->option) + " " + find_setting("height")->option;
+    out.push_back({k.name, expected_text(k), option, k.token});
+  }
+  return out;
 }
 
 }  // namespace shafts

@@ -22,4 +22,14 @@ namespace shafts {
 
 int run_batch(const std::vector<std::string>& args);
 
+// A manifest's key as engine/app/README.md's table lists it (.ci/doc-tables),
+// in the order the image name lists them.
+struct BatchKeyText {
+  std::string key;        // "sun_altitude"
+  std::string value;      // what each value must be: "a number in [-90, 90]"
+  std::string option;     // the `render` options of its settings, space-separated
+  std::string name_part;  // the image name's prefix for the value: "alt"; "" none
+};
+std::vector<BatchKeyText> batch_key_texts();
+
 }  // namespace shafts

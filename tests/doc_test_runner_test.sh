@@ -71,4 +71,17 @@ if grep -q "not reached\|first block" "$scratch/out"; then fail "output of other
 grep -qx "doc-test: $scratch/missing.md: not found, skipped" "$scratch/out" ||
   fail "a missing document is not noted"
 grep -q "1 file(s) failed: $scratch/broken.md$" "$scratch/out" || fail "the summary is wrong"
+# A build command in an unmarked block fails its file before anything runs (it would
+# reconfigure BUILD_DIR); marked, it is skipped.
+printf '%s\n' '```sh' 'touch ran-before-the-check' '```' '' '```sh' 'cmake -S . -B build' '```' \
+  >"$scratch/unmarked.md"
+status=0
+"$source_dir/.ci/doc-test" "$build_dir" "$scratch/unmarked.md" >"$scratch/out" 2>&1 || status=$?
+[[ $status -eq 1 ]] || fail "an unmarked cmake block gave exit status $status, not 1"
+grep -q "^doc-test: $scratch/unmarked.md:6: \`cmake\` .*mark its block" "$scratch/out" ||
+  fail "the unmarked block is not named"
+if grep -q "^doc-test: $scratch/unmarked.md:1$" "$scratch/out"; then fail "a block ran"; fi
+sed -i '5i <!-- doc-test: illustration -->' "$scratch/unmarked.md"
+"$source_dir/.ci/doc-test" "$build_dir" "$scratch/unmarked.md" >"$scratch/out" 2>&1 ||
+  fail "a marked cmake block failed"
 echo "doc_test_runner_test: passed"

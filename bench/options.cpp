@@ -228,25 +228,6 @@ void add_experiment_options(cli::Command& c, BenchOptions& o) {
        "", [&](const std::string&) { o.measure_floors = true; }});
 }
 
-// cli::parse, with the help pointing to the bench's document: the help is
-// the command's own, and the printed text is it exactly when --help won.
-bool parse_with_help_pointer(cli::Command& c, const std::vector<std::string>& args) {
-  std::ostringstream printed;
-  struct RestoreCout {
-    std::streambuf* buf;
-    ~RestoreCout() { std::cout.rdbuf(buf); }
-  };
-  bool parsed = false;
-  {
-    RestoreCout restore{std::cout.rdbuf(printed.rdbuf())};
-    parsed = cli::parse(c, args);
-  }
-  if (parsed) return true;
-  std::cout << printed.str();
-  if (printed.str() == cli::help_text(c)) std::cout << "\nSee bench/README.md.\n";
-  return false;
-}
-
 // The bench's scenes (valley and cumulus), plus any given (--only: just those
 // given), each once. The sample scenes are looked up like bench/plot.py: from
 // the working directory (the repository root), else in the installed data or
@@ -302,7 +283,8 @@ std::optional<BenchOptions> parse_bench_options(const std::vector<std::string>& 
   add_count_options(c, o.sweep, given);
   add_frame_options(c, o);
   add_experiment_options(c, o);
-  if (!parse_with_help_pointer(c, args)) return std::nullopt;
+  c.see_also = "bench/README.md";
+  if (!cli::parse(c, args)) return std::nullopt;
   o.scenes = bench_scenes(c.positional, given);
   if (given.quick) apply_quick(o, given);
   return o;

@@ -218,10 +218,7 @@ TEST(Cli, EveryHelpEndsWithItsDocument) {
   std::istringstream lines_of(top.out.substr(top.out.find("commands:\n") + 10));
   for (std::string line; std::getline(lines_of, line) && !line.empty();)
     helps.push_back(line.substr(2, line.find_first_of(" ", 2) - 2));
-  // Written with their own front ends (bench/, engine/app/stability.cpp).
-  const std::set<std::string> pending = {"bench", "stability"};
   for (const std::string& sub : helps) {
-    if (pending.count(sub)) continue;
     ProcessResult h = shafts(sub + " --help", dir);
     ASSERT_EQ(h.code, 0) << sub;
     const size_t at = h.out.rfind("\nSee ");

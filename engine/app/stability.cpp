@@ -579,6 +579,7 @@ int run_stability_command(const std::vector<std::string>& args) {
   c.options.push_back({"--case", "", "TEXT",
                        "only the cases whose name contains TEXT (a slow one still needs --all)",
                        "every case", [&](const std::string& v) { only = v; }});
+  c.see_also = "engine/app/README.md";
   if (!cli::parse(c, args)) return 0;
   const std::vector<StabilityCase> cases = stability_cases();
   if (!only.empty() && std::none_of(cases.begin(), cases.end(), [&](const StabilityCase& k) {

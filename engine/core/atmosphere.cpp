@@ -298,6 +298,183 @@ struct SpanPoints {
   }
 };
 
+// The sun as seen from the points x of one view ray.
+struct SunAlongRay {
+  const RayGeometry& g;
+  double R, r;      // ground radius; the camera's distance from the centre
+  double mu_s, nu;  // sun zenith cosine at the camera; cosine of view and sun
+  double radius;    // angular radius of the disk
+  bool point_sun;   // no disk (radius 0): D is then the elevation itself
+  // Sun zenith cosine at the sample x: the local zenith there is
+  // (camera - centre + t view) / r(x), t = x - x_start.
+  double zenith_cosine(double x) const {
+    return zenith_cosine_along_ray(r, R + altitude_at(g, x), mu_s, nu, x - g.x_start);
+  }
+  // D, the sun's elevation above the local horizon in sun radii.
+  double disk_position(double x) const {
+    const double e = std::asin(zenith_cosine(x)) + horizon_dip(R, altitude_at(g, x));
+    return point_sun ? e : e / radius;
+  }
+};
+
+// Near the ground the sqrt(h) terms (horizon dip, grazing sun ray) have
+// branch points where the ray's line meets the ground sphere,
+// h(x) = h_p + x^2 / (2R) ~ 0: at x = +-x_g = +-sqrt(-h_p (2R + h_p)) when
+// the perigee is below the ground (the ray hits the ground, or the camera
+// is low and looks up), at x = +-i sqrt(2 R h_p) when it is above (a ray
+// skimming the ground, e.g. at the horizon from 1.7 m). The pieces are
+// graded geometrically away from these points so that each is no longer
+// than about its distance from them; the ends that touch the ground get
+// the sqrt map instead (see Span). Adds the points to `bp`, sorted.
+void grade_toward_ground_branch_points(const AtmosphereParams& p, const RayGeometry& g,
+                                       const RayInterval& iv, Breakpoints& bp) {
+  const double R = p.ground_radius;
+  const double h_scale = std::max(p.rayleigh_scale_height, p.mie_scale_height);
+  const double length = iv.b - iv.a;
+  const int altitude_count = bp.count;
+  // Points origin + direction * delta0 * 2^k inside the interval and not
+  // right next to its ends (the span touching the ground must keep the map).
+  const auto grade_from = [&](double origin, double direction, double delta0) {
+    for (double delta = delta0; delta < 4.0 * length && bp.count < Breakpoints::kCapacity;
+         delta *= 2.0) {
+      const double x = origin + direction * delta;
+      if (x > iv.a + 0.25 * delta && x < iv.b - 0.25 * delta) bp.push(x);
+    }
+  };
+  if (std::abs(g.h_p) < h_scale) {
+    if (g.h_p >= 0.0) {
+      const double d = std::sqrt(2.0 * R * g.h_p);
+      if (d > 0.0) {
+        grade_from(0.0, 1.0, 0.5 * d);
+        grade_from(0.0, -1.0, 0.5 * d);
+      }
+    } else {
+      const double x_g = perigee_distance_at_altitude(g, 0.0);
+      for (double branch : {-x_g, x_g}) {
+        const double tolerance = 1e-12 * (std::abs(branch) + length);
+        if (branch <= iv.a) {
+          const double dist = iv.a - branch;
+          if (dist > tolerance) grade_from(branch, 1.0, 2.0 * std::max(dist, 1e-3));
+        } else if (branch >= iv.b) {
+          const double dist = branch - iv.b;
+          if (dist > tolerance) grade_from(branch, -1.0, 2.0 * std::max(dist, 1e-3));
+        }
+      }
+    }
+  }
+  if (bp.count > altitude_count) std::sort(bp.x.begin(), bp.x.begin() + bp.count);
+}
+
+// The sun-disk crossings (D = -1, 0, +1; D = 0 alone for a point sun) in one
+// span, found by probing and bisection in y: added to `points`, and those of
+// the disk's edges (D = +-1) to `edges` as well.
+void find_disk_crossings(const SunAlongRay& sun, const Span& span, SpanPoints& points,
+                         SpanPoints& edges) {
+  constexpr int kProbes = 4;
+  const std::array<double, 3> levels{-1.0, 0.0, 1.0};
+  double ya = 0.0, da = sun.disk_position(span.x(0.0));
+  for (int k = 1; k <= kProbes; ++k) {
+    const double yb = double(k) / kProbes;
+    const double db = sun.disk_position(span.x(yb));
+    for (double level : levels) {
+      if (sun.point_sun && level != 0.0) continue;
+      if ((da - level) * (db - level) >= 0.0) continue;
+      double lo = ya, hi = yb;  // D - level changes sign on [lo, hi]
+      const bool rising = db > da;
+      for (int it = 0; it < 64 && hi - lo > 1e-14; ++it) {
+        const double m = 0.5 * (lo + hi);
+        ((sun.disk_position(span.x(m)) > level) == rising ? hi : lo) = m;
+      }
+      const double crossing = 0.5 * (lo + hi);
+      points.push(crossing);
+      if (level != 0.0) edges.push(crossing);
+    }
+    ya = yb;
+    da = db;
+  }
+}
+
+// Sorts `points`, then grades the pieces on either side of each disk edge
+// toward it (lengths 3/4, 3/16, 3/64, 1/64 of the neighbour interval).
+void grade_toward_disk_edges(SpanPoints& points, const SpanPoints& edges) {
+  std::sort(points.y.begin(), points.y.begin() + points.count);
+  const int sorted_count = points.count;
+  for (int k = 0; k < sorted_count; ++k) {
+    if (!edges.contains(points.y[k])) continue;
+    for (int side : {-1, 1}) {
+      const int j = k + side;
+      if (j < 0 || j >= sorted_count) continue;
+      const double length = points.y[j] - points.y[k];  // signed
+      for (double fraction : {0.25, 0.0625, 0.015625}) points.push(points.y[k] + fraction * length);
+    }
+  }
+  std::sort(points.y.begin(), points.y.begin() + points.count);
+}
+
+// One lit piece [a, b] (in y) of a span whose view optical depth from the
+// camera to x(a) = xa is `depth`: adds its 8 Gauss-Legendre samples of eq. 1
+// (before the sun's irradiance) to `out`. Next to a disk edge (map_start,
+// map_end) the nodes use y = a + (b - a) s^2, analytic in s.
+void add_lit_piece(const AtmosphereParams& p, const RayGeometry& g, const SunAlongRay& sun,
+                   const Span& span, double a, double b, double xa, bool map_start, bool map_end,
+                   const glm::dvec3& depth, ReferenceQuadrature q, SkyRadianceComponents& out) {
+  const auto& rule = gauss_legendre<double, kOrder>();
+  for (int j = 0; j < kOrder; ++j) {
+    const double piece = b - a;
+    const double node = 0.5 * (1.0 + rule.nodes[j]);  // in [0, 1]
+    double y, weight;
+    if (map_start && map_end) {  // cannot happen (D = 0 lies between), kept total
+      const double theta = std::numbers::pi * node;
+      y = a + 0.5 * piece * (1.0 - std::cos(theta));
+      weight = rule.weights[j] * 0.25 * std::numbers::pi * piece * std::sin(theta);
+    } else if (map_start || map_end) {
+      y = map_start ? a + piece * node * node : b - piece * node * node;
+      weight = rule.weights[j] * piece * node;  // (1/2) * 2 piece node
+    } else {
+      y = a + piece * node;
+      weight = rule.weights[j] * 0.5 * piece;
+    }
+    const double x = span.x(y);
+    weight *= span.dx_dy(y);
+    const glm::dvec3 view_transmittance = glm::exp(-(depth + segment_optical_depth(p, g, xa, x)));
+    const double hx = altitude_at(g, x);
+    const glm::dvec3 common =
+        weight * view_transmittance * sun_transmittance(p, hx, sun.zenith_cosine(x), q);
+    out.rayleigh += common * rayleigh_scattering_coefficient(p, hx);
+    out.mie += common * mie_scattering_coefficient(p, hx);
+  }
+}
+
+// One span of the view ray: its pieces between the disk crossings, each cut
+// into q.refinement parts; the lit ones are integrated into `out`, and every
+// part's optical depth is added to `depth` (from the camera to the part's end).
+void integrate_span(const AtmosphereParams& p, const RayGeometry& g, const SunAlongRay& sun,
+                    const Span& span, ReferenceQuadrature q, glm::dvec3& depth,
+                    SkyRadianceComponents& out) {
+  SpanPoints points, edges;
+  points.push(0.0);
+  points.push(1.0);
+  find_disk_crossings(sun, span, points, edges);
+  grade_toward_disk_edges(points, edges);
+  const int pieces = std::max(1, q.refinement);
+  for (int k = 0; k + 1 < points.count; ++k) {
+    const double ya = points.y[k], yb = points.y[k + 1];
+    if (!(yb > ya)) continue;
+    const double d_mid = sun.disk_position(span.x(0.5 * (ya + yb)));
+    const bool lit = sun.point_sun ? d_mid > 0.0 : d_mid > -1.0;
+    const bool edge_at_start = edges.contains(ya), edge_at_end = edges.contains(yb);
+    const double len = (yb - ya) / pieces;
+    for (int m = 0; m < pieces; ++m) {
+      const double a = ya + m * len, b = m + 1 == pieces ? yb : ya + (m + 1) * len;
+      const double xa = span.x(a), xb = span.x(b);
+      const bool map_start = edge_at_start && m == 0;
+      const bool map_end = edge_at_end && m + 1 == pieces;
+      if (lit) add_lit_piece(p, g, sun, span, a, b, xa, map_start, map_end, depth, q, out);
+      depth += segment_optical_depth(p, g, xa, xb);
+    }
+  }
+}
+
 }  // namespace
 
 // Eq. 1 along the view ray: sum over samples of
@@ -329,66 +506,10 @@ SkyRadianceComponents inscattering_components(const AtmosphereParams& p, double 
   const RayInterval iv = atmosphere_interval(p, g, max_distance);
   if (iv.empty()) return out;
 
-  // Sun zenith cosine at the sample x: the local zenith there is
-  // (camera - centre + t view) / r(x), t = x - x_start.
-  const auto sun_mu_at = [&](double x) {
-    return zenith_cosine_along_ray(r, R + altitude_at(g, x), mu_s, nu, x - g.x_start);
-  };
   const double radius = p.sun_angular_radius;
-  const bool point_sun = !(radius > 0.0);
-  const auto disk_position = [&](double x) {
-    const double e = std::asin(sun_mu_at(x)) + horizon_dip(R, altitude_at(g, x));
-    return point_sun ? e : e / radius;
-  };
-
-  const auto& rule = gauss_legendre<double, kOrder>();
-  const int pieces = std::max(1, q.refinement);
+  const SunAlongRay sun{g, R, r, mu_s, nu, radius, !(radius > 0.0)};
   Breakpoints bp = altitude_breakpoints(p, g, iv);
-  {
-    // Near the ground the sqrt(h) terms (horizon dip, grazing sun ray) have
-    // branch points where the ray's line meets the ground sphere,
-    // h(x) = h_p + x^2 / (2R) ~ 0: at x = +-x_g = +-sqrt(-h_p (2R + h_p)) when
-    // the perigee is below the ground (the ray hits the ground, or the camera
-    // is low and looks up), at x = +-i sqrt(2 R h_p) when it is above (a ray
-    // skimming the ground, e.g. at the horizon from 1.7 m). The pieces are
-    // graded geometrically away from these points so that each is no longer
-    // than about its distance from them; the ends that touch the ground get
-    // the sqrt map instead (see Span).
-    const double h_scale = std::max(p.rayleigh_scale_height, p.mie_scale_height);
-    const double length = iv.b - iv.a;
-    const int altitude_count = bp.count;
-    // Points origin + direction * delta0 * 2^k inside the interval and not
-    // right next to its ends (the span touching the ground must keep the map).
-    const auto grade_from = [&](double origin, double direction, double delta0) {
-      for (double delta = delta0; delta < 4.0 * length && bp.count < Breakpoints::kCapacity;
-           delta *= 2.0) {
-        const double x = origin + direction * delta;
-        if (x > iv.a + 0.25 * delta && x < iv.b - 0.25 * delta) bp.push(x);
-      }
-    };
-    if (std::abs(g.h_p) < h_scale) {
-      if (g.h_p >= 0.0) {
-        const double d = std::sqrt(2.0 * R * g.h_p);
-        if (d > 0.0) {
-          grade_from(0.0, 1.0, 0.5 * d);
-          grade_from(0.0, -1.0, 0.5 * d);
-        }
-      } else {
-        const double x_g = perigee_distance_at_altitude(g, 0.0);
-        for (double branch : {-x_g, x_g}) {
-          const double tolerance = 1e-12 * (std::abs(branch) + length);
-          if (branch <= iv.a) {
-            const double dist = iv.a - branch;
-            if (dist > tolerance) grade_from(branch, 1.0, 2.0 * std::max(dist, 1e-3));
-          } else if (branch >= iv.b) {
-            const double dist = branch - iv.b;
-            if (dist > tolerance) grade_from(branch, -1.0, 2.0 * std::max(dist, 1e-3));
-          }
-        }
-      }
-    }
-    if (bp.count > altitude_count) std::sort(bp.x.begin(), bp.x.begin() + bp.count);
-  }
+  grade_toward_ground_branch_points(p, g, iv, bp);
   const bool camera_on_ground = h == 0.0 && iv.a == g.x_start;
   glm::dvec3 depth(0.0);  // optical depth from the camera to the current piece start
 
@@ -399,93 +520,7 @@ SkyRadianceComponents inscattering_components(const AtmosphereParams& p, double 
       span.sqrt_end = -1;
     else if (i + 2 == bp.count && iv.hits_ground)
       span.sqrt_end = 1;
-
-    // Sun-disk crossings in this span, found by probing and bisection in y.
-    SpanPoints points, edges;
-    points.push(0.0);
-    points.push(1.0);
-    {
-      constexpr int kProbes = 4;
-      const std::array<double, 3> levels{-1.0, 0.0, 1.0};
-      double ya = 0.0, da = disk_position(span.x(0.0));
-      for (int k = 1; k <= kProbes; ++k) {
-        const double yb = double(k) / kProbes;
-        const double db = disk_position(span.x(yb));
-        for (double level : levels) {
-          if (point_sun && level != 0.0) continue;
-          if ((da - level) * (db - level) >= 0.0) continue;
-          double lo = ya, hi = yb;  // D - level changes sign on [lo, hi]
-          const bool rising = db > da;
-          for (int it = 0; it < 64 && hi - lo > 1e-14; ++it) {
-            const double m = 0.5 * (lo + hi);
-            ((disk_position(span.x(m)) > level) == rising ? hi : lo) = m;
-          }
-          const double crossing = 0.5 * (lo + hi);
-          points.push(crossing);
-          if (level != 0.0) edges.push(crossing);
-        }
-        ya = yb;
-        da = db;
-      }
-    }
-    std::sort(points.y.begin(), points.y.begin() + points.count);
-    {
-      const int sorted_count = points.count;
-      for (int k = 0; k < sorted_count; ++k) {
-        if (!edges.contains(points.y[k])) continue;
-        for (int side : {-1, 1}) {
-          const int j = k + side;
-          if (j < 0 || j >= sorted_count) continue;
-          const double length = points.y[j] - points.y[k];  // signed
-          for (double fraction : {0.25, 0.0625, 0.015625})
-            points.push(points.y[k] + fraction * length);
-        }
-      }
-      std::sort(points.y.begin(), points.y.begin() + points.count);
-    }
-
-    for (int k = 0; k + 1 < points.count; ++k) {
-      const double ya = points.y[k], yb = points.y[k + 1];
-      if (!(yb > ya)) continue;
-      const double d_mid = disk_position(span.x(0.5 * (ya + yb)));
-      const bool lit = point_sun ? d_mid > 0.0 : d_mid > -1.0;
-      const bool edge_at_start = edges.contains(ya), edge_at_end = edges.contains(yb);
-      const double len = (yb - ya) / pieces;
-      for (int m = 0; m < pieces; ++m) {
-        const double a = ya + m * len, b = m + 1 == pieces ? yb : ya + (m + 1) * len;
-        const double xa = span.x(a), xb = span.x(b);
-        const bool map_start = edge_at_start && m == 0;
-        const bool map_end = edge_at_end && m + 1 == pieces;
-        if (lit) {
-          for (int j = 0; j < kOrder; ++j) {
-            const double piece = b - a;
-            const double node = 0.5 * (1.0 + rule.nodes[j]);  // in [0, 1]
-            double y, weight;
-            if (map_start && map_end) {  // cannot happen (D = 0 lies between), kept total
-              const double theta = std::numbers::pi * node;
-              y = a + 0.5 * piece * (1.0 - std::cos(theta));
-              weight = rule.weights[j] * 0.25 * std::numbers::pi * piece * std::sin(theta);
-            } else if (map_start || map_end) {
-              y = map_start ? a + piece * node * node : b - piece * node * node;
-              weight = rule.weights[j] * piece * node;  // (1/2) * 2 piece node
-            } else {
-              y = a + piece * node;
-              weight = rule.weights[j] * 0.5 * piece;
-            }
-            const double x = span.x(y);
-            weight *= span.dx_dy(y);
-            const glm::dvec3 view_transmittance =
-                glm::exp(-(depth + segment_optical_depth(p, g, xa, x)));
-            const double hx = altitude_at(g, x);
-            const glm::dvec3 common =
-                weight * view_transmittance * sun_transmittance(p, hx, sun_mu_at(x), q);
-            out.rayleigh += common * rayleigh_scattering_coefficient(p, hx);
-            out.mie += common * mie_scattering_coefficient(p, hx);
-          }
-        }
-        depth += segment_optical_depth(p, g, xa, xb);
-      }
-    }
+    integrate_span(p, g, sun, span, q, depth, out);
   }
   out.rayleigh *= p.sun_irradiance;
   out.mie *= p.sun_irradiance;

@@ -191,7 +191,8 @@ target_compile_options(shafts PRIVATE ${SHAFTS_WARNINGS})
 # ---------------------------------------------------------------------------
 # Install (GNU layout): bin/shafts and, under share/shafts/, what it reads at
 # run time: the sample scenes with their data (the default scene, the bench's
-# scenes, the sweep manifest), bench/plot.py (the bench's plot) and, with the
+# scenes, the sweep manifest), bench/plot.py (the bench's plot), the stability
+# suite's cases (engine/app/stability_cases.json) and, with the
 # viewer, glsl/ (the sources its shader hot reload rebuilds). The installed
 # binary finds them relative to itself (engine/app/source_tree.h).
 #   cmake --install build --prefix P   ->   P/bin/shafts, P/share/shafts/...
@@ -201,6 +202,8 @@ file(GLOB SHAFTS_INSTALL_SCENES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenes/*.g
      ${CMAKE_SOURCE_DIR}/scenes/*.json ${CMAKE_SOURCE_DIR}/scenes/README.md)
 install(FILES ${SHAFTS_INSTALL_SCENES} DESTINATION ${SHAFTS_INSTALL_DATADIR}/scenes)
 install(PROGRAMS ${CMAKE_SOURCE_DIR}/bench/plot.py DESTINATION ${SHAFTS_INSTALL_DATADIR}/bench)
+install(FILES ${CMAKE_SOURCE_DIR}/engine/app/stability_cases.json
+        DESTINATION ${SHAFTS_INSTALL_DATADIR}/engine/app)
 if(SHAFTS_VIEWER)
   install(DIRECTORY ${CMAKE_SOURCE_DIR}/glsl/ DESTINATION ${SHAFTS_INSTALL_DATADIR}/glsl)
 endif()

@@ -50,7 +50,7 @@ TEST_P(Stability, EveryMethodStaysFiniteNonNegativeCleanAndNearTheReference) {
     bool known = std::find(c.known_over_bound.begin(), c.known_over_bound.end(), res.method) !=
                  c.known_over_bound.end();
     if (known) {
-      // Listed as over the bound (engine/app/stability.cpp says why): still over,
+      // Listed as over the bound (engine/app/stability_cases.json says why): still over,
       // or the entry must go.
       EXPECT_GT(res.rel_rmse, bound) << c.name << " / " << res.method
                                      << " is now within the bound: remove it from known_over_bound";

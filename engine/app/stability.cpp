@@ -4,14 +4,17 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <span>
 #include <sstream>
 #include <stdexcept>
 
 #include "engine/app/cli.h"
+#include "engine/app/source_tree.h"
 #include "engine/core/host.h"
 #include "engine/frame/renderer.h"
 #include "engine/vk/device.h"
@@ -19,6 +22,8 @@
 
 namespace shafts {
 namespace {
+
+using nlohmann::json;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
@@ -51,19 +56,352 @@ std::string sun_exactly_along_forward(const FrameSpec& s, double sign) {
   return o.str();
 }
 
-// A method's bounds, one table of (case name, bound) for every case it is
-// stated for, written into `member` of each named case's bounds. A name that
-// no case has is a mistake in the table (a renamed case), not a case to skip.
-void set_bounds(std::vector<StabilityCase>& cases,
-                std::span<const std::pair<const char*, double>> table,
-                double StabilityBounds::*member) {
-  for (const auto& [name, bound] : table) {
-    auto k = std::find_if(cases.begin(), cases.end(),
-                          [&](const StabilityCase& x) { return x.name == name; });
-    if (k == cases.end()) throw std::logic_error(std::string("no stability case named ") + name);
-    k->bounds.*member = bound;
-  }
+// How a case changes its scene's frame: `setup` in the cases' file, with
+// `value` where the setup takes one. A setup whose frame must be what the
+// case's name claims has a check (StabilityCase::check).
+enum class SetupValue { None, Number, Count };  // Count: a positive integer
+struct CaseSetup {
+  const char* name;
+  SetupValue value;
+  void (*modify)(FrameSpec&, double value);
+  std::string (*check)(const FrameSpec&);  // null: nothing to check
+};
+
+const CaseSetup kCaseSetups[] = {
+    {"sun altitude", SetupValue::Number,  // degrees, at the scene's azimuth
+     [](FrameSpec& s, double v) { sun_at(s, v); }, nullptr},
+    // The sun exactly behind and exactly in front of the camera: the
+    // half-angle vector of the slices degenerates (passes/shafts.h: n =
+    // forward then). The valley camera looks 3 deg up, so behind it the sun
+    // would be below the horizon: the camera is pitched 4 deg down and the
+    // sun put at -forward, 4 deg up. In front: the scene's camera, the sun at
+    // +forward, 3 deg up.
+    {"sun behind the camera", SetupValue::None,
+     [](FrameSpec& s, double) {
+       pitch_camera(s, -4.0);
+       s.sun_direction = -s.camera.forward;
+     },
+     [](const FrameSpec& s) {
+       if (!(s.sun_direction.y > 0)) return std::string("the sun is not above the horizon");
+       return sun_exactly_along_forward(s, -1.0);
+     }},
+    {"sun in front of the camera", SetupValue::None,
+     [](FrameSpec& s, double) { s.sun_direction = s.camera.forward; },
+     [](const FrameSpec& s) {
+       if (!(s.sun_direction.y > 0)) return std::string("the sun is not above the horizon");
+       return sun_exactly_along_forward(s, 1.0);
+     }},
+    {"camera above the ground", SetupValue::Number,  // metres above the terrain under it
+     [](FrameSpec& s, double v) {
+       auto h = s.scene->terrain->heightmap->height_at(s.camera.position.x, s.camera.position.z);
+       s.camera.position.y = (h ? *h : 0.0) + v;
+     },
+     nullptr},
+    {"camera height", SetupValue::Number,  // world y, metres
+     [](FrameSpec& s, double v) { s.camera.position.y = v; }, nullptr},
+    // In space over the valley: 200 km above the ground sphere and 400 km
+    // from the terrain (30 km across, around the origin), looking between the
+    // terrain and the limb with both in the vertical field of view, so the
+    // terrain is in view and every shafts method runs.
+    {"camera in space over the terrain", SetupValue::None,
+     [](FrameSpec& s, double) {
+       const double R = s.atmosphere.ground_radius, h = 200000, d = 400000;
+       const glm::dvec3 centre(0, -R, 0);
+       const glm::dvec3 p(0, std::sqrt((R + h) * (R + h) - d * d) - R, d);
+       const glm::dvec3 up = glm::normalize(p - centre);
+       const glm::dvec3 to_terrain = glm::normalize(-p);
+       const glm::dvec3 level = glm::normalize(to_terrain - glm::dot(to_terrain, up) * up);
+       const double dip = std::acos(R / (R + h));  // of the limb below the local horizon
+       const glm::dvec3 limb = std::cos(dip) * level - std::sin(dip) * up;
+       const double between = std::acos(glm::dot(limb, to_terrain));
+       s.camera =
+           camera_looking_at(p, p + 1e5 * glm::normalize(limb + to_terrain), between + 8 * kDeg);
+     },
+     [](const FrameSpec& s) {
+       double a = altitude_of(s.camera.position, s.atmosphere.ground_radius);
+       if (std::abs(a - 200000) > 1) return "the camera is at " + std::to_string(a) + " m";
+       return std::string();
+     }},
+    {"camera in the densest cloud voxel", SetupValue::None,
+     [](FrameSpec& s, double) {
+       const CloudVolume& v = *s.scene->clouds;
+       size_t best = 0;
+       for (size_t i = 0; i < v.density.size(); ++i)
+         if (v.density[i] > v.density[best]) best = i;
+       glm::dvec3 unit((best % v.dims.x + 0.5) / v.dims.x,
+                       ((best / v.dims.x) % v.dims.y + 0.5) / v.dims.y,
+                       (best / (size_t(v.dims.x) * v.dims.y) + 0.5) / v.dims.z);
+       s.camera.position = glm::dvec3(v.unit_cube_to_world * glm::dvec4(unit, 1.0));
+     },
+     nullptr},
+    {"cloud density scale", SetupValue::Number,  // optical-depth extremes
+     [](FrameSpec& s, double k) {
+       auto scene = std::make_shared<Scene>(*s.scene);
+       for (float& v : scene->clouds->density) v = float(v * k);
+       scene->clouds->density_scale *= k;
+       s.scene = scene;
+     },
+     nullptr},
+    {"Mie scale", SetupValue::Number,  // haze: Mie scattering and extinction
+     [](FrameSpec& s, double k) {
+       s.atmosphere.mie_scattering *= k;
+       s.atmosphere.mie_extinction *= k;
+     },
+     nullptr},
+    {"scattering scale", SetupValue::Number,  // all of the air's scattering and extinction
+     [](FrameSpec& s, double k) {
+       s.atmosphere.rayleigh_scattering *= k;
+       s.atmosphere.mie_scattering *= k;
+       s.atmosphere.mie_extinction *= k;
+     },
+     nullptr},
+    {"Mie g", SetupValue::Number, [](FrameSpec& s, double g) { s.atmosphere.mie_g = g; }, nullptr},
+    {"sun irradiance scale", SetupValue::Number,
+     [](FrameSpec& s, double k) { s.atmosphere.sun_irradiance *= k; }, nullptr},
+    {"slices", SetupValue::Count, [](FrameSpec& s, double n) { s.shaft_slices = uint32_t(n); },
+     nullptr},
+    // A shielded volume of zero size with the terrain and the shafts pass
+    // present: the camera 100 m above the terrain's highest point, looking up
+    // so steeply that the lowest edge of the view is above the horizon. No
+    // view ray can then cross a shadow (sunlight comes from above the
+    // terrain), the bound of passes/shafts.h (under the highest point) misses
+    // the view volume, and the slice methods draw nothing.
+    {"looking up above the terrain", SetupValue::None,
+     [](FrameSpec& s, double) {
+       s.camera.position.y = terrain_top(s) + 100;
+       pitch_camera(s, s.camera.yfov / 2 / kDeg + 10);
+     },
+     [](const FrameSpec& s) {
+       if (!(s.camera.position.y > terrain_top(s)))
+         return std::string("the camera is not above the terrain");
+       // The lowest view direction (bottom edge, no roll) must rise.
+       if (!(std::asin(s.camera.forward.y) - s.camera.yfov / 2 > 0))
+         return std::string("the view reaches below the horizon");
+       return std::string();
+     }},
+    // Terrain and camera moved `v` metres along x: world positions are large
+    // (planet-scale coordinates), and the ground sphere there is below y = 0.
+    {"scene offset along x", SetupValue::Number,
+     [](FrameSpec& s, double v) {
+       auto scene = std::make_shared<Scene>(*s.scene);
+       const glm::dvec3 offset(v, 0, 0);
+       for (glm::vec3& p : scene->terrain->mesh.positions) p += glm::vec3(offset);
+       scene->terrain->mesh.bounds = bounds_of(scene->terrain->mesh.positions);
+       if (scene->terrain->heightmap) scene->terrain->heightmap->origin.x += offset.x;
+       s.scene = scene;
+       s.camera.position += offset;
+     },
+     nullptr},
+    {"flat earth", SetupValue::None,  // and a homogeneous atmosphere: R = H = 1e9 m
+     [](FrameSpec& s, double) {
+       s.atmosphere.ground_radius = 1e9;
+       s.atmosphere.top_radius = 1e9 + 60000;
+       s.atmosphere.rayleigh_scale_height = 1e9;
+       s.atmosphere.mie_scale_height = 1e9;
+     },
+     nullptr},
+    {"output size", SetupValue::Count,  // square, pixels
+     [](FrameSpec& s, double n) { s.width = s.height = uint32_t(n); }, nullptr},
+};
+
+// The method families a case states bounds for, and whether it must.
+struct BoundField {
+  const char* family;
+  double StabilityBounds::*member;
+  bool required;
+};
+const BoundField kBoundFields[] = {
+    {"subtract", &StabilityBounds::subtract, true},
+    {"subtract32", &StabilityBounds::subtract32, false},  // absent: the subtract bound
+    {"fullvolume", &StabilityBounds::fullvolume, true},
+    {"raymarch", &StabilityBounds::raymarch, true},
+    {"froxel", &StabilityBounds::froxel, true},
+    {"epipolar", &StabilityBounds::epipolar, true},
+};
+
+// "a, b, c": the names of a table's rows.
+template <class Row, size_t N>
+std::string name_list(const Row (&rows)[N], const char* Row::*name) {
+  std::string list;
+  for (const Row& r : rows) list += (list.empty() ? "" : ", ") + std::string(r.*name);
+  return list;
 }
+
+template <class Row, size_t N>
+const Row* find_row(const Row (&rows)[N], const char* Row::*name, const std::string& key) {
+  for (const Row& r : rows)
+    if (key == r.*name) return &r;
+  return nullptr;
+}
+
+// Reads the cases' file; every problem fails with the file, the case and the field.
+class CasesFileReader {
+ public:
+  explicit CasesFileReader(std::string file) : file_(std::move(file)) {}
+
+  std::vector<StabilityCase> read(const json& root) {
+    where_.clear();
+    require_object(root, "the file");
+    check_keys(root, "the file", {"about", "family_notes", "cases"});
+    if (root.contains("about")) require_string(root["about"], "about");
+    if (root.contains("family_notes")) {
+      const json& notes = root["family_notes"];
+      require_object(notes, "family_notes");
+      for (const auto& [family, note] : notes.items()) {
+        require_family(family, "family_notes");
+        require_string(note, "family_notes." + family);
+      }
+    }
+    const json& list = field(root, "cases", json::value_t::array, "an array");
+    if (list.empty()) fail("cases", "no cases");
+    std::vector<StabilityCase> cases;
+    for (size_t i = 0; i < list.size(); ++i) {
+      where_ = "case " + std::to_string(i + 1);
+      cases.push_back(read_case(list[i]));
+      for (size_t k = 0; k + 1 < cases.size(); ++k)
+        if (cases[k].name == cases.back().name)
+          fail("name",
+               "\"" + cases.back().name + "\" is also case " + std::to_string(k + 1) + "'s");
+    }
+    return cases;
+  }
+
+  [[noreturn]] void fail(const std::string& field, const std::string& problem) const {
+    std::string at = file_ + ": ";
+    if (!where_.empty()) at += where_ + ": ";
+    throw std::runtime_error(at + field + ": " + problem);
+  }
+
+ private:
+  StabilityCase read_case(const json& k) {
+    require_object(k, "the case");
+    check_keys(k, "the case",
+               {"name", "scene", "setup", "value", "slow", "empty_shielded_volume", "bounds",
+                "shafts_effect", "notes", "known_over_bound"});
+    StabilityCase c;
+    c.name = field(k, "name", json::value_t::string, "a string").get<std::string>();
+    if (c.name.empty()) fail("name", "is empty");
+    where_ += " (\"" + c.name + "\")";
+    c.scene = field(k, "scene", json::value_t::string, "a string").get<std::string>();
+    const std::string setup_name =
+        field(k, "setup", json::value_t::string, "a string").get<std::string>();
+    const CaseSetup* setup = find_row(kCaseSetups, &CaseSetup::name, setup_name);
+    if (!setup)
+      fail("setup", "unknown setup \"" + setup_name +
+                        "\" (known: " + name_list(kCaseSetups, &CaseSetup::name) + ")");
+    const double value = read_value(k, *setup);
+    c.modify = [modify = setup->modify, value](FrameSpec& s) { modify(s, value); };
+    c.check = setup->check;
+    if (k.contains("slow")) c.slow = require_bool(k["slow"], "slow");
+    if (k.contains("empty_shielded_volume"))
+      c.empty_shielded_volume = require_bool(k["empty_shielded_volume"], "empty_shielded_volume");
+    c.bounds = read_bounds(field(k, "bounds", json::value_t::object, "an object"));
+    if (k.contains("shafts_effect") && !(require_number(k["shafts_effect"], "shafts_effect") >= 0))
+      fail("shafts_effect", "must not be negative, is " + k["shafts_effect"].dump());
+    if (k.contains("notes")) require_string(k["notes"], "notes");
+    if (k.contains("known_over_bound")) read_known(k["known_over_bound"], c);
+    return c;
+  }
+
+  double read_value(const json& k, const CaseSetup& setup) const {
+    const std::string about = "the setup \"" + std::string(setup.name) + "\" takes ";
+    if (setup.value == SetupValue::None) {
+      if (k.contains("value")) fail("value", about + "no value");
+      return 0.0;
+    }
+    if (!k.contains("value")) fail("value", "missing field (" + about + "one)");
+    const double v = require_number(k["value"], "value");
+    if (setup.value == SetupValue::Count &&
+        !(v >= 1 && v <= double(UINT32_MAX) && v == std::floor(v)))
+      fail("value", "must be a positive integer, is " + k["value"].dump());
+    return v;
+  }
+
+  StabilityBounds read_bounds(const json& b) const {
+    for (const auto& entry : b.items()) require_family(entry.key(), "bounds");
+    StabilityBounds out;
+    for (const BoundField& f : kBoundFields) {
+      const std::string at = std::string("bounds.") + f.family;
+      if (!b.contains(f.family)) {
+        if (f.required) fail(at, "missing field");
+        continue;
+      }
+      const json& entry = b[f.family];
+      require_object(entry, at);
+      check_keys(entry, at, {"bound", "reason"});
+      for (const char* key : {"bound", "reason"})
+        if (!entry.contains(key)) fail(at + "." + key, "missing field");
+      const double bound = require_number(entry["bound"], at + ".bound");
+      if (!(bound > 0 && std::isfinite(bound)))
+        fail(at + ".bound", "must be a positive relative RMSE, is " + entry["bound"].dump());
+      if (require_string(entry["reason"], at + ".reason").empty())
+        fail(at + ".reason", "is empty: say where the bound comes from");
+      out.*f.member = bound;
+    }
+    return out;
+  }
+
+  void read_known(const json& known, StabilityCase& c) const {
+    require_object(known, "known_over_bound");
+    check_keys(known, "known_over_bound", {"methods", "reason"});
+    const json& methods =
+        field(known, "methods", json::value_t::array, "an array", "known_over_bound.");
+    if (methods.empty()) fail("known_over_bound.methods", "is empty");
+    for (const json& m : methods)
+      c.known_over_bound.push_back(require_family(require_string(m, "known_over_bound.methods"),
+                                                  "known_over_bound.methods"));
+    c.known_reason = field(known, "reason", json::value_t::string, "a string", "known_over_bound.")
+                         .get<std::string>();
+    if (c.known_reason.empty()) fail("known_over_bound.reason", "is empty: say why");
+  }
+
+  // `object[key]`, which must be there and of `type` (said as `what`).
+  const json& field(const json& object, const char* key, json::value_t type, const char* what,
+                    const std::string& prefix = "") const {
+    if (!object.contains(key)) fail(prefix + key, "missing field");
+    const json& v = object[key];
+    if (v.type() != type) wrong_type(v, prefix + key, what);
+    return v;
+  }
+  [[noreturn]] void wrong_type(const json& v, const std::string& at, const char* what) const {
+    fail(at, std::string("must be ") + what + ", is " + v.type_name() + " " + v.dump());
+  }
+  void require_object(const json& v, const std::string& at) const {
+    if (!v.is_object()) wrong_type(v, at, "an object");
+  }
+  std::string require_string(const json& v, const std::string& at) const {
+    if (!v.is_string()) wrong_type(v, at, "a string");
+    return v.get<std::string>();
+  }
+  double require_number(const json& v, const std::string& at) const {
+    if (!v.is_number()) wrong_type(v, at, "a number");
+    return v.get<double>();
+  }
+  bool require_bool(const json& v, const std::string& at) const {
+    if (!v.is_boolean()) wrong_type(v, at, "true or false");
+    return v.get<bool>();
+  }
+  const std::string& require_family(const std::string& family, const std::string& at) const {
+    if (!find_row(kBoundFields, &BoundField::family, family))
+      fail(at, "unknown method family \"" + family +
+                   "\" (known: " + name_list(kBoundFields, &BoundField::family) + ")");
+    return family;
+  }
+  void check_keys(const json& object, const std::string& at,
+                  std::initializer_list<const char*> known) const {
+    for (const auto& entry : object.items()) {
+      if (std::none_of(known.begin(), known.end(),
+                       [&](const char* k) { return entry.key() == k; })) {
+        std::string list;
+        for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+        fail(at, "unknown key \"" + entry.key() + "\" (known: " + list + ")");
+      }
+    }
+  }
+
+  std::string file_;
+  std::string where_;  // "case N (\"name\")", or empty at the file's top level
+};
 
 }  // namespace
 
@@ -77,394 +415,26 @@ double StabilityBounds::of(const std::string& method) const {
   return NAN;
 }
 
-std::vector<StabilityCase> stability_cases() {
-  // Bounds: relative RMSE against the 512-step ray march, per method family
-  // (StabilityBounds: subtract [subtract32], fullvolume, raymarch at 128
-  // steps). Each is the value measured by `shafts stability` at 64x36 on
-  // lavapipe (commit and date: bench/results/stability.md), times 1.5-2,
-  // rounded up to two significant digits; the measured values are in the
-  // comment at the case.
-  std::vector<StabilityCase> c;
-  auto add = [&](std::string name, std::string scene, std::function<void(FrameSpec&)> modify,
-                 StabilityBounds b) -> StabilityCase& {
-    StabilityCase k;
-    k.name = std::move(name);
-    k.scene = std::move(scene);
-    k.modify = std::move(modify);
-    k.bounds = b;
-    return c.emplace_back(std::move(k));
-  };
-  // A parameter swept over values, each with its bounds.
-  struct Sweep {
-    double value;
-    StabilityBounds b;
-  };
-  // Sun altitudes. Measured subtract / subtract32 / fullvolume / raymarch:
-  for (const Sweep& a : {
-           // measured 0 / 0 / 0.000606 / 0; shafts' effect 0
-           Sweep{-5.0, {1e-06, 0.00091, 1e-06}},
-           // measured 0.0478 / 0.0486 / 0.0103 / 0.000532; shafts' effect 0.17
-           Sweep{-0.5, {0.085, 0.016, 0.0008}},
-           // measured 0.09 / 0.0907 / 0.0163 / 0.000767; shafts' effect 0.333
-           Sweep{0.0, {0.15, 0.025, 0.0012}},
-           // measured 0.129 / 0.128 / 0.0184 / 0.000801; shafts' effect 0.436
-           Sweep{0.5, {0.2, 0.028, 0.0013}},
-           // measured 0.163 / 0.162 / 0.0238 / 0.00102; shafts' effect 0.525
-           Sweep{2.0, {0.25, 0.036, 0.0016}},
-           // measured 0.034 / 0.0338 / 0.0179 / 0.000497; shafts' effect 0.136
-           Sweep{9.0, {0.051, 0.027, 0.00075}},
-           // measured 0.000118 / 0.000118 / 0.000901 / 5.8e-05; shafts' effect 0.000125
-           Sweep{45.0, {0.00018, 0.0014, 8.7e-05}},
-           // measured 0 / 0 / 0.000501 / 0; shafts' effect 0
-           Sweep{90.0, {1e-06, 0.00076, 1e-06}},
-       }) {
-    std::ostringstream name;
-    name << "sun altitude " << std::fixed << std::setprecision(1) << a.value << " deg";
-    add(
-        name.str(), "valley.gltf", [alt = a.value](FrameSpec& s) { sun_at(s, alt); }, a.b);
+std::vector<StabilityCase> load_stability_cases(const std::filesystem::path& file) {
+  CasesFileReader reader(file.string());
+  std::ifstream in(file);
+  if (!in) reader.fail("the file", "cannot be read");
+  json root;
+  try {
+    root = json::parse(in);
+  } catch (const json::parse_error& e) {
+    reader.fail("the file", std::string("is not JSON: ") + e.what());
   }
-  // The sun exactly behind and exactly in front of the camera: the half-angle
-  // vector of the slices degenerates (passes/shafts.h: n = forward then). The
-  // valley camera looks 3 deg up, so behind it the sun would be below the
-  // horizon: the camera is pitched 4 deg down and the sun put at -forward,
-  // 4 deg up. In front: the scene's camera, the sun at +forward, 3 deg up.
-  add("sun exactly behind the camera", "valley.gltf",
-      [](FrameSpec& s) {
-        pitch_camera(s, -4.0);
-        s.sun_direction = -s.camera.forward;
-      },
-      // measured 0.00142 / 0.00143 / 0.00319 / 0.00016; shafts' effect 0.0078.
-      // The slice methods' 0.000885 with the slabs' midpoints rose to 0.00142
-      // with interleaved offsets: at 64 x 36 the blur's 5 pixels smooth the
-      // shafts' edges (at 384 x 216 they are closer to the reference; tests/
-      // shafts_test.cpp, ShaftInterleavedSlices*).
-      {0.0022, 0.0049, 0.00021})
-      .check = [](const FrameSpec& s) {
-    if (!(s.sun_direction.y > 0)) return std::string("the sun is not above the horizon");
-    return sun_exactly_along_forward(s, -1.0);
-  };
-  add("sun exactly in front of the camera", "valley.gltf",
-      // measured 0.169 / 0.167 / 0.0265 / 0.00124; shafts' effect 0.539
-      [](FrameSpec& s) { s.sun_direction = s.camera.forward; }, {0.26, 0.04, 0.0019})
-      .check = [](const FrameSpec& s) {
-    if (!(s.sun_direction.y > 0)) return std::string("the sun is not above the horizon");
-    return sun_exactly_along_forward(s, 1.0);
-  };
-  // Camera heights.
-  add("camera at 1 m", "valley.gltf",
-      [](FrameSpec& s) {
-        auto h = s.scene->terrain->heightmap->height_at(s.camera.position.x, s.camera.position.z);
-        s.camera.position.y = (h ? *h : 0.0) + 1.0;
-      },
-      // measured 0.0556 / 0.0552 / 0.0195 / 0.000696; shafts' effect 0.19
-      {0.083, 0.03, 0.0011});
-  add("camera at 8 km", "valley.gltf", [](FrameSpec& s) { s.camera.position.y = 8000; },
-      // measured 0.00199 / 0.00199 / 0.00398 / 4.84e-05; shafts' effect 0.00627
-      {0.003, 0.006, 7.3e-05});
-  add("camera at 60 km (top of the atmosphere)", "valley.gltf",
-      // measured 0 / 0 / 0.00808 / 0; shafts' effect 0
-      [](FrameSpec& s) { s.camera.position.y = 60000; }, {1e-06, 0.013, 1e-06});
-  // In space over the valley: 200 km above the ground sphere and 400 km from
-  // the terrain (30 km across, around the origin), looking between the
-  // terrain and the limb with both in the vertical field of view, so the
-  // terrain is in view and every shafts method runs.
-  add("camera at 200 km looking at the terrain and the limb", "valley.gltf",
-      [](FrameSpec& s) {
-        const double R = s.atmosphere.ground_radius, h = 200000, d = 400000;
-        const glm::dvec3 centre(0, -R, 0);
-        const glm::dvec3 p(0, std::sqrt((R + h) * (R + h) - d * d) - R, d);
-        const glm::dvec3 up = glm::normalize(p - centre);
-        const glm::dvec3 to_terrain = glm::normalize(-p);
-        const glm::dvec3 level = glm::normalize(to_terrain - glm::dot(to_terrain, up) * up);
-        const double dip = std::acos(R / (R + h));  // of the limb below the local horizon
-        const glm::dvec3 limb = std::cos(dip) * level - std::sin(dip) * up;
-        const double between = std::acos(glm::dot(limb, to_terrain));
-        s.camera =
-            camera_looking_at(p, p + 1e5 * glm::normalize(limb + to_terrain), between + 8 * kDeg);
-      },
-      // measured 0.00117 / 0.00117 / 0.0211 / 2.07e-05; shafts' effect 0.00133
-      // (subtract's bound: half that effect, a known defect below).
-      {0.00066, 0.031, 3e-05})
-      .check = [](const FrameSpec& s) {
-    double a = altitude_of(s.camera.position, s.atmosphere.ground_radius);
-    if (std::abs(a - 200000) > 1) return "the camera is at " + std::to_string(a) + " m";
-    return std::string();
-  };
-  add("camera inside a cloud", "cumulus.gltf",
-      [](FrameSpec& s) {
-        const CloudVolume& v = *s.scene->clouds;
-        // The densest voxel.
-        size_t best = 0;
-        for (size_t i = 0; i < v.density.size(); ++i)
-          if (v.density[i] > v.density[best]) best = i;
-        glm::dvec3 unit((best % v.dims.x + 0.5) / v.dims.x,
-                        ((best / v.dims.x) % v.dims.y + 0.5) / v.dims.y,
-                        (best / (size_t(v.dims.x) * v.dims.y) + 0.5) / v.dims.z);
-        s.camera.position = glm::dvec3(v.unit_cube_to_world * glm::dvec4(unit, 1.0));
-      },
-      // measured 0.000972 / 0.000979 / 0.000666 / 2.03e-05; shafts' effect 0.00174.
-      // The densest voxel lies 350 m deep in a saturated core, where the
-      // clouds' view transmittance from two
-      // moments (glsl/cloud_view_moments.glsl) lets the slices remove 1.5x
-      // what the shadows do (effect 0.00266 against 0.00174): a harder case,
-      // not a looser bound for the same one.
-      {0.0015, 0.001, 3.4e-05});
-  // Optical-depth extremes.
-  struct Density {
-    double k;
-    const char* name;
-    StabilityBounds b;
-  };
-  for (const Density& d : {
-           // measured 0.00711 / 0.00708 / 0.00816 / 0.000329; shafts' effect 0.0228
-           Density{0.0, "0", {0.011, 0.013, 0.0005}},
-           // measured 0.00666 / 0.00664 / 0.0081 / 0.000325; shafts' effect 0.0229
-           Density{1e-6, "1e-6", {0.012, 0.013, 0.00049, 0.01}},
-           // measured 0.238 / 0.241 / 0.0419 / 0.0302; shafts' effect 0.493
-           Density{1e4, "1e4", {0.37, 0.063, 0.046}},
-       })
-    add(
-        std::string("cloud density x") + d.name, "cumulus.gltf",
-        [k = d.k](FrameSpec& s) {
-          auto scene = std::make_shared<Scene>(*s.scene);
-          for (float& v : scene->clouds->density) v = float(v * k);
-          scene->clouds->density_scale *= k;
-          s.scene = scene;
-        },
-        d.b);
-  add("heavy haze (Mie x50)", "valley.gltf",
-      [](FrameSpec& s) {
-        s.atmosphere.mie_scattering *= 50;
-        s.atmosphere.mie_extinction *= 50;
-      },
-      // measured 0.0124 / 0.0126 / 0.00912 / 0.000194; shafts' effect 0.0291
-      {0.02, 0.014, 0.0003});
-  add("nearly clear air (x1e-3)", "valley.gltf",
-      [](FrameSpec& s) {
-        s.atmosphere.rayleigh_scattering *= 1e-3;
-        s.atmosphere.mie_scattering *= 1e-3;
-        s.atmosphere.mie_extinction *= 1e-3;
-      },
-      // measured 0.000421 / 0.000419 / 0.000565 / 7.43e-05; shafts' effect 0.00171
-      {0.0011, 0.00085, 0.00012});
-  for (const Sweep& m : {
-           // measured 0.00767 / 0.00759 / 0.00907 / 0.000263; shafts' effect 0.049
-           Sweep{0.0, {0.012, 0.014, 0.0004}},
-           // measured 0.0336 / 0.0334 / 0.0181 / 0.000508; shafts' effect 0.133
-           Sweep{0.76, {0.051, 0.028, 0.00077}},
-           // measured 0.000562 / 0.000563 / 0.00129 / 7.21e-06; shafts' effect 0.00195
-           Sweep{0.99, {0.00086, 0.002, 1.1e-05}},
-           // measured 1.46e-05 / 1.37e-05 / 0.000801 / 7.46e-07; shafts' effect 0.000129
-           Sweep{0.999, {2.1e-05, 0.0013, 1.2e-06}},
-       })
-    add(
-        "Mie g = " + std::to_string(m.value).substr(0, 5), "valley.gltf",
-        [g = m.value](FrameSpec& s) { s.atmosphere.mie_g = g; }, m.b);
-  add("sun irradiance 1e6 (fp16 overflow unless pre-exposed)", "valley.gltf",
-      // measured 0.034 / 0.0338 / 0.0179 / 0.000497; shafts' effect 0.136
-      [](FrameSpec& s) { s.atmosphere.sun_irradiance *= 1e6; }, {0.051, 0.027, 0.00075});
-  for (const Sweep& n : {
-           // measured 0.0989 / 0.0989 / 0.872 / 0.000497; shafts' effect 0.136
-           Sweep{1, {0.15, 0.068, 0.00075}},
-           // measured 0.0971 / 0.0971 / 0.798 / 0.000497; shafts' effect 0.136
-           Sweep{2, {0.15, 0.068, 0.00075}},
-           // measured 0.0357 / 0.0337 / 0.00132 / 0.000497; shafts' effect 0.136
-           Sweep{1024, {0.051, 0.002, 0.00075}},
-       })
-    add(
-        "slices " + std::to_string(uint32_t(n.value)), "valley.gltf",
-        [n = uint32_t(n.value)](FrameSpec& s) { s.shaft_slices = n; }, n.b);
-  // A shielded volume of zero size with the terrain and the shafts pass
-  // present: the camera 100 m above the terrain's highest point, looking up
-  // so steeply that the lowest edge of the view is above the horizon. No
-  // view ray can then cross a shadow (sunlight comes from above the
-  // terrain), the bound of passes/shafts.h (under the highest point) misses
-  // the view volume, and the slice methods draw nothing.
-  StabilityCase& empty =
-      add("shielded volume of zero size (looking up above the terrain)", "valley.gltf",
-          [](FrameSpec& s) {
-            s.camera.position.y = terrain_top(s) + 100;
-            pitch_camera(s, s.camera.yfov / 2 / kDeg + 10);
-          },
-          // measured 0 / 0 / 0.000411 / 0; shafts' effect 0
-          {1e-06, 0.00062, 1e-06});
-  empty.empty_shielded_volume = true;
-  empty.check = [](const FrameSpec& s) {
-    if (!(s.camera.position.y > terrain_top(s)))
-      return std::string("the camera is not above the terrain");
-    // The lowest view direction (bottom edge, no roll) must rise.
-    if (!(std::asin(s.camera.forward.y) - s.camera.yfov / 2 > 0))
-      return std::string("the view reaches below the horizon");
-    return std::string();
-  };
-  add("terrain entirely in shadow (sun below the horizon)", "valley.gltf",
-      // measured 0 / 0 / 0.000477 / 0; shafts' effect 0
-      [](FrameSpec& s) { sun_at(s, -3.0); }, {1e-06, 0.00072, 1e-06});
-  add("scene 100 km from the origin (planet-scale coordinates)", "valley.gltf",
-      [](FrameSpec& s) {
-        // Terrain and camera moved 100 km along x: world positions are
-        // large, and the ground sphere there is 0.8 km below y = 0.
-        auto scene = std::make_shared<Scene>(*s.scene);
-        const glm::dvec3 offset(100000, 0, 0);
-        for (glm::vec3& p : scene->terrain->mesh.positions) p += glm::vec3(offset);
-        scene->terrain->mesh.bounds = bounds_of(scene->terrain->mesh.positions);
-        if (scene->terrain->heightmap) scene->terrain->heightmap->origin.x += offset.x;
-        s.scene = scene;
-        s.camera.position += offset;
-      },
-      // measured 0.0271 / 0.027 / 0.0183 / 0.000422; shafts' effect 0.115
-      {0.041, 0.028, 0.00064});
-  add("flat earth, homogeneous atmosphere (R = H = 1e9 m)", "valley.gltf",
-      [](FrameSpec& s) {
-        s.atmosphere.ground_radius = 1e9;
-        s.atmosphere.top_radius = 1e9 + 60000;
-        s.atmosphere.rayleigh_scale_height = 1e9;
-        s.atmosphere.mie_scale_height = 1e9;
-      },
-      // measured 1.62e-04 / 1.60e-04 / 0.0138 / 5.46e-06; shafts' effect 0.00155.
-      // The slice methods' 4.44e-05 with the slabs' midpoints rose to 1.62e-04
-      // with interleaved offsets, as in "sun exactly behind the camera".
-      {2.4e-04, 0.021, 8.1e-06});
-  add("output 1x1", "valley.gltf", [](FrameSpec& s) { s.width = s.height = 1; },
-      // measured 0.0804 / 0.0766 / 0.041 / 0.00381; shafts' effect 0.571
-      {0.12, 0.062, 0.0058});
-  add("output 4096x4096", "valley.gltf", [](FrameSpec& s) { s.width = s.height = 4096; },
-      // measured 0.0355 / 0.0353 / 0.0195 / 0.000589; shafts' effect 0.144 (max
-      // error 0.072 / 0.072 / 0.065 / 0.0057); the whole `stability --all` took 26 min
-      // on the first machine, 4 min on the 2026-12-24 one; the 64x36 bounds of the same frame
-      // (sun 9.0 deg) hold, at 1.27-1.44x the measured values
-      {0.051, 0.027, 0.00075})
-      .slow = true;
-  // Known defects: a method over any sensible bound. The bound there is half
-  // the shafts' whole effect on the image (the reference against the frame
-  // without shafts): an error at that effect or above renders no shafts at all.
-  auto known = [&](const std::string& name, std::vector<std::string> methods, std::string why) {
-    for (StabilityCase& k : c)
-      if (k.name == name) {
-        k.known_over_bound = std::move(methods);
-        k.known_reason = std::move(why);
-        return;
-      }
-    throw std::logic_error("no stability case named " + name);
-  };
-  known("slices 1", {"fullvolume"},
-        "fullvolume with 1 slice through the whole view volume cannot sample the in-scattering: "
-        "measured 0.872 against a shafts' effect of 0.136 (bound 0.068); subtract keeps the "
-        "analytic unshadowed part and is 0.0989 off");
-  known("slices 2", {"fullvolume"},
-        "fullvolume with 2 slices through the whole view volume cannot sample the "
-        "in-scattering: measured 0.798 against a shafts' effect of 0.136 (bound 0.068); "
-        "subtract is 0.0971 off");
-  known("camera at 200 km looking at the terrain and the limb", {"subtract", "subtract32"},
-        "from 200 km the terrain is 6 x 3 pixels at 64x36, each ~4 km across, and its "
-        "shadows vary from pixel to pixel; the interleaved offsets' 5-pixel blur spreads "
-        "them over the whole terrain and the sky beside it: measured 0.00117 / 0.00117 "
-        "against a shafts' effect of 0.00133 (bound 0.00066), the same at 83, 256 and 1024 "
-        "slices (0.00117, 0.00117, 0.00117: a bias of the blur, not sampling), while the "
-        "slabs' midpoints (--slice-offsets midpoint) give 0.00024 at 83 and 7.6e-5 at 256; "
-        "a blur that skips taps across the terrain's edge still gives 0.00106. What would "
-        "fix it: no blur where the shafts vary at the pixel's scale (the midpoints are "
-        "that case), or more pixels on the terrain. The "
-        "froxels (0.0206: 99% of it on pixels no shadow reaches, their leak under the "
-        "terrain) and the full-volume slices (0.0211: 97% on unshadowed pixels, their own "
-        "in-scattering through the whole view volume) are within their looser bounds");
-  // The froxel grid's bounds (StabilityBounds::froxel, its default depth 32):
-  // measured by `shafts stability` at 64x36 on lavapipe, 2026-12-17, times
-  // 1.5 rounded up. At 64x36 the grid is 9 x 6 nodes across the screen (one
-  // per 8 pixels, passes/froxel.h), each 7 deg of the view, and a pixel's
-  // nodes go under the terrain before its own ray ends, where every point
-  // reads shadowed: in the valley cases it takes out MORE than the shafts
-  // (sun 9 deg: 0.211 against an effect of 0.136; sun 90 deg, nothing
-  // shadowed: 0.032), so these bounds record what it does here rather than
-  // vouch for it (passes/froxel.cpp: the leak, and why it is not removed);
-  // at 640x480 its error is the bench's. Output 1x1: the single pixel is
-  // wrong (relative RMSE 1). The 4096x4096 case is not measured: the 64x36
-  // bound of the same frame (sun 9.0 deg).
-  const std::pair<const char*, double> froxel_bounds[] = {
-      {"sun altitude -5.0 deg", 1e-06},                                        // measured 0
-      {"sun altitude -0.5 deg", 0.13},                                         // measured 0.0827
-      {"sun altitude 0.0 deg", 0.19},                                          // measured 0.125
-      {"sun altitude 0.5 deg", 0.22},                                          // measured 0.145
-      {"sun altitude 2.0 deg", 0.18},                                          // measured 0.12
-      {"sun altitude 9.0 deg", 0.32},                                          // measured 0.211
-      {"sun altitude 45.0 deg", 0.085},                                        // measured 0.0561
-      {"sun altitude 90.0 deg", 0.048},                                        // measured 0.032
-      {"sun exactly behind the camera", 0.073},                                // measured 0.0482
-      {"sun exactly in front of the camera", 0.22},                            // measured 0.146
-      {"camera at 1 m", 0.32},                                                 // measured 0.21
-      {"camera at 8 km", 0.023},                                               // measured 0.0147
-      {"camera at 60 km (top of the atmosphere)", 1e-06},                      // measured 0
-      {"camera at 200 km looking at the terrain and the limb", 0.031},         // measured 0.0206
-      {"camera inside a cloud", 0.00082},                                      // measured 0.000136
-      {"cloud density x0", 0.28},                                              // measured 0.182
-      {"cloud density x1e-6", 0.28},                                           // measured 0.182
-      {"cloud density x1e4", 0.33},                                            // measured 0.218
-      {"heavy haze (Mie x50)", 0.033},                                         // measured 0.022
-      {"nearly clear air (x1e-3)", 0.0047},                                    // measured 0.00307
-      {"Mie g = 0.000", 0.098},                                                // measured 0.0649
-      {"Mie g = 0.760", 0.3},                                                  // measured 0.197
-      {"Mie g = 0.990", 0.012},                                                // measured 0.00748
-      {"Mie g = 0.999", 0.00031},                                              // measured 0.000203
-      {"sun irradiance 1e6 (fp16 overflow unless pre-exposed)", 0.32},         // measured 0.211
-      {"slices 1", 0.32},                                                      // measured 0.211
-      {"slices 2", 0.32},                                                      // measured 0.211
-      {"slices 1024", 0.32},                                                   // measured 0.211
-      {"shielded volume of zero size (looking up above the terrain)", 1e-06},  // measured 0
-      {"terrain entirely in shadow (sun below the horizon)", 1e-06},           // measured 0
-      {"scene 100 km from the origin (planet-scale coordinates)", 0.27},       // measured 0.177
-      {"flat earth, homogeneous atmosphere (R = H = 1e9 m)", 0.0023},          // measured 0.00153
-      {"output 1x1", 1.5},                                                     // measured 1
-      {"output 4096x4096", 0.32},
-  };
-  set_bounds(c, froxel_bounds, &StabilityBounds::froxel);
-  // Epipolar sampling's bounds (StabilityBounds::epipolar, its default 128
-  // samples along each of 512 lines): measured by `shafts stability` at 64x36
-  // on lavapipe, 2026-12-17, times 1.5 rounded up. Its marches are the
-  // froxels' integrand at 64 steps and its per-pixel read is depth-aware, so
-  // it has no leak under the terrain (valley, sun 9 deg: 0.00666 against the
-  // froxels' 0.211); what is left is the interpolation between marched
-  // samples. Output 1x1: every line is the one pixel, which is marched.
-  // 4096x4096: measured by `shafts stability --all --case 4096`, 2026-12-24,
-  // with the wider search of glsl/epipolar_apply.comp for a pixel none of its
-  // four samples matches (max error 0.0293), times 1.5 rounded up.
-  const std::pair<const char*, double> epipolar_bounds[] = {
-      {"sun altitude -5.0 deg", 1e-06},                                 // measured 0
-      {"sun altitude -0.5 deg", 0.0033},                                // measured 0.00219
-      {"sun altitude 0.0 deg", 0.006},                                  // measured 0.00399
-      {"sun altitude 0.5 deg", 0.0074},                                 // measured 0.00492
-      {"sun altitude 2.0 deg", 0.0094},                                 // measured 0.00623
-      {"sun altitude 9.0 deg", 0.01},                                   // measured 0.00666
-      {"sun altitude 45.0 deg", 0.0046},                                // measured 0.00306
-      {"sun altitude 90.0 deg", 0.0035},                                // measured 0.00228
-      {"sun exactly behind the camera", 0.0021},                        // measured 0.00138
-      {"sun exactly in front of the camera", 0.017},                    // measured 0.0112
-      {"camera at 1 m", 0.011},                                         // measured 0.00679
-      {"camera at 8 km", 0.003},                                        // measured 0.00195
-      {"camera at 60 km (top of the atmosphere)", 1e-06},               // measured 0
-      {"camera at 200 km looking at the terrain and the limb", 0.002},  // measured 0.00127
-      {"camera inside a cloud", 0.00011},                               // measured 6.35e-05
-      {"cloud density x0", 0.013},     // measured 0.00983 (0.00807 before the smooth cumulus field)
-      {"cloud density x1e-6", 0.013},  // measured 0.00804
-      {"cloud density x1e4", 0.031},   // measured 0.0201
-      {"heavy haze (Mie x50)", 0.0029},                                        // measured 0.00193
-      {"nearly clear air (x1e-3)", 0.00078},                                   // measured 0.000514
-      {"Mie g = 0.000", 0.0044},                                               // measured 0.00288
-      {"Mie g = 0.760", 0.0096},                                               // measured 0.00637
-      {"Mie g = 0.990", 0.00054},                                              // measured 0.000354
-      {"Mie g = 0.999", 1.6e-05},                                              // measured 1.06e-05
-      {"sun irradiance 1e6 (fp16 overflow unless pre-exposed)", 0.01},         // measured 0.00666
-      {"slices 1", 0.01},                                                      // measured 0.00666
-      {"slices 2", 0.01},                                                      // measured 0.00666
-      {"slices 1024", 0.01},                                                   // measured 0.00666
-      {"shielded volume of zero size (looking up above the terrain)", 1e-06},  // measured 0
-      {"terrain entirely in shadow (sun below the horizon)", 1e-06},           // measured 0
-      {"scene 100 km from the origin (planet-scale coordinates)", 0.0083},     // measured 0.00553
-      {"flat earth, homogeneous atmosphere (R = H = 1e9 m)", 0.00016},         // measured 0.000102
-      {"output 1x1", 0.013},                                                   // measured 0.00835
-      {"output 4096x4096", 0.0045},                                            // measured 0.00299
-  };
-  set_bounds(c, epipolar_bounds, &StabilityBounds::epipolar);
-  return c;
+  return reader.read(root);
+}
+
+std::vector<StabilityCase> stability_cases() {
+  const std::optional<std::filesystem::path> file = find_data_file(kStabilityCasesFile);
+  if (!file)
+    throw std::runtime_error(std::string(kStabilityCasesFile) +
+                             ": not found (in the working directory, the installed data or the "
+                             "source tree)");
+  return load_stability_cases(*file);
 }
 
 std::vector<StabilityResult> run_stability_case(Renderer& r, const StabilityCase& c,

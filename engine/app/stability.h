@@ -1,11 +1,15 @@
 // The stability suite: stiff and extreme cases, each rendered by
 // every shafts method and checked: finite everywhere, non-negative radiance,
 // no validation message, and error against the ray-marched reference of the
-// same case within a stated bound. The same list feeds the GPU test
+// same case within a stated bound. The cases and their bounds, each with its
+// reason, are data: engine/app/stability_cases.json (installed with the
+// scenes); how each case changes its scene's frame (its setup) is code, in
+// engine/app/stability.cpp. The same list feeds the GPU test
 // (tests/stability_test.cpp) and `shafts stability`, which writes the table
 // in bench/results/stability.md.
 #pragma once
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -27,12 +31,8 @@ struct StabilityBounds {
   double fullvolume = NAN;
   double raymarch = NAN;
   double subtract32 = NAN;  // NaN: the subtract bound
-  // The froxel grid at its default depth (passes/froxel.h); stated per case
-  // in one table at the end of stability_cases.
-  double froxel = NAN;
-  // The epipolar method at its default samples (passes/epipolar.h); stated
-  // per case in one table at the end of stability_cases, as the froxels'.
-  double epipolar = NAN;
+  double froxel = NAN;      // the froxel grid at its default depth (passes/froxel.h)
+  double epipolar = NAN;    // the epipolar method at its default samples (passes/epipolar.h)
   double of(const std::string& method) const;
 };
 
@@ -41,7 +41,7 @@ struct StabilityCase {
   std::string scene;                       // file under scenes/, or "" for the sky alone
   std::function<void(FrameSpec&)> modify;  // applied after the scene and the small default size
   bool slow = false;                       // only in the full table, not in the test suite
-  // Stated at the case, with where the numbers come from (measured on
+  // Stated in the cases' file, each with where it comes from (measured on
   // lavapipe, `shafts stability`).
   StabilityBounds bounds;
   // What the case's name claims about its frame (e.g. the sun exactly behind
@@ -61,6 +61,16 @@ struct StabilityCase {
   std::string known_reason;
 };
 
+// The cases' file, relative to the data root (engine/app/source_tree.h).
+inline constexpr const char* kStabilityCasesFile = "engine/app/stability_cases.json";
+
+// The cases of `file`, in its order. A file that is not as the cases' file
+// is (not JSON, an unknown key, a missing field, a value of the wrong type, a
+// bound that is not a positive number, an unknown setup or method family)
+// throws std::runtime_error naming the file, the case and the field.
+std::vector<StabilityCase> load_stability_cases(const std::filesystem::path& file);
+
+// The cases of kStabilityCasesFile where find_data_file finds it.
 std::vector<StabilityCase> stability_cases();
 
 struct StabilityResult {

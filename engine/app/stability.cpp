@@ -275,13 +275,15 @@ class CasesFileReader {
  private:
   StabilityCase read_case(const json& k) {
     require_object(k, "the case");
+    // Named in every message about it once it has a name.
+    if (k.contains("name") && k["name"].is_string() && !k["name"].get<std::string>().empty())
+      where_ += " (\"" + k["name"].get<std::string>() + "\")";
     check_keys(k, "the case",
                {"name", "scene", "setup", "value", "slow", "empty_shielded_volume", "bounds",
                 "shafts_effect", "notes", "known_over_bound"});
     StabilityCase c;
     c.name = field(k, "name", json::value_t::string, "a string").get<std::string>();
     if (c.name.empty()) fail("name", "is empty");
-    where_ += " (\"" + c.name + "\")";
     c.scene = field(k, "scene", json::value_t::string, "a string").get<std::string>();
     const std::string setup_name =
         field(k, "setup", json::value_t::string, "a string").get<std::string>();

@@ -2,11 +2,11 @@
 // every shafts method and checked: finite everywhere, non-negative radiance,
 // no validation message, and error against the ray-marched reference of the
 // same case within a stated bound. The cases and their bounds, each with its
-// reason, are data: engine/app/stability_cases.json (installed with the
-// scenes); how each case changes its scene's frame (its setup) is code, in
-// engine/app/stability.cpp. The same list feeds the GPU test
-// (tests/stability_test.cpp) and `shafts stability`, which writes the table
-// in bench/results/stability.md.
+// reason, are data: engine/app/stability_cases.json (installed under
+// share/shafts, found as engine/app/source_tree.h says); how each case
+// changes its scene's frame (its setup) is code, in engine/app/stability.cpp.
+// The same list feeds the GPU test (tests/stability_test.cpp) and `shafts
+// stability`, which writes the table in bench/results/stability.md.
 #pragma once
 #include <cmath>
 #include <filesystem>

@@ -202,8 +202,7 @@ int run_devices(const std::vector<std::string>& args) {
 
 #ifdef SHAFTS_HAVE_VIEWER
 int run_view(const std::vector<std::string>& args) {
-  cli::Command c{"view", "Open the interactive viewer (README.md, \"Viewer\").", "[SCENE]", 1, {},
-                 {}};
+  cli::Command c{"view", "Open the interactive viewer.", "[SCENE]", 1, {}, {}};
   SettingValues f;
   DeviceOptions device;
   ViewerOptions v;

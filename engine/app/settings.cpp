@@ -404,9 +404,10 @@ void add_shaft_settings(std::vector<Setting>& t) {
       .name = "shaft_density",
       .option = "--shaft-density",
       .value_name = "constant|local",
-      .help = "I_v of eq. 7 for the slice methods: the real density at each sample with g_view "
-              "along the ray, from the camera's scattering volume (beyond the paper: removes the "
-              "constant density's bias, measured in the README), or the paper's constant density",
+      .help =
+          "I_v of eq. 7 for the slice methods: the real density at each sample with g_view "
+          "along the ray, from the camera's scattering volume (beyond the paper: removes the "
+          "constant density's bias, measured in passes/README.md), or the paper's constant density",
       .default_text = "local",
       .type = SettingType::Choice,
       .choices = shaft_density_names(),

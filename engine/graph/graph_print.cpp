@@ -196,6 +196,10 @@ std::string dump_dot(const Graph& g, const CompiledGraph& c) {
                std::string(format_name(img.desc.format)))
       << (exported ? ", peripheries=2" : "") << (img.imported ? ", style=bold" : "") << "];\n";
   }
+  for (uint32_t b = 0; b < g.buffers().size(); ++b)
+    o << "  b" << b
+      << " [shape=cylinder, style=bold, label=" << quote(g.buffers()[b].name + "\\nbuffer")
+      << "];\n";
   for (uint32_t p = 0; p < g.passes().size(); ++p) {
     const Pass& pass = g.passes()[p];
     bool is_culled = culled.count(p) != 0;
@@ -210,6 +214,8 @@ std::string dump_dot(const Graph& g, const CompiledGraph& c) {
         o << "  p" << p << " -> i" << h.id << "_" << h.version << style << ";\n";
       }
     }
+    for (const BufferUse& u : pass.buffer_reads)
+      o << "  b" << u.buffer.id << " -> p" << p << style << ";\n";
   }
   o << "}\n";
   return o.str();

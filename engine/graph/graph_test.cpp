@@ -414,6 +414,9 @@ TEST(GraphValidate, ImportedBuffersAreReadByDrawsOnly) {
   const std::string text = dump_text(g, c);
   EXPECT_NE(text.find("buffers (2, imported, read only):"), std::string::npos) << text;
   EXPECT_NE(text.find("reads  buffer 'indices' as IndexBufferRead"), std::string::npos) << text;
+  const std::string dot = dump_dot(g, c);
+  EXPECT_NE(dot.find("b1 [shape=cylinder"), std::string::npos) << dot;
+  EXPECT_NE(dot.find("b1 -> p0;"), std::string::npos) << dot;
   EXPECT_NE(dump_json(g, c).find("\"buffer_reads\": [{\"buffer\": \"vertices\""),
             std::string::npos);
 

@@ -192,7 +192,8 @@ target_compile_options(shafts PRIVATE ${SHAFTS_WARNINGS})
 # ---------------------------------------------------------------------------
 # Install (GNU layout): bin/shafts and, under share/shafts/, what it reads at
 # run time: the sample scenes with their data (the default scene, the bench's
-# scenes, the sweep manifest), bench/plot.py (the bench's plot), the stability
+# scenes, the sweep manifest), bench/plot.py (the bench's plot),
+# engine/app/contact_sheet.py (the batch summary's contact sheet), the stability
 # suite's cases (engine/app/stability_cases.json) and, with the
 # viewer, glsl/ (the sources its shader hot reload rebuilds). The installed
 # binary finds them relative to itself (engine/app/source_tree.h).
@@ -203,6 +204,8 @@ file(GLOB SHAFTS_INSTALL_SCENES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenes/*.g
      ${CMAKE_SOURCE_DIR}/scenes/*.json ${CMAKE_SOURCE_DIR}/scenes/README.md)
 install(FILES ${SHAFTS_INSTALL_SCENES} DESTINATION ${SHAFTS_INSTALL_DATADIR}/scenes)
 install(PROGRAMS ${CMAKE_SOURCE_DIR}/bench/plot.py DESTINATION ${SHAFTS_INSTALL_DATADIR}/bench)
+install(PROGRAMS ${CMAKE_SOURCE_DIR}/engine/app/contact_sheet.py
+        DESTINATION ${SHAFTS_INSTALL_DATADIR}/engine/app)
 install(FILES ${CMAKE_SOURCE_DIR}/engine/app/stability_cases.json
         DESTINATION ${SHAFTS_INSTALL_DATADIR}/engine/app)
 if(SHAFTS_VIEWER)

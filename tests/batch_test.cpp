@@ -1,5 +1,6 @@
 // `shafts batch` as a user meets it: the binary run as a process on tiny
 // images (lavapipe on 2 cores), in a temporary directory.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -514,6 +515,109 @@ TEST(Batch, ShadowMapSizeIsAKeyAndEachSizeRendersAsRenderDoes) {
   }
 }
 
+// A CSV line's cells (quoted cells as CSV quotes them).
+std::vector<std::string> csv_cells(const std::string& line) {
+  std::vector<std::string> cells(1);
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      cells.back() += '"';
+      ++i;
+    } else if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      cells.emplace_back();
+    } else {
+      cells.back() += c;
+    }
+  }
+  return cells;
+}
+
+TEST(Batch, SummaryTablesEachImageAndFailureAndIsRebuiltFromTheRecordsAlone) {
+  TempDir dir;
+  copy_sky(dir / "sky.gltf");
+  write(dir / "broken.gltf", "{ not json");
+  write(
+      dir / "m.json",
+      R"({"scenes": ["sky.gltf", "broken.gltf"], "variants": {"sun_altitude": [20, 5], "size": "16x9"}})");
+  ProcessResult r = batch("m.json -o out --summary", dir);
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("shafts batch: summary of 4 images (2 rendered, 2 failed): out/summary.csv, "
+                       "out/summary.json"),
+            std::string::npos)
+      << r.out;
+  // A failed item leaves its failure record, not an image record.
+  EXPECT_TRUE(fs::exists(dir / "out" / "broken_alt5_16x9.failed.json"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "broken_alt5_16x9.json"));
+
+  const std::string csv = slurp(dir / "out" / "summary.csv");
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(csv);
+  for (std::string line; std::getline(in, line);) rows.push_back(csv_cells(line));
+  ASSERT_EQ(rows.size(), 5u) << csv;  // the header, one row per image
+  const std::vector<std::string>& head = rows[0];
+  // The one setting that varies is a column; width and height do not vary.
+  EXPECT_EQ(std::vector<std::string>(head.begin(), head.begin() + 4),
+            (std::vector<std::string>{"name", "status", "scene", "sun_altitude"}));
+  for (const char* column : {"wall_ms", "gpu_ms", "frame.width", "device", "commit", "error"})
+    EXPECT_NE(std::find(head.begin(), head.end(), column), head.end()) << column;
+  EXPECT_EQ(std::find(head.begin(), head.end(), "width"), head.end());
+  EXPECT_NE(std::find_if(head.begin(), head.end(),
+                         [](const std::string& c) { return c.rfind("gpu_ms.", 0) == 0; }),
+            head.end());
+  // By scene, then by altitude as a number.
+  std::vector<std::string> names, errors;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].size(), head.size()) << csv;
+    names.push_back(rows[i][0]);
+    errors.push_back(rows[i].back());
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"broken_alt5_16x9", "broken_alt20_16x9",
+                                             "sky_alt5_16x9", "sky_alt20_16x9"}));
+  EXPECT_EQ(rows[1][1], "failed");
+  EXPECT_EQ(errors[0].rfind("broken.gltf: ", 0), 0u) << errors[0];
+  EXPECT_EQ(errors[0].find('\n'), std::string::npos);
+  EXPECT_EQ(errors[2], "");
+  EXPECT_EQ(rows[3][1], "rendered");
+  nlohmann::json js = nlohmann::json::parse(slurp(dir / "out" / "summary.json"));
+  EXPECT_EQ(js["keys"], nlohmann::json({"sun_altitude"}));
+  EXPECT_EQ(js["images"].size(), 4u);
+  EXPECT_EQ(js["images"][0]["error"], errors[0]);
+  EXPECT_EQ(js["images"][2]["files"]["png"], "sky_alt5_16x9.png");
+
+  // The contact sheet, where python3 with matplotlib is there to draw it.
+  const bool matplotlib =
+      std::system(
+          "{ python3 -c 'import matplotlib' || /usr/bin/python3 -c 'import matplotlib'; } "
+          ">/dev/null 2>&1") == 0;
+  if (matplotlib) EXPECT_EQ(read_png(dir / "out" / "contact_sheet.png").width > 0, true);
+
+  // Rebuilt from the records alone: the same bytes.
+  const std::string json_text = slurp(dir / "out" / "summary.json");
+  for (const char* f : {"summary.csv", "summary.json", "contact_sheet.png"})
+    fs::remove(dir / "out" / f);
+  r = batch("-o out --summary", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(slurp(dir / "out" / "summary.csv"), csv);
+  EXPECT_EQ(slurp(dir / "out" / "summary.json"), json_text);
+  EXPECT_EQ(fs::exists(dir / "out" / "contact_sheet.png"), matplotlib);
+
+  // Mended, the scene renders and its failures leave the table.
+  copy_sky(dir / "broken.gltf");
+  r = batch("m.json -o out --summary", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("summary of 4 images (4 rendered, 0 failed)"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "out" / "broken_alt5_16x9.failed.json"));
+  EXPECT_EQ(slurp(dir / "out" / "summary.csv").find(",failed,"), std::string::npos);
+
+  // No such folder: one line, exit 1.
+  r = batch("-o nowhere --summary", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+}
+
 TEST(Batch, BadCommandLinesAreUsageErrors) {
   TempDir dir;
   copy_sky(dir / "sky.gltf");
@@ -521,7 +625,8 @@ TEST(Batch, BadCommandLinesAreUsageErrors) {
        {std::string("sky.gltf -o out --shard 2/2"), std::string("sky.gltf -o out --shard 0/0"),
         std::string("sky.gltf -o out --shard 1"), std::string("sky.gltf -o out --shard a/b"),
         std::string("sky.gltf -o out --jobs 0"), std::string("sky.gltf"), std::string("-o out"),
-        std::string("sky.gltf -o out --bogus")}) {
+        std::string("sky.gltf -o out --bogus"), std::string("--summary"),
+        std::string("-o out --summary --list")}) {
     ProcessResult r = batch(bad, dir);
     EXPECT_EQ(r.code, 2) << bad;
     EXPECT_EQ(lines(r.err), 1u) << bad << ": " << r.err;
@@ -533,7 +638,7 @@ TEST(Batch, BadCommandLinesAreUsageErrors) {
   ProcessResult help = batch("--help", dir);
   EXPECT_EQ(help.code, 0);
   for (const char* opt : {"--output", "--jobs", "--force", "--shard", "--list", "--width",
-                          "--height", "--device", "--validate", "--version"})
+                          "--height", "--summary", "--device", "--validate", "--version"})
     EXPECT_NE(help.out.find(opt), std::string::npos) << opt;
   ProcessResult version = batch("--version", dir);
   EXPECT_EQ(version.code, 0);

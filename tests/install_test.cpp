@@ -37,10 +37,10 @@ TEST(Install, AnInstalledCopyRendersAndBenchesWithoutASourceTree) {
             0)
       << slurp(log);
   // The GNU layout, and only the installed data (no link to a source tree).
-  for (const char* f :
-       {"bin/shafts", "share/shafts/scenes/valley.gltf", "share/shafts/scenes/terrain.bin",
-        "share/shafts/scenes/cumulus.gltf", "share/shafts/scenes/cumulus.raw",
-        "share/shafts/scenes/sweep.json", "share/shafts/bench/plot.py"})
+  for (const char* f : {"bin/shafts", "share/shafts/scenes/valley.gltf",
+                        "share/shafts/scenes/terrain.bin", "share/shafts/scenes/cumulus.gltf",
+                        "share/shafts/scenes/cumulus.raw", "share/shafts/scenes/sweep.json",
+                        "share/shafts/bench/plot.py", "share/shafts/engine/app/contact_sheet.py"})
     EXPECT_TRUE(fs::is_regular_file(first / f)) << f;
 #ifdef SHAFTS_HAVE_VIEWER
   EXPECT_TRUE(fs::is_regular_file(first / "share/shafts/glsl/shared_types.h"));
@@ -91,6 +91,20 @@ TEST(Install, AnInstalledCopyRendersAndBenchesWithoutASourceTree) {
   if (std::system("{ python3 -c 'import matplotlib' || /usr/bin/python3 -c 'import matplotlib'; } "
                   ">/dev/null 2>&1") == 0) {
     EXPECT_TRUE(fs::is_regular_file(work / "out" / "error_vs_time.png")) << slurp(log);
+  }
+
+  // A batch's summary, its contact sheet drawn by the installed
+  // engine/app/contact_sheet.py (the work folder has none).
+  ASSERT_EQ(run(shafts + " batch " + q(prefix / "share/shafts/scenes/sky.gltf") +
+                    " -o sheet --width 16 --height 9 --summary",
+                work, log),
+            0)
+      << slurp(log);
+  for (const char* f : {"summary.csv", "summary.json"})
+    EXPECT_TRUE(fs::is_regular_file(work / "sheet" / f)) << f;
+  if (std::system("{ python3 -c 'import matplotlib' || /usr/bin/python3 -c 'import matplotlib'; } "
+                  ">/dev/null 2>&1") == 0) {
+    EXPECT_TRUE(fs::is_regular_file(work / "sheet" / "contact_sheet.png")) << slurp(log);
   }
 }
 

@@ -25,6 +25,7 @@
 #include <sstream>
 #include <thread>
 
+#include "engine/app/batch_summary.h"
 #include "engine/app/cli.h"
 #include "engine/app/settings.h"
 #include "engine/app/sha256.h"
@@ -709,6 +710,9 @@ void worker(Batch& b) {
       detail = msg;
     }
     b.scenes.release(key);
+    const std::string not_recorded =
+        record_outcome(b.out, {it.name, key, it.manifest, it.settings, ok ? "" : detail});
+    if (!not_recorded.empty()) b.progress->error(not_recorded);
     if (ok) {
       ++b.rendered;
     } else {
@@ -747,7 +751,7 @@ int run_batch(const std::vector<std::string>& args) {
                  {}};
   std::string out;
   int jobs = 1;
-  bool force = false, list = false;
+  bool force = false, list = false, summary = false;
   std::pair<size_t, size_t> shard{0, 1};
   Defaults defaults;
   DeviceOptions dopt;
@@ -764,6 +768,10 @@ int run_batch(const std::vector<std::string>& args) {
   c.options.push_back({"--list", "", "",
                        "print this shard's images (name, state, scene) and exit; renders nothing",
                        "", [&](const std::string&) { list = true; }});
+  c.options.push_back({"--summary", "", "",
+                       "then write OUTDIR's summary.csv, summary.json and contact_sheet.png from "
+                       "its records (without SCENES: only that)",
+                       "", [&](const std::string&) { summary = true; }});
   c.options.push_back({"--width", "", "W", "width of images whose manifest sets none",
                        "the scene's", [&](const std::string& v) {
                          defaults.width = uint32_t(cli::parse_int("--width", v, 1, 16384));
@@ -775,8 +783,13 @@ int run_batch(const std::vector<std::string>& args) {
   add_device_options(c, dopt);
   c.see_also = "engine/app/README.md";
   if (!cli::parse(c, args)) return 0;
-  if (c.positional.empty()) throw cli::UsageError("no scenes given (see shafts batch --help)");
+  if (c.positional.empty() && (!summary || list))
+    throw cli::UsageError("no scenes given (see shafts batch --help)");
   if (out.empty() && !list) throw cli::UsageError("-o OUTDIR is required");
+  if (c.positional.empty()) {
+    write_batch_summary(out);
+    return 0;
+  }
 
   // The work list: every argument's images in argument order, each manifest's
   // scenes x variants in its order. The same arguments give the same list on
@@ -855,6 +868,7 @@ int run_batch(const std::vector<std::string>& args) {
   sum << (failed ? progress.red(f) : f) << " in " << std::fixed << std::setprecision(1)
       << seconds_since(start) << " s";
   std::cout << sum.str() << "\n" << std::flush;
+  if (summary) write_batch_summary(out);
   if (failed) {
     std::sort(b.failed_names.begin(), b.failed_names.end());
     std::string names;

@@ -13,6 +13,9 @@
 // - --shard I/N renders the items k with k mod N == I of the batch's stable
 //   work list, so N machines given the same command cover it exactly once.
 // - --jobs N renders on N threads, each with its own device.
+// - A failed item leaves NAME.failed.json (its settings and one-line error)
+//   instead of a record; --summary then tables the folder's records
+//   (engine/app/batch_summary.h), and without SCENES only rebuilds that table.
 // engine/app/README.md, "Batch rendering", has the manifest format and the exit codes.
 #pragma once
 #include <string>

@@ -318,8 +318,13 @@ void write_batch_summary(const fs::path& out) {
   // A sheet is of the summary beside it or is not there.
   std::error_code ec;
   fs::remove(out / "contact_sheet.png", ec);
-  const bool sheet =
-      s.rendered > 0 && draw_contact_sheet(out / "summary.json", out / "contact_sheet.png");
+  // Past a thousand thumbnails a sheet is too large to draw or to read.
+  constexpr size_t kMaxSheetImages = 1024;
+  if (s.rows.size() > kMaxSheetImages)
+    std::cerr << "shafts batch: no contact sheet (" << s.rows.size() << " images; one sheet shows "
+              << kMaxSheetImages << " at most)\n";
+  const bool sheet = s.rendered > 0 && s.rows.size() <= kMaxSheetImages &&
+                     draw_contact_sheet(out / "summary.json", out / "contact_sheet.png");
   std::cout << "shafts batch: summary of " << s.rows.size() << " image"
             << (s.rows.size() == 1 ? "" : "s") << " (" << s.rendered << " rendered, " << s.failed
             << " failed): " << (out / "summary.csv").string() << ", "

@@ -43,7 +43,11 @@ int run_bench(const std::vector<std::string>& args) {
   DeviceOptions dopt;
   dopt.selector = run.options.device;
   Renderer renderer(dopt);
-  if (run.options.measure_floors) {
+  // The floors are timestamp intervals: a device without timestamps has none
+  // (the report says so), and the rest of the run goes on.
+  if (run.options.measure_floors && !has_capability(renderer.device(), Capability::Timestamps)) {
+    std::cerr << "bench: no floors: the device has no timestamps\n";
+  } else if (run.options.measure_floors) {
     std::cerr << "bench: floors\n";
     run.floors = measure_floors(renderer.device(), run.options.width, run.options.height,
                                 run.options.warmup, run.options.frames);

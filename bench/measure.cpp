@@ -106,7 +106,8 @@ void take_times(Measured& m, const RenderResult& res) {
     m.pass_ms[p.pass].push_back(p.ms);
     total += p.ms;
   }
-  m.gpu_ms.push_back(total);
+  // No pass times (a device without timestamps): no GPU time, rather than 0.
+  if (!res.pass_ms.empty()) m.gpu_ms.push_back(total);
   m.wall_ms.push_back(res.wall_ms);
 }
 

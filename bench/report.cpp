@@ -39,6 +39,13 @@ std::string count_text(int64_t n) {
   return o.str();
 }
 
+// A CSV field: the median, or empty where nothing was measured (no timestamps).
+std::string median_or_empty(const Stats& s) {
+  std::ostringstream o;
+  if (s.n) o << s.median;
+  return o.str();
+}
+
 std::string fraction_text(double f) {
   if (f < 0) return "-";
   std::ostringstream o;
@@ -181,7 +188,12 @@ void write_pass_table(std::ostream& md, const BenchRun& run) {
   for (const Measured& x : run.results)
     for (const auto& [pass, v] : x.pass_ms)
       if (std::find(passes.begin(), passes.end(), pass) == passes.end()) passes.push_back(pass);
-  md << "\n## Per-pass GPU ms\n\nMedian (min–max) of each pass's timestamps; `-` where a "
+  md << "\n## Per-pass GPU ms\n\n";
+  if (passes.empty()) {
+    md << "(no GPU times: the device has no timestamps)\n";
+    return;
+  }
+  md << "Median (min–max) of each pass's timestamps; `-` where a "
         "configuration has no such pass.\n\n| scene | configuration |";
   for (const std::string& p : passes) md << " " << p << " |";
   md << "\n|---|---|";
@@ -240,7 +252,11 @@ void write_counted_pass(std::ostream& md, const BenchRun& run, const Measured& x
 void write_counted_work(std::ostream& md, const BenchRun& run) {
   bool any_counted = false;
   for (const Measured& x : run.results) any_counted |= !x.counters.empty();
-  if (!any_counted) return;
+  if (!any_counted) {
+    md << "\n## Graphics passes: counted work\n\n(not counted: the device has no "
+          "pipeline-statistics or precise occlusion queries, or no timestamps)\n";
+    return;
+  }
   const bool floors = run.floors.has_value();
   md << "\n## Graphics passes: counted work" << (floors ? " and floor" : "") << "\n\n"
      << "Counts from one frame (pipeline-statistics and precise occlusion queries; "
@@ -289,7 +305,8 @@ nlohmann::json config_json(const Measured& x, const std::optional<Floors>& floor
   jc["epipolar_trees"] = x.config.trees;
   jc["image_format_override"] = x.config.format_override;
   jc["wall_ms"] = to_json(stats_of(x.wall_ms));
-  jc["gpu_ms"] = to_json(stats_of(x.gpu_ms));
+  // null where the device has no timestamps
+  jc["gpu_ms"] = x.gpu_ms.empty() ? nlohmann::json() : to_json(stats_of(x.gpu_ms));
   for (const auto& [pass, v] : x.pass_ms) jc["passes"][pass] = to_json(stats_of(v));
   jc["errors"] = to_json(x.err);
   if (x.err_vs_full) jc["errors_against_full_scale"] = to_json(*x.err_vs_full);
@@ -327,7 +344,21 @@ std::string device_description(const Device& d) {
   VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
   VkPhysicalDeviceProperties2 p{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
   vkGetPhysicalDeviceProperties2(d.physical, &p);
-  return std::string(p.properties.deviceName) + ", " + driver.driverName + " " + driver.driverInfo;
+  std::string text =
+      std::string(p.properties.deviceName) + ", " + driver.driverName + " " + driver.driverInfo;
+  // What the run could not measure, in words, where the device lacks (or
+  // SHAFTS_DEVICE_WITHOUT masks) a capability the measurements use.
+  std::string absent;
+  for (const CapabilityInfo& c : capability_table())
+    if (!has_capability(d, c.capability))
+      absent += std::string(absent.empty() ? "" : ", ") + c.name +
+                (d.masked & capability_bit(c.capability) ? " (masked)" : "");
+  if (!absent.empty()) text += "; without " + absent;
+  if (!has_capability(d, Capability::Timestamps))
+    text += ": no GPU times, floors or counts in this run";
+  else if (!d.pipeline_statistics || !d.occlusion_precise)
+    text += ": some fragment counts are not measured (-)";
+  return text;
 }
 
 std::string markdown_report(const BenchRun& run) {
@@ -356,11 +387,11 @@ std::string csv_report(const BenchRun& run) {
     Stats sp = stats_of(frame_ms_of_passes(x, "shafts"));
     const SliceCounts sc = slice_counts(x);
     csv << x.scene << ',' << shaft_method_name(x.config.method) << ',' << x.config.n << ','
-        << x.cloud_slices << ',' << w.median << ',' << w.min << ',' << w.max << ',' << g.median
-        << ',' << sp.median << ',' << x.err.rel_rmse << ',' << x.err.rel_rmse_shafts << ','
-        << x.err.max_abs << ',' << x.err.psnr << ',' << x.coverage << ',' << x.clamped << ','
-        << x.peak_mib << ',' << sc.shaded << ',' << sc.contributing << ',' << sc.fraction() << ','
-        << terrain_fragments(x) << ',' << x.config.scale << "\n";
+        << x.cloud_slices << ',' << w.median << ',' << w.min << ',' << w.max << ','
+        << median_or_empty(g) << ',' << median_or_empty(sp) << ',' << x.err.rel_rmse << ','
+        << x.err.rel_rmse_shafts << ',' << x.err.max_abs << ',' << x.err.psnr << ',' << x.coverage
+        << ',' << x.clamped << ',' << x.peak_mib << ',' << sc.shaded << ',' << sc.contributing
+        << ',' << sc.fraction() << ',' << terrain_fragments(x) << ',' << x.config.scale << "\n";
   }
   return csv.str();
 }

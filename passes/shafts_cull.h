@@ -18,8 +18,10 @@
 // LESS_OR_EQUAL and, by a per-slice stencil reference, GREATER_OR_EQUAL
 // (passes/shafts.cpp, slice_pipeline). Every culled fragment would have
 // discarded, so the image is the same bytes with and without the mask
-// (tests/shafts_test.cpp). Without VK_EXT_shader_stencil_export the mask
-// keeps only its depth bound.
+// (tests/shafts_test.cpp). Without VK_EXT_shader_stencil_export (NVIDIA's
+// drivers lack it) the mask keeps only its depth bound: the same bytes again
+// (tests/capabilities_test.cpp; `--device-without shader_stencil_export`
+// runs it on any device), more fragments shaded (passes/README.md).
 //
 // Bound: the terrain's shadow map, and with clouds the attenuation buffer's
 // last layer (glsl/shafts_cull_ranges.comp).

@@ -104,8 +104,13 @@ TEST(Batch, BadSceneIsReportedTheRestRenderThenSkipsUpToDateAndForceRedoes) {
   EXPECT_FALSE(rec["commit"].get<std::string>().empty());
   EXPECT_FALSE(rec["device"]["name"].get<std::string>().empty());
   EXPECT_FALSE(rec["device"]["driver"].get<std::string>().empty());
-  EXPECT_FALSE(rec["pass_ms"].empty());
-  EXPECT_TRUE(rec["pass_ms"][0].contains("pass"));
+  // Pass times where the device has timestamps (SHAFTS_DEVICE_WITHOUT may mask them).
+  if (environment_capability_mask() & capability_bit(Capability::Timestamps)) {
+    EXPECT_TRUE(rec["pass_ms"].empty());
+  } else {
+    EXPECT_FALSE(rec["pass_ms"].empty());
+    EXPECT_TRUE(rec["pass_ms"][0].contains("pass"));
+  }
   EXPECT_GT(rec["wall_ms"].get<double>(), 0.0);
   EXPECT_EQ(rec["time"].get<std::string>().size(), 20u);  // 2025-01-31T12:00:00Z
 

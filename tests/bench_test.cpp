@@ -35,6 +35,8 @@ TEST(Bench, SweepsFormatOverridesAndTheCullMask) {
                       "subtract shafts_shielded=R32G32B32A32_SFLOAT unculled"}));
 }
 
+void expect_floors(const nlohmann::json& js);
+
 TEST(Bench, QuickRunWritesTablesAndJson) {
   test::TempDir dir;
   std::string cmd = "'" + std::string(SHAFTS_BINARY) + "' bench --quick --floors --out '" +
@@ -55,7 +57,63 @@ TEST(Bench, QuickRunWritesTablesAndJson) {
   EXPECT_EQ(methods, (std::set<std::string>{"none", "subtract", "subtract32", "fullvolume",
                                             "raymarch", "froxel", "epipolar"}));
 
-  // --floors: every floor measured, per unit, from counted units.
+  std::ifstream in(dir / "out" / "results.md");
+  std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // A device without timestamps (or with them masked: SHAFTS_DEVICE_WITHOUT)
+  // has no floors, GPU times or counts, and the report says so.
+  const std::unique_ptr<Device> device = create_device({});
+  const bool timestamps = has_capability(*device, Capability::Timestamps);
+  const bool statistics = timestamps && device->pipeline_statistics;
+  if (!timestamps) {
+    EXPECT_FALSE(js.contains("floors"));
+    EXPECT_NE(js["device"].get<std::string>().find("no GPU times, floors or counts"),
+              std::string::npos)
+        << js["device"];
+    EXPECT_NE(md.find("(no GPU times: the device has no timestamps)"), std::string::npos);
+    EXPECT_NE(md.find("(not counted: the device has no pipeline-statistics"), std::string::npos);
+  } else {
+    expect_floors(js);
+    EXPECT_NE(md.find("## This device's floors"), std::string::npos);
+  }
+  // The counters: the terrain shades fragments in every configuration; the
+  // slice methods' slices shade some and at most as many contribute; the
+  // frame without shafts has no slices; each counted pass has a floor.
+  for (const auto& c : js["configurations"]) {
+    const std::string label = c["method"].get<std::string>() + " " + c["n"].dump();
+    const int64_t shaded = c["slice_fragments"]["shaded"].get<int64_t>();
+    const int64_t contributing = c["slice_fragments"]["contributing"].get<int64_t>();
+    if (!statistics) {
+      EXPECT_EQ(c["terrain_fragments_shaded"].get<int64_t>(), -1) << label;
+      EXPECT_EQ(shaded, -1) << label;
+      continue;
+    }
+    EXPECT_GT(c["terrain_fragments_shaded"].get<int64_t>(), 0) << label;
+    if (c["method"] == "none" || c["method"] == "raymarch" || c["method"] == "froxel" ||
+        c["method"] == "epipolar") {
+      EXPECT_EQ(shaded, -1) << label;
+    } else {
+      EXPECT_GT(shaded, 0) << label;
+      EXPECT_GE(contributing, 0) << label;
+      EXPECT_LE(contributing, shaded) << label;
+    }
+    for (const auto& [pass, k] : c["counters"].items())
+      EXPECT_TRUE(k.contains("floor_ms")) << label << " " << pass;
+  }
+  // Goals: --quick is not 640x480, so those defined there are not measured,
+  // and say why rather than give a number.
+  ASSERT_TRUE(js.contains("goals"));
+  EXPECT_GE(js["goals"].size(), 5u);
+  for (const auto& g : js["goals"])
+    if (g.contains("measured"))
+      EXPECT_NE(g["why"].get<std::string>(), "") << g.dump();
+    else
+      EXPECT_TRUE(g.contains("met")) << g.dump();
+  EXPECT_NE(md.find("## Goals"), std::string::npos);
+  EXPECT_NE(md.find("not measured in this run (the goals are at 640x480"), std::string::npos);
+}
+
+// --floors: every floor measured, per unit, from counted units.
+void expect_floors(const nlohmann::json& js) {
   ASSERT_TRUE(js.contains("floors"));
   EXPECT_EQ(js["floors"].size(), 6u);
   for (const auto& [name, f] : js["floors"].items()) {
@@ -85,39 +143,6 @@ TEST(Bench, QuickRunWritesTablesAndJson) {
   const int64_t depth_fill = js["floors"]["depth fill"]["units"].get<int64_t>();
   EXPECT_GE(depth_fill, 8 * 160 * 120);
   EXPECT_LE(depth_fill, 8 * fill);
-  // The counters: the terrain shades fragments in every configuration; the
-  // slice methods' slices shade some and at most as many contribute; the
-  // frame without shafts has no slices; each counted pass has a floor.
-  for (const auto& c : js["configurations"]) {
-    const std::string label = c["method"].get<std::string>() + " " + c["n"].dump();
-    EXPECT_GT(c["terrain_fragments_shaded"].get<int64_t>(), 0) << label;
-    const int64_t shaded = c["slice_fragments"]["shaded"].get<int64_t>();
-    const int64_t contributing = c["slice_fragments"]["contributing"].get<int64_t>();
-    if (c["method"] == "none" || c["method"] == "raymarch" || c["method"] == "froxel" ||
-        c["method"] == "epipolar") {
-      EXPECT_EQ(shaded, -1) << label;
-    } else {
-      EXPECT_GT(shaded, 0) << label;
-      EXPECT_GE(contributing, 0) << label;
-      EXPECT_LE(contributing, shaded) << label;
-    }
-    for (const auto& [pass, k] : c["counters"].items())
-      EXPECT_TRUE(k.contains("floor_ms")) << label << " " << pass;
-  }
-  // Goals: --quick is not 640x480, so those defined there are not measured,
-  // and say why rather than give a number.
-  ASSERT_TRUE(js.contains("goals"));
-  EXPECT_GE(js["goals"].size(), 5u);
-  for (const auto& g : js["goals"])
-    if (g.contains("measured"))
-      EXPECT_NE(g["why"].get<std::string>(), "") << g.dump();
-    else
-      EXPECT_TRUE(g.contains("met")) << g.dump();
-  std::ifstream in(dir / "out" / "results.md");
-  std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_NE(md.find("## Goals"), std::string::npos);
-  EXPECT_NE(md.find("not measured in this run (the goals are at 640x480"), std::string::npos);
-  EXPECT_NE(md.find("## This device's floors"), std::string::npos);
 }
 
 // With no slice method (`--methods none`: only the frame without shafts),
@@ -177,7 +202,10 @@ TEST(Bench, ShaftScaleSweepsTheSubtractMethods) {
     rows.insert({c["method"].get<std::string>(), scale});
     EXPECT_EQ(c.contains("errors_against_full_scale"), scale < 1.0) << c.dump();
     if (scale < 1.0) {
-      EXPECT_TRUE(c["passes"].contains("shafts_upsample")) << c.dump();
+      // The pass by its time, where the device has timestamps (SHAFTS_DEVICE_WITHOUT).
+      if (!(environment_capability_mask() & capability_bit(Capability::Timestamps))) {
+        EXPECT_TRUE(c["passes"].contains("shafts_upsample")) << c.dump();
+      }
       double e = c["errors_against_full_scale"]["rel_rmse"].get<double>();
       EXPECT_TRUE(e > 0 && e < 0.2) << e;
     }

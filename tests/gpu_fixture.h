@@ -51,6 +51,12 @@ inline bool reported(int before, std::string_view id,
   }
   return false;
 }
+// A debug name as one of reported()'s words: "" (in every text) where the
+// device names nothing (debug_utils absent or masked: SHAFTS_DEVICE_WITHOUT),
+// so the check rests on the id and the other words.
+inline std::string_view debug_name(const Device& device, std::string_view name) {
+  return device.debug_utils ? name : std::string_view();
+}
 // The ids of those messages, for a failure's text.
 inline std::string reported_ids(int before) {
   std::string ids;

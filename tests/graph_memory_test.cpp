@@ -167,7 +167,8 @@ TEST_F(GpuTest, TheHandOverBarrierIsWhatKeepsAliasedImagesApart) {
   // c's layout transition (a write) races a_to_b's read of a in the memory
   // they share: the layer sees it because both are made with
   // VK_IMAGE_CREATE_ALIAS_BIT and equal create infos (see transient_info).
-  EXPECT_TRUE(test::reported(before, "SYNC-HAZARD-WRITE-AFTER-READ", {"[c]", "vkCmdDispatch"}))
+  EXPECT_TRUE(test::reported(before, "SYNC-HAZARD-WRITE-AFTER-READ",
+                             {test::debug_name(*d, "[c]"), "vkCmdDispatch"}))
       << "not c's layout transition after the read of a: " << test::reported_ids(before);
 }
 

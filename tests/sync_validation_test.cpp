@@ -115,7 +115,7 @@ TEST_F(GpuTest, DroppedComputeBarrierIsCaughtByVerifierAndSynchronizationValidat
   set_validation_messages_expected(true);
   const int before = validation_message_count();
   EXPECT_GT(run_graph(*d, f.g, c, which), 0) << "synchronization validation missed the hazard";
-  EXPECT_TRUE(reported(before, "SYNC-HAZARD-READ-AFTER-WRITE", {"[x view]"}))
+  EXPECT_TRUE(reported(before, "SYNC-HAZARD-READ-AFTER-WRITE", {test::debug_name(*d, "[x view]")}))
       << "not the copy's read of x after the fill's write: " << reported_ids(before);
   set_validation_messages_expected(false);
 }

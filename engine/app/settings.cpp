@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 #include "engine/app/source_tree.h"
 #include "engine/frame/frame_settings.h"
@@ -725,6 +726,20 @@ void add_device_options(cli::Command& c, DeviceOptions& device) {
                        "any message makes the exit code 3",
                        "off (or env SHAFTS_VALIDATE=1)",
                        [&](const std::string&) { device.validate = true; }});
+  std::string names;  // from the table, so a new capability is in the help
+  for (const CapabilityInfo& k : capability_table()) names += std::string(k.name) + ", ";
+  c.options.push_back(
+      {"--device-without", "", "NAME,...",
+       "treat these optional device capabilities as absent (not enabled), to run their "
+       "fallbacks: " +
+           names + "or all",
+       "none (or env SHAFTS_DEVICE_WITHOUT=NAME,...)", [&](const std::string& v) {
+         try {
+           device.without |= parse_capability_mask(v, "--device-without");
+         } catch (const std::invalid_argument& e) {
+           throw cli::UsageError(e.what());
+         }
+       }});
 }
 
 void apply_settings(FrameSpec& spec, const SettingValues& values) {

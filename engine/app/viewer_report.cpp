@@ -68,8 +68,9 @@ void add_rendered_frame(FrameTimes& t, const RenderResult& r, uint32_t frame, Re
   }
 }
 
-void print_frame_times(const FrameTimes& t, double budget_ms) {
-  if (t.pass_order.empty()) return;
+namespace {
+
+void print_pass_times(const FrameTimes& t) {
   // Means over the full-resolution frames after the first; a pass that ran
   // only in the first frame (the persistent tables), or a run with no
   // other full-resolution frame, shows that frame's time.
@@ -97,7 +98,10 @@ void print_frame_times(const FrameTimes& t, double budget_ms) {
     }
     std::cout << std::defaultfloat << "\n";
   }
-  // Render call times by kind of frame (engine/app/README.md, "The viewer").
+}
+
+// Render call times by kind of frame (engine/app/README.md, "The viewer").
+void print_render_times(const FrameTimes& t, double budget_ms) {
   std::cout << "frames: first " << std::fixed << std::setprecision(1) << t.first_ms << " ms";
   if (!t.moving_ms.empty()) {
     int changes = 0;  // between consecutive moving frames: the hysteresis at work
@@ -111,6 +115,17 @@ void print_frame_times(const FrameTimes& t, double budget_ms) {
               << spread_text(t.still_ms, 1) << " ms";
   std::cout << "; shown again without a render " << t.idle_frames << std::defaultfloat
             << std::setprecision(6) << " (budget " << budget_ms << " ms)\n";
+}
+
+}  // namespace
+
+void print_frame_times(const FrameTimes& t, double budget_ms) {
+  if (t.pass_order.empty() && t.first_ms == 0) return;  // nothing was rendered
+  if (t.pass_order.empty())                             // frames were rendered, none had pass times
+    std::cout << "GPU ms per pass: none (the device has no timestamps)\n";
+  else
+    print_pass_times(t);
+  print_render_times(t, budget_ms);
 }
 
 std::string final_view_text(const FrameSpec& s, const FrameSpec& base,

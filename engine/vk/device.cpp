@@ -8,12 +8,118 @@
 #include <cstdlib>
 #include <cstring>
 #include <initializer_list>
+#include <iterator>
 #include <mutex>
 #include <stdexcept>
 
 #include "engine/vk/vk_check.h"
 
 namespace shafts {
+
+namespace {
+
+constexpr CapabilityInfo kCapabilities[] = {
+    {Capability::ShaderStencilExport, "shader_stencil_export", "shader_stencil_export",
+     "the shafts' cull mask stores each pixel's first shadowed slab as its stencil "
+     "(passes/shafts_cull.h); without it the mask bounds by depth only: the same image, more "
+     "slice fragments shaded",
+     "VK_EXT_shader_stencil_export is not enabled"},
+    {Capability::DepthClamp, "depth_clamp", "depth_clamp",
+     "the shadow map clamps casters beyond its depth range instead of clipping them "
+     "(passes/shadow_map.cpp); without it they are clipped",
+     "the depthClamp feature is not enabled and pipelines clamp nothing"},
+    {Capability::PipelineStatistics, "pipeline_statistics", "pipeline_statistics",
+     "per-pass triangles and fragments shaded (GpuTimer, the bench's counted work); without it "
+     "they are not counted and the bench says so",
+     "the pipelineStatisticsQuery feature is not enabled"},
+    {Capability::OcclusionPrecise, "occlusion_precise", "occlusion_precise",
+     "per-pass fragments that write (the bench's \"contributing\"); without it they are not "
+     "counted",
+     "the occlusionQueryPrecise feature is not enabled"},
+    {Capability::DebugUtils, "debug_utils", "debug_utils",
+     "names of objects and labels of passes (validation messages, captures); without it objects "
+     "are unnamed",
+     "no names or labels; VK_EXT_debug_utils is enabled only for the validation layer's "
+     "messenger, which needs it"},
+    {Capability::Timestamps, "timestamps", "timestamp_valid_bits",
+     "per-pass GPU times (GpuTimer: the bench's GPU ms and floors, the viewer's and render's "
+     "pass times); without them there are none and the outputs say so",
+     "timestamp_valid_bits reads 0, so no timestamp queries are made"},
+};
+static_assert(std::size(kCapabilities) == size_t(Capability::Count),
+              "one row of kCapabilities per Capability");
+
+std::string known_capability_names() {
+  std::string names;
+  for (const CapabilityInfo& c : kCapabilities) names += std::string(c.name) + ", ";
+  return names + "all";
+}
+
+}  // namespace
+
+std::span<const CapabilityInfo> capability_table() {
+  for (size_t i = 0; i < std::size(kCapabilities); ++i)
+    if (kCapabilities[i].capability != Capability(i))
+      throw std::logic_error("capability_table: rows out of enum order");
+  return kCapabilities;
+}
+
+CapabilityMask parse_capability_mask(std::string_view list, std::string_view source) {
+  CapabilityMask mask = 0;
+  size_t start = 0;
+  while (start <= list.size()) {
+    size_t comma = std::min(list.find(',', start), list.size());
+    std::string_view name = list.substr(start, comma - start);
+    start = comma + 1;
+    if (name.empty()) continue;
+    if (name == "all") {
+      mask |= kAllCapabilities;
+      continue;
+    }
+    const CapabilityInfo* found = nullptr;
+    for (const CapabilityInfo& c : kCapabilities)
+      if (name == c.name) found = &c;
+    if (!found)
+      throw std::invalid_argument(std::string(source) + ": unknown capability \"" +
+                                  std::string(name) + "\" (known: " + known_capability_names() +
+                                  ")");
+    mask |= capability_bit(found->capability);
+  }
+  return mask;
+}
+
+CapabilityMask environment_capability_mask() {
+  const char* v = std::getenv("SHAFTS_DEVICE_WITHOUT");
+  return v ? parse_capability_mask(v, "SHAFTS_DEVICE_WITHOUT") : 0;
+}
+
+std::string capability_names(CapabilityMask mask) {
+  std::string out;
+  for (const CapabilityInfo& c : kCapabilities)
+    if (mask & capability_bit(c.capability)) out += (out.empty() ? "" : ",") + std::string(c.name);
+  return out;
+}
+
+bool has_capability(const Device& d, Capability c) {
+  switch (c) {
+    case Capability::ShaderStencilExport:
+      return d.shader_stencil_export;
+    case Capability::DepthClamp:
+      return d.depth_clamp;
+    case Capability::PipelineStatistics:
+      return d.pipeline_statistics;
+    case Capability::OcclusionPrecise:
+      return d.occlusion_precise;
+    case Capability::DebugUtils:
+      return d.debug_utils;
+    case Capability::Timestamps:
+      return d.timestamp_valid_bits > 0;
+    case Capability::Count:
+      break;
+  }
+  throw std::logic_error("has_capability: not a capability");
+}
+
 namespace {
 
 constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
@@ -248,8 +354,11 @@ struct SyncLayerSettings {
 };
 #endif
 
-VkInstance create_instance(bool validate, const std::vector<const char*>& extra_extensions,
-                           bool* debug_utils) {
+// `want_debug_utils`: names and labels asked for; the extension is enabled
+// for them where available, and always with validation (its messenger).
+// *debug_utils: whether names and labels can be used.
+VkInstance create_instance(bool validate, bool want_debug_utils,
+                           const std::vector<const char*>& extra_extensions, bool* debug_utils) {
   uint32_t loader_version = VK_API_VERSION_1_0;
   VK_CHECK(vkEnumerateInstanceVersion(&loader_version));
   if (loader_version < VK_API_VERSION_1_3)
@@ -288,10 +397,11 @@ VkInstance create_instance(bool validate, const std::vector<const char*>& extra_
   }
   // Debug utils also without validation: object names and labels help
   // captures (RenderDoc), and cost nothing when no tool listens.
-  *debug_utils = contains(available, VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
-  if (validate && !*debug_utils)
+  const bool available_debug_utils = contains(available, VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+  if (validate && !available_debug_utils)
     throw std::runtime_error("create_device: validation needs VK_EXT_debug_utils, not available");
-  if (*debug_utils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+  *debug_utils = want_debug_utils && available_debug_utils;
+  if (validate || *debug_utils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   for (const char* e : extra_extensions) {
     if (!contains(available, e))
       throw std::runtime_error(std::string("create_device: instance extension ") + e +
@@ -353,7 +463,7 @@ std::vector<ValidationMessage> validation_messages_since(int count) {
 
 std::vector<std::string> list_devices() {
   bool debug_utils = false;
-  VkInstance instance = create_instance(false, {}, &debug_utils);
+  VkInstance instance = create_instance(false, false, {}, &debug_utils);
   std::vector<std::string> out;
   try {
     std::vector<VkPhysicalDevice> devices = physical_devices(instance);
@@ -447,7 +557,14 @@ VkSampler create_sampler(Device& d, VkFilter filter, bool compare, const char* n
 std::unique_ptr<Device> create_device(const DeviceOptions& options) {
   auto d = std::make_unique<Device>();
   d->validation = options.validate || env_validate();
-  d->instance = create_instance(d->validation, options.instance_extensions, &d->debug_utils);
+  try {
+    d->masked = options.without | environment_capability_mask();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("create_device: ") + e.what());
+  }
+  auto masked = [&](Capability c) { return (d->masked & capability_bit(c)) != 0; };
+  d->instance = create_instance(d->validation, !masked(Capability::DebugUtils),
+                                options.instance_extensions, &d->debug_utils);
   // From here on ~Device cleans up whatever exists if something throws.
 
   if (d->debug_utils) {
@@ -477,14 +594,20 @@ std::unique_ptr<Device> create_device(const DeviceOptions& options) {
     vkGetPhysicalDeviceQueueFamilyProperties(d->physical, &count, nullptr);
     std::vector<VkQueueFamilyProperties> families(count);
     vkGetPhysicalDeviceQueueFamilyProperties(d->physical, &count, families.data());
-    d->timestamp_valid_bits = families[d->queue_family].timestampValidBits;
+    d->timestamp_valid_bits =
+        masked(Capability::Timestamps) ? 0 : families[d->queue_family].timestampValidBits;
   }
 
   // Enable exactly what is used (unsupported_reason checked the required ones).
   SupportedFeatures supported;
   query_features(d->physical, supported);
   SupportedFeatures enable;
-  enable.f10.features.depthClamp = supported.f10.features.depthClamp;  // shadow map, optional
+  // Optional features: enabled where supported and not masked.
+  auto unless_masked = [&](VkBool32 supported_feature, Capability c) {
+    return masked(c) ? VK_FALSE : supported_feature;
+  };
+  enable.f10.features.depthClamp =
+      unless_masked(supported.f10.features.depthClamp, Capability::DepthClamp);  // shadow map
   enable.f10.features.samplerAnisotropy = VK_FALSE;
   enable.f12.hostQueryReset = VK_TRUE;  // GpuTimer may reset from the host
   enable.f12.separateDepthStencilLayouts =
@@ -494,8 +617,10 @@ std::unique_ptr<Device> create_device(const DeviceOptions& options) {
   d->depth_clamp = enable.f10.features.depthClamp;
   // Per-pass fragment counters (GpuTimer), optional: without them the bench
   // reports no counts, and nothing else changes.
-  enable.f10.features.pipelineStatisticsQuery = supported.f10.features.pipelineStatisticsQuery;
-  enable.f10.features.occlusionQueryPrecise = supported.f10.features.occlusionQueryPrecise;
+  enable.f10.features.pipelineStatisticsQuery =
+      unless_masked(supported.f10.features.pipelineStatisticsQuery, Capability::PipelineStatistics);
+  enable.f10.features.occlusionQueryPrecise =
+      unless_masked(supported.f10.features.occlusionQueryPrecise, Capability::OcclusionPrecise);
   d->pipeline_statistics = enable.f10.features.pipelineStatisticsQuery;
   d->occlusion_precise = enable.f10.features.occlusionQueryPrecise;
   enable.f10.pNext = &enable.f12;
@@ -508,6 +633,7 @@ std::unique_ptr<Device> create_device(const DeviceOptions& options) {
   // the mask culls by depth only, which keeps the image and drops fewer
   // fragments.
   d->shader_stencil_export =
+      !masked(Capability::ShaderStencilExport) &&
       has_device_extension(d->physical, VK_EXT_SHADER_STENCIL_EXPORT_EXTENSION_NAME);
   if (d->shader_stencil_export) extensions.push_back(VK_EXT_SHADER_STENCIL_EXPORT_EXTENSION_NAME);
 

@@ -8,11 +8,50 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
 namespace shafts {
+
+// The optional capabilities the code branches on: each is enabled where the
+// device has it, and each can be masked (DeviceOptions::without,
+// `--device-without`, SHAFTS_DEVICE_WITHOUT) so that its fallback runs on a
+// device that has it. tests/capabilities_test.cpp fails when a flag of
+// Device has no row in capability_table().
+enum class Capability : uint32_t {
+  ShaderStencilExport,
+  DepthClamp,
+  PipelineStatistics,
+  OcclusionPrecise,
+  DebugUtils,
+  Timestamps,
+  Count,  // not a capability: the number of them
+};
+using CapabilityMask = uint32_t;  // bit i: Capability(i)
+constexpr CapabilityMask capability_bit(Capability c) { return CapabilityMask(1) << uint32_t(c); }
+constexpr CapabilityMask kAllCapabilities = capability_bit(Capability::Count) - 1;
+
+struct CapabilityInfo {
+  Capability capability;
+  const char* name;          // as --device-without and SHAFTS_DEVICE_WITHOUT take it
+  const char* device_field;  // the member of Device that says whether it is there
+  const char* gates;         // what uses it, and what runs without it
+  const char* masked;        // what the mask does
+};
+// One row per Capability, in enum order.
+std::span<const CapabilityInfo> capability_table();
+
+// "NAME,NAME,...", or "all" for every capability; "" for none. Throws
+// std::invalid_argument with one line that names `source` and lists the
+// known names when a name is unknown.
+CapabilityMask parse_capability_mask(std::string_view list, std::string_view source);
+// What SHAFTS_DEVICE_WITHOUT masks (unset or empty: nothing); throws as above.
+CapabilityMask environment_capability_mask();
+// "depth_clamp,timestamps" for a mask; "" for none.
+std::string capability_names(CapabilityMask mask);
 
 struct DeviceOptions {
   bool validate = false;   // also on when the environment has SHAFTS_VALIDATE=1
@@ -22,6 +61,9 @@ struct DeviceOptions {
   bool swapchain = false;  // enable VK_KHR_swapchain (the caller checks present support
                            // of `queue_family` on its surface)
   std::vector<const char*> instance_extensions;  // e.g. the window system's surface extensions
+  // Capabilities to treat as absent: not enabled, their flags false (also
+  // those SHAFTS_DEVICE_WITHOUT names).
+  CapabilityMask without = 0;
 };
 
 // One attachment of a render pass (engine/vk/pipelines.h). Declared here because
@@ -77,6 +119,10 @@ struct Device {
   // terrain's receiver-plane PCF, glsl/terrain.frag).
   VkSampler shadow_compare_nearest = VK_NULL_HANDLE;
   bool validation = false;
+  // The optional capabilities (capability_table(); timestamps are
+  // timestamp_valid_bits above): false where the device lacks one or it is
+  // masked (`masked`).
+  CapabilityMask masked = 0;
   bool depth_clamp = false;            // the feature was supported and is enabled
   bool shader_stencil_export = false;  // VK_EXT_shader_stencil_export is enabled
   // Query features, enabled where supported (GpuTimer's per-pass counters):
@@ -107,6 +153,9 @@ struct Device {
   Device& operator=(const Device&) = delete;
   ~Device();  // destroy_device
 };
+
+// Whether `device` has `capability` (enabled and not masked).
+bool has_capability(const Device& device, Capability capability);
 
 // Throws std::runtime_error with a clear message when no device fits (the
 // message lists the devices and why each was rejected), when validation is

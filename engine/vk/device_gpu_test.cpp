@@ -194,17 +194,20 @@ TEST(Devices, CreateDestroyIsClean) {
 // from teardown reach the counter too.
 TEST(Devices, LeakAtDestroyIsReported) {
   int before = validation_message_count();
+  bool named = false;
   {
     DeviceOptions options;
     options.validate = true;
     std::unique_ptr<Device> d = create_device(options);
+    named = d->debug_utils;
     set_validation_messages_expected(true);
     Buffer leaked =
         create_buffer(*d, "leaked on purpose", 256, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
     (void)leaked;
   }
   set_validation_messages_expected(false);
-  EXPECT_TRUE(test::reported(before, "VUID-vkDestroyDevice-device-", {"leaked on purpose"}))
+  EXPECT_TRUE(
+      test::reported(before, "VUID-vkDestroyDevice-device-", {named ? "leaked on purpose" : ""}))
       << "the leaked buffer was not reported at vkDestroyDevice (" << test::reported_ids(before)
       << ")";
 }
@@ -525,6 +528,9 @@ TEST_F(DeviceTest, GpuTimerGivesFiniteTimes) {
   Device& d = *device_;
   Pipeline p = fill_pipeline();
   Image image = storage_image("timer test", 256, 256);
+  if (!has_capability(d, Capability::Timestamps))
+    GTEST_SKIP() << "no timestamps (SHAFTS_DEVICE_WITHOUT): tests/capabilities_test.cpp "
+                    "checks the timer without them";
   GpuTimer timer = create_gpu_timer(d, "test timer", 4);
   ASSERT_TRUE(timer.supported()) << "lavapipe has timestamps";
   VkCommandBuffer cmd = begin_commands(d);
@@ -574,6 +580,9 @@ TEST_F(DeviceTest, GpuTimerGivesFiniteTimes) {
 
 TEST_F(DeviceTest, GpuTimerCountsFragmentsOfGraphicsPasses) {
   Device& d = *device_;
+  if (!d.pipeline_statistics || !d.occlusion_precise || !has_capability(d, Capability::Timestamps))
+    GTEST_SKIP() << "no queries or timestamps (SHAFTS_DEVICE_WITHOUT): "
+                    "tests/capabilities_test.cpp checks the counters without them";
   ASSERT_TRUE(d.pipeline_statistics && d.occlusion_precise) << "lavapipe has both queries";
   const uint32_t w = 64, h = 36;  // even width: exactly half the columns are odd
   Graph g("counters");
@@ -675,8 +684,8 @@ TEST_F(DeviceTest, MissingBarrierBetweenDispatchesIsReported) {
   dispatch_fill(cmd, fill, a, 1.f, 0.f);
   int before = validation_message_count();
   dispatch_copy(cmd, copy, a, b);  // no barrier: RAW hazard on a
-  EXPECT_TRUE(
-      test::reported(before, "SYNC-HAZARD-READ-AFTER-WRITE", {"raw test src", "vkCmdDispatch"}))
+  EXPECT_TRUE(test::reported(before, "SYNC-HAZARD-READ-AFTER-WRITE",
+                             {test::debug_name(d, "raw test src"), "vkCmdDispatch"}))
       << "synchronization validation missed a compute->compute RAW hazard on the source ("
       << test::reported_ids(before) << ")";
   submit_and_wait(d, cmd);
@@ -725,7 +734,8 @@ TEST_F(DeviceTest, MissingBarrierBetweenSubmitsIsReported) {
     VK_CHECK(vkQueueSubmit2(d.queue, 1, &submit, VK_NULL_HANDLE));
   }
   VK_CHECK(vkQueueWaitIdle(d.queue));
-  EXPECT_TRUE(test::reported(before, "SYNC-HAZARD-READ-AFTER-WRITE", {"submit test"}))
+  EXPECT_TRUE(
+      test::reported(before, "SYNC-HAZARD-READ-AFTER-WRITE", {test::debug_name(d, "submit test")}))
       << "submit-time synchronization validation missed a RAW hazard between submits ("
       << test::reported_ids(before) << ")";
   vkFreeCommandBuffers(d.device, d.command_pool, 2, cmds);

@@ -42,6 +42,7 @@ int run_bench(const std::vector<std::string>& args) {
   run.started = utc_now();
   DeviceOptions dopt;
   dopt.selector = run.options.device;
+  dopt.without = run.options.device_without;
   Renderer renderer(dopt);
   // The floors are timestamp intervals: a device without timestamps has none
   // (the report says so), and the rest of the run goes on.

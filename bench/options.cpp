@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <stdexcept>
 #include <functional>
 #include <iostream>
 #include <sstream>
@@ -109,6 +110,16 @@ void add_run_options(cli::Command& c, BenchOptions& o, GivenOptions& given) {
                        }});
   c.options.push_back({"--device", "", "N|NAME", "Vulkan device", "a GPU if there is one",
                        [&](const std::string& v) { o.device = v; }});
+  c.options.push_back({"--device-without", "", "NAME,...",
+                       "treat these optional device capabilities as absent, to measure their "
+                       "fallbacks (as render --device-without)",
+                       "none (or env SHAFTS_DEVICE_WITHOUT=NAME,...)", [&](const std::string& v) {
+                         try {
+                           o.device_without |= parse_capability_mask(v, "--device-without");
+                         } catch (const std::invalid_argument& e) {
+                           throw cli::UsageError(e.what());
+                         }
+                       }});
 }
 
 // The methods and the counts each is measured at, and the cloud slices.

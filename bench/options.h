@@ -10,6 +10,7 @@
 
 #include "bench/sweep.h"
 #include "engine/frame/frame.h"
+#include "engine/vk/device.h"
 
 namespace shafts {
 
@@ -19,6 +20,7 @@ struct BenchOptions {
   std::vector<std::string> scenes;
   std::string out_dir;  // empty: print the table only
   std::string device;   // the Vulkan device's number or name; empty: a GPU if there is one
+  CapabilityMask device_without = 0;  // capabilities treated as absent (--device-without)
   uint32_t width = 640, height = 480;
   int frames = 20, warmup = 2;
   uint32_t reference_steps = 1024;  // the converged ray-marched reference's steps

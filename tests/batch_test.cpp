@@ -597,7 +597,9 @@ TEST(Batch, SummaryTablesEachImageAndFailureAndIsRebuiltFromTheRecordsAlone) {
       std::system(
           "{ python3 -c 'import matplotlib' || /usr/bin/python3 -c 'import matplotlib'; } "
           ">/dev/null 2>&1") == 0;
-  if (matplotlib) EXPECT_EQ(read_png(dir / "out" / "contact_sheet.png").width > 0, true);
+  if (matplotlib) {
+    EXPECT_GT(read_png(dir / "out" / "contact_sheet.png").width, 0u);
+  }
 
   // Rebuilt from the records alone: the same bytes.
   const std::string json_text = slurp(dir / "out" / "summary.json");

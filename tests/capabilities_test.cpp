@@ -111,8 +111,11 @@ TEST(Capabilities, TheOptionAndTheEnvironmentRefuseAnUnknownNameInOneLine) {
   test::TempDir dir;
   const std::string render = std::string("'") + SHAFTS_BINARY + "' render '" + SHAFTS_SOURCE_DIR +
                              "/scenes/valley.gltf' --width 16 --height 9 -o x.exr";
+  const std::string bench = std::string("'") + SHAFTS_BINARY + "' bench --only '" +
+                            SHAFTS_SOURCE_DIR + "/scenes/sky.gltf' --methods none --frames 1";
   for (const std::string& how :
-       {render + " --device-without stencil", "SHAFTS_DEVICE_WITHOUT=stencil " + render}) {
+       {render + " --device-without stencil", "SHAFTS_DEVICE_WITHOUT=stencil " + render,
+        bench + " --device-without stencil"}) {
     const std::string log = (dir / "log").string();
     const int rc =
         std::system(("cd '" + dir.path.string() + "' && " + how + " >'" + log + "' 2>&1").c_str());

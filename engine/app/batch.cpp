@@ -1,6 +1,9 @@
 #include "engine/app/batch.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/ioctl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,6 +14,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -238,8 +242,20 @@ json::object_t setting_value(const Key& key, const json& v, const std::string& w
   return {};
 }
 
-// One variants object -> its cartesian product, in key-table order.
-std::vector<json> expand_variants(const json& variants, const std::string& where) {
+// One key of a variant block: its values in the manifest's order, each as the
+// settings it makes.
+struct Axis {
+  const Key* key;
+  std::vector<json::object_t> values;
+};
+
+// A variants object, checked: its keys in key-table order, the digits of its
+// cartesian product (the last varies fastest).
+struct Block {
+  std::vector<Axis> axes;
+};
+
+Block parse_block(const json& variants, const std::string& where) {
   if (!variants.is_object()) throw InputError(where + ": expected an object of setting lists");
   for (auto it = variants.begin(); it != variants.end(); ++it) {
     const Key* key = nullptr;
@@ -251,7 +267,7 @@ std::vector<json> expand_variants(const json& variants, const std::string& where
   }
   if (variants.contains("size") && (variants.contains("width") || variants.contains("height")))
     throw InputError(where + ".size: give either size or width/height, not both");
-  std::vector<json> product = {json::object()};
+  Block block;
   for (const Key& key : keys()) {
     if (!variants.contains(key.name)) continue;
     const json& v = variants[key.name];
@@ -264,9 +280,19 @@ std::vector<json> expand_variants(const json& variants, const std::string& where
     } else {
       values.push_back(setting_value(key, v, at));
     }
+    block.axes.push_back({&key, std::move(values)});
+  }
+  return block;
+}
+
+// The block's cartesian product, every combination at once (the work list
+// when two of its items may share a name: see WorkList).
+std::vector<json> expand_block(const Block& block) {
+  std::vector<json> product = {json::object()};
+  for (const Axis& axis : block.axes) {
     std::vector<json> next;
     for (const json& p : product)
-      for (const json::object_t& add : values) {
+      for (const json::object_t& add : axis.values) {
         json q = p;
         for (const auto& [k, x] : add) q[k] = x;
         next.push_back(std::move(q));
@@ -298,26 +324,37 @@ std::string stem_of(const fs::path& scene) {
   return s.empty() ? "scene" : s;
 }
 
+// The image name's part for one value of `key` (any key but size, width and
+// height): "_alt5". Every part starts with '_'.
+std::string name_part(const Key& key, const json& v) {
+  std::string value = v.is_string() ? v.get<std::string>() : number_text(v.get<double>());
+  if (key.type == KeyType::ImageFormats)  // file names without '=' and ','
+    for (char& c : value) c = c == '=' ? '-' : c == ',' ? '+' : c;
+  return "_" + std::string(key.token) + value;
+}
+
+// The image name's last part, its size: "_32x18", "_w32", "_h18"; "" when
+// neither is set.
+std::string size_part(const json* width, const json* height) {
+  if (width && height)
+    return "_" + std::to_string(width->get<int64_t>()) + "x" +
+           std::to_string(height->get<int64_t>());
+  if (width) return "_w" + std::to_string(width->get<int64_t>());
+  if (height) return "_h" + std::to_string(height->get<int64_t>());
+  return "";
+}
+
+bool is_size_key(const Key& k) {
+  return k.type == KeyType::Size || std::string(k.name) == "width" ||
+         std::string(k.name) == "height";
+}
+
 std::string image_name(const fs::path& scene, const json& s) {
   std::string name = stem_of(scene);
-  for (const Key& k : keys()) {
-    if (!s.contains(k.name) || k.type == KeyType::Size || std::string(k.name) == "width" ||
-        std::string(k.name) == "height")
-      continue;
-    const json& v = s[k.name];
-    std::string value = v.is_string() ? v.get<std::string>() : number_text(v.get<double>());
-    if (k.type == KeyType::ImageFormats)  // file names without '=' and ','
-      for (char& c : value) c = c == '=' ? '-' : c == ',' ? '+' : c;
-    name += "_" + std::string(k.token) + value;
-  }
-  if (s.contains("width") && s.contains("height"))
-    name += "_" + std::to_string(s["width"].get<int64_t>()) + "x" +
-            std::to_string(s["height"].get<int64_t>());
-  else if (s.contains("width"))
-    name += "_w" + std::to_string(s["width"].get<int64_t>());
-  else if (s.contains("height"))
-    name += "_h" + std::to_string(s["height"].get<int64_t>());
-  return name;
+  for (const Key& k : keys())
+    if (s.contains(k.name) && !is_size_key(k)) name += name_part(k, s[k.name]);
+  auto field = [&](const char* f) { return s.contains(f) ? &s[f] : nullptr; };
+  return name + size_part(field("width"), field("height"));
 }
 
 Item make_item(const fs::path& scene, const std::string& manifest, json settings,
@@ -332,10 +369,15 @@ Item make_item(const fs::path& scene, const std::string& manifest, json settings
   return it;
 }
 
-// A manifest: {"scenes": [...], "variants": {...} or [{...}, ...]}; scene paths
-// relative to the manifest. Every problem is an InputError naming the file and
-// the key.
-std::vector<Item> read_manifest(const std::string& path, const Defaults& d) {
+// A manifest: {"scenes": [...], "variants": {...} or [{...}, ...]}, checked;
+// scene paths relative to the manifest. Every problem is an InputError naming
+// the file and the key.
+struct Manifest {
+  std::vector<fs::path> scenes;
+  std::vector<Block> blocks;  // no variants: one block without keys
+};
+
+Manifest parse_manifest(const std::string& path) {
   std::optional<std::string> text = read_text(path);
   if (!text) throw InputError(path + ": file: cannot be read");
   json m = json::parse(*text, nullptr, false);
@@ -346,20 +388,17 @@ std::vector<Item> read_manifest(const std::string& path, const Defaults& d) {
       throw InputError(path + ": " + it.key() + ": unknown key (expected scenes, variants)");
   if (!m.contains("scenes") || !m["scenes"].is_array() || m["scenes"].empty())
     throw InputError(path + ": scenes: expected a non-empty list of scene files");
-  std::vector<json> combos;
+  Manifest out;
   if (!m.contains("variants")) {
-    combos = {json::object()};
+    out.blocks = {Block{}};
   } else if (m["variants"].is_array()) {
     if (m["variants"].empty()) throw InputError(path + ": variants: is empty");
-    for (size_t i = 0; i < m["variants"].size(); ++i) {
-      std::vector<json> c =
-          expand_variants(m["variants"][i], path + ": variants[" + std::to_string(i) + "]");
-      combos.insert(combos.end(), c.begin(), c.end());
-    }
+    for (size_t i = 0; i < m["variants"].size(); ++i)
+      out.blocks.push_back(
+          parse_block(m["variants"][i], path + ": variants[" + std::to_string(i) + "]"));
   } else {
-    combos = expand_variants(m["variants"], path + ": variants");
+    out.blocks = {parse_block(m["variants"], path + ": variants")};
   }
-  std::vector<Item> items;
   const fs::path dir = fs::path(path).parent_path();
   for (size_t i = 0; i < m["scenes"].size(); ++i) {
     const json& s = m["scenes"][i];
@@ -368,8 +407,23 @@ std::vector<Item> read_manifest(const std::string& path, const Defaults& d) {
                        s.dump());
     fs::path p(s.get<std::string>());
     if (p.is_relative()) p = dir / p;
-    for (const json& c : combos) items.push_back(make_item(p, path, c, d));
+    out.scenes.push_back(p);
   }
+  return out;
+}
+
+// Every image of a manifest at once: its scenes x the union of its blocks'
+// products.
+std::vector<Item> read_manifest(const std::string& path, const Manifest& m, const Defaults& d) {
+  std::vector<json> combos;
+  for (const Block& b : m.blocks) {
+    std::vector<json> c = expand_block(b);
+    combos.insert(combos.end(), std::make_move_iterator(c.begin()),
+                  std::make_move_iterator(c.end()));
+  }
+  std::vector<Item> items;
+  for (const fs::path& p : m.scenes)
+    for (const json& c : combos) items.push_back(make_item(p, path, c, d));
   return items;
 }
 
@@ -393,6 +447,273 @@ std::vector<Item> dedupe(std::vector<Item> items) {
                        " (rename one of the scene files)");
   }
   return out;
+}
+
+// --- The lazy work list -------------------------------------------------------------
+
+// The most images one manifest, or one batch, may list: item numbers stay
+// exact in a double (the progress line) and any shard of it is still a list.
+constexpr uint64_t kMaxItems = uint64_t(1) << 40;
+
+// a * b, or kMaxItems + 1 once it passes kMaxItems.
+uint64_t capped_product(uint64_t a, uint64_t b) {
+  if (a == 0 || b == 0) return 0;
+  return a > (kMaxItems + 1) / b ? kMaxItems + 1 : std::min(a * b, kMaxItems + 1);
+}
+uint64_t capped_sum(uint64_t a, uint64_t b) { return std::min(a + b, kMaxItems + 1); }
+
+// `count`, computed again in floating point where it passed the cap.
+std::string too_many(const std::string& what, long double count) {
+  char n[64];
+  std::snprintf(n, sizeof n, count < 1e30L ? "%.0Lf" : "%.3Lg", count);
+  return what + ": " + n + " images, more than the " + std::to_string(kMaxItems) +
+         " (2^40) one batch may list";
+}
+
+long double manifest_count(const Manifest& m) {
+  long double per_scene = 0;
+  for (const Block& b : m.blocks) {
+    long double n = 1;
+    for (const Axis& a : b.axes) n *= (long double)a.values.size();
+    per_scene += n;
+  }
+  return per_scene * (long double)m.scenes.size();
+}
+
+uint64_t block_size(const Block& b) {
+  uint64_t n = 1;
+  for (const Axis& a : b.axes) n = capped_product(n, a.values.size());
+  return n;
+}
+
+// The names a run of items can have, as a sequence of choices: each name is
+// one string of every set, in order, concatenated (the scene's stem, a part
+// per key, the size part). Each set sorted, for the prefix searches below.
+using NameSets = std::vector<std::vector<std::string>>;
+
+NameSets name_sets(const std::string& stem, const Block& b, const Defaults& d) {
+  NameSets sets = {{stem}};
+  const Axis *width = nullptr, *height = nullptr, *size = nullptr;
+  for (const Axis& a : b.axes) {
+    if (a.key->type == KeyType::Size) size = &a;
+    if (std::string(a.key->name) == "width") width = &a;
+    if (std::string(a.key->name) == "height") height = &a;
+    if (is_size_key(*a.key)) continue;
+    std::vector<std::string> parts;
+    for (const json::object_t& v : a.values) parts.push_back(name_part(*a.key, v.at(a.key->name)));
+    sets.push_back(std::move(parts));
+  }
+  // The size part's values: size's (width, height) pairs, or width x height,
+  // each the manifest's or the default.
+  auto field_values = [](const Axis* a, const char* field, std::optional<uint32_t> fallback) {
+    std::vector<std::optional<json>> out;
+    if (a)
+      for (const json::object_t& v : a->values) out.push_back(json(v.at(field)));
+    else
+      out.push_back(fallback ? std::optional<json>(json(*fallback)) : std::nullopt);
+    return out;
+  };
+  std::vector<std::string> sizes;
+  if (size) {
+    for (const json::object_t& v : size->values)
+      sizes.push_back(size_part(&v.at("width"), &v.at("height")));
+  } else {
+    for (const std::optional<json>& w : field_values(width, "width", d.width))
+      for (const std::optional<json>& h : field_values(height, "height", d.height))
+        sizes.push_back(size_part(w ? &*w : nullptr, h ? &*h : nullptr));
+  }
+  if (!sizes.front().empty()) sets.push_back(std::move(sizes));
+  for (std::vector<std::string>& s : sets) std::sort(s.begin(), s.end());
+  return sets;
+}
+
+bool starts_with(const std::string& s, const std::string& prefix) {
+  return s.size() >= prefix.size() && s.compare(0, prefix.size(), prefix) == 0;
+}
+
+// Whether a name is one of `a`'s and one of `b`'s; with `same` (a and b the
+// same sets), whether two different choices make one name. Walks both
+// sequences along one name, one side ahead by `rest`; every string is
+// non-empty, so a side that has ended while the other still has sets to
+// choose from can make no common name.
+bool names_meet(const NameSets& a, const NameSets& b, bool same) {
+  struct State {
+    size_t i, j;
+    int ahead;  // 0 level, 1 a ahead by rest, 2 b ahead by rest
+    std::string rest;
+    bool diverged;
+    auto tie() const { return std::tie(i, j, ahead, rest, diverged); }
+    bool operator<(const State& o) const { return tie() < o.tie(); }
+  };
+  std::set<State> seen;
+  std::vector<State> todo = {{0, 0, 0, "", !same}};
+  auto push = [&](State s) {
+    if (seen.insert(s).second) todo.push_back(std::move(s));
+  };
+  // From a side ahead by `rest`, the other side's choices from `set`.
+  auto follow = [&](const std::vector<std::string>& set, const State& s, size_t i, size_t j,
+                    int behind) {
+    // Choices that are a prefix of rest: at most one per prefix length.
+    for (size_t len = 1; len <= s.rest.size(); ++len)
+      if (std::binary_search(set.begin(), set.end(), s.rest.substr(0, len)))
+        push({i, j, len == s.rest.size() ? 0 : s.ahead, s.rest.substr(len), s.diverged});
+    // Choices longer than rest that start with it: the other side is now ahead.
+    for (auto it = std::upper_bound(set.begin(), set.end(), s.rest);
+         it != set.end() && starts_with(*it, s.rest); ++it)
+      push({i, j, behind, it->substr(s.rest.size()), s.diverged});
+  };
+  while (!todo.empty()) {
+    State s = std::move(todo.back());
+    todo.pop_back();
+    if (s.ahead == 1) {
+      if (s.j < b.size()) follow(b[s.j], s, s.i, s.j + 1, 2);
+    } else if (s.ahead == 2) {
+      if (s.i < a.size()) follow(a[s.i], s, s.i + 1, s.j, 1);
+    } else if (s.i == a.size() || s.j == b.size()) {
+      if (s.i == a.size() && s.j == b.size() && s.diverged) return true;
+    } else if (!s.diverged) {
+      // One sequence against itself, level and alike so far (so i == j): the
+      // same choice stays alike; a different one that is a prefix of it, or
+      // equal to it, sets them apart.
+      const std::vector<std::string>& set = a[s.i];
+      push({s.i + 1, s.j + 1, 0, "", false});
+      for (size_t x = 0; x < set.size(); ++x)
+        for (size_t y = x + 1; y < set.size() && starts_with(set[y], set[x]); ++y)
+          push({s.i + 1, s.j + 1, set[y].size() == set[x].size() ? 0 : 2,
+                set[y].substr(set[x].size()), true});
+    } else {
+      for (const std::string& x : a[s.i]) push({s.i + 1, s.j, 1, x, true});
+    }
+  }
+  return false;
+}
+
+// A run of items: one scene of a manifest (or a scene given directly) with
+// one of its variant blocks, items first .. first + count - 1.
+struct Segment {
+  fs::path scene;
+  std::string manifest;
+  size_t block;
+  uint64_t first, count;
+};
+
+// The batch's work list: every argument's images in argument order, each
+// manifest's scenes x variants in its order (each block's product, the last
+// key fastest), repeats dropped. When no two items can have one name there
+// are no repeats, and item k is computed from k alone (a mixed-radix number
+// over its block's lists): a shard walks only its own items. Otherwise (a
+// scene or a combination listed twice, or names that could collide) the list
+// is made at once, as dedupe decides it.
+struct WorkList {
+  std::vector<Block> blocks;
+  std::vector<Segment> segments;
+  Defaults defaults;
+  bool lazy = true;
+  std::vector<Item> items;  // when not lazy
+  uint64_t size = 0;
+};
+
+// Whether two of the list's items could have one name, from the name sets of
+// its segments: only segments whose stems are equal, or one the other's
+// prefix followed by '_', are compared.
+bool names_may_collide(const WorkList& w) {
+  std::vector<std::pair<std::string, size_t>> by_stem;  // (stem, segment)
+  for (size_t s = 0; s < w.segments.size(); ++s)
+    by_stem.push_back({stem_of(w.segments[s].scene), s});
+  std::sort(by_stem.begin(), by_stem.end());
+  std::map<std::pair<std::string, size_t>, NameSets> sets;  // per (stem, block)
+  auto sets_of = [&](const std::pair<std::string, size_t>& e) -> const NameSets& {
+    auto key = std::pair{e.first, w.segments[e.second].block};
+    auto it = sets.find(key);
+    if (it == sets.end())
+      it = sets.emplace(key, name_sets(e.first, w.blocks[key.second], w.defaults)).first;
+    return it->second;
+  };
+  std::set<size_t> blocks_checked;
+  for (size_t x = 0; x < by_stem.size(); ++x) {
+    const size_t block = w.segments[by_stem[x].second].block;
+    if (blocks_checked.insert(block).second &&
+        names_meet(sets_of(by_stem[x]), sets_of(by_stem[x]), true))
+      return true;
+    for (size_t y = x + 1; y < by_stem.size(); ++y) {
+      const std::string &sx = by_stem[x].first, &sy = by_stem[y].first;
+      if (sy != sx && !starts_with(sy, sx + "_")) {
+        if (!starts_with(sy, sx)) break;  // sorted: no later stem starts with sx
+        continue;
+      }
+      if (names_meet(sets_of(by_stem[x]), sets_of(by_stem[y]), false)) return true;
+    }
+  }
+  return false;
+}
+
+WorkList work_list(const std::vector<std::string>& inputs, const Defaults& d) {
+  WorkList w;
+  w.defaults = d;
+  std::vector<std::pair<std::string, Manifest>> manifests;
+  for (const std::string& a : inputs) {
+    if (fs::path(a).extension() != ".json") {
+      w.blocks.push_back(Block{});
+      w.segments.push_back({a, "", w.blocks.size() - 1, w.size, 1});
+      w.size = capped_sum(w.size, 1);
+      continue;
+    }
+    Manifest m = parse_manifest(a);
+    const size_t first_block = w.blocks.size();
+    uint64_t per_scene = 0;
+    for (const Block& b : m.blocks) per_scene = capped_sum(per_scene, block_size(b));
+    const uint64_t count = capped_product(per_scene, m.scenes.size());
+    if (count > kMaxItems) throw InputError(too_many(a, manifest_count(m)));
+    w.blocks.insert(w.blocks.end(), m.blocks.begin(), m.blocks.end());
+    for (const fs::path& scene : m.scenes)
+      for (size_t b = 0; b < m.blocks.size(); ++b) {
+        const uint64_t n = block_size(m.blocks[b]);
+        w.segments.push_back({scene, a, first_block + b, w.size, n});
+        w.size = capped_sum(w.size, n);
+      }
+    manifests.emplace_back(a, std::move(m));
+  }
+  if (w.size > kMaxItems) {
+    long double total = 0;
+    for (const auto& [path, m] : manifests) total += manifest_count(m);
+    throw InputError(
+        too_many("the scenes and manifests together", total + (inputs.size() - manifests.size())));
+  }
+  if (!names_may_collide(w)) return w;
+  w.lazy = false;
+  size_t next_manifest = 0;
+  for (const std::string& a : inputs) {
+    std::vector<Item> items;
+    if (fs::path(a).extension() == ".json")
+      items = read_manifest(a, manifests[next_manifest++].second, d);
+    else
+      items = {make_item(a, "", json::object(), d)};
+    w.items.insert(w.items.end(), std::make_move_iterator(items.begin()),
+                   std::make_move_iterator(items.end()));
+  }
+  w.items = dedupe(std::move(w.items));
+  w.size = w.items.size();
+  w.segments.clear();
+  return w;
+}
+
+// Item k of the list: its segment, then k's digits over the block's lists.
+Item work_item(const WorkList& w, uint64_t k) {
+  if (!w.lazy) return w.items[k];
+  auto seg = std::upper_bound(w.segments.begin(), w.segments.end(), k,
+                              [](uint64_t v, const Segment& s) { return v < s.first; });
+  const Segment& s = *std::prev(seg);
+  const Block& b = w.blocks[s.block];
+  uint64_t rest = k - s.first;
+  std::vector<size_t> digit(b.axes.size());
+  for (size_t a = b.axes.size(); a-- > 0;) {
+    digit[a] = size_t(rest % b.axes[a].values.size());
+    rest /= b.axes[a].values.size();
+  }
+  json settings = json::object();
+  for (size_t a = 0; a < b.axes.size(); ++a)
+    for (const auto& [key, value] : b.axes[a].values[digit[a]]) settings[key] = value;
+  return make_item(s.scene, s.manifest, std::move(settings), w.defaults);
 }
 
 // The image's record says it was made from these settings, these inputs and
@@ -494,17 +815,11 @@ class Progress {
     draw();
   }
   void finished(const std::string& name, bool ok, const std::string& detail) {
-    std::lock_guard l(m_);
-    ++done_;
-    if (!ok) ++failed_;
-    last_ = name;
-    if (tty_) {
-      draw();
-    } else {
-      std::cout << "[" << done_ << "/" << total_ << "] " << (ok ? "rendered " : "failed   ") << name
-                << (detail.empty() ? "" : "  " + one_line(detail)) << "\n"
-                << std::flush;
-    }
+    report(name, ok ? "rendered " : "failed   ", ok, detail);
+  }
+  // An image another batch process rendered meanwhile.
+  void skipped(const std::string& name) {
+    report(name, "up to date ", true, "rendered by another batch");
   }
   void end() {
     std::lock_guard l(m_);
@@ -512,6 +827,19 @@ class Progress {
   }
 
  private:
+  void report(const std::string& name, const char* state, bool ok, const std::string& detail) {
+    std::lock_guard l(m_);
+    ++done_;
+    if (!ok) ++failed_;
+    last_ = name;
+    if (tty_) {
+      draw();
+    } else {
+      std::cout << "[" << done_ << "/" << total_ << "] " << state << name
+                << (detail.empty() ? "" : "  " + one_line(detail)) << "\n"
+                << std::flush;
+    }
+  }
   void clear() {
     if (!tty_ || drawn_ == 0) return;
     std::cout << "\r" << std::string(drawn_, ' ') << "\r" << std::flush;
@@ -600,8 +928,10 @@ struct Batch {
   std::vector<Item*> todo;
   fs::path out;
   DeviceOptions device;
+  bool force = false;
   std::atomic<size_t> next{0};
   std::atomic<size_t> rendered{0}, failed{0};
+  std::atomic<size_t> rendered_elsewhere{0};  // up to date by the time its turn came
   std::atomic<bool> stop{false};
   std::vector<std::string> failed_names;  // under failed_mutex
   std::mutex failed_mutex;
@@ -609,13 +939,66 @@ struct Batch {
   Progress* progress = nullptr;
 };
 
+std::string file_hash(const fs::path& p) {
+  std::optional<std::string> h = sha256_file(p);
+  if (!h) throw std::runtime_error(p.string() + ": cannot be read back");
+  return *h;
+}
+
 void write_text(const fs::path& p, const std::string& text) {
   write_file_atomically(
       p, std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(text.data()), text.size()),
       "batch");
 }
 
-// Renders one image and writes NAME.exr, NAME.png, then NAME.json.
+// OUTDIR/NAME.lock, flock(2)ed while this process renders the image, so that
+// two batch processes on one folder (overlapping shards, a batch run again
+// while the first still runs) never write one image at once. The kernel lets
+// go of a dead process's lock; the holder removes the file before letting go.
+class ItemLock {
+ public:
+  // Blocks until held; `waited` says whether another process held it first.
+  ItemLock(const fs::path& path, bool& waited) : path_(path) {
+    waited = false;
+    for (;;) {
+      fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+      if (fd_ < 0) fail("cannot create");
+      if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+        if (errno != EWOULDBLOCK) fail("cannot lock");
+        waited = true;
+        while (::flock(fd_, LOCK_EX) != 0)
+          if (errno != EINTR) fail("cannot lock");
+      }
+      // A lock on a file its holder has since removed guards nothing: take
+      // the one now at the path.
+      struct stat held {
+      }, now{};
+      if (::fstat(fd_, &held) == 0 && ::stat(path.c_str(), &now) == 0 &&
+          held.st_dev == now.st_dev && held.st_ino == now.st_ino)
+        return;
+      ::close(fd_);
+    }
+  }
+  ~ItemLock() {
+    ::unlink(path_.c_str());
+    ::close(fd_);
+  }
+  ItemLock(const ItemLock&) = delete;
+  ItemLock& operator=(const ItemLock&) = delete;
+
+ private:
+  [[noreturn]] void fail(const char* what) {
+    const int err = errno;
+    if (fd_ >= 0) ::close(fd_);
+    throw std::runtime_error(path_.string() + ": " + what +
+                             " the lock file: " + std::strerror(err));
+  }
+  fs::path path_;
+  int fd_ = -1;
+};
+
+// Renders one image and writes NAME.exr, NAME.png, then NAME.json, the record
+// with the SHA-256 of both images as written.
 void render_item(Batch& b, const Item& it, Renderer& r, std::shared_ptr<const Scene> scene,
                  double load_ms, bool& device_failed) {
   FrameSpec spec = make_frame(std::move(scene), it.settings);
@@ -654,8 +1037,44 @@ void render_item(Batch& b, const Item& it, Renderer& r, std::shared_ptr<const Sc
       {"load_ms", load_ms},
       {"write_ms", seconds_since(t0) * 1e3},
       {"files", {{"exr", it.name + ".exr"}, {"png", it.name + ".png"}}},
+      {"files_sha256",
+       {{"exr", file_hash(base.string() + ".exr")}, {"png", file_hash(base.string() + ".png")}}},
   };
   write_text(base.string() + ".json", rec.dump(2) + "\n");
+}
+
+// Renders `it` under its lock on this job's renderer, made on first use.
+// Returns false, rendering nothing, when the image is up to date by then:
+// another batch process on the folder rendered it meanwhile (with --force:
+// while this one waited for it).
+bool render_locked(Batch& b, const Item& it, std::unique_ptr<Renderer>& r,
+                   std::shared_ptr<const Scene>& last_scene, Clock::time_point t0) {
+  bool waited = false;
+  ItemLock lock(b.out / (it.name + ".lock"), waited);
+  if ((waited || !b.force) && is_up_to_date(it, b.out)) return false;
+  std::shared_ptr<const Scene> scene = b.scenes.get(it.scene.string());
+  double load_ms = seconds_since(t0) * 1e3;
+  if (!r) {
+    try {
+      r = std::make_unique<Renderer>(b.device);
+    } catch (const std::exception& e) {
+      b.progress->error(std::string("device: ") + e.what() + " (stopping)");
+      b.stop = true;
+      throw;
+    }
+  }
+  bool device_failed = false;
+  try {
+    render_item(b, it, *r, scene, load_ms, device_failed);
+    last_scene = scene;
+  } catch (...) {
+    if (device_failed) {  // start the next image on a fresh device
+      r.reset();
+      last_scene.reset();
+    }
+    throw;
+  }
+  return true;
 }
 
 void worker(Batch& b) {
@@ -668,33 +1087,11 @@ void worker(Batch& b) {
     size_t i = b.next++;
     if (i >= b.todo.size()) return;
     const Item& it = *b.todo[i];
-    const std::string key = it.scene.string();
     auto t0 = Clock::now();
-    bool ok = false;
+    bool ok = false, elsewhere = false;
     std::string detail;
     try {
-      std::shared_ptr<const Scene> scene = b.scenes.get(key);
-      double load_ms = seconds_since(t0) * 1e3;
-      if (!r) {
-        try {
-          r = std::make_unique<Renderer>(b.device);
-        } catch (const std::exception& e) {
-          b.progress->error(std::string("device: ") + e.what() + " (stopping)");
-          b.stop = true;
-          throw;
-        }
-      }
-      bool device_failed = false;
-      try {
-        render_item(b, it, *r, scene, load_ms, device_failed);
-        last_scene = scene;
-      } catch (...) {
-        if (device_failed) {  // start the next image on a fresh device
-          r.reset();
-          last_scene.reset();
-        }
-        throw;
-      }
+      elsewhere = !render_locked(b, it, r, last_scene, t0);
       ok = true;
       std::ostringstream o;
       o << std::fixed << std::setprecision(2) << seconds_since(t0) << " s";
@@ -708,7 +1105,12 @@ void worker(Batch& b) {
       if (!b.stop) b.progress->error(it.name + ": " + msg);
       detail = msg;
     }
-    b.scenes.release(key);
+    b.scenes.release(it.scene.string());
+    if (elsewhere) {
+      ++b.rendered_elsewhere;
+      b.progress->skipped(it.name);
+      continue;
+    }
     if (ok) {
       ++b.rendered;
     } else {
@@ -778,49 +1180,44 @@ int run_batch(const std::vector<std::string>& args) {
   if (c.positional.empty()) throw cli::UsageError("no scenes given (see shafts batch --help)");
   if (out.empty() && !list) throw cli::UsageError("-o OUTDIR is required");
 
-  // The work list: every argument's images in argument order, each manifest's
-  // scenes x variants in its order. The same arguments give the same list on
-  // every machine, which is what --shard relies on.
-  std::vector<Item> all;
+  // The same arguments give the same work list on every machine, which is
+  // what --shard relies on.
+  WorkList work;
   try {
-    for (const std::string& a : c.positional) {
-      std::vector<Item> items;
-      if (fs::path(a).extension() == ".json")
-        items = read_manifest(a, defaults);
-      else
-        items = {make_item(a, "", json::object(), defaults)};
-      all.insert(all.end(), std::make_move_iterator(items.begin()),
-                 std::make_move_iterator(items.end()));
-    }
-    all = dedupe(std::move(all));
+    work = work_list(c.positional, defaults);
   } catch (const InputError& e) {
     std::cerr << "shafts batch: " << e.what() << "\n";
     return 1;
   }
-  std::vector<Item> mine;
-  for (size_t k = 0; k < all.size(); ++k)
-    if (k % shard.second == shard.first) mine.push_back(std::move(all[k]));
-
   std::map<std::string, json> inputs;  // per scene file
-  size_t current = 0;
-  for (Item& it : mine) {
+  auto prepare = [&](Item& it) {
     auto [pos, fresh] = inputs.emplace(it.scene.string(), json());
     if (fresh) pos->second = scene_inputs(it.scene);
     it.inputs = pos->second;
     it.up_to_date = !force && !out.empty() && is_up_to_date(it, out);
-    current += it.up_to_date;
-  }
-  if (list) {
-    for (const Item& it : mine)
+  };
+  if (list) {  // streamed: a shard of any list prints at once, in little memory
+    for (uint64_t k = shard.first; k < work.size; k += shard.second) {
+      Item it = work_item(work, k);
+      prepare(it);
       std::cout << it.name << "\t" << (it.up_to_date ? "up to date" : "to render") << "\t"
                 << it.scene.string() << "\n";
+    }
     return 0;
+  }
+  std::vector<Item> mine;
+  size_t current = 0;
+  for (uint64_t k = shard.first; k < work.size; k += shard.second) {
+    mine.push_back(work_item(work, k));
+    prepare(mine.back());
+    current += mine.back().up_to_date;
   }
 
   fs::create_directories(out);
   Batch b;
   b.out = out;
   b.device = dopt;
+  b.force = force;
   for (Item& it : mine)
     if (!it.up_to_date) {
       b.todo.push_back(&it);
@@ -831,7 +1228,7 @@ int run_batch(const std::vector<std::string>& args) {
   std::ostringstream head;
   head << "shafts batch: " << mine.size() << " image" << (mine.size() == 1 ? "" : "s");
   if (shard.second > 1)
-    head << " (shard " << shard.first << "/" << shard.second << " of " << all.size() << ")";
+    head << " (shard " << shard.first << "/" << shard.second << " of " << work.size << ")";
   head << ": " << b.todo.size() << " to render, " << current << " up to date";
   size_t threads = std::min<size_t>(size_t(jobs), b.todo.size());
   if (threads > 1) head << ", " << threads << " jobs";
@@ -847,8 +1244,10 @@ int run_batch(const std::vector<std::string>& args) {
   for (std::thread& t : pool) t.join();
   progress.end();
 
+  current += b.rendered_elsewhere;
   size_t failed =
-      b.failed + (b.todo.size() - std::min(b.todo.size(), size_t(b.rendered + b.failed)));
+      b.failed + (b.todo.size() -
+                  std::min(b.todo.size(), size_t(b.rendered + b.failed + b.rendered_elsewhere)));
   std::ostringstream sum;
   sum << "shafts batch: " << b.rendered << " rendered, " << current << " up to date, ";
   std::string f = std::to_string(failed) + " failed";
@@ -866,6 +1265,17 @@ int run_batch(const std::vector<std::string>& args) {
     return 1;
   }
   return 0;
+}
+
+BatchList batch_list(const std::vector<std::string>& inputs, std::optional<uint32_t> width,
+                     std::optional<uint32_t> height, uint64_t shard, uint64_t shards) {
+  WorkList w = work_list(inputs, Defaults{width, height});
+  BatchList out{w.size, w.lazy, {}};
+  for (uint64_t k = shard; k < w.size; k += shards) {
+    Item it = work_item(w, k);
+    out.items.push_back({it.name, it.scene.string(), it.settings.dump()});
+  }
+  return out;
 }
 
 std::vector<BatchKeyText> batch_key_texts() {

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <stdexcept>
 #include <functional>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 
 #include "engine/app/cli.h"
 #include "engine/app/settings.h"

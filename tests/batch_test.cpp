@@ -569,9 +569,12 @@ TEST(Batch, SummaryTablesEachImageAndFailureAndIsRebuiltFromTheRecordsAlone) {
   for (const char* column : {"wall_ms", "gpu_ms", "frame.width", "device", "commit", "error"})
     EXPECT_NE(std::find(head.begin(), head.end(), column), head.end()) << column;
   EXPECT_EQ(std::find(head.begin(), head.end(), "width"), head.end());
-  EXPECT_NE(std::find_if(head.begin(), head.end(),
-                         [](const std::string& c) { return c.rfind("gpu_ms.", 0) == 0; }),
-            head.end());
+  // A column per pass where the device has timestamps (SHAFTS_DEVICE_WITHOUT may mask them).
+  const bool pass_columns = std::find_if(head.begin(), head.end(), [](const std::string& c) {
+                              return c.rfind("gpu_ms.", 0) == 0;
+                            }) != head.end();
+  EXPECT_EQ(pass_columns,
+            !(environment_capability_mask() & capability_bit(Capability::Timestamps)));
   // By scene, then by altitude as a number.
   std::vector<std::string> names, errors;
   for (size_t i = 1; i < rows.size(); ++i) {
